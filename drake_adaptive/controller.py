@@ -1,0 +1,142 @@
+"""The PI position controller that drives the wheels to the reference."""
+
+import math
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from drake_adaptive.mode import Mode
+from drake_adaptive.params import (
+    ControllerParams, PlannerParams, RobotParams, wrap_angle)
+
+
+def tracking_errors(pose, reference) -> tuple[float, float]:
+    """(along-track error, heading error) of ``reference`` seen from
+    ``pose``: the reference's distance ahead along the heading, and the angle
+    (rad, CCW) from the heading to the reference. Both are 0 when the
+    reference is where the robot is."""
+    du, dv = reference[0] - pose[0], reference[1] - pose[1]
+    distance = math.hypot(du, dv)
+    if distance < 1e-12:
+        return 0.0, 0.0
+    alpha = wrap_angle(math.atan2(dv, du) - pose[2])
+    return distance * math.cos(alpha), alpha
+
+
+def saturate(v_r: float, v_l: float, v_max: float) -> tuple[float, float, bool]:
+    """Scales both wheel speeds by one factor so neither exceeds v_max; the
+    path's curvature is kept. Returns (v_r, v_l, saturated)."""
+    peak = max(abs(v_r), abs(v_l))
+    if peak <= v_max:
+        return v_r, v_l, False
+    scale = v_max / peak
+    return v_r * scale, v_l * scale, True
+
+
+class PIController(LeafSystem):
+    """Wheel speeds that track the planner's reference (section III's
+    "position control", a conventional PI scheme).
+
+    .. pydrake_system::
+
+        name: PIController
+        input_ports:
+        - pose
+        - reference
+        - mode
+        output_ports:
+        - wheel_velocities
+
+    - ``pose`` [u, v, θ] (m, m, rad) of the robot.
+    - ``reference`` [u_d, v_d] (m): the planner's desired position.
+    - ``mode`` [m]: the planner's :class:`Mode` as a number.
+    - ``wheel_velocities`` [v_r, v_l] (m/s), each within ±v_max.
+
+    In motion tracking and obstacle avoidance the forward speed is
+    ``kp_distance`` · e_x + ``ki_distance`` · ∫e_x, where e_x is how far the
+    reference lies ahead along the heading (never negative: the sonars only
+    see forward, so the robot does not back up), and the turn rate is
+    ``kp_heading`` · α + ``ki_heading`` · ∫α, α being the bearing of the
+    reference. v_r,l = v ± bω (eq. 2 inverted), scaled together to ±v_max.
+    In self-rotation the output is eq. (11) (clockwise) or eq. (12)
+    (counterclockwise) with speed v_c; once the goal is reached it is zero.
+
+    The output is computed from the inputs as they stand (direct
+    feedthrough), so the plant drives this period with this period's
+    reference. The two integrals are discrete state, updated once per
+    ``controller.period``; they are held while the wheels saturate (no
+    wind-up) and cleared outside tracking and avoidance.
+    """
+
+    def __init__(self, *, controller: ControllerParams = None,
+                 robot: RobotParams = None, planner: PlannerParams = None):
+        super().__init__()
+        self._gains = controller or ControllerParams()
+        self._robot = robot or RobotParams()
+        self._v_c = (planner or PlannerParams()).v_c
+        self._pose_input = self.DeclareVectorInputPort("pose", 3)
+        self._reference_input = self.DeclareVectorInputPort("reference", 2)
+        self._mode_input = self.DeclareVectorInputPort("mode", 1)
+        self._integral_state = self.DeclareDiscreteState(2)
+        self._wheel_output = self.DeclareVectorOutputPort(
+            "wheel_velocities", 2, self._calc_wheel_velocities)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=self._gains.period, offset_sec=0.0,
+            update=self._integrate)
+
+    def get_pose_input_port(self):
+        return self._pose_input
+
+    def get_reference_input_port(self):
+        return self._reference_input
+
+    def get_mode_input_port(self):
+        return self._mode_input
+
+    def get_wheel_velocities_output_port(self):
+        return self._wheel_output
+
+    def command(self, mode: Mode, pose, reference, integrals
+                ) -> tuple[float, float, bool]:
+        """(v_r, v_l, saturated) for the given inputs and integrals."""
+        if mode == Mode.SELF_ROTATION_CW:
+            return -self._v_c, self._v_c, False  # eq. (11)
+        if mode == Mode.SELF_ROTATION_CCW:
+            return self._v_c, -self._v_c, False  # eq. (12)
+        if mode == Mode.GOAL_REACHED:
+            return 0.0, 0.0, False
+        g = self._gains
+        e_x, alpha = tracking_errors(pose, reference)
+        speed = max(0.0, g.kp_distance * max(e_x, 0.0)
+                    + g.ki_distance * integrals[0])
+        omega = g.kp_heading * alpha + g.ki_heading * integrals[1]
+        b = self._robot.half_axle
+        return saturate(speed + b * omega, speed - b * omega,
+                        self._robot.v_max)
+
+    def _mode(self, context) -> Mode:
+        return Mode(int(round(self._mode_input.Eval(context)[0])))
+
+    def _calc_wheel_velocities(self, context, output):
+        v_r, v_l, _ = self.command(
+            self._mode(context), self._pose_input.Eval(context),
+            self._reference_input.Eval(context),
+            context.get_discrete_state(self._integral_state).get_value())
+        output.SetFromVector([v_r, v_l])
+
+    def _integrate(self, context, discrete_state):
+        mode = self._mode(context)
+        if mode not in (Mode.MOTION_TRACKING, Mode.OBSTACLE_AVOIDANCE):
+            discrete_state.set_value(self._integral_state, np.zeros(2))
+            return
+        pose = self._pose_input.Eval(context)
+        reference = self._reference_input.Eval(context)
+        integrals = context.get_discrete_state(
+            self._integral_state).get_value()
+        _, _, saturated = self.command(mode, pose, reference, integrals)
+        if saturated:
+            return
+        e_x, alpha = tracking_errors(pose, reference)
+        dt = self._gains.period
+        discrete_state.set_value(self._integral_state, [
+            integrals[0] + max(e_x, 0.0) * dt, integrals[1] + alpha * dt])

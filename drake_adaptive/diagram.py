@@ -1,0 +1,74 @@
+"""Wires plant, sonar ring, planner and controller into one Drake diagram."""
+
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+
+from drake_adaptive.controller import PIController
+from drake_adaptive.planner import AdaptivePathPlanner
+from drake_adaptive.plant import DifferentialDrivePlant
+from drake_adaptive.scenario import Scenario
+from drake_adaptive.sonar import SonarRing
+
+
+def build_diagram(scenario: Scenario, start_index: int = 0, *,
+                  log: bool = True):
+    """The closed loop of the paper for one start of ``scenario``.
+
+    Subsystems are named ``plant``, ``sonar``, ``planner``, ``controller``
+    and ``goal`` (a constant source feeding the planner's ``goal`` port);
+    with ``log`` also ``pose_log``, ``mode_log``, ``ranges_log`` and
+    ``wheel_log`` (VectorLogSinks sampled every planner period). The
+    diagram exports the ``pose``, ``mode``, ``ranges``, ``reference`` and
+    ``wheel_velocities`` signals as output ports of the same names.
+    """
+    if not 0 <= start_index < len(scenario.starts):
+        raise IndexError(
+            f"start_index {start_index} is out of range: scenario "
+            f"{scenario.name!r} has {len(scenario.starts)} start(s)")
+    builder = DiagramBuilder()
+    plant = builder.AddNamedSystem("plant", DifferentialDrivePlant(
+        robot=scenario.robot, period=scenario.planner.dt,
+        initial_pose=scenario.starts[start_index]))
+    sonar = builder.AddNamedSystem("sonar", SonarRing(
+        obstacles=scenario.obstacles, sonar=scenario.sonar))
+    planner = builder.AddNamedSystem("planner", AdaptivePathPlanner(
+        params=scenario.planner, sonar=scenario.sonar))
+    controller = builder.AddNamedSystem("controller", PIController(
+        controller=scenario.controller, robot=scenario.robot,
+        planner=scenario.planner))
+    goal = builder.AddNamedSystem(
+        "goal", ConstantVectorSource(list(scenario.goal)))
+
+    pose = plant.get_pose_output_port()
+    builder.Connect(pose, sonar.get_pose_input_port())
+    builder.Connect(pose, planner.get_pose_input_port())
+    builder.Connect(pose, controller.get_pose_input_port())
+    builder.Connect(sonar.get_ranges_output_port(),
+                    planner.get_ranges_input_port())
+    builder.Connect(goal.get_output_port(), planner.get_goal_input_port())
+    builder.Connect(planner.get_reference_output_port(),
+                    controller.get_reference_input_port())
+    builder.Connect(planner.get_mode_output_port(),
+                    controller.get_mode_input_port())
+    builder.Connect(controller.get_wheel_velocities_output_port(),
+                    plant.get_wheel_velocities_input_port())
+
+    builder.ExportOutput(pose, "pose")
+    builder.ExportOutput(planner.get_mode_output_port(), "mode")
+    builder.ExportOutput(sonar.get_ranges_output_port(), "ranges")
+    builder.ExportOutput(planner.get_reference_output_port(), "reference")
+    builder.ExportOutput(plant.get_applied_wheel_velocities_output_port(),
+                         "wheel_velocities")
+    if log:
+        period = scenario.planner.dt
+        for name, port in (
+                ("pose_log", pose),
+                ("mode_log", planner.get_mode_output_port()),
+                ("ranges_log", sonar.get_ranges_output_port()),
+                ("wheel_log",
+                 plant.get_applied_wheel_velocities_output_port())):
+            LogVectorOutput(port, builder, publish_period=period).set_name(
+                name)
+    diagram = builder.Build()
+    diagram.set_name(scenario.name or "adaptive_path_planning")
+    return diagram

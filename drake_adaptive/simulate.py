@@ -1,0 +1,197 @@
+"""Runs one start of a scenario with Drake's Simulator and judges it."""
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import EventStatus
+
+from drake_adaptive.diagram import build_diagram
+from drake_adaptive.geometry import ObstacleField
+from drake_adaptive.mode import Mode
+from drake_adaptive.scenario import Scenario
+
+OUTCOMES = ("reached", "collision", "timeout", "stuck")
+
+
+@dataclasses.dataclass
+class SimulationResult:
+    """What one run did. Arrays are sampled once per planner period; row k
+    is the state at ``times[k]``, and ``modes[k]`` / ``wheel_velocities[k]``
+    are what drove the robot *into* that pose."""
+
+    scenario: str
+    start_index: int
+    start: list[float]
+    goal: list[float]
+    outcome: str
+    """One of ``OUTCOMES``."""
+    reason: str
+    """One line on why the run ended where it did."""
+    sim_time: float
+    ticks: int
+    """Planner periods simulated."""
+    path_length: float
+    min_clearance: float
+    """Smallest distance (m) between the robot's body disk and any obstacle
+    over the run, judged on the true geometry; negative after a collision."""
+    wall_time: float
+    end_pose: list[float]
+    times: np.ndarray
+    poses: np.ndarray
+    modes: np.ndarray
+    ranges: np.ndarray
+    wheel_velocities: np.ndarray
+
+    def summary(self) -> dict:
+        """The scalar fields, as plain Python values (JSON-ready)."""
+        return {
+            "scenario": self.scenario, "start_index": self.start_index,
+            "start": list(self.start), "goal": list(self.goal),
+            "outcome": self.outcome, "reason": self.reason,
+            "sim_time": round(self.sim_time, 6), "ticks": self.ticks,
+            "path_length": round(self.path_length, 6),
+            "min_clearance": round(self.min_clearance, 6),
+            "wall_time": round(self.wall_time, 6),
+            "end_pose": [round(x, 6) for x in self.end_pose],
+        }
+
+
+@dataclasses.dataclass
+class StuckRule:
+    """When a run is judged ``stuck``: the best distance to the object has
+    not improved by ``progress`` (m) for ``window`` (s) of simulated time.
+    Wall following around a large obstacle moves away from the object for a
+    while, so the window is long compared with one obstacle's perimeter at
+    d_n/Δt = 0.04 m/s."""
+
+    window: float = 400.0
+    progress: float = 0.01
+
+
+class _Judge:
+    """Simulator monitor: ends the run on goal, collision or no progress.
+
+    Collisions are judged on the true geometry (the body disk against the
+    obstacles), outside the planner. To keep the per-tick cost low, the
+    poses are checked in batches of ``batch`` ticks; the first colliding
+    pose of a batch is the one reported, and the run is cut back to it."""
+
+    def __init__(self, diagram, scenario: Scenario, stuck: StuckRule,
+                 batch: int = 10):
+        self._plant = diagram.GetSubsystemByName("plant")
+        self._planner = diagram.GetSubsystemByName("planner")
+        self._plant_pose = self._plant.get_pose_output_port()
+        self._planner_mode = self._planner.get_mode_output_port()
+        self._field = ObstacleField(scenario.obstacles)
+        self._radius = scenario.robot.body_radius
+        self._goal = scenario.goal
+        self._stuck = stuck
+        self._batch = batch
+        self._pending_times, self._pending_poses = [], []
+        self._best = math.inf
+        self._best_time = 0.0
+        self.min_clearance = math.inf
+        self.outcome = None
+        self.reason = ""
+        self.end_time = None
+
+    @staticmethod
+    def _where(t, pose):
+        return f"at t = {t:.1f} s, (u, v) = ({pose[0]:.3f}, {pose[1]:.3f})"
+
+    def __call__(self, root_context):
+        pose = self._plant_pose.Eval(
+            self._plant.GetMyContextFromRoot(root_context))
+        t = root_context.get_time()
+        self._pending_times.append(t)
+        self._pending_poses.append((pose[0], pose[1]))
+        mode = self._planner_mode.Eval(
+            self._planner.GetMyContextFromRoot(root_context))[0]
+        if int(mode) == Mode.GOAL_REACHED:
+            return self._end("reached", "object reached " + self._where(
+                t, pose), t)
+        if len(self._pending_times) >= self._batch and self.check():
+            return self._stop()
+        d_ro = math.hypot(pose[0] - self._goal[0], pose[1] - self._goal[1])
+        if d_ro < self._best - self._stuck.progress:
+            self._best, self._best_time = d_ro, t
+        elif t - self._best_time > self._stuck.window:
+            return self._end("stuck", (
+                f"no progress towards the object for {self._stuck.window:g} s "
+                f"{self._where(t, pose)}; closest was {self._best:.3f} m"), t)
+        return EventStatus.Succeeded()
+
+    def check(self) -> bool:
+        """Judges the pending poses; True (and the outcome set) on a
+        collision."""
+        if not self._pending_times:
+            return False
+        times, points = self._pending_times, np.array(self._pending_poses)
+        self._pending_times, self._pending_poses = [], []
+        if self._field.empty:
+            return False
+        clearance = self._field.signed_distances(points) - self._radius
+        hits = np.flatnonzero(clearance < 0.0)
+        last = hits[0] if len(hits) else len(times) - 1
+        self.min_clearance = min(self.min_clearance,
+                                 float(clearance[:last + 1].min()))
+        if not len(hits):
+            return False
+        self.outcome = "collision"
+        self.reason = "robot body hit an obstacle " + self._where(
+            times[last], points[last])
+        self.end_time = times[last]
+        return True
+
+    def _end(self, outcome, reason, t):
+        if not self.check():
+            self.outcome, self.reason, self.end_time = outcome, reason, t
+        return self._stop()
+
+    def _stop(self):
+        return EventStatus.ReachedTermination(self._plant, self.reason)
+
+
+def simulate(scenario: Scenario, start_index: int = 0, *,
+             t_max: float = None, stuck: StuckRule = None,
+             diagram=None) -> SimulationResult:
+    """Simulates one start of ``scenario`` until the object is reached, the
+    robot collides, it stops making progress, or ``t_max`` (default: the
+    scenario's) passes. ``diagram`` may be given pre-built (from
+    :func:`build_diagram` for the same scenario and start)."""
+    t_max = scenario.t_max if t_max is None else float(t_max)
+    diagram = diagram or build_diagram(scenario, start_index)
+    simulator = Simulator(diagram)
+    judge = _Judge(diagram, scenario, stuck or StuckRule())
+    simulator.set_monitor(judge)
+    wall_start = time.perf_counter()
+    simulator.Initialize()
+    simulator.AdvanceTo(t_max)
+    judge.check()
+    wall_time = time.perf_counter() - wall_start
+    context = simulator.get_context()
+    if judge.outcome is None:
+        judge.outcome, judge.end_time = "timeout", context.get_time()
+        judge.reason = f"t_max = {t_max:g} s passed"
+    logs = {name: diagram.GetSubsystemByName(name).FindLog(context)
+            for name in ("pose_log", "mode_log", "ranges_log", "wheel_log")}
+    times = logs["pose_log"].sample_times()
+    # A collision is found a few ticks late (batched checks): cut back.
+    keep = times <= judge.end_time + 1e-9
+    poses = logs["pose_log"].data().T[keep]
+    steps = np.diff(poses[:, :2], axis=0)
+    return SimulationResult(
+        scenario=scenario.name, start_index=start_index,
+        start=list(scenario.starts[start_index]), goal=list(scenario.goal),
+        outcome=judge.outcome, reason=judge.reason, sim_time=judge.end_time,
+        ticks=int(round(judge.end_time / scenario.planner.dt)),
+        path_length=float(np.hypot(steps[:, 0], steps[:, 1]).sum()),
+        min_clearance=float(judge.min_clearance), wall_time=wall_time,
+        end_pose=[float(x) for x in poses[-1]],
+        times=times[keep].copy(), poses=poses,
+        modes=logs["mode_log"].data()[0][keep].astype(int),
+        ranges=logs["ranges_log"].data().T[keep],
+        wheel_velocities=logs["wheel_log"].data().T[keep])

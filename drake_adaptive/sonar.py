@@ -1,0 +1,123 @@
+"""The ring of eight sonars, cast against known planar obstacles."""
+
+import math
+import typing
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from drake_adaptive.geometry import Obstacle, ObstacleField
+from drake_adaptive.params import SonarParams
+
+
+class SonarGeometry:
+    """Where each ray of the ring starts and points, given the robot pose.
+
+    Shared by every sonar model so that they all agree on the beams."""
+
+    def __init__(self, sonar: SonarParams):
+        self.sonar = sonar
+        angles = -np.radians(np.asarray(sonar.angles_deg, dtype=float))
+        # Paper angles are clockwise-positive; the world is CCW-positive.
+        self.beam_angles = angles
+        if sonar.beam_width_deg > 0.0 and sonar.rays_per_beam > 1:
+            half = math.radians(sonar.beam_width_deg) / 2.0
+            spread = np.linspace(-half, half, sonar.rays_per_beam)
+        else:
+            spread = np.zeros(1)
+        self.rays_per_beam = len(spread)
+        self.ray_offsets = (angles[:, None] + spread[None, :]).ravel()
+        # Rays leave the body edge along the beam's centre line.
+        self._mount = np.repeat(angles, len(spread))
+
+    def rays(self, pose) -> tuple[np.ndarray, np.ndarray]:
+        """(origins, unit directions), each (8 · rays_per_beam, 2)."""
+        u, v, theta = pose[0], pose[1], pose[2]
+        mount = theta + self._mount
+        radius = self.sonar.mount_radius
+        origins = np.empty((len(mount), 2))
+        origins[:, 0] = u + radius * np.cos(mount)
+        origins[:, 1] = v + radius * np.sin(mount)
+        heading = theta + self.ray_offsets
+        directions = np.empty((len(heading), 2))
+        directions[:, 0] = np.cos(heading)
+        directions[:, 1] = np.sin(heading)
+        return origins, directions
+
+    def beam_ranges(self, ray_ranges: np.ndarray) -> np.ndarray:
+        """Nearest echo per sonar from the ranges of its rays."""
+        return ray_ranges.reshape(-1, self.rays_per_beam).min(axis=1)
+
+
+class SonarRing(LeafSystem):
+    """Eight sonars sampled periodically against a list of obstacles.
+
+    .. pydrake_system::
+
+        name: SonarRing
+        input_ports:
+        - pose
+        output_ports:
+        - ranges
+
+    - ``pose`` [u, v, θ] (m, m, rad) of the robot's point P.
+    - ``ranges`` [d_s1 .. d_s8] (m), in the paper's sensor order (s1 looks
+      left, s8 right; eq. 13). Each is the distance from the body edge to the
+      nearest obstacle along the beam, and exactly ``max_range`` (d_e) when
+      nothing is within d_e, so that d_mi = d_e - d_si is 0 there.
+
+    The ring samples once per ``sonar.period`` (and once at initialization,
+    so the first planner step already has an echo); ``ranges`` holds the
+    last sample. This system knows the obstacles; the planner only sees
+    ``ranges``. For obstacles registered in a ``SceneGraph``, see
+    ``SceneGraphSonarRing``.
+    """
+
+    def __init__(self, *, obstacles: typing.Sequence[Obstacle] = (),
+                 sonar: SonarParams = None):
+        super().__init__()
+        self._sonar = sonar or SonarParams()
+        self._field = ObstacleField(obstacles)
+        self._geometry = SonarGeometry(self._sonar)
+        # Beyond this distance from P nothing can echo.
+        self._reach = self._sonar.mount_radius + self._sonar.max_range
+        self._no_echo = np.full(len(self._sonar.angles_deg),
+                                float(self._sonar.max_range))
+        self._pose_input = self.DeclareVectorInputPort("pose", 3)
+        count = len(self._sonar.angles_deg)
+        self._ranges_state = self.DeclareDiscreteState(
+            np.full(count, self._sonar.max_range))
+        self._ranges_output = self.DeclareStateOutputPort(
+            "ranges", self._ranges_state)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=self._sonar.period, offset_sec=0.0,
+            update=self._sample)
+        self.DeclareInitializationDiscreteUpdateEvent(update=self._sample)
+
+    @property
+    def sonar(self) -> SonarParams:
+        return self._sonar
+
+    @property
+    def obstacle_field(self) -> ObstacleField:
+        return self._field
+
+    def get_pose_input_port(self):
+        return self._pose_input
+
+    def get_ranges_output_port(self):
+        return self._ranges_output
+
+    def measure(self, pose) -> np.ndarray:
+        """The ranges the ring reads at ``pose`` (no Drake context needed)."""
+        max_range = self._sonar.max_range
+        candidates = self._field.candidates_near(pose, self._reach)
+        if candidates is None:
+            return self._no_echo.copy()
+        origins, directions = self._geometry.rays(pose)
+        return self._geometry.beam_ranges(self._field.cast_rays(
+            origins, directions, max_range, candidates))
+
+    def _sample(self, context, discrete_state):
+        discrete_state.set_value(
+            self._ranges_state, self.measure(self._pose_input.Eval(context)))
