@@ -2,7 +2,6 @@
 
 import math
 
-import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_adaptive.mode import Mode
@@ -99,44 +98,52 @@ class PIController(LeafSystem):
     def command(self, mode: Mode, pose, reference, integrals
                 ) -> tuple[float, float, bool]:
         """(v_r, v_l, saturated) for the given inputs and integrals."""
-        if mode == Mode.SELF_ROTATION_CW:
-            return -self._v_c, self._v_c, False  # eq. (11)
-        if mode == Mode.SELF_ROTATION_CCW:
-            return self._v_c, -self._v_c, False  # eq. (12)
-        if mode == Mode.GOAL_REACHED:
-            return 0.0, 0.0, False
+        return self._command(int(mode), pose, reference, integrals)[:3]
+
+    def _command(self, mode: int, pose, reference, integrals):
+        """(v_r, v_l, saturated, e_x, α); the errors are 0 outside tracking
+        and avoidance."""
+        if mode == _CW:
+            return -self._v_c, self._v_c, False, 0.0, 0.0  # eq. (11)
+        if mode == _CCW:
+            return self._v_c, -self._v_c, False, 0.0, 0.0  # eq. (12)
+        if mode == _REACHED:
+            return 0.0, 0.0, False, 0.0, 0.0
         g = self._gains
         e_x, alpha = tracking_errors(pose, reference)
         speed = max(0.0, g.kp_distance * max(e_x, 0.0)
                     + g.ki_distance * integrals[0])
         omega = g.kp_heading * alpha + g.ki_heading * integrals[1]
         b = self._robot.half_axle
-        return saturate(speed + b * omega, speed - b * omega,
-                        self._robot.v_max)
+        v_r, v_l, saturated = saturate(speed + b * omega, speed - b * omega,
+                                       self._robot.v_max)
+        return v_r, v_l, saturated, e_x, alpha
 
-    def _mode(self, context) -> Mode:
-        return Mode(int(round(self._mode_input.Eval(context)[0])))
+    def _inputs(self, context):
+        return (int(round(self._mode_input.Eval(context)[0])),
+                self._pose_input.Eval(context).tolist(),
+                self._reference_input.Eval(context).tolist(),
+                context.get_discrete_state(
+                    self._integral_state).get_value().tolist())
 
     def _calc_wheel_velocities(self, context, output):
-        v_r, v_l, _ = self.command(
-            self._mode(context), self._pose_input.Eval(context),
-            self._reference_input.Eval(context),
-            context.get_discrete_state(self._integral_state).get_value())
-        output.SetFromVector([v_r, v_l])
+        v_r, v_l = self._command(*self._inputs(context))[:2]
+        output.SetFromVector((v_r, v_l))
 
     def _integrate(self, context, discrete_state):
-        mode = self._mode(context)
-        if mode not in (Mode.MOTION_TRACKING, Mode.OBSTACLE_AVOIDANCE):
-            discrete_state.set_value(self._integral_state, np.zeros(2))
+        mode, pose, reference, integrals = self._inputs(context)
+        if mode not in _TRACKING_MODES:
+            discrete_state.set_value(self._integral_state, (0.0, 0.0))
             return
-        pose = self._pose_input.Eval(context)
-        reference = self._reference_input.Eval(context)
-        integrals = context.get_discrete_state(
-            self._integral_state).get_value()
-        _, _, saturated = self.command(mode, pose, reference, integrals)
+        _, _, saturated, e_x, alpha = self._command(
+            mode, pose, reference, integrals)
         if saturated:
             return
-        e_x, alpha = tracking_errors(pose, reference)
         dt = self._gains.period
-        discrete_state.set_value(self._integral_state, [
-            integrals[0] + max(e_x, 0.0) * dt, integrals[1] + alpha * dt])
+        discrete_state.set_value(self._integral_state, (
+            integrals[0] + max(e_x, 0.0) * dt, integrals[1] + alpha * dt))
+
+
+_CW, _CCW, _REACHED = (int(Mode.SELF_ROTATION_CW), int(Mode.SELF_ROTATION_CCW),
+                       int(Mode.GOAL_REACHED))
+_TRACKING_MODES = (int(Mode.MOTION_TRACKING), int(Mode.OBSTACLE_AVOIDANCE))

@@ -145,9 +145,9 @@ class ObstacleField:
         return ranges
 
     def candidates_near(self, point, reach: float):
-        """Indices (edges, disks) of the obstacles that may lie within
-        ``reach`` of ``point``: a superset, looked up in a grid built once
-        per ``reach``. Returns None when nothing is in reach."""
+        """The obstacles that may lie within ``reach`` of ``point``: a
+        superset, looked up in a grid built once per ``reach``, as a
+        :class:`NearbyObstacles`. Returns None when nothing is in reach."""
         grid = self._grids.get(reach)
         if grid is None:
             grid = self._grids[reach] = self._build_grid(reach)
@@ -180,7 +180,7 @@ class ObstacleField:
             disks = np.flatnonzero(near_disks[k])
             if len(edges) or len(disks):
                 cells[(int(iu.ravel()[k]), int(iv.ravel()[k]))] = (
-                    edges, disks)
+                    NearbyObstacles(self, edges, disks))
         return origin, cell, cells
 
     def _edge_distances(self, points: np.ndarray) -> np.ndarray:
@@ -231,3 +231,18 @@ class ObstacleField:
     def signed_distance(self, point) -> float:
         """:meth:`signed_distances` of one point."""
         return float(self.signed_distances(point)[0])
+
+
+class NearbyObstacles:
+    """A subset of an :class:`ObstacleField` laid out for the compiled ray
+    cast: one contiguous array per coordinate."""
+
+    def __init__(self, field: ObstacleField, edges, disks):
+        self.edges, self.disks = edges, disks
+        self.start_x = np.ascontiguousarray(field._a[edges, 0])
+        self.start_y = np.ascontiguousarray(field._a[edges, 1])
+        self.span_x = np.ascontiguousarray(field._d[edges, 0])
+        self.span_y = np.ascontiguousarray(field._d[edges, 1])
+        self.center_x = np.ascontiguousarray(field._c[disks, 0])
+        self.center_y = np.ascontiguousarray(field._c[disks, 1])
+        self.radius_sq = np.ascontiguousarray(field._r[disks] ** 2)

@@ -58,7 +58,6 @@ direction: the robot returns to motion tracking.
 import dataclasses
 import math
 
-import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from drake_adaptive.mode import Mode
@@ -92,10 +91,9 @@ def heading_error(theta: float, theta_o: float) -> float:
     return wrap_angle(theta - theta_o)
 
 
-def intensities(ranges, max_range: float) -> np.ndarray:
+def intensities(ranges, max_range: float) -> list[float]:
     """d_mi = d_e - d_si (section III), 0 where nothing is within d_e."""
-    ranges = np.clip(np.asarray(ranges, dtype=float), 0.0, max_range)
-    return max_range - ranges
+    return [max_range - min(max(r, 0.0), max_range) for r in ranges]
 
 
 TIE_TOLERANCE = 1e-6
@@ -106,7 +104,7 @@ that a symmetric echo is a tie whatever the rounding of the pose."""
 def turn_command(d_m) -> int:
     """t_r of eq. (7): LEFT_TURN (0) when the right sonars s5..s8 see more
     than the left ones s1..s4, else RIGHT_TURN (1, also on a tie)."""
-    left, right = float(np.sum(d_m[:4])), float(np.sum(d_m[4:]))
+    left, right = sum(d_m[:4]), sum(d_m[4:])
     return LEFT_TURN if left < right - TIE_TOLERANCE else RIGHT_TURN
 
 
@@ -222,16 +220,20 @@ def plan_step(memory: PlannerMemory, pose, ranges, goal, *,
     Returns the new memory (its ``mode`` is the mode for this period) and
     the reference position [u_d, v_d]."""
     u, v, theta = float(pose[0]), float(pose[1]), float(pose[2])
+    pose = (u, v, theta)
+    ranges = [float(r) for r in ranges]
     here = (u, v)
     d_ro = distance_to_object(pose, goal)
-    new = dataclasses.replace(memory, last_theta=theta)
+    new = PlannerMemory(mode=memory.mode, t_r=memory.t_r,
+                        d_min=memory.d_min, rotated=memory.rotated,
+                        last_theta=theta, d_hit=memory.d_hit)
     if memory.mode == Mode.GOAL_REACHED or d_ro <= params.goal_tolerance:
         new.mode = Mode.GOAL_REACHED
         return new, here
     situation_1 = d_ro <= memory.d_min + params.situation_tolerance
     new.d_min = min(memory.d_min, d_ro)
     d_m = intensities(ranges, sonar.max_range)
-    echo = float(d_m.sum()) > 0.0
+    echo = sum(d_m) > 0.0
     theta_o = object_angle(pose, goal)
     theta_e = heading_error(theta, theta_o)
 
@@ -282,6 +284,9 @@ def plan_step(memory: PlannerMemory, pose, ranges, goal, *,
     if may_leave and way_clear and robot_state(memory.t_r, theta_e) == 1:
         return track()
     return avoid(memory.t_r)
+
+
+_MODES = tuple(Mode)
 
 
 class AdaptivePathPlanner(LeafSystem):
@@ -364,22 +369,23 @@ class AdaptivePathPlanner(LeafSystem):
 
     def memory(self, context) -> PlannerMemory:
         """The planner's memory as stored in this system's ``context``."""
-        mode = context.get_discrete_state(self._mode_state).get_value()
+        mode = context.get_discrete_state(self._mode_state).get_value()[0]
         t_r, d_min, rotated, last_theta, d_hit = context.get_discrete_state(
-            self._memory_state).get_value()
-        return PlannerMemory(mode=Mode(int(mode[0])), t_r=int(t_r),
-                             d_min=float(d_min), rotated=float(rotated),
-                             last_theta=float(last_theta), d_hit=float(d_hit))
+            self._memory_state).get_value().tolist()
+        return PlannerMemory(mode=_MODES[int(mode)], t_r=int(t_r),
+                             d_min=d_min, rotated=rotated,
+                             last_theta=last_theta, d_hit=d_hit)
 
     def _update(self, context, state):
         memory, reference = plan_step(
-            self.memory(context), self._pose_input.Eval(context),
-            self._ranges_input.Eval(context), self._goal_input.Eval(context),
+            self.memory(context), self._pose_input.Eval(context).tolist(),
+            self._ranges_input.Eval(context).tolist(),
+            self._goal_input.Eval(context).tolist(),
             params=self._params, sonar=self._sonar)
         discrete = state.get_mutable_discrete_state()
         discrete.set_value(self._reference_state, reference)
-        discrete.set_value(self._mode_state, [float(memory.mode)])
-        discrete.set_value(self._memory_state, [
+        discrete.set_value(self._mode_state, (float(memory.mode),))
+        discrete.set_value(self._memory_state, (
             memory.t_r, memory.d_min, memory.rotated, memory.last_theta,
-            memory.d_hit])
+            memory.d_hit))
         return EventStatus.Succeeded()

@@ -90,10 +90,10 @@ class DifferentialDrivePlant(LeafSystem):
 
     def _update(self, context, discrete_state):
         v_max = self._robot.v_max
-        v_r, v_l = self._wheel_input.Eval(context)
+        v_r, v_l = self._wheel_input.Eval(context).tolist()
         v_r = min(max(v_r, -v_max), v_max)
         v_l = min(max(v_l, -v_max), v_max)
         pose = context.get_discrete_state(self._pose_state).get_value()
         discrete_state.set_value(self._pose_state, integrate_arc(
-            pose, v_r, v_l, self._robot.half_axle, self._period))
+            pose.tolist(), v_r, v_l, self._robot.half_axle, self._period))
         discrete_state.set_value(self._applied_state, (v_r, v_l))

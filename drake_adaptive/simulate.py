@@ -75,22 +75,25 @@ class _Judge:
     """Simulator monitor: ends the run on goal, collision or no progress.
 
     Collisions are judged on the true geometry (the body disk against the
-    obstacles), outside the planner. To keep the per-tick cost low, the
-    poses are checked in batches of ``batch`` ticks; the first colliding
-    pose of a batch is the one reported, and the run is cut back to it."""
+    obstacles), outside the planner. To keep the per-tick cost near zero the
+    judge reads the logged poses and modes every ``check_period`` seconds of
+    simulated time and judges all the new samples at once; the first
+    deciding sample gives the outcome's exact time and place, and the run is
+    cut back to it (the robot is simulated at most ``check_period`` past
+    it)."""
 
     def __init__(self, diagram, scenario: Scenario, stuck: StuckRule,
-                 batch: int = 10):
+                 check_period: float = 5.0):
+        self._pose_log = diagram.GetSubsystemByName("pose_log")
+        self._mode_log = diagram.GetSubsystemByName("mode_log")
         self._plant = diagram.GetSubsystemByName("plant")
-        self._planner = diagram.GetSubsystemByName("planner")
-        self._plant_pose = self._plant.get_pose_output_port()
-        self._planner_mode = self._planner.get_mode_output_port()
         self._field = ObstacleField(scenario.obstacles)
         self._radius = scenario.robot.body_radius
         self._goal = scenario.goal
         self._stuck = stuck
-        self._batch = batch
-        self._pending_times, self._pending_poses = [], []
+        self._check_period = check_period
+        self._next_check = check_period
+        self._judged = 0
         self._best = math.inf
         self._best_time = 0.0
         self.min_clearance = math.inf
@@ -103,56 +106,60 @@ class _Judge:
         return f"at t = {t:.1f} s, (u, v) = ({pose[0]:.3f}, {pose[1]:.3f})"
 
     def __call__(self, root_context):
-        pose = self._plant_pose.Eval(
-            self._plant.GetMyContextFromRoot(root_context))
-        t = root_context.get_time()
-        self._pending_times.append(t)
-        self._pending_poses.append((pose[0], pose[1]))
-        mode = self._planner_mode.Eval(
-            self._planner.GetMyContextFromRoot(root_context))[0]
-        if int(mode) == Mode.GOAL_REACHED:
-            return self._end("reached", "object reached " + self._where(
-                t, pose), t)
-        if len(self._pending_times) >= self._batch and self.check():
-            return self._stop()
-        d_ro = math.hypot(pose[0] - self._goal[0], pose[1] - self._goal[1])
-        if d_ro < self._best - self._stuck.progress:
-            self._best, self._best_time = d_ro, t
-        elif t - self._best_time > self._stuck.window:
-            return self._end("stuck", (
-                f"no progress towards the object for {self._stuck.window:g} s "
-                f"{self._where(t, pose)}; closest was {self._best:.3f} m"), t)
+        if root_context.get_time() < self._next_check:
+            return EventStatus.Succeeded()
+        self._next_check += self._check_period
+        if self.check(root_context):
+            return EventStatus.ReachedTermination(self._plant, self.reason)
         return EventStatus.Succeeded()
 
-    def check(self) -> bool:
-        """Judges the pending poses; True (and the outcome set) on a
-        collision."""
-        if not self._pending_times:
+    def check(self, root_context) -> bool:
+        """Judges the samples logged since the last check; True (and the
+        outcome set) when the run is decided."""
+        pose_log = self._pose_log.FindLog(root_context)
+        mode_log = self._mode_log.FindLog(root_context)
+        start = self._judged
+        times = pose_log.sample_times()[start:]
+        if not len(times):
             return False
-        times, points = self._pending_times, np.array(self._pending_poses)
-        self._pending_times, self._pending_poses = [], []
-        if self._field.empty:
+        points = pose_log.data()[:2, start:].T
+        modes = mode_log.data()[0, start:]
+        self._judged += len(times)
+        # Earliest decision among the new samples, by kind.
+        decisions = []
+        if not self._field.empty:
+            clearance = self._field.signed_distances(points) - self._radius
+            hits = np.flatnonzero(clearance < 0.0)
+            upto = hits[0] + 1 if len(hits) else len(times)
+            self.min_clearance = min(self.min_clearance,
+                                     float(clearance[:upto].min()))
+            if len(hits):
+                k = hits[0]
+                decisions.append((k, "collision", "robot body hit an "
+                                  "obstacle " + self._where(times[k],
+                                                            points[k])))
+        reached = np.flatnonzero(modes == int(Mode.GOAL_REACHED))
+        if len(reached):
+            k = reached[0]
+            decisions.append((k, "reached", "object reached " + self._where(
+                times[k], points[k])))
+        distances = np.hypot(points[:, 0] - self._goal[0],
+                             points[:, 1] - self._goal[1])
+        for k, (t, d_ro) in enumerate(zip(times.tolist(),
+                                          distances.tolist())):
+            if d_ro < self._best - self._stuck.progress:
+                self._best, self._best_time = d_ro, t
+            elif t - self._best_time > self._stuck.window:
+                decisions.append((k, "stuck", (
+                    f"no progress towards the object for "
+                    f"{self._stuck.window:g} s {self._where(t, points[k])}; "
+                    f"closest was {self._best:.3f} m")))
+                break
+        if not decisions:
             return False
-        clearance = self._field.signed_distances(points) - self._radius
-        hits = np.flatnonzero(clearance < 0.0)
-        last = hits[0] if len(hits) else len(times) - 1
-        self.min_clearance = min(self.min_clearance,
-                                 float(clearance[:last + 1].min()))
-        if not len(hits):
-            return False
-        self.outcome = "collision"
-        self.reason = "robot body hit an obstacle " + self._where(
-            times[last], points[last])
-        self.end_time = times[last]
+        k, self.outcome, self.reason = min(decisions, key=lambda d: d[0])
+        self.end_time = float(times[k])
         return True
-
-    def _end(self, outcome, reason, t):
-        if not self.check():
-            self.outcome, self.reason, self.end_time = outcome, reason, t
-        return self._stop()
-
-    def _stop(self):
-        return EventStatus.ReachedTermination(self._plant, self.reason)
 
 
 def simulate(scenario: Scenario, start_index: int = 0, *,
@@ -170,16 +177,17 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     wall_start = time.perf_counter()
     simulator.Initialize()
     simulator.AdvanceTo(t_max)
-    judge.check()
-    wall_time = time.perf_counter() - wall_start
     context = simulator.get_context()
+    if judge.outcome is None:
+        judge.check(context)
+    wall_time = time.perf_counter() - wall_start
     if judge.outcome is None:
         judge.outcome, judge.end_time = "timeout", context.get_time()
         judge.reason = f"t_max = {t_max:g} s passed"
     logs = {name: diagram.GetSubsystemByName(name).FindLog(context)
             for name in ("pose_log", "mode_log", "ranges_log", "wheel_log")}
     times = logs["pose_log"].sample_times()
-    # A collision is found a few ticks late (batched checks): cut back.
+    # The judge decides a few ticks late (batched checks): cut back.
     keep = times <= judge.end_time + 1e-9
     poses = logs["pose_log"].data().T[keep]
     steps = np.diff(poses[:, :2], axis=0)

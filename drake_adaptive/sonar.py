@@ -6,6 +6,7 @@ import typing
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from drake_adaptive._kernels import beam_minimum, cast_body_rays
 from drake_adaptive.geometry import Obstacle, ObstacleField
 from drake_adaptive.params import SonarParams
 
@@ -29,6 +30,11 @@ class SonarGeometry:
         self.ray_offsets = (angles[:, None] + spread[None, :]).ravel()
         # Rays leave the body edge along the beam's centre line.
         self._mount = np.repeat(angles, len(spread))
+        # The same rays in the body frame.
+        self.origin_x = sonar.mount_radius * np.cos(self._mount)
+        self.origin_y = sonar.mount_radius * np.sin(self._mount)
+        self.dir_x = np.cos(self.ray_offsets)
+        self.dir_y = np.sin(self.ray_offsets)
 
     def rays(self, pose) -> tuple[np.ndarray, np.ndarray]:
         """(origins, unit directions), each (8 · rays_per_beam, 2)."""
@@ -83,6 +89,11 @@ class SonarRing(LeafSystem):
         self._reach = self._sonar.mount_radius + self._sonar.max_range
         self._no_echo = np.full(len(self._sonar.angles_deg),
                                 float(self._sonar.max_range))
+        self._ray_ranges = np.empty(len(self._geometry.ray_offsets))
+        # Build the lookup grid (and load the compiled cast) now, not inside
+        # the first simulated tick.
+        self._field.candidates_near((0.0, 0.0), self._reach)
+        self.measure((0.0, 0.0, 0.0))
         self._pose_input = self.DeclareVectorInputPort("pose", 3)
         count = len(self._sonar.angles_deg)
         self._ranges_state = self.DeclareDiscreteState(
@@ -114,9 +125,16 @@ class SonarRing(LeafSystem):
         candidates = self._field.candidates_near(pose, self._reach)
         if candidates is None:
             return self._no_echo.copy()
-        origins, directions = self._geometry.rays(pose)
-        return self._geometry.beam_ranges(self._field.cast_rays(
-            origins, directions, max_range, candidates))
+        g, near = self._geometry, candidates
+        theta = pose[2]
+        cast_body_rays(
+            pose[0], pose[1], math.cos(theta), math.sin(theta),
+            g.origin_x, g.origin_y, g.dir_x, g.dir_y,
+            near.start_x, near.start_y, near.span_x, near.span_y,
+            near.center_x, near.center_y, near.radius_sq, max_range,
+            self._ray_ranges)
+        return beam_minimum(self._ray_ranges, g.rays_per_beam,
+                            np.empty(len(self._no_echo)))
 
     def _sample(self, context, discrete_state):
         discrete_state.set_value(

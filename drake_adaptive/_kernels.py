@@ -1,0 +1,68 @@
+"""Compiled inner loops (numba) for the per-tick geometry.
+
+The sonar ring casts 24 rays every control tick. In NumPy that is some forty
+array operations on arrays of a few dozen elements, and NumPy's cost there
+is per operation (about 1 µs each on these machines), not per element: the
+ray cast alone took 45-75 µs of the 200 µs a tick may cost. The same loops
+compiled by numba take 2-3 µs. ``geometry.ObstacleField.cast_rays`` keeps
+the plain NumPy version, which the tests use as the reference.
+"""
+
+import numba
+
+
+@numba.njit(cache=True, nogil=True)
+def cast_body_rays(u, v, c, s, origin_x, origin_y, dir_x, dir_y,
+                   start_x, start_y, span_x, span_y,
+                   center_x, center_y, radius_sq, max_range, out):
+    """Ranges of rays given in the body frame of a body at (u, v) whose
+    heading has cosine ``c`` and sine ``s``, against segments (start, span)
+    and disks (center, radius²), capped at ``max_range``; written to
+    ``out``. A ray starting inside a disk reads 0."""
+    for k in range(origin_x.shape[0]):
+        x0 = u + c * origin_x[k] - s * origin_y[k]
+        y0 = v + s * origin_x[k] + c * origin_y[k]
+        ux = c * dir_x[k] - s * dir_y[k]
+        uy = s * dir_x[k] + c * dir_y[k]
+        best = max_range
+        for e in range(start_x.shape[0]):
+            denom = ux * span_y[e] - uy * span_x[e]
+            if denom == 0.0:
+                continue
+            wx = start_x[e] - x0
+            wy = start_y[e] - y0
+            t = (wx * span_y[e] - wy * span_x[e]) / denom
+            if t < 0.0 or t >= best:
+                continue
+            along = (wx * uy - wy * ux) / denom
+            if 0.0 <= along <= 1.0:
+                best = t
+        for d in range(center_x.shape[0]):
+            fx = center_x[d] - x0
+            fy = center_y[d] - y0
+            q = fx * fx + fy * fy - radius_sq[d]
+            if q <= 0.0:
+                best = 0.0
+                break
+            b = fx * ux + fy * uy
+            disc = b * b - q
+            if disc < 0.0:
+                continue
+            near = b - disc ** 0.5
+            if 0.0 <= near < best:
+                best = near
+        out[k] = best
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def beam_minimum(ray_ranges, rays_per_beam, out):
+    """The nearest echo of each beam from its consecutive rays."""
+    for i in range(out.shape[0]):
+        best = ray_ranges[i * rays_per_beam]
+        for j in range(1, rays_per_beam):
+            r = ray_ranges[i * rays_per_beam + j]
+            if r < best:
+                best = r
+        out[i] = best
+    return out
