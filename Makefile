@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test bench clean venv
+.PHONY: run test bench clean venv diagrams
 
 venv: $(STAMP)
 
@@ -23,6 +23,11 @@ run: $(STAMP)
 test: $(STAMP)
 	DRAKE_DEPRECATION_RUNTIME_SEVERITY=error MPLBACKEND=Agg \
 		$(BIN)/python -m pytest -q
+
+# Rebuild diagrams/*.dot (and *.svg where Graphviz is installed) from the
+# code; tests/test_graph.py fails while a committed graph is stale.
+diagrams: $(STAMP)
+	$(BIN)/python diagrams/regenerate.py
 
 bench: $(STAMP)
 	$(BIN)/drake-adaptive bench

@@ -1,25 +1,36 @@
 """drake-adaptive: the adaptive path planner of Wai & Liu as Drake systems.
 
 The four systems of the closed loop, their parameters, scenario loading,
-and the builder and simulator for the paper's experiments.
+and the builder and simulator for the paper's experiments; for embedding
+in other diagrams, the SceneGraph sonar, worlds as MultibodyPlant geometry
+and a helper that adds whole robots (see docs/embedding.md).
 """
 
-from drake_adaptive.controller import PIController
+from drake_adaptive.controller import PIController, PIController_
 from drake_adaptive.diagram import build_diagram
 from drake_adaptive.geometry import Box, Circle, Polygon
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import (
     ControllerParams, PlannerParams, RobotParams, SonarParams)
 from drake_adaptive.planner import AdaptivePathPlanner
-from drake_adaptive.plant import DifferentialDrivePlant
+from drake_adaptive.plant import (
+    DifferentialDrivePlant, DifferentialDrivePlant_)
+from drake_adaptive.robot_geometry import RobotBodyGeometry
+from drake_adaptive.robots import AdaptiveRobot, add_adaptive_robot
 from drake_adaptive.scenario import Scenario, ScenarioError, load_scenario
 from drake_adaptive.simulate import SimulationResult, StuckRule, simulate
+from drake_adaptive.scenegraph_sonar import SceneGraphSonarRing
 from drake_adaptive.sonar import SonarRing
+from drake_adaptive.world import (
+    add_obstacles, add_scenario_world, add_sdf_world, write_sdf)
 
 __all__ = [
-    "AdaptivePathPlanner", "Box", "Circle", "ControllerParams",
-    "DifferentialDrivePlant", "Mode", "PIController", "PlannerParams",
-    "Polygon", "RobotParams", "Scenario", "ScenarioError",
-    "SimulationResult", "SonarParams", "SonarRing", "StuckRule",
-    "build_diagram", "load_scenario", "simulate",
+    "AdaptivePathPlanner", "AdaptiveRobot", "Box", "Circle",
+    "ControllerParams", "DifferentialDrivePlant", "DifferentialDrivePlant_",
+    "Mode", "PIController", "PIController_", "PlannerParams", "Polygon",
+    "RobotBodyGeometry", "RobotParams", "Scenario", "ScenarioError",
+    "SceneGraphSonarRing", "SimulationResult", "SonarParams", "SonarRing",
+    "StuckRule", "add_adaptive_robot", "add_obstacles", "add_scenario_world",
+    "add_sdf_world", "build_diagram", "load_scenario", "simulate",
+    "write_sdf",
 ]

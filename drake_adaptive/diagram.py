@@ -4,6 +4,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from drake_adaptive.controller import PIController
+from drake_adaptive.noise import NoisyRanges, OdometryDrift
 from drake_adaptive.planner import AdaptivePathPlanner
 from drake_adaptive.plant import DifferentialDrivePlant
 from drake_adaptive.scenario import Scenario
@@ -20,6 +21,12 @@ def build_diagram(scenario: Scenario, start_index: int = 0, *,
     ``wheel_log`` (VectorLogSinks sampled every planner period). The
     diagram exports the ``pose``, ``mode``, ``ranges``, ``reference`` and
     ``wheel_velocities`` signals as output ports of the same names.
+
+    When ``scenario.noise`` turns it on, ``odometry`` (an
+    :class:`OdometryDrift`) stands between the plant's pose and the planner
+    and controller, and ``range_noise`` (a :class:`NoisyRanges`) between
+    the sonar and the planner. ``pose`` and ``ranges`` (exported and
+    logged) stay the true ones: collisions are judged on the true pose.
     """
     if not 0 <= start_index < len(scenario.starts):
         raise IndexError(
@@ -41,10 +48,26 @@ def build_diagram(scenario: Scenario, start_index: int = 0, *,
 
     pose = plant.get_pose_output_port()
     builder.Connect(pose, sonar.get_pose_input_port())
-    builder.Connect(pose, planner.get_pose_input_port())
-    builder.Connect(pose, controller.get_pose_input_port())
-    builder.Connect(sonar.get_ranges_output_port(),
-                    planner.get_ranges_input_port())
+    # With noise on, the planner and the controller see the odometry's pose
+    # and the noisy ranges; the sonar and the logs see the true pose.
+    estimate, ranges = pose, sonar.get_ranges_output_port()
+    noise = scenario.noise
+    if noise.odometry_enabled:
+        odometry = builder.AddNamedSystem("odometry", OdometryDrift(
+            noise=noise, half_axle=scenario.robot.half_axle,
+            period=scenario.planner.dt))
+        builder.Connect(pose, odometry.get_input_port())
+        estimate = odometry.get_output_port()
+    if noise.ranges_enabled:
+        range_noise = builder.AddNamedSystem("range_noise", NoisyRanges(
+            noise=noise, max_range=scenario.sonar.max_range,
+            count=len(scenario.sonar.angles_deg),
+            period=scenario.sonar.period))
+        builder.Connect(ranges, range_noise.get_input_port())
+        ranges = range_noise.get_output_port()
+    builder.Connect(estimate, planner.get_pose_input_port())
+    builder.Connect(estimate, controller.get_pose_input_port())
+    builder.Connect(ranges, planner.get_ranges_input_port())
     builder.Connect(goal.get_output_port(), planner.get_goal_input_port())
     builder.Connect(planner.get_reference_output_port(),
                     controller.get_reference_input_port())

@@ -133,14 +133,18 @@ class ControllerParams:
     10), so the along-track error is d_n by construction, not a tracking
     error, and an integral of it would only wind up."""
 
-    kp_heading: float = 5.0
+    kp_heading: float = 2.0
     """Turn rate per radian of heading error (1/s)."""
 
-    ki_heading: float = 5.0
+    ki_heading: float = 1.0
     """Integral gain on the heading error (1/s²). Along a curved boundary
     the reference direction turns steadily; the integral removes the lag a
-    proportional term alone would leave. With kp = ki = 5 the sampled loop
-    has real poles at 0.86 and 0.64 (no overshoot)."""
+    proportional term alone would leave. With kp = 2, ki = 1 the sampled
+    heading loop has a double pole at 0.9 (critically damped). Stiffer gains
+    (kp = ki = 5 was tried) made the wheel speeds chatter between ±v_max
+    in obstacle avoidance, where eq. (9)'s θ_f moves with the heading
+    itself: mean |Δω| per tick 0.22-0.45 rad/s on the paper runs, against
+    0.05-0.12 rad/s with these."""
 
 
 def wrap_angle(angle: float) -> float:

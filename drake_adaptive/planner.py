@@ -212,6 +212,22 @@ class PlannerMemory:
     """d_ro when the present obstacle avoidance began (from tracking)."""
 
 
+def clean_ranges(ranges, max_range: float) -> list[float]:
+    """Sonar readings as the rules expect them, each in [0, d_e].
+
+    **Choice (bad readings).** A reading that is NaN tells nothing: it counts
+    as no echo (d_e), as a sonar that hears nothing reports. A negative one
+    (-inf included) is clamped to 0, an echo at the body edge: the obstacle
+    is as near as can be. One beyond d_e (+inf included) is clamped to d_e,
+    no echo. The rules downstream then see only readings a sonar can give,
+    and every output stays finite."""
+    cleaned = []
+    for r in ranges:
+        r = float(r)
+        cleaned.append(max_range if r != r else min(max(r, 0.0), max_range))
+    return cleaned
+
+
 def plan_step(memory: PlannerMemory, pose, ranges, goal, *,
               params: PlannerParams, sonar: SonarParams
               ) -> tuple[PlannerMemory, tuple[float, float]]:
@@ -221,7 +237,7 @@ def plan_step(memory: PlannerMemory, pose, ranges, goal, *,
     the reference position [u_d, v_d]."""
     u, v, theta = float(pose[0]), float(pose[1]), float(pose[2])
     pose = (u, v, theta)
-    ranges = [float(r) for r in ranges]
+    ranges = clean_ranges(ranges, sonar.max_range)
     here = (u, v)
     d_ro = distance_to_object(pose, goal)
     new = PlannerMemory(mode=memory.mode, t_r=memory.t_r,
@@ -288,6 +304,10 @@ def plan_step(memory: PlannerMemory, pose, ranges, goal, *,
 
 _MODES = tuple(Mode)
 
+BAD_INPUT_PREFIX = "planner: "
+"""Starts the message with which the planner stops a run on an input it
+cannot use (a pose or goal that is not finite)."""
+
 
 class AdaptivePathPlanner(LeafSystem):
     """The adaptive path-planning scheme of Wai & Liu (section III).
@@ -306,7 +326,8 @@ class AdaptivePathPlanner(LeafSystem):
     - ``pose`` [u, v, θ] (m, m, rad): the robot's estimate of its own pose
       (odometry), world frame, θ CCW.
     - ``ranges`` [d_s1 .. d_s8] (m): sonar readings in the paper's order,
-      each in [0, d_e]; d_e means no echo. Readings outside are clipped.
+      each in [0, d_e]; d_e means no echo. Readings outside are clamped
+      into [0, d_e] and NaN counts as no echo (see :func:`clean_ranges`).
     - ``goal`` [u_o, v_o] (m): the object position.
     - ``reference`` [u_d, v_d] (m): the next desired position, d_n from the
       robot (eqs. 5 and 10); the present position during self-rotation and
@@ -318,7 +339,10 @@ class AdaptivePathPlanner(LeafSystem):
     as the controller, already see this period's reference), reading its
     inputs as they stand at that instant. Its state holds the reference, the
     mode, t_r, the running minimum of d_ro, and the self-rotation progress.
-    It never sees the obstacle map: only its ports.
+    It never sees the obstacle map: only its ports. A ``pose`` or ``goal``
+    that is not finite stops the run (the update returns
+    ``EventStatus.ReachedTermination``) with the state, and so the
+    outputs, left as they were.
     """
 
     def __init__(self, *, params: PlannerParams = None,
@@ -377,10 +401,21 @@ class AdaptivePathPlanner(LeafSystem):
                              last_theta=last_theta, d_hit=d_hit)
 
     def _update(self, context, state):
+        pose = self._pose_input.Eval(context).tolist()
+        goal = self._goal_input.Eval(context).tolist()
+        if not all(map(math.isfinite, pose + goal)):
+            # No rule can place a reference from an unknown pose (or
+            # towards an unknown object). The state (last reference and
+            # mode) is kept, so the outputs stay finite, and the run stops
+            # with the reason; ``simulate`` reports it as outcome "fault".
+            port = "pose" if not all(map(math.isfinite, pose)) else "goal"
+            values = pose if port == "pose" else goal
+            return EventStatus.ReachedTermination(
+                self, f"{BAD_INPUT_PREFIX}{port} input is not finite: "
+                f"{values}")
         memory, reference = plan_step(
-            self.memory(context), self._pose_input.Eval(context).tolist(),
-            self._ranges_input.Eval(context).tolist(),
-            self._goal_input.Eval(context).tolist(),
+            self.memory(context), pose,
+            self._ranges_input.Eval(context).tolist(), goal,
             params=self._params, sonar=self._sonar)
         discrete = state.get_mutable_discrete_state()
         discrete.set_value(self._reference_state, reference)

@@ -18,16 +18,17 @@ import dataclasses
 import os
 import typing
 
-from pydrake.common.yaml import yaml_load_typed
-
 from drake_adaptive.geometry import Obstacle
+from drake_adaptive.noise import NoiseParams
 from drake_adaptive.params import (
     ControllerParams, PlannerParams, RobotParams, SonarParams)
 
 
 class ScenarioError(ValueError):
     """A scenario file that cannot be used; the message names the file and
-    the field."""
+    the field. :func:`load_scenario` raises its subclass
+    ``validation.ScenarioValidationError``, whose ``problems`` list every
+    problem found, one line each."""
 
 
 @dataclasses.dataclass
@@ -71,25 +72,14 @@ class Scenario:
         default_factory=ControllerParams)
     """Controller parameters."""
 
+    noise: NoiseParams = dataclasses.field(default_factory=NoiseParams)
+    """Sensor and odometry noise seen by the planner; off by default."""
+
 
 def load_scenario(path: typing.Union[str, os.PathLike]) -> Scenario:
-    """Reads a scenario YAML file. Raises :class:`ScenarioError` naming the
-    file (and, where the loader tells, the field) on any problem."""
-    path = os.fspath(path)
-    try:
-        scenario = yaml_load_typed(schema=Scenario, filename=path)
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such file") from None
-    except (RuntimeError, AssertionError, TypeError, ValueError) as e:
-        raise ScenarioError(f"{path}: {e}") from None
-    if not scenario.name:
-        scenario.name = os.path.splitext(os.path.basename(path))[0]
-    if len(scenario.goal) != 2:
-        raise ScenarioError(f"{path}: goal: expected [u, v]")
-    if not scenario.starts:
-        raise ScenarioError(f"{path}: starts: at least one start is needed")
-    for k, start in enumerate(scenario.starts):
-        if len(start) != 3:
-            raise ScenarioError(
-                f"{path}: starts[{k}]: expected [u, v, theta]")
-    return scenario
+    """Reads a scenario YAML file and checks it (see
+    :mod:`drake_adaptive.validation`). Raises
+    ``validation.ScenarioValidationError`` (a :class:`ScenarioError`) naming
+    the file, the field and what is wrong for every problem found."""
+    from drake_adaptive.validation import load_and_validate
+    return load_and_validate(path)

@@ -11,9 +11,13 @@ from pydrake.systems.framework import EventStatus
 from drake_adaptive.diagram import build_diagram
 from drake_adaptive.geometry import ObstacleField
 from drake_adaptive.mode import Mode
+from drake_adaptive.params import wrap_angle
+from drake_adaptive.planner import BAD_INPUT_PREFIX
 from drake_adaptive.scenario import Scenario
 
-OUTCOMES = ("reached", "collision", "timeout", "stuck")
+OUTCOMES = ("reached", "collision", "timeout", "stuck", "fault")
+"""``fault``: a system stopped the run on an input it cannot use (the
+planner on a pose that is not finite); the reason names it."""
 
 
 @dataclasses.dataclass
@@ -61,14 +65,39 @@ class SimulationResult:
 
 @dataclasses.dataclass
 class StuckRule:
-    """When a run is judged ``stuck``: the best distance to the object has
-    not improved by ``progress`` (m) for ``window`` (s) of simulated time.
-    Wall following around a large obstacle moves away from the object for a
-    while, so the window is long compared with one obstacle's perimeter at
-    d_n/Δt = 0.04 m/s."""
+    """When a run is judged ``stuck``, by the first of three rules:
+
+    - *loop*: the robot is back at a pose it held at least ``loop_after``
+      (s) earlier — within ``loop_distance`` (m) and ``loop_heading_deg``,
+      in the same mode — and its best distance to the object has not
+      improved by ``progress`` since. The planner's memory is then what it
+      was, so it would go round the same loop again. A robot that stands
+      still (in one mode) that long is caught too.
+    - *spin*: one self-rotation turns more than ``spin_turns`` full turns
+      (plus ``spin_margin_deg``) without finding an obstacle.
+    - *no progress*: the best distance has not improved by ``progress`` for
+      ``window`` (s). Wall following around a large obstacle moves away
+      from the object for a while, so the window is long compared with one
+      obstacle's perimeter at d_n/Δt = 0.04 m/s; the loop rule usually
+      decides well before it.
+
+    One self-rotation turn at v_c = 0.04 m/s takes 2πb/v_c ≈ 26 s, so
+    ``loop_after`` is above that: a robot that turns once and leaves is not
+    stuck."""
 
     window: float = 400.0
     progress: float = 0.01
+    loop_after: float = 60.0
+    loop_distance: float = 0.03
+    loop_heading_deg: float = 10.0
+    loop_sample: float = 0.5
+    """Poses are remembered every this many seconds (s): at d_n/Δt the
+    robot moves 2 cm in 0.5 s, well inside ``loop_distance``."""
+    spin_turns: float = 1.0
+    spin_margin_deg: float = 30.0
+
+
+_ROTATION_MODES = (int(Mode.SELF_ROTATION_CW), int(Mode.SELF_ROTATION_CCW))
 
 
 class _Judge:
@@ -96,6 +125,12 @@ class _Judge:
         self._judged = 0
         self._best = math.inf
         self._best_time = 0.0
+        self._visits = {}
+        self._next_visit = 0.0
+        self._spin_from = None
+        self._last_theta = None
+        self._heading_cells = max(1, int(2.0 * math.pi / math.radians(
+            stuck.loop_heading_deg)))
         self.min_clearance = math.inf
         self.outcome = None
         self.reason = ""
@@ -123,6 +158,7 @@ class _Judge:
         if not len(times):
             return False
         points = pose_log.data()[:2, start:].T
+        thetas = pose_log.data()[2, start:]
         modes = mode_log.data()[0, start:]
         self._judged += len(times)
         # Earliest decision among the new samples, by kind.
@@ -138,15 +174,19 @@ class _Judge:
                 decisions.append((k, "collision", "robot body hit an "
                                   "obstacle " + self._where(times[k],
                                                             points[k])))
+        distances = np.hypot(points[:, 0] - self._goal[0],
+                             points[:, 1] - self._goal[1])
         reached = np.flatnonzero(modes == int(Mode.GOAL_REACHED))
         if len(reached):
             k = reached[0]
+            # With odometry drift the planner's "reached" is its own belief;
+            # the true distance says how far off it was.
             decisions.append((k, "reached", "object reached " + self._where(
-                times[k], points[k])))
-        distances = np.hypot(points[:, 0] - self._goal[0],
-                             points[:, 1] - self._goal[1])
-        for k, (t, d_ro) in enumerate(zip(times.tolist(),
-                                          distances.tolist())):
+                times[k], points[k]) + f", true distance to it "
+                f"{distances[k]:.3f} m"))
+        for k, (t, d_ro, theta, mode) in enumerate(zip(
+                times.tolist(), distances.tolist(), thetas.tolist(),
+                modes.tolist())):
             if d_ro < self._best - self._stuck.progress:
                 self._best, self._best_time = d_ro, t
             elif t - self._best_time > self._stuck.window:
@@ -155,11 +195,71 @@ class _Judge:
                     f"{self._stuck.window:g} s {self._where(t, points[k])}; "
                     f"closest was {self._best:.3f} m")))
                 break
+            why = self._spinning(t, theta, int(mode))
+            if why is None and t >= self._next_visit:
+                self._next_visit = t + self._stuck.loop_sample
+                why = self._looping(t, points[k], theta, int(mode))
+            if why is not None:
+                decisions.append((k, "stuck", why + " " + self._where(
+                    t, points[k]) + f"; closest was {self._best:.3f} m"))
+                break
         if not decisions:
             return False
         k, self.outcome, self.reason = min(decisions, key=lambda d: d[0])
         self.end_time = float(times[k])
         return True
+
+    def _spinning(self, t, theta, mode):
+        """The spin rule on one sample (see :class:`StuckRule`)."""
+        last, self._last_theta = self._last_theta, theta
+        if mode not in _ROTATION_MODES:
+            self._spin_from = None
+            return None
+        if self._spin_from is None:
+            # The mode of a sample drove the robot into it: the turn began
+            # at the previous pose.
+            self._spin_from = (t, theta if last is None else last)
+            return None
+        turned = abs(theta - self._spin_from[1])
+        limit = 2.0 * math.pi * self._stuck.spin_turns + math.radians(
+            self._stuck.spin_margin_deg)
+        if turned <= limit:
+            return None
+        return (f"spinning in self-rotation: turned "
+                f"{math.degrees(turned):.0f}° since t = "
+                f"{self._spin_from[0]:.1f} s without finding the obstacle")
+
+    def _looping(self, t, point, theta, mode):
+        """The loop rule on one (remembered) sample; see :class:`StuckRule`.
+        Poses are kept in a grid of cells loop_distance x loop_heading, so a
+        look-up reads the 27 cells around the pose."""
+        rule = self._stuck
+        cell = rule.loop_distance
+        heading = theta % (2.0 * math.pi)
+        hcell = 2.0 * math.pi / self._heading_cells
+        iu, iv = int(math.floor(point[0] / cell)), int(
+            math.floor(point[1] / cell))
+        ih = int(heading / hcell) % self._heading_cells
+        tolerance = math.radians(rule.loop_heading_deg)
+        for du in (-1, 0, 1):
+            for dv in (-1, 0, 1):
+                for dh in (-1, 0, 1):
+                    key = (iu + du, iv + dv,
+                           (ih + dh) % self._heading_cells, mode)
+                    for t0, best0, u0, v0, h0 in self._visits.get(key, ()):
+                        if (t - t0 >= rule.loop_after
+                                and self._best > best0 - rule.progress
+                                and math.hypot(point[0] - u0, point[1] - v0)
+                                <= rule.loop_distance
+                                and abs(wrap_angle(heading - h0))
+                                <= tolerance):
+                            return (f"going round a loop: back at the pose "
+                                    f"held at t = {t0:.1f} s ({t - t0:.0f} s "
+                                    "earlier), no closer to the object "
+                                    "since,")
+        self._visits.setdefault((iu, iv, ih, mode), []).append(
+            (t, self._best, float(point[0]), float(point[1]), heading))
+        return None
 
 
 def simulate(scenario: Scenario, start_index: int = 0, *,
@@ -176,11 +276,16 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     simulator.set_monitor(judge)
     wall_start = time.perf_counter()
     simulator.Initialize()
-    simulator.AdvanceTo(t_max)
+    status = simulator.AdvanceTo(t_max)
     context = simulator.get_context()
     if judge.outcome is None:
         judge.check(context)
     wall_time = time.perf_counter() - wall_start
+    if judge.outcome is None and status.message().startswith(
+            BAD_INPUT_PREFIX):
+        judge.outcome, judge.end_time = "fault", context.get_time()
+        judge.reason = (f"{status.message()} at t = "
+                        f"{context.get_time():.1f} s")
     if judge.outcome is None:
         judge.outcome, judge.end_time = "timeout", context.get_time()
         judge.reason = f"t_max = {t_max:g} s passed"

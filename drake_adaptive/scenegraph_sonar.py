@@ -1,0 +1,178 @@
+"""The ring of eight sonars, sensing the proximity geometry of a SceneGraph."""
+
+import math
+import typing
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.geometry import QueryObject
+from pydrake.systems.framework import LeafSystem
+
+from drake_adaptive.params import SonarParams
+from drake_adaptive.sonar import SonarGeometry
+
+SONAR_HEIGHT = 0.15
+"""Height (m) above the floor z = 0 of the plane the beams sweep."""
+
+
+class SceneGraphSonarRing(LeafSystem):
+    """Eight sonars sampled periodically against a SceneGraph's geometry.
+
+    .. pydrake_system::
+
+        name: SceneGraphSonarRing
+        input_ports:
+        - pose
+        - query_object
+        output_ports:
+        - ranges
+
+    - ``pose`` [u, v, θ] (m, m, rad) of the robot's point P, world frame.
+    - ``query_object``: SceneGraph's ``query`` output.
+    - ``ranges`` [d_s1 .. d_s8] (m), exactly as :class:`SonarRing`'s: the
+      paper's sensor order, the nearest echo in each beam's cone measured
+      from the body edge, ``max_range`` (d_e) when nothing is within d_e.
+
+    The rays are :class:`SonarGeometry`'s (the same as SonarRing's), laid
+    in the horizontal plane z = ``height``. Anything with a proximity role
+    echoes — boxes, cylinders, spheres, capsules, ellipsoids, convex meshes,
+    half spaces, other robots — except ``excluded_geometries`` (the ring's
+    own body, so that rays leaving its edge do not see it).
+
+    Each ray is sphere traced: from its origin it steps by the signed
+    distance to the nearest geometry (``ComputeSignedDistanceToPoint``,
+    culled to what could still be hit within d_e) until
+
+    - that distance is below ``tolerance``: an echo at the distance
+      travelled (a start inside a geometry reads 0);
+    - nothing is within the rest of the range, or d_e is reached: no echo;
+    - ``max_iterations`` steps were taken: an echo at the distance
+      travelled, a lower bound of the true range.
+
+    So a reading is never beyond the true range, and the surface lies
+    within ``tolerance`` of the reported point. At normal incidence the
+    error is below ``tolerance``; at an incidence β from the surface it is
+    below ``tolerance`` / sin β, and a *grazing* ray — one passing within
+    ``tolerance`` of a surface without meeting it, or running alongside one
+    so that the iteration cap ends it — reads an echo there (a real
+    sonar's cone would echo too). The beam is the minimum of its rays.
+
+    The ring samples once per ``sonar.period`` and at initialization, with
+    a discrete update (the output is state, so it does not feed through
+    from the query object and no algebraic loop forms through SceneGraph).
+    """
+
+    def __init__(self, *, sonar: SonarParams = None,
+                 excluded_geometries: typing.Iterable = (),
+                 height: float = SONAR_HEIGHT, tolerance: float = 1e-5,
+                 max_iterations: int = 64):
+        super().__init__()
+        self._sonar = sonar or SonarParams()
+        self._geometry = SonarGeometry(self._sonar)
+        self._excluded = set(excluded_geometries)
+        self._height = float(height)
+        self._tolerance = float(tolerance)
+        self._max_iterations = int(max_iterations)
+        self._reach = self._sonar.mount_radius + self._sonar.max_range
+        g = self._geometry
+        self._rays = list(zip(g.origin_x.tolist(), g.origin_y.tolist(),
+                              g.dir_x.tolist(), g.dir_y.tolist()))
+        count = len(self._sonar.angles_deg)
+        self._no_echo = np.full(count, float(self._sonar.max_range))
+        self._pose_input = self.DeclareVectorInputPort("pose", 3)
+        self._query_input = self.DeclareAbstractInputPort(
+            "query_object", AbstractValue.Make(QueryObject()))
+        self._ranges_state = self.DeclareDiscreteState(self._no_echo.copy())
+        self._ranges_output = self.DeclareStateOutputPort(
+            "ranges", self._ranges_state)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=self._sonar.period, offset_sec=0.0,
+            update=self._sample)
+        self.DeclareInitializationDiscreteUpdateEvent(update=self._sample)
+
+    @property
+    def sonar(self) -> SonarParams:
+        return self._sonar
+
+    @property
+    def tolerance(self) -> float:
+        return self._tolerance
+
+    @property
+    def max_iterations(self) -> int:
+        return self._max_iterations
+
+    def get_pose_input_port(self):
+        return self._pose_input
+
+    def get_query_object_input_port(self):
+        return self._query_input
+
+    def get_ranges_output_port(self):
+        return self._ranges_output
+
+    def exclude_geometries(self, ids: typing.Iterable) -> None:
+        """Adds geometries the ring does not sense (e.g. a body registered
+        after the ring was made). Call before simulating."""
+        self._excluded.update(ids)
+
+    def measure(self, query_object: QueryObject, pose) -> np.ndarray:
+        """The ranges the ring reads at ``pose`` in the scene of
+        ``query_object``."""
+        u, v, theta = float(pose[0]), float(pose[1]), float(pose[2])
+        z = self._height
+        # One culled query at P: in open space every beam is d_e at once.
+        if not self._near(query_object, np.array([u, v, z]), self._reach):
+            return self._no_echo.copy()
+        c, s = math.cos(theta), math.sin(theta)
+        max_range = self._sonar.max_range
+        ray_ranges = np.empty(len(self._rays))
+        first = {}
+        for k, (ox, oy, dx, dy) in enumerate(self._rays):
+            x0, y0 = u + c * ox - s * oy, v + s * ox + c * oy
+            ux, uy = c * dx - s * dy, s * dx + c * dy
+            # The rays of one beam share their origin, hence the first query.
+            key = (ox, oy)
+            if key not in first:
+                first[key] = self._near(
+                    query_object, np.array([x0, y0, z]), max_range)
+            ray_ranges[k] = self._trace(query_object, x0, y0, ux, uy,
+                                        first[key])
+        return self._geometry.beam_ranges(ray_ranges)
+
+    def _near(self, query_object, point, threshold) -> list:
+        """(signed distance, unit gradient) of each sensed geometry within
+        ``threshold`` of ``point``."""
+        return [(result.distance, result.grad_W)
+                for result in query_object.ComputeSignedDistanceToPoint(
+                    point, threshold)
+                if result.id_G not in self._excluded]
+
+    def _trace(self, query_object, x0, y0, ux, uy, near) -> float:
+        max_range, tol = self._sonar.max_range, self._tolerance
+        t = 0.0
+        point = np.array([x0, y0, self._height])
+        for _ in range(self._max_iterations):
+            if not near:
+                return max_range  # nothing within the rest of the range
+            step = math.inf
+            for d, grad in near:
+                if d < tol:
+                    return t
+                # Every shape SceneGraph measures points against is convex,
+                # so it lies behind the plane through its nearest point
+                # normal to the gradient: the ray cannot meet it before
+                # that plane (never, when running parallel or away).
+                closing = -(grad[0] * ux + grad[1] * uy)
+                if closing * max_range > d:
+                    step = min(step, d / closing)
+            t += step
+            if t >= max_range:
+                return max_range
+            point[0], point[1] = x0 + t * ux, y0 + t * uy
+            near = self._near(query_object, point, max_range - t + tol)
+        return t
+
+    def _sample(self, context, discrete_state):
+        discrete_state.set_value(self._ranges_state, self.measure(
+            self._query_input.Eval(context), self._pose_input.Eval(context)))

@@ -1,0 +1,288 @@
+"""Paper worlds (and any user's) as static geometry in a MultibodyPlant.
+
+A scenario's planar obstacles become prisms standing on the floor z = 0,
+``height`` tall, welded to the world body with collision (proximity) and
+visual (illustration) roles:
+
+- a ``!Box``, or a ``!Polygon`` that is a rectangle, is a ``Box``;
+- a ``!Circle`` is a ``Cylinder``;
+- a convex ``!Polygon`` is a ``Convex`` prism, from an OBJ made in memory;
+- a non-convex ``!Polygon`` is cut into convex pieces (ear clipping, then
+  merging neighbours while the union stays convex), one ``Convex`` each.
+
+The same worlds can be written as SDFormat (:func:`write_sdf`, convex pieces
+as OBJ files beside the ``.sdf``) and read back (:func:`add_sdf_world`).
+Nothing here registers a floor for proximity: the sonar's rays run
+parallel to it and would only slow the sphere tracing down.
+"""
+
+import dataclasses
+import math
+import os
+import typing
+
+import numpy as np
+from pydrake.common import MemoryFile
+from pydrake.geometry import (
+    Box as BoxShape, Convex, Cylinder, InMemoryMesh, Shape)
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import (
+    AddMultibodyPlantSceneGraph, CoulombFriction, MultibodyPlant)
+
+from drake_adaptive.geometry import Box, Circle, Obstacle, Polygon
+from drake_adaptive.scenario import Scenario
+
+OBSTACLE_HEIGHT = 0.5
+"""Height (m) of the obstacle prisms; the sonar plane lies inside it."""
+
+OBSTACLE_COLOR = (0.55, 0.45, 0.35, 1.0)
+"""RGBA of the obstacles in visualizers."""
+
+
+@dataclasses.dataclass
+class Piece:
+    """One convex solid of an obstacle: a Drake shape, its pose in the
+    world, and (for a ``Convex``) the OBJ text it was made from."""
+
+    shape: Shape
+    pose: RigidTransform
+    obj: str = ""
+
+
+def _signed_area(points: np.ndarray) -> float:
+    x, y = points[:, 0], points[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def _cross(o, a, b) -> float:
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def _is_convex(points: np.ndarray, eps: float = 1e-12) -> bool:
+    """For a counterclockwise polygon: no clockwise turn at any vertex."""
+    n = len(points)
+    return all(_cross(points[k - 1], points[k], points[(k + 1) % n]) >= -eps
+               for k in range(n))
+
+
+def _rectangle(points: np.ndarray):
+    """(center, size, angle) if the counterclockwise ``points`` are a
+    rectangle, else None."""
+    if len(points) != 4:
+        return None
+    edges = np.roll(points, -1, axis=0) - points
+    lengths = np.hypot(edges[:, 0], edges[:, 1])
+    for k in range(4):
+        a, b = edges[k], edges[(k + 1) % 4]
+        if abs(float(np.dot(a, b))) > 1e-9 * lengths[k] * lengths[
+                (k + 1) % 4]:
+            return None
+    return (points.mean(axis=0), (lengths[0], lengths[1]),
+            math.atan2(edges[0, 1], edges[0, 0]))
+
+
+def _triangulate(points: np.ndarray) -> list[list[int]]:
+    """Ear clipping of a simple counterclockwise polygon: vertex indices of
+    the triangles."""
+    remaining = list(range(len(points)))
+    triangles = []
+    while len(remaining) > 3:
+        for k in range(len(remaining)):
+            i, j, l = (remaining[k - 1], remaining[k],
+                       remaining[(k + 1) % len(remaining)])
+            a, b, c = points[i], points[j], points[l]
+            if _cross(a, b, c) <= 1e-12:
+                continue  # reflex or flat: not an ear
+            others = [points[m] for m in remaining if m not in (i, j, l)]
+            if any(_cross(a, b, p) >= 0 and _cross(b, c, p) >= 0
+                   and _cross(c, a, p) >= 0 for p in others):
+                continue
+            triangles.append([i, j, l])
+            remaining.pop(k)
+            break
+        else:
+            raise ValueError("polygon is not simple; cannot triangulate it")
+    triangles.append(remaining)
+    return triangles
+
+
+def _merge(a: list[int], b: list[int]):
+    """The union of two counterclockwise index cycles that share exactly one
+    edge, or None."""
+    for k in range(len(a)):
+        i, j = a[k], a[(k + 1) % len(a)]
+        if j in b and b[(b.index(j) + 1) % len(b)] == i:
+            # a runs i -> j; b runs j -> i. Splice b's path between them.
+            start = b.index(i)
+            path = [b[(start + m) % len(b)] for m in range(1, len(b) - 1)]
+            return a[:k + 1] + path + a[k + 1:]
+    return None
+
+
+def convex_pieces(vertices) -> list[np.ndarray]:
+    """A simple polygon as convex polygons (counterclockwise vertex
+    arrays) whose union it is: itself when convex, otherwise its
+    triangles merged greedily while each union stays convex."""
+    points = np.asarray(vertices, dtype=float)
+    if _signed_area(points) < 0.0:
+        points = points[::-1]
+    if _is_convex(points):
+        return [points]
+    pieces = _triangulate(points)
+    merged = True
+    while merged:
+        merged = False
+        for p in range(len(pieces)):
+            for q in range(p + 1, len(pieces)):
+                union = _merge(pieces[p], pieces[q])
+                if union is not None and _is_convex(points[union]):
+                    pieces[p] = union
+                    pieces.pop(q)
+                    merged = True
+                    break
+            if merged:
+                break
+    return [points[piece] for piece in pieces]
+
+
+def prism_obj(points: np.ndarray, height: float) -> str:
+    """OBJ text of the prism over the counterclockwise polygon ``points``
+    from z = 0 to ``height``, outward-facing."""
+    n = len(points)
+    lines = [f"v {x:.9g} {y:.9g} {z:.9g}" for z in (0.0, height)
+             for x, y in points]
+    lines.append("f " + " ".join(str(k + 1) for k in reversed(range(n))))
+    lines.append("f " + " ".join(str(n + k + 1) for k in range(n)))
+    for k in range(n):
+        m = (k + 1) % n
+        lines.append(f"f {k + 1} {m + 1} {n + m + 1} {n + k + 1}")
+    return "\n".join(lines) + "\n"
+
+
+def _box_piece(center, size, angle, height) -> Piece:
+    return Piece(BoxShape(float(size[0]), float(size[1]), height),
+                 RigidTransform(RollPitchYaw(0.0, 0.0, float(angle)),
+                                [center[0], center[1], height / 2.0]))
+
+
+def obstacle_pieces(obstacle: Obstacle, *, height: float = OBSTACLE_HEIGHT,
+                    name: str = "obstacle") -> list[Piece]:
+    """The convex solids that stand for one planar obstacle."""
+    if isinstance(obstacle, Box):
+        return [_box_piece(obstacle.center, obstacle.size, obstacle.angle,
+                           height)]
+    if isinstance(obstacle, Circle):
+        return [Piece(Cylinder(float(obstacle.radius), height),
+                      RigidTransform([obstacle.center[0], obstacle.center[1],
+                                      height / 2.0]))]
+    if not isinstance(obstacle, Polygon):
+        raise TypeError(f"not an obstacle: {obstacle!r}")
+    points = np.asarray(obstacle.vertices, dtype=float)
+    if _signed_area(points) < 0.0:
+        points = points[::-1]
+    rectangle = _rectangle(points)
+    if rectangle is not None:
+        return [_box_piece(*rectangle, height)]
+    pieces = []
+    for k, convex in enumerate(convex_pieces(points)):
+        obj = prism_obj(convex, height)
+        mesh = InMemoryMesh(mesh_file=MemoryFile(obj, ".obj", f"{name}_{k}"))
+        pieces.append(Piece(Convex(mesh), RigidTransform(), obj))
+    return pieces
+
+
+def add_obstacles(plant: MultibodyPlant, obstacles: typing.Sequence[Obstacle],
+                  *, height: float = OBSTACLE_HEIGHT, prefix: str = "obstacle"
+                  ) -> list:
+    """Welds ``obstacles`` to ``plant``'s world body with collision and
+    visual geometry. Call before ``plant.Finalize()``. Returns the
+    collision GeometryIds."""
+    body = plant.world_body()
+    friction = CoulombFriction(0.5, 0.5)
+    ids = []
+    for k, obstacle in enumerate(obstacles):
+        for j, piece in enumerate(obstacle_pieces(
+                obstacle, height=height, name=f"{prefix}_{k}")):
+            name = f"{prefix}_{k}_{j}"
+            ids.append(plant.RegisterCollisionGeometry(
+                body, piece.pose, piece.shape, name, friction))
+            plant.RegisterVisualGeometry(
+                body, piece.pose, piece.shape, name + "_visual",
+                np.asarray(OBSTACLE_COLOR))
+    return ids
+
+
+def add_scenario_world(builder, scenario: Scenario, *,
+                       height: float = OBSTACLE_HEIGHT):
+    """A finalized MultibodyPlant (continuous, nothing but the world body)
+    and its SceneGraph in ``builder``, holding ``scenario``'s obstacles.
+    Returns (plant, scene_graph)."""
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
+    plant.set_name("world_plant")
+    add_obstacles(plant, scenario.obstacles, height=height)
+    plant.Finalize()
+    return plant, scene_graph
+
+
+def add_sdf_world(builder, path: typing.Union[str, os.PathLike]):
+    """A finalized MultibodyPlant and its SceneGraph in ``builder`` with the
+    models of the SDFormat (or URDF, MJCF) file at ``path``; their
+    collision geometry is what a SceneGraphSonarRing senses. Returns
+    (plant, scene_graph)."""
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
+    plant.set_name("world_plant")
+    Parser(plant).AddModels(os.fspath(path))
+    plant.Finalize()
+    return plant, scene_graph
+
+
+def write_sdf(obstacles: typing.Sequence[Obstacle],
+              path: typing.Union[str, os.PathLike], *,
+              model_name: str = "obstacles",
+              height: float = OBSTACLE_HEIGHT) -> str:
+    """Writes ``obstacles`` as one static SDFormat model; convex pieces go to
+    ``<stem>_<k>_<j>.obj`` beside it. Returns the path written."""
+    path = os.fspath(path)
+    folder, stem = os.path.dirname(path), os.path.splitext(
+        os.path.basename(path))[0]
+    color = " ".join(f"{c:g}" for c in OBSTACLE_COLOR)
+    links = []
+    for k, obstacle in enumerate(obstacles):
+        for j, piece in enumerate(obstacle_pieces(obstacle, height=height)):
+            name = f"{model_name}_{k}_{j}"
+            if piece.obj:
+                mesh_file = f"{stem}_{k}_{j}.obj"
+                with open(os.path.join(folder, mesh_file), "w") as f:
+                    f.write(piece.obj)
+                geometry = (f"<mesh><uri>{mesh_file}</uri>"
+                            "<drake:declare_convex/></mesh>")
+            elif isinstance(piece.shape, BoxShape):
+                s = piece.shape
+                geometry = (f"<box><size>{s.width():.9g} {s.depth():.9g} "
+                            f"{s.height():.9g}</size></box>")
+            else:
+                s = piece.shape
+                geometry = (f"<cylinder><radius>{s.radius():.9g}</radius>"
+                            f"<length>{s.length():.9g}</length></cylinder>")
+            xyz = piece.pose.translation()
+            yaw = RollPitchYaw(piece.pose.rotation()).yaw_angle()
+            pose = f"{xyz[0]:.9g} {xyz[1]:.9g} {xyz[2]:.9g} 0 0 {yaw:.9g}"
+            links.append(f"""    <link name="{name}">
+      <pose>{pose}</pose>
+      <collision name="collision"><geometry>{geometry}</geometry></collision>
+      <visual name="visual"><geometry>{geometry}</geometry>
+        <material><diffuse>{color}</diffuse></material></visual>
+    </link>""")
+    text = f"""<?xml version="1.0"?>
+<!-- Written by drake_adaptive.world.write_sdf. -->
+<sdf version="1.9" xmlns:drake="http://drake.mit.edu">
+  <model name="{model_name}">
+    <static>true</static>
+{chr(10).join(links)}
+  </model>
+</sdf>
+"""
+    with open(path, "w") as f:
+        f.write(text)
+    return path

@@ -1,0 +1,74 @@
+"""The assembled diagram: names, ports, and the planner's view of the world."""
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from drake_adaptive import (
+    AdaptivePathPlanner, ControllerParams, DifferentialDrivePlant,
+    PIController, PlannerParams, RobotParams, Scenario, SonarParams,
+    SonarRing, build_diagram, load_scenario, simulate)
+
+from conftest import SCENARIOS
+
+
+def test_every_system_builds_with_no_arguments():
+    for system in (DifferentialDrivePlant(), SonarRing(),
+                   AdaptivePathPlanner(), PIController()):
+        system.CreateDefaultContext()
+
+
+def test_build_diagram_names_its_parts():
+    diagram = build_diagram(load_scenario(SCENARIOS / "fig7_four_squares.yaml"))
+    for name in ("plant", "sonar", "planner", "controller", "goal",
+                 "pose_log", "mode_log", "ranges_log", "wheel_log"):
+        diagram.GetSubsystemByName(name)
+    for port in ("pose", "mode", "ranges", "reference", "wheel_velocities"):
+        assert diagram.HasOutputPort(port)
+
+
+def test_planner_sees_only_its_ports():
+    planner = AdaptivePathPlanner()
+    inputs = [planner.get_input_port(i).get_name()
+              for i in range(planner.num_input_ports())]
+    outputs = [planner.get_output_port(i).get_name()
+               for i in range(planner.num_output_ports())]
+    assert inputs == ["pose", "ranges", "goal"]
+    assert outputs == ["reference", "mode"]
+
+
+def test_start_index_picks_the_initial_pose():
+    scenario = load_scenario(SCENARIOS / "fig7_four_squares.yaml")
+    diagram = build_diagram(scenario, start_index=2)
+    context = diagram.CreateDefaultContext()
+    np.testing.assert_allclose(
+        diagram.GetOutputPort("pose").Eval(context), scenario.starts[2])
+
+
+def test_goal_is_an_input_the_caller_may_drive():
+    # The same world with the object moved: the run ends at the new goal.
+    scenario = Scenario(name="open", goal=[1.0, 0.5],
+                        starts=[[0.0, 0.0, 0.0]], obstacles=[], t_max=200.0)
+    result = simulate(scenario)
+    assert result.outcome == "reached"
+    assert np.hypot(result.end_pose[0] - 1.0, result.end_pose[1] - 0.5) \
+        <= scenario.planner.goal_tolerance
+    # An open world: pure motion tracking, d_n per period at 0.04 m/s.
+    assert result.sim_time == __import__("pytest").approx(
+        (np.hypot(1.0, 0.5) - 0.05) / 0.04, rel=0.1)
+
+
+def test_parameters_from_the_scenario_reach_the_systems():
+    scenario = Scenario(name="p", goal=[1.0, 0.0], starts=[[0, 0, 0]],
+                        robot=RobotParams(v_max=0.3),
+                        sonar=SonarParams(max_range=0.5),
+                        planner=PlannerParams(d_n=0.008),
+                        controller=ControllerParams(kp_heading=4.0))
+    diagram = build_diagram(scenario)
+    assert diagram.GetSubsystemByName("planner").params.d_n == 0.008
+    assert diagram.GetSubsystemByName("sonar").sonar.max_range == 0.5
+    assert diagram.GetSubsystemByName("plant").robot.v_max == 0.3
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(1.0)
+    pose = diagram.GetOutputPort("pose").Eval(simulator.get_context())
+    # d_n = 8 mm per 0.1 s: about 8 cm/s once under way.
+    assert 0.05 < pose[0] < 0.09

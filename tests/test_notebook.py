@@ -1,0 +1,41 @@
+"""The tour notebook runs top to bottom, and is committed without outputs."""
+
+import os
+
+import nbformat
+import pytest
+
+from conftest import ROOT
+
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_notebook_is_committed_without_outputs(path):
+    notebook = nbformat.read(path, as_version=4)
+    for cell in notebook.cells:
+        if cell.cell_type == "code":
+            assert not cell.outputs and cell.execution_count is None, (
+                f"{path.name}: clear the outputs before committing")
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_notebook_runs(path, tmp_path, monkeypatch):
+    from nbclient import NotebookClient
+    # Short runs; deprecations are errors, as in `make test`.
+    monkeypatch.setenv("DRAKE_ADAPTIVE_QUICK", "1")
+    monkeypatch.setenv("DRAKE_DEPRECATION_RUNTIME_SEVERITY", "error")
+    monkeypatch.setenv("DRAKE_ADAPTIVE_OUT", str(tmp_path))
+    monkeypatch.setenv("MPLBACKEND", "module://matplotlib_inline.backend_inline")
+    notebook = nbformat.read(path, as_version=4)
+    # Runs in a scratch folder, and writes its graph and replay there.
+    client = NotebookClient(notebook, timeout=300, kernel_name="python3",
+                            resources={"metadata": {"path": str(tmp_path)}})
+    client.execute()  # raises CellExecutionError naming the failing cell
+    assert (tmp_path / "fig9_replay.html").stat().st_size > 1_000_000
+
+
+def test_quick_flag_is_read_by_the_notebook():
+    # The flag the test sets must be the one the notebook reads.
+    text = (ROOT / "notebooks" / "tour.ipynb").read_text()
+    assert 'os.environ.get(\\"DRAKE_ADAPTIVE_QUICK\\") == \\"1\\"' in text

@@ -1,0 +1,100 @@
+"""The paper's seven runs end to end (section IV), and the CLI around them."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import drake_adaptive
+from drake_adaptive import Mode, load_scenario, simulate
+
+from conftest import PAPER, SCENARIOS
+
+RUNS = [(name, k) for name in PAPER
+        for k in range(len(load_scenario(SCENARIOS / f"{name}.yaml").starts))]
+
+
+def test_the_paper_has_seven_runs():
+    assert len(RUNS) == 3 + 2 + 1 + 1
+
+
+@pytest.mark.parametrize("name, start", RUNS)
+def test_paper_run_reaches_the_object_safely(name, start):
+    scenario = load_scenario(SCENARIOS / f"{name}.yaml")
+    result = simulate(scenario, start)
+    assert result.outcome == "reached", result.reason
+    assert result.min_clearance > 0.0
+    assert result.sim_time < scenario.t_max
+    end = result.poses[-1]
+    assert np.hypot(end[0] - scenario.goal[0], end[1] - scenario.goal[1]) \
+        <= scenario.planner.goal_tolerance + 1e-9
+    # The logs cover the run, one sample per planner period.
+    assert len(result.times) == len(result.poses) == len(result.modes)
+    assert np.all(np.diff(result.times) == pytest.approx(0.1))
+    assert result.modes[-1] == Mode.GOAL_REACHED
+    # Every mode the paper describes is exercised on the way, and the
+    # wheels never exceed v_max.
+    assert Mode.OBSTACLE_AVOIDANCE in result.modes
+    assert np.abs(result.wheel_velocities).max() <= scenario.robot.v_max
+
+
+def test_fig8_first_start_meets_the_obstacle_in_front_and_turns_right():
+    # Section IV: from (3, 1) the robot tracks to "a", meets an obstacle at
+    # the direct front, turns right in avoidance, then tracks from "b".
+    scenario = load_scenario(SCENARIOS / "fig8_u_shapes.yaml")
+    result = simulate(scenario, 0)
+    modes = result.modes
+    first_avoid = int(np.argmax(modes == Mode.OBSTACLE_AVOIDANCE))
+    assert np.all(modes[:first_avoid] == Mode.MOTION_TRACKING)
+    heading_before = result.poses[first_avoid, 2]
+    heading_after = result.poses[first_avoid + 20, 2]
+    assert heading_after < heading_before  # clockwise: a right turn
+    assert modes[-2] == Mode.MOTION_TRACKING  # it finishes by tracking
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "drake_adaptive.cli",
+                           *args], capture_output=True, text=True)
+
+
+def test_cli_json_lines_have_the_documented_fields():
+    done = _cli("simulate", str(SCENARIOS / "fig10_mixed_shapes.yaml"),
+                "--start", "0", "--json", "--quiet")
+    assert done.returncode == 0, done.stderr
+    rows = [json.loads(line) for line in done.stdout.splitlines()]
+    assert len(rows) == 1
+    for key in ("scenario", "start_index", "start", "goal", "outcome",
+                "sim_time", "path_length", "min_clearance", "ticks",
+                "wall_time"):
+        assert key in rows[0]
+    assert rows[0]["outcome"] == "reached"
+
+
+def test_cli_exit_status_1_when_a_run_does_not_reach(tmp_path):
+    scenario = tmp_path / "short.yaml"
+    scenario.write_text((SCENARIOS / "fig10_mixed_shapes.yaml").read_text())
+    done = _cli("simulate", str(scenario), "--t-max", "5", "--quiet")
+    assert done.returncode == 1
+    assert "timeout" in done.stdout
+
+
+def test_cli_exit_status_2_names_the_bad_input(tmp_path):
+    missing = _cli("simulate", str(tmp_path / "nope.yaml"))
+    assert missing.returncode == 2
+    assert "nope.yaml" in missing.stderr
+    assert "Traceback" not in missing.stderr
+    assert len(missing.stderr.strip().splitlines()) == 1
+    start = _cli("simulate", str(SCENARIOS / "fig10_mixed_shapes.yaml"),
+                 "--start", "7")
+    assert start.returncode == 2
+    assert "--start 7" in start.stderr
+
+
+def test_package_exports():
+    for name in ("DifferentialDrivePlant", "SonarRing", "AdaptivePathPlanner",
+                 "PIController", "Mode", "RobotParams", "SonarParams",
+                 "PlannerParams", "ControllerParams", "load_scenario",
+                 "build_diagram", "simulate"):
+        assert hasattr(drake_adaptive, name), name

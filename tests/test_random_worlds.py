@@ -1,0 +1,95 @@
+"""Seeded random worlds, and the safety property on a few hundred of them:
+no collision, and every run ends with an outcome of its own."""
+
+import math
+import os
+
+import pytest
+
+from drake_adaptive.cli import main
+from drake_adaptive.geometry import Box, Circle, ObstacleField, Polygon
+from drake_adaptive.montecarlo import ERROR, run_worlds
+from drake_adaptive.scenario import load_scenario
+from drake_adaptive.simulate import OUTCOMES
+from drake_adaptive.validation import check_scenario, polygon_problem
+from drake_adaptive.worlds import WorldOptions, random_world, write_scenario
+
+SMALL = WorldOptions(size=4.0, max_obstacles=5, min_separation=1.2,
+                     t_max=250.0)
+"""Small worlds with a short t_max, so that CI runs a few hundred."""
+
+
+def test_same_seed_same_world_and_seeds_differ():
+    assert random_world(3) == random_world(3)
+    assert random_world(3).obstacles != random_world(4).obstacles
+
+
+def test_worlds_are_valid_and_start_and_goal_are_free():
+    options = WorldOptions()
+    kinds = set()
+    for seed in range(60):
+        scenario = random_world(seed, options)
+        assert check_scenario(scenario) == []
+        field = ObstacleField(scenario.obstacles)
+        start, goal = scenario.starts[0][:2], scenario.goal
+        clear = scenario.robot.body_radius + options.free_margin
+        assert field.signed_distance(start) >= clear
+        assert field.signed_distance(goal) >= clear
+        assert math.dist(start, goal) >= options.min_separation
+        assert (options.min_obstacles <= len(scenario.obstacles)
+                <= options.max_obstacles)
+        for obstacle in scenario.obstacles:
+            if isinstance(obstacle, Polygon):
+                assert polygon_problem(obstacle.vertices) is None
+            kinds.add("wall" if isinstance(obstacle, Box) and min(
+                obstacle.size) <= 0.2 and max(obstacle.size) >= 1.0 else
+                type(obstacle).__name__)
+    assert kinds >= {"Box", "Circle", "Polygon", "wall"}
+
+
+def test_a_world_written_out_loads_back_the_same(tmp_path):
+    scenario = random_world(12)
+    path = write_scenario(scenario, tmp_path / "w.yaml")
+    loaded = load_scenario(path)
+    assert loaded == scenario
+
+
+@pytest.mark.parametrize("with_noise, seeds", [
+    (False, range(10_000, 10_200)), (True, range(20_000, 20_060))])
+def test_no_collision_in_a_few_hundred_worlds(with_noise, seeds):
+    report = run_worlds(list(seeds), options=SMALL, with_noise=with_noise,
+                        workers=min(2, os.cpu_count() or 1))
+    assert len(report.runs) == len(seeds)
+    assert [r.seed for r in report.runs] == list(seeds)
+    assert all(r.outcome in OUTCOMES + (ERROR,) for r in report.runs)
+    bad = [(r.seed, r.outcome, r.reason) for r in report.runs
+           if r.outcome in ("collision", ERROR, "fault")]
+    assert bad == []
+    # Every run ended on its own, and not by overrunning t_max.
+    assert all(r.sim_time <= SMALL.t_max + 1e-6 for r in report.runs)
+    assert all(r.min_clearance > 0.0 for r in report.runs)
+    # The worlds are not trivial: most are reached, but not all.
+    counts = report.counts
+    assert counts["reached"] >= 0.6 * len(seeds)
+
+
+def test_random_command_reports_counts_and_saves_failures(tmp_path, capsys):
+    seeds = [12, 13, 14]
+    expected = run_worlds(seeds, workers=1)
+    folder = tmp_path / "failures"
+    status = main(["random", "-n", "3", "--seed", "12", "--workers", "1",
+                   "--save-failures", str(folder), "--quiet"])
+    out = capsys.readouterr().out
+    assert status == (0 if expected.safe else 1)
+    assert "3 random worlds, seeds 12..14" in out
+    counts = expected.counts
+    assert "  ".join(f"{k} {v}" for k, v in counts.items()) in out
+    failures = expected.failures()
+    assert failures, "choose seeds with a failure, to test --save-failures"
+    for run in failures:
+        assert f"seed {run.seed}: {run.outcome}: {run.reason}" in out
+    assert sorted(os.listdir(folder)) == sorted(
+        f"random_{run.seed}.yaml" for run in failures)
+    for run in failures:
+        replay = load_scenario(folder / f"random_{run.seed}.yaml")
+        assert replay == random_world(run.seed)

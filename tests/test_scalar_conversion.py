@@ -1,0 +1,210 @@
+"""DifferentialDrivePlant and PIController convert to AutoDiffXd and
+Expression; the closed tracking loop linearizes to the analytic Jacobian."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.symbolic import Expression, Variable
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.autodiffutils import (
+    ExtractGradient, ExtractValue, InitializeAutoDiff)
+from pydrake.systems.primitives import ConstantVectorSource
+
+from drake_adaptive import (
+    ControllerParams, DifferentialDrivePlant, DifferentialDrivePlant_, Mode,
+    PIController, PIController_, RobotParams)
+
+
+def tracking_loop(*, pose, integrals=(0.0, 0.0), controller=None):
+    """Plant + controller in motion tracking, the reference an input."""
+    builder = DiagramBuilder()
+    plant = builder.AddNamedSystem("plant", DifferentialDrivePlant(
+        period=0.1, initial_pose=pose))
+    pi = builder.AddNamedSystem("controller", PIController(
+        controller=controller))
+    mode = builder.AddNamedSystem("mode", ConstantVectorSource(
+        [float(Mode.MOTION_TRACKING)]))
+    builder.Connect(plant.get_pose_output_port(), pi.get_pose_input_port())
+    builder.Connect(mode.get_output_port(), pi.get_mode_input_port())
+    builder.Connect(pi.get_wheel_velocities_output_port(),
+                    plant.get_wheel_velocities_input_port())
+    builder.ExportInput(pi.get_reference_input_port(), "reference")
+    builder.ExportOutput(plant.get_pose_output_port(), "pose")
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    pi.GetMyMutableContextFromRoot(context).SetDiscreteState(
+        0, np.asarray(integrals, float))
+    return diagram, context, plant, pi
+
+
+def linearize(diagram, context, reference):
+    """(A, B, x+) of x[n+1] = f(x[n], reference) at ``context``'s state, by
+    AutoDiffXd. (Drake's Linearize wants one discrete state group; this
+    loop has three: the plant's pose and applied speeds, the controller's
+    integrals.)"""
+    groups = range(context.num_discrete_state_groups())
+    sizes = [context.get_discrete_state(k).size() for k in groups]
+    x0 = np.concatenate([context.get_discrete_state(k).CopyToVector()
+                         for k in groups])
+    seeded = InitializeAutoDiff(np.concatenate([x0, reference])).ravel()
+    loop = diagram.ToAutoDiffXd()
+    ad_context = loop.CreateDefaultContext()
+    offsets = np.cumsum([0] + sizes)
+    for k in groups:
+        ad_context.SetDiscreteState(k, seeded[offsets[k]:offsets[k + 1]])
+    loop.get_input_port(0).FixValue(ad_context, seeded[len(x0):])
+    updated = loop.EvalUniquePeriodicDiscreteUpdate(ad_context)
+    x_next = np.concatenate([updated.get_vector(k).CopyToVector()
+                             for k in range(updated.num_groups())])
+    jacobian = ExtractGradient(x_next)
+    return (jacobian[:, :len(x0)], jacobian[:, len(x0):],
+            ExtractValue(x_next).ravel())
+
+
+def analytic_jacobian(*, D, s0, T, b, g: ControllerParams):
+    """A (7x7) and B (7x2) of the sampled loop at pose (0, 0, 0), reference
+    (D, 0), forward speed s0 > 0 unsaturated, ω = 0. State: u, v, θ,
+    applied v_r, v_l (plant), ∫e_x, ∫α (controller). Derivation:
+    e_x = du cosθ + dv sinθ, α = atan2(dv cosθ - du sinθ, e_x);
+    at the point ∂e_x = (-1, 0, 0 | u_d: 1, v_d: 0),
+    ∂α = (0, -1/D, -1 | u_d: 0, v_d: 1/D). s = kp e_x + ki I1,
+    ω = kh α + kih I2; v_r,l = s ± bω. The plant moves along the chord:
+    u+ = u + sT cos(θ + ωT/2), v+ = v + sT sin(θ + ωT/2), θ+ = θ + ωT."""
+    de_x = np.array([-1.0, 0, 0, 0, 0, 0, 0]), np.array([1.0, 0])
+    da = np.array([0, -1.0 / D, -1.0, 0, 0, 0, 0]), np.array([0, 1.0 / D])
+    e1, e2 = np.eye(7)[5], np.eye(7)[6]
+    ds = (g.kp_distance * de_x[0] + g.ki_distance * e1,
+          g.kp_distance * de_x[1])
+    dw = (g.kp_heading * da[0] + g.ki_heading * e2, g.kp_heading * da[1])
+    A, B = np.zeros((7, 7)), np.zeros((7, 2))
+    rows = {
+        0: (np.eye(7)[0] + T * ds[0], T * ds[1]),
+        1: (np.eye(7)[1] + s0 * T * np.eye(7)[2] + s0 * T * T / 2 * dw[0],
+            s0 * T * T / 2 * dw[1]),
+        2: (np.eye(7)[2] + T * dw[0], T * dw[1]),
+        3: (ds[0] + b * dw[0], ds[1] + b * dw[1]),
+        4: (ds[0] - b * dw[0], ds[1] - b * dw[1]),
+        5: (e1 + T * de_x[0], T * de_x[1]),
+        6: (e2 + T * da[0], T * da[1]),
+    }
+    for k, (a_row, b_row) in rows.items():
+        A[k], B[k] = a_row, b_row
+    return A, B
+
+
+@pytest.mark.parametrize("ki_distance", [0.0, 2.0])
+def test_closed_loop_linearization_matches_analytic_jacobian(ki_distance):
+    g = ControllerParams(ki_distance=ki_distance)
+    D = 0.004  # d_n: the planner's step ahead
+    diagram, context, plant, pi = tracking_loop(
+        pose=(0.0, 0.0, 0.0), integrals=(0.001, 0.0), controller=g)
+    A_ad, B_ad, x_next = linearize(diagram, context, [D, 0.0])
+    s0 = g.kp_distance * D + g.ki_distance * 0.001
+    assert s0 < RobotParams().v_max  # the unsaturated branch
+    A, B = analytic_jacobian(D=D, s0=s0, T=0.1, b=RobotParams().half_axle,
+                             g=g)
+    np.testing.assert_allclose(A_ad, A, atol=1e-12)
+    np.testing.assert_allclose(B_ad, B, atol=1e-12)
+    # Straight-line motion: the next state is on the line, and the float
+    # simulation agrees with the AutoDiffXd value.
+    np.testing.assert_allclose(
+        x_next, [s0 * 0.1, 0, 0, s0, s0, 0.001 + D * 0.1, 0], atol=1e-15)
+    diagram.get_input_port(0).FixValue(context, [D, 0.0])
+    updated = diagram.EvalUniquePeriodicDiscreteUpdate(context)
+    np.testing.assert_allclose(np.concatenate(
+        [updated.get_vector(k).value() for k in range(3)]), x_next,
+        atol=1e-15)
+    # The loop is stable about the line: the along-track and heading
+    # dynamics have their poles inside the unit circle, except the pure
+    # integrators of position along the line.
+    assert np.abs(np.linalg.eigvals(A)).max() <= 1.0 + 1e-12
+
+
+def test_both_systems_convert_to_every_scalar_type():
+    plant = DifferentialDrivePlant(initial_pose=(1.0, 2.0, 0.3))
+    pi = PIController()
+    assert isinstance(plant, DifferentialDrivePlant_[float])
+    assert isinstance(plant.ToAutoDiffXd(), DifferentialDrivePlant_[
+        AutoDiffXd])
+    assert isinstance(plant.ToSymbolic(), DifferentialDrivePlant_[
+        Expression])
+    assert isinstance(pi.ToAutoDiffXd(), PIController_[AutoDiffXd])
+    assert isinstance(pi.ToSymbolic(), PIController_[Expression])
+    # Parameters survive conversion.
+    converted = plant.ToAutoDiffXd()
+    assert converted.robot == plant.robot and converted.period == 0.1
+    x0 = converted.CreateDefaultContext().get_discrete_state(0).CopyToVector()
+    assert [x.value() for x in x0] == [1.0, 2.0, 0.3]
+
+
+@pytest.mark.parametrize("mode", list(Mode))
+@pytest.mark.parametrize("reference", [(0.3, 0.1), (0.02, -0.01),
+                                       (-0.5, 0.0), (0.0, 0.0)])
+def test_symbolic_and_float_paths_agree(mode, reference):
+    """The generic path (Expression, with variables for the inputs) evaluated
+    at a point equals the float path there, in every mode, saturated or
+    not (the first reference saturates the wheels)."""
+    pi = PIController(controller=ControllerParams(ki_distance=1.0))
+    symbolic = pi.ToSymbolic()
+    names = ["u", "v", "th", "ud", "vd", "m"]
+    x = [Variable(n) for n in names]
+    ctx = symbolic.CreateDefaultContext()
+    symbolic.get_pose_input_port().FixValue(ctx, [Expression(v) for v in
+                                                  x[:3]])
+    symbolic.get_reference_input_port().FixValue(
+        ctx, [Expression(x[3]), Expression(x[4])])
+    symbolic.get_mode_input_port().FixValue(ctx, [Expression(x[5])])
+    ctx.SetDiscreteState(0, [Expression(0.05), Expression(-0.02)])
+    wheels = symbolic.get_wheel_velocities_output_port().Eval(ctx)
+    integrals = symbolic.EvalUniquePeriodicDiscreteUpdate(ctx).value()
+    pose = (0.01, -0.02, 0.4)
+    env = dict(zip(x, [*pose, *reference, float(mode)]))
+
+    float_ctx = pi.CreateDefaultContext()
+    pi.get_pose_input_port().FixValue(float_ctx, pose)
+    pi.get_reference_input_port().FixValue(float_ctx, reference)
+    pi.get_mode_input_port().FixValue(float_ctx, [float(mode)])
+    float_ctx.SetDiscreteState(0, [0.05, -0.02])
+    expected = pi.get_wheel_velocities_output_port().Eval(float_ctx)
+    np.testing.assert_allclose([w.Evaluate(env) for w in wheels], expected,
+                               atol=1e-12)
+    np.testing.assert_allclose(
+        [i.Evaluate(env) for i in integrals],
+        pi.EvalUniquePeriodicDiscreteUpdate(float_ctx).value(), atol=1e-12)
+
+
+def test_symbolic_plant_dynamics_print_and_match_float():
+    plant = DifferentialDrivePlant(initial_pose=(1.0, 2.0, 0.3))
+    symbolic = plant.ToSymbolic()
+    v_r, v_l = Variable("v_r"), Variable("v_l")
+    ctx = symbolic.CreateDefaultContext()
+    symbolic.get_wheel_velocities_input_port().FixValue(
+        ctx, [Expression(v_r), Expression(v_l)])
+    u_next, v_next, theta_next = symbolic.EvalUniquePeriodicDiscreteUpdate(
+        ctx).get_vector(0).CopyToVector()
+    assert "v_r" in str(theta_next) and "min(max(" in str(theta_next)
+    for wheels in [(0.3, 0.1), (0.2, 0.2), (0.9, -0.9)]:
+        float_ctx = plant.CreateDefaultContext()
+        plant.get_wheel_velocities_input_port().FixValue(float_ctx, wheels)
+        expected = plant.EvalUniquePeriodicDiscreteUpdate(
+            float_ctx).get_vector(0).CopyToVector()
+        env = {v_r: wheels[0], v_l: wheels[1]}
+        np.testing.assert_allclose(
+            [e.Evaluate(env) for e in (u_next, v_next, theta_next)],
+            expected, atol=1e-12)
+
+
+def test_autodiff_takes_the_active_branch_of_the_clip():
+    """A wheel clipped at v_max has zero derivative; a free one has 1."""
+    plant = DifferentialDrivePlant().ToAutoDiffXd()
+    ctx = plant.CreateDefaultContext()
+    plant.get_wheel_velocities_input_port().FixValue(
+        ctx, [AutoDiffXd(0.9, [1.0, 0.0]), AutoDiffXd(0.1, [0.0, 1.0])])
+    applied = plant.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector(
+        1).CopyToVector()
+    assert applied[0].value() == pytest.approx(0.4)
+    gradient = ExtractGradient(applied)
+    np.testing.assert_array_equal(gradient, [[0.0, 0.0], [0.0, 1.0]])
+    assert math.isclose(applied[1].value(), 0.1)
