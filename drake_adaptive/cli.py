@@ -123,7 +123,7 @@ def cmd_bench(args) -> int:
 
 def cmd_random(args) -> int:
     from drake_adaptive.montecarlo import ALL_OUTCOMES, run_worlds
-    from drake_adaptive.worlds import (
+    from drake_adaptive.random_worlds import (
         WorldOptions, noisy, random_world, write_scenario)
     if args.count < 1:
         raise BadInput(f"--count {args.count}: must be at least 1")
@@ -304,7 +304,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "random", help="simulate seeded random worlds in parallel",
         description="Simulates the random worlds of seeds SEED..SEED+N-1 "
-        "(drake_adaptive.worlds) in parallel processes and counts the "
+        "(drake_adaptive.random_worlds) in parallel processes and counts the "
         "outcomes. Every run that does not reach the object is listed with "
         "its seed. Exit status 1 if any run collided or raised.")
     p.add_argument("-n", "--count", type=int, default=100,

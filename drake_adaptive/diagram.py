@@ -11,6 +11,29 @@ from drake_adaptive.scenario import Scenario
 from drake_adaptive.sonar import SonarRing
 
 
+def connect_loop(builder, *, plant, sonar, planner, controller,
+                 estimate=None, ranges=None) -> None:
+    """Wires the paper's closed loop among four systems already added to
+    ``builder``: the plant's pose feeds the sonar; ``estimate`` (default:
+    the plant's pose) feeds the planner and the controller; ``ranges``
+    (default: the sonar's) feeds the planner; the planner's reference and
+    mode feed the controller, whose wheel speeds drive the plant. The
+    planner's ``goal`` input is left to the caller."""
+    pose = plant.get_pose_output_port()
+    estimate = estimate or pose
+    ranges = ranges or sonar.get_ranges_output_port()
+    builder.Connect(pose, sonar.get_pose_input_port())
+    builder.Connect(estimate, planner.get_pose_input_port())
+    builder.Connect(estimate, controller.get_pose_input_port())
+    builder.Connect(ranges, planner.get_ranges_input_port())
+    builder.Connect(planner.get_reference_output_port(),
+                    controller.get_reference_input_port())
+    builder.Connect(planner.get_mode_output_port(),
+                    controller.get_mode_input_port())
+    builder.Connect(controller.get_wheel_velocities_output_port(),
+                    plant.get_wheel_velocities_input_port())
+
+
 def build_diagram(scenario: Scenario, start_index: int = 0, *,
                   log: bool = True):
     """The closed loop of the paper for one start of ``scenario``.
@@ -47,7 +70,6 @@ def build_diagram(scenario: Scenario, start_index: int = 0, *,
         "goal", ConstantVectorSource(list(scenario.goal)))
 
     pose = plant.get_pose_output_port()
-    builder.Connect(pose, sonar.get_pose_input_port())
     # With noise on, the planner and the controller see the odometry's pose
     # and the noisy ranges; the sonar and the logs see the true pose.
     estimate, ranges = pose, sonar.get_ranges_output_port()
@@ -65,16 +87,9 @@ def build_diagram(scenario: Scenario, start_index: int = 0, *,
             period=scenario.sonar.period))
         builder.Connect(ranges, range_noise.get_input_port())
         ranges = range_noise.get_output_port()
-    builder.Connect(estimate, planner.get_pose_input_port())
-    builder.Connect(estimate, controller.get_pose_input_port())
-    builder.Connect(ranges, planner.get_ranges_input_port())
+    connect_loop(builder, plant=plant, sonar=sonar, planner=planner,
+                 controller=controller, estimate=estimate, ranges=ranges)
     builder.Connect(goal.get_output_port(), planner.get_goal_input_port())
-    builder.Connect(planner.get_reference_output_port(),
-                    controller.get_reference_input_port())
-    builder.Connect(planner.get_mode_output_port(),
-                    controller.get_mode_input_port())
-    builder.Connect(controller.get_wheel_velocities_output_port(),
-                    plant.get_wheel_velocities_input_port())
 
     builder.ExportOutput(pose, "pose")
     builder.ExportOutput(planner.get_mode_output_port(), "mode")

@@ -16,7 +16,7 @@ import traceback
 import typing
 
 from drake_adaptive.simulate import OUTCOMES
-from drake_adaptive.worlds import WorldOptions, noisy, random_world
+from drake_adaptive.random_worlds import WorldOptions, noisy, random_world
 
 ERROR = "error"
 """Outcome of a run that raised instead of ending (a bug, never expected)."""

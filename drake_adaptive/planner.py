@@ -131,19 +131,37 @@ def avoidance_heading(theta: float, ranges, t_r: int, *,
 
     Each sonar i of the turn area with an echo proposes θ - θ_si ± θ_g(d_si)
     (+ for a left turn, - for a right turn); the most constraining proposal
-    is taken (see the module's notes). With no echo in the area, θ_f = θ."""
-    d_e = sonar.max_range
+    is taken (see the module's notes). With no echo in the area, θ_f = θ.
+
+    **Choice (the other side).** An echo outside the turn area that is
+    nearer than d_s, and nearer than every echo of the area, steers instead,
+    with eq. (9)'s other sign: the robot is squeezed, and the nearer side
+    must be kept off first. Without this a robot following an obstacle on
+    its right ignored one closing in on its left (a graze in a random world
+    with sensor noise, seed 187)."""
+    d_e, d_s = sonar.max_range, params.d_s
     bound = math.radians(params.max_turn_deg)
     sign = 1.0 if t_r == LEFT_TURN else -1.0
-    best = None
-    for i in TURN_AREAS[t_r]:
-        d_si = ranges[i]
+    area = TURN_AREAS[t_r]
+    best, nearest = None, math.inf
+    squeeze, squeeze_nearest = None, math.inf
+    for i, d_si in enumerate(ranges):
         if not d_si < d_e:
             continue
-        turn = -math.radians(sonar.angles_deg[i]) + sign * avoidance_angle(
-            d_si, params.d_s, params.l)
-        if best is None or sign * turn > sign * best:
-            best = turn
+        beam = -math.radians(sonar.angles_deg[i])
+        theta_g = avoidance_angle(d_si, d_s, params.l)
+        if i in area:
+            turn = beam + sign * theta_g
+            nearest = min(nearest, d_si)
+            if best is None or sign * turn > sign * best:
+                best = turn
+        elif d_si < d_s:
+            turn = beam - sign * theta_g
+            squeeze_nearest = min(squeeze_nearest, d_si)
+            if squeeze is None or sign * turn < sign * squeeze:
+                squeeze = turn
+    if squeeze is not None and squeeze_nearest < nearest:
+        best = squeeze
     if best is None:
         best = 0.0
     return theta + min(max(best, -bound), bound)

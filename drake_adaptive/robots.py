@@ -8,6 +8,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_adaptive.controller import PIController
+from drake_adaptive.diagram import connect_loop
 from drake_adaptive.geometry import Obstacle
 from drake_adaptive.params import (
     ControllerParams, PlannerParams, RobotParams, SonarParams)
@@ -98,17 +99,9 @@ def add_adaptive_robot(
     pi = builder.AddNamedSystem(f"{name}_controller", PIController(
         controller=controller, robot=robot, planner=planner))
 
+    connect_loop(builder, plant=plant, sonar=ring, planner=brain,
+                 controller=pi)
     pose = plant.get_pose_output_port()
-    builder.Connect(pose, ring.get_pose_input_port())
-    builder.Connect(pose, brain.get_pose_input_port())
-    builder.Connect(pose, pi.get_pose_input_port())
-    builder.Connect(ring.get_ranges_output_port(),
-                    brain.get_ranges_input_port())
-    builder.Connect(brain.get_reference_output_port(),
-                    pi.get_reference_input_port())
-    builder.Connect(brain.get_mode_output_port(), pi.get_mode_input_port())
-    builder.Connect(pi.get_wheel_velocities_output_port(),
-                    plant.get_wheel_velocities_input_port())
     goal_input = brain.get_goal_input_port()
     if goal is not None:
         source = builder.AddNamedSystem(

@@ -10,7 +10,7 @@ Two passes, so that every problem names its file and field:
 2. :func:`check_scenario` checks the values of a typed :class:`Scenario`:
    finite numbers, positive sizes, simple polygons, parameters in range, and
    starts and goal in free space. It is also what code that builds a
-   Scenario by hand (e.g. :mod:`drake_adaptive.worlds`) calls.
+   Scenario by hand (e.g. :mod:`drake_adaptive.random_worlds`) calls.
 
 Each problem is a :class:`Problem`, printed as one line
 ``file: field: what is wrong``. :func:`validate_scenario` raises

@@ -89,10 +89,25 @@ def test_eq9_takes_the_most_constraining_echo_of_the_turn_area():
     both = ranges_with(s8=P.d_s, s5=P.d_s)
     assert avoidance_heading(theta, both, LEFT_TURN, params=P,
                              sonar=S) == pytest.approx(math.radians(80))
-    # An echo only on the far side (s2) is outside the left-turn area.
-    far_side = ranges_with(s2=0.1)
+    # An echo only on the far side (s2), beyond d_s, is outside the
+    # left-turn area and does not steer.
+    far_side = ranges_with(s2=P.d_s + 0.1)
     assert avoidance_heading(theta, far_side, LEFT_TURN, params=P,
                              sonar=S) == pytest.approx(theta)
+    # A far-side echo beyond d_s does not steer; one nearer than d_s and
+    # nearer than the area's echoes does, with the other sign (s2's beam at
+    # +50° kept on the left: 50° - θ_g).
+    assert avoidance_heading(theta, ranges_with(s8=P.d_s, s2=P.d_s + 0.05),
+                             LEFT_TURN, params=P, sonar=S) == pytest.approx(
+                                 theta)
+    squeezed = ranges_with(s8=P.d_s, s2=0.05)
+    assert avoidance_heading(theta, squeezed, LEFT_TURN, params=P,
+                             sonar=S) == pytest.approx(
+        math.radians(50) - math.atan2(P.l, 0.05 - P.d_s))
+    # ... but not when the area's own echo is nearer still.
+    assert avoidance_heading(theta, ranges_with(s8=0.04, s2=0.05), LEFT_TURN,
+                             params=P, sonar=S) == pytest.approx(
+        -math.pi / 2 + math.atan2(P.l, 0.04 - P.d_s))
     # An echo at the body: s4's beam (+10°) turned by atan2(l, -d_s).
     close = ranges_with(s4=0.0)
     turn = avoidance_heading(theta, close, LEFT_TURN, params=P, sonar=S)

@@ -12,7 +12,7 @@ from drake_adaptive.montecarlo import ERROR, run_worlds
 from drake_adaptive.scenario import load_scenario
 from drake_adaptive.simulate import OUTCOMES
 from drake_adaptive.validation import check_scenario, polygon_problem
-from drake_adaptive.worlds import WorldOptions, random_world, write_scenario
+from drake_adaptive.random_worlds import WorldOptions, random_world, write_scenario
 
 SMALL = WorldOptions(size=4.0, max_obstacles=5, min_separation=1.2,
                      t_max=250.0)

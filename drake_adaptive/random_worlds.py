@@ -113,7 +113,7 @@ def random_world(seed: int, options: WorldOptions = None, *,
     scenario = Scenario(
         name=f"random_{seed}",
         description=(f"Random world, seed {seed}, from "
-                     f"drake_adaptive.worlds.random_world with "
+                     f"drake_adaptive.random_worlds.random_world with "
                      f"{dataclasses.asdict(options)}."),
         goal=goal,
         starts=[[start[0], start[1], float(rng.uniform(-math.pi, math.pi))]],
