@@ -6,16 +6,15 @@ import typing
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import QueryObject
-from pydrake.systems.framework import LeafSystem
 
 from drake_adaptive.params import SonarParams
-from drake_adaptive.sonar import SonarGeometry
+from drake_adaptive.sonar import SampledRing
 
 SONAR_HEIGHT = 0.15
 """Height (m) above the floor z = 0 of the plane the beams sweep."""
 
 
-class SceneGraphSonarRing(LeafSystem):
+class SceneGraphSonarRing(SampledRing):
     """Eight sonars sampled periodically against a SceneGraph's geometry.
 
     .. pydrake_system::
@@ -66,9 +65,7 @@ class SceneGraphSonarRing(LeafSystem):
                  excluded_geometries: typing.Iterable = (),
                  height: float = SONAR_HEIGHT, tolerance: float = 1e-5,
                  max_iterations: int = 64):
-        super().__init__()
-        self._sonar = sonar or SonarParams()
-        self._geometry = SonarGeometry(self._sonar)
+        super().__init__(sonar or SonarParams())
         self._excluded = set(excluded_geometries)
         self._height = float(height)
         self._tolerance = float(tolerance)
@@ -77,22 +74,8 @@ class SceneGraphSonarRing(LeafSystem):
         g = self._geometry
         self._rays = list(zip(g.origin_x.tolist(), g.origin_y.tolist(),
                               g.dir_x.tolist(), g.dir_y.tolist()))
-        count = len(self._sonar.angles_deg)
-        self._no_echo = np.full(count, float(self._sonar.max_range))
-        self._pose_input = self.DeclareVectorInputPort("pose", 3)
         self._query_input = self.DeclareAbstractInputPort(
             "query_object", AbstractValue.Make(QueryObject()))
-        self._ranges_state = self.DeclareDiscreteState(self._no_echo.copy())
-        self._ranges_output = self.DeclareStateOutputPort(
-            "ranges", self._ranges_state)
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            period_sec=self._sonar.period, offset_sec=0.0,
-            update=self._sample)
-        self.DeclareInitializationDiscreteUpdateEvent(update=self._sample)
-
-    @property
-    def sonar(self) -> SonarParams:
-        return self._sonar
 
     @property
     def tolerance(self) -> float:
@@ -102,14 +85,8 @@ class SceneGraphSonarRing(LeafSystem):
     def max_iterations(self) -> int:
         return self._max_iterations
 
-    def get_pose_input_port(self):
-        return self._pose_input
-
     def get_query_object_input_port(self):
         return self._query_input
-
-    def get_ranges_output_port(self):
-        return self._ranges_output
 
     def exclude_geometries(self, ids: typing.Iterable) -> None:
         """Adds geometries the ring does not sense (e.g. a body registered
@@ -173,6 +150,6 @@ class SceneGraphSonarRing(LeafSystem):
             near = self._near(query_object, point, max_range - t + tol)
         return t
 
-    def _sample(self, context, discrete_state):
-        discrete_state.set_value(self._ranges_state, self.measure(
-            self._query_input.Eval(context), self._pose_input.Eval(context)))
+    def _read(self, context) -> np.ndarray:
+        return self.measure(self._query_input.Eval(context),
+                            self._pose_input.Eval(context))

@@ -55,7 +55,45 @@ class SonarGeometry:
         return ray_ranges.reshape(-1, self.rays_per_beam).min(axis=1)
 
 
-class SonarRing(LeafSystem):
+class SampledRing(LeafSystem):
+    """What every sonar ring model shares: a ``pose`` input, a ``ranges``
+    output holding the last sample (state, so nothing feeds through to it),
+    and a sample every ``sonar.period`` and at initialization. A model adds
+    its own inputs and implements :meth:`_read`."""
+
+    def __init__(self, sonar: SonarParams):
+        super().__init__()
+        self._sonar = sonar
+        self._geometry = SonarGeometry(sonar)
+        self._no_echo = np.full(len(sonar.angles_deg),
+                                float(sonar.max_range))
+        self._pose_input = self.DeclareVectorInputPort("pose", 3)
+        self._ranges_state = self.DeclareDiscreteState(self._no_echo.copy())
+        self._ranges_output = self.DeclareStateOutputPort(
+            "ranges", self._ranges_state)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=sonar.period, offset_sec=0.0, update=self._sample)
+        self.DeclareInitializationDiscreteUpdateEvent(update=self._sample)
+
+    @property
+    def sonar(self) -> SonarParams:
+        return self._sonar
+
+    def get_pose_input_port(self):
+        return self._pose_input
+
+    def get_ranges_output_port(self):
+        return self._ranges_output
+
+    def _read(self, context) -> np.ndarray:
+        """The ranges at the instant of ``context``."""
+        raise NotImplementedError
+
+    def _sample(self, context, discrete_state):
+        discrete_state.set_value(self._ranges_state, self._read(context))
+
+
+class SonarRing(SampledRing):
     """Eight sonars sampled periodically against a list of obstacles.
 
     .. pydrake_system::
@@ -81,43 +119,19 @@ class SonarRing(LeafSystem):
 
     def __init__(self, *, obstacles: typing.Sequence[Obstacle] = (),
                  sonar: SonarParams = None):
-        super().__init__()
-        self._sonar = sonar or SonarParams()
+        super().__init__(sonar or SonarParams())
         self._field = ObstacleField(obstacles)
-        self._geometry = SonarGeometry(self._sonar)
         # Beyond this distance from P nothing can echo.
         self._reach = self._sonar.mount_radius + self._sonar.max_range
-        self._no_echo = np.full(len(self._sonar.angles_deg),
-                                float(self._sonar.max_range))
         self._ray_ranges = np.empty(len(self._geometry.ray_offsets))
         # Build the lookup grid (and load the compiled cast) now, not inside
         # the first simulated tick.
         self._field.candidates_near((0.0, 0.0), self._reach)
         self.measure((0.0, 0.0, 0.0))
-        self._pose_input = self.DeclareVectorInputPort("pose", 3)
-        count = len(self._sonar.angles_deg)
-        self._ranges_state = self.DeclareDiscreteState(
-            np.full(count, self._sonar.max_range))
-        self._ranges_output = self.DeclareStateOutputPort(
-            "ranges", self._ranges_state)
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            period_sec=self._sonar.period, offset_sec=0.0,
-            update=self._sample)
-        self.DeclareInitializationDiscreteUpdateEvent(update=self._sample)
-
-    @property
-    def sonar(self) -> SonarParams:
-        return self._sonar
 
     @property
     def obstacle_field(self) -> ObstacleField:
         return self._field
-
-    def get_pose_input_port(self):
-        return self._pose_input
-
-    def get_ranges_output_port(self):
-        return self._ranges_output
 
     def measure(self, pose) -> np.ndarray:
         """The ranges the ring reads at ``pose`` (no Drake context needed)."""
@@ -136,6 +150,5 @@ class SonarRing(LeafSystem):
         return beam_minimum(self._ray_ranges, g.rays_per_beam,
                             np.empty(len(self._no_echo)))
 
-    def _sample(self, context, discrete_state):
-        discrete_state.set_value(
-            self._ranges_state, self.measure(self._pose_input.Eval(context)))
+    def _read(self, context) -> np.ndarray:
+        return self.measure(self._pose_input.Eval(context))
