@@ -246,6 +246,21 @@ def clean_ranges(ranges, max_range: float) -> list[float]:
     return cleaned
 
 
+def beyond_object_dropped(ranges, d_ro: float, max_range: float
+                          ) -> list[float]:
+    """The readings with every echo farther than the object read as no echo.
+
+    **Choice.** An obstacle farther from the robot than the object is cannot
+    stand between them, which is what makes r_s = 1 a reason to track
+    (section III-D). Without this a robot whose object lies within d_e (plus
+    the body) of a wall kept avoiding the wall at d_s and never came within
+    the goal tolerance: on 1,000 random worlds, 67 of the 97 runs judged
+    ``stuck`` had come within 0.5 m of their object. A reading is compared
+    with d_ro as it is, from the body edge: the obstacle then lies at least
+    the body radius beyond the object."""
+    return [r if r <= d_ro else max_range for r in ranges]
+
+
 def plan_step(memory: PlannerMemory, pose, ranges, goal, *,
               params: PlannerParams, sonar: SonarParams
               ) -> tuple[PlannerMemory, tuple[float, float]]:
@@ -266,6 +281,15 @@ def plan_step(memory: PlannerMemory, pose, ranges, goal, *,
         return new, here
     situation_1 = d_ro <= memory.d_min + params.situation_tolerance
     new.d_min = min(memory.d_min, d_ro)
+    seen = ranges
+    ranges = beyond_object_dropped(ranges, d_ro, sonar.max_range)
+    if any(r < sonar.max_range for r in seen) and not any(
+            r < sonar.max_range for r in ranges):
+        # Everything the sonars see lies beyond the object: nothing is
+        # between them (section III-D's reason for r_s = 1).
+        theta_o = object_angle(pose, goal)
+        new.mode = Mode.MOTION_TRACKING
+        return new, step_towards(pose, theta_o, params.d_n)
     d_m = intensities(ranges, sonar.max_range)
     echo = sum(d_m) > 0.0
     theta_o = object_angle(pose, goal)

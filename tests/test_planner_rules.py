@@ -236,3 +236,18 @@ def test_goal_reached_is_final():
     memory, ref = step(memory, (0.0, 0.0, 0.0), ranges_with(s4=0.1))
     assert memory.mode == Mode.GOAL_REACHED
     assert ref == (0.0, 0.0)
+
+
+def test_an_echo_beyond_the_object_is_not_between_them():
+    # The object 0.3 m ahead, a wall echo at 0.4 m from the body edge: the
+    # wall lies beyond the object, so the robot keeps tracking...
+    near_goal = (GOAL[0] - 0.3, 0.0, 0.0)
+    memory, ref = step(PlannerMemory(), near_goal, ranges_with(s4=0.4, s5=0.4))
+    assert memory.mode == Mode.MOTION_TRACKING
+    assert ref == pytest.approx((near_goal[0] + P.d_n, 0.0))
+    # ... and leaves avoidance for tracking at once.
+    memory, _ = step(avoiding(0.2, 0.3), near_goal, ranges_with(s8=0.35))
+    assert memory.mode == Mode.MOTION_TRACKING
+    # An echo nearer than the object is in the way.
+    memory, _ = step(PlannerMemory(), near_goal, ranges_with(s4=0.2, s5=0.2))
+    assert memory.mode == Mode.OBSTACLE_AVOIDANCE
