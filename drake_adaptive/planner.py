@@ -26,33 +26,34 @@ distance, less when farther (steer towards the obstacle), more when closer
 **Choice (eq. 9, which sensor, which sign).** θ_g enters with + for a left
 turn (t_r = 0: the obstacle is kept on the right) and with - for a right turn
 (t_r = 1: kept on the left); then θ_f is the beam direction θ - θ_si turned
-by θ_g away from the obstacle. "The first detection" is read as the echo
-that constrains the turn most: eq. (9) is evaluated for every sonar with an
-echo and the most counterclockwise θ_f is taken for a left turn (the most
-clockwise for a right turn). When the echoes are about equally far this is
-the first echo met scanning from the side the robot turns towards (from s1
-for a left turn, from s8 for a right turn); a nearer echo further round
-still wins, so no echo is steered into. The turn is bounded by
-``max_turn_deg``.
+by θ_g away from the obstacle. The "left-turn and right-turn areas" of
+Fig. 4(b) are read as the sonars that steer each turn (``TURN_AREAS``), and
+"the first detection" as the echo of the area that constrains the turn most
+(see :func:`avoidance_heading`). The turn is bounded by ``max_turn_deg``.
 
 **Choice (situation 1).** d_ro at most the running minimum of all earlier
 d_ro (plus ``situation_tolerance``); the minimum is kept over the whole run.
+Leaving avoidance also needs d_ro ``leave_margin`` below its value where the
+avoidance began.
 
-**Choice (robot state selection, r_s).** Applied when an obstacle is seen
-only by the side sonars (Σ_{i=2..7} d_mi = 0 but Σ_{i=1..8} d_mi > 0): in
-motion tracking at any time, in obstacle avoidance only in situation 1 (as
-in the prose of Figs. 8 and 9: "r_s = 1 and the distance is minimal"). The
-obstacle's side is the kept t_r in avoidance and eq. (7) on the present
-echoes in motion tracking. θ_e = 0 counts as "object on the right".
+**Choice (robot state selection, r_s).** An object within ``OBJECT_AHEAD``
+of the heading is on neither side (r_s = 1). In motion tracking an echo "at
+the direct front" (:func:`in_the_way`) starts avoidance, any other echo goes
+to r_s; in avoidance the robot leaves in situation 1 with the margin, with
+nothing in the way, when r_s = 1 for the kept t_r. With no echo in the turn
+area the obstacle is lost: tracking if the robot may leave, else
+self-rotation (section III-C).
 
-**Choice (leaving avoidance with no echo).** With no echo at all, avoidance
-gives way to motion tracking in situation 1 ("no obstacle around the robot,
-and the distance is minimal", Fig. 9 prose) and to self-rotation in
-situation 2 (section III-C).
+**Choice (squeezed, and echoes beyond the object).** A near echo outside
+the turn area can take over eq. (9) (see :func:`avoidance_heading`), and
+echoes farther than the object are dropped (see
+:func:`beyond_object_dropped`).
 
 **Choice (self-rotation that finds nothing).** A self-rotation that turns a
 full circle without an echo means no obstacle is within d_e in any
 direction: the robot returns to motion tracking.
+
+``docs/design.md`` gives the reasons and the measurements behind each.
 """
 
 import dataclasses
