@@ -4,6 +4,7 @@ import argparse
 import dataclasses
 import glob
 import json
+import math
 import os
 import sys
 import time
@@ -29,6 +30,30 @@ def paper_scenario_paths() -> list[str]:
     return [os.path.join(folder, name + ".yaml") for name in PAPER_SCENARIOS]
 
 
+def _number(kind, minimum, *, strict):
+    """An argparse type: a finite number above (or from) ``minimum``."""
+    def parse(text):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"expected a number, got {text!r}") from None
+        if not math.isfinite(value) or (value <= minimum if strict
+                                         else value < minimum):
+            relation = ">" if strict else ">="
+            raise argparse.ArgumentTypeError(
+                f"expected a finite number {relation} {minimum:g}, got "
+                f"{text}")
+        return value
+    return parse
+
+
+POSITIVE = _number(float, 0.0, strict=True)
+NON_NEGATIVE = _number(float, 0.0, strict=False)
+COUNT = _number(int, 1, strict=False)
+INDEX = _number(int, 0, strict=False)
+
+
 class BadInput(Exception):
     """Input the command cannot use: exit status 2, one line on stderr."""
 
@@ -48,6 +73,16 @@ def _starts(scenario, start, path):
                        f"{len(scenario.starts)} start(s), 0..."
                        f"{len(scenario.starts) - 1}")
     return [start]
+
+
+def _writable_folder(path, option):
+    """Makes ``path`` (a folder) or says, as bad input, why it cannot."""
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as e:
+        raise BadInput(f"{option} {path}: {e.strerror}") from None
+    if not os.access(path, os.W_OK):
+        raise BadInput(f"{option} {path}: not writable")
 
 
 def _progress(message):
@@ -75,6 +110,8 @@ def cmd_simulate(args) -> int:
     for path in paths:
         scenario = _load(path)
         jobs += [(scenario, k) for k in _starts(scenario, args.start, path)]
+    if args.plot_dir:
+        _writable_folder(args.plot_dir, "--plot-dir")
     rows, results = [], []
     for n, (scenario, k) in enumerate(jobs, 1):
         began = time.perf_counter()
@@ -143,11 +180,7 @@ def cmd_random(args) -> int:
         raise BadInput("--size must be at least 2 m, --t-max positive and "
                        "--max-obstacles not negative")
     if args.save_failures:
-        try:
-            os.makedirs(args.save_failures, exist_ok=True)
-        except OSError as e:
-            raise BadInput(f"--save-failures {args.save_failures}: "
-                           f"{e.strerror}") from None
+        _writable_folder(args.save_failures, "--save-failures")
     seeds = list(range(args.seed, args.seed + args.count))
     step = max(1, args.count // 20)
     began = time.perf_counter()
@@ -287,7 +320,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="simulate only start K (0-based)")
     p.add_argument("--json", action="store_true",
                    help="one JSON object per run per line")
-    p.add_argument("--t-max", type=float, default=None,
+    p.add_argument("--t-max", type=POSITIVE, default=None,
                    help="override the scenario's t_max (s)")
     p.add_argument("--plot-dir", default=None,
                    help="also write one trajectory figure per scenario here")
@@ -296,7 +329,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("bench", help="time the paper suite")
     p.add_argument("scenarios", nargs="*", metavar="SCENARIO.yaml")
-    p.add_argument("--repeats", type=int, default=3,
+    p.add_argument("--repeats", type=COUNT, default=3,
                    help="runs per start; medians are reported")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench)
@@ -307,23 +340,23 @@ def build_parser() -> argparse.ArgumentParser:
         "(drake_adaptive.random_worlds) in parallel processes and counts the "
         "outcomes. Every run that does not reach the object is listed with "
         "its seed. Exit status 1 if any run collided or raised.")
-    p.add_argument("-n", "--count", type=int, default=100,
+    p.add_argument("-n", "--count", type=COUNT, default=100,
                    help="number of worlds (default 100)")
-    p.add_argument("--seed", type=int, default=0,
+    p.add_argument("--seed", type=INDEX, default=0,
                    help="seed of the first world (default 0)")
-    p.add_argument("--workers", type=int, default=None,
+    p.add_argument("--workers", type=COUNT, default=None,
                    help="processes (default: all cores)")
     p.add_argument("--noise", action="store_true",
                    help="range noise, missed echoes and odometry drift "
-                   "(worlds.noisy), seeded by the world's seed")
+                   "(random_worlds.noisy), seeded by the world's seed")
     p.add_argument("--save-failures", metavar="DIR", default=None,
                    help="write each world that did not reach as a scenario "
                    "file in DIR")
-    p.add_argument("--size", type=float, default=None,
+    p.add_argument("--size", type=POSITIVE, default=None,
                    help="world side (m, default 6)")
-    p.add_argument("--max-obstacles", type=int, default=None,
+    p.add_argument("--max-obstacles", type=COUNT, default=None,
                    help="most obstacles per world (default 8)")
-    p.add_argument("--t-max", type=float, default=None,
+    p.add_argument("--t-max", type=POSITIVE, default=None,
                    help="simulated time per run (s, default 1500)")
     p.add_argument("--json", action="store_true",
                    help="one JSON object with the counts and failures")
@@ -343,10 +376,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="only start K (0-based)")
     p.add_argument("--time-series", metavar="FILE", default=None,
                    help="also write the time series of the first run drawn")
-    p.add_argument("--min-phase", type=float, default=None,
+    p.add_argument("--min-phase", type=NON_NEGATIVE, default=None,
                    help="shortest phase (s) whose start is lettered "
                    "(default 2)")
-    p.add_argument("--t-max", type=float, default=None,
+    p.add_argument("--t-max", type=POSITIVE, default=None,
                    help="override the scenario's t_max (s)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=cmd_plot)
@@ -364,7 +397,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="start K (0-based; default 0)")
     p.add_argument("--no-log", action="store_true",
                    help="leave out the four VectorLogSinks")
-    p.add_argument("--max-depth", type=int, default=None,
+    p.add_argument("--max-depth", type=INDEX, default=None,
                    help="depth of nested diagrams to draw")
     p.set_defaults(func=cmd_diagram)
 
@@ -377,9 +410,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, metavar="FILE.html")
     p.add_argument("--start", type=int, default=None,
                    help="start K (0-based; default 0)")
-    p.add_argument("--speed", type=float, default=10.0,
+    p.add_argument("--speed", type=POSITIVE, default=10.0,
                    help="playback speed, times real time (default 10)")
-    p.add_argument("--t-max", type=float, default=None,
+    p.add_argument("--t-max", type=POSITIVE, default=None,
                    help="override the scenario's t_max (s)")
     p.add_argument("--check", action="store_true",
                    help="open the file in headless Chromium and report "
@@ -391,7 +424,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as e:  # argparse: --help (0) or a bad argument (2)
+        return e.code if isinstance(e.code, int) else 2
     try:
         return args.func(args)
     except BadInput as e:

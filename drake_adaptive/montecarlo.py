@@ -53,7 +53,9 @@ def run_world(seed: int, options: WorldOptions, with_noise: bool) -> WorldRun:
             goal_miss=((end[0] - scenario.goal[0]) ** 2
                        + (end[1] - scenario.goal[1]) ** 2) ** 0.5,
             wall_time=time.perf_counter() - began)
-    except Exception as e:  # noqa: BLE001 -- recorded, reported, exit 1.
+    # pydrake raises a failed internal check as SystemExit, which is not an
+    # Exception: catch it too, so the world is recorded, not the worker lost.
+    except (Exception, SystemExit) as e:  # noqa: BLE001 -- reported, exit 1.
         last = traceback.extract_tb(e.__traceback__)[-1]
         return WorldRun(seed=seed, outcome=ERROR, reason=(
             f"{type(e).__name__}: {e} ({os.path.basename(last.filename)}:"

@@ -393,6 +393,12 @@ class AdaptivePathPlanner(LeafSystem):
         super().__init__()
         self._params = params or PlannerParams()
         self._sonar = sonar or SonarParams()
+        if len(self._sonar.angles_deg) != 8:
+            # The rules name the sensors (eq. 7's s1..s4 / s5..s8, the turn
+            # areas, "the direct front"): they are defined for eight.
+            raise ValueError(
+                f"AdaptivePathPlanner needs the paper's eight sonars, got "
+                f"{len(self._sonar.angles_deg)} angles")
         count = len(self._sonar.angles_deg)
         self._pose_input = self.DeclareVectorInputPort("pose", 3)
         self._ranges_input = self.DeclareVectorInputPort("ranges", count)

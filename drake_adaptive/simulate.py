@@ -22,9 +22,13 @@ planner on a pose that is not finite); the reason names it."""
 
 @dataclasses.dataclass
 class SimulationResult:
-    """What one run did. Arrays are sampled once per planner period; row k
-    is the state at ``times[k]``, and ``modes[k]`` / ``wheel_velocities[k]``
-    are what drove the robot *into* that pose."""
+    """What one run did. Arrays are sampled once per planner period, before
+    that instant's updates: ``poses[k]`` is the pose at ``times[k]``;
+    ``modes[k]`` and ``wheel_velocities[k]`` are what drove the robot *into*
+    that pose; ``ranges[k]`` is the reading the planner uses at ``times[k]``,
+    which the ring sampled at ``poses[k - 1]`` (one period of echo latency,
+    see ``docs/design.md``). So ``reached`` is reported at the first sample
+    whose mode is GOAL_REACHED, one period after the planner decided it."""
 
     scenario: str
     start_index: int
@@ -57,7 +61,9 @@ class SimulationResult:
             "outcome": self.outcome, "reason": self.reason,
             "sim_time": round(self.sim_time, 6), "ticks": self.ticks,
             "path_length": round(self.path_length, 6),
-            "min_clearance": round(self.min_clearance, 6),
+            # JSON has no infinity: an obstacle-free run reads null.
+            "min_clearance": (round(self.min_clearance, 6)
+                              if math.isfinite(self.min_clearance) else None),
             "wall_time": round(self.wall_time, 6),
             "end_pose": [round(x, 6) for x in self.end_pose],
         }
@@ -131,7 +137,6 @@ class _Judge:
         self._last_theta = None
         self._heading_cells = max(1, int(2.0 * math.pi / math.radians(
             stuck.loop_heading_deg)))
-        self.min_clearance = math.inf
         self.outcome = None
         self.reason = ""
         self.end_time = None
@@ -166,9 +171,6 @@ class _Judge:
         if not self._field.empty:
             clearance = self._field.signed_distances(points) - self._radius
             hits = np.flatnonzero(clearance < 0.0)
-            upto = hits[0] + 1 if len(hits) else len(times)
-            self.min_clearance = min(self.min_clearance,
-                                     float(clearance[:upto].min()))
             if len(hits):
                 k = hits[0]
                 decisions.append((k, "collision", "robot body hit an "
@@ -296,13 +298,19 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     keep = times <= judge.end_time + 1e-9
     poses = logs["pose_log"].data().T[keep]
     steps = np.diff(poses[:, :2], axis=0)
+    # Over the poses the result keeps: the judge's batches run past the
+    # deciding sample.
+    field = ObstacleField(scenario.obstacles)
+    min_clearance = math.inf if field.empty else float(
+        (field.signed_distances(poses[:, :2])
+         - scenario.robot.body_radius).min())
     return SimulationResult(
         scenario=scenario.name, start_index=start_index,
         start=list(scenario.starts[start_index]), goal=list(scenario.goal),
         outcome=judge.outcome, reason=judge.reason, sim_time=judge.end_time,
         ticks=int(round(judge.end_time / scenario.planner.dt)),
         path_length=float(np.hypot(steps[:, 0], steps[:, 1]).sum()),
-        min_clearance=float(judge.min_clearance), wall_time=wall_time,
+        min_clearance=min_clearance, wall_time=wall_time,
         end_pose=[float(x) for x in poses[-1]],
         times=times[keep].copy(), poses=poses,
         modes=logs["mode_log"].data()[0][keep].astype(int),

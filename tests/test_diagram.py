@@ -72,3 +72,9 @@ def test_parameters_from_the_scenario_reach_the_systems():
     pose = diagram.GetOutputPort("pose").Eval(simulator.get_context())
     # d_n = 8 mm per 0.1 s: about 8 cm/s once under way.
     assert 0.05 < pose[0] < 0.09
+
+
+def test_planner_refuses_a_ring_it_cannot_read():
+    import pytest
+    with pytest.raises(ValueError, match="eight sonars"):
+        AdaptivePathPlanner(sonar=SonarParams(angles_deg=[-90, 0, 90]))

@@ -13,7 +13,7 @@ from drake_adaptive.diagram import build_diagram
 from drake_adaptive.noise import (
     NoiseParams, NoisyRanges, OdometryDrift, compose, relative_step)
 from drake_adaptive.scenario import load_scenario
-from drake_adaptive.simulate import OUTCOMES, simulate
+from drake_adaptive.simulate import simulate
 
 D_E = 0.65
 
@@ -107,7 +107,7 @@ def _drive(noise, ticks=300):
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     own = odometry.GetMyContextFromRoot(context)
-    port = diagram.get_input_port(0)
+    port = diagram.GetInputPort("pose")
     true, estimate = [], []
     for k in range(ticks):
         t = 0.1 * k
@@ -144,14 +144,16 @@ def test_noisy_run_is_judged_on_the_true_pose(paper_scenario_path):
                                  drift_distance=0.02, drift_heading=0.03,
                                  seed=11)
     result = simulate(scenario, 0)
-    assert result.outcome in OUTCOMES and result.outcome != "collision"
+    assert result.outcome == "reached"
     # The logs hold the true pose: the robot's true end pose is where the
     # reason says, and the true distance to the object is reported.
     u, v = result.end_pose[:2]
     assert f"({u:.3f}, {v:.3f})" in result.reason
-    if result.outcome == "reached":
-        miss = math.hypot(u - 3.0, v - 5.5)
-        assert f"true distance to it {miss:.3f} m" in result.reason
+    miss = math.hypot(u - 3.0, v - 5.5)
+    assert f"true distance to it {miss:.3f} m" in result.reason
+    # The planner stopped on its drifted belief (within the tolerance);
+    # the true pose the result holds is farther: the two are not the same.
+    assert miss > scenario.planner.goal_tolerance
     # Noise changed the run (same world without noise differs).
     clean = simulate(load_scenario(paper_scenario_path("fig8_u_shapes")), 0)
     assert clean.ticks != result.ticks or clean.end_pose != result.end_pose

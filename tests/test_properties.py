@@ -62,7 +62,7 @@ def test_planner_outputs_are_finite_and_d_n_from_the_robot(memory, pose,
     new, reference = plan_step(memory, pose, ranges, goal, params=params,
                                sonar=sonar)
     assert all(math.isfinite(x) for x in reference)
-    assert new.mode in Mode and new.t_r in (0, 1)
+    assert new.t_r in (0, 1)
     distance = math.hypot(reference[0] - pose[0], reference[1] - pose[1])
     if new.mode in (Mode.MOTION_TRACKING, Mode.OBSTACLE_AVOIDANCE):
         assert math.isclose(distance, params.d_n, rel_tol=1e-9,

@@ -54,7 +54,7 @@ def linearize(diagram, context, reference):
     offsets = np.cumsum([0] + sizes)
     for k in groups:
         ad_context.SetDiscreteState(k, seeded[offsets[k]:offsets[k + 1]])
-    loop.get_input_port(0).FixValue(ad_context, seeded[len(x0):])
+    loop.GetInputPort("reference").FixValue(ad_context, seeded[len(x0):])
     updated = loop.EvalUniquePeriodicDiscreteUpdate(ad_context)
     x_next = np.concatenate([updated.get_vector(k).CopyToVector()
                              for k in range(updated.num_groups())])
@@ -111,7 +111,7 @@ def test_closed_loop_linearization_matches_analytic_jacobian(ki_distance):
     # simulation agrees with the AutoDiffXd value.
     np.testing.assert_allclose(
         x_next, [s0 * 0.1, 0, 0, s0, s0, 0.001 + D * 0.1, 0], atol=1e-15)
-    diagram.get_input_port(0).FixValue(context, [D, 0.0])
+    diagram.GetInputPort("reference").FixValue(context, [D, 0.0])
     updated = diagram.EvalUniquePeriodicDiscreteUpdate(context)
     np.testing.assert_allclose(np.concatenate(
         [updated.get_vector(k).value() for k in range(3)]), x_next,

@@ -240,7 +240,9 @@ def test_cli_bad_start_index_and_random_arguments(capsys, tmp_path):
     assert main(["random", "--count", "0"]) == 2
     assert main(["random", "--workers", "0"]) == 2
     err = capsys.readouterr().err
-    assert "--start 5" in err and "--count 0" in err and "--workers 0" in err
+    assert "--start 5" in err
+    assert "--count: expected a finite number >= 1, got 0" in err
+    assert "--workers: expected a finite number >= 1, got 0" in err
     assert "Traceback" not in err
 
 
