@@ -96,7 +96,8 @@ def _table(rows):
     for r in rows:
         lines.append((r["scenario"], str(r["start_index"]), r["outcome"],
                       f"{r['sim_time']:.1f}", f"{r['path_length']:.2f}",
-                      f"{r['min_clearance']:.3f}", str(r["ticks"]),
+                      "-" if r["min_clearance"] is None
+                      else f"{r['min_clearance']:.3f}", str(r["ticks"]),
                       f"{r['wall_time']:.2f}"))
     widths = [max(len(line[i]) for line in lines) for i in range(len(header))]
     return "\n".join("  ".join(cell.ljust(w) for cell, w in zip(line, widths))
@@ -104,7 +105,6 @@ def _table(rows):
 
 
 def cmd_simulate(args) -> int:
-    from drake_adaptive.simulate import simulate
     paths = args.scenarios or paper_scenario_paths()
     jobs = []
     for path in paths:
@@ -112,19 +112,12 @@ def cmd_simulate(args) -> int:
         jobs += [(scenario, k) for k in _starts(scenario, args.start, path)]
     if args.plot_dir:
         _writable_folder(args.plot_dir, "--plot-dir")
-    rows, results = [], []
-    for n, (scenario, k) in enumerate(jobs, 1):
-        began = time.perf_counter()
-        result = simulate(scenario, k, t_max=args.t_max)
-        results.append(result)
-        row = result.summary()
-        rows.append(row)
+    def report(result):
         if args.json:
-            print(json.dumps(row), flush=True)
-        if not args.quiet:
-            _progress(f"[{n}/{len(jobs)}] {scenario.name} start {k}: "
-                      f"{result.outcome} ({time.perf_counter() - began:.1f}"
-                      " s)")
+            print(json.dumps(result.summary(), allow_nan=False), flush=True)
+
+    results = _simulate_jobs(jobs, args.t_max, args.quiet, report)
+    rows = [result.summary() for result in results]
     if not args.json:
         print(_table(rows))
     if args.plot_dir:
@@ -228,17 +221,25 @@ def _output_path(path, suffixes, what):
         raise BadInput(f"-o {path}: no such folder {folder}")
 
 
-def _simulate_starts(scenario, starts, t_max, quiet):
+def _simulate_jobs(jobs, t_max, quiet, each=None):
+    """Simulates (scenario, start) jobs in order with a progress line per
+    run on stderr; ``each(result)`` is called as each run ends."""
     from drake_adaptive.simulate import simulate
     results = []
-    for n, k in enumerate(starts, 1):
+    for n, (scenario, k) in enumerate(jobs, 1):
         began = time.perf_counter()
         results.append(simulate(scenario, k, t_max=t_max))
+        if each is not None:
+            each(results[-1])
         if not quiet:
-            _progress(f"[{n}/{len(starts)}] {scenario.name} start {k}: "
+            _progress(f"[{n}/{len(jobs)}] {scenario.name} start {k}: "
                       f"{results[-1].outcome} "
                       f"({time.perf_counter() - began:.1f} s)")
     return results
+
+
+def _simulate_starts(scenario, starts, t_max, quiet):
+    return _simulate_jobs([(scenario, k) for k in starts], t_max, quiet)
 
 
 def cmd_plot(args) -> int:

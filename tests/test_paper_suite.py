@@ -98,3 +98,14 @@ def test_package_exports():
                  "PlannerParams", "ControllerParams", "load_scenario",
                  "build_diagram", "simulate"):
         assert hasattr(drake_adaptive, name), name
+
+
+def test_cli_open_world_has_no_clearance(tmp_path):
+    world = tmp_path / "open.yaml"
+    world.write_text("name: open\ngoal: [1.0, 0.0]\nstarts:\n"
+                     "  - [0.0, 0.0, 0.0]\nobstacles: []\n")
+    table = _cli("simulate", str(world), "--quiet")
+    assert table.returncode == 0, table.stderr
+    assert "open" in table.stdout and "reached" in table.stdout
+    as_json = _cli("simulate", str(world), "--quiet", "--json")
+    assert json.loads(as_json.stdout)["min_clearance"] is None
