@@ -32,7 +32,8 @@ from pydrake.geometry import (
     Box as BoxShape, Cylinder, Meshcat, MeshcatAnimation, Rgba, Sphere)
 from pydrake.math import RigidTransform, RotationMatrix
 
-from drake_adaptive.geometry import Circle, Polygon, as_polygon_or_circle
+from drake_adaptive.geometry import (
+    Circle, Polygon, as_polygon_or_circle, triangulate)
 from drake_adaptive.plotting import MODE_COLORS, SELF_ROTATION, phase_kind
 
 ROOT = "/drake_adaptive"
@@ -51,41 +52,6 @@ def _rgba(hex_color: str, alpha: float = 1.0) -> Rgba:
 def _range_rgba(fraction: float) -> Rgba:
     """Near echoes red, far ones yellow (fraction of d_e)."""
     return Rgba(0.85, 0.1 + 0.8 * fraction, 0.1, 1.0)
-
-
-def triangulate(vertices) -> list[tuple[int, int, int]]:
-    """Ear clipping of a simple polygon (either winding); triangles as
-    index triples, counterclockwise."""
-    points = np.asarray(vertices, dtype=float)
-    order = list(range(len(points)))
-    area = 0.5 * sum(points[i - 1, 0] * points[i, 1] - points[i, 0] *
-                     points[i - 1, 1] for i in range(len(points)))
-    if area < 0.0:
-        order.reverse()
-
-    def cross(o, a, b):
-        return ((a[0] - o[0]) * (b[1] - o[1]) -
-                (a[1] - o[1]) * (b[0] - o[0]))
-
-    triangles = []
-    while len(order) > 3:
-        for k in range(len(order)):
-            i, j, m = order[k - 1], order[k], order[(k + 1) % len(order)]
-            a, b, c = points[i], points[j], points[m]
-            if cross(a, b, c) <= 1e-12:
-                continue  # reflex or degenerate corner: not an ear
-            inside = any(
-                cross(a, b, points[n]) >= 0 and cross(b, c, points[n]) >= 0
-                and cross(c, a, points[n]) >= 0
-                for n in order if n not in (i, j, m))
-            if not inside:
-                triangles.append((i, j, m))
-                del order[k]
-                break
-        else:
-            raise ValueError("polygon is not simple")
-    triangles.append(tuple(order))
-    return triangles
 
 
 def _prism(vertices, height):

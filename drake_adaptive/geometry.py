@@ -52,6 +52,46 @@ def box_vertices(box: Box) -> list[list[float]]:
     return corners
 
 
+def signed_area(vertices) -> float:
+    """Area of a polygon, positive when its vertices run counterclockwise."""
+    points = np.asarray(vertices, dtype=float)
+    x, y = points[:, 0], points[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def cross(o, a, b) -> float:
+    """z of (a - o) × (b - o): positive when o, a, b turn counterclockwise."""
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def triangulate(vertices) -> list[list[int]]:
+    """Ear clipping of a simple polygon (either winding): vertex indices of
+    its triangles, each counterclockwise."""
+    points = np.asarray(vertices, dtype=float)
+    remaining = list(range(len(points)))
+    if signed_area(points) < 0.0:
+        remaining.reverse()
+    triangles = []
+    while len(remaining) > 3:
+        for k in range(len(remaining)):
+            i, j, m = (remaining[k - 1], remaining[k],
+                       remaining[(k + 1) % len(remaining)])
+            a, b, c = points[i], points[j], points[m]
+            if cross(a, b, c) <= 1e-12:
+                continue  # reflex or flat: not an ear
+            if any(cross(a, b, points[n]) >= 0 and cross(b, c, points[n]) >= 0
+                   and cross(c, a, points[n]) >= 0
+                   for n in remaining if n not in (i, j, m)):
+                continue
+            triangles.append([i, j, m])
+            del remaining[k]
+            break
+        else:
+            raise ValueError("polygon is not simple; cannot triangulate it")
+    triangles.append(remaining)
+    return triangles
+
+
 def as_polygon_or_circle(obstacle: Obstacle) -> Obstacle:
     """Boxes become polygons; polygons and circles are returned as given."""
     if isinstance(obstacle, Box):

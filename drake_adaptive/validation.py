@@ -25,7 +25,8 @@ import typing
 
 import yaml
 
-from drake_adaptive.geometry import Box, Circle, ObstacleField, Polygon
+from drake_adaptive.geometry import (
+    Box, Circle, ObstacleField, Polygon, signed_area)
 from drake_adaptive.noise import NoiseParams
 from drake_adaptive.params import (
     ControllerParams, PlannerParams, RobotParams, SonarParams)
@@ -387,10 +388,7 @@ def polygon_problem(vertices) -> typing.Optional[str]:
                 return (f"edges {i} ({i}->{(i + 1) % n}) and {j} "
                         f"({j}->{(j + 1) % n}) cross: the polygon must be "
                         "simple")
-    area = 0.5 * sum(vertices[k][0] * vertices[(k + 1) % n][1]
-                     - vertices[(k + 1) % n][0] * vertices[k][1]
-                     for k in range(n))
-    if abs(area) < 1e-12:
+    if abs(signed_area(vertices)) < 1e-12:
         return "the polygon has zero area"
     return None
 

@@ -30,7 +30,8 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import (
     AddMultibodyPlantSceneGraph, CoulombFriction, MultibodyPlant)
 
-from drake_adaptive.geometry import Box, Circle, Obstacle, Polygon
+from drake_adaptive.geometry import (
+    Box, Circle, Obstacle, Polygon, cross, signed_area, triangulate)
 from drake_adaptive.scenario import Scenario
 
 OBSTACLE_HEIGHT = 0.5
@@ -50,19 +51,10 @@ class Piece:
     obj: str = ""
 
 
-def _signed_area(points: np.ndarray) -> float:
-    x, y = points[:, 0], points[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
-
-
-def _cross(o, a, b) -> float:
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-
 def _is_convex(points: np.ndarray, eps: float = 1e-12) -> bool:
     """For a counterclockwise polygon: no clockwise turn at any vertex."""
     n = len(points)
-    return all(_cross(points[k - 1], points[k], points[(k + 1) % n]) >= -eps
+    return all(cross(points[k - 1], points[k], points[(k + 1) % n]) >= -eps
                for k in range(n))
 
 
@@ -80,31 +72,6 @@ def _rectangle(points: np.ndarray):
             return None
     return (points.mean(axis=0), (lengths[0], lengths[1]),
             math.atan2(edges[0, 1], edges[0, 0]))
-
-
-def _triangulate(points: np.ndarray) -> list[list[int]]:
-    """Ear clipping of a simple counterclockwise polygon: vertex indices of
-    the triangles."""
-    remaining = list(range(len(points)))
-    triangles = []
-    while len(remaining) > 3:
-        for k in range(len(remaining)):
-            i, j, l = (remaining[k - 1], remaining[k],
-                       remaining[(k + 1) % len(remaining)])
-            a, b, c = points[i], points[j], points[l]
-            if _cross(a, b, c) <= 1e-12:
-                continue  # reflex or flat: not an ear
-            others = [points[m] for m in remaining if m not in (i, j, l)]
-            if any(_cross(a, b, p) >= 0 and _cross(b, c, p) >= 0
-                   and _cross(c, a, p) >= 0 for p in others):
-                continue
-            triangles.append([i, j, l])
-            remaining.pop(k)
-            break
-        else:
-            raise ValueError("polygon is not simple; cannot triangulate it")
-    triangles.append(remaining)
-    return triangles
 
 
 def _merge(a: list[int], b: list[int]):
@@ -125,11 +92,11 @@ def convex_pieces(vertices) -> list[np.ndarray]:
     arrays) whose union it is: itself when convex, otherwise its
     triangles merged greedily while each union stays convex."""
     points = np.asarray(vertices, dtype=float)
-    if _signed_area(points) < 0.0:
+    if signed_area(points) < 0.0:
         points = points[::-1]
     if _is_convex(points):
         return [points]
-    pieces = _triangulate(points)
+    pieces = triangulate(points)
     merged = True
     while merged:
         merged = False
@@ -179,7 +146,7 @@ def obstacle_pieces(obstacle: Obstacle, *, height: float = OBSTACLE_HEIGHT,
     if not isinstance(obstacle, Polygon):
         raise TypeError(f"not an obstacle: {obstacle!r}")
     points = np.asarray(obstacle.vertices, dtype=float)
-    if _signed_area(points) < 0.0:
+    if signed_area(points) < 0.0:
         points = points[::-1]
     rectangle = _rectangle(points)
     if rectangle is not None:

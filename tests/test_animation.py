@@ -7,9 +7,10 @@ import pytest
 from pydrake.geometry import Meshcat
 
 from drake_adaptive import load_scenario, simulate
+from drake_adaptive.geometry import triangulate
 from drake_adaptive.animation import (
     RANGE_BINS, _bin_of, _path_pieces, check_in_chromium, find_chromium,
-    replay, triangulate, write_html)
+    replay, write_html)
 
 from conftest import SCENARIOS
 
