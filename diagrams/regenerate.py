@@ -5,7 +5,7 @@
 
 Each graph is written as DOT (``<name>.dot``, the text of Drake's
 ``GetGraphvizString()`` with system ids renumbered, see
-``drake_adaptive.graph``) and, where Graphviz's ``dot`` is installed, as
+``drake_adaptive.viz.graph``) and, where Graphviz's ``dot`` is installed, as
 SVG. ``tests/test_graph.py`` fails when a committed DOT file no longer
 matches what the code builds, e.g. after a system or port is renamed; the
 fix is to run this script and commit the result.
@@ -18,9 +18,9 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
-from drake_adaptive import diagram as diagram_module  # noqa: E402
-from drake_adaptive import graph  # noqa: E402
-from drake_adaptive.scenario import load_scenario  # noqa: E402
+from drake_adaptive.runs import diagram as diagram_module  # noqa: E402
+from drake_adaptive.viz import graph  # noqa: E402
+from drake_adaptive.worlds.scenario import load_scenario  # noqa: E402
 
 SCENARIO = os.path.join(os.path.dirname(HERE), "scenarios",
                         "fig7_four_squares.yaml")

@@ -2,7 +2,7 @@
 SceneGraph, and shows the run in Meshcat.
 
 The world is an SDFormat file (default: the paper's Fig. 10 world,
-``worlds/fig10_mixed_shapes.sdf``, written by ``drake_adaptive.world.
+``worlds/fig10_mixed_shapes.sdf``, written by ``drake_adaptive.worlds.multibody.
 write_sdf``) or a scenario YAML (``--scenario``). The robot is added with
 ``add_adaptive_robot``, so its sonar is a SceneGraphSonarRing.
 

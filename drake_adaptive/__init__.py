@@ -6,22 +6,22 @@ in other diagrams, the SceneGraph sonar, worlds as MultibodyPlant geometry
 and a helper that adds whole robots (see docs/embedding.md).
 """
 
-from drake_adaptive.controller import PIController, PIController_
-from drake_adaptive.diagram import build_diagram
-from drake_adaptive.geometry import Box, Circle, Polygon
+from drake_adaptive.systems.controller import PIController, PIController_
+from drake_adaptive.runs.diagram import build_diagram
+from drake_adaptive.worlds.geometry import Box, Circle, Polygon
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import (
     ControllerParams, PlannerParams, RobotParams, SonarParams)
-from drake_adaptive.planner import AdaptivePathPlanner
-from drake_adaptive.plant import (
+from drake_adaptive.planners.paper import AdaptivePathPlanner
+from drake_adaptive.systems.plant import (
     DifferentialDrivePlant, DifferentialDrivePlant_)
-from drake_adaptive.robot_geometry import RobotBodyGeometry
-from drake_adaptive.robots import AdaptiveRobot, add_adaptive_robot
-from drake_adaptive.scenario import Scenario, ScenarioError, load_scenario
-from drake_adaptive.simulate import SimulationResult, StuckRule, simulate
-from drake_adaptive.scenegraph_sonar import SceneGraphSonarRing
-from drake_adaptive.sonar import SonarRing
-from drake_adaptive.world import (
+from drake_adaptive.systems.robot_geometry import RobotBodyGeometry
+from drake_adaptive.runs.robots import AdaptiveRobot, add_adaptive_robot
+from drake_adaptive.worlds.scenario import Scenario, ScenarioError, load_scenario
+from drake_adaptive.runs.simulate import SimulationResult, StuckRule, simulate
+from drake_adaptive.systems.scenegraph_sonar import SceneGraphSonarRing
+from drake_adaptive.systems.sonar import SonarRing
+from drake_adaptive.worlds.multibody import (
     add_obstacles, add_scenario_world, add_sdf_world, write_sdf)
 
 __all__ = [

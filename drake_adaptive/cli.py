@@ -9,7 +9,7 @@ import os
 import sys
 import time
 
-from drake_adaptive.scenario import ScenarioError, load_scenario
+from drake_adaptive.worlds.scenario import ScenarioError, load_scenario
 
 PAPER_SCENARIOS = ("fig7_four_squares", "fig8_u_shapes",
                    "fig9_cluttered_maze", "fig10_mixed_shapes")
@@ -121,13 +121,13 @@ def cmd_simulate(args) -> int:
     if not args.json:
         print(_table(rows))
     if args.plot_dir:
-        from drake_adaptive.plotting import write_scenario_figures
+        from drake_adaptive.viz.plotting import write_scenario_figures
         write_scenario_figures(jobs, results, args.plot_dir)
     return 0 if all(r["outcome"] == "reached" for r in rows) else 1
 
 
 def cmd_bench(args) -> int:
-    from drake_adaptive.bench import bench_start
+    from drake_adaptive.runs.bench import bench_start
     paths = args.scenarios or paper_scenario_paths()
     rows = []
     for path in paths:
@@ -152,8 +152,8 @@ def cmd_bench(args) -> int:
 
 
 def cmd_random(args) -> int:
-    from drake_adaptive.montecarlo import ALL_OUTCOMES, run_worlds
-    from drake_adaptive.random_worlds import (
+    from drake_adaptive.runs.batch import ALL_OUTCOMES, run_worlds
+    from drake_adaptive.worlds.random_worlds import (
         WorldOptions, noisy, random_world, write_scenario)
     if args.count < 1:
         raise BadInput(f"--count {args.count}: must be at least 1")
@@ -224,7 +224,7 @@ def _output_path(path, suffixes, what):
 def _simulate_jobs(jobs, t_max, quiet, each=None):
     """Simulates (scenario, start) jobs in order with a progress line per
     run on stderr; ``each(result)`` is called as each run ends."""
-    from drake_adaptive.simulate import simulate
+    from drake_adaptive.runs.simulate import simulate
     results = []
     for n, (scenario, k) in enumerate(jobs, 1):
         began = time.perf_counter()
@@ -250,7 +250,7 @@ def cmd_plot(args) -> int:
     scenario = _load(args.scenario)
     starts = _starts(scenario, args.start, args.scenario)
     results = _simulate_starts(scenario, starts, args.t_max, args.quiet)
-    from drake_adaptive.plotting import (
+    from drake_adaptive.viz.plotting import (
         MIN_PHASE, plot_time_series, plot_trajectories, plt)
     min_phase = MIN_PHASE if args.min_phase is None else args.min_phase
     figure = plot_trajectories(scenario, results, min_phase=min_phase)
@@ -266,8 +266,8 @@ def cmd_plot(args) -> int:
 
 
 def cmd_diagram(args) -> int:
-    from drake_adaptive.diagram import build_diagram
-    from drake_adaptive.graph import GraphvizNotFound, write_graph
+    from drake_adaptive.runs.diagram import build_diagram
+    from drake_adaptive.viz.graph import GraphvizNotFound, write_graph
     _output_path(args.output, (".dot", ".gv", ".svg", ".png", ".pdf"),
                  "the graph")
     path = args.scenario or paper_scenario_paths()[0]
@@ -297,7 +297,7 @@ def cmd_animate(args) -> int:
     start = _starts(scenario, args.start, args.scenario)[0] if (
         args.start is not None) else 0
     (result,) = _simulate_starts(scenario, [start], args.t_max, args.quiet)
-    from drake_adaptive.animation import check_in_chromium, write_html
+    from drake_adaptive.viz.animation import check_in_chromium, write_html
     write_html(scenario, result, args.output, speed=args.speed,
                progress=not args.quiet)
     print(args.output)
@@ -338,7 +338,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "random", help="simulate seeded random worlds in parallel",
         description="Simulates the random worlds of seeds SEED..SEED+N-1 "
-        "(drake_adaptive.random_worlds) in parallel processes and counts the "
+        "(drake_adaptive.worlds.random_worlds) in parallel processes and counts the "
         "outcomes. Every run that does not reach the object is listed with "
         "its seed. Exit status 1 if any run collided or raised.")
     p.add_argument("-n", "--count", type=COUNT, default=100,

@@ -7,8 +7,8 @@ import pytest
 from pydrake.geometry import Meshcat
 
 from drake_adaptive import load_scenario, simulate
-from drake_adaptive.geometry import triangulate
-from drake_adaptive.animation import (
+from drake_adaptive.worlds.geometry import triangulate
+from drake_adaptive.viz.animation import (
     RANGE_BINS, _bin_of, _path_pieces, check_in_chromium, find_chromium,
     replay, write_html)
 

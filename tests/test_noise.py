@@ -9,11 +9,11 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from drake_adaptive.diagram import build_diagram
-from drake_adaptive.noise import (
+from drake_adaptive.runs.diagram import build_diagram
+from drake_adaptive.systems.noise import (
     NoiseParams, NoisyRanges, OdometryDrift, compose, relative_step)
-from drake_adaptive.scenario import load_scenario
-from drake_adaptive.simulate import simulate
+from drake_adaptive.worlds.scenario import load_scenario
+from drake_adaptive.runs.simulate import simulate
 
 D_E = 0.65
 

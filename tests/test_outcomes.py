@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import LeafSystem
 
-from drake_adaptive import diagram as diagram_module
-from drake_adaptive.geometry import Box, Circle
+from drake_adaptive.runs import diagram as diagram_module
+from drake_adaptive.worlds.geometry import Box, Circle
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import SonarParams
-from drake_adaptive.scenario import Scenario, load_scenario
-from drake_adaptive.simulate import OUTCOMES, StuckRule, _Judge, simulate
+from drake_adaptive.worlds.scenario import Scenario, load_scenario
+from drake_adaptive.runs.simulate import OUTCOMES, StuckRule, _Judge, simulate
 
 
 def _where_matches(result):

@@ -6,7 +6,7 @@ import math
 import pytest
 
 from drake_adaptive import Mode, PlannerParams, SonarParams
-from drake_adaptive.planner import (
+from drake_adaptive.planners.paper import (
     LEFT_TURN, RIGHT_TURN, PlannerMemory, avoidance_angle, avoidance_heading,
     distance_to_object, heading_error, in_the_way, intensities,
     object_angle, plan_step, robot_state, self_rotation_mode, step_towards,

@@ -9,7 +9,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_adaptive import DifferentialDrivePlant, RobotParams
-from drake_adaptive.plant import integrate_arc
+from drake_adaptive.systems.plant import integrate_arc
 
 B = RobotParams().half_axle
 

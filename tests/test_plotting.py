@@ -11,7 +11,7 @@ from matplotlib.collections import LineCollection
 
 from drake_adaptive import load_scenario, simulate
 from drake_adaptive.mode import Mode
-from drake_adaptive.plotting import (
+from drake_adaptive.viz.plotting import (
     AVOIDANCE, MODE_COLORS, SELF_ROTATION, TRACKING, plot_time_series,
     plot_trajectories, plt, sustained_phases, switch_points,
     write_scenario_figures)

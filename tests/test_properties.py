@@ -9,14 +9,14 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from drake_adaptive.controller import PIController
-from drake_adaptive.geometry import Circle, ObstacleField, Polygon
+from drake_adaptive.systems.controller import PIController
+from drake_adaptive.worlds.geometry import Circle, ObstacleField, Polygon
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import PlannerParams, RobotParams, SonarParams
-from drake_adaptive.planner import (
+from drake_adaptive.planners.paper import (
     AdaptivePathPlanner, PlannerMemory, clean_ranges, plan_step)
-from drake_adaptive.plant import integrate_arc
-from drake_adaptive.sonar import SonarGeometry, SonarRing
+from drake_adaptive.systems.plant import integrate_arc
+from drake_adaptive.systems.sonar import SonarGeometry, SonarRing
 
 PROPERTY = settings(max_examples=150, deadline=None)
 SLOW_PROPERTY = settings(max_examples=40, deadline=None,

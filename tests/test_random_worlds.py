@@ -7,12 +7,12 @@ import os
 import pytest
 
 from drake_adaptive.cli import main
-from drake_adaptive.geometry import Box, Circle, ObstacleField, Polygon
-from drake_adaptive.montecarlo import ERROR, run_worlds
-from drake_adaptive.scenario import load_scenario
-from drake_adaptive.simulate import OUTCOMES
-from drake_adaptive.validation import check_scenario, polygon_problem
-from drake_adaptive.random_worlds import WorldOptions, random_world, write_scenario
+from drake_adaptive.worlds.geometry import Box, Circle, ObstacleField, Polygon
+from drake_adaptive.runs.batch import ERROR, run_worlds
+from drake_adaptive.worlds.scenario import load_scenario
+from drake_adaptive.runs.simulate import OUTCOMES
+from drake_adaptive.worlds.validation import check_scenario, polygon_problem
+from drake_adaptive.worlds.random_worlds import WorldOptions, random_world, write_scenario
 
 SMALL = WorldOptions(size=4.0, max_obstacles=5, min_separation=1.2,
                      t_max=250.0)

@@ -8,8 +8,8 @@ import sys
 import pytest
 
 from drake_adaptive.cli import main
-from drake_adaptive.scenario import ScenarioError, load_scenario
-from drake_adaptive.validation import ScenarioValidationError
+from drake_adaptive.worlds.scenario import ScenarioError, load_scenario
+from drake_adaptive.worlds.validation import ScenarioValidationError
 
 GOOD = """\
 goal: [3.0, 5.0]

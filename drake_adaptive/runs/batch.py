@@ -15,8 +15,8 @@ import time
 import traceback
 import typing
 
-from drake_adaptive.simulate import OUTCOMES
-from drake_adaptive.random_worlds import WorldOptions, noisy, random_world
+from drake_adaptive.runs.simulate import OUTCOMES
+from drake_adaptive.worlds.random_worlds import WorldOptions, noisy, random_world
 
 ERROR = "error"
 """Outcome of a run that raised instead of ending (a bug, never expected)."""
@@ -40,7 +40,7 @@ class WorldRun:
 
 def run_world(seed: int, options: WorldOptions, with_noise: bool) -> WorldRun:
     """Builds and simulates the world of ``seed``; never raises."""
-    from drake_adaptive.simulate import simulate
+    from drake_adaptive.runs.simulate import simulate
     began = time.perf_counter()
     try:
         scenario = random_world(seed, options,

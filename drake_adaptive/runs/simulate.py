@@ -8,12 +8,12 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
-from drake_adaptive.diagram import build_diagram
-from drake_adaptive.geometry import ObstacleField
+from drake_adaptive.runs.diagram import build_diagram
+from drake_adaptive.worlds.geometry import ObstacleField
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import wrap_angle
-from drake_adaptive.planner import BAD_INPUT_PREFIX
-from drake_adaptive.scenario import Scenario
+from drake_adaptive.planners.paper import BAD_INPUT_PREFIX
+from drake_adaptive.worlds.scenario import Scenario
 
 OUTCOMES = ("reached", "collision", "timeout", "stuck", "fault")
 """``fault``: a system stopped the run on an input it cannot use (the

@@ -30,9 +30,9 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import (
     AddMultibodyPlantSceneGraph, CoulombFriction, MultibodyPlant)
 
-from drake_adaptive.geometry import (
+from drake_adaptive.worlds.geometry import (
     Box, Circle, Obstacle, Polygon, cross, signed_area, triangulate)
-from drake_adaptive.scenario import Scenario
+from drake_adaptive.worlds.scenario import Scenario
 
 OBSTACLE_HEIGHT = 0.5
 """Height (m) of the obstacle prisms; the sonar plane lies inside it."""
@@ -242,7 +242,7 @@ def write_sdf(obstacles: typing.Sequence[Obstacle],
         <material><diffuse>{color}</diffuse></material></visual>
     </link>""")
     text = f"""<?xml version="1.0"?>
-<!-- Written by drake_adaptive.world.write_sdf. -->
+<!-- Written by drake_adaptive.worlds.multibody.write_sdf. -->
 <sdf version="1.9" xmlns:drake="http://drake.mit.edu">
   <model name="{model_name}">
     <static>true</static>

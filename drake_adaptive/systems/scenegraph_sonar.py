@@ -8,7 +8,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.geometry import QueryObject
 
 from drake_adaptive.params import SonarParams
-from drake_adaptive.sonar import SampledRing
+from drake_adaptive.systems.sonar import SampledRing
 
 SONAR_HEIGHT = 0.15
 """Height (m) above the floor z = 0 of the plane the beams sweep."""

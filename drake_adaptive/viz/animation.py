@@ -2,7 +2,7 @@
 
 The scene is drawn with Meshcat's own primitives, not a MeshcatVisualizer:
 the closed loop is planar and has no SceneGraph, and a replay of a logged
-:class:`~drake_adaptive.simulate.SimulationResult` needs no simulation. The
+:class:`~drake_adaptive.runs.simulate.SimulationResult` needs no simulation. The
 animation is recorded into a ``MeshcatAnimation`` whose tracks are only
 transforms and ``visible`` flags, the two kinds Meshcat documents for
 animations. So what would need a property that changes continuously is
@@ -32,9 +32,9 @@ from pydrake.geometry import (
     Box as BoxShape, Cylinder, Meshcat, MeshcatAnimation, Rgba, Sphere)
 from pydrake.math import RigidTransform, RotationMatrix
 
-from drake_adaptive.geometry import (
+from drake_adaptive.worlds.geometry import (
     Circle, Polygon, as_polygon_or_circle, triangulate)
-from drake_adaptive.plotting import MODE_COLORS, SELF_ROTATION, phase_kind
+from drake_adaptive.viz.plotting import MODE_COLORS, SELF_ROTATION, phase_kind
 
 ROOT = "/drake_adaptive"
 OBSTACLE_HEIGHT = 0.3

@@ -7,16 +7,16 @@ import typing
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from drake_adaptive.controller import PIController
-from drake_adaptive.diagram import connect_loop
-from drake_adaptive.geometry import Obstacle
+from drake_adaptive.systems.controller import PIController
+from drake_adaptive.runs.diagram import connect_loop
+from drake_adaptive.worlds.geometry import Obstacle
 from drake_adaptive.params import (
     ControllerParams, PlannerParams, RobotParams, SonarParams)
-from drake_adaptive.planner import AdaptivePathPlanner
-from drake_adaptive.plant import DifferentialDrivePlant
-from drake_adaptive.robot_geometry import RobotBodyGeometry
-from drake_adaptive.scenegraph_sonar import SceneGraphSonarRing
-from drake_adaptive.sonar import SonarRing
+from drake_adaptive.planners.paper import AdaptivePathPlanner
+from drake_adaptive.systems.plant import DifferentialDrivePlant
+from drake_adaptive.systems.robot_geometry import RobotBodyGeometry
+from drake_adaptive.systems.scenegraph_sonar import SceneGraphSonarRing
+from drake_adaptive.systems.sonar import SonarRing
 
 
 @dataclasses.dataclass

@@ -14,10 +14,10 @@ import os
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_adaptive.geometry import Box, Circle, ObstacleField, Polygon
-from drake_adaptive.noise import NoiseParams
-from drake_adaptive.scenario import Scenario
-from drake_adaptive.validation import validate_scenario
+from drake_adaptive.worlds.geometry import Box, Circle, ObstacleField, Polygon
+from drake_adaptive.systems.noise import NoiseParams
+from drake_adaptive.worlds.scenario import Scenario
+from drake_adaptive.worlds.validation import validate_scenario
 
 
 @dataclasses.dataclass
@@ -113,7 +113,7 @@ def random_world(seed: int, options: WorldOptions = None, *,
     scenario = Scenario(
         name=f"random_{seed}",
         description=(f"Random world, seed {seed}, from "
-                     f"drake_adaptive.random_worlds.random_world with "
+                     f"drake_adaptive.worlds.random_worlds.random_world with "
                      f"{dataclasses.asdict(options)}."),
         goal=goal,
         starts=[[start[0], start[1], float(rng.uniform(-math.pi, math.pi))]],

@@ -18,8 +18,8 @@ import dataclasses
 import os
 import typing
 
-from drake_adaptive.geometry import Obstacle
-from drake_adaptive.noise import NoiseParams
+from drake_adaptive.worlds.geometry import Obstacle
+from drake_adaptive.systems.noise import NoiseParams
 from drake_adaptive.params import (
     ControllerParams, PlannerParams, RobotParams, SonarParams)
 
@@ -78,8 +78,8 @@ class Scenario:
 
 def load_scenario(path: typing.Union[str, os.PathLike]) -> Scenario:
     """Reads a scenario YAML file and checks it (see
-    :mod:`drake_adaptive.validation`). Raises
+    :mod:`drake_adaptive.worlds.validation`). Raises
     ``validation.ScenarioValidationError`` (a :class:`ScenarioError`) naming
     the file, the field and what is wrong for every problem found."""
-    from drake_adaptive.validation import load_and_validate
+    from drake_adaptive.worlds.validation import load_and_validate
     return load_and_validate(path)

@@ -40,7 +40,7 @@ from matplotlib import patches  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
-from drake_adaptive.geometry import (  # noqa: E402
+from drake_adaptive.worlds.geometry import (  # noqa: E402
     Circle, ObstacleField, as_polygon_or_circle)
 from drake_adaptive.mode import Mode  # noqa: E402
 

@@ -3,12 +3,12 @@
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from drake_adaptive.controller import PIController
-from drake_adaptive.noise import NoisyRanges, OdometryDrift
-from drake_adaptive.planner import AdaptivePathPlanner
-from drake_adaptive.plant import DifferentialDrivePlant
-from drake_adaptive.scenario import Scenario
-from drake_adaptive.sonar import SonarRing
+from drake_adaptive.systems.controller import PIController
+from drake_adaptive.systems.noise import NoisyRanges, OdometryDrift
+from drake_adaptive.planners.paper import AdaptivePathPlanner
+from drake_adaptive.systems.plant import DifferentialDrivePlant
+from drake_adaptive.worlds.scenario import Scenario
+from drake_adaptive.systems.sonar import SonarRing
 
 
 def connect_loop(builder, *, plant, sonar, planner, controller,

@@ -10,7 +10,7 @@ Two passes, so that every problem names its file and field:
 2. :func:`check_scenario` checks the values of a typed :class:`Scenario`:
    finite numbers, positive sizes, simple polygons, parameters in range, and
    starts and goal in free space. It is also what code that builds a
-   Scenario by hand (e.g. :mod:`drake_adaptive.random_worlds`) calls.
+   Scenario by hand (e.g. :mod:`drake_adaptive.worlds.random_worlds`) calls.
 
 Each problem is a :class:`Problem`, printed as one line
 ``file: field: what is wrong``. :func:`validate_scenario` raises
@@ -25,12 +25,12 @@ import typing
 
 import yaml
 
-from drake_adaptive.geometry import (
+from drake_adaptive.worlds.geometry import (
     Box, Circle, ObstacleField, Polygon, signed_area)
-from drake_adaptive.noise import NoiseParams
+from drake_adaptive.systems.noise import NoiseParams
 from drake_adaptive.params import (
     ControllerParams, PlannerParams, RobotParams, SonarParams)
-from drake_adaptive.scenario import Scenario, ScenarioError
+from drake_adaptive.worlds.scenario import Scenario, ScenarioError
 
 
 @dataclasses.dataclass(frozen=True)

@@ -4,8 +4,8 @@ factor, as medians over repeats (these machines are shared and noisy)."""
 import dataclasses
 import statistics
 
-from drake_adaptive.scenario import Scenario
-from drake_adaptive.simulate import simulate
+from drake_adaptive.worlds.scenario import Scenario
+from drake_adaptive.runs.simulate import simulate
 
 
 @dataclasses.dataclass

@@ -6,7 +6,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_adaptive import _scalar
+from drake_adaptive.systems import _scalar
 from drake_adaptive.params import RobotParams
 
 

@@ -6,8 +6,8 @@ import typing
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_adaptive._kernels import beam_minimum, cast_body_rays
-from drake_adaptive.geometry import Obstacle, ObstacleField
+from drake_adaptive.systems._kernels import beam_minimum, cast_body_rays
+from drake_adaptive.worlds.geometry import Obstacle, ObstacleField
 from drake_adaptive.params import SonarParams
 
 
