@@ -1,0 +1,43 @@
+"""The ``drake-adaptive`` command line.
+
+Each module here adds its own subcommands (``register(sub)``): ``runs``
+(simulate, bench), ``batch`` (random), ``viz`` (plot, diagram, animate).
+"""
+
+import argparse
+import sys
+
+from drake_adaptive.cli import batch, runs, viz
+from drake_adaptive.cli._common import (  # noqa: F401 -- re-exported
+    BadInput, paper_scenario_paths)
+
+COMMAND_MODULES = (runs, batch, viz)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="drake-adaptive",
+        description="The Wai & Liu adaptive path planner as Drake systems.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for module in COMMAND_MODULES:
+        module.register(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as e:  # argparse: --help (0) or a bad argument (2)
+        return e.code if isinstance(e.code, int) else 2
+    try:
+        return args.func(args)
+    except BadInput as e:
+        # One line per problem (a scenario may have several).
+        for line in str(e).splitlines() or [""]:
+            print(f"drake-adaptive: error: {line}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,135 @@
+"""What every subcommand shares: argument types, scenario loading, the
+bad-input exception, progress lines and the outcome table."""
+
+import argparse
+import math
+import os
+import sys
+import time
+
+from drake_adaptive.worlds.scenario import ScenarioError, load_scenario
+
+PAPER_SCENARIOS = ("fig7_four_squares", "fig8_u_shapes",
+                   "fig9_cluttered_maze", "fig10_mixed_shapes")
+
+
+def _scenario_dir() -> str:
+    """The scenarios/ folder of the source tree (or the working folder's)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    for candidate in (os.path.join(here, os.pardir, os.pardir, "scenarios"),
+                      os.path.join(os.getcwd(), "scenarios")):
+        if os.path.isdir(candidate):
+            return os.path.normpath(candidate)
+    return "scenarios"
+
+
+def paper_scenario_paths() -> list[str]:
+    folder = _scenario_dir()
+    return [os.path.join(folder, name + ".yaml") for name in PAPER_SCENARIOS]
+
+
+def _number(kind, minimum, *, strict):
+    """An argparse type: a finite number above (or from) ``minimum``."""
+    def parse(text):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"expected a number, got {text!r}") from None
+        if not math.isfinite(value) or (value <= minimum if strict
+                                         else value < minimum):
+            relation = ">" if strict else ">="
+            raise argparse.ArgumentTypeError(
+                f"expected a finite number {relation} {minimum:g}, got "
+                f"{text}")
+        return value
+    return parse
+
+
+POSITIVE = _number(float, 0.0, strict=True)
+NON_NEGATIVE = _number(float, 0.0, strict=False)
+COUNT = _number(int, 1, strict=False)
+INDEX = _number(int, 0, strict=False)
+
+
+class BadInput(Exception):
+    """Input the command cannot use: exit status 2, one line on stderr."""
+
+
+def _load(path):
+    try:
+        return load_scenario(path)
+    except ScenarioError as e:
+        raise BadInput(str(e)) from None
+
+
+def _starts(scenario, start, path):
+    if start is None:
+        return list(range(len(scenario.starts)))
+    if not 0 <= start < len(scenario.starts):
+        raise BadInput(f"{path}: --start {start}: the scenario has "
+                       f"{len(scenario.starts)} start(s), 0..."
+                       f"{len(scenario.starts) - 1}")
+    return [start]
+
+
+def _writable_folder(path, option):
+    """Makes ``path`` (a folder) or says, as bad input, why it cannot."""
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as e:
+        raise BadInput(f"{option} {path}: {e.strerror}") from None
+    if not os.access(path, os.W_OK):
+        raise BadInput(f"{option} {path}: not writable")
+
+
+def _progress(message):
+    print(message, file=sys.stderr, flush=True)
+
+
+def _table(rows):
+    header = ("scenario", "start", "outcome", "sim_time_s", "path_m",
+              "min_clearance_m", "ticks", "wall_s")
+    lines = [header]
+    for r in rows:
+        lines.append((r["scenario"], str(r["start_index"]), r["outcome"],
+                      f"{r['sim_time']:.1f}", f"{r['path_length']:.2f}",
+                      "-" if r["min_clearance"] is None
+                      else f"{r['min_clearance']:.3f}", str(r["ticks"]),
+                      f"{r['wall_time']:.2f}"))
+    widths = [max(len(line[i]) for line in lines) for i in range(len(header))]
+    return "\n".join("  ".join(cell.ljust(w) for cell, w in zip(line, widths))
+                     .rstrip() for line in lines)
+
+
+
+def _output_path(path, suffixes, what):
+    """Refuses an output path with the wrong suffix or no folder to go in."""
+    if os.path.splitext(path)[1].lower() not in suffixes:
+        raise BadInput(f"-o {path}: {what} must end in "
+                       f"{', '.join(suffixes)}")
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise BadInput(f"-o {path}: no such folder {folder}")
+
+
+def _simulate_jobs(jobs, t_max, quiet, each=None):
+    """Simulates (scenario, start) jobs in order with a progress line per
+    run on stderr; ``each(result)`` is called as each run ends."""
+    from drake_adaptive.runs.simulate import simulate
+    results = []
+    for n, (scenario, k) in enumerate(jobs, 1):
+        began = time.perf_counter()
+        results.append(simulate(scenario, k, t_max=t_max))
+        if each is not None:
+            each(results[-1])
+        if not quiet:
+            _progress(f"[{n}/{len(jobs)}] {scenario.name} start {k}: "
+                      f"{results[-1].outcome} "
+                      f"({time.perf_counter() - began:.1f} s)")
+    return results
+
+
+def _simulate_starts(scenario, starts, t_max, quiet):
+    return _simulate_jobs([(scenario, k) for k in starts], t_max, quiet)
+
