@@ -1,0 +1,50 @@
+"""Where the eight sonars sit and look: the one home of the paper-to-world
+beam convention, used by the sonar models, the planner, the figures and the
+animation.
+
+The paper's sonar angles θ_si (eq. 13) are positive *clockwise* from the
+heading, so s1 = -90° looks left. The world frame is CCW-positive: the
+centre line of beam i points at θ - θ_si, and the sonar sits on that line
+at ``mount_radius`` from the robot's point P.
+"""
+
+import math
+
+import numpy as np
+
+from drake_adaptive.params import SonarParams
+
+
+def body_beam_angle(angle_deg: float) -> float:
+    """The CCW-positive body-frame direction (rad) of a beam whose paper
+    angle θ_si is ``angle_deg`` (clockwise-positive, eq. 13)."""
+    return -math.radians(angle_deg)
+
+
+def body_beam_angles(sonar: SonarParams) -> np.ndarray:
+    """The body-frame direction (rad, CCW-positive) of every beam's centre
+    line, in the paper's sensor order."""
+    return np.array([body_beam_angle(a) for a in sonar.angles_deg])
+
+
+def world_beam_angles(theta: float, sonar: SonarParams) -> np.ndarray:
+    """The world direction (rad) of every beam's centre line for a robot
+    heading ``theta``: θ - θ_si."""
+    return theta + body_beam_angles(sonar)
+
+
+def mount_points(pose, sonar: SonarParams) -> np.ndarray:
+    """(8, 2): the world position of every sonar for ``pose`` [u, v, θ]."""
+    angles = world_beam_angles(float(pose[2]), sonar)
+    return np.column_stack((
+        pose[0] + sonar.mount_radius * np.cos(angles),
+        pose[1] + sonar.mount_radius * np.sin(angles)))
+
+
+def echo_points(pose, ranges, sonar: SonarParams) -> np.ndarray:
+    """(8, 2): where each beam's centre line ends for the readings
+    ``ranges`` (a range is measured from the sonar, on the body edge)."""
+    angles = world_beam_angles(float(pose[2]), sonar)
+    reach = sonar.mount_radius + np.asarray(ranges, dtype=float)
+    return np.column_stack((pose[0] + reach * np.cos(angles),
+                            pose[1] + reach * np.sin(angles)))
