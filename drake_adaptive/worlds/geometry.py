@@ -11,6 +11,7 @@ import math
 import typing
 
 import numpy as np
+import shapely
 
 
 @dataclasses.dataclass
@@ -100,7 +101,26 @@ def as_polygon_or_circle(obstacle: Obstacle) -> Obstacle:
 
 
 class ObstacleField:
-    """Stationary obstacles compiled for fast ray and distance queries."""
+    """Stationary obstacles compiled for fast ray and distance queries.
+
+    Memory and build time grow with the number of obstacle edges and disks,
+    never with the world's extent: the broad phase is a bounding-volume tree
+    (``shapely.STRtree``, built on first use) and the sonar's per-cell
+    candidate sets (:meth:`candidates_near`) are computed when a cell is
+    first visited, not for the whole world up front. Every query keeps the
+    exact arithmetic of the brute-force one (the broad phase only discards
+    what provably cannot be the answer), so results are the same to the
+    bit whatever the world's size.
+    """
+
+    _DENSE_ELEMENTS = 1 << 18
+    """:meth:`signed_distances` works on (points × elements) arrays of at
+    most this many entries (a few MB); above it, per chunk of points, only
+    the pairs the tree finds."""
+    _TREE_CHUNK = 4096
+    _CELL_CACHE = 1 << 16
+    """Cells kept per reach before the cache starts afresh (a long run
+    visits a few thousand)."""
 
     def __init__(self, obstacles: typing.Sequence[Obstacle] = ()):
         starts, ends, owners = [], [], []
@@ -130,10 +150,12 @@ class ObstacleField:
         self._r = np.asarray(radii, dtype=float)
         self._num_polygons = len(self.polygons)
         sizes = [len(p) for p in self.polygons]
+        self._sizes = np.asarray(sizes, dtype=np.intp)
         self._first_edges = np.concatenate(
             ([0], np.cumsum(sizes)[:-1])).astype(np.intp) if sizes else (
                 np.zeros(0, np.intp))
         self._grids = {}
+        self._trees = None
 
     @property
     def empty(self) -> bool:
@@ -158,7 +180,9 @@ class ObstacleField:
         if candidates is None:
             a, d, c, r = self._a, self._d, self._c, self._r
         else:
-            edges, disks = candidates
+            edges, disks = ((candidates.edges, candidates.disks)
+                            if isinstance(candidates, NearbyObstacles)
+                            else candidates)
             a, d = self._a[edges], self._d[edges]
             c, r = self._c[disks], self._r[disks]
         if len(a):
@@ -184,59 +208,114 @@ class ObstacleField:
             np.minimum(ranges, t.min(axis=1), out=ranges)
         return ranges
 
-    def candidates_near(self, point, reach: float):
-        """The obstacles that may lie within ``reach`` of ``point``: a
-        superset, looked up in a grid built once per ``reach``, as a
-        :class:`NearbyObstacles`. Returns None when nothing is in reach."""
-        grid = self._grids.get(reach)
-        if grid is None:
-            grid = self._grids[reach] = self._build_grid(reach)
-        origin, cell, cells = grid
-        key = (int(math.floor((point[0] - origin[0]) / cell)),
-               int(math.floor((point[1] - origin[1]) / cell)))
-        return cells.get(key)
+    # -- the sonar's broad phase ------------------------------------------
 
     _GRID_CELL = 0.25
 
-    def _build_grid(self, reach: float):
-        cell = self._GRID_CELL
-        u0, v0, u1, v1 = self.bounds()
-        origin = (u0 - reach - cell, v0 - reach - cell)
-        nu = int(math.ceil((u1 - u0 + 2 * reach) / cell)) + 3
-        nv = int(math.ceil((v1 - v0 + 2 * reach) / cell)) + 3
-        iu, iv = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
-        centers = np.column_stack((origin[0] + (iu.ravel() + 0.5) * cell,
-                                   origin[1] + (iv.ravel() + 0.5) * cell))
-        # A cell's candidates: everything within reach of some point of the
-        # cell, i.e. within reach + half its diagonal of its centre.
-        slack = reach + cell * math.sqrt(0.5) + 1e-9
-        near_edges = self._edge_distances(centers) <= slack
-        near_disks = (np.hypot(centers[:, None, 0] - self._c[None, :, 0],
-                               centers[:, None, 1] - self._c[None, :, 1])
-                      - self._r[None, :]) <= slack
-        cells = {}
-        for k in range(len(centers)):
-            edges = np.flatnonzero(near_edges[k])
-            disks = np.flatnonzero(near_disks[k])
-            if len(edges) or len(disks):
-                cells[(int(iu.ravel()[k]), int(iv.ravel()[k]))] = (
-                    NearbyObstacles(self, edges, disks))
-        return origin, cell, cells
+    def candidates_near(self, point, reach: float):
+        """The obstacles that may lie within ``reach`` of ``point``: a
+        superset, as a :class:`NearbyObstacles`, or None when nothing is in
+        reach.
 
-    def _edge_distances(self, points: np.ndarray) -> np.ndarray:
-        """(N, E) distances from each point to each polygon edge."""
-        wx = points[:, None, 0] - self._a[None, :, 0]
-        wy = points[:, None, 1] - self._a[None, :, 1]
-        dx, dy = self._d[None, :, 0], self._d[None, :, 1]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            s = np.clip((wx * dx + wy * dy) / self._dd[None, :], 0.0, 1.0)
-        s = np.nan_to_num(s)
-        return np.hypot(wx - s * dx, wy - s * dy)
+        The plane is cut into square cells of ``_GRID_CELL``; a cell's set
+        holds everything within ``reach`` + half the cell's diagonal of its
+        centre (so within ``reach`` of any point of the cell). Sets are found
+        in the tree when a cell is first asked for and kept, so a control
+        tick is a dictionary look-up and the memory grows with the cells a
+        run visits, not with the world's area."""
+        grid = self._grids.get(reach)
+        if grid is None:
+            grid = self._grids[reach] = self._new_grid(reach)
+        origin, cell, cells = grid
+        key = (int(math.floor((point[0] - origin[0]) / cell)),
+               int(math.floor((point[1] - origin[1]) / cell)))
+        try:
+            return cells[key]
+        except KeyError:
+            pass
+        if len(cells) >= self._CELL_CACHE:
+            cells.clear()
+        found = cells[key] = self._cell_candidates(origin, cell, key, reach)
+        return found
+
+    def _new_grid(self, reach: float):
+        # The origin is the corner of the old dense grid, so that cells (and
+        # so candidate sets) are the ones it had.
+        cell = self._GRID_CELL
+        u0, v0, _, _ = self.bounds()
+        return (u0 - reach - cell, v0 - reach - cell), cell, {}
+
+    def _cell_candidates(self, origin, cell, key, reach):
+        center = np.array([[origin[0] + (key[0] + 0.5) * cell,
+                            origin[1] + (key[1] + 0.5) * cell]])
+        slack = reach + cell * math.sqrt(0.5) + 1e-9
+        edges = disks = np.zeros(0, np.intp)
+        if self.empty:
+            return None
+        trees = self._tree_index()
+        query = shapely.points(center)
+        margin = self._margin(center)
+        if len(self._a):
+            edges = np.sort(trees.edges.query(
+                query[0], predicate="dwithin", distance=slack + margin))
+            edges = edges[self._edge_distances(center, edges)[0] <= slack]
+        if len(self._c):
+            disks = np.sort(trees.disks.query(
+                query[0], predicate="dwithin", distance=slack + margin))
+            gap = np.hypot(center[0, 0] - self._c[disks, 0],
+                           center[0, 1] - self._c[disks, 1]) - self._r[disks]
+            disks = disks[gap <= slack]
+        if not len(edges) and not len(disks):
+            return None
+        return NearbyObstacles(self, edges, disks)
+
+    # -- exact distances ----------------------------------------------------
+
+    def _tree_index(self) -> "_Trees":
+        if self._trees is None:
+            self._trees = _Trees(self)
+        return self._trees
+
+    def _margin(self, points) -> float:
+        """Slack (m) added to the tree's distances so that GEOS's rounding
+        never drops what this module's own arithmetic keeps."""
+        scale = max(float(np.abs(points).max(initial=0.0)),
+                    self._tree_index().scale)
+        return 1e-9 * (1.0 + scale)
+
+    def _edge_distances(self, points: np.ndarray, edges=None) -> np.ndarray:
+        """(N, E) distances from each point to each polygon edge (to the
+        edges indexed by ``edges`` when given)."""
+        a, d, dd = self._a, self._d, self._dd
+        if edges is not None:
+            a, d, dd = a[edges], d[edges], dd[edges]
+        return _point_segment_distances(points[:, None, 0], points[:, None, 1],
+                                        a[None, :], d[None, :], dd[None, :])
 
     def signed_distances(self, points) -> np.ndarray:
         """Distance from each row of ``points`` (N, 2) to the nearest
-        obstacle; negative for a point inside one (then the depth)."""
+        obstacle; negative for a point inside one (then the depth).
+
+        Memory is bounded whatever N and the number of obstacles: small
+        worlds are computed densely in chunks of points, large ones from the
+        (point, element) pairs the tree finds within each point's nearest
+        distance."""
         points = np.asarray(points, dtype=float).reshape(-1, 2)
+        out = np.full(len(points), np.inf)
+        elements = len(self._a) + len(self._c)
+        if not elements:
+            return out
+        if elements * min(len(points), self._TREE_CHUNK) <= (
+                self._DENSE_ELEMENTS):
+            chunk, method = max(1, self._DENSE_ELEMENTS // elements), (
+                self._signed_distances_dense)
+        else:
+            chunk, method = self._TREE_CHUNK, self._signed_distances_tree
+        for lo in range(0, len(points), chunk):
+            out[lo:lo + chunk] = method(points[lo:lo + chunk])
+        return out
+
+    def _signed_distances_dense(self, points) -> np.ndarray:
         outside = np.full(len(points), np.inf)
         inside = np.zeros(len(points), dtype=bool)
         depth = np.full(len(points), np.inf)
@@ -245,32 +324,154 @@ class ObstacleField:
             nearest = edge.min(axis=1)
             outside = nearest.copy()
             # Crossing-number test, one count per polygon.
-            ay = self._a[None, :, 1]
-            by = ay + self._d[None, :, 1]
-            py = points[:, 1:2]
-            straddles = (ay > py) != (by > py)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                x_cross = self._a[None, :, 0] + (py - ay) * (
-                    self._d[None, :, 0] / self._d[None, :, 1])
-            crossings = (straddles & (points[:, 0:1] < x_cross)).astype(int)
-            counts = np.add.reduceat(crossings, self._first_edges, axis=1)
+            crossings = _crossings(points[:, None, 0], points[:, None, 1],
+                                   self._a[None, :], self._d[None, :])
+            counts = np.add.reduceat(crossings.astype(int), self._first_edges,
+                                     axis=1)
             in_polygon = (counts % 2 == 1).any(axis=1)
             inside |= in_polygon
             depth = np.where(in_polygon, nearest, depth)
         if len(self._c):
-            gap = np.hypot(points[:, None, 0] - self._c[None, :, 0],
-                           points[:, None, 1] - self._c[None, :, 1]) - (
-                               self._r[None, :])
-            outside = np.minimum(outside, gap.min(axis=1))
-            in_disk = gap.min(axis=1) < 0.0
-            depth = np.where(in_disk, np.minimum(depth, -gap.min(axis=1)),
-                             depth)
+            gap = _disk_gaps(points[:, None, 0], points[:, None, 1],
+                             self._c[None, :], self._r[None, :]).min(axis=1)
+            outside = np.minimum(outside, gap)
+            in_disk = gap < 0.0
+            depth = np.where(in_disk, np.minimum(depth, -gap), depth)
             inside |= in_disk
         return np.where(inside, -depth, outside)
+
+    def _signed_distances_tree(self, points) -> np.ndarray:
+        """:meth:`_signed_distances_dense`'s result from the pairs the tree
+        finds: the same per-pair arithmetic, minima over a superset of the
+        minimisers."""
+        trees = self._tree_index()
+        query = shapely.points(points)
+        margin = self._margin(points)
+        n = len(points)
+        outside = np.full(n, np.inf)
+        inside = np.zeros(n, dtype=bool)
+        depth = np.full(n, np.inf)
+        if len(self._a):
+            # The nearest edge in GEOS's arithmetic bounds ours: every edge
+            # that can be the nearest lies within that distance (+ margin).
+            _, bound = trees.edges.query_nearest(
+                query, return_distance=True, all_matches=False)
+            pi, ei = trees.edges.query(query, predicate="dwithin",
+                                       distance=bound + margin)
+            d = _point_segment_distances(points[pi, 0], points[pi, 1],
+                                         self._a[ei], self._d[ei], self._dd[ei])
+            nearest = np.full(n, np.inf)
+            np.minimum.at(nearest, pi, d)
+            outside = nearest.copy()
+            in_polygon = self._in_polygons(points, query, trees)
+            inside |= in_polygon
+            depth = np.where(in_polygon, nearest, depth)
+        if len(self._c):
+            # Any disk's gap bounds the nearest gap; a disk whose gap is at
+            # most that has its bounding box at most that far.
+            (_, k), _ = trees.disks.query_nearest(
+                query, return_distance=True, all_matches=False)
+            bound = _disk_gaps(points[:, 0], points[:, 1], self._c[k],
+                               self._r[k])
+            pi, ci = trees.disks.query(query, predicate="dwithin",
+                                       distance=np.maximum(bound, 0.0)
+                                       + margin)
+            gap = np.full(n, np.inf)
+            np.minimum.at(gap, pi, _disk_gaps(points[pi, 0], points[pi, 1],
+                                              self._c[ci], self._r[ci]))
+            outside = np.minimum(outside, gap)
+            in_disk = gap < 0.0
+            depth = np.where(in_disk, np.minimum(depth, -gap), depth)
+            inside |= in_disk
+        return np.where(inside, -depth, outside)
+
+    _PAIR_EDGES = 1 << 20
+
+    def _in_polygons(self, points, query, trees) -> np.ndarray:
+        """Crossing-number test against the polygons whose (padded) bounding
+        box holds each point; outside that box the count is even anyway."""
+        inside = np.zeros(len(points), dtype=bool)
+        pi, gi = trees.polygons.query(query)
+        if not len(pi):
+            return inside
+        sizes = self._sizes[gi]
+        ends = np.cumsum(sizes)
+        lo = 0
+        while lo < len(pi):
+            # A slice of pairs whose edges number about _PAIR_EDGES.
+            hi = max(lo + 1, int(np.searchsorted(
+                ends, ends[lo] - sizes[lo] + self._PAIR_EDGES, side="right")))
+            p, g, size = pi[lo:hi], gi[lo:hi], sizes[lo:hi]
+            offsets = np.cumsum(size) - size
+            edge = (np.repeat(self._first_edges[g] - offsets, size)
+                    + np.arange(int(size.sum())))
+            point = np.repeat(p, size)
+            crossings = _crossings(points[point, 0], points[point, 1],
+                                   self._a[edge], self._d[edge])
+            counts = np.add.reduceat(crossings.astype(int), offsets)
+            inside[p[counts % 2 == 1]] = True
+            lo = hi
+        return inside
 
     def signed_distance(self, point) -> float:
         """:meth:`signed_distances` of one point."""
         return float(self.signed_distances(point)[0])
+
+
+def _point_segment_distances(px, py, a, d, dd):
+    """Distances from points (px, py) to segments from ``a`` along ``d``
+    (``dd`` = |d|²), broadcast elementwise. One formula for the dense and
+    the tree queries, so that both give the same bits."""
+    wx = px - a[..., 0]
+    wy = py - a[..., 1]
+    dx, dy = d[..., 0], d[..., 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.clip((wx * dx + wy * dy) / dd, 0.0, 1.0)
+    s = np.nan_to_num(s)
+    return np.hypot(wx - s * dx, wy - s * dy)
+
+
+def _crossings(px, py, a, d):
+    """Whether the ray from (px, py) towards +u crosses each edge (a, d)."""
+    ay = a[..., 1]
+    by = ay + d[..., 1]
+    straddles = (ay > py) != (by > py)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_cross = a[..., 0] + (py - ay) * (d[..., 0] / d[..., 1])
+    return straddles & (px < x_cross)
+
+
+def _disk_gaps(px, py, c, r):
+    """Distance from points to disk boundaries, negative inside."""
+    return np.hypot(px - c[..., 0], py - c[..., 1]) - r
+
+
+class _Trees:
+    """The broad phase of an :class:`ObstacleField`: R-trees (STR packed) of
+    its edges (segments), its disks' bounding boxes and its polygons'
+    bounding boxes (padded, see ``_in_polygons``). Each takes memory and
+    build time linear in what it holds."""
+
+    def __init__(self, field: ObstacleField):
+        a, d = field._a, field._d
+        self.scale = max(abs(b) for b in field.bounds())
+        self.edges = shapely.STRtree(shapely.linestrings(
+            np.stack((a, a + d), axis=1)) if len(a) else [])
+        c, r = field._c, field._r
+        self.disks = shapely.STRtree(shapely.box(
+            c[:, 0] - r, c[:, 1] - r, c[:, 0] + r, c[:, 1] + r)
+            if len(c) else [])
+        if field._num_polygons:
+            first, ends = field._first_edges, a
+            low = np.minimum.reduceat(ends, first, axis=0)
+            high = np.maximum.reduceat(ends, first, axis=0)
+            pad = 1e-9 * (1.0 + np.abs(np.concatenate((low, high), axis=1))
+                          .max(axis=1))
+            self.polygons = shapely.STRtree(shapely.box(
+                low[:, 0] - pad, low[:, 1] - pad, high[:, 0] + pad,
+                high[:, 1] + pad))
+        else:
+            self.polygons = shapely.STRtree([])
 
 
 class NearbyObstacles:
