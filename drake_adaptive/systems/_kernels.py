@@ -11,7 +11,25 @@ the plain NumPy version, which the tests use as the reference.
 import numba
 
 
-@numba.njit(cache=True, nogil=True)
+def _compiled(function):
+    """``numba.njit(nogil=True)`` with the on-disk cache when numba can find
+    somewhere to write it (the package's ``__pycache__``, ``$HOME/.cache``
+    or ``$NUMBA_CACHE_DIR``), without when it cannot (a system install run
+    by a service account): then each process compiles again, about a second,
+    rather than failing at import with "no locator available".
+
+    No fallback to a shared temporary folder: numba's cache files are
+    pickles, and loading them from a folder another user can write would
+    run that user's code."""
+    try:
+        return numba.njit(cache=True, nogil=True)(function)
+    except RuntimeError as error:
+        if "no locator available" not in str(error):
+            raise
+        return numba.njit(nogil=True)(function)
+
+
+@_compiled
 def cast_body_rays(u, v, c, s, origin_x, origin_y, dir_x, dir_y,
                    start_x, start_y, span_x, span_y,
                    center_x, center_y, radius_sq, max_range, out):
@@ -55,7 +73,7 @@ def cast_body_rays(u, v, c, s, origin_x, origin_y, dir_x, dir_y,
     return out
 
 
-@numba.njit(cache=True, nogil=True)
+@_compiled
 def beam_minimum(ray_ranges, rays_per_beam, out):
     """The nearest echo of each beam from its consecutive rays."""
     for i in range(out.shape[0]):
