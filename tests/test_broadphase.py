@@ -10,6 +10,7 @@ import pytest
 
 from drake_adaptive import Scenario, SonarParams, SonarRing
 from drake_adaptive.systems._kernels import cast_body_rays
+from drake_adaptive.worlds import geometry
 from drake_adaptive.worlds.geometry import (
     Box, Circle, NearbyObstacles, ObstacleField, Polygon)
 
@@ -176,11 +177,17 @@ def test_signed_distances_equal_brute_force(seed, count, extent, offset,
     expected = _brute_signed_distances(field, points)
     assert (expected < 0).sum() > 50 and (expected > 0).sum() > 50
     np.testing.assert_array_equal(field.signed_distances(points), expected)
-    # The tree path (large worlds), forced on this one, in small chunks.
+    # The tree path (large worlds), forced on this one, in small chunks,
+    # with search radii such that none, some or most points need the last
+    # search.
     monkeypatch.setattr(ObstacleField, "_DENSE_ELEMENTS", 0)
     monkeypatch.setattr(ObstacleField, "_TREE_CHUNK", 97)
     monkeypatch.setattr(ObstacleField, "_PAIR_EDGES", 13)
-    np.testing.assert_array_equal(field.signed_distances(points), expected)
+    monkeypatch.setattr(geometry, "_FAR_CHUNK", 7)
+    for radii in ((), (0.0,), (0.3,), (1.0, 4.0), (1.0, 4.0, 16.0)):
+        monkeypatch.setattr(geometry, "_RADII", radii)
+        np.testing.assert_array_equal(field.signed_distances(points),
+                                      expected)
 
 
 def test_signed_distances_of_circles_only_and_polygons_only(monkeypatch):
@@ -188,6 +195,8 @@ def test_signed_distances_of_circles_only_and_polygons_only(monkeypatch):
     world = _random_world(rng, 90, 20.0)
     points = rng.uniform(-12, 12, (2000, 2))
     monkeypatch.setattr(ObstacleField, "_DENSE_ELEMENTS", 0)
+    monkeypatch.setattr(geometry, "_RADII", (0.3,))
+    monkeypatch.setattr(geometry, "_FAR_CHUNK", 7)
     for subset in ([o for o in world if isinstance(o, Circle)],
                    [o for o in world if not isinstance(o, Circle)], []):
         field = ObstacleField(subset)

@@ -253,15 +253,13 @@ class ObstacleField:
         if self.empty:
             return None
         trees = self._tree_index()
-        query = shapely.points(center)
-        margin = self._margin(center)
+        # Whatever is within slack has its box within this square.
+        square = _boxes(center, slack + self._margin(center))[0]
         if len(self._a):
-            edges = np.sort(trees.edges.query(
-                query[0], predicate="dwithin", distance=slack + margin))
+            edges = np.sort(trees.edges.query(square))
             edges = edges[self._edge_distances(center, edges)[0] <= slack]
         if len(self._c):
-            disks = np.sort(trees.disks.query(
-                query[0], predicate="dwithin", distance=slack + margin))
+            disks = np.sort(trees.disks.query(square))
             gap = np.hypot(center[0, 0] - self._c[disks, 0],
                            center[0, 1] - self._c[disks, 1]) - self._r[disks]
             disks = disks[gap <= slack]
@@ -345,40 +343,43 @@ class ObstacleField:
         finds: the same per-pair arithmetic, minima over a superset of the
         minimisers."""
         trees = self._tree_index()
-        query = shapely.points(points)
         margin = self._margin(points)
         n = len(points)
         outside = np.full(n, np.inf)
         inside = np.zeros(n, dtype=bool)
         depth = np.full(n, np.inf)
         if len(self._a):
-            # The nearest edge in GEOS's arithmetic bounds ours: every edge
-            # that can be the nearest lies within that distance (+ margin).
-            _, bound = trees.edges.query_nearest(
-                query, return_distance=True, all_matches=False)
-            pi, ei = trees.edges.query(query, predicate="dwithin",
-                                       distance=bound + margin)
-            d = _point_segment_distances(points[pi, 0], points[pi, 1],
-                                         self._a[ei], self._d[ei], self._dd[ei])
-            nearest = np.full(n, np.inf)
-            np.minimum.at(nearest, pi, d)
+            def edge_distances(pi, ei):
+                return _point_segment_distances(
+                    points[pi, 0], points[pi, 1], self._a[ei], self._d[ei],
+                    self._dd[ei])
+
+            def edge_bound(far):
+                # The nearest edge in GEOS's arithmetic bounds ours.
+                _, bound = trees.edges.query_nearest(
+                    shapely.points(points[far]), return_distance=True,
+                    all_matches=False)
+                return bound
+
+            nearest = _nearest(trees.edges, points, margin, edge_distances,
+                               edge_bound)
             outside = nearest.copy()
-            in_polygon = self._in_polygons(points, query, trees)
+            in_polygon = self._in_polygons(points, trees)
             inside |= in_polygon
             depth = np.where(in_polygon, nearest, depth)
         if len(self._c):
-            # Any disk's gap bounds the nearest gap; a disk whose gap is at
-            # most that has its bounding box at most that far.
-            (_, k), _ = trees.disks.query_nearest(
-                query, return_distance=True, all_matches=False)
-            bound = _disk_gaps(points[:, 0], points[:, 1], self._c[k],
-                               self._r[k])
-            pi, ci = trees.disks.query(query, predicate="dwithin",
-                                       distance=np.maximum(bound, 0.0)
-                                       + margin)
-            gap = np.full(n, np.inf)
-            np.minimum.at(gap, pi, _disk_gaps(points[pi, 0], points[pi, 1],
-                                              self._c[ci], self._r[ci]))
+            def disk_gaps(pi, ci):
+                return _disk_gaps(points[pi, 0], points[pi, 1], self._c[ci],
+                                  self._r[ci])
+
+            def disk_bound(far):
+                # Any disk's gap bounds the nearest gap; a disk whose gap
+                # is at most that has its bounding box at most that far.
+                (_, k) = trees.disks.query_nearest(
+                    shapely.points(points[far]), all_matches=False)
+                return np.maximum(disk_gaps(far, k), 0.0)
+
+            gap = _nearest(trees.disks, points, margin, disk_gaps, disk_bound)
             outside = np.minimum(outside, gap)
             in_disk = gap < 0.0
             depth = np.where(in_disk, np.minimum(depth, -gap), depth)
@@ -387,11 +388,11 @@ class ObstacleField:
 
     _PAIR_EDGES = 1 << 20
 
-    def _in_polygons(self, points, query, trees) -> np.ndarray:
+    def _in_polygons(self, points, trees) -> np.ndarray:
         """Crossing-number test against the polygons whose (padded) bounding
         box holds each point; outside that box the count is even anyway."""
         inside = np.zeros(len(points), dtype=bool)
-        pi, gi = trees.polygons.query(query)
+        pi, gi = trees.polygons.query(shapely.points(points))
         if not len(pi):
             return inside
         sizes = self._sizes[gi]
@@ -418,6 +419,41 @@ class ObstacleField:
         return float(self.signed_distances(point)[0])
 
 
+_RADII = (1.0, 4.0, 16.0)
+"""Search radii (m) of :func:`_nearest`, tried in turn: most points asked
+about (robot poses) have an obstacle within the first."""
+_FAR_CHUNK = 64
+
+
+def _boxes(points, half):
+    """Axis-aligned squares of half-size ``half`` around ``points``."""
+    return shapely.box(points[:, 0] - half, points[:, 1] - half,
+                       points[:, 0] + half, points[:, 1] + half)
+
+
+def _nearest(tree, points, margin, exact, bound):
+    """Per row of ``points``, the least of ``exact(point rows, items)`` over
+    the items of ``tree``, each of which lies within its tree geometry and
+    no nearer than ``exact`` says. Envelope queries only (GEOS's own
+    distances are slow): items whose box meets a square of radius R hold
+    every item within R; where the best found is within R, nothing outside
+    can beat it. Points with nothing within the last radius use
+    ``bound(rows)``, a distance some item attains, in small chunks."""
+    best = np.full(len(points), np.inf)
+    todo = np.arange(len(points))
+    for radius in _RADII:
+        if not len(todo):
+            return best
+        pi, ii = tree.query(_boxes(points[todo], radius + margin))
+        np.minimum.at(best, todo[pi], exact(todo[pi], ii))
+        todo = todo[best[todo] > radius]
+    for lo in range(0, len(todo), _FAR_CHUNK):
+        far = todo[lo:lo + _FAR_CHUNK]
+        pi, ii = tree.query(_boxes(points[far], bound(far) + margin))
+        np.minimum.at(best, far[pi], exact(far[pi], ii))
+    return best
+
+
 def _point_segment_distances(px, py, a, d, dd):
     """Distances from points (px, py) to segments from ``a`` along ``d``
     (``dd`` = |d|²), broadcast elementwise. One formula for the dense and
@@ -427,7 +463,7 @@ def _point_segment_distances(px, py, a, d, dd):
     dx, dy = d[..., 0], d[..., 1]
     with np.errstate(divide="ignore", invalid="ignore"):
         s = np.clip((wx * dx + wy * dy) / dd, 0.0, 1.0)
-    s = np.nan_to_num(s)
+    s[s != s] = 0.0  # a zero-length edge: its start point
     return np.hypot(wx - s * dx, wy - s * dy)
 
 
