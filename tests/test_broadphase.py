@@ -246,3 +246,18 @@ def test_cell_cache_is_bounded(monkeypatch):
         _, disks = _brute_cell_sets(field, (x, 0.3), 1.0)
         assert (found is None) == (not len(disks))
     assert len(field._grids[1.0][2]) <= 50
+
+
+def test_a_run_among_far_apart_obstacles():
+    # Issue 9: boxes 1 km apart took 55 s and 3.7 GB before a 0.4 s run;
+    # 1e6 m apart asked for 116 TiB. Now an honest outcome, in a few MB.
+    import drake_adaptive as da
+    scenario = Scenario(
+        name="far_apart", starts=[[0.0, 0.0, 0.0]], goal=[2.0, 0.0],
+        obstacles=[Box(center=[1.0, 0.6], size=[0.4, 0.4]),
+                   Box(center=[1e3, 1e3], size=[0.4, 0.4]),
+                   Circle(center=[-1e6, 1e6], radius=0.5)],
+        t_max=200.0)
+    results = []
+    assert _peak_mib(lambda: results.append(da.simulate(scenario))) < 50.0
+    assert results[0].outcome == "reached", results[0].reason
