@@ -30,9 +30,12 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from drake_adaptive.runs.bench import bench_start
+    from drake_adaptive.runs.bench import bench_start, drake_floor
     paths = args.scenarios or paper_scenario_paths()
     rows = []
+    # Drake's floor first and last, so that a load change during the suite
+    # shows as a spread; the median of both runs' medians is reported.
+    floors = [drake_floor(repeats=args.repeats)]
     for path in paths:
         scenario = _load(path)
         for k in _starts(scenario, None, path):
@@ -44,14 +47,50 @@ def cmd_bench(args) -> int:
                 print(f"{row.scenario:22s} start {k}  {row.outcome:9s} "
                       f"{row.ticks:6d} ticks  {row.us_per_tick:7.1f} us/tick"
                       f"  {row.real_time_factor:7.0f}x real time", flush=True)
-    if not args.json and rows:
-        import statistics
+    floors.append(drake_floor(repeats=args.repeats))
+    import statistics
+    floor = statistics.median(floors)
+    if rows:
         per_tick = statistics.median(r.us_per_tick for r in rows)
         worst = max(r.us_per_tick for r in rows)
         factor = statistics.median(r.real_time_factor for r in rows)
-        print(f"median over runs: {per_tick:.1f} us/tick, "
-              f"{factor:.0f}x real time; slowest run {worst:.1f} us/tick")
+        if args.json:
+            print(json.dumps({"drake_floor_us_per_tick": round(floor, 2),
+                              "floor_runs": [round(f, 2) for f in floors],
+                              "median_us_per_tick": round(per_tick, 2),
+                              "ratio_to_floor": round(per_tick / floor, 2)}))
+        else:
+            print(f"median over runs: {per_tick:.1f} us/tick, "
+                  f"{factor:.0f}x real time; slowest run {worst:.1f} us/tick")
+            print(f"Drake's floor (four trivial Python systems, same loop, "
+                  f"10 Hz, same loggers): {floor:.1f} us/tick "
+                  f"(before/after the suite: {floors[0]:.1f}/"
+                  f"{floors[1]:.1f}); the runs cost {per_tick / floor:.2f}x "
+                  "the floor")
+    if args.large:
+        _bench_large(args)
     return 0
+
+
+def _bench_large(args) -> None:
+    from drake_adaptive.runs.bench import LARGE_CASES, bench_large_world
+    rows = {}
+    for name in LARGE_CASES:
+        row = rows[name] = bench_large_world(name, repeats=args.repeats)
+        if args.json:
+            print(json.dumps(row), flush=True)
+        else:
+            print(f"{name:28s} load {row['load_s']:6.2f} s  build "
+                  f"{row['build_s']:5.2f} s  peak {row['rss_peak_mb']:6.0f} "
+                  f"MB (imports {row['rss_before_mb']:.0f})  "
+                  f"{row['us_per_tick']:6.1f} us/tick over {row['ticks']} "
+                  f"ticks ({row['outcome']})", flush=True)
+    if not args.json:
+        for big, small in (("10,000 circles, 316 m", "10 circles, 10 m"),
+                           ("10,000 boxes, 316 m", "10 boxes, 10 m")):
+            print(f"{big} / {small}: "
+                  f"{rows[big]['us_per_tick'] / rows[small]['us_per_tick']:.2f}"
+                  "x per tick")
 
 
 def register(sub) -> None:
@@ -70,9 +109,14 @@ def register(sub) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=cmd_simulate)
 
-    p = sub.add_parser("bench", help="time the paper suite")
+    p = sub.add_parser("bench", help="time the paper suite against Drake's "
+                       "floor (and, with --large, large worlds)")
     p.add_argument("scenarios", nargs="*", metavar="SCENARIO.yaml")
     p.add_argument("--repeats", type=COUNT, default=3,
-                   help="runs per start; medians are reported")
+                   help="runs per start (per large world: fresh processes); "
+                   "medians are reported")
+    p.add_argument("--large", action="store_true",
+                   help="also time worlds of 10 to 10,000 obstacles: load, "
+                   "build, peak memory, cost per tick (a few minutes)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench)

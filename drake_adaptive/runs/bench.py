@@ -1,8 +1,20 @@
-"""Timing of the paper suite: wall time per control tick and real-time
-factor, as medians over repeats (these machines are shared and noisy)."""
+"""Timing: the paper suite's wall time per control tick and real-time
+factor, Drake's own floor for a loop of four trivial Python systems, and
+large worlds (load, build, memory, cost per tick). Medians over repeats:
+these machines are shared and noisy."""
 
 import dataclasses
+import json
+import math
+import os
+import resource
 import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
 
 from drake_adaptive.worlds.scenario import Scenario
 from drake_adaptive.runs.simulate import simulate
@@ -51,3 +63,229 @@ def bench_start(scenario: Scenario, start_index: int,
     return BenchRow(scenario=scenario.name, start_index=start_index,
                     outcome=result.outcome, ticks=result.ticks,
                     sim_time=result.sim_time, wall_times=walls)
+
+
+# -- Drake's floor -----------------------------------------------------------
+
+def _floor_systems(dt: float):
+    """Four trivial LeafSystems with the loop's ports and events: each
+    reads its inputs and copies them to its state or output, nothing more."""
+    from pydrake.systems.framework import BasicVector, LeafSystem
+
+    class Plant(LeafSystem):
+        def __init__(self):
+            super().__init__()
+            self._wheels = self.DeclareVectorInputPort("wheel_velocities", 2)
+            self._pose = self.DeclareDiscreteState(3)
+            self._applied = self.DeclareDiscreteState(2)
+            self.DeclareStateOutputPort("pose", self._pose)
+            self.DeclareStateOutputPort("applied", self._applied)
+            self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
+
+        def _update(self, context, state):
+            w = self._wheels.Eval(context)
+            state.set_value(self._applied, w)
+
+    class Sonar(LeafSystem):
+        def __init__(self):
+            super().__init__()
+            self._pose = self.DeclareVectorInputPort("pose", 3)
+            self._ranges = self.DeclareDiscreteState(8)
+            self.DeclareStateOutputPort("ranges", self._ranges)
+            self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
+            self.DeclareInitializationDiscreteUpdateEvent(self._update)
+
+        def _update(self, context, state):
+            self._pose.Eval(context)
+
+    class Planner(LeafSystem):
+        def __init__(self):
+            super().__init__()
+            self._pose = self.DeclareVectorInputPort("pose", 3)
+            self._ranges = self.DeclareVectorInputPort("ranges", 8)
+            self._goal = self.DeclareVectorInputPort("goal", 2)
+            self._reference = self.DeclareDiscreteState(2)
+            self._mode = self.DeclareDiscreteState(1)
+            self.DeclareStateOutputPort("reference", self._reference)
+            self.DeclareStateOutputPort("mode", self._mode)
+            self.DeclarePeriodicUnrestrictedUpdateEvent(dt, 0.0, self._update)
+
+        def _update(self, context, state):
+            self._pose.Eval(context)
+            self._ranges.Eval(context)
+            state.get_mutable_discrete_state(self._reference).set_value(
+                self._goal.Eval(context))
+
+    class Controller(LeafSystem):
+        def __init__(self):
+            super().__init__()
+            self._pose = self.DeclareVectorInputPort("pose", 3)
+            self._reference = self.DeclareVectorInputPort("reference", 2)
+            self._mode = self.DeclareVectorInputPort("mode", 1)
+            self._integral = self.DeclareDiscreteState(2)
+            self.DeclareVectorOutputPort("wheel_velocities", 2, self._calc)
+            self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
+
+        def _calc(self, context, output: BasicVector):
+            self._pose.Eval(context)
+            self._mode.Eval(context)
+            output.SetFromVector(self._reference.Eval(context))
+
+        def _update(self, context, state):
+            state.set_value(self._integral, self._reference.Eval(context))
+
+    return Plant(), Sonar(), Planner(), Controller()
+
+
+def floor_diagram(dt: float = 0.1, *, log: bool = True):
+    """The trivial loop, wired as :func:`diagram.build_diagram` wires the
+    real one (with its four loggers when ``log``)."""
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import (
+        ConstantVectorSource, LogVectorOutput)
+    builder = DiagramBuilder()
+    plant, sonar, planner, controller = (
+        builder.AddNamedSystem(name, system) for name, system in zip(
+            ("plant", "sonar", "planner", "controller"), _floor_systems(dt)))
+    goal = builder.AddNamedSystem("goal", ConstantVectorSource([1.0, 2.0]))
+    pose = plant.GetOutputPort("pose")
+    builder.Connect(pose, sonar.GetInputPort("pose"))
+    builder.Connect(pose, planner.GetInputPort("pose"))
+    builder.Connect(pose, controller.GetInputPort("pose"))
+    builder.Connect(sonar.GetOutputPort("ranges"),
+                    planner.GetInputPort("ranges"))
+    builder.Connect(goal.get_output_port(), planner.GetInputPort("goal"))
+    for port in ("reference", "mode"):
+        builder.Connect(planner.GetOutputPort(port),
+                        controller.GetInputPort(port))
+    builder.Connect(controller.GetOutputPort("wheel_velocities"),
+                    plant.GetInputPort("wheel_velocities"))
+    if log:
+        for port in (pose, planner.GetOutputPort("mode"),
+                     sonar.GetOutputPort("ranges"),
+                     plant.GetOutputPort("applied")):
+            LogVectorOutput(port, builder, publish_period=dt)
+    return builder.Build()
+
+
+def drake_floor(*, dt: float = 0.1, sim_time: float = 100.0,
+                repeats: int = 5, log: bool = True) -> float:
+    """Median wall time (µs) per tick of :func:`floor_diagram` advanced by
+    Drake's Simulator: what any Python model of this loop costs at least."""
+    from pydrake.systems.analysis import Simulator
+    diagram = floor_diagram(dt, log=log)
+    walls = []
+    for _ in range(repeats):
+        simulator = Simulator(diagram)
+        began = time.perf_counter()
+        simulator.Initialize()
+        simulator.AdvanceTo(sim_time)
+        walls.append(time.perf_counter() - began)
+    return 1e6 * statistics.median(walls) / round(sim_time / dt)
+
+
+# -- Large worlds ------------------------------------------------------------
+
+LARGE_CASES = {
+    # name: (obstacle count, kind, square side (m), t_max (s))
+    "10 circles, 10 m": (10, "circle", 10.0, 300.0),
+    "10,000 circles, 316 m": (10_000, "circle", 316.0, 300.0),
+    "10 boxes, 10 m": (10, "box", 10.0, 300.0),
+    "10,000 boxes, 316 m": (10_000, "box", 316.0, 300.0),
+    "800 boxes, 60 m": (800, "box", 60.0, 300.0),
+    "3,000 boxes, 116 m, 1,500 s": (3_000, "box", 116.0, 1500.0),
+}
+"""The issue's worlds. The 10-obstacle ones have the same density (0.1 per
+m²) as the 10,000 ones, so the sonar meets as much per tick and the ratio
+shows what the world's size alone costs; 3,000 boxes in 116 m have the 800
+boxes' density (0.22 per m²)."""
+
+
+def large_world(count: int, kind: str, side: float, t_max: float, *,
+                seed: int = 0) -> Scenario:
+    """``count`` circles (radius 0.1-0.5 m) or turned boxes (0.2-1 m a
+    side) uniformly over a ``side`` square, none within 1.5 m of the start
+    or the goal (across the middle, at most 30 m apart)."""
+    from drake_adaptive.worlds.geometry import Box, Circle
+    rng = np.random.default_rng(seed)
+    span = min(30.0, 0.8 * side)
+    start = np.array([(side - span) / 2.0, side / 2.0])
+    goal = np.array([(side + span) / 2.0, side / 2.0])
+    obstacles = []
+    while len(obstacles) < count:
+        center = rng.uniform(0.0, side, 2)
+        if min(np.hypot(*(center - start)), np.hypot(*(center - goal))) < 1.5:
+            continue
+        if kind == "circle":
+            obstacles.append(Circle(center=center.tolist(),
+                                    radius=float(rng.uniform(0.1, 0.5))))
+        else:
+            obstacles.append(Box(center=center.tolist(),
+                                 size=rng.uniform(0.2, 1.0, 2).tolist(),
+                                 angle=float(rng.uniform(0.0, math.pi))))
+    return Scenario(name=f"large_{kind}_{count}", goal=goal.tolist(),
+                    starts=[[*start.tolist(), 0.0]], obstacles=obstacles,
+                    t_max=t_max)
+
+
+def _peak_rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def measure_large_world(name: str) -> dict:
+    """One case of :data:`LARGE_CASES` in this process: the scenario file's
+    load (parse and validate) and the diagram's build, timed; one run
+    without the stuck rule (so a run lasts, unless it ends on the goal or a
+    collision), its cost per tick; the peak resident memory before the
+    world was touched and after."""
+    from drake_adaptive.runs.diagram import build_diagram
+    from drake_adaptive.runs.simulate import StuckRule
+    from drake_adaptive.systems._kernels import warm_up
+    from drake_adaptive.worlds.random_worlds import write_scenario
+    from drake_adaptive.worlds.scenario import load_scenario
+    count, kind, side, t_max = LARGE_CASES[name]
+    scenario = large_world(count, kind, side, t_max)
+    with tempfile.TemporaryDirectory() as folder:
+        path = write_scenario(scenario, os.path.join(folder, "world.yaml"))
+        rss_before = _peak_rss_mb()
+        began = time.perf_counter()
+        scenario = load_scenario(path)
+        loaded = time.perf_counter()
+        diagram = build_diagram(scenario, 0)
+        # The ring loads its compiled cast only if something is near the
+        # origin; a user pays for that before the first tick either way.
+        warm_up()
+        built = time.perf_counter()
+    never = StuckRule(window=math.inf, loop_after=math.inf,
+                      spin_turns=math.inf)
+    result = simulate(scenario, 0, diagram=diagram, stuck=never)
+    return {"case": name, "obstacles": count, "side_m": side,
+            "load_s": round(loaded - began, 3),
+            "build_s": round(built - loaded, 3),
+            "outcome": result.outcome, "sim_time": round(result.sim_time, 1),
+            "ticks": result.ticks,
+            "us_per_tick": round(1e6 * result.wall_time
+                                 / max(result.ticks, 1), 1),
+            "rss_before_mb": round(rss_before, 1),
+            "rss_peak_mb": round(_peak_rss_mb(), 1)}
+
+
+def bench_large_world(name: str, repeats: int = 3) -> dict:
+    """:func:`measure_large_world` in ``repeats`` fresh processes (so that
+    peak memory is this world's alone); medians of each number."""
+    runs = []
+    for _ in range(repeats):
+        done = subprocess.run(
+            [sys.executable, "-m", "drake_adaptive.runs.bench", name],
+            capture_output=True, text=True, check=True)
+        runs.append(json.loads(done.stdout.strip().splitlines()[-1]))
+    row = dict(runs[-1])
+    for key in ("load_s", "build_s", "us_per_tick", "rss_before_mb",
+                "rss_peak_mb"):
+        row[key] = statistics.median(r[key] for r in runs)
+    row["repeats"] = repeats
+    return row
+
+
+if __name__ == "__main__":
+    print(json.dumps(measure_large_world(sys.argv[1])))

@@ -84,3 +84,14 @@ def beam_minimum(ray_ranges, rays_per_beam, out):
                 best = r
         out[i] = best
     return out
+
+
+def warm_up() -> None:
+    """Compiles (or loads from the cache) both kernels now, so that the
+    first control tick does not pay for it. Idempotent and cheap after the
+    first call."""
+    import numpy as np
+    empty, one = np.zeros(0), np.zeros(1)
+    cast_body_rays(0.0, 0.0, 1.0, 0.0, one, one, one, one, empty, empty,
+                   empty, empty, empty, empty, empty, 1.0, one)
+    beam_minimum(one, 1, one)

@@ -1,0 +1,36 @@
+"""The benchmark's pieces that can be checked without timing them."""
+
+import math
+
+import numpy as np
+
+from drake_adaptive.runs.bench import (
+    LARGE_CASES, drake_floor, floor_diagram, large_world)
+from drake_adaptive.worlds.geometry import ObstacleField
+from drake_adaptive.worlds.validation import validate_scenario
+
+
+def test_floor_loop_has_the_loops_shape():
+    diagram = floor_diagram(0.1)
+    names = {s.get_name() for s in diagram.GetSystems()}
+    assert {"plant", "sonar", "planner", "controller", "goal"} <= names
+    # The same wiring as the project's loop: no algebraic loop, and the
+    # wheel speeds reach the plant through the controller.
+    plant = diagram.GetSubsystemByName("plant")
+    assert not plant.HasAnyDirectFeedthrough()
+    per_tick = drake_floor(sim_time=1.0, repeats=1)
+    assert math.isfinite(per_tick) and per_tick > 0.0
+
+
+def test_large_worlds_are_what_they_say():
+    for name, (count, kind, side, t_max) in LARGE_CASES.items():
+        if count > 1000:
+            continue  # the same code; the small ones suffice here
+        scenario = large_world(count, kind, side, t_max)
+        assert len(scenario.obstacles) == count
+        field = ObstacleField(scenario.obstacles)
+        u0, v0, u1, v1 = field.bounds()
+        assert -1.0 < u0 and u1 < side + 1.0 and -1.0 < v0 and v1 < side + 1
+        points = np.array([scenario.starts[0][:2], scenario.goal])
+        assert (field.signed_distances(points) > 0.5).all()
+        validate_scenario(scenario)
