@@ -99,7 +99,8 @@ class SceneGraphSonarRing(SampledRing):
         u, v, theta = float(pose[0]), float(pose[1]), float(pose[2])
         z = self._height
         # One culled query at P: in open space every beam is d_e at once.
-        if not self._near(query_object, np.array([u, v, z]), self._reach):
+        around = self._near(query_object, np.array([u, v, z]), self._reach)
+        if not around:
             return self._no_echo.copy()
         c, s = math.cos(theta), math.sin(theta)
         max_range = self._sonar.max_range
@@ -111,11 +112,24 @@ class SceneGraphSonarRing(SampledRing):
             # The rays of one beam share their origin, hence the first query.
             key = (ox, oy)
             if key not in first:
-                first[key] = self._near(
-                    query_object, np.array([x0, y0, z]), max_range)
+                first[key] = (self._near(query_object, np.array([x0, y0, z]),
+                                         max_range)
+                              if self._may_be_near(around, x0 - u, y0 - v)
+                              else [])
             ray_ranges[k] = self._trace(query_object, x0, y0, ux, uy,
                                         first[key])
         return self._geometry.beam_ranges(ray_ranges)
+
+    def _may_be_near(self, around, du, dv) -> bool:
+        """Whether anything may lie within d_e of P + (du, dv), from what is
+        near P: each convex geometry lies behind the plane through its point
+        nearest P, normal to the gradient there, so it is at least that
+        plane's distance from the offset point. When every geometry is
+        farther than d_e so, the query there would find nothing and the
+        trace would read d_e: skipping it changes no reading."""
+        limit = self._sonar.max_range * (1.0 + 1e-9) + 1e-9
+        return any(d + grad[0] * du + grad[1] * dv <= limit
+                   for d, grad in around)
 
     def _near(self, query_object, point, threshold) -> list:
         """(signed distance, unit gradient) of each sensed geometry within

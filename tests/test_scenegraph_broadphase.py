@@ -1,0 +1,67 @@
+"""SceneGraphSonarRing's cull of beam queries: the same readings as without
+it, and it does skip queries."""
+
+import math
+
+import numpy as np
+from pydrake.systems.framework import DiagramBuilder
+
+from drake_adaptive import (
+    Scenario, SceneGraphSonarRing, add_scenario_world, load_scenario)
+from drake_adaptive.systems import scenegraph_sonar
+
+from conftest import PAPER, SCENARIOS
+
+_ALIVE = []
+
+
+def _query(scenario):
+    builder = DiagramBuilder()
+    _, scene_graph = add_scenario_world(builder, scenario)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    _ALIVE.append((diagram, context))
+    return scene_graph.get_query_output_port().Eval(
+        scene_graph.GetMyContextFromRoot(context))
+
+
+class _Counting(SceneGraphSonarRing):
+    def __init__(self, *, cull, **kwargs):
+        super().__init__(**kwargs)
+        self.cull, self.queries = cull, 0
+
+    def _may_be_near(self, around, du, dv):
+        return super()._may_be_near(around, du, dv) if self.cull else True
+
+    def _near(self, query_object, point, threshold):
+        self.queries += 1
+        return super()._near(query_object, point, threshold)
+
+
+def test_cull_changes_no_reading_and_skips_queries():
+    rng = np.random.default_rng(4)
+    skipped = total = 0
+    for name in PAPER:
+        scenario = load_scenario(SCENARIOS / f"{name}.yaml")
+        query = _query(scenario)
+        culled = _Counting(cull=True, sonar=scenario.sonar)
+        plain = _Counting(cull=False, sonar=scenario.sonar)
+        lo, hi = np.min(scenario.starts, axis=0)[:2] - 1, np.max(
+            [*np.asarray(scenario.starts)[:, :2], scenario.goal], axis=0) + 1
+        for _ in range(150):
+            pose = [*rng.uniform(lo, hi), rng.uniform(-math.pi, math.pi)]
+            np.testing.assert_array_equal(culled.measure(query, pose),
+                                          plain.measure(query, pose))
+        assert culled.queries <= plain.queries
+        skipped += plain.queries - culled.queries
+        total += plain.queries
+    assert skipped > 0.01 * total  # 481 of 5950 when written
+
+
+def test_a_far_obstacle_costs_one_query():
+    from drake_adaptive.worlds.geometry import Circle
+    scenario = Scenario(obstacles=[Circle(center=[50.0, 0.0], radius=1.0)])
+    ring = _Counting(cull=True)
+    assert (ring.measure(_query(scenario), [0.0, 0.0, 0.0])
+            == ring.sonar.max_range).all()
+    assert ring.queries == 1
