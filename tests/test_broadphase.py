@@ -177,10 +177,14 @@ def test_signed_distances_equal_brute_force(seed, count, extent, offset,
     expected = _brute_signed_distances(field, points)
     assert (expected < 0).sum() > 50 and (expected > 0).sum() > 50
     np.testing.assert_array_equal(field.signed_distances(points), expected)
+    # The dense path (small worlds), forced on this one, in small chunks.
+    monkeypatch.setattr(ObstacleField, "_DENSE_MAX", 10 ** 9)
+    monkeypatch.setattr(ObstacleField, "_DENSE_ELEMENTS", 5000)
+    np.testing.assert_array_equal(field.signed_distances(points), expected)
     # The tree path (large worlds), forced on this one, in small chunks,
     # with search radii such that none, some or most points need the last
     # search.
-    monkeypatch.setattr(ObstacleField, "_DENSE_ELEMENTS", 0)
+    monkeypatch.setattr(ObstacleField, "_DENSE_MAX", -1)
     monkeypatch.setattr(ObstacleField, "_TREE_CHUNK", 97)
     monkeypatch.setattr(ObstacleField, "_PAIR_EDGES", 13)
     monkeypatch.setattr(geometry, "_FAR_CHUNK", 7)
@@ -194,7 +198,7 @@ def test_signed_distances_of_circles_only_and_polygons_only(monkeypatch):
     rng = np.random.default_rng(3)
     world = _random_world(rng, 90, 20.0)
     points = rng.uniform(-12, 12, (2000, 2))
-    monkeypatch.setattr(ObstacleField, "_DENSE_ELEMENTS", 0)
+    monkeypatch.setattr(ObstacleField, "_DENSE_MAX", -1)
     monkeypatch.setattr(geometry, "_RADII", (0.3,))
     monkeypatch.setattr(geometry, "_FAR_CHUNK", 7)
     for subset in ([o for o in world if isinstance(o, Circle)],

@@ -113,17 +113,19 @@ class ObstacleField:
     bit whatever the world's size.
     """
 
-    _DENSE_ELEMENTS = 1 << 18
-    """:meth:`signed_distances` works on (points × elements) arrays of at
-    most this many entries (a few MB); above it, per chunk of points, only
-    the pairs the tree finds."""
+    _DENSE_MAX = 128
+    """:meth:`signed_distances` compares every point with every edge and
+    disk in worlds of at most this many (the paper's have 16-29), faster
+    there than the tree (measured crossover: ~130); in larger worlds, per
+    chunk of points, only the pairs the tree finds."""
+    _DENSE_ELEMENTS = 1 << 16
+    """Entries of the (points × elements) arrays of the dense path."""
     _TREE_CHUNK = 4096
     _CELL_CACHE = 1 << 16
     """Cells kept per reach before the cache starts afresh (a long run
     visits a few thousand)."""
 
     def __init__(self, obstacles: typing.Sequence[Obstacle] = ()):
-        starts, ends, owners = [], [], []
         centers, radii = [], []
         self.polygons: list[np.ndarray] = []
         self.circles: list[tuple[np.ndarray, float]] = []
@@ -135,27 +137,30 @@ class ObstacleField:
                 self.circles.append((np.asarray(shape.center, float),
                                      float(shape.radius)))
                 continue
-            vertices = np.asarray(shape.vertices, dtype=float)
-            self.polygons.append(vertices)
-            owner = len(self.polygons) - 1
-            for k in range(len(vertices)):
-                starts.append(vertices[k])
-                ends.append(vertices[(k + 1) % len(vertices)])
-                owners.append(owner)
-        self._a = np.asarray(starts, dtype=float).reshape(-1, 2)
-        self._d = np.asarray(ends, dtype=float).reshape(-1, 2) - self._a
-        self._owner = np.asarray(owners, dtype=np.intp)
+            self.polygons.append(
+                np.asarray(shape.vertices, dtype=float).reshape(-1, 2))
+        # Edge k of a polygon runs from its vertex k to vertex k + 1.
+        sizes = [len(p) for p in self.polygons]
+        self._sizes = np.asarray(sizes, dtype=np.intp)
+        self._owner = np.repeat(np.arange(len(sizes), dtype=np.intp),
+                                self._sizes)
+        if self.polygons:
+            self._a = np.concatenate(self.polygons).reshape(-1, 2)
+            ends = np.concatenate([np.roll(p, -1, axis=0)
+                                   for p in self.polygons]).reshape(-1, 2)
+        else:
+            self._a = ends = np.zeros((0, 2))
+        self._d = ends - self._a
         self._dd = np.einsum("ij,ij->i", self._d, self._d)
         self._c = np.asarray(centers, dtype=float).reshape(-1, 2)
         self._r = np.asarray(radii, dtype=float)
         self._num_polygons = len(self.polygons)
-        sizes = [len(p) for p in self.polygons]
-        self._sizes = np.asarray(sizes, dtype=np.intp)
         self._first_edges = np.concatenate(
             ([0], np.cumsum(sizes)[:-1])).astype(np.intp) if sizes else (
                 np.zeros(0, np.intp))
         self._grids = {}
-        self._trees = None
+        # Built now (linear in the obstacles), not inside a simulated tick.
+        self._trees = _Trees(self)
 
     @property
     def empty(self) -> bool:
@@ -222,7 +227,8 @@ class ObstacleField:
         centre (so within ``reach`` of any point of the cell). Sets are found
         in the tree when a cell is first asked for and kept, so a control
         tick is a dictionary look-up and the memory grows with the cells a
-        run visits, not with the world's area."""
+        run visits, not with the world's area. Safe from several threads:
+        two may compute the same cell, and either's (equal) set is kept."""
         grid = self._grids.get(reach)
         if grid is None:
             grid = self._grids[reach] = self._new_grid(reach)
@@ -296,15 +302,14 @@ class ObstacleField:
 
         Memory is bounded whatever N and the number of obstacles: small
         worlds are computed densely in chunks of points, large ones from the
-        (point, element) pairs the tree finds within each point's nearest
-        distance."""
+        (point, element) pairs the tree finds around each point. Both give
+        the same bits."""
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         out = np.full(len(points), np.inf)
         elements = len(self._a) + len(self._c)
         if not elements:
             return out
-        if elements * min(len(points), self._TREE_CHUNK) <= (
-                self._DENSE_ELEMENTS):
+        if elements <= self._DENSE_MAX:
             chunk, method = max(1, self._DENSE_ELEMENTS // elements), (
                 self._signed_distances_dense)
         else:
