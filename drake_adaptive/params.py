@@ -4,8 +4,145 @@ Values the paper leaves open carry defaults chosen here; each says why.
 All lengths are metres, speeds m/s, angles as noted, times seconds.
 """
 
+import copy
 import dataclasses
 import math
+import typing
+
+
+# --- Parameter-range rules -------------------------------------------------
+#
+# The one home of every range rule on a parameter: the system constructors
+# (through ``validate``) and ``worlds.validation`` (through
+# :func:`parameter_problems`) both apply them, so a Python constructor and a
+# scenario file get the same rule and the same message.
+
+@dataclasses.dataclass(frozen=True)
+class Range:
+    """Allowed values of one parameter: ``low < x`` (or ``<=`` with
+    ``closed_low``) and likewise for ``high``; None is unbounded."""
+
+    low: float = None
+    high: float = None
+    closed_low: bool = False
+    closed_high: bool = True
+
+    def violation(self, x) -> typing.Optional[str]:
+        if self.low is not None and (x < self.low or (
+                x == self.low and not self.closed_low)):
+            return f"must be {'>=' if self.closed_low else '>'} {self.low:g}"
+        if self.high is not None and (x > self.high or (
+                x == self.high and not self.closed_high)):
+            return f"must be {'<=' if self.closed_high else '<'} " + (
+                f"{self.high:g}")
+        return None
+
+
+POSITIVE = Range(low=0.0)
+NON_NEGATIVE = Range(low=0.0, closed_low=True)
+
+SONAR_COUNT = 8
+"""The planner's rules (eq. 7, the turn areas of Fig. 4b) are written for
+the paper's eight sonars."""
+
+Problems = list[tuple[str, str]]
+"""(field, what is wrong), the field dotted from its group, e.g.
+``("planner.d_s", "must be > 0, got -1")``."""
+
+
+def _finite(x) -> bool:
+    return (isinstance(x, (int, float)) and not isinstance(x, bool)
+            and math.isfinite(x))
+
+
+def _describe(value) -> str:
+    if isinstance(value, bool):
+        return f"a boolean ({value})"
+    if isinstance(value, str):
+        return f"text {value!r}"
+    return f"{type(value).__name__} {value!r}"
+
+
+def number_problem(x, allowed: Range = None) -> typing.Optional[str]:
+    """Why ``x`` is not a finite number within ``allowed``, or None."""
+    if not _finite(x):
+        return f"must be a finite number, got {x!r}"
+    message = allowed.violation(x) if allowed else None
+    return f"{message}, got {x:g}" if message else None
+
+
+def numbers_problems(field: str, values) -> Problems:
+    """Problems of a list of finite numbers."""
+    if not isinstance(values, (list, tuple)):
+        return [(field, f"expected a list, got {_describe(values)}")]
+    return [(f"{field}[{k}]", f"must be a finite number, got {x!r}")
+            for k, x in enumerate(values) if not _finite(x)]
+
+
+def field_problems(params, ranges: dict, prefix: str) -> Problems:
+    """The range problems of each field of dataclass ``params``: a list
+    field must hold finite numbers, a number field be finite and in its
+    range (``ranges[name]``, unbounded when absent). Values of other types
+    (text, booleans) are left to the schema checks of a scenario file,
+    except that a number field given text or a boolean is reported."""
+    problems = []
+    for f in dataclasses.fields(params):
+        value = getattr(params, f.name)
+        where = f"{prefix}.{f.name}" if prefix else f.name
+        if isinstance(value, (list, tuple)):
+            problems += numbers_problems(where, value)
+        elif isinstance(value, (int, float)) and not isinstance(value, bool):
+            message = number_problem(value, ranges.get(f.name))
+            if message:
+                problems.append((where, message))
+        elif f.type in (float, int, "float", "int"):
+            problems.append((where, f"expected a number, got "
+                             f"{_describe(value)}"))
+    return problems
+
+
+def raise_problems(problems: Problems, what: str = "") -> None:
+    """Raises ``ValueError`` listing ``problems``, one ``field: message``
+    line each; nothing when there are none."""
+    if problems:
+        lines = [f"{field}: {message}" for field, message in problems]
+        head = f"{what}: " if what else ""
+        raise ValueError(head + "\n".join(lines) if len(lines) == 1 else (
+            head + "invalid parameters\n" + "\n".join(lines)))
+
+
+class _Checked:
+    """``problems``/``validate`` for a parameter dataclass whose ranges are
+    the class attribute ``RANGES`` and whose own multi-field rules are
+    :meth:`_rule_problems`."""
+
+    RANGES: typing.ClassVar[dict] = {}
+    GROUP: typing.ClassVar[str] = ""
+
+    def problems(self, prefix: str = None) -> Problems:
+        """Every problem with these values, fields named ``prefix.field``
+        (default: the scenario group, e.g. ``planner``)."""
+        prefix = self.GROUP if prefix is None else prefix
+        return (field_problems(self, self.RANGES, prefix)
+                + self._rule_problems(prefix))
+
+    def validate(self, prefix: str = None) -> None:
+        """Raises ``ValueError`` naming each field out of range."""
+        raise_problems(self.problems(prefix))
+
+    def _rule_problems(self, prefix: str) -> Problems:
+        return []
+
+
+def _dotted(prefix: str, name: str) -> str:
+    return f"{prefix}.{name}" if prefix else name
+
+
+def frozen_copy(params):
+    """A private copy of a parameter dataclass, for a system to keep: later
+    changes to the caller's instance (or to what a property hands out) never
+    reach a built system."""
+    return copy.deepcopy(params)
 
 
 def _paper_sonar_angles() -> list[float]:
@@ -13,8 +150,13 @@ def _paper_sonar_angles() -> list[float]:
 
 
 @dataclasses.dataclass
-class RobotParams:
+class RobotParams(_Checked):
     """The differential-drive robot of eq. (2) and eq. (13)."""
+
+    GROUP: typing.ClassVar[str] = "robot"
+    RANGES: typing.ClassVar[dict] = {
+        "wheel_radius": POSITIVE, "half_axle": POSITIVE,
+        "v_max": POSITIVE, "body_radius": POSITIVE}
 
     wheel_radius: float = 0.0925
     """r of eq. (13). The kinematics of eq. (2) work in wheel *linear*
@@ -34,8 +176,16 @@ class RobotParams:
 
 
 @dataclasses.dataclass
-class SonarParams:
+class SonarParams(_Checked):
     """The eight-sonar ring of eq. (13)."""
+
+    GROUP: typing.ClassVar[str] = "sonar"
+    RANGES: typing.ClassVar[dict] = {
+        "max_range": POSITIVE, "mount_radius": NON_NEGATIVE,
+        "beam_width_deg": Range(low=0.0, high=180.0, closed_low=True,
+                                closed_high=False),
+        "rays_per_beam": Range(low=1, closed_low=True, high=64),
+        "period": POSITIVE}
 
     angles_deg: list[float] = dataclasses.field(
         default_factory=_paper_sonar_angles)
@@ -68,12 +218,26 @@ class SonarParams:
     """Rays cast per sonar (edges and centre of the cone)."""
 
     period: float = 0.1
-    """Sampling period of the ring (s); the paper's Δt."""
+    """Sampling period of the ring (s); the paper's Δt. It must equal
+    ``PlannerParams.dt`` and ``ControllerParams.period`` in one loop (see
+    :func:`rate_problems`)."""
+
+    def _rule_problems(self, prefix):
+        return angle_range_problems(self, prefix)
 
 
 @dataclasses.dataclass
-class PlannerParams:
+class PlannerParams(_Checked):
     """The adaptive path planner of section III, eq. (14)."""
+
+    GROUP: typing.ClassVar[str] = "planner"
+    RANGES: typing.ClassVar[dict] = {
+        "d_n": POSITIVE, "l": POSITIVE, "dt": POSITIVE, "v_c": POSITIVE,
+        "d_s": POSITIVE, "goal_tolerance": POSITIVE,
+        "situation_tolerance": NON_NEGATIVE,
+        "leave_margin": NON_NEGATIVE,
+        "max_turn_deg": Range(low=0.0, high=180.0, closed_high=False),
+        "goal_change_tolerance": NON_NEGATIVE}
 
     d_n: float = 0.004
     """Motion step of eqs. (5) and (10)."""
@@ -117,15 +281,24 @@ class PlannerParams:
 
 
 @dataclasses.dataclass
-class ControllerParams:
+class ControllerParams(_Checked):
     """The PI position controller that tracks the planner's reference."""
 
+    GROUP: typing.ClassVar[str] = "controller"
+    RANGES: typing.ClassVar[dict] = {
+        "period": POSITIVE, "kp_distance": POSITIVE,
+        "ki_distance": NON_NEGATIVE, "kp_heading": POSITIVE,
+        "ki_heading": NON_NEGATIVE}
+
     period: float = 0.1
-    """Update period of the controller's integrator (s); the paper's Δt."""
+    """Update period of the controller's integrator (s); the paper's Δt.
+    It must equal ``PlannerParams.dt`` (see :func:`rate_problems`)."""
 
     kp_distance: float = 10.0
     """Forward speed per metre of reference ahead of the robot (1/s). 1/Δt
-    covers the planner's step d_n in one period: d_n/Δt = 0.04 m/s."""
+    covers the planner's step d_n in one period: the forward speed is
+    kp_distance · e_x, and with e_x = d_n that is 10 · 0.004 = 0.04 m/s,
+    which equals d_n/Δt only because kp_distance = 1/Δt."""
 
     ki_distance: float = 0.0
     """Integral gain on the along-track error (1/s²). Zero by default: the
@@ -150,3 +323,138 @@ class ControllerParams:
 def wrap_angle(angle: float) -> float:
     """Wraps an angle (rad) into [-π, π)."""
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+# --- Rules between fields and between groups -------------------------------
+
+def body_radius_problems(robot: RobotParams, prefix: str = "robot"
+                         ) -> Problems:
+    if _positive(robot.body_radius, robot.half_axle) and (
+            robot.body_radius < robot.half_axle):
+        return [(_dotted(prefix, "body_radius"), f"the body disk (radius "
+                 f"{robot.body_radius:g}) must contain both wheels "
+                 f"(half_axle = {robot.half_axle:g})")]
+    return []
+
+
+def angle_range_problems(sonar: SonarParams, prefix: str = "sonar"
+                         ) -> Problems:
+    angles = sonar.angles_deg
+    if not isinstance(angles, (list, tuple)):
+        return []
+    return [(f"{_dotted(prefix, 'angles_deg')}[{k}]",
+             f"must be in [-180, 180], got {a:g}")
+            for k, a in enumerate(angles)
+            if _finite(a) and not -180.0 <= a <= 180.0]
+
+
+def sonar_count_problems(sonar: SonarParams, prefix: str = "sonar"
+                         ) -> Problems:
+    """The planner's rules need the paper's eight sonars."""
+    angles = sonar.angles_deg
+    if isinstance(angles, (list, tuple)) and len(angles) != SONAR_COUNT:
+        return [(_dotted(prefix, "angles_deg"), f"expected the "
+                 f"{SONAR_COUNT} sonar angles the planner's rules are "
+                 f"written for, got {len(angles)}")]
+    return []
+
+
+def _positive(*values) -> bool:
+    return all(_finite(x) and x > 0.0 for x in values)
+
+
+def safety_distance_problems(planner: PlannerParams, sonar: SonarParams
+                             ) -> Problems:
+    p, s = planner, sonar
+    if _positive(p.d_s, s.max_range) and p.d_s >= s.max_range:
+        return [("planner.d_s", f"the safety distance d_s = {p.d_s:g} must "
+                 f"be below the sonar range sonar.max_range (d_e) = "
+                 f"{s.max_range:g}")]
+    return []
+
+
+def speed_problems(planner: PlannerParams, robot: RobotParams) -> Problems:
+    p, r = planner, robot
+    problems = []
+    if _positive(p.v_c, r.v_max) and p.v_c > r.v_max:
+        problems.append(("planner.v_c", f"the self-rotation speed v_c = "
+                         f"{p.v_c:g} exceeds the wheel limit robot.v_max = "
+                         f"{r.v_max:g}"))
+    if _positive(p.d_n, p.dt, r.v_max) and p.d_n / p.dt > r.v_max:
+        problems.append(("planner.d_n", f"a motion step d_n = {p.d_n:g} per "
+                         f"Δt = {p.dt:g} s is {p.d_n / p.dt:g} m/s, faster "
+                         f"than the wheel limit robot.v_max = {r.v_max:g}"))
+    return problems
+
+
+def rate_problems(periods: dict) -> Problems:
+    """One rate for the whole loop: every period in ``periods`` (field name
+    -> seconds, e.g. ``{"planner.dt": 0.1, "sonar.period": 0.1}``) must
+    equal the first. The planner steps on the sonar's sample and the plant
+    integrates the controller's command over exactly one planner period;
+    at another rate the sonar reads a stale pose or the controller
+    integrates over a period that is not the plant's."""
+    items = [(k, v) for k, v in periods.items() if _positive(v)]
+    if not items:
+        return []
+    (first, period), problems = items[0], []
+    for name, value in items[1:]:
+        if value != period:
+            problems.append((name, f"{name} = {value:g} s differs from "
+                             f"{first} = {period:g} s: the sonar, planner, "
+                             "controller and plant run at one rate"))
+    return problems
+
+
+def loop_periods(*, planner: PlannerParams = None, sonar: SonarParams = None,
+                 controller: ControllerParams = None) -> dict:
+    """The periods of a loop's parameter groups, for :func:`rate_problems`
+    (the plant runs at ``planner.dt``)."""
+    periods = {}
+    if planner is not None:
+        periods["planner.dt"] = planner.dt
+    if sonar is not None:
+        periods["sonar.period"] = sonar.period
+    if controller is not None:
+        periods["controller.period"] = controller.period
+    return periods
+
+
+def at_rate(dt: float, *, sonar: SonarParams = None,
+            controller: ControllerParams = None
+            ) -> tuple[SonarParams, ControllerParams]:
+    """(sonar, controller) for a loop that runs at ``dt``: the defaults at
+    that period where None is given; given ones are returned as they are
+    (check them with :func:`rate_problems`)."""
+    sonar = sonar if sonar is not None else SonarParams(period=dt)
+    controller = controller if controller is not None else (
+        ControllerParams(period=dt))
+    return sonar, controller
+
+
+def parameter_problems(*, robot: RobotParams = None,
+                       sonar: SonarParams = None,
+                       planner: PlannerParams = None,
+                       controller: ControllerParams = None,
+                       noise=None) -> Problems:
+    """Every problem of a scenario's parameter groups (None: not checked),
+    in the order a scenario file reports them: each group's field ranges,
+    the sonar angles, the limits between fields and groups, the rates."""
+    groups = (("robot", robot), ("sonar", sonar), ("planner", planner),
+              ("controller", controller), ("noise", noise))
+    problems = []
+    for name, params in groups:
+        if params is not None:
+            problems += field_problems(params, params.RANGES, name)
+    if sonar is not None:
+        count = sonar_count_problems(sonar)
+        problems += count or angle_range_problems(sonar)
+    if planner is not None and sonar is not None:
+        problems += safety_distance_problems(planner, sonar)
+    if planner is not None and robot is not None:
+        problems += speed_problems(planner, robot)
+    if robot is not None:
+        problems += body_radius_problems(robot)
+    problems += rate_problems(loop_periods(
+        planner=planner, sonar=sonar, controller=controller))
+    return problems

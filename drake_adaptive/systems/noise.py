@@ -11,14 +11,26 @@ import dataclasses
 import math
 
 import numpy as np
+import typing
 from pydrake.systems.framework import LeafSystem
+
+from drake_adaptive.params import (
+    NON_NEGATIVE, Range, _Checked, frozen_copy, number_problem,
+    raise_problems)
 
 _RANGE_STREAM, _ODOMETRY_STREAM = 1, 2
 
 
 @dataclasses.dataclass
-class NoiseParams:
+class NoiseParams(_Checked):
     """Noise on what the planner sees; every field 0 means no noise."""
+
+    GROUP: typing.ClassVar[str] = "noise"
+    RANGES: typing.ClassVar[dict] = {
+        "range_sigma": NON_NEGATIVE,
+        "miss_probability": Range(low=0.0, high=1.0, closed_low=True),
+        "drift_distance": NON_NEGATIVE, "drift_heading": NON_NEGATIVE,
+        "seed": Range(low=0, closed_low=True, high=2**32 - 1)}
 
     range_sigma: float = 0.0
     """Standard deviation (m) of Gaussian noise added to each echo (a

@@ -27,9 +27,7 @@ import yaml
 
 from drake_adaptive.worlds.geometry import (
     Box, Circle, ObstacleField, Polygon, signed_area)
-from drake_adaptive.systems.noise import NoiseParams
-from drake_adaptive.params import (
-    ControllerParams, PlannerParams, RobotParams, SonarParams)
+from drake_adaptive.params import POSITIVE, Range, parameter_problems
 from drake_adaptive.worlds.scenario import Scenario, ScenarioError
 
 
@@ -253,64 +251,9 @@ def check_raw(raw: dict, source: str) -> list[Problem]:
 
 # --- Pass 2: the values of a typed Scenario ------------------------------
 
-@dataclasses.dataclass(frozen=True)
-class Range:
-    """Allowed values of one parameter: ``low < x`` (or ``<=`` with
-    ``closed_low``) and likewise for ``high``; None is unbounded."""
-
-    low: float = None
-    high: float = None
-    closed_low: bool = False
-    closed_high: bool = True
-
-    def violation(self, x) -> typing.Optional[str]:
-        if self.low is not None and (x < self.low or (
-                x == self.low and not self.closed_low)):
-            return f"must be {'>=' if self.closed_low else '>'} {self.low:g}"
-        if self.high is not None and (x > self.high or (
-                x == self.high and not self.closed_high)):
-            return f"must be {'<=' if self.closed_high else '<'} " + (
-                f"{self.high:g}")
-        return None
-
-
-_POSITIVE = Range(low=0.0)
-_NON_NEGATIVE = Range(low=0.0, closed_low=True)
-
-PARAMETER_RANGES = {
-    "robot": (RobotParams, {
-        "wheel_radius": _POSITIVE, "half_axle": _POSITIVE,
-        "v_max": _POSITIVE, "body_radius": _POSITIVE}),
-    "sonar": (SonarParams, {
-        "max_range": _POSITIVE, "mount_radius": _NON_NEGATIVE,
-        "beam_width_deg": Range(low=0.0, high=180.0, closed_low=True,
-                                closed_high=False),
-        "rays_per_beam": Range(low=1, closed_low=True, high=64),
-        "period": _POSITIVE}),
-    "planner": (PlannerParams, {
-        "d_n": _POSITIVE, "l": _POSITIVE, "dt": _POSITIVE, "v_c": _POSITIVE,
-        "d_s": _POSITIVE, "goal_tolerance": _POSITIVE,
-        "situation_tolerance": _NON_NEGATIVE,
-        "leave_margin": _NON_NEGATIVE,
-        "max_turn_deg": Range(low=0.0, high=180.0, closed_high=False)}),
-    "controller": (ControllerParams, {
-        "period": _POSITIVE, "kp_distance": _POSITIVE,
-        "ki_distance": _NON_NEGATIVE, "kp_heading": _POSITIVE,
-        "ki_heading": _NON_NEGATIVE}),
-    "noise": (NoiseParams, {
-        "range_sigma": _NON_NEGATIVE,
-        "miss_probability": Range(low=0.0, high=1.0, closed_low=True),
-        "drift_distance": _NON_NEGATIVE, "drift_heading": _NON_NEGATIVE,
-        "seed": Range(low=0, closed_low=True, high=2**32 - 1)}),
-}
-"""Per parameter group: the dataclass and the range of each field. Limits
-that involve two fields (d_s < d_e, v_c <= v_max, ...) are in
-:func:`_cross_checks`."""
-
-SONAR_COUNT = 8
-"""The planner's rules (eq. 7, the turn areas of Fig. 4b) are written for
-the paper's eight sonars."""
-
+# The parameter-range rules live with the parameters (params.py), so that a
+# system constructor and a scenario file apply the same rule and message.
+_POSITIVE = POSITIVE
 
 def _finite(x) -> bool:
     return isinstance(x, (int, float)) and math.isfinite(x)
@@ -430,55 +373,14 @@ def _check_obstacles(scenario, c: _ValueChecker) -> list:
     return good
 
 
-def _check_parameters(scenario, c: _ValueChecker) -> bool:
-    ok = True
-    for group, (schema, ranges) in PARAMETER_RANGES.items():
-        params = getattr(scenario, group, None)
-        if params is None:
-            continue
-        for f in dataclasses.fields(schema):
-            value = getattr(params, f.name)
-            where = f"{group}.{f.name}"
-            if isinstance(value, list):
-                ok &= c.numbers(where, value)
-            elif isinstance(value, (int, float)) and not isinstance(
-                    value, bool):
-                ok &= c.number(where, value, ranges.get(f.name))
-    angles = scenario.sonar.angles_deg
-    if isinstance(angles, list) and len(angles) != SONAR_COUNT:
-        c.add("sonar.angles_deg", f"expected the {SONAR_COUNT} sonar angles "
-              f"the planner's rules are written for, got {len(angles)}")
-    elif isinstance(angles, list):
-        for k, a in enumerate(angles):
-            if _finite(a) and not -180.0 <= a <= 180.0:
-                c.add(f"sonar.angles_deg[{k}]", f"must be in [-180, 180], "
-                      f"got {a:g}")
-    return ok
-
-
-def _cross_checks(scenario, c: _ValueChecker):
-    """Limits between parameters, each checked when its values are finite
-    and positive (else the range checks have reported them)."""
-    p, s, r = scenario.planner, scenario.sonar, scenario.robot
-
-    def fine(*values):
-        return all(_finite(x) and x > 0.0 for x in values)
-
-    if fine(p.d_s, s.max_range) and p.d_s >= s.max_range:
-        c.add("planner.d_s", f"the safety distance d_s = {p.d_s:g} must be "
-              f"below the sonar range sonar.max_range (d_e) = "
-              f"{s.max_range:g}")
-    if fine(p.v_c, r.v_max) and p.v_c > r.v_max:
-        c.add("planner.v_c", f"the self-rotation speed v_c = {p.v_c:g} "
-              f"exceeds the wheel limit robot.v_max = {r.v_max:g}")
-    if fine(p.d_n, p.dt, r.v_max) and p.d_n / p.dt > r.v_max:
-        c.add("planner.d_n", f"a motion step d_n = {p.d_n:g} per Δt = "
-              f"{p.dt:g} s is {p.d_n / p.dt:g} m/s, faster than the wheel "
-              f"limit robot.v_max = {r.v_max:g}")
-    if fine(r.body_radius, r.half_axle) and r.body_radius < r.half_axle:
-        c.add("robot.body_radius", f"the body disk (radius "
-              f"{r.body_radius:g}) must contain both wheels (half_axle = "
-              f"{r.half_axle:g})")
+def _check_parameters(scenario, c: _ValueChecker) -> None:
+    """The parameter groups' ranges, the sonar angles, the limits between
+    parameters and the one loop rate: :func:`params.parameter_problems`."""
+    for field, message in parameter_problems(
+            robot=scenario.robot, sonar=scenario.sonar,
+            planner=scenario.planner, controller=scenario.controller,
+            noise=getattr(scenario, "noise", None)):
+        c.add(field, message)
 
 
 def _check_free(scenario, obstacles, c: _ValueChecker, goal_ok, starts_ok):
@@ -526,7 +428,6 @@ def check_scenario(scenario, source: str = "<scenario>") -> list[Problem]:
                       "v_max")
     obstacles = _check_obstacles(scenario, c)
     _check_parameters(scenario, c)
-    _cross_checks(scenario, c)
     if _finite(scenario.robot.body_radius):
         _check_free(scenario, obstacles, c, goal_ok, starts_ok)
     return c.problems
