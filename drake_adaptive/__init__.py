@@ -16,6 +16,8 @@ from drake_adaptive.planners.paper import AdaptivePathPlanner
 from drake_adaptive.systems.plant import (
     DifferentialDrivePlant, DifferentialDrivePlant_)
 from drake_adaptive.systems.robot_geometry import RobotBodyGeometry
+from drake_adaptive.runs.linearize import (
+    ClosedLoopLinearization, linearize_tracking_loop)
 from drake_adaptive.runs.robots import AdaptiveRobot, add_adaptive_robot
 from drake_adaptive.worlds.scenario import Scenario, ScenarioError, load_scenario
 from drake_adaptive.runs.simulate import SimulationResult, StuckRule, simulate
@@ -26,11 +28,13 @@ from drake_adaptive.worlds.multibody import (
 
 __all__ = [
     "AdaptivePathPlanner", "AdaptiveRobot", "Box", "Circle",
+    "ClosedLoopLinearization",
     "ControllerParams", "DifferentialDrivePlant", "DifferentialDrivePlant_",
     "Mode", "PIController", "PIController_", "PlannerParams", "Polygon",
     "RobotBodyGeometry", "RobotParams", "Scenario", "ScenarioError",
     "SceneGraphSonarRing", "SimulationResult", "SonarParams", "SonarRing",
     "StuckRule", "add_adaptive_robot", "add_obstacles", "add_scenario_world",
-    "add_sdf_world", "build_diagram", "load_scenario", "simulate",
+    "add_sdf_world", "build_diagram", "linearize_tracking_loop",
+    "load_scenario", "simulate",
     "write_sdf",
 ]

@@ -10,11 +10,11 @@ from pydrake.symbolic import Expression, Variable
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.autodiffutils import (
     ExtractGradient, ExtractValue, InitializeAutoDiff)
-from pydrake.systems.primitives import ConstantVectorSource
+from pydrake.systems.primitives import ConstantVectorSource, Linearize
 
 from drake_adaptive import (
     ControllerParams, DifferentialDrivePlant, DifferentialDrivePlant_, Mode,
-    PIController, PIController_, RobotParams)
+    PIController, PIController_, RobotParams, linearize_tracking_loop)
 
 
 def tracking_loop(*, pose, integrals=(0.0, 0.0), controller=None):
@@ -39,11 +39,10 @@ def tracking_loop(*, pose, integrals=(0.0, 0.0), controller=None):
     return diagram, context, plant, pi
 
 
-def linearize(diagram, context, reference):
-    """(A, B, x+) of x[n+1] = f(x[n], reference) at ``context``'s state, by
-    AutoDiffXd. (Drake's Linearize wants one discrete state group; this
-    loop has three: the plant's pose and applied speeds, the controller's
-    integrals.)"""
+def diagram_jacobian(diagram, context, reference):
+    """(A, B, x+) of the wired diagram's update by AutoDiffXd, the state in
+    the order of ``linearize_tracking_loop`` (plant, then controller): an
+    independent check of the helper's composition."""
     groups = range(context.num_discrete_state_groups())
     sizes = [context.get_discrete_state(k).size() for k in groups]
     x0 = np.concatenate([context.get_discrete_state(k).CopyToVector()
@@ -98,28 +97,118 @@ def analytic_jacobian(*, D, s0, T, b, g: ControllerParams):
 def test_closed_loop_linearization_matches_analytic_jacobian(ki_distance):
     g = ControllerParams(ki_distance=ki_distance)
     D = 0.004  # d_n: the planner's step ahead
-    diagram, context, plant, pi = tracking_loop(
-        pose=(0.0, 0.0, 0.0), integrals=(0.001, 0.0), controller=g)
-    A_ad, B_ad, x_next = linearize(diagram, context, [D, 0.0])
+    A_ad, B_ad, x_next = linearize_tracking_loop(
+        pose=(0.0, 0.0, 0.0), reference=(D, 0.0), integrals=(0.001, 0.0),
+        controller=g)
     s0 = g.kp_distance * D + g.ki_distance * 0.001
     assert s0 < RobotParams().v_max  # the unsaturated branch
     A, B = analytic_jacobian(D=D, s0=s0, T=0.1, b=RobotParams().half_axle,
                              g=g)
     np.testing.assert_allclose(A_ad, A, atol=1e-12)
     np.testing.assert_allclose(B_ad, B, atol=1e-12)
-    # Straight-line motion: the next state is on the line, and the float
-    # simulation agrees with the AutoDiffXd value.
+    # Straight-line motion: the next state is on the line.
     np.testing.assert_allclose(
         x_next, [s0 * 0.1, 0, 0, s0, s0, 0.001 + D * 0.1, 0], atol=1e-15)
+    # The wired diagram (plant, then controller) linearizes to the same
+    # map, and its float simulation agrees with the AutoDiffXd value.
+    diagram, context, plant, pi = tracking_loop(
+        pose=(0.0, 0.0, 0.0), integrals=(0.001, 0.0), controller=g)
+    A_d, B_d, x_d = diagram_jacobian(diagram, context, [D, 0.0])
+    np.testing.assert_allclose(A_d, A_ad, atol=1e-15)
+    np.testing.assert_allclose(B_d, B_ad, atol=1e-15)
     diagram.GetInputPort("reference").FixValue(context, [D, 0.0])
     updated = diagram.EvalUniquePeriodicDiscreteUpdate(context)
     np.testing.assert_allclose(np.concatenate(
-        [updated.get_vector(k).value() for k in range(3)]), x_next,
+        [updated.get_vector(k).value() for k in range(2)]), x_next,
         atol=1e-15)
     # The loop is stable about the line: the along-track and heading
     # dynamics have their poles inside the unit circle, except the pure
     # integrators of position along the line.
     assert np.abs(np.linalg.eigvals(A)).max() <= 1.0 + 1e-12
+
+
+def test_closed_loop_helper_off_the_line_matches_finite_differences():
+    """Away from the straight line (turning, heading off): the helper's
+    Jacobians against central differences of the float loop."""
+    pose, reference = (0.3, -0.2, 0.7), (0.303, -0.1965)
+    integrals, applied = (0.002, 0.01), (0.05, 0.03)
+    lin = linearize_tracking_loop(pose=pose, reference=reference,
+                                  integrals=integrals, applied=applied)
+
+    def step(z):
+        return np.asarray(linearize_tracking_loop(
+            pose=z[:3], reference=z[7:], integrals=z[5:7],
+            applied=z[3:5]).x_next)
+
+    z0 = np.array([*pose, *applied, *integrals, *reference])
+    h = 1e-7
+    numeric = np.column_stack([
+        (step(z0 + h * e) - step(z0 - h * e)) / (2 * h)
+        for e in np.eye(len(z0))])
+    np.testing.assert_allclose(np.hstack([lin.A, lin.B]), numeric,
+                               atol=1e-6)
+    assert 0.0 < np.hypot(*(lin.x_next[:2] - pose[:2]))
+
+
+def test_linearize_works_on_the_plant_and_on_the_controller_alone():
+    """pydrake's Linearize (which needs one discrete state group) on each
+    system: the plant at rest (an equilibrium) and in straight-line motion,
+    the controller while tracking (not an equilibrium: its integral grows,
+    hence ``equilibrium_check_tolerance=inf``)."""
+    T, b, theta = 0.1, RobotParams().half_axle, 0.3
+    plant = DifferentialDrivePlant(initial_pose=(1.0, 2.0, theta))
+    context = plant.CreateDefaultContext()
+    plant.get_wheel_velocities_input_port().FixValue(context, [0.0, 0.0])
+    rest = Linearize(plant, context)
+    np.testing.assert_allclose(rest.A(), np.diag([1, 1, 1, 0, 0]),
+                               atol=1e-12)
+    c, s_ = math.cos(theta), math.sin(theta)
+    np.testing.assert_allclose(rest.B(), [
+        [T / 2 * c, T / 2 * c], [T / 2 * s_, T / 2 * s_],
+        [T / (2 * b), -T / (2 * b)], [1, 0], [0, 1]], atol=1e-12)
+
+    plant = DifferentialDrivePlant(initial_pose=(0.0, 0.0, 0.0))
+    context = plant.CreateDefaultContext()
+    plant.get_wheel_velocities_input_port().FixValue(context, [0.2, 0.2])
+    model = Linearize(plant, context, equilibrium_check_tolerance=np.inf)
+    s = 0.2
+    assert model.time_period() == T
+    A = np.eye(5)
+    A[1, 2] = s * T  # v+ = v + sT sin θ
+    A[3:, :] = 0.0   # the applied speeds are the inputs, not the state
+    np.testing.assert_allclose(model.A(), A, atol=1e-12)
+    B = np.array([[T / 2, T / 2], [s * T * T / (4 * b), -s * T * T / (4 * b)],
+                  [T / (2 * b), -T / (2 * b)], [1, 0], [0, 1]])
+    np.testing.assert_allclose(model.B(), B, atol=1e-12)
+    np.testing.assert_allclose(model.C(), np.eye(5)[:3])  # the pose port
+
+    pi = PIController()
+    pi_context = pi.CreateDefaultContext()
+    pi.get_pose_input_port().FixValue(pi_context, [0.0, 0.0, 0.0])
+    pi.get_reference_input_port().FixValue(pi_context, [0.004, 0.0])
+    pi.get_mode_input_port().FixValue(pi_context,
+                                      [float(Mode.MOTION_TRACKING)])
+    pi_model = Linearize(
+        pi, pi_context,
+        input_port_index=pi.get_reference_input_port().get_index(),
+        output_port_index=pi.get_wheel_velocities_output_port().get_index(),
+        equilibrium_check_tolerance=np.inf)
+    g = ControllerParams()
+    # Integrals: ∫e_x += e_x T, ∫α += α T; e_x = u_d, α = v_d / D.
+    np.testing.assert_allclose(pi_model.A(), np.eye(2))
+    np.testing.assert_allclose(pi_model.B(), [[T, 0], [0, T / 0.004]],
+                               atol=1e-12)
+    # Wheels: v ± bω with v = kp e_x, ω = kh α + kih ∫α.
+    np.testing.assert_allclose(
+        pi_model.D(), [[g.kp_distance, b * g.kp_heading / 0.004],
+                       [g.kp_distance, -b * g.kp_heading / 0.004]],
+        atol=1e-9)
+
+
+def test_closed_loop_helper_rejects_a_bad_point():
+    with pytest.raises(ValueError, match="pose: expected 3 finite"):
+        linearize_tracking_loop(pose=(0.0, math.nan, 0.0),
+                                reference=(0.1, 0.0))
 
 
 def test_both_systems_convert_to_every_scalar_type():
@@ -136,7 +225,7 @@ def test_both_systems_convert_to_every_scalar_type():
     converted = plant.ToAutoDiffXd()
     assert converted.robot == plant.robot and converted.period == 0.1
     x0 = converted.CreateDefaultContext().get_discrete_state(0).CopyToVector()
-    assert [x.value() for x in x0] == [1.0, 2.0, 0.3]
+    assert [x.value() for x in x0] == [1.0, 2.0, 0.3, 0.0, 0.0]
 
 
 @pytest.mark.parametrize("mode", list(Mode))
@@ -183,13 +272,13 @@ def test_symbolic_plant_dynamics_print_and_match_float():
     symbolic.get_wheel_velocities_input_port().FixValue(
         ctx, [Expression(v_r), Expression(v_l)])
     u_next, v_next, theta_next = symbolic.EvalUniquePeriodicDiscreteUpdate(
-        ctx).get_vector(0).CopyToVector()
+        ctx).get_vector(0).CopyToVector()[:3]
     assert "v_r" in str(theta_next) and "min(max(" in str(theta_next)
     for wheels in [(0.3, 0.1), (0.2, 0.2), (0.9, -0.9)]:
         float_ctx = plant.CreateDefaultContext()
         plant.get_wheel_velocities_input_port().FixValue(float_ctx, wheels)
         expected = plant.EvalUniquePeriodicDiscreteUpdate(
-            float_ctx).get_vector(0).CopyToVector()
+            float_ctx).get_vector(0).CopyToVector()[:3]
         env = {v_r: wheels[0], v_l: wheels[1]}
         np.testing.assert_allclose(
             [e.Evaluate(env) for e in (u_next, v_next, theta_next)],
@@ -203,7 +292,7 @@ def test_autodiff_takes_the_active_branch_of_the_clip():
     plant.get_wheel_velocities_input_port().FixValue(
         ctx, [AutoDiffXd(0.9, [1.0, 0.0]), AutoDiffXd(0.1, [0.0, 1.0])])
     applied = plant.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector(
-        1).CopyToVector()
+        0).CopyToVector()[3:]
     assert applied[0].value() == pytest.approx(0.4)
     gradient = ExtractGradient(applied)
     np.testing.assert_array_equal(gradient, [[0.0, 0.0], [0.0, 1.0]])

@@ -9,7 +9,8 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from drake_adaptive.systems import _scalar
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import (
-    ControllerParams, PlannerParams, RobotParams, wrap_angle)
+    ControllerParams, PlannerParams, RobotParams, frozen_copy,
+    raise_problems, speed_problems, wrap_angle)
 
 
 def tracking_errors(pose, reference) -> tuple[float, float]:
@@ -84,16 +85,24 @@ def PIController_(T):
         ``max``/``if_then_else`` under Expression. The mode selects the law
         and must have a constant value (it is read as a number under every
         scalar type).
+
+        The constructor checks its parameters (each group's ``validate``,
+        and v_c and d_n/Δt against v_max: ``ValueError`` naming the field)
+        and keeps copies of them.
         """
 
         def _construct(self, *, controller: ControllerParams = None,
                        robot: RobotParams = None,
                        planner: PlannerParams = None, converter=None):
             LeafSystem_[T].__init__(self, converter=converter)
-            self._gains = controller or ControllerParams()
-            self._robot = robot or RobotParams()
-            self._planner = planner or PlannerParams()
-            self._v_c = self._planner.v_c
+            gains = frozen_copy(controller or ControllerParams())
+            robot = frozen_copy(robot or RobotParams())
+            planner = frozen_copy(planner or PlannerParams())
+            raise_problems(gains.problems() + robot.problems()
+                           + planner.problems()
+                           + speed_problems(planner, robot), "PIController")
+            self._gains, self._robot, self._planner = gains, robot, planner
+            self._v_c = planner.v_c
             self._pose_input = self.DeclareVectorInputPort("pose", 3)
             self._reference_input = self.DeclareVectorInputPort(
                 "reference", 2)
@@ -116,6 +125,20 @@ def PIController_(T):
             Impl._construct(self, controller=other._gains,
                             robot=other._robot, planner=other._planner,
                             converter=converter)
+
+        @property
+        def controller(self) -> ControllerParams:
+            """A copy of the gains and period."""
+            return frozen_copy(self._gains)
+
+        @property
+        def robot(self) -> RobotParams:
+            """A copy of the robot parameters (half axle, v_max)."""
+            return frozen_copy(self._robot)
+
+        @property
+        def period(self) -> float:
+            return self._gains.period
 
         def get_pose_input_port(self):
             return self._pose_input

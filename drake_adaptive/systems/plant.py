@@ -7,7 +7,13 @@ from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_adaptive.systems import _scalar
-from drake_adaptive.params import RobotParams
+from drake_adaptive.params import (
+    POSITIVE, RobotParams, frozen_copy, number_problem, numbers_problems,
+    raise_problems)
+
+POSE, APPLIED = slice(0, 3), slice(3, 5)
+"""Where the pose [u, v, θ] and the applied wheel speeds [v_r, v_l] sit in
+the plant's one discrete state vector."""
 
 
 def integrate_arc(pose, v_r: float, v_l: float, half_axle: float,
@@ -56,8 +62,13 @@ def DifferentialDrivePlant_(T):
           the robot drove with over the last period (what encoders would
           read).
 
-        The state is discrete and changes once per ``period`` (s); between
-        updates the pose is the one at the last update time.
+        The state is one discrete vector [u, v, θ, v_r, v_l] (one group,
+        so that ``pydrake.systems.primitives.Linearize`` accepts the plant;
+        ``POSE`` and ``APPLIED`` slice it) and changes once per ``period``
+        (s); between updates the pose is the one at the last update time.
+        The constructor checks ``robot`` (``RobotParams.validate``), the
+        period and the initial pose, raising ``ValueError`` naming the
+        field, and keeps a copy of ``robot``.
 
         Instantiated for float (``DifferentialDrivePlant``, the same as
         ``DifferentialDrivePlant_[float]``), AutoDiffXd and Expression, and
@@ -75,18 +86,32 @@ def DifferentialDrivePlant_(T):
                        period: float = 0.1, initial_pose=(0.0, 0.0, 0.0),
                        converter=None):
             LeafSystem_[T].__init__(self, converter=converter)
-            self._robot = robot or RobotParams()
+            robot = frozen_copy(robot or RobotParams())
+            problems = robot.problems()
+            message = number_problem(period, POSITIVE)
+            if message:
+                problems.append(("period", message))
+            pose_problems = numbers_problems("initial_pose", initial_pose)
+            if not pose_problems and len(initial_pose) != 3:
+                pose_problems = [("initial_pose", "expected [u, v, theta] "
+                                  f"(3 numbers), got {len(initial_pose)}")]
+            raise_problems(problems + pose_problems,
+                           "DifferentialDrivePlant")
+            self._robot = robot
+            self._v_max = float(robot.v_max)
+            self._half_axle = float(robot.half_axle)
             self._period = float(period)
             self._initial_pose = tuple(float(x) for x in initial_pose)
             self._wheel_input = self.DeclareVectorInputPort(
                 "wheel_velocities", 2)
-            self._pose_state = self.DeclareDiscreteState(
-                np.asarray(self._initial_pose, dtype=float))
-            self._applied_state = self.DeclareDiscreteState(2)
-            self._pose_output = self.DeclareStateOutputPort(
-                "pose", self._pose_state)
-            self._applied_output = self.DeclareStateOutputPort(
-                "applied_wheel_velocities", self._applied_state)
+            self._state = self.DeclareDiscreteState(
+                np.asarray(self._initial_pose + (0.0, 0.0), dtype=float))
+            ticket = {self.discrete_state_ticket(self._state)}
+            self._pose_output = self.DeclareVectorOutputPort(
+                "pose", 3, self._calc_pose, prerequisites_of_calc=ticket)
+            self._applied_output = self.DeclareVectorOutputPort(
+                "applied_wheel_velocities", 2, self._calc_applied,
+                prerequisites_of_calc=ticket)
             # The float path must stay lean (it runs every control tick of
             # every simulation); the generic one serves the other scalars.
             update = self._update if T == float else self._update_generic
@@ -100,7 +125,8 @@ def DifferentialDrivePlant_(T):
 
         @property
         def robot(self) -> RobotParams:
-            return self._robot
+            """A copy of the robot's parameters."""
+            return frozen_copy(self._robot)
 
         @property
         def period(self) -> float:
@@ -117,37 +143,47 @@ def DifferentialDrivePlant_(T):
 
         def set_pose(self, context, pose) -> None:
             """Sets [u, v, θ] in this system's ``context``."""
-            context.SetDiscreteState(
-                self._pose_state, np.asarray(pose, dtype=_scalar.dtype(T)))
+            state = context.get_discrete_state(self._state).CopyToVector()
+            state[POSE] = np.asarray(pose, dtype=_scalar.dtype(T))
+            context.SetDiscreteState(self._state, state)
+
+        def _state_vector(self, context):
+            state = context.get_discrete_state(self._state)
+            # Object arrays (AutoDiffXd, Expression) cannot be referenced.
+            return state.get_value() if T == float else state.CopyToVector()
+
+        def _calc_pose(self, context, output):
+            output.SetFromVector(self._state_vector(context)[POSE])
+
+        def _calc_applied(self, context, output):
+            output.SetFromVector(self._state_vector(context)[APPLIED])
 
         def _update(self, context, discrete_state):
-            v_max = self._robot.v_max
+            v_max = self._v_max
             v_r, v_l = self._wheel_input.Eval(context).tolist()
             v_r = min(max(v_r, -v_max), v_max)
             v_l = min(max(v_l, -v_max), v_max)
-            pose = context.get_discrete_state(self._pose_state).get_value()
-            discrete_state.set_value(self._pose_state, integrate_arc(
-                pose.tolist(), v_r, v_l, self._robot.half_axle,
-                self._period))
-            discrete_state.set_value(self._applied_state, (v_r, v_l))
+            u, v, theta = context.get_discrete_state(
+                self._state).get_value()[POSE].tolist()
+            discrete_state.set_value(self._state, integrate_arc(
+                (u, v, theta), v_r, v_l, self._half_axle, self._period)
+                + (v_r, v_l))
 
         def _update_generic(self, context, discrete_state):
             m = _scalar.ops(T)
-            v_max = self._robot.v_max
+            v_max = self._v_max
             v_r, v_l = self._wheel_input.Eval(context)
             v_r = m.min(m.max(v_r, -v_max), v_max)
             v_l = m.min(m.max(v_l, -v_max), v_max)
             u, v, theta = context.get_discrete_state(
-                self._pose_state).CopyToVector()
+                self._state).CopyToVector()[POSE]
             dt = self._period
-            turn = (v_r - v_l) / (2.0 * self._robot.half_axle) * dt
+            turn = (v_r - v_l) / (2.0 * self._half_axle) * dt
             chord = 0.5 * (v_r + v_l) * dt * m.sinc(0.5 * turn)
             mid = theta + 0.5 * turn
-            discrete_state.set_value(self._pose_state, np.array(
+            discrete_state.set_value(self._state, np.array(
                 [u + chord * m.cos(mid), v + chord * m.sin(mid),
-                 theta + turn]))
-            discrete_state.set_value(self._applied_state,
-                                     np.array([v_r, v_l]))
+                 theta + turn, v_r, v_l]))
 
     return Impl
 

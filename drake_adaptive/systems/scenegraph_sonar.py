@@ -7,7 +7,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import QueryObject
 
-from drake_adaptive.params import SonarParams
+from drake_adaptive.params import (
+    POSITIVE, Range, SonarParams, number_problem, raise_problems)
 from drake_adaptive.systems.sonar import SampledRing
 
 SONAR_HEIGHT = 0.15
@@ -66,11 +67,17 @@ class SceneGraphSonarRing(SampledRing):
                  height: float = SONAR_HEIGHT, tolerance: float = 1e-5,
                  max_iterations: int = 64):
         super().__init__(sonar or SonarParams())
-        self._excluded = set(excluded_geometries)
+        raise_problems(
+            [(name, message) for name, value, allowed in (
+                ("height", height, None), ("tolerance", tolerance, POSITIVE),
+                ("max_iterations", max_iterations,
+                 Range(low=1, closed_low=True)))
+             for message in [number_problem(value, allowed)] if message],
+            "SceneGraphSonarRing")
+        self._excluded = frozenset(excluded_geometries)
         self._height = float(height)
         self._tolerance = float(tolerance)
         self._max_iterations = int(max_iterations)
-        self._reach = self._sonar.mount_radius + self._sonar.max_range
         g = self._geometry
         self._rays = list(zip(g.origin_x.tolist(), g.origin_y.tolist(),
                               g.dir_x.tolist(), g.dir_y.tolist()))
@@ -88,11 +95,6 @@ class SceneGraphSonarRing(SampledRing):
     def get_query_object_input_port(self):
         return self._query_input
 
-    def exclude_geometries(self, ids: typing.Iterable) -> None:
-        """Adds geometries the ring does not sense (e.g. a body registered
-        after the ring was made). Call before simulating."""
-        self._excluded.update(ids)
-
     def measure(self, query_object: QueryObject, pose) -> np.ndarray:
         """The ranges the ring reads at ``pose`` in the scene of
         ``query_object``."""
@@ -102,7 +104,7 @@ class SceneGraphSonarRing(SampledRing):
         if not self._near(query_object, np.array([u, v, z]), self._reach):
             return self._no_echo.copy()
         c, s = math.cos(theta), math.sin(theta)
-        max_range = self._sonar.max_range
+        max_range = self._max_range
         ray_ranges = np.empty(len(self._rays))
         first = {}
         for k, (ox, oy, dx, dy) in enumerate(self._rays):
@@ -126,7 +128,7 @@ class SceneGraphSonarRing(SampledRing):
                 if result.id_G not in self._excluded]
 
     def _trace(self, query_object, x0, y0, ux, uy, near) -> float:
-        max_range, tol = self._sonar.max_range, self._tolerance
+        max_range, tol = self._max_range, self._tolerance
         t = 0.0
         point = np.array([x0, y0, self._height])
         for _ in range(self._max_iterations):

@@ -6,20 +6,22 @@ import typing
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from drake_adaptive.params import SonarParams, frozen_copy
 from drake_adaptive.systems._kernels import beam_minimum, cast_body_rays
+from drake_adaptive.systems.beams import body_beam_angles
 from drake_adaptive.worlds.geometry import Obstacle, ObstacleField
-from drake_adaptive.params import SonarParams
 
 
 class SonarGeometry:
     """Where each ray of the ring starts and points, given the robot pose.
 
-    Shared by every sonar model so that they all agree on the beams."""
+    Shared by every sonar model so that they all agree on the beams; the
+    beam directions are :mod:`beams`'. Holds only arrays computed once."""
 
     def __init__(self, sonar: SonarParams):
-        self.sonar = sonar
-        angles = -np.radians(np.asarray(sonar.angles_deg, dtype=float))
-        # Paper angles are clockwise-positive; the world is CCW-positive.
+        sonar = frozen_copy(sonar)
+        self._mount_radius = float(sonar.mount_radius)
+        angles = body_beam_angles(sonar)
         self.beam_angles = angles
         if sonar.beam_width_deg > 0.0 and sonar.rays_per_beam > 1:
             half = math.radians(sonar.beam_width_deg) / 2.0
@@ -27,6 +29,7 @@ class SonarGeometry:
         else:
             spread = np.zeros(1)
         self.rays_per_beam = len(spread)
+        self.ray_count = len(angles) * len(spread)
         self.ray_offsets = (angles[:, None] + spread[None, :]).ravel()
         # Rays leave the body edge along the beam's centre line.
         self._mount = np.repeat(angles, len(spread))
@@ -40,7 +43,7 @@ class SonarGeometry:
         """(origins, unit directions), each (8 · rays_per_beam, 2)."""
         u, v, theta = pose[0], pose[1], pose[2]
         mount = theta + self._mount
-        radius = self.sonar.mount_radius
+        radius = self._mount_radius
         origins = np.empty((len(mount), 2))
         origins[:, 0] = u + radius * np.cos(mount)
         origins[:, 1] = v + radius * np.sin(mount)
@@ -59,14 +62,24 @@ class SampledRing(LeafSystem):
     """What every sonar ring model shares: a ``pose`` input, a ``ranges``
     output holding the last sample (state, so nothing feeds through to it),
     and a sample every ``sonar.period`` and at initialization. A model adds
-    its own inputs and implements :meth:`_read`."""
+    its own inputs and implements :meth:`_read`.
+
+    The parameters are copied at construction (``sonar`` hands out a
+    copy), and nothing on the system changes after it: every sample is a
+    function of the context alone, so one diagram may be simulated from
+    several threads at once."""
 
     def __init__(self, sonar: SonarParams):
         super().__init__()
+        sonar = frozen_copy(sonar)
+        sonar.validate()
         self._sonar = sonar
+        self._max_range = float(sonar.max_range)
+        # Beyond this distance from P nothing can echo.
+        self._reach = float(sonar.mount_radius) + self._max_range
         self._geometry = SonarGeometry(sonar)
-        self._no_echo = np.full(len(sonar.angles_deg),
-                                float(sonar.max_range))
+        self._no_echo = np.full(len(sonar.angles_deg), self._max_range)
+        self._no_echo.flags.writeable = False
         self._pose_input = self.DeclareVectorInputPort("pose", 3)
         self._ranges_state = self.DeclareDiscreteState(self._no_echo.copy())
         self._ranges_output = self.DeclareStateOutputPort(
@@ -77,7 +90,8 @@ class SampledRing(LeafSystem):
 
     @property
     def sonar(self) -> SonarParams:
-        return self._sonar
+        """A copy of the parameters the ring was built with."""
+        return frozen_copy(self._sonar)
 
     def get_pose_input_port(self):
         return self._pose_input
@@ -121,9 +135,6 @@ class SonarRing(SampledRing):
                  sonar: SonarParams = None):
         super().__init__(sonar or SonarParams())
         self._field = ObstacleField(obstacles)
-        # Beyond this distance from P nothing can echo.
-        self._reach = self._sonar.mount_radius + self._sonar.max_range
-        self._ray_ranges = np.empty(len(self._geometry.ray_offsets))
         # Build the lookup grid (and load the compiled cast) now, not inside
         # the first simulated tick.
         self._field.candidates_near((0.0, 0.0), self._reach)
@@ -134,20 +145,23 @@ class SonarRing(SampledRing):
         return self._field
 
     def measure(self, pose) -> np.ndarray:
-        """The ranges the ring reads at ``pose`` (no Drake context needed)."""
-        max_range = self._sonar.max_range
+        """The ranges the ring reads at ``pose`` (no Drake context needed).
+
+        The ray ranges go to an array made for this call, never to one kept
+        on the system: the compiled cast releases the GIL, and a shared
+        buffer would be written by every thread simulating this ring."""
         candidates = self._field.candidates_near(pose, self._reach)
         if candidates is None:
             return self._no_echo.copy()
         g, near = self._geometry, candidates
         theta = pose[2]
-        cast_body_rays(
+        ray_ranges = cast_body_rays(
             pose[0], pose[1], math.cos(theta), math.sin(theta),
             g.origin_x, g.origin_y, g.dir_x, g.dir_y,
             near.start_x, near.start_y, near.span_x, near.span_y,
-            near.center_x, near.center_y, near.radius_sq, max_range,
-            self._ray_ranges)
-        return beam_minimum(self._ray_ranges, g.rays_per_beam,
+            near.center_x, near.center_y, near.radius_sq, self._max_range,
+            np.empty(g.ray_count))
+        return beam_minimum(ray_ranges, g.rays_per_beam,
                             np.empty(len(self._no_echo)))
 
     def _read(self, context) -> np.ndarray:
