@@ -174,6 +174,9 @@ class RobotParams(_Checked):
     the eight-sonar front ring match a Pioneer-class robot (about 0.4 m
     across), and the disk must contain both wheels (> b)."""
 
+    def _rule_problems(self, prefix):
+        return body_radius_problems(self, prefix)
+
 
 @dataclasses.dataclass
 class SonarParams(_Checked):
@@ -278,6 +281,15 @@ class PlannerParams(_Checked):
     """Bound on the turn |θ_f - θ| that eq. (9) may ask for in one step. A
     request past 180° would wrap and turn the robot the other way, towards
     the obstacle; bounding it keeps the turn on the side eq. (7) chose."""
+
+    goal_change_tolerance: float = 0.01
+    """A ``goal`` input that moves farther than this (m) from the goal the
+    planner's memory was built for is a new goal: the planner starts afresh
+    (running minimum of d_ro, d_hit, t_r, self-rotation, the goal-reached
+    latch; not in the paper, whose object never moves). 1 cm, a couple of
+    motion steps d_n: smaller moves are read as jitter of the goal's source
+    and keep the memory, while each step still heads for the goal as it now
+    is. 0 restarts on any change."""
 
 
 @dataclasses.dataclass
@@ -400,9 +412,9 @@ def rate_problems(periods: dict) -> Problems:
     (first, period), problems = items[0], []
     for name, value in items[1:]:
         if value != period:
-            problems.append((name, f"{name} = {value:g} s differs from "
-                             f"{first} = {period:g} s: the sonar, planner, "
-                             "controller and plant run at one rate"))
+            problems.append((name, f"{value:g} s differs from {first} = "
+                             f"{period:g} s: the sonar, planner, controller "
+                             "and plant run at one rate"))
     return problems
 
 

@@ -62,7 +62,10 @@ import math
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from drake_adaptive.mode import Mode
-from drake_adaptive.params import PlannerParams, SonarParams, wrap_angle
+from drake_adaptive.params import (
+    PlannerParams, SonarParams, frozen_copy, raise_problems,
+    safety_distance_problems, sonar_count_problems, wrap_angle)
+from drake_adaptive.systems.beams import body_beam_angle
 
 LEFT_TURN = 0
 """t_r = 0: the obstacle is on the right; the robot turns left (eq. 7)."""
@@ -149,7 +152,7 @@ def avoidance_heading(theta: float, ranges, t_r: int, *,
     for i, d_si in enumerate(ranges):
         if not d_si < d_e:
             continue
-        beam = -math.radians(sonar.angles_deg[i])
+        beam = body_beam_angle(sonar.angles_deg[i])
         theta_g = avoidance_angle(d_si, d_s, params.l)
         if i in area:
             turn = beam + sign * theta_g
@@ -229,6 +232,22 @@ class PlannerMemory:
     last_theta: float = 0.0
     d_hit: float = math.inf
     """d_ro when the present obstacle avoidance began (from tracking)."""
+
+
+def memory_for_new_goal(memory: PlannerMemory) -> PlannerMemory:
+    """The memory with which the planner starts afresh when its goal moves:
+    everything it learnt about the old goal (running minimum d_min, d_hit,
+    t_r, self-rotation progress, the goal-reached latch) forgotten; only the
+    last heading is kept."""
+    return PlannerMemory(last_theta=memory.last_theta)
+
+
+def goal_moved(goal, anchor, tolerance: float) -> bool:
+    """Whether ``goal`` lies farther than ``tolerance`` from ``anchor``, the
+    goal the present memory was built for; always when ``anchor`` is NaN
+    (no goal yet, before the first step)."""
+    return not math.hypot(goal[0] - anchor[0],
+                          goal[1] - anchor[1]) <= tolerance
 
 
 def clean_ranges(ranges, max_range: float) -> list[float]:
@@ -386,20 +405,40 @@ class AdaptivePathPlanner(LeafSystem):
     that is not finite stops the run (the update returns
     ``EventStatus.ReachedTermination``) with the state, and so the
     outputs, left as they were.
+
+    The same step is declared as a forced unrestricted update, so a test
+    can step the planner alone: fix its inputs, then
+    ``planner.ExecuteForcedEvents(context)`` (or
+    ``CalcForcedUnrestrictedUpdate(context, state)`` to compute the step
+    without applying it).
+
+    **Choice (a moving goal).** The state also holds the goal the memory
+    was built for. When ``goal`` moves farther than
+    ``params.goal_change_tolerance`` from it, the planner starts afresh for
+    the new goal (:func:`memory_for_new_goal`): the old goal's running
+    minimum would otherwise block situation 1 for ever, and the
+    goal-reached latch would keep the robot standing. Smaller moves keep
+    the memory, while every step heads for the goal as it is.
+
+    The parameters are checked (``ValueError`` naming the field) and copied
+    at construction; ``params`` and ``sonar`` hand out copies.
     """
 
     def __init__(self, *, params: PlannerParams = None,
                  sonar: SonarParams = None):
         super().__init__()
-        self._params = params or PlannerParams()
-        self._sonar = sonar or SonarParams()
-        if len(self._sonar.angles_deg) != 8:
-            # The rules name the sensors (eq. 7's s1..s4 / s5..s8, the turn
-            # areas, "the direct front"): they are defined for eight.
-            raise ValueError(
-                f"AdaptivePathPlanner needs the paper's eight sonars, got "
-                f"{len(self._sonar.angles_deg)} angles")
-        count = len(self._sonar.angles_deg)
+        params = frozen_copy(params or PlannerParams())
+        sonar = frozen_copy(sonar or SonarParams())
+        # The rules name the sensors (eq. 7's s1..s4 / s5..s8, the turn
+        # areas, "the direct front"): they are defined for eight.
+        raise_problems(sonar_count_problems(sonar),
+                       "AdaptivePathPlanner needs the paper's eight sonars")
+        raise_problems(params.problems() + sonar.problems()
+                       + safety_distance_problems(params, sonar),
+                       "AdaptivePathPlanner")
+        self._params, self._sonar = params, sonar
+        self._goal_change_tolerance = params.goal_change_tolerance
+        count = len(sonar.angles_deg)
         self._pose_input = self.DeclareVectorInputPort("pose", 3)
         self._ranges_input = self.DeclareVectorInputPort("ranges", count)
         self._goal_input = self.DeclareVectorInputPort("goal", 2)
@@ -407,23 +446,28 @@ class AdaptivePathPlanner(LeafSystem):
         self._mode_state = self.DeclareDiscreteState(
             [float(Mode.MOTION_TRACKING)])
         default = PlannerMemory()
+        # PlannerMemory's numbers, then the goal they were built for (NaN
+        # until the first step).
         self._memory_state = self.DeclareDiscreteState(
             [default.t_r, default.d_min, default.rotated, default.last_theta,
-             default.d_hit])
+             default.d_hit, math.nan, math.nan])
         self._reference_output = self.DeclareStateOutputPort(
             "reference", self._reference_state)
         self._mode_output = self.DeclareStateOutputPort(
             "mode", self._mode_state)
         self.DeclarePeriodicUnrestrictedUpdateEvent(
-            period_sec=self._params.dt, offset_sec=0.0, update=self._update)
+            period_sec=params.dt, offset_sec=0.0, update=self._update)
+        self.DeclareForcedUnrestrictedUpdateEvent(self._update)
 
     @property
     def params(self) -> PlannerParams:
-        return self._params
+        """A copy of the planner's parameters."""
+        return frozen_copy(self._params)
 
     @property
     def sonar(self) -> SonarParams:
-        return self._sonar
+        """A copy of the sonar parameters the planner reads ranges with."""
+        return frozen_copy(self._sonar)
 
     def get_pose_input_port(self):
         return self._pose_input
@@ -442,12 +486,21 @@ class AdaptivePathPlanner(LeafSystem):
 
     def memory(self, context) -> PlannerMemory:
         """The planner's memory as stored in this system's ``context``."""
+        return self._memory_and_goal(context)[0]
+
+    def memory_goal(self, context) -> tuple[float, float]:
+        """The goal the memory in ``context`` was built for (NaN before the
+        first step)."""
+        return self._memory_and_goal(context)[1]
+
+    def _memory_and_goal(self, context):
         mode = context.get_discrete_state(self._mode_state).get_value()[0]
-        t_r, d_min, rotated, last_theta, d_hit = context.get_discrete_state(
-            self._memory_state).get_value().tolist()
+        t_r, d_min, rotated, last_theta, d_hit, u_o, v_o = (
+            context.get_discrete_state(self._memory_state).get_value()
+            .tolist())
         return PlannerMemory(mode=_MODES[int(mode)], t_r=int(t_r),
                              d_min=d_min, rotated=rotated,
-                             last_theta=last_theta, d_hit=d_hit)
+                             last_theta=last_theta, d_hit=d_hit), (u_o, v_o)
 
     def _update(self, context, state):
         pose = self._pose_input.Eval(context).tolist()
@@ -462,14 +515,18 @@ class AdaptivePathPlanner(LeafSystem):
             return EventStatus.ReachedTermination(
                 self, f"{BAD_INPUT_PREFIX}{port} input is not finite: "
                 f"{values}")
+        memory, anchor = self._memory_and_goal(context)
+        if goal_moved(goal, anchor, self._goal_change_tolerance):
+            if anchor[0] == anchor[0]:  # not NaN: a goal was set before
+                memory = memory_for_new_goal(memory)
+            anchor = goal
         memory, reference = plan_step(
-            self.memory(context), pose,
-            self._ranges_input.Eval(context).tolist(), goal,
+            memory, pose, self._ranges_input.Eval(context).tolist(), goal,
             params=self._params, sonar=self._sonar)
         discrete = state.get_mutable_discrete_state()
         discrete.set_value(self._reference_state, reference)
         discrete.set_value(self._mode_state, (float(memory.mode),))
         discrete.set_value(self._memory_state, (
             memory.t_r, memory.d_min, memory.rotated, memory.last_theta,
-            memory.d_hit))
+            memory.d_hit, anchor[0], anchor[1]))
         return EventStatus.Succeeded()

@@ -3,6 +3,7 @@
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
+from drake_adaptive.params import raise_problems, rate_problems
 from drake_adaptive.systems.controller import PIController
 from drake_adaptive.systems.noise import NoisyRanges, OdometryDrift
 from drake_adaptive.planners.paper import AdaptivePathPlanner
@@ -18,7 +19,11 @@ def connect_loop(builder, *, plant, sonar, planner, controller,
     the plant's pose) feeds the planner and the controller; ``ranges``
     (default: the sonar's) feeds the planner; the planner's reference and
     mode feed the controller, whose wheel speeds drive the plant. The
-    planner's ``goal`` input is left to the caller."""
+    planner's ``goal`` input is left to the caller. The four must run at
+    one rate (``ValueError`` naming the periods that differ)."""
+    raise_problems(rate_problems(_loop_periods(
+        plant=plant, sonar=sonar, planner=planner, controller=controller)),
+        "connect_loop")
     pose = plant.get_pose_output_port()
     estimate = estimate or pose
     ranges = ranges or sonar.get_ranges_output_port()
@@ -32,6 +37,21 @@ def connect_loop(builder, *, plant, sonar, planner, controller,
                     controller.get_mode_input_port())
     builder.Connect(controller.get_wheel_velocities_output_port(),
                     plant.get_wheel_velocities_input_port())
+
+
+def _loop_periods(*, plant, sonar, planner, controller) -> dict:
+    """The period of each of the four systems that states one."""
+    periods = {}
+    for name, read in (
+            ("planner.dt", lambda: planner.params.dt),
+            ("sonar.period", lambda: sonar.sonar.period),
+            ("controller.period", lambda: controller.period),
+            ("plant.period", lambda: plant.period)):
+        try:
+            periods[name] = float(read())
+        except AttributeError:  # a user's system: nothing to compare
+            pass
+    return periods
 
 
 def build_diagram(scenario: Scenario, start_index: int = 0, *,

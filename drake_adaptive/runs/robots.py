@@ -11,7 +11,7 @@ from drake_adaptive.systems.controller import PIController
 from drake_adaptive.runs.diagram import connect_loop
 from drake_adaptive.worlds.geometry import Obstacle
 from drake_adaptive.params import (
-    ControllerParams, PlannerParams, RobotParams, SonarParams)
+    ControllerParams, PlannerParams, RobotParams, SonarParams, at_rate)
 from drake_adaptive.planners.paper import AdaptivePathPlanner
 from drake_adaptive.systems.plant import DifferentialDrivePlant
 from drake_adaptive.systems.robot_geometry import RobotBodyGeometry
@@ -64,7 +64,9 @@ def add_adaptive_robot(
     ``<name>_goal``), wired as in :func:`build_diagram`: the plant's pose
     feeds the sonar, planner and controller; the sonar's ranges feed the
     planner; the planner's reference and mode feed the controller, whose
-    wheel speeds drive the plant. All run at ``planner.dt``.
+    wheel speeds drive the plant. All run at ``planner.dt``: a ``sonar``
+    or ``controller`` not given gets that period, and given ones must have
+    it (``ValueError`` naming the field otherwise).
 
     With ``scene_graph`` the robot's body is registered there (as the
     source ``name``, so names must be unique) and the sonar is a
@@ -74,9 +76,11 @@ def add_adaptive_robot(
     robot.
     """
     robot = robot or RobotParams()
-    sonar = sonar or SonarParams()
     planner = planner or PlannerParams()
-    controller = controller or ControllerParams()
+    # One rate: sonar and controller left to their defaults run at
+    # planner.dt; given ones must already (connect_loop checks).
+    sonar, controller = at_rate(planner.dt, sonar=sonar,
+                                controller=controller)
     plant = builder.AddNamedSystem(f"{name}_plant", DifferentialDrivePlant(
         robot=robot, period=planner.dt, initial_pose=start))
     body = None

@@ -15,7 +15,7 @@ import typing
 from pydrake.systems.framework import LeafSystem
 
 from drake_adaptive.params import (
-    NON_NEGATIVE, Range, _Checked, frozen_copy, number_problem,
+    NON_NEGATIVE, POSITIVE, Range, _Checked, frozen_copy, number_problem,
     raise_problems)
 
 _RANGE_STREAM, _ODOMETRY_STREAM = 1, 2
@@ -64,6 +64,19 @@ class NoiseParams(_Checked):
         return self.ranges_enabled or self.odometry_enabled
 
 
+def _checked(noise: NoiseParams, what: str, **positive) -> NoiseParams:
+    """A copy of ``noise`` after checking it and the positive numbers
+    ``positive`` (``ValueError`` naming each bad field)."""
+    noise = frozen_copy(noise)
+    problems = noise.problems()
+    for name, value in positive.items():
+        message = number_problem(value, POSITIVE)
+        if message:
+            problems.append((name, message))
+    raise_problems(problems, what)
+    return noise
+
+
 def _generator(seed: int, stream: int, tick: int) -> np.random.Generator:
     return np.random.default_rng((int(seed), stream, int(tick)))
 
@@ -97,7 +110,8 @@ class NoisyRanges(LeafSystem):
     def __init__(self, *, noise: NoiseParams, max_range: float,
                  count: int = 8, period: float = 0.1):
         super().__init__()
-        self._noise = noise
+        self._noise = _checked(noise, "NoisyRanges", max_range=max_range,
+                               period=period)
         self._max_range = float(max_range)
         self._period = float(period)
         self._input = self.DeclareVectorInputPort("ranges", count)
@@ -164,7 +178,8 @@ class OdometryDrift(LeafSystem):
     def __init__(self, *, noise: NoiseParams, half_axle: float = 0.167,
                  period: float = 0.1):
         super().__init__()
-        self._noise = noise
+        self._noise = _checked(noise, "OdometryDrift", half_axle=half_axle,
+                               period=period)
         self._half_axle = float(half_axle)
         self._period = float(period)
         self._input = self.DeclareVectorInputPort("pose", 3)
