@@ -1,12 +1,20 @@
 """PIController: the laws it applies per mode, and its bounds."""
 
 import math
+import pathlib
 import random
 
+import numpy as np
 import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_adaptive import (
-    ControllerParams, Mode, PIController, PlannerParams, RobotParams)
+    AdaptivePathPlanner, ControllerParams, DifferentialDrivePlant, Mode,
+    PIController, PlannerParams, RobotParams, SonarRing, load_scenario)
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
 
 ROBOT = RobotParams()
 V_C = PlannerParams().v_c
@@ -77,3 +85,63 @@ def test_saturation_keeps_the_curvature():
     omega = gains.kp_heading * math.pi / 4
     assert v_r / v_l == pytest.approx((speed + ROBOT.half_axle * omega)
                                       / (speed - ROBOT.half_axle * omega))
+
+
+class PeakProbe(LeafSystem):
+    """A pass-through between controller and plant that keeps the largest
+    |wheel speed| the plant was fed (test-only state on the probe)."""
+
+    def __init__(self):
+        super().__init__()
+        self.peak, self.calls = 0.0, 0
+        self._input = self.DeclareVectorInputPort("commanded", 2)
+        self._output = self.DeclareVectorOutputPort("commanded", 2,
+                                                    self._calc)
+
+    def _calc(self, context, output):
+        value = self._input.Eval(context)
+        self.peak = max(self.peak, float(np.abs(value).max()))
+        self.calls += 1
+        output.SetFromVector(value)
+
+
+def test_controller_saturates_before_the_plant_along_a_paper_run():
+    """The wheel limit is the controller's own doing: the speeds it feeds
+    the plant (before the plant's clip) stay within ±v_max along a whole
+    paper run, with stiff heading gains (kp = ki = 5, which
+    ``ControllerParams`` notes make the wheels chatter between ±v_max in
+    obstacle avoidance) so that the limit is reached."""
+    scenario = load_scenario(ROOT / "scenarios" / "fig9_cluttered_maze.yaml")
+    scenario.controller.kp_heading = scenario.controller.ki_heading = 5.0
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(DifferentialDrivePlant(
+        robot=scenario.robot, initial_pose=scenario.starts[0]))
+    sonar = builder.AddSystem(SonarRing(obstacles=scenario.obstacles,
+                                        sonar=scenario.sonar))
+    planner = builder.AddSystem(AdaptivePathPlanner(
+        params=scenario.planner, sonar=scenario.sonar))
+    pi = builder.AddSystem(PIController(
+        controller=scenario.controller, robot=scenario.robot,
+        planner=scenario.planner))
+    probe = builder.AddSystem(PeakProbe())
+    goal = builder.AddSystem(ConstantVectorSource(scenario.goal))
+    pose = plant.get_pose_output_port()
+    for port in (sonar.get_pose_input_port(), planner.get_pose_input_port(),
+                 pi.get_pose_input_port()):
+        builder.Connect(pose, port)
+    builder.Connect(sonar.get_ranges_output_port(),
+                    planner.get_ranges_input_port())
+    builder.Connect(goal.get_output_port(), planner.get_goal_input_port())
+    builder.Connect(planner.get_reference_output_port(),
+                    pi.get_reference_input_port())
+    builder.Connect(planner.get_mode_output_port(), pi.get_mode_input_port())
+    builder.Connect(pi.get_wheel_velocities_output_port(),
+                    probe.get_input_port())
+    builder.Connect(probe.get_output_port(),
+                    plant.get_wheel_velocities_input_port())
+    Simulator(builder.Build()).AdvanceTo(120.0)
+    v_max = scenario.robot.v_max
+    assert probe.calls >= 1200
+    # The run saturates (else this shows nothing), within the limit.
+    assert probe.peak == pytest.approx(v_max, abs=1e-9)
+    assert probe.peak <= v_max * (1 + 1e-12)

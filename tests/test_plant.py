@@ -68,8 +68,21 @@ def test_wheel_speeds_are_clipped_to_v_max():
     np.testing.assert_allclose(pose, expected, atol=1e-12)
 
 
-def test_default_construction_uses_paper_parameters():
-    plant = DifferentialDrivePlant()
-    assert plant.robot.half_axle == 0.167
-    assert plant.robot.v_max == 0.4
-    assert plant.robot.wheel_radius == 0.0925
+def test_default_plant_moves_with_the_paper_axle_and_wheel_limit():
+    """Eq. (13)'s b = 0.167 m and v_max = 0.4 m/s as the default plant
+    drives them (not the defaults read back): a turn in place at ±0.2 m/s
+    turns 0.2·0.1/b per period, and a command of ±1 m/s is clipped to
+    ±0.4 m/s."""
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(DifferentialDrivePlant())
+    source = builder.AddSystem(ConstantVectorSource([0.2, -0.2]))
+    builder.Connect(source.get_output_port(),
+                    plant.get_wheel_velocities_input_port())
+    simulator = Simulator(builder.Build())
+    simulator.AdvanceTo(0.1)
+    context = plant.GetMyContextFromRoot(simulator.get_context())
+    theta = plant.get_pose_output_port().Eval(context)[2]
+    # Right wheel forward: counterclockwise, ω = (v_r - v_l) / 2b.
+    assert theta == pytest.approx(0.2 * 0.1 / 0.167, abs=1e-15)
+    pose, applied = _run_plant((1.0, -1.0), (0.0, 0.0, 0.0), periods=1)
+    np.testing.assert_allclose(applied, (0.4, -0.4))
