@@ -148,42 +148,6 @@ class ObstacleField:
             np.zeros((1, 2)))
         return (*stacked.min(axis=0), *stacked.max(axis=0))
 
-    def cast_rays(self, origins: np.ndarray, directions: np.ndarray,
-                  max_range: float, candidates=None) -> np.ndarray:
-        """Distance along each ray to the first obstacle boundary, capped at
-        ``max_range``. ``origins`` and ``directions`` (unit) are (K, 2). A ray
-        that starts inside a disk reads 0. ``candidates`` (from
-        :meth:`candidates_near`) limits the search to nearby obstacles."""
-        ranges = np.full(len(origins), float(max_range))
-        if candidates is None:
-            a, d, c, r = self._a, self._d, self._c, self._r
-        else:
-            edges, disks = candidates
-            a, d = self._a[edges], self._d[edges]
-            c, r = self._c[disks], self._r[disks]
-        if len(a):
-            wx = a[None, :, 0] - origins[:, 0:1]
-            wy = a[None, :, 1] - origins[:, 1:2]
-            ux, uy = directions[:, 0:1], directions[:, 1:2]
-            dx, dy = d[:, 0], d[:, 1]
-            denom = ux * dy - uy * dx
-            with np.errstate(divide="ignore", invalid="ignore"):
-                t = (wx * dy - wy * dx) / denom
-                s = (wx * uy - wy * ux) / denom
-            t[(t < 0.0) | (s < 0.0) | (s > 1.0) | np.isnan(t)] = np.inf
-            np.minimum(ranges, t.min(axis=1), out=ranges)
-        if len(c):
-            fx = c[None, :, 0] - origins[:, 0:1]
-            fy = c[None, :, 1] - origins[:, 1:2]
-            b = fx * directions[:, 0:1] + fy * directions[:, 1:2]
-            q = fx * fx + fy * fy - r[None, :] ** 2
-            disc = b * b - q
-            near = b - np.sqrt(np.maximum(disc, 0.0))
-            t = np.where((disc >= 0.0) & (near >= 0.0), near, np.inf)
-            t[q <= 0.0] = 0.0
-            np.minimum(ranges, t.min(axis=1), out=ranges)
-        return ranges
-
     def candidates_near(self, point, reach: float):
         """The obstacles that may lie within ``reach`` of ``point``: a
         superset, looked up in a grid built once per ``reach``, as a
