@@ -259,11 +259,8 @@ def clean_ranges(ranges, max_range: float) -> list[float]:
     is as near as can be. One beyond d_e (+inf included) is clamped to d_e,
     no echo. The rules downstream then see only readings a sonar can give,
     and every output stays finite."""
-    cleaned = []
-    for r in ranges:
-        r = float(r)
-        cleaned.append(max_range if r != r else min(max(r, 0.0), max_range))
-    return cleaned
+    return [max_range if r != r else min(max(r, 0.0), max_range)
+            for r in map(float, ranges)]
 
 
 def beyond_object_dropped(ranges, d_ro: float, max_range: float
@@ -303,8 +300,7 @@ def plan_step(memory: PlannerMemory, pose, ranges, goal, *,
     new.d_min = min(memory.d_min, d_ro)
     seen = ranges
     ranges = beyond_object_dropped(ranges, d_ro, sonar.max_range)
-    if any(r < sonar.max_range for r in seen) and not any(
-            r < sonar.max_range for r in ranges):
+    if min(seen) < sonar.max_range <= min(ranges):
         # Everything the sonars see lies beyond the object: nothing is
         # between them (section III-D's reason for r_s = 1).
         theta_o = object_angle(pose, goal)

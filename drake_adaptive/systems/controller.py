@@ -3,7 +3,8 @@
 import math
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem_
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_adaptive.systems import _scalar
@@ -112,6 +113,22 @@ def PIController_(T):
             # the generic one serves AutoDiffXd and Expression.
             if T == float:
                 calc, integrate = self._calc_wheel_velocities, self._integrate
+                # The command (wheel speeds, saturation, errors) is wanted
+                # twice per tick, by the plant through the output and by
+                # the integrals' update; computed once, in the Context's
+                # cache (so nothing is kept on the system).
+                self._command_cache = self.DeclareCacheEntry(
+                    "command", ValueProducer(
+                        allocate=AbstractValue.Make(_NO_COMMAND).Clone,
+                        calc=self._calc_command),
+                    prerequisites_of_calc={
+                        self.input_port_ticket(
+                            self._pose_input.get_index()),
+                        self.input_port_ticket(
+                            self._reference_input.get_index()),
+                        self.input_port_ticket(
+                            self._mode_input.get_index()),
+                        self.discrete_state_ticket(self._integral_state)})
             else:
                 calc = self._calc_wheel_velocities_generic
                 integrate = self._integrate_generic
@@ -218,7 +235,7 @@ def PIController_(T):
             return v_r, v_l, saturated, e_x, alpha
 
         def _inputs(self, context):
-            return (int(round(self._mode_input.Eval(context)[0])),
+            return (round(self._mode_input.Eval(context).tolist()[0]),
                     self._pose_input.Eval(context).tolist(),
                     self._reference_input.Eval(context).tolist(),
                     context.get_discrete_state(
@@ -233,9 +250,14 @@ def PIController_(T):
                     context.get_discrete_state(
                         self._integral_state).CopyToVector())
 
+        def _calc_command(self, context, value):
+            mode, pose, reference, integrals = self._inputs(context)
+            value.set_value((mode, integrals) + self._command(
+                mode, pose, reference, integrals))
+
         def _calc_wheel_velocities(self, context, output):
-            v_r, v_l = self._command(*self._inputs(context))[:2]
-            output.SetFromVector((v_r, v_l))
+            output.SetFromVector(
+                self._command_cache.Eval(context)[2:4])
 
         def _calc_wheel_velocities_generic(self, context, output):
             v_r, v_l = self._command_generic(
@@ -243,12 +265,11 @@ def PIController_(T):
             output.SetFromVector(np.array([v_r, v_l], dtype=object))
 
         def _integrate(self, context, discrete_state):
-            mode, pose, reference, integrals = self._inputs(context)
+            mode, integrals, _, _, saturated, e_x, alpha = (
+                self._command_cache.Eval(context))
             if mode not in _TRACKING_MODES:
                 discrete_state.set_value(self._integral_state, (0.0, 0.0))
                 return
-            _, _, saturated, e_x, alpha = self._command(
-                mode, pose, reference, integrals)
             if saturated:
                 return
             dt = self._gains.period
@@ -287,6 +308,11 @@ PIController = PIController_[None]
 _CW, _CCW, _REACHED = (int(Mode.SELF_ROTATION_CW), int(Mode.SELF_ROTATION_CCW),
                        int(Mode.GOAL_REACHED))
 _TRACKING_MODES = (int(Mode.MOTION_TRACKING), int(Mode.OBSTACLE_AVOIDANCE))
+
+
+_NO_COMMAND = (0, [0.0, 0.0], 0.0, 0.0, False, 0.0, 0.0)
+"""The shape of the cached command: (mode, integrals, v_r, v_l, saturated,
+e_x, α)."""
 
 
 def _is_mode(mode, k: int):
