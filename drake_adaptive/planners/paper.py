@@ -306,8 +306,8 @@ def plan_step(memory: PlannerMemory, pose, ranges, goal, *,
         theta_o = object_angle(pose, goal)
         new.mode = Mode.MOTION_TRACKING
         return new, step_towards(pose, theta_o, params.d_n)
-    d_m = intensities(ranges, sonar.max_range)
-    echo = sum(d_m) > 0.0
+    # Some d_mi > 0 (section III): some reading is below d_e.
+    echo = min(ranges) < sonar.max_range
     theta_o = object_angle(pose, goal)
     theta_e = heading_error(theta, theta_o)
 
@@ -341,7 +341,7 @@ def plan_step(memory: PlannerMemory, pose, ranges, goal, *,
     if memory.mode == Mode.MOTION_TRACKING:
         if not echo:
             return track()
-        t_r = turn_command(d_m)
+        t_r = turn_command(intensities(ranges, sonar.max_range))
         if not in_the_way(ranges, params=params, sonar=sonar) and (
                 robot_state(t_r, theta_e) == 1):
             return track()
