@@ -154,7 +154,9 @@ def test_sdf_world_is_the_scenario_world():
 def test_the_documented_example_runs_to_the_goal(monkeypatch):
     """docs/embedding.md's first example, as printed."""
     text = (ROOT / "docs" / "embedding.md").read_text()
-    code = text.split("```python\n", 1)[1].split("```", 1)[0]
+    blocks = [b.split("```", 1)[0] for b in text.split("```python\n")[1:]]
+    # The first self-contained example (later blocks continue it).
+    code = next(b for b in blocks if b.startswith("import drake_adaptive"))
     monkeypatch.chdir(ROOT)
     namespace = {}
     exec(compile(code, "embedding.md", "exec"), namespace)
