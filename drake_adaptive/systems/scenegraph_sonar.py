@@ -129,7 +129,7 @@ class SceneGraphSonarRing(SampledRing):
         plane's distance from the offset point. When every geometry is
         farther than d_e so, the query there would find nothing and the
         trace would read d_e: skipping it changes no reading."""
-        limit = self._sonar.max_range * (1.0 + 1e-9) + 1e-9
+        limit = self._max_range * (1.0 + 1e-9) + 1e-9
         return any(d + grad[0] * du + grad[1] * dv <= limit
                    for d, grad in around)
 
