@@ -18,6 +18,9 @@ from drake_adaptive.systems.plant import (
 from drake_adaptive.systems.robot_geometry import RobotBodyGeometry
 from drake_adaptive.runs.robots import AdaptiveRobot, add_adaptive_robot
 from drake_adaptive.worlds.scenario import Scenario, ScenarioError, load_scenario
+from drake_adaptive.worlds.paper_scenarios import (
+    paper_scenario_paths, paper_scenarios)
+from drake_adaptive.worlds.validation import validate_scenario
 from drake_adaptive.runs.simulate import SimulationResult, StuckRule, simulate
 from drake_adaptive.systems.scenegraph_sonar import SceneGraphSonarRing
 from drake_adaptive.systems.sonar import SonarRing
@@ -31,6 +34,6 @@ __all__ = [
     "RobotBodyGeometry", "RobotParams", "Scenario", "ScenarioError",
     "SceneGraphSonarRing", "SimulationResult", "SonarParams", "SonarRing",
     "StuckRule", "add_adaptive_robot", "add_obstacles", "add_scenario_world",
-    "add_sdf_world", "build_diagram", "load_scenario", "simulate",
-    "write_sdf",
+    "add_sdf_world", "build_diagram", "load_scenario", "paper_scenario_paths",
+    "paper_scenarios", "simulate", "validate_scenario", "write_sdf",
 ]

@@ -3,10 +3,11 @@ import pathlib
 
 import pytest
 
+from drake_adaptive.worlds.paper_scenarios import PAPER_SCENARIO_NAMES
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SCENARIOS = ROOT / "scenarios"
-PAPER = ["fig7_four_squares", "fig8_u_shapes", "fig9_cluttered_maze",
-         "fig10_mixed_shapes"]
+PAPER = list(PAPER_SCENARIO_NAMES)  # The one list is the package's.
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 

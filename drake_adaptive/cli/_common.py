@@ -7,25 +7,9 @@ import os
 import sys
 import time
 
+from drake_adaptive.worlds.paper_scenarios import (  # noqa: F401
+    PAPER_SCENARIO_NAMES, paper_scenario_paths)
 from drake_adaptive.worlds.scenario import ScenarioError, load_scenario
-
-PAPER_SCENARIOS = ("fig7_four_squares", "fig8_u_shapes",
-                   "fig9_cluttered_maze", "fig10_mixed_shapes")
-
-
-def _scenario_dir() -> str:
-    """The scenarios/ folder of the source tree (or the working folder's)."""
-    here = os.path.dirname(os.path.abspath(__file__))
-    for candidate in (os.path.join(here, os.pardir, os.pardir, "scenarios"),
-                      os.path.join(os.getcwd(), "scenarios")):
-        if os.path.isdir(candidate):
-            return os.path.normpath(candidate)
-    return "scenarios"
-
-
-def paper_scenario_paths() -> list[str]:
-    folder = _scenario_dir()
-    return [os.path.join(folder, name + ".yaml") for name in PAPER_SCENARIOS]
 
 
 def _number(kind, minimum, *, strict):

@@ -30,6 +30,14 @@ def cmd_random(args) -> int:
             and options.max_obstacles >= 0):
         raise BadInput("--size must be at least 2 m, --t-max positive and "
                        "--max-obstacles not negative")
+    # The options' own bounds (e.g. at most MAX_RANDOM_OBSTACLES), named by
+    # the option that set them.
+    options_of = {"WorldOptions.size": "--size",
+                  "WorldOptions.t_max": "--t-max",
+                  "WorldOptions.max_obstacles": "--max-obstacles"}
+    for problem in options.problems():
+        field, _, message = problem.partition(": ")
+        raise BadInput(f"{options_of.get(field, field)}: {message}")
     if args.save_failures:
         _writable_folder(args.save_failures, "--save-failures")
     seeds = list(range(args.seed, args.seed + args.count))

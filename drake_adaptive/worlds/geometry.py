@@ -40,6 +40,20 @@ class Box:
 
 Obstacle = typing.Union[Polygon, Circle, Box]
 
+OBSTACLE_TYPES: dict[str, type] = {
+    f"!{kind.__name__}": kind for kind in typing.get_args(Obstacle)}
+"""The scenario file's obstacle tags and their classes, in the order of
+:data:`Obstacle` (Drake reads an untagged obstacle as the first)."""
+
+OBSTACLE_TAGS_TEXT = ", ".join(list(OBSTACLE_TYPES)[:-1]) + (
+    f" or {list(OBSTACLE_TYPES)[-1]}")
+"""``!Polygon, !Circle or !Box``, for messages."""
+
+OBSTACLE_HEIGHT = 0.5
+"""How tall (m) an obstacle is when a planar world is extruded into 3D
+(SceneGraph/SDFormat worlds, figures in 3D): above the robot body and the
+sonar plane, so that every sonar sees every obstacle."""
+
 
 def box_vertices(box: Box) -> list[list[float]]:
     """The four corners of ``box``, counterclockwise."""
@@ -90,6 +104,72 @@ def triangulate(vertices) -> list[list[int]]:
             raise ValueError("polygon is not simple; cannot triangulate it")
     triangles.append(remaining)
     return triangles
+
+
+def _orientations(a, b, points) -> np.ndarray:
+    """Sign (-1, 0, 1) of the turn a -> b -> each of ``points``, with 1e-12
+    as zero."""
+    value = ((b[0] - a[0]) * (points[..., 1] - a[1])
+             - (b[1] - a[1]) * (points[..., 0] - a[0]))
+    return np.where(np.abs(value) < 1e-12, 0, np.sign(value))
+
+
+def _within(a, b, points) -> np.ndarray:
+    """Whether each of ``points`` lies in the bounding box of segment ab
+    (1e-12 slack): with a zero orientation, on the segment."""
+    return ((np.minimum(a[..., 0], b[..., 0]) - 1e-12 <= points[..., 0])
+            & (points[..., 0] <= np.maximum(a[..., 0], b[..., 0]) + 1e-12)
+            & (np.minimum(a[..., 1], b[..., 1]) - 1e-12 <= points[..., 1])
+            & (points[..., 1] <= np.maximum(a[..., 1], b[..., 1]) + 1e-12))
+
+
+def polygon_problem(vertices) -> typing.Optional[str]:
+    """Why ``vertices`` is not a simple polygon, or None: fewer than three
+    vertices, two neighbours that coincide, two edges that are not
+    neighbours sharing a point (touching counts), or zero area. The first
+    problem found is reported, edges in order of their first vertex.
+
+    Each edge is tested against all later ones at once (NumPy), so a
+    1,000-vertex polygon takes milliseconds rather than seconds."""
+    n = len(vertices)
+    if n < 3:
+        return f"a polygon needs at least 3 vertices, got {n}"
+    p = np.asarray(vertices, dtype=float)
+    q = np.roll(p, -1, axis=0)  # Edge k runs p[k] -> q[k].
+    same = np.flatnonzero((p[:, 0] == q[:, 0]) & (p[:, 1] == q[:, 1]))
+    if same.size:
+        k = int(same[0])
+        return f"vertices {k} and {(k + 1) % n} coincide"
+    for i in range(n - 2):
+        # Later edges that are not neighbours of edge i.
+        j = np.arange(i + 2, n - 1 if i == 0 else n)
+        if j.size == 0:
+            continue
+        r, s = p[j], q[j]
+        o1, o2 = _orientations(p[i], q[i], r), _orientations(p[i], q[i], s)
+        o3 = _orientations_many(r, s, p[i])
+        o4 = _orientations_many(r, s, q[i])
+        cross_ = (o1 != o2) & (o3 != o4)
+        touch = (((o1 == 0) & _within(p[i], q[i], r))
+                 | ((o2 == 0) & _within(p[i], q[i], s))
+                 | ((o3 == 0) & _within(r, s, p[i][None, :]))
+                 | ((o4 == 0) & _within(r, s, q[i][None, :])))
+        hit = np.flatnonzero(cross_ | touch)
+        if hit.size:
+            k = int(j[hit[0]])
+            return (f"edges {i} ({i}->{(i + 1) % n}) and {k} "
+                    f"({k}->{(k + 1) % n}) cross: the polygon must be "
+                    "simple")
+    if abs(signed_area(vertices)) < 1e-12:
+        return "the polygon has zero area"
+    return None
+
+
+def _orientations_many(a, b, point) -> np.ndarray:
+    """Sign of the turn a[k] -> b[k] -> ``point`` for each k."""
+    value = ((b[:, 0] - a[:, 0]) * (point[1] - a[:, 1])
+             - (b[:, 1] - a[:, 1]) * (point[0] - a[:, 0]))
+    return np.where(np.abs(value) < 1e-12, 0, np.sign(value))
 
 
 def as_polygon_or_circle(obstacle: Obstacle) -> Obstacle:

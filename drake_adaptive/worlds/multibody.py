@@ -30,12 +30,10 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import (
     AddMultibodyPlantSceneGraph, CoulombFriction, MultibodyPlant)
 
-from drake_adaptive.worlds.geometry import (
-    Box, Circle, Obstacle, Polygon, cross, signed_area, triangulate)
+from drake_adaptive.worlds.geometry import (  # noqa: F401 -- re-exported
+    OBSTACLE_HEIGHT, Box, Circle, Obstacle, Polygon, cross, signed_area,
+    triangulate)
 from drake_adaptive.worlds.scenario import Scenario
-
-OBSTACLE_HEIGHT = 0.5
-"""Height (m) of the obstacle prisms; the sonar plane lies inside it."""
 
 OBSTACLE_COLOR = (0.55, 0.45, 0.35, 1.0)
 """RGBA of the obstacles in visualizers."""

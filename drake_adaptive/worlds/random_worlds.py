@@ -17,7 +17,7 @@ from pydrake.common.yaml import yaml_dump_typed
 from drake_adaptive.worlds.geometry import Box, Circle, ObstacleField, Polygon
 from drake_adaptive.systems.noise import NoiseParams
 from drake_adaptive.worlds.scenario import Scenario
-from drake_adaptive.worlds.validation import validate_scenario
+from drake_adaptive.worlds.validation import MAX_EXTENT, validate_scenario
 
 
 @dataclasses.dataclass
@@ -34,6 +34,61 @@ class WorldOptions:
     min_separation: float = 1.5
     """Least distance between start and object."""
     t_max: float = 1500.0
+
+    def problems(self) -> list[str]:
+        """What is wrong with these options, one line each
+        (``WorldOptions.<field>: what is wrong``); empty when usable."""
+        found = []
+
+        def bad(field, message):
+            found.append(f"WorldOptions.{field}: {message}")
+
+        for field in ("size", "free_margin", "min_separation", "t_max"):
+            value = getattr(self, field)
+            if not (isinstance(value, (int, float)) and math.isfinite(value)):
+                bad(field, f"must be a finite number, got {value!r}")
+        for field in ("min_obstacles", "max_obstacles"):
+            value = getattr(self, field)
+            if not isinstance(value, int) or isinstance(value, bool):
+                bad(field, f"expected an integer, got {value!r}")
+            elif not 0 <= value <= MAX_RANDOM_OBSTACLES:
+                bad(field, f"must be in 0...{MAX_RANDOM_OBSTACLES}, got "
+                    f"{value}")
+        if found:
+            return found
+        if not 2.0 <= self.size <= MAX_EXTENT:
+            bad("size", f"must be in [2, {MAX_EXTENT:g}] m, got "
+                f"{self.size:g}")
+        if self.min_obstacles > self.max_obstacles:
+            bad("min_obstacles", f"{self.min_obstacles} is more than "
+                f"max_obstacles = {self.max_obstacles}")
+        if self.free_margin < 0.0:
+            bad("free_margin", f"must be >= 0, got {self.free_margin:g}")
+        # Start and object are drawn in [0.3, size - 0.3]².
+        farthest = (self.size - 0.6) * math.sqrt(2.0)
+        if not 0.0 <= self.min_separation < farthest:
+            bad("min_separation", f"must be in [0, {farthest:.3g}) m for a "
+                f"{self.size:g} m world, got {self.min_separation:g}")
+        if self.t_max <= 0.0:
+            bad("t_max", f"must be > 0, got {self.t_max:g}")
+        return found
+
+
+MAX_RANDOM_OBSTACLES = 1000
+"""Most obstacles a random world may ask for. A draw is kept only if a free
+start and object fit, so crowded options are refused after
+:data:`MAX_ATTEMPTS` draws; 50 draws of 1,000 obstacles took 11 s
+(``WorldOptions(min_obstacles=500, max_obstacles=500)``: 9 s)."""
+
+MAX_ATTEMPTS = 50
+"""Draws of obstacles (each with 200 tries of a start and an object) before
+:func:`random_world` gives up with :class:`RandomWorldError`. Measured:
+with the default options, and with max_obstacles 16 or 30, every one of
+seeds 0-999 needs a single draw."""
+
+
+class RandomWorldError(ValueError):
+    """Options under which no random world can be made (one line)."""
 
 
 def noisy(seed: int) -> NoiseParams:
@@ -90,11 +145,16 @@ def random_world(seed: int, options: WorldOptions = None, *,
     in a collision). The start heading is random. ``noise`` is stored in the
     scenario as given (default: none)."""
     options = options or WorldOptions()
+    problems = options.problems()
+    if problems:
+        raise RandomWorldError("; ".join(problems))
     rng = np.random.default_rng(int(seed))
     size = options.size
     body = Scenario().robot.body_radius
     clear = body + options.free_margin
-    while True:
+    # Bounded: the draws below are those of the unbounded loop this was,
+    # so that every seed's world is the one published in the docs' tables.
+    for _ in range(MAX_ATTEMPTS):
         count = int(rng.integers(options.min_obstacles,
                                  options.max_obstacles + 1))
         obstacles = [_MAKERS[int(rng.integers(len(_MAKERS)))](rng, size)
@@ -109,6 +169,14 @@ def random_world(seed: int, options: WorldOptions = None, *,
         else:
             continue  # No free start and object: draw new obstacles.
         break
+    else:
+        raise RandomWorldError(
+            f"seed {seed}: no free start and object found in "
+            f"{MAX_ATTEMPTS} draws of {options.min_obstacles}..."
+            f"{options.max_obstacles} obstacles in a {size:g} m square "
+            f"(clearance {clear:g} m, separation "
+            f"{options.min_separation:g} m): ask for fewer obstacles or a "
+            "larger size")
     start, goal = points.tolist()
     scenario = Scenario(
         name=f"random_{seed}",

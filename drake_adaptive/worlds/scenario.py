@@ -12,23 +12,27 @@ A scenario is written by hand as YAML and loaded into :class:`Scenario` with
       - !Circle {center: [3.0, 2.4], radius: 0.45}
       - !Box {center: [3.8, 3.9], size: [1.4, 0.3], angle: 0.0}
     t_max: 1500.0           # optional
+
+:func:`load_scenario` reads a file in bounded time and memory
+(:mod:`~drake_adaptive.worlds.yaml_file`), checks its keys and types
+against :class:`Scenario` (:func:`validation.check_raw`), that the fields
+a world needs are there, lets Drake's ``yaml_load_typed`` build the
+:class:`Scenario`, and checks its values
+(:func:`validation.validate_scenario`, which code that builds a Scenario in
+Python calls too).
 """
 
 import dataclasses
 import os
 import typing
 
-from drake_adaptive.worlds.geometry import Obstacle
+from drake_adaptive.worlds import validation, yaml_file
+from drake_adaptive.worlds.errors import (  # noqa: F401 -- re-exported
+    Problem, ScenarioError, ScenarioValidationError)
+from drake_adaptive.worlds.geometry import OBSTACLE_TYPES, Obstacle
 from drake_adaptive.systems.noise import NoiseParams
 from drake_adaptive.params import (
     ControllerParams, PlannerParams, RobotParams, SonarParams)
-
-
-class ScenarioError(ValueError):
-    """A scenario file that cannot be used; the message names the file and
-    the field. :func:`load_scenario` raises its subclass
-    ``validation.ScenarioValidationError``, whose ``problems`` list every
-    problem found, one line each."""
 
 
 @dataclasses.dataclass
@@ -76,10 +80,71 @@ class Scenario:
     """Sensor and odometry noise seen by the planner; off by default."""
 
 
+_REQUIRED = {
+    "!Circle": {"radius": "a circle needs its radius"},
+    "!Box": {"size": "a box needs its size"},
+    "!Polygon": {"vertices": "a polygon needs its vertices"},
+}
+"""Obstacle fields without a usable default (Drake would keep 0 or [])."""
+
+
+def _missing(raw: dict, source: str) -> list[Problem]:
+    """Fields a file must give: the schema's defaults (an empty goal, no
+    starts, a circle of radius 0) would only be reported later as values,
+    without saying that the field was left out."""
+    problems = []
+    if "goal" not in raw:
+        problems.append(Problem(source, "goal", "missing: the object "
+                                "position [u, v] is needed"))
+    if "starts" not in raw:
+        problems.append(Problem(source, "starts", "missing: at least one "
+                                "start [u, v, theta] is needed"))
+    elif raw["starts"] == []:
+        problems.append(Problem(source, "starts", "empty: at least one "
+                                "start [u, v, theta] is needed"))
+    first = next(iter(OBSTACLE_TYPES))
+    obstacles = raw.get("obstacles")
+    for k, obstacle in enumerate(obstacles if isinstance(
+            obstacles, list) else []):
+        if isinstance(obstacle, dict):
+            tag = obstacle.get("_tag", first)
+            for key, why in _REQUIRED.get(tag, {}).items():
+                if key not in obstacle:
+                    problems.append(Problem(
+                        source, f"obstacles[{k}].{key}", f"missing: {why}"))
+    return problems
+
+
 def load_scenario(path: typing.Union[str, os.PathLike]) -> Scenario:
-    """Reads a scenario YAML file and checks it (see
-    :mod:`drake_adaptive.worlds.validation`). Raises
-    ``validation.ScenarioValidationError`` (a :class:`ScenarioError`) naming
-    the file, the field and what is wrong for every problem found."""
-    from drake_adaptive.worlds.validation import load_and_validate
-    return load_and_validate(path)
+    """Reads a scenario YAML file and checks it (see the module). Raises
+    :class:`ScenarioValidationError` (a :class:`ScenarioError`) naming the
+    file, the field and what is wrong for every problem found; a file
+    without ``name`` is named after the file."""
+    from pydrake.common.yaml import yaml_load_typed
+    path = os.fspath(path)
+    text, raw, problems = yaml_file.read_yaml_file(path)
+    if not problems and raw is None:
+        problems = [Problem(path, "", "is empty; expected a mapping of "
+                            "scenario fields (goal, starts, obstacles, "
+                            "...)")]
+    elif not problems and not isinstance(raw, dict):
+        problems = [Problem(path, "", "expected a mapping of scenario "
+                            f"fields, got {validation.describe(raw)}")]
+    if not problems:
+        problems = validation.check_raw(raw, Scenario, path) + _missing(
+            raw, path)
+    if problems:
+        raise ScenarioValidationError(problems)
+    try:
+        # The text already read: the file is not opened twice.
+        scenario = yaml_load_typed(schema=Scenario, data=text)
+    except Exception as e:  # noqa: BLE001 -- the checks above should
+        # have caught it; Drake's message names no file: add it.
+        detail = str(e).strip().splitlines()
+        raise ScenarioValidationError([Problem(
+            path, "", f"cannot be loaded ({type(e).__name__}: "
+            f"{detail[0] if detail else ''})")]) from None
+    if not scenario.name:
+        scenario.name = os.path.splitext(os.path.basename(path))[0]
+    validation.validate_scenario(scenario, path)
+    return scenario

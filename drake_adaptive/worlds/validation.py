@@ -1,99 +1,104 @@
-"""Checks a scenario before anything is simulated.
+"""Checks of a scenario, from a file or built in Python, before anything is
+simulated. Every problem is one line ``source: field: what is wrong``.
 
-Two passes, so that every problem names its file and field:
+Two passes, both driven by the :class:`~drake_adaptive.worlds.scenario.
+Scenario` dataclass and both run on files and on in-memory scenarios alike:
 
-1. :func:`check_raw` walks the untyped YAML (``yaml_load_file``: dicts,
-   lists and a ``_tag`` per tagged obstacle) against the dataclass schema:
-   unknown or misspelt keys, wrong types, wrong list lengths. Drake's typed
-   loader would stop at the first of these with a bare message such as
-   ``AssertionError: [1, 2, 3]``; after this pass it cannot fail.
-2. :func:`check_scenario` checks the values of a typed :class:`Scenario`:
-   finite numbers, positive sizes, simple polygons, parameters in range, and
-   starts and goal in free space. It is also what code that builds a
-   Scenario by hand (e.g. :mod:`drake_adaptive.worlds.random_worlds`) calls.
+1. :func:`check_raw`, the schema: untyped data (a file's YAML, or an
+   in-memory scenario seen through :func:`as_raw`) against the dataclass
+   type hints: unknown or misspelt keys, wrong types, integers too large
+   for a float.
+2. :func:`check_scenario`, the values: finite numbers, positive sizes,
+   simple polygons, parameters in range, coordinates and world extent in
+   bounds, list lengths, and starts and goal in free space.
 
-Each problem is a :class:`Problem`, printed as one line
-``file: field: what is wrong``. :func:`validate_scenario` raises
-:class:`ScenarioValidationError` (a ``ScenarioError``) listing them all.
+Why a hand-written schema pass when ``yaml_load_typed`` checks types: what
+pydrake 1.51.1 reports for each kind of mistake (pinned by
+``tests/test_validation.py::test_drake_messages_are_still_bare``, which
+fails when Drake improves so that this pass can shrink):
+
+=============================  ===============================================
+``planner: {dn: 1}``           ``RuntimeError: The fields ['dn'] were unknown
+                               to the schema`` (no path, no suggestion)
+``goal: here``                 ``ValueError: could not convert string to
+                               float: 'h'`` (no field)
+``robot: 3``                   ``AssertionError: 3``
+``obstacles: [[1, 2, 3]]``     ``AssertionError: [1, 2, 3]``
+``t_max: true``                ``Expected a <class 'float'> value for 't_max'
+                               but instead got yaml data of type <class
+                               'bool'> (True)`` (leaf name only: ``period``
+                               is in sonar and controller)
+``d_n: '0.004'``               accepted silently as a number
+``!Boxx {...}``                a tuple of three class reprs, field ``'_'``
+``rays_per_beam: 1e400 int``   accepted (then ``OverflowError`` downstream)
+=============================  ===============================================
+
+No Drake message names the path of the field, so every type rule stays
+here; Drake's ``yaml_load_typed`` still does the loading, and should it
+refuse what this pass let through, its message is wrapped with the file
+name (:func:`~drake_adaptive.worlds.scenario.load_scenario`).
+
+Bounds, chosen so that checking and simulating any accepted scenario stay
+within seconds and a few hundred MB (see :data:`MAX_COORDINATE`,
+:data:`MAX_EXTENT`, :data:`MAX_OBSTACLES`, ...). The YAML reader's own
+limits (file size, nesting, special files, duplicate keys) are in
+:mod:`~drake_adaptive.worlds.yaml_file`.
+
+This module does not import the scenario module (which imports it):
+schemas are passed in (``type(scenario)``).
 """
 
 import dataclasses
 import difflib
+import logging
 import math
-import os
 import typing
 
-import yaml
-
-from drake_adaptive.worlds.geometry import (
-    Box, Circle, ObstacleField, Polygon, signed_area)
+from drake_adaptive.worlds.errors import (  # noqa: F401 -- re-exported
+    Problem, ScenarioError, ScenarioValidationError)
+from drake_adaptive.worlds.geometry import (  # noqa: F401 -- re-exported
+    OBSTACLE_TAGS_TEXT, OBSTACLE_TYPES, Box, Circle, ObstacleField, Polygon,
+    box_vertices, polygon_problem)
 from drake_adaptive.systems.noise import NoiseParams
 from drake_adaptive.params import (
     ControllerParams, PlannerParams, RobotParams, SonarParams)
-from drake_adaptive.worlds.scenario import Scenario, ScenarioError
+
+_log = logging.getLogger("drake_adaptive.worlds")
+
+MAX_COORDINATE = 1e4
+"""|u|, |v| <= 10 km for every start, goal, centre and vertex: far beyond
+any world here (paper 6 m, BARN about 15 m), and near enough zero that
+float64 keeps 1e-12 m steps (an overflow at 1e308 gave ``OverflowError``;
+1e308 as a goal, a false ``stuck``)."""
+
+MAX_EXTENT = 200.0
+"""A world (goal, starts and obstacles together) spans at most 200 m in u
+and in v. The sonar's broad-phase grid (0.25 m cells) grows with the
+square of the extent: 200 m costs about 50 MB and 2 s on top of a run,
+1 km took 3.7 GB and 55 s, 1,000 km asked for 116 TiB."""
+
+MAX_OBSTACLES = 5000
+"""Obstacles per scenario (a BARN world has about 300)."""
+
+MAX_STARTS = 1000
+"""Starts per scenario."""
+
+MAX_POLYGON_VERTICES = 1000
+"""Vertices per polygon; the simplicity check is quadratic in them."""
+
+MAX_INTEGER = 2 ** 63
+"""Integers beyond ±2⁶³ are refused before any arithmetic (a 400-digit
+``rays_per_beam`` or ``noise.seed`` overflowed a float)."""
+
+HEADING_WARNING = 2.0 * math.pi
+"""A start heading beyond ±2π is allowed (it is an angle) but warned
+about: headings are radians, and 90 is more likely meant as degrees."""
 
 
-@dataclasses.dataclass(frozen=True)
-class Problem:
-    """One thing wrong with a scenario."""
+# --- Pass 1: untyped data against the dataclass schema -------------------
 
-    source: str
-    """The file (or a label for a scenario built in code)."""
-    field: str
-    """Where: e.g. ``obstacles[2].radius``; empty for the file itself."""
-    message: str
-
-    def __str__(self):
-        where = f"{self.field}: " if self.field else ""
-        return f"{self.source}: {where}{self.message}"
-
-
-class ScenarioValidationError(ScenarioError):
-    """Raised with every problem found: ``problems`` lists them, and
-    ``str()`` is one line per problem. A ``ScenarioError``."""
-
-    def __init__(self, problems: typing.Sequence[Problem]):
-        self.problems = list(problems)
-        super().__init__("\n".join(str(p) for p in self.problems))
-
-
-# --- Pass 1: the untyped YAML against the schema -------------------------
-
-_OBSTACLE_TAGS = {"!Polygon": Polygon, "!Circle": Circle, "!Box": Box}
-
-
-def load_raw(path: str):
-    """The file as untyped YAML data, or a list with the one problem that
-    stops it being read."""
-    from pydrake.common.yaml import yaml_load_file
-    if not os.path.exists(path):
-        return None, [Problem(path, "", "no such file")]
-    if os.path.isdir(path):
-        return None, [Problem(path, "", "is a directory, not a scenario "
-                              "file")]
-    try:
-        raw = yaml_load_file(path)
-    except UnicodeDecodeError:
-        return None, [Problem(path, "", "not a YAML file (not UTF-8 text)")]
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if (
-            mark is not None) else ""
-        what = getattr(e, "problem", None) or type(e).__name__
-        return None, [Problem(path, "", f"not valid YAML{where}: {what}")]
-    except OSError as e:
-        return None, [Problem(path, "", f"cannot be read: {e.strerror}")]
-    if raw is None:
-        return None, [Problem(path, "", "is empty; expected a mapping of "
-                              "scenario fields (goal, starts, obstacles, "
-                              "...)")]
-    if not isinstance(raw, dict):
-        return None, [Problem(path, "", "expected a mapping of scenario "
-                              f"fields, got {_kind(raw)}")]
-    return raw, []
-
-
-def _kind(value) -> str:
+def describe(value) -> str:
+    """A value as a message shows it: ``text 'here'``, ``a list of 3``."""
     if value is None:
         return "nothing (null)"
     if isinstance(value, bool):
@@ -101,12 +106,16 @@ def _kind(value) -> str:
     if isinstance(value, dict):
         tag = value.get("_tag")
         return f"a {tag} mapping" if tag else "a mapping"
-    if isinstance(value, list):
+    if isinstance(value, (list, tuple)):
         return f"a list of {len(value)}"
     if isinstance(value, str):
         shown = value if len(value) <= 20 else value[:17] + "..."
         return f"text {shown!r}"
-    return f"{type(value).__name__} {value!r}"
+    if isinstance(value, int) and abs(value) >= MAX_INTEGER:
+        return f"an integer of {len(str(abs(value)))} digits"
+    shown = repr(value)
+    shown = shown if len(shown) <= 40 else shown[:37] + "..."
+    return f"{type(value).__name__} {shown}"
 
 
 def _is_number(value) -> bool:
@@ -124,7 +133,7 @@ class _RawChecker:
     def mapping(self, value, schema, field):
         """A mapping whose keys are the fields of dataclass ``schema``."""
         if not isinstance(value, dict):
-            self.add(field, f"expected a mapping, got {_kind(value)}")
+            self.add(field, f"expected a mapping, got {describe(value)}")
             return
         fields = {f.name: f for f in dataclasses.fields(schema)}
         hints = typing.get_type_hints(schema)
@@ -142,22 +151,26 @@ class _RawChecker:
 
     def value(self, item, hint, field):
         origin = typing.get_origin(hint)
-        if hint is float:
+        if isinstance(item, int) and not isinstance(item, bool) and (
+                abs(item) >= MAX_INTEGER):
+            self.add(field, f"an integer of {len(str(abs(item)))} digits "
+                     f"is too large (at most ±2^63)")
+        elif hint is float:
             if not _is_number(item):
-                self.add(field, f"expected a number, got {_kind(item)}")
+                self.add(field, f"expected a number, got {describe(item)}")
         elif hint is int:
             if not isinstance(item, int) or isinstance(item, bool):
-                self.add(field, f"expected an integer, got {_kind(item)}")
+                self.add(field, f"expected an integer, got {describe(item)}")
         elif hint is str:
             if not isinstance(item, str):
-                self.add(field, f"expected text, got {_kind(item)}")
+                self.add(field, f"expected text, got {describe(item)}")
         elif hint is bool:
             if not isinstance(item, bool):
-                self.add(field, f"expected true or false, got {_kind(item)}")
+                self.add(field, f"expected true or false, got {describe(item)}")
         elif origin is list:
             (inner,) = typing.get_args(hint)
-            if not isinstance(item, list):
-                self.add(field, f"expected a list, got {_kind(item)}")
+            if not isinstance(item, (list, tuple)):
+                self.add(field, f"expected a list, got {describe(item)}")
                 return
             for k, element in enumerate(item):
                 self.value(element, inner, f"{field}[{k}]")
@@ -170,85 +183,54 @@ class _RawChecker:
 
     def obstacle(self, item, field):
         if not isinstance(item, dict):
-            self.add(field, "expected an obstacle tagged !Polygon, !Circle "
-                     f"or !Box, got {_kind(item)}")
+            self.add(field, f"expected an obstacle tagged "
+                     f"{OBSTACLE_TAGS_TEXT}, got {describe(item)}")
             return
         tag = item.get("_tag")
+        first = next(iter(OBSTACLE_TYPES))
         if tag is None:
             # Drake reads an untagged variant as its first type (and
             # yaml_dump_typed writes polygons so).
-            others = sorted(set(item) - {"vertices"})
+            known = {f.name for f in dataclasses.fields(
+                OBSTACLE_TYPES[first])}
+            others = sorted(set(item) - known)
             if others:
-                self.add(field, "an obstacle without a tag is read as a "
-                         f"!Polygon, which has no {others[0]!r}; tag it "
-                         "!Polygon, !Circle or !Box")
+                self.add(field, f"an obstacle without a tag is read as a "
+                         f"{first}, which has no {others[0]!r}; tag it "
+                         f"{OBSTACLE_TAGS_TEXT}")
                 return
-            tag = "!Polygon"
-        if tag not in _OBSTACLE_TAGS:
-            close = difflib.get_close_matches(tag, _OBSTACLE_TAGS, n=1)
+            tag = first
+        if tag not in OBSTACLE_TYPES:
+            close = difflib.get_close_matches(tag, OBSTACLE_TYPES, n=1)
             hint = f" (did you mean {close[0]}?)" if close else ""
             self.add(field, f"unknown obstacle type {tag}{hint}; expected "
-                     "!Polygon, !Circle or !Box")
+                     f"{OBSTACLE_TAGS_TEXT}")
             return
-        self.mapping(item, _OBSTACLE_TAGS[tag], field)
+        self.mapping(item, OBSTACLE_TYPES[tag], field)
 
 
-def _lengths(raw, checker: _RawChecker):
-    """List lengths the typed loader would accept but the model cannot."""
-    def length(field, value, n, what):
-        if isinstance(value, list) and len(value) != n:
-            checker.add(field, f"expected {what} ({n} numbers), got "
-                        f"{len(value)}")
-
-    if "goal" not in raw:
-        checker.add("goal", "missing: the object position [u, v] is needed")
-    else:
-        length("goal", raw["goal"], 2, "[u, v]")
-    if "starts" not in raw:
-        checker.add("starts", "missing: at least one start [u, v, theta] "
-                    "is needed")
-    elif isinstance(raw["starts"], list):
-        if not raw["starts"]:
-            checker.add("starts", "empty: at least one start [u, v, theta] "
-                        "is needed")
-        for k, start in enumerate(raw["starts"]):
-            length(f"starts[{k}]", start, 3, "[u, v, theta]")
-    workspace = raw.get("workspace")
-    if isinstance(workspace, list) and workspace:
-        length("workspace", workspace, 4, "[u_min, v_min, u_max, v_max]")
-    obstacles = raw.get("obstacles")
-    for k, obstacle in enumerate(obstacles if isinstance(
-            obstacles, list) else []):
-        if not isinstance(obstacle, dict):
-            continue
-        where = f"obstacles[{k}]"
-        tag = obstacle.get("_tag", "!Polygon")
-        if tag in ("!Circle", "!Box"):
-            length(f"{where}.center", obstacle.get("center"), 2, "[u, v]")
-        if tag == "!Box":
-            length(f"{where}.size", obstacle.get("size"), 2,
-                   "[length, width]")
-        if tag == "!Box" and "size" not in obstacle:
-            checker.add(f"{where}.size", "missing: a box needs its size")
-        if tag == "!Circle" and "radius" not in obstacle:
-            checker.add(f"{where}.radius", "missing: a circle needs its "
-                        "radius")
-        if tag == "!Polygon":
-            vertices = obstacle.get("vertices")
-            if vertices is None:
-                checker.add(f"{where}.vertices", "missing: a polygon needs "
-                            "its vertices")
-            for j, vertex in enumerate(vertices if isinstance(
-                    vertices, list) else []):
-                length(f"{where}.vertices[{j}]", vertex, 2, "[u, v]")
-
-
-def check_raw(raw: dict, source: str) -> list[Problem]:
-    """Problems of keys, types and list lengths in untyped scenario data."""
+def check_raw(raw, schema, source: str) -> list[Problem]:
+    """Problems of keys and types in untyped data ``raw`` (dicts, lists,
+    scalars, ``_tag`` on obstacles) read as dataclass ``schema``."""
     checker = _RawChecker(source)
-    checker.mapping(raw, Scenario, "")
-    _lengths(raw, checker)
+    checker.mapping(raw, schema, "")
     return checker.problems
+
+
+def as_raw(value):
+    """An in-memory scenario as the untyped data a file would give, so that
+    :func:`check_raw` judges both alike: dataclasses become mappings
+    (obstacles with their ``_tag``), tuples lists; anything else is kept
+    as it is, to be judged."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        raw = {f.name: as_raw(getattr(value, f.name))
+               for f in dataclasses.fields(value)}
+        if type(value) in OBSTACLE_TYPES.values():
+            raw["_tag"] = f"!{type(value).__name__}"
+        return raw
+    if isinstance(value, (list, tuple)):
+        return [as_raw(item) for item in value]
+    return value
 
 
 # --- Pass 2: the values of a typed Scenario ------------------------------
@@ -313,7 +295,12 @@ the paper's eight sonars."""
 
 
 def _finite(x) -> bool:
-    return isinstance(x, (int, float)) and math.isfinite(x)
+    if not isinstance(x, (int, float)) or isinstance(x, bool):
+        return False
+    try:
+        return math.isfinite(x)
+    except OverflowError:  # An int beyond float range.
+        return False
 
 
 class _ValueChecker:
@@ -324,10 +311,12 @@ class _ValueChecker:
     def add(self, field, message):
         self.problems.append(Problem(self.source, field, message))
 
-    def numbers(self, field, values, n=None, what="") -> bool:
-        """Checks a list of ``n`` finite numbers; True when it is one."""
+    def numbers(self, field, values, n=None, what="",
+                bound: float = None) -> bool:
+        """Checks a list of ``n`` finite numbers, each within ±``bound``;
+        True when it is one."""
         if not isinstance(values, (list, tuple)):
-            self.add(field, f"expected a list, got {_kind(values)}")
+            self.add(field, f"expected a list, got {describe(values)}")
             return False
         if n is not None and len(values) != n:
             self.add(field, f"expected {what} ({n} numbers), got "
@@ -338,6 +327,10 @@ class _ValueChecker:
             if not _finite(x):
                 self.add(f"{field}[{k}]", f"must be a finite number, got "
                          f"{x!r}")
+                good = False
+            elif bound is not None and abs(x) > bound:
+                self.add(f"{field}[{k}]", f"{x:g} is beyond ±{bound:g} m, "
+                         "the bound on coordinates")
                 good = False
         return good
 
@@ -351,58 +344,30 @@ class _ValueChecker:
             return False
         return True
 
-
-def _segments_cross(p, q, r, s) -> bool:
-    """Whether segments pq and rs share a point (touching counts)."""
-    def orient(a, b, c):
-        value = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-        return 0 if abs(value) < 1e-12 else (1 if value > 0 else -1)
-
-    def on(a, b, c):
-        return (min(a[0], b[0]) - 1e-12 <= c[0] <= max(a[0], b[0]) + 1e-12
-                and min(a[1], b[1]) - 1e-12 <= c[1] <= max(a[1], b[1]) + 1e-12)
-
-    o1, o2 = orient(p, q, r), orient(p, q, s)
-    o3, o4 = orient(r, s, p), orient(r, s, q)
-    if o1 != o2 and o3 != o4:
+    def count(self, field, values, most, what) -> bool:
+        """Checks that list ``values`` has at most ``most`` items."""
+        if isinstance(values, (list, tuple)) and len(values) > most:
+            self.add(field, f"{len(values):,} {what}, more than the "
+                     f"{most:,} allowed")
+            return False
         return True
-    return ((o1 == 0 and on(p, q, r)) or (o2 == 0 and on(p, q, s))
-            or (o3 == 0 and on(r, s, p)) or (o4 == 0 and on(r, s, q)))
-
-
-def polygon_problem(vertices) -> typing.Optional[str]:
-    """Why ``vertices`` is not a simple polygon, or None."""
-    n = len(vertices)
-    if n < 3:
-        return f"a polygon needs at least 3 vertices, got {n}"
-    for k in range(n):
-        a, b = vertices[k], vertices[(k + 1) % n]
-        if a[0] == b[0] and a[1] == b[1]:
-            return f"vertices {k} and {(k + 1) % n} coincide"
-    for i in range(n):
-        for j in range(i + 1, n):
-            if j == i + 1 or (i == 0 and j == n - 1):
-                continue  # Neighbours share a vertex.
-            if _segments_cross(vertices[i], vertices[(i + 1) % n],
-                               vertices[j], vertices[(j + 1) % n]):
-                return (f"edges {i} ({i}->{(i + 1) % n}) and {j} "
-                        f"({j}->{(j + 1) % n}) cross: the polygon must be "
-                        "simple")
-    if abs(signed_area(vertices)) < 1e-12:
-        return "the polygon has zero area"
-    return None
 
 
 def _check_obstacles(scenario, c: _ValueChecker) -> list:
     """Checks each obstacle; returns the ones fit for distance queries."""
     good = []
+    if not c.count("obstacles", scenario.obstacles, MAX_OBSTACLES,
+                   "obstacles"):
+        return good
     for k, obstacle in enumerate(scenario.obstacles):
         where = f"obstacles[{k}]"
         if isinstance(obstacle, Circle):
-            ok = c.numbers(f"{where}.center", obstacle.center, 2, "[u, v]")
+            ok = c.numbers(f"{where}.center", obstacle.center, 2, "[u, v]",
+                           MAX_COORDINATE)
             ok &= c.number(f"{where}.radius", obstacle.radius, _POSITIVE)
         elif isinstance(obstacle, Box):
-            ok = c.numbers(f"{where}.center", obstacle.center, 2, "[u, v]")
+            ok = c.numbers(f"{where}.center", obstacle.center, 2, "[u, v]",
+                           MAX_COORDINATE)
             ok &= c.numbers(f"{where}.size", obstacle.size, 2,
                             "[length, width]")
             if ok:
@@ -410,24 +375,58 @@ def _check_obstacles(scenario, c: _ValueChecker) -> list:
                     ok &= c.number(f"{where}.size[{j}]", x, _POSITIVE)
             ok &= c.number(f"{where}.angle", obstacle.angle)
         elif isinstance(obstacle, Polygon):
-            ok = isinstance(obstacle.vertices, list)
+            ok = isinstance(obstacle.vertices, (list, tuple))
             if not ok:
                 c.add(f"{where}.vertices", "expected a list of [u, v]")
+            else:
+                ok = c.count(f"{where}.vertices", obstacle.vertices,
+                             MAX_POLYGON_VERTICES, "vertices")
             for j, vertex in enumerate(obstacle.vertices if ok else []):
                 ok &= c.numbers(f"{where}.vertices[{j}]", vertex, 2,
-                                "[u, v]")
+                                "[u, v]", MAX_COORDINATE)
             if ok:
                 message = polygon_problem(obstacle.vertices)
                 if message:
                     c.add(f"{where}.vertices", message)
                     ok = False
         else:
-            c.add(where, f"expected !Polygon, !Circle or !Box, got "
+            c.add(where, f"expected {OBSTACLE_TAGS_TEXT}, got "
                   f"{type(obstacle).__name__}")
             ok = False
         if ok:
-            good.append(obstacle)
+            good.append((where, obstacle))
     return good
+
+
+def _extreme_points(where, obstacle):
+    """Points whose bounding box is the obstacle's."""
+    if isinstance(obstacle, Circle):
+        (u, v), r = obstacle.center, obstacle.radius
+        return [(where, u - r, v - r), (where, u + r, v + r)]
+    vertices = (box_vertices(obstacle) if isinstance(obstacle, Box)
+                else obstacle.vertices)
+    return [(where, u, v) for u, v in vertices]
+
+
+def _check_extent(points, c: _ValueChecker):
+    """The world's bounding box must be at most MAX_EXTENT wide and tall;
+    the field named is the extreme farther from the first point (the
+    goal)."""
+    if len(points) < 2:
+        return
+    _, u0, v0 = points[0]
+    for axis, name in ((1, "u"), (2, "v")):
+        low = min(points, key=lambda p: p[axis])
+        high = max(points, key=lambda p: p[axis])
+        span = high[axis] - low[axis]
+        if span > MAX_EXTENT:
+            ref = (u0, v0)[axis - 1]
+            far = high if abs(high[axis] - ref) >= abs(low[axis] - ref) \
+                else low
+            c.add(far[0], f"the world spans {span:.4g} m in {name} (from "
+                  f"{low[0]} to {high[0]}), more than the {MAX_EXTENT:g} m "
+                  "allowed")
+            return
 
 
 def _check_parameters(scenario, c: _ValueChecker) -> bool:
@@ -485,12 +484,12 @@ def _check_free(scenario, obstacles, c: _ValueChecker, goal_ok, starts_ok):
     """Starts and goal must leave the robot's body clear of every obstacle."""
     if not obstacles:
         return
-    field = ObstacleField(obstacles)
+    field = ObstacleField([obstacle for _, obstacle in obstacles])
     radius = scenario.robot.body_radius
     points = []
     if goal_ok:
         points.append(("goal", scenario.goal[:2], "the object"))
-    for k, ok in starts_ok:
+    for k in starts_ok:
         points.append((f"starts[{k}]", scenario.starts[k][:2], "the start"))
     for where, point, what in points:
         d = field.signed_distance(point)
@@ -503,61 +502,79 @@ def _check_free(scenario, obstacles, c: _ValueChecker, goal_ok, starts_ok):
                   f"(robot.body_radius = {radius:g})")
 
 
-def check_scenario(scenario, source: str = "<scenario>") -> list[Problem]:
-    """Problems with the values of a typed scenario (see the module)."""
+def check_scenario(scenario, source: str = "<python>") -> list[Problem]:
+    """Every problem with ``scenario`` (a
+    :class:`~drake_adaptive.worlds.scenario.Scenario`, from a file or built
+    in code): first its schema (:func:`check_raw` on :func:`as_raw`), then,
+    if the types are right, its values (see the module)."""
+    if not dataclasses.is_dataclass(scenario) or isinstance(scenario, type):
+        return [Problem(source, "", f"expected a Scenario, got "
+                        f"{type(scenario).__name__}")]
+    problems = check_raw(as_raw(scenario), type(scenario), source)
+    if problems:
+        return problems
     c = _ValueChecker(source)
-    if not isinstance(scenario.name, str):
-        c.add("name", f"expected text, got {_kind(scenario.name)}")
     c.number("t_max", scenario.t_max, _POSITIVE)
-    goal_ok = c.numbers("goal", scenario.goal, 2, "[u, v]")
+    goal_ok = c.numbers("goal", scenario.goal, 2, "[u, v]", MAX_COORDINATE)
     starts_ok = []
-    if not isinstance(scenario.starts, list) or not scenario.starts:
+    if not scenario.starts:
         c.add("starts", "at least one start [u, v, theta] is needed")
-    else:
+    elif c.count("starts", scenario.starts, MAX_STARTS, "starts"):
         for k, start in enumerate(scenario.starts):
-            if c.numbers(f"starts[{k}]", start, 3, "[u, v, theta]"):
-                starts_ok.append((k, True))
+            if c.numbers(f"starts[{k}]", start, 3, "[u, v, theta]") and (
+                    c.numbers(f"starts[{k}]", start[:2],
+                              bound=MAX_COORDINATE)):
+                starts_ok.append(k)
     if scenario.workspace:
         if c.numbers("workspace", scenario.workspace, 4,
-                     "[u_min, v_min, u_max, v_max]"):
+                     "[u_min, v_min, u_max, v_max]", MAX_COORDINATE):
             u0, v0, u1, v1 = scenario.workspace
             if not (u0 < u1 and v0 < v1):
                 c.add("workspace", "expected u_min < u_max and v_min < "
                       "v_max")
     obstacles = _check_obstacles(scenario, c)
+    if not c.problems:
+        points = [("goal", *scenario.goal)] + [
+            (f"starts[{k}]", *scenario.starts[k][:2]) for k in starts_ok]
+        for where, obstacle in obstacles:
+            points += _extreme_points(where, obstacle)
+        _check_extent(points, c)
     _check_parameters(scenario, c)
     _cross_checks(scenario, c)
-    if _finite(scenario.robot.body_radius):
+    if _finite(scenario.robot.body_radius) and not any(
+            "the world spans" in p.message for p in c.problems):
         _check_free(scenario, obstacles, c, goal_ok, starts_ok)
     return c.problems
 
 
-def validate_scenario(scenario, source: str = "<scenario>") -> None:
-    """Raises :class:`ScenarioValidationError` if ``scenario`` has any
-    problem."""
+def scenario_warnings(scenario, source: str = "<python>") -> list[Problem]:
+    """What is allowed but likely a mistake: a start heading beyond ±2π
+    (:data:`HEADING_WARNING`), most likely degrees given for radians.
+    Assumes :func:`check_scenario` found nothing."""
+    warnings = []
+    for k, start in enumerate(scenario.starts):
+        theta = start[2]
+        if abs(theta) > HEADING_WARNING:
+            warnings.append(Problem(
+                source, f"starts[{k}][2]", f"heading {theta:g} rad is "
+                "beyond ±2π: headings are in radians (if degrees were "
+                f"meant, {math.radians(theta):.4g} rad)"))
+    return warnings
+
+
+_warned: set[str] = set()
+
+
+def validate_scenario(scenario, source: str = "<python>") -> None:
+    """Raises :class:`ScenarioValidationError` listing every problem of
+    ``scenario`` (a file's, or one built or changed in Python: the same
+    rules and messages); ``source`` names it in the messages. Logs each
+    warning of :func:`scenario_warnings` once per process (logger
+    ``drake_adaptive.worlds``)."""
     problems = check_scenario(scenario, source)
     if problems:
         raise ScenarioValidationError(problems)
-
-
-def load_and_validate(path) -> Scenario:
-    """Reads, checks and loads a scenario file; raises
-    :class:`ScenarioValidationError` listing every problem found."""
-    from pydrake.common.yaml import yaml_load_typed
-    path = os.fspath(path)
-    raw, problems = load_raw(path)
-    if raw is not None:
-        problems = check_raw(raw, path)
-    if problems:
-        raise ScenarioValidationError(problems)
-    try:
-        scenario = yaml_load_typed(schema=Scenario, filename=path)
-    except Exception as e:  # noqa: BLE001 -- pass 1 should have caught it.
-        detail = str(e).strip().splitlines()
-        raise ScenarioValidationError([Problem(
-            path, "", f"cannot be loaded ({type(e).__name__}: "
-            f"{detail[0] if detail else ''})")]) from None
-    if not scenario.name:
-        scenario.name = os.path.splitext(os.path.basename(path))[0]
-    validate_scenario(scenario, path)
-    return scenario
+    for warning in scenario_warnings(scenario, source):
+        if str(warning) not in _warned:
+            _warned.add(str(warning))
+            _log.warning("%s", warning)

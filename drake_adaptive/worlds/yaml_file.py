@@ -1,0 +1,246 @@
+"""Reading a YAML file that may be hostile, in bounded time and memory.
+
+What comes back is the untyped data Drake's ``yaml_load_file`` would give
+(dicts, lists, scalars, and a ``_tag`` key on each ``!Tagged`` mapping), or
+one-line problems naming the file and, where there is one, the field. Each
+limit below is a refusal with its own message, never a traceback or a hang:
+
+- only a regular file is read: a FIFO, a device or a socket is refused from
+  ``fstat`` on a descriptor opened with ``O_NONBLOCK`` (so opening a FIFO
+  with no writer does not block, and nothing is read from it);
+- at most :data:`MAX_FILE_BYTES` are read;
+- nesting is checked on PyYAML's event stream (which is iterative) before
+  any recursive composing or constructing, so 500 nested lists are a
+  message, not a ``RecursionError``;
+- keys must be text (``1: one`` and ``null: x`` crash pydrake 1.51's loader
+  with ``AttributeError``) and appear once per mapping (YAML itself keeps
+  the last silently);
+- aliases are expanded with a count, so an alias bomb stops at
+  :data:`MAX_NODES`.
+"""
+
+import os
+import stat
+
+import yaml
+
+from drake_adaptive.worlds.errors import Problem
+
+MAX_FILE_BYTES = 1_000_000
+"""A scenario file is at most 1 MB. The paper's largest is 3 KB and a
+300-cylinder BARN world written out is about 30 KB; 1 MB keeps reading,
+parsing and checking under a few seconds (a 100 MB file took 90 s to parse
+before anything was checked)."""
+
+MAX_DEPTH = 16
+"""Deepest nesting of lists and mappings. The schema needs 4
+(``obstacles[k].vertices[j][i]``)."""
+
+MAX_NODES = 1_000_000
+"""Most values (after expanding aliases) in one file."""
+
+_CORE = "tag:yaml.org,2002:"
+
+
+class _Refusal(Exception):
+    def __init__(self, field, message):
+        super().__init__(message)
+        self.field, self.message = field, message
+
+
+def _special_kind(mode) -> str:
+    for test, name in ((stat.S_ISFIFO, "a FIFO (named pipe)"),
+                       (stat.S_ISCHR, "a character device"),
+                       (stat.S_ISBLK, "a block device"),
+                       (stat.S_ISSOCK, "a socket"),
+                       (stat.S_ISDIR, "a directory")):
+        if test(mode):
+            return name
+    return "not a regular file"
+
+
+def read_text(path: str):
+    """The file's text, or ``(None, [problem])``."""
+    try:
+        info = os.stat(path)
+    except FileNotFoundError:
+        return None, [Problem(path, "", "no such file")]
+    except OSError as e:
+        return None, [Problem(path, "", f"cannot be read: {e.strerror}")]
+    if stat.S_ISDIR(info.st_mode):
+        return None, [Problem(path, "", "is a directory, not a scenario "
+                              "file")]
+    if not stat.S_ISREG(info.st_mode):
+        return None, [Problem(path, "", f"is {_special_kind(info.st_mode)}, "
+                              "not a regular file; refused unread")]
+    try:
+        # O_NONBLOCK: should the path have become a FIFO since stat(), the
+        # open returns at once and fstat below refuses it.
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as e:
+        return None, [Problem(path, "", f"cannot be read: {e.strerror}")]
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            return None, [Problem(path, "", f"is "
+                                  f"{_special_kind(info.st_mode)}, not a "
+                                  "regular file; refused unread")]
+        if info.st_size > MAX_FILE_BYTES:
+            return None, [Problem(path, "", f"is {info.st_size:,} bytes, "
+                                  f"more than the {MAX_FILE_BYTES:,} a "
+                                  "scenario file may have")]
+        data = os.read(fd, MAX_FILE_BYTES + 1)
+    except OSError as e:
+        return None, [Problem(path, "", f"cannot be read: {e.strerror}")]
+    finally:
+        os.close(fd)
+    if len(data) > MAX_FILE_BYTES:  # It grew after fstat.
+        return None, [Problem(path, "", f"is more than the "
+                              f"{MAX_FILE_BYTES:,} bytes a scenario file "
+                              "may have")]
+    try:
+        return data.decode("utf-8"), []
+    except UnicodeDecodeError:
+        return None, [Problem(path, "", "not a YAML file (not UTF-8 text)")]
+
+
+def _where(mark) -> str:
+    return (f" at line {mark.line + 1}, column {mark.column + 1}"
+            if mark is not None else "")
+
+
+def _check_events(text: str, source: str):
+    """Nesting depth and size, from the (non-recursive) event stream."""
+    depth = count = 0
+    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+        count += 1
+        if isinstance(event, (yaml.SequenceStartEvent,
+                              yaml.MappingStartEvent)):
+            depth += 1
+            if depth > MAX_DEPTH:
+                return [Problem(source, "", f"nested deeper than "
+                                f"{MAX_DEPTH} lists or mappings"
+                                f"{_where(event.start_mark)}")]
+        elif isinstance(event, (yaml.SequenceEndEvent,
+                                yaml.MappingEndEvent)):
+            depth -= 1
+        if count > MAX_NODES:
+            return [Problem(source, "", f"more than {MAX_NODES:,} YAML "
+                            "values")]
+    return []
+
+
+class _Builder:
+    """Composed YAML nodes to plain data, with the field path at hand."""
+
+    def __init__(self, loader, source):
+        self.loader = loader
+        self.source = source
+        self.problems: list[Problem] = []
+        self.visited = 0
+
+    def build(self, node, field):
+        self.visited += 1
+        if self.visited > MAX_NODES:
+            raise _Refusal("", f"more than {MAX_NODES:,} values once "
+                           "aliases are expanded (an alias bomb?)")
+        tag = node.tag or ""
+        local = tag.startswith("!")
+        if local and not isinstance(node, yaml.MappingNode):
+            raise _Refusal(field, f"the tag {tag} may only mark a mapping "
+                           "(e.g. !Circle {center: [u, v], radius: r})")
+        if not local and isinstance(node, (yaml.MappingNode,
+                                           yaml.SequenceNode)) and (
+                tag not in (_CORE + "map", _CORE + "seq")):
+            raise _Refusal(field, f"unsupported YAML tag {tag}")
+        if isinstance(node, yaml.SequenceNode):
+            return [self.build(item, f"{field}[{k}]")
+                    for k, item in enumerate(node.value)]
+        if isinstance(node, yaml.MappingNode):
+            return self.mapping(node, field, tag if local else None)
+        try:
+            return self.loader.construct_object(node, deep=True)
+        except yaml.YAMLError as e:
+            raise _Refusal(field, f"cannot read the value{_where(node.start_mark)}"
+                           f": {getattr(e, 'problem', None) or e}") from None
+
+    def mapping(self, node, field, tag):
+        seen = {}
+        for key_node, _ in node.value:
+            if key_node.tag == _CORE + "merge":
+                continue
+            key = self.key(key_node, field)
+            if key in seen:
+                where = f"{field}.{key}" if field else key
+                self.problems.append(Problem(
+                    self.source, where, f"duplicate key (lines {seen[key]} "
+                    f"and {key_node.start_mark.line + 1}); YAML would keep "
+                    "only the last: remove one"))
+            else:
+                seen[key] = key_node.start_mark.line + 1
+        try:
+            self.loader.flatten_mapping(node)  # Merge keys (<<: *anchor).
+        except yaml.YAMLError as e:
+            raise _Refusal(field, f"bad merge key: "
+                           f"{getattr(e, 'problem', None) or e}") from None
+        result = {}
+        for key_node, value_node in node.value:
+            key = self.key(key_node, field)
+            where = f"{field}.{key}" if field else key
+            result[key] = self.build(value_node, where)
+        if tag is not None:
+            result["_tag"] = tag
+        return result
+
+    def key(self, key_node, field) -> str:
+        text = key_node.value if isinstance(key_node, yaml.ScalarNode) else (
+            None)
+        if (not isinstance(key_node, yaml.ScalarNode)
+                or key_node.tag != _CORE + "str"):
+            shown = text if text not in (None, "") else (
+                "(empty)" if text == "" else "a list or mapping")
+            raise _Refusal(field or "", f"the key {shown} is not text: "
+                           "keys are field names such as goal or starts"
+                           f"{_where(key_node.start_mark)}")
+        return text
+
+
+def parse(text: str, source: str):
+    """YAML text to untyped data, or ``(None, problems)``."""
+    try:
+        problems = _check_events(text, source)
+        if problems:
+            return None, problems
+        loader = yaml.SafeLoader(text)
+        try:
+            node = loader.get_single_node()
+            if node is None:
+                return None, []
+            builder = _Builder(loader, source)
+            data = builder.build(node, "")
+        finally:
+            loader.dispose()
+    except _Refusal as e:
+        return None, [Problem(source, e.field, e.message)]
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        what = getattr(e, "problem", None) or type(e).__name__
+        return None, [Problem(source, "", f"not valid YAML{_where(mark)}: "
+                              f"{what}")]
+    if builder.problems:
+        return None, builder.problems
+    if isinstance(data, dict):
+        # As Drake's yaml_load_file: top-level keys that begin with an
+        # underscore are private (anchors for templates), not fields.
+        data = {k: v for k, v in data.items() if not k.startswith("_")}
+    return data, []
+
+
+def read_yaml_file(path: str):
+    """``(text, data, problems)`` for the file at ``path``; ``data`` is None
+    when there are problems or the file holds no document."""
+    text, problems = read_text(path)
+    if text is None:
+        return None, None, problems
+    data, problems = parse(text, path)
+    return text, data, problems
