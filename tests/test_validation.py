@@ -2,10 +2,13 @@
 and what is wrong; the API raises ScenarioValidationError, the CLI exits 2
 without a traceback. docs/robustness.md lists these cases by their ids."""
 
+import math
 import subprocess
 import sys
 
 import pytest
+
+from drake_adaptive.worlds.geometry import Box, Circle, Polygon
 
 from drake_adaptive.cli import main
 from drake_adaptive.worlds.scenario import ScenarioError, load_scenario
@@ -248,5 +251,122 @@ def test_cli_bad_start_index_and_random_arguments(capsys, tmp_path):
 
 def test_paper_scenarios_are_valid():
     from drake_adaptive.cli import paper_scenario_paths
+    import drake_adaptive
+    assert paper_scenario_paths() == drake_adaptive.paper_scenario_paths()
     for path in paper_scenario_paths():
         load_scenario(path)
+
+
+def test_paper_scenarios_come_from_the_package_not_the_working_folder(
+        tmp_path, monkeypatch):
+    """As after a plain pip install: found inside the installed package,
+    whatever the working folder (here an empty one)."""
+    import pathlib
+    import drake_adaptive
+    monkeypatch.chdir(tmp_path)
+    paths = drake_adaptive.paper_scenario_paths()
+    package = pathlib.Path(drake_adaptive.__file__).parent
+    assert [pathlib.Path(p).name for p in paths] == [
+        "fig7_four_squares.yaml", "fig8_u_shapes.yaml",
+        "fig9_cluttered_maze.yaml", "fig10_mixed_shapes.yaml"]
+    assert all(pathlib.Path(p).is_file() and pathlib.Path(p).resolve()
+               .is_relative_to(package.resolve()) for p in paths)
+    scenarios = drake_adaptive.paper_scenarios()
+    assert [s.name for s in scenarios] == [
+        "fig7_four_squares", "fig8_u_shapes", "fig9_cluttered_maze",
+        "fig10_mixed_shapes"]
+    assert sum(len(s.starts) for s in scenarios) == 7
+
+
+def test_top_level_scenarios_are_the_packaged_files():
+    """scenarios/ in the source tree links to the package data (one copy)."""
+    import pathlib
+    import drake_adaptive
+    root = pathlib.Path(__file__).resolve().parent.parent / "scenarios"
+    for path in drake_adaptive.paper_scenario_paths():
+        path = pathlib.Path(path)
+        assert (root / path.name).resolve() == path.resolve()
+
+
+def test_drake_messages_are_still_bare():
+    """Why validation.check_raw exists: what pydrake's yaml_load_typed says
+    for each kind of mistake names no field path (see validation's
+    docstring). Should Drake improve, this fails: then let Drake report
+    that kind and drop the hand-written rule."""
+    from pydrake.common.yaml import yaml_load_typed
+    from drake_adaptive.worlds.scenario import Scenario
+
+    def drake_says(text):
+        try:
+            yaml_load_typed(schema=Scenario, data=GOOD + text)
+        except Exception as e:  # noqa: BLE001
+            return f"{type(e).__name__}: {e}"
+        return "accepted"
+
+    assert drake_says("planner: {dn: 0.004}\n") == (
+        "RuntimeError: The fields ['dn'] were unknown to the schema")
+    assert drake_says("robot: 3\n") == "AssertionError: 3"
+    assert drake_says("t_max: [1, 2, 3]\n").startswith(
+        "RuntimeError: Expected a <class 'float'> value for 't_max'")
+    assert drake_says("sonar: {period: true}\n").startswith(
+        "RuntimeError: Expected a <class 'float'> value for 'period'")
+    assert drake_says("planner: {d_n: '0.004'}\n") == "accepted"
+    assert drake_says("1: one\n").startswith("AttributeError")
+    bare = _with(goal="goal: here")
+    try:
+        yaml_load_typed(schema=Scenario, data=bare)
+    except ValueError as e:
+        assert "goal" not in str(e)
+    else:
+        raise AssertionError("Drake now accepts goal: here")
+
+
+PYTHON_CASES = {
+    # case id of CASES -> the same mistake made on a Scenario in Python.
+    "goal-wrong-type": lambda s: setattr(s, "goal", "here"),
+    "number-as-text": lambda s: setattr(s.planner, "d_n", "0.004"),
+    "boolean-as-number": lambda s: setattr(s, "t_max", True),
+    "list-as-number": lambda s: setattr(s, "t_max", [1, 2, 3]),
+    "params-not-mapping": lambda s: setattr(s, "robot", 3),
+    "start-two-numbers": lambda s: setattr(s, "starts", [[3.0, 1.0]]),
+    "goal-three-numbers": lambda s: setattr(s, "goal", [3.0, 5.0, 1.0]),
+    "polygon-crossing-edges": lambda s: s.obstacles.append(Polygon(
+        vertices=[[0, 5], [1, 6], [1, 5], [0, 6]])),
+    "circle-negative-radius": lambda s: s.obstacles.append(Circle(
+        center=[5, 5], radius=-0.2)),
+    "box-zero-size": lambda s: s.obstacles.append(Box(
+        center=[5, 5], size=[1, 0])),
+    "nan-goal": lambda s: setattr(s, "goal", [3.0, math.nan]),
+    "start-inside-obstacle": lambda s: setattr(s, "starts",
+                                               [[3.0, 3.0, 0.0]]),
+    "d_s-not-below-d_e": lambda s: setattr(s.planner, "d_s", 0.65),
+    "sonar-count": lambda s: setattr(s.sonar, "angles_deg", [-10, 10]),
+    "rays-per-beam-zero": lambda s: setattr(s.sonar, "rays_per_beam", 0),
+    "noise-probability": lambda s: setattr(s.noise, "miss_probability",
+                                           1.5),
+}
+
+
+@pytest.mark.parametrize("case_id", sorted(PYTHON_CASES))
+def test_python_scenario_gets_the_file_rules_and_messages(tmp_path,
+                                                          case_id):
+    """validate_scenario on a Scenario changed in Python reports what the
+    same mistake in a file reports, naming <python> instead of the file."""
+    from drake_adaptive.worlds.validation import validate_scenario
+    text = next(c[1] for c in CASES if c[0] == case_id)
+    with pytest.raises(ScenarioValidationError) as from_file:
+        load_scenario(_write(tmp_path, text))
+    scenario = load_scenario(_write(tmp_path, GOOD, "good.yaml"))
+    PYTHON_CASES[case_id](scenario)
+    with pytest.raises(ScenarioValidationError) as from_python:
+        validate_scenario(scenario)
+    assert [(p.field, p.message) for p in from_python.value.problems] == [
+        (p.field, p.message) for p in from_file.value.problems]
+    assert all(p.source == "<python>" for p in from_python.value.problems)
+
+
+def test_python_scenario_of_the_wrong_kind():
+    from drake_adaptive.worlds.validation import validate_scenario
+    with pytest.raises(ScenarioValidationError, match=(
+            "^<python>: expected a Scenario, got dict$")):
+        validate_scenario({"goal": [1, 2]})
