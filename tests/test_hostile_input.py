@@ -13,7 +13,7 @@ import pytest
 
 from drake_adaptive.cli import main
 from drake_adaptive.worlds import validation, yaml_file
-from drake_adaptive.worlds.geometry import Circle
+from drake_adaptive.worlds.geometry import Circle, Polygon
 from drake_adaptive.worlds.random_worlds import (
     RandomWorldError, WorldOptions, random_world)
 from drake_adaptive.worlds.scenario import load_scenario
@@ -136,7 +136,7 @@ def test_a_file_over_the_size_cap_is_refused_unread(tmp_path):
         f.truncate(100 * 1024 * 1024)
     began = time.perf_counter()
     with pytest.raises(ScenarioValidationError, match=(
-            r"huge.yaml: is 104,857,600 bytes, more than the 1,000,000 a "
+            r"huge.yaml: is 104,857,600 bytes, more than the 262,144 a "
             r"scenario file may have$")):
         load_scenario(path)
     assert time.perf_counter() - began < 1.0
@@ -145,7 +145,7 @@ def test_a_file_over_the_size_cap_is_refused_unread(tmp_path):
 def test_a_file_just_over_the_cap_is_refused(tmp_path):
     path = _write(tmp_path, GOOD + "#" * yaml_file.MAX_FILE_BYTES)
     with pytest.raises(ScenarioValidationError, match="more than the "
-                       "1,000,000"):
+                       "262,144"):
         load_scenario(path)
 
 
@@ -184,13 +184,22 @@ def test_a_fifo_swapped_in_after_stat_is_refused(tmp_path, monkeypatch):
 
 
 def test_bounds_allow_the_largest_worlds_in_use(tmp_path):
-    """Just inside the bounds loads: a 200 m world, 5,000 obstacles."""
+    """Just inside the bounds is accepted: a 200 m world from a file, and
+    5,000 obstacles, 1,000 starts and a 1,000-vertex polygon in Python."""
     text = GOOD + "  - !Circle {center: [199.0, 3.0], radius: 0.5}\n"
     assert load_scenario(_write(tmp_path, text)).obstacles[1].radius == 0.5
-    many = GOOD + "".join(f"  - !Circle {{center: [{6 + k % 70 * 0.5}, "
-                          f"{k // 70 * 0.5}], radius: 0.1}}\n"
-                          for k in range(4999))
-    assert len(load_scenario(_write(tmp_path, many)).obstacles) == 5000
+    scenario = load_scenario(_write(tmp_path, GOOD, "good.yaml"))
+    scenario.obstacles += [Circle(center=[6 + k % 70 * 0.5, k // 70 * 0.5],
+                                  radius=0.1) for k in range(4998)]
+    scenario.obstacles.append(Polygon(vertices=[
+        [-20 + math.cos(a / 1000 * 2 * math.pi),
+         20 + math.sin(a / 1000 * 2 * math.pi)] for a in range(1000)]))
+    scenario.starts *= 1000
+    validate_scenario(scenario)
+    scenario.starts.append(scenario.starts[0])
+    with pytest.raises(ScenarioValidationError, match="^<python>: starts: "
+                       "1,001 starts, more than the 1,000 allowed$"):
+        validate_scenario(scenario)
 
 
 def test_heading_beyond_two_pi_is_a_warning_once(tmp_path, caplog):
@@ -243,15 +252,26 @@ def test_cli_max_obstacles_beyond_the_bound(capsys):
                    "0...1000, got 10000\n")
 
 
-def test_events_pass_keeps_the_composer_from_recursing():
-    """The depth cap is checked before PyYAML composes (recursively)."""
-    data, problems = yaml_file.parse("a: " + "[" * 5000 + "]" * 5000, "x")
-    assert data is None and "nested deeper" in str(problems[0])
-    assert validation.MAX_COORDINATE == 1e4  # The bound the docs state.
+@pytest.mark.parametrize("loader", ["libyaml", "pure-python"])
+def test_events_pass_keeps_the_composer_from_recursing(monkeypatch,
+                                                       loader):
+    """The depth cap is checked before PyYAML composes (recursively), with
+    libyaml's loader or without it (libyaml alone stops at 1,000 levels)."""
+    import yaml
+    if loader == "pure-python":
+        monkeypatch.setattr(yaml_file, "_LOADER", yaml.SafeLoader)
+    for depth in (17, 500, 5000):
+        data, problems = yaml_file.parse(
+            "a: " + "[" * depth + "]" * depth, "x")
+        assert data is None and len(problems) == 1
+        assert ("nested deeper than 16" in str(problems[0])
+                or "exceeded maximum nesting depth" in str(problems[0]))
+    data, problems = yaml_file.parse("a: " + "[" * 15 + "]" * 15, "x")
+    assert problems == [] and data == {"a": [[[[[[[[[[[[[[[]]]]]]]]]]]]]]]}
 
 
-def test_in_memory_huge_numbers_are_problems_not_overflows():
-    scenario = load_scenario_from_text(GOOD)
+def test_in_memory_huge_numbers_are_problems_not_overflows(tmp_path):
+    scenario = load_scenario(_write(tmp_path, GOOD))
     scenario.sonar.rays_per_beam = 10 ** 400
     scenario.obstacles.append(Circle(center=[5.0, 5.0], radius=10 ** 400))
     with pytest.raises(ScenarioValidationError) as info:
@@ -263,10 +283,17 @@ def test_in_memory_huge_numbers_are_problems_not_overflows():
         "large (at most ±2^63)"]
 
 
-def load_scenario_from_text(text, tmp=[]):
-    import tempfile
-    folder = tempfile.mkdtemp()
-    path = os.path.join(folder, "s.yaml")
-    with open(path, "w") as f:
-        f.write(text)
-    return load_scenario(path)
+def test_bounded_random_worlds_are_the_worlds_of_before():
+    """Bounding the draws changed no world: the digest of seeds 0-199 (and
+    20 crowded ones) is the one computed with the unbounded loop of commit
+    896a2c1, so the docs' 1,000-world tables still hold."""
+    import hashlib
+    from pydrake.common.yaml import yaml_dump_typed
+    digest = hashlib.sha256()
+    for seed in range(200):
+        digest.update(yaml_dump_typed(random_world(seed)).encode())
+    for seed in range(20):
+        digest.update(yaml_dump_typed(random_world(seed, WorldOptions(
+            max_obstacles=30, size=8.0))).encode())
+    assert digest.hexdigest() == (
+        "1a945a3265dbd3ec50338b87c044585d9b16cb7efd067839cb9e6e120d333e4d")

@@ -50,6 +50,7 @@ schemas are passed in (``type(scenario)``).
 
 import dataclasses
 import difflib
+import functools
 import logging
 import math
 import typing
@@ -122,6 +123,14 @@ def _is_number(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
+@functools.lru_cache(maxsize=None)
+def _schema(schema):
+    """Field names and type hints of dataclass ``schema`` (computed once:
+    ``get_type_hints`` is slow, and a world may have 5,000 obstacles)."""
+    return ({f.name for f in dataclasses.fields(schema)},
+            typing.get_type_hints(schema))
+
+
 class _RawChecker:
     def __init__(self, source: str):
         self.source = source
@@ -135,8 +144,7 @@ class _RawChecker:
         if not isinstance(value, dict):
             self.add(field, f"expected a mapping, got {describe(value)}")
             return
-        fields = {f.name: f for f in dataclasses.fields(schema)}
-        hints = typing.get_type_hints(schema)
+        fields, hints = _schema(schema)
         for key, item in value.items():
             if key == "_tag":
                 continue
@@ -209,10 +217,35 @@ class _RawChecker:
         self.mapping(item, OBSTACLE_TYPES[tag], field)
 
 
+def _check_counts(raw, checker: _RawChecker):
+    """List lengths that bound the time of every later check (and of
+    Drake's parse of a file): obstacles, starts, vertices per polygon."""
+    def count(field, values, most, what):
+        if isinstance(values, (list, tuple)) and len(values) > most:
+            checker.add(field, f"{len(values):,} {what}, more than the "
+                        f"{most:,} allowed")
+            return False
+        return True
+
+    count("starts", raw.get("starts"), MAX_STARTS, "starts")
+    obstacles = raw.get("obstacles")
+    if count("obstacles", obstacles, MAX_OBSTACLES, "obstacles") and (
+            isinstance(obstacles, (list, tuple))):
+        for k, obstacle in enumerate(obstacles):
+            if isinstance(obstacle, dict):
+                count(f"obstacles[{k}].vertices", obstacle.get("vertices"),
+                      MAX_POLYGON_VERTICES, "vertices")
+
+
 def check_raw(raw, schema, source: str) -> list[Problem]:
-    """Problems of keys and types in untyped data ``raw`` (dicts, lists,
-    scalars, ``_tag`` on obstacles) read as dataclass ``schema``."""
+    """Problems of keys, types and list counts in untyped data ``raw``
+    (dicts, lists, scalars, ``_tag`` on obstacles) read as dataclass
+    ``schema``."""
     checker = _RawChecker(source)
+    if isinstance(raw, dict):
+        _check_counts(raw, checker)
+    if checker.problems:  # Too long to walk.
+        return checker.problems
     checker.mapping(raw, schema, "")
     return checker.problems
 
@@ -344,21 +377,10 @@ class _ValueChecker:
             return False
         return True
 
-    def count(self, field, values, most, what) -> bool:
-        """Checks that list ``values`` has at most ``most`` items."""
-        if isinstance(values, (list, tuple)) and len(values) > most:
-            self.add(field, f"{len(values):,} {what}, more than the "
-                     f"{most:,} allowed")
-            return False
-        return True
-
 
 def _check_obstacles(scenario, c: _ValueChecker) -> list:
     """Checks each obstacle; returns the ones fit for distance queries."""
     good = []
-    if not c.count("obstacles", scenario.obstacles, MAX_OBSTACLES,
-                   "obstacles"):
-        return good
     for k, obstacle in enumerate(scenario.obstacles):
         where = f"obstacles[{k}]"
         if isinstance(obstacle, Circle):
@@ -378,9 +400,6 @@ def _check_obstacles(scenario, c: _ValueChecker) -> list:
             ok = isinstance(obstacle.vertices, (list, tuple))
             if not ok:
                 c.add(f"{where}.vertices", "expected a list of [u, v]")
-            else:
-                ok = c.count(f"{where}.vertices", obstacle.vertices,
-                             MAX_POLYGON_VERTICES, "vertices")
             for j, vertex in enumerate(obstacle.vertices if ok else []):
                 ok &= c.numbers(f"{where}.vertices[{j}]", vertex, 2,
                                 "[u, v]", MAX_COORDINATE)
@@ -519,7 +538,7 @@ def check_scenario(scenario, source: str = "<python>") -> list[Problem]:
     starts_ok = []
     if not scenario.starts:
         c.add("starts", "at least one start [u, v, theta] is needed")
-    elif c.count("starts", scenario.starts, MAX_STARTS, "starts"):
+    else:
         for k, start in enumerate(scenario.starts):
             if c.numbers(f"starts[{k}]", start, 3, "[u, v, theta]") and (
                     c.numbers(f"starts[{k}]", start[:2],

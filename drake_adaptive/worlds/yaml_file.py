@@ -8,7 +8,7 @@ limit below is a refusal with its own message, never a traceback or a hang:
 - only a regular file is read: a FIFO, a device or a socket is refused from
   ``fstat`` on a descriptor opened with ``O_NONBLOCK`` (so opening a FIFO
   with no writer does not block, and nothing is read from it);
-- at most :data:`MAX_FILE_BYTES` are read;
+- at most :data:`MAX_FILE_BYTES` (256 KiB) are read;
 - nesting is checked on PyYAML's event stream (which is iterative) before
   any recursive composing or constructing, so 500 nested lists are a
   message, not a ``RecursionError``;
@@ -26,11 +26,14 @@ import yaml
 
 from drake_adaptive.worlds.errors import Problem
 
-MAX_FILE_BYTES = 1_000_000
-"""A scenario file is at most 1 MB. The paper's largest is 3 KB and a
-300-cylinder BARN world written out is about 30 KB; 1 MB keeps reading,
-parsing and checking under a few seconds (a 100 MB file took 90 s to parse
-before anything was checked)."""
+MAX_FILE_BYTES = 256 * 1024
+"""A scenario file is at most 256 KiB. The paper's largest is 3 KB, a
+300-cylinder BARN world written out about 15 KB, a 1,000-obstacle random
+world about 150 KB. The bound is set by the slowest step, Drake's
+pure-Python YAML parse in ``yaml_load_typed``: the worst file the checks
+let through (polygons of 1,000 vertices) took 97 s to load at 1 MB on this
+shared machine, and about a quarter of that at 256 KiB (a 100 MB file took
+90 s just to parse, unchecked, before this cap)."""
 
 MAX_DEPTH = 16
 """Deepest nesting of lists and mappings. The schema needs 4
@@ -40,6 +43,10 @@ MAX_NODES = 1_000_000
 """Most values (after expanding aliases) in one file."""
 
 _CORE = "tag:yaml.org,2002:"
+
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+"""libyaml's safe loader where PyYAML has it (it parses about ten times
+faster than the pure-Python one); the same nodes and values either way."""
 
 
 class _Refusal(Exception):
@@ -112,7 +119,7 @@ def _where(mark) -> str:
 def _check_events(text: str, source: str):
     """Nesting depth and size, from the (non-recursive) event stream."""
     depth = count = 0
-    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+    for event in yaml.parse(text, Loader=_LOADER):
         count += 1
         if isinstance(event, (yaml.SequenceStartEvent,
                               yaml.MappingStartEvent)):
@@ -211,7 +218,7 @@ def parse(text: str, source: str):
         problems = _check_events(text, source)
         if problems:
             return None, problems
-        loader = yaml.SafeLoader(text)
+        loader = _LOADER(text)
         try:
             node = loader.get_single_node()
             if node is None:
