@@ -1,20 +1,17 @@
 """Re-measures the sensitivity table of docs/design.md: each variant of the
 defaults on the seven paper runs (outcomes, mode switches, time).
 
-Run from the repository root: .venv/bin/python docs/sensitivity.py
+Run from any folder: .venv/bin/python docs/sensitivity.py
 """
-import sys
-from drake_adaptive import load_scenario, simulate
+from drake_adaptive import paper_scenarios, simulate
 import numpy as np
-PAPER = ["fig7_four_squares", "fig8_u_shapes", "fig9_cluttered_maze", "fig10_mixed_shapes"]
 def switches(modes): return int(np.sum(modes[1:] != modes[:-1]))
 variants = {"default": {}, "one ray": dict(sonar__beam_width_deg=0.0, sonar__rays_per_beam=1),
             "d_e=0.35": dict(sonar__max_range=0.35), "d_e=1.0": dict(sonar__max_range=1.0),
             "d_s=0.15": dict(planner__d_s=0.15), "leave_margin=0": dict(planner__leave_margin=0.0)}
 for label, kw in variants.items():
     out = []
-    for name in PAPER:
-        sc = load_scenario(f"scenarios/{name}.yaml")
+    for sc in paper_scenarios():
         for k, v in kw.items():
             o, f = k.split("__"); setattr(getattr(sc, o), f, v)
         for i in range(len(sc.starts)):
