@@ -56,17 +56,13 @@ CASES = [
      "obstacles[1].radius", "duplicate key"),
     ("start-at-minus-1e308", GOOD.replace("[3.0, 1.0, 1.57]",
                                           "[-1.0e+308, 1.0, 1.57]"),
-     "starts[0][0]", "-1e+308 is beyond ±10000 m"),
+     "starts[0][0]", "-1e+308 is beyond ±1e+07 m"),
     ("goal-at-1e308", GOOD.replace("[3.0, 5.0]", "[1.0e+308, 5.0]"),
-     "goal[0]", "1e+308 is beyond ±10000 m"),
+     "goal[0]", "1e+308 is beyond ±1e+07 m"),
     ("vertex-far-away", GOOD + "  - !Polygon {vertices: [[0, 0], [1, 0], "
-     "[0, 2.0e+4]]}\n", "obstacles[1].vertices[2][1]", "beyond ±10000 m"),
-    ("obstacles-1-km-apart", GOOD + "  - !Circle {center: [1000, 1000], "
-     "radius: 0.2}\n", "obstacles[1]",
-     "the world spans 997.7 m in u (from obstacles[0] "
-     "to obstacles[1]), more than the 200 m allowed"),
+     "[0, 2.0e+7]]}\n", "obstacles[1].vertices[2][1]", "beyond ±1e+07 m"),
     ("huge-circle", GOOD + "  - !Circle {center: [9, 9], radius: 1.0e+300}\n",
-     "obstacles[1]", "the world spans"),
+     "obstacles[1].radius", "must be <= 1e+07, got 1e+300"),
     ("too-many-obstacles", GOOD + "  - !Circle {center: [5, 5], radius: "
      "0.1}\n" * 5000, "obstacles", "5,001 obstacles, more than the 5,000 "
      "allowed"),
@@ -108,10 +104,14 @@ def test_hostile_file_is_one_problem_line(tmp_path, case_id, text, field,
                for p in problems)
 
 
-@pytest.mark.parametrize("case_id, text, field, words", CASES[:4] + CASES[
-    5:6] + CASES[9:10] + CASES[12:14] + CASES[16:17],
-                         ids=lambda c: c if isinstance(c, str) and (
-                             "\n" not in c and " " not in c) else "-")
+CLI_CASES = [c for c in CASES if c[0] in {
+    "nested-500-lists", "integer-key", "null-key", "huge-rays-per-beam",
+    "huge-seed", "duplicate-top-key", "start-at-minus-1e308",
+    "goal-at-1e308", "huge-circle", "too-many-obstacles"}]
+
+
+@pytest.mark.parametrize("case_id, text, field, words", CLI_CASES,
+                         ids=[c[0] for c in CLI_CASES])
 def test_hostile_file_through_the_cli_exits_2(tmp_path, capsys, case_id,
                                               text, field, words):
     path = _write(tmp_path, text)
@@ -184,9 +184,10 @@ def test_a_fifo_swapped_in_after_stat_is_refused(tmp_path, monkeypatch):
 
 
 def test_bounds_allow_the_largest_worlds_in_use(tmp_path):
-    """Just inside the bounds is accepted: a 200 m world from a file, and
-    5,000 obstacles, 1,000 starts and a 1,000-vertex polygon in Python."""
-    text = GOOD + "  - !Circle {center: [199.0, 3.0], radius: 0.5}\n"
+    """Just inside the bounds is accepted: obstacles 1e6 m apart from a
+    file (the broad phase's memory does not grow with extent), and 5,000
+    obstacles, 1,000 starts and a 1,000-vertex polygon in Python."""
+    text = GOOD + "  - !Circle {center: [-1.0e+6, 1.0e+6], radius: 0.5}\n"
     assert load_scenario(_write(tmp_path, text)).obstacles[1].radius == 0.5
     scenario = load_scenario(_write(tmp_path, GOOD, "good.yaml"))
     scenario.obstacles += [Circle(center=[6 + k % 70 * 0.5, k // 70 * 0.5],
@@ -235,7 +236,7 @@ def test_random_world_gives_up_when_nothing_fits():
      "WorldOptions.max_obstacles: must be in 0...1000, got 5000"),
     (WorldOptions(min_obstacles=9, max_obstacles=3),
      "WorldOptions.min_obstacles: 9 is more than max_obstacles = 3"),
-    (WorldOptions(size=1e6), "WorldOptions.size: must be in [2, 200] m"),
+    (WorldOptions(size=1e8), "WorldOptions.size: must be in [2, 1e+07] m"),
     (WorldOptions(size=math.nan), "WorldOptions.size: must be a finite"),
     (WorldOptions(min_separation=99.0), "WorldOptions.min_separation"),
 ])
@@ -284,16 +285,22 @@ def test_in_memory_huge_numbers_are_problems_not_overflows(tmp_path):
 
 
 def test_bounded_random_worlds_are_the_worlds_of_before():
-    """Bounding the draws changed no world: the digest of seeds 0-199 (and
-    20 crowded ones) is the one computed with the unbounded loop of commit
+    """Bounding the draws changed no world: the digest of the worlds
+    (goal, starts, obstacles, t_max, workspace) of seeds 0-199 and of 20
+    crowded ones is the one computed with the unbounded loop of commit
     896a2c1, so the docs' 1,000-world tables still hold."""
     import hashlib
-    from pydrake.common.yaml import yaml_dump_typed
     digest = hashlib.sha256()
+
+    def world(s):
+        return repr((s.goal, s.starts, [(type(o).__name__, vars(o))
+                                        for o in s.obstacles], s.t_max,
+                     s.workspace)).encode()
+
     for seed in range(200):
-        digest.update(yaml_dump_typed(random_world(seed)).encode())
+        digest.update(world(random_world(seed)))
     for seed in range(20):
-        digest.update(yaml_dump_typed(random_world(seed, WorldOptions(
-            max_obstacles=30, size=8.0))).encode())
+        digest.update(world(random_world(seed, WorldOptions(
+            max_obstacles=30, size=8.0))))
     assert digest.hexdigest() == (
-        "1a945a3265dbd3ec50338b87c044585d9b16cb7efd067839cb9e6e120d333e4d")
+        "c6a2536cba5c52f8f52acffeb278cb1c28f8883c727feddb67618b040558c64f")

@@ -17,7 +17,7 @@ from pydrake.common.yaml import yaml_dump_typed
 from drake_adaptive.worlds.geometry import Box, Circle, ObstacleField, Polygon
 from drake_adaptive.systems.noise import NoiseParams
 from drake_adaptive.worlds.scenario import Scenario
-from drake_adaptive.worlds.validation import MAX_EXTENT, validate_scenario
+from drake_adaptive.worlds.validation import MAX_COORDINATE, validate_scenario
 
 
 @dataclasses.dataclass
@@ -56,8 +56,8 @@ class WorldOptions:
                     f"{value}")
         if found:
             return found
-        if not 2.0 <= self.size <= MAX_EXTENT:
-            bad("size", f"must be in [2, {MAX_EXTENT:g}] m, got "
+        if not 2.0 <= self.size <= MAX_COORDINATE:
+            bad("size", f"must be in [2, {MAX_COORDINATE:g}] m, got "
                 f"{self.size:g}")
         if self.min_obstacles > self.max_obstacles:
             bad("min_obstacles", f"{self.min_obstacles} is more than "

@@ -40,7 +40,7 @@ name (:func:`~drake_adaptive.worlds.scenario.load_scenario`).
 
 Bounds, chosen so that checking and simulating any accepted scenario stay
 within seconds and a few hundred MB (see :data:`MAX_COORDINATE`,
-:data:`MAX_EXTENT`, :data:`MAX_OBSTACLES`, ...). The YAML reader's own
+:data:`MAX_OBSTACLES`, ...). The YAML reader's own
 limits (file size, nesting, special files, duplicate keys) are in
 :mod:`~drake_adaptive.worlds.yaml_file`.
 
@@ -59,24 +59,20 @@ from drake_adaptive.worlds.errors import (  # noqa: F401 -- re-exported
     Problem, ScenarioError, ScenarioValidationError)
 from drake_adaptive.worlds.geometry import (  # noqa: F401 -- re-exported
     OBSTACLE_TAGS_TEXT, OBSTACLE_TYPES, Box, Circle, ObstacleField, Polygon,
-    box_vertices, polygon_problem)
-from drake_adaptive.systems.noise import NoiseParams
-from drake_adaptive.params import (
-    ControllerParams, PlannerParams, RobotParams, SonarParams)
+    polygon_problem)
+from drake_adaptive.params import POSITIVE, Range, parameter_problems
 
 _log = logging.getLogger("drake_adaptive.worlds")
 
-MAX_COORDINATE = 1e4
-"""|u|, |v| <= 10 km for every start, goal, centre and vertex: far beyond
-any world here (paper 6 m, BARN about 15 m), and near enough zero that
-float64 keeps 1e-12 m steps (an overflow at 1e308 gave ``OverflowError``;
-1e308 as a goal, a false ``stuck``)."""
-
-MAX_EXTENT = 200.0
-"""A world (goal, starts and obstacles together) spans at most 200 m in u
-and in v. The sonar's broad-phase grid (0.25 m cells) grows with the
-square of the extent: 200 m costs about 50 MB and 2 s on top of a run,
-1 km took 3.7 GB and 55 s, 1,000 km asked for 116 TiB."""
+MAX_COORDINATE = 1e7
+"""|u|, |v| <= 10,000 km for every start, goal, centre, vertex and
+workspace corner, and sizes and radii at most as large. Chosen for
+arithmetic, not memory: since the R-tree broad phase, memory does not grow
+with a world's extent (``tests/test_broadphase.py`` runs obstacles 1e6 m
+apart in a few MB), so no extent bound is needed. Within 1e7 m float64
+keeps steps of 2e-9 m, far below the planner's millimetre tolerances;
+beyond, -1e308 as a start gave ``OverflowError`` and 1e308 as a goal a
+false ``stuck``."""
 
 MAX_OBSTACLES = 5000
 """Obstacles per scenario (a BARN world has about 300)."""
@@ -268,63 +264,11 @@ def as_raw(value):
 
 # --- Pass 2: the values of a typed Scenario ------------------------------
 
-@dataclasses.dataclass(frozen=True)
-class Range:
-    """Allowed values of one parameter: ``low < x`` (or ``<=`` with
-    ``closed_low``) and likewise for ``high``; None is unbounded."""
-
-    low: float = None
-    high: float = None
-    closed_low: bool = False
-    closed_high: bool = True
-
-    def violation(self, x) -> typing.Optional[str]:
-        if self.low is not None and (x < self.low or (
-                x == self.low and not self.closed_low)):
-            return f"must be {'>=' if self.closed_low else '>'} {self.low:g}"
-        if self.high is not None and (x > self.high or (
-                x == self.high and not self.closed_high)):
-            return f"must be {'<=' if self.closed_high else '<'} " + (
-                f"{self.high:g}")
-        return None
-
-
-_POSITIVE = Range(low=0.0)
-_NON_NEGATIVE = Range(low=0.0, closed_low=True)
-
-PARAMETER_RANGES = {
-    "robot": (RobotParams, {
-        "wheel_radius": _POSITIVE, "half_axle": _POSITIVE,
-        "v_max": _POSITIVE, "body_radius": _POSITIVE}),
-    "sonar": (SonarParams, {
-        "max_range": _POSITIVE, "mount_radius": _NON_NEGATIVE,
-        "beam_width_deg": Range(low=0.0, high=180.0, closed_low=True,
-                                closed_high=False),
-        "rays_per_beam": Range(low=1, closed_low=True, high=64),
-        "period": _POSITIVE}),
-    "planner": (PlannerParams, {
-        "d_n": _POSITIVE, "l": _POSITIVE, "dt": _POSITIVE, "v_c": _POSITIVE,
-        "d_s": _POSITIVE, "goal_tolerance": _POSITIVE,
-        "situation_tolerance": _NON_NEGATIVE,
-        "leave_margin": _NON_NEGATIVE,
-        "max_turn_deg": Range(low=0.0, high=180.0, closed_high=False)}),
-    "controller": (ControllerParams, {
-        "period": _POSITIVE, "kp_distance": _POSITIVE,
-        "ki_distance": _NON_NEGATIVE, "kp_heading": _POSITIVE,
-        "ki_heading": _NON_NEGATIVE}),
-    "noise": (NoiseParams, {
-        "range_sigma": _NON_NEGATIVE,
-        "miss_probability": Range(low=0.0, high=1.0, closed_low=True),
-        "drift_distance": _NON_NEGATIVE, "drift_heading": _NON_NEGATIVE,
-        "seed": Range(low=0, closed_low=True, high=2**32 - 1)}),
-}
-"""Per parameter group: the dataclass and the range of each field. Limits
-that involve two fields (d_s < d_e, v_c <= v_max, ...) are in
-:func:`_cross_checks`."""
-
-SONAR_COUNT = 8
-"""The planner's rules (eq. 7, the turn areas of Fig. 4b) are written for
-the paper's eight sonars."""
+# The parameter-range rules live with the parameters (params.py), so that a
+# system constructor and a scenario file apply the same rule and message.
+_POSITIVE = POSITIVE
+_SIZE = Range(low=0.0, high=MAX_COORDINATE)
+"""A radius or a box side: positive, and no larger than a coordinate."""
 
 
 def _finite(x) -> bool:
@@ -386,7 +330,7 @@ def _check_obstacles(scenario, c: _ValueChecker) -> list:
         if isinstance(obstacle, Circle):
             ok = c.numbers(f"{where}.center", obstacle.center, 2, "[u, v]",
                            MAX_COORDINATE)
-            ok &= c.number(f"{where}.radius", obstacle.radius, _POSITIVE)
+            ok &= c.number(f"{where}.radius", obstacle.radius, _SIZE)
         elif isinstance(obstacle, Box):
             ok = c.numbers(f"{where}.center", obstacle.center, 2, "[u, v]",
                            MAX_COORDINATE)
@@ -394,7 +338,7 @@ def _check_obstacles(scenario, c: _ValueChecker) -> list:
                             "[length, width]")
             if ok:
                 for j, x in enumerate(obstacle.size):
-                    ok &= c.number(f"{where}.size[{j}]", x, _POSITIVE)
+                    ok &= c.number(f"{where}.size[{j}]", x, _SIZE)
             ok &= c.number(f"{where}.angle", obstacle.angle)
         elif isinstance(obstacle, Polygon):
             ok = isinstance(obstacle.vertices, (list, tuple))
@@ -417,86 +361,14 @@ def _check_obstacles(scenario, c: _ValueChecker) -> list:
     return good
 
 
-def _extreme_points(where, obstacle):
-    """Points whose bounding box is the obstacle's."""
-    if isinstance(obstacle, Circle):
-        (u, v), r = obstacle.center, obstacle.radius
-        return [(where, u - r, v - r), (where, u + r, v + r)]
-    vertices = (box_vertices(obstacle) if isinstance(obstacle, Box)
-                else obstacle.vertices)
-    return [(where, u, v) for u, v in vertices]
-
-
-def _check_extent(points, c: _ValueChecker):
-    """The world's bounding box must be at most MAX_EXTENT wide and tall;
-    the field named is the extreme farther from the first point (the
-    goal)."""
-    if len(points) < 2:
-        return
-    _, u0, v0 = points[0]
-    for axis, name in ((1, "u"), (2, "v")):
-        low = min(points, key=lambda p: p[axis])
-        high = max(points, key=lambda p: p[axis])
-        span = high[axis] - low[axis]
-        if span > MAX_EXTENT:
-            ref = (u0, v0)[axis - 1]
-            far = high if abs(high[axis] - ref) >= abs(low[axis] - ref) \
-                else low
-            c.add(far[0], f"the world spans {span:.4g} m in {name} (from "
-                  f"{low[0]} to {high[0]}), more than the {MAX_EXTENT:g} m "
-                  "allowed")
-            return
-
-
-def _check_parameters(scenario, c: _ValueChecker) -> bool:
-    ok = True
-    for group, (schema, ranges) in PARAMETER_RANGES.items():
-        params = getattr(scenario, group, None)
-        if params is None:
-            continue
-        for f in dataclasses.fields(schema):
-            value = getattr(params, f.name)
-            where = f"{group}.{f.name}"
-            if isinstance(value, list):
-                ok &= c.numbers(where, value)
-            elif isinstance(value, (int, float)) and not isinstance(
-                    value, bool):
-                ok &= c.number(where, value, ranges.get(f.name))
-    angles = scenario.sonar.angles_deg
-    if isinstance(angles, list) and len(angles) != SONAR_COUNT:
-        c.add("sonar.angles_deg", f"expected the {SONAR_COUNT} sonar angles "
-              f"the planner's rules are written for, got {len(angles)}")
-    elif isinstance(angles, list):
-        for k, a in enumerate(angles):
-            if _finite(a) and not -180.0 <= a <= 180.0:
-                c.add(f"sonar.angles_deg[{k}]", f"must be in [-180, 180], "
-                      f"got {a:g}")
-    return ok
-
-
-def _cross_checks(scenario, c: _ValueChecker):
-    """Limits between parameters, each checked when its values are finite
-    and positive (else the range checks have reported them)."""
-    p, s, r = scenario.planner, scenario.sonar, scenario.robot
-
-    def fine(*values):
-        return all(_finite(x) and x > 0.0 for x in values)
-
-    if fine(p.d_s, s.max_range) and p.d_s >= s.max_range:
-        c.add("planner.d_s", f"the safety distance d_s = {p.d_s:g} must be "
-              f"below the sonar range sonar.max_range (d_e) = "
-              f"{s.max_range:g}")
-    if fine(p.v_c, r.v_max) and p.v_c > r.v_max:
-        c.add("planner.v_c", f"the self-rotation speed v_c = {p.v_c:g} "
-              f"exceeds the wheel limit robot.v_max = {r.v_max:g}")
-    if fine(p.d_n, p.dt, r.v_max) and p.d_n / p.dt > r.v_max:
-        c.add("planner.d_n", f"a motion step d_n = {p.d_n:g} per Δt = "
-              f"{p.dt:g} s is {p.d_n / p.dt:g} m/s, faster than the wheel "
-              f"limit robot.v_max = {r.v_max:g}")
-    if fine(r.body_radius, r.half_axle) and r.body_radius < r.half_axle:
-        c.add("robot.body_radius", f"the body disk (radius "
-              f"{r.body_radius:g}) must contain both wheels (half_axle = "
-              f"{r.half_axle:g})")
+def _check_parameters(scenario, c: _ValueChecker) -> None:
+    """The parameter groups' ranges, the sonar angles, the limits between
+    parameters and the one loop rate: :func:`params.parameter_problems`."""
+    for field, message in parameter_problems(
+            robot=scenario.robot, sonar=scenario.sonar,
+            planner=scenario.planner, controller=scenario.controller,
+            noise=getattr(scenario, "noise", None)):
+        c.add(field, message)
 
 
 def _check_free(scenario, obstacles, c: _ValueChecker, goal_ok, starts_ok):
@@ -552,16 +424,8 @@ def check_scenario(scenario, source: str = "<python>") -> list[Problem]:
                 c.add("workspace", "expected u_min < u_max and v_min < "
                       "v_max")
     obstacles = _check_obstacles(scenario, c)
-    if not c.problems:
-        points = [("goal", *scenario.goal)] + [
-            (f"starts[{k}]", *scenario.starts[k][:2]) for k in starts_ok]
-        for where, obstacle in obstacles:
-            points += _extreme_points(where, obstacle)
-        _check_extent(points, c)
     _check_parameters(scenario, c)
-    _cross_checks(scenario, c)
-    if _finite(scenario.robot.body_radius) and not any(
-            "the world spans" in p.message for p in c.problems):
+    if _finite(scenario.robot.body_radius):
         _check_free(scenario, obstacles, c, goal_ok, starts_ok)
     return c.problems
 
