@@ -20,6 +20,9 @@ from drake_adaptive.runs.linearize import (
     ClosedLoopLinearization, linearize_tracking_loop)
 from drake_adaptive.runs.robots import AdaptiveRobot, add_adaptive_robot
 from drake_adaptive.worlds.scenario import Scenario, ScenarioError, load_scenario
+from drake_adaptive.worlds.paper_scenarios import (
+    paper_scenario_paths, paper_scenarios)
+from drake_adaptive.worlds.validation import validate_scenario
 from drake_adaptive.runs.simulate import SimulationResult, StuckRule, simulate
 from drake_adaptive.systems.scenegraph_sonar import SceneGraphSonarRing
 from drake_adaptive.systems.sonar import SonarRing
@@ -35,6 +38,6 @@ __all__ = [
     "SceneGraphSonarRing", "SimulationResult", "SonarParams", "SonarRing",
     "StuckRule", "add_adaptive_robot", "add_obstacles", "add_scenario_world",
     "add_sdf_world", "build_diagram", "linearize_tracking_loop",
-    "load_scenario", "simulate",
-    "write_sdf",
+    "load_scenario", "paper_scenario_paths", "paper_scenarios", "simulate",
+    "validate_scenario", "write_sdf",
 ]
