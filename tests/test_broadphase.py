@@ -40,6 +40,46 @@ def _random_world(rng, count, extent, offset=(0.0, 0.0)):
 
 # -- brute-force references (the dense code this broad phase replaced) ----
 
+def _numpy_cast(field, origins: np.ndarray, directions: np.ndarray,
+              max_range: float, candidates=None) -> np.ndarray:
+    """Distance along each ray to the first obstacle boundary, capped at
+    ``max_range``. ``origins`` and ``directions`` (unit) are (K, 2). A ray
+    that starts inside a disk reads 0. ``candidates`` (from
+    :meth:`candidates_near`) limits the search to nearby obstacles."""
+    ranges = np.full(len(origins), float(max_range))
+    if candidates is None:
+        a, d, c, r = field._a, field._d, field._c, field._r
+    else:
+        edges, disks = ((candidates.edges, candidates.disks)
+                        if isinstance(candidates, NearbyObstacles)
+                        else candidates)
+        a, d = field._a[edges], field._d[edges]
+        c, r = field._c[disks], field._r[disks]
+    if len(a):
+        wx = a[None, :, 0] - origins[:, 0:1]
+        wy = a[None, :, 1] - origins[:, 1:2]
+        ux, uy = directions[:, 0:1], directions[:, 1:2]
+        dx, dy = d[:, 0], d[:, 1]
+        denom = ux * dy - uy * dx
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (wx * dy - wy * dx) / denom
+            s = (wx * uy - wy * ux) / denom
+        t[(t < 0.0) | (s < 0.0) | (s > 1.0) | np.isnan(t)] = np.inf
+        np.minimum(ranges, t.min(axis=1), out=ranges)
+    if len(c):
+        fx = c[None, :, 0] - origins[:, 0:1]
+        fy = c[None, :, 1] - origins[:, 1:2]
+        b = fx * directions[:, 0:1] + fy * directions[:, 1:2]
+        q = fx * fx + fy * fy - r[None, :] ** 2
+        disc = b * b - q
+        near = b - np.sqrt(np.maximum(disc, 0.0))
+        t = np.where((disc >= 0.0) & (near >= 0.0), near, np.inf)
+        t[q <= 0.0] = 0.0
+        np.minimum(ranges, t.min(axis=1), out=ranges)
+    return ranges
+
+
+
 def _brute_edge_distances(field, points):
     wx = points[:, None, 0] - field._a[None, :, 0]
     wy = points[:, None, 1] - field._a[None, :, 1]
@@ -139,7 +179,7 @@ def test_sonar_ranges_equal_brute_force(seed, count, extent, offset):
         echoes += int((got < sonar.max_range).sum())
         # And the NumPy cast (independent arithmetic) agrees closely.
         origins, directions = g.rays(pose)
-        reference = field.cast_rays(origins, directions, sonar.max_range)
+        reference = _numpy_cast(field, origins, directions, sonar.max_range)
         np.testing.assert_allclose(rays, reference, atol=1e-9)
     assert echoes > 100  # the poses do meet obstacles
 

@@ -3,13 +3,15 @@
 import math
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem_
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_adaptive.systems import _scalar
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import (
-    ControllerParams, PlannerParams, RobotParams, wrap_angle)
+    ControllerParams, PlannerParams, RobotParams, frozen_copy,
+    raise_problems, speed_problems, wrap_angle)
 
 
 def tracking_errors(pose, reference) -> tuple[float, float]:
@@ -84,16 +86,24 @@ def PIController_(T):
         ``max``/``if_then_else`` under Expression. The mode selects the law
         and must have a constant value (it is read as a number under every
         scalar type).
+
+        The constructor checks its parameters (each group's ``validate``,
+        and v_c and d_n/Δt against v_max: ``ValueError`` naming the field)
+        and keeps copies of them.
         """
 
         def _construct(self, *, controller: ControllerParams = None,
                        robot: RobotParams = None,
                        planner: PlannerParams = None, converter=None):
             LeafSystem_[T].__init__(self, converter=converter)
-            self._gains = controller or ControllerParams()
-            self._robot = robot or RobotParams()
-            self._planner = planner or PlannerParams()
-            self._v_c = self._planner.v_c
+            gains = frozen_copy(controller or ControllerParams())
+            robot = frozen_copy(robot or RobotParams())
+            planner = frozen_copy(planner or PlannerParams())
+            raise_problems(gains.problems() + robot.problems()
+                           + planner.problems()
+                           + speed_problems(planner, robot), "PIController")
+            self._gains, self._robot, self._planner = gains, robot, planner
+            self._v_c = planner.v_c
             self._pose_input = self.DeclareVectorInputPort("pose", 3)
             self._reference_input = self.DeclareVectorInputPort(
                 "reference", 2)
@@ -103,6 +113,22 @@ def PIController_(T):
             # the generic one serves AutoDiffXd and Expression.
             if T == float:
                 calc, integrate = self._calc_wheel_velocities, self._integrate
+                # The command (wheel speeds, saturation, errors) is wanted
+                # twice per tick, by the plant through the output and by
+                # the integrals' update; computed once, in the Context's
+                # cache (so nothing is kept on the system).
+                self._command_cache = self.DeclareCacheEntry(
+                    "command", ValueProducer(
+                        allocate=AbstractValue.Make(_NO_COMMAND).Clone,
+                        calc=self._calc_command),
+                    prerequisites_of_calc={
+                        self.input_port_ticket(
+                            self._pose_input.get_index()),
+                        self.input_port_ticket(
+                            self._reference_input.get_index()),
+                        self.input_port_ticket(
+                            self._mode_input.get_index()),
+                        self.discrete_state_ticket(self._integral_state)})
             else:
                 calc = self._calc_wheel_velocities_generic
                 integrate = self._integrate_generic
@@ -116,6 +142,20 @@ def PIController_(T):
             Impl._construct(self, controller=other._gains,
                             robot=other._robot, planner=other._planner,
                             converter=converter)
+
+        @property
+        def controller(self) -> ControllerParams:
+            """A copy of the gains and period."""
+            return frozen_copy(self._gains)
+
+        @property
+        def robot(self) -> RobotParams:
+            """A copy of the robot parameters (half axle, v_max)."""
+            return frozen_copy(self._robot)
+
+        @property
+        def period(self) -> float:
+            return self._gains.period
 
         def get_pose_input_port(self):
             return self._pose_input
@@ -195,7 +235,7 @@ def PIController_(T):
             return v_r, v_l, saturated, e_x, alpha
 
         def _inputs(self, context):
-            return (int(round(self._mode_input.Eval(context)[0])),
+            return (round(self._mode_input.Eval(context).tolist()[0]),
                     self._pose_input.Eval(context).tolist(),
                     self._reference_input.Eval(context).tolist(),
                     context.get_discrete_state(
@@ -210,9 +250,14 @@ def PIController_(T):
                     context.get_discrete_state(
                         self._integral_state).CopyToVector())
 
+        def _calc_command(self, context, value):
+            mode, pose, reference, integrals = self._inputs(context)
+            value.set_value((mode, integrals) + self._command(
+                mode, pose, reference, integrals))
+
         def _calc_wheel_velocities(self, context, output):
-            v_r, v_l = self._command(*self._inputs(context))[:2]
-            output.SetFromVector((v_r, v_l))
+            output.SetFromVector(
+                self._command_cache.Eval(context)[2:4])
 
         def _calc_wheel_velocities_generic(self, context, output):
             v_r, v_l = self._command_generic(
@@ -220,12 +265,11 @@ def PIController_(T):
             output.SetFromVector(np.array([v_r, v_l], dtype=object))
 
         def _integrate(self, context, discrete_state):
-            mode, pose, reference, integrals = self._inputs(context)
+            mode, integrals, _, _, saturated, e_x, alpha = (
+                self._command_cache.Eval(context))
             if mode not in _TRACKING_MODES:
                 discrete_state.set_value(self._integral_state, (0.0, 0.0))
                 return
-            _, _, saturated, e_x, alpha = self._command(
-                mode, pose, reference, integrals)
             if saturated:
                 return
             dt = self._gains.period
@@ -264,6 +308,11 @@ PIController = PIController_[None]
 _CW, _CCW, _REACHED = (int(Mode.SELF_ROTATION_CW), int(Mode.SELF_ROTATION_CCW),
                        int(Mode.GOAL_REACHED))
 _TRACKING_MODES = (int(Mode.MOTION_TRACKING), int(Mode.OBSTACLE_AVOIDANCE))
+
+
+_NO_COMMAND = (0, [0.0, 0.0], 0.0, 0.0, False, 0.0, 0.0)
+"""The shape of the cached command: (mode, integrals, v_r, v_l, saturated,
+e_x, α)."""
 
 
 def _is_mode(mode, k: int):
