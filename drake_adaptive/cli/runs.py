@@ -80,14 +80,17 @@ def _bench_large(args) -> None:
         if args.json:
             print(json.dumps(row), flush=True)
         else:
-            print(f"{name:28s} load {row['load_s']:6.2f} s  build "
-                  f"{row['build_s']:5.2f} s  peak {row['rss_peak_mb']:6.0f} "
+            print(f"{name:28s} kernels {row['kernels_s']:4.2f} s  load "
+                  f"{row['load_s']:6.2f} s  build {row['build_s']:5.2f} s  "
+                  f"peak {row['rss_peak_mb']:6.0f} "
                   f"MB (imports {row['rss_before_mb']:.0f})  "
                   f"{row['us_per_tick']:6.1f} us/tick over {row['ticks']} "
                   f"ticks ({row['outcome']})", flush=True)
     if not args.json:
         for big, small in (("10,000 circles, 316 m", "10 circles, 10 m"),
                            ("10,000 boxes, 316 m", "10 boxes, 10 m")):
+            if big not in rows or small not in rows:
+                continue
             print(f"{big} / {small}: "
                   f"{rows[big]['us_per_tick'] / rows[small]['us_per_tick']:.2f}"
                   "x per tick")

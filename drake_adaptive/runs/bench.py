@@ -233,8 +233,9 @@ def _peak_rss_mb() -> float:
 
 
 def measure_large_world(name: str) -> dict:
-    """One case of :data:`LARGE_CASES` in this process: the scenario file's
-    load (parse and validate) and the diagram's build, timed; one run
+    """One case of :data:`LARGE_CASES` in this process: loading the
+    compiled kernels, the scenario file's load (parse and validate) and the
+    diagram's build, timed; one run
     without the stuck rule (so a run lasts, unless it ends on the goal or a
     collision), its cost per tick; the peak resident memory before the
     world was touched and after."""
@@ -248,19 +249,20 @@ def measure_large_world(name: str) -> dict:
     with tempfile.TemporaryDirectory() as folder:
         path = write_scenario(scenario, os.path.join(folder, "world.yaml"))
         rss_before = _peak_rss_mb()
+        # numba's compiled kernels (from its cache), once per process.
         began = time.perf_counter()
+        warm_up()
+        warmed = time.perf_counter()
         scenario = load_scenario(path)
         loaded = time.perf_counter()
         diagram = build_diagram(scenario, 0)
-        # The ring loads its compiled cast only if something is near the
-        # origin; a user pays for that before the first tick either way.
-        warm_up()
         built = time.perf_counter()
     never = StuckRule(window=math.inf, loop_after=math.inf,
                       spin_turns=math.inf)
     result = simulate(scenario, 0, diagram=diagram, stuck=never)
     return {"case": name, "obstacles": count, "side_m": side,
-            "load_s": round(loaded - began, 3),
+            "kernels_s": round(warmed - began, 3),
+            "load_s": round(loaded - warmed, 3),
             "build_s": round(built - loaded, 3),
             "outcome": result.outcome, "sim_time": round(result.sim_time, 1),
             "ticks": result.ticks,
@@ -280,7 +282,7 @@ def bench_large_world(name: str, repeats: int = 3) -> dict:
             capture_output=True, text=True, check=True)
         runs.append(json.loads(done.stdout.strip().splitlines()[-1]))
     row = dict(runs[-1])
-    for key in ("load_s", "build_s", "us_per_tick", "rss_before_mb",
+    for key in ("kernels_s", "load_s", "build_s", "us_per_tick", "rss_before_mb",
                 "rss_peak_mb"):
         row[key] = statistics.median(r[key] for r in runs)
     row["repeats"] = repeats

@@ -7,7 +7,8 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_adaptive.params import SonarParams, frozen_copy
-from drake_adaptive.systems._kernels import beam_minimum, cast_body_rays
+from drake_adaptive.systems._kernels import (
+    beam_minimum, cast_body_rays, warm_up)
 from drake_adaptive.systems.beams import body_beam_angles
 from drake_adaptive.worlds.geometry import Obstacle, ObstacleField
 
@@ -139,6 +140,7 @@ class SonarRing(SampledRing):
         # the first simulated tick.
         self._field.candidates_near((0.0, 0.0), self._reach)
         self.measure((0.0, 0.0, 0.0))
+        warm_up()  # the measure above casts nothing in open space
 
     @property
     def obstacle_field(self) -> ObstacleField:
