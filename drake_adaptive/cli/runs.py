@@ -86,6 +86,9 @@ def _bench_large(args) -> None:
                   f"MB (imports {row['rss_before_mb']:.0f})  "
                   f"{row['us_per_tick']:6.1f} us/tick over {row['ticks']} "
                   f"ticks ({row['outcome']})", flush=True)
+            if row.get("load_refused"):
+                print(f"  (the file was refused: {row['load_refused']}; "
+                      "built from memory)", flush=True)
     if not args.json:
         for big, small in (("10,000 circles, 316 m", "10 circles, 10 m"),
                            ("10,000 boxes, 316 m", "10 boxes, 10 m")):

@@ -243,7 +243,7 @@ def measure_large_world(name: str) -> dict:
     from drake_adaptive.runs.simulate import StuckRule
     from drake_adaptive.systems._kernels import warm_up
     from drake_adaptive.worlds.random_worlds import write_scenario
-    from drake_adaptive.worlds.scenario import load_scenario
+    from drake_adaptive.worlds.scenario import ScenarioError, load_scenario
     count, kind, side, t_max = LARGE_CASES[name]
     scenario = large_world(count, kind, side, t_max)
     with tempfile.TemporaryDirectory() as folder:
@@ -253,7 +253,13 @@ def measure_large_world(name: str) -> dict:
         began = time.perf_counter()
         warm_up()
         warmed = time.perf_counter()
-        scenario = load_scenario(path)
+        refused = None
+        try:
+            scenario = load_scenario(path)
+        except ScenarioError as error:
+            # The file reader's bounds (issue 9) may refuse a world this
+            # large; the rest is measured on the world built in memory.
+            refused = str(error).splitlines()[0]
         loaded = time.perf_counter()
         diagram = build_diagram(scenario, 0)
         built = time.perf_counter()
@@ -262,7 +268,7 @@ def measure_large_world(name: str) -> dict:
     result = simulate(scenario, 0, diagram=diagram, stuck=never)
     return {"case": name, "obstacles": count, "side_m": side,
             "kernels_s": round(warmed - began, 3),
-            "load_s": round(loaded - warmed, 3),
+            "load_s": round(loaded - warmed, 3), "load_refused": refused,
             "build_s": round(built - loaded, 3),
             "outcome": result.outcome, "sim_time": round(result.sim_time, 1),
             "ticks": result.ticks,
@@ -279,7 +285,10 @@ def bench_large_world(name: str, repeats: int = 3) -> dict:
     for _ in range(repeats):
         done = subprocess.run(
             [sys.executable, "-m", "drake_adaptive.runs.bench", name],
-            capture_output=True, text=True, check=True)
+            capture_output=True, text=True)
+        if done.returncode:
+            raise RuntimeError(f"bench of {name!r} failed: "
+                               f"{done.stderr.strip()[-2000:]}")
         runs.append(json.loads(done.stdout.strip().splitlines()[-1]))
     row = dict(runs[-1])
     for key in ("kernels_s", "load_s", "build_s", "us_per_tick", "rss_before_mb",
