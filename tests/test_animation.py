@@ -1,17 +1,22 @@
 """The Meshcat replay and its self-contained HTML file."""
 
+import math
 import os
+import types
 
 import numpy as np
 import pytest
 from pydrake.geometry import Meshcat
 
 from drake_adaptive import load_scenario, simulate
-from drake_adaptive.worlds.geometry import triangulate
+from drake_adaptive.mode import Mode
+from drake_adaptive.viz import animation as animation_module
 from drake_adaptive.viz.animation import (
-    RANGE_BINS, _bin_of, _path_pieces, check_in_chromium, find_chromium,
-    replay, write_html)
+    RANGE_BINS, ROOT, _bin_of, _path_pieces, replay, write_html)
+from drake_adaptive.viz.style import ECHO_COLOR, MODE_COLORS
+from drake_adaptive.worlds.geometry import triangulate
 
+from chromium import check_in_chromium, find_chromium
 from conftest import SCENARIOS
 
 
@@ -81,6 +86,13 @@ def test_html_opens_in_headless_chromium(html):
     assert report["errors"] == []
     assert report["canvases"] >= 1
     assert report["ok"], report
+    # The readout runs: seconds into the page the replay (10x) is past
+    # t = 0, and names a mode.
+    assert report["readout"].startswith("t = "), report["readout"]
+    assert float(report["readout"].split()[2]) > 5.0, report["readout"]
+    assert any(f"mode: {m}" in report["readout"] for m in (
+        "motion tracking", "obstacle avoidance", "self-rotation"))
+    assert "obstacle avoidance" in report["legend"]
 
 
 @pytest.mark.skipif(find_chromium() is None,
@@ -92,3 +104,69 @@ def test_chromium_check_catches_script_errors(tmp_path):
     report = check_in_chromium(str(page), virtual_time_ms=1000)
     assert any("boom" in e for e in report["errors"]), report
     assert not report["ok"]
+
+
+class _RecordingMeshcat:
+    """A live Meshcat that also keeps every triangle mesh it was given."""
+
+    def __init__(self):
+        self._meshcat = Meshcat(port=0)
+        self.meshes = {}
+
+    def SetTriangleMesh(self, path, vertices, faces, rgba, *args, **kw):
+        self.meshes[path] = (np.array(vertices), rgba)
+        return self._meshcat.SetTriangleMesh(path, vertices, faces, rgba,
+                                             *args, **kw)
+
+    def __getattr__(self, name):
+        return getattr(self._meshcat, name)
+
+
+def _standing_run(pose, n=5):
+    return types.SimpleNamespace(
+        scenario="test", start_index=0, start=list(pose), outcome="timeout",
+        sim_time=0.1 * (n - 1), times=np.arange(n) * 0.1,
+        poses=np.tile(pose, (n, 1)),
+        modes=np.full(n, int(Mode.MOTION_TRACKING)),
+        ranges=np.full((n, 8), 0.3), wheel_velocities=np.zeros((n, 2)))
+
+
+def test_replay_draws_s1_on_the_robots_left(monkeypatch):
+    # A robot heading +y: its left is -x. Where the replay's s1 beam ends up
+    # in the world is its body-frame mesh moved by the transform the
+    # animation gives the robot.
+    transforms = {}
+
+    class RecordingAnimation(animation_module.MeshcatAnimation):
+        def SetTransform(self, frame, path, X):
+            transforms.setdefault(path, X)
+            return super().SetTransform(frame, path, X)
+
+    monkeypatch.setattr(animation_module, "MeshcatAnimation",
+                        RecordingAnimation)
+    scenario = load_scenario(SCENARIOS / "fig8_u_shapes.yaml")
+    pose = np.array([1.0, 2.0, math.pi / 2])
+    meshcat = _RecordingMeshcat()
+    replay(meshcat, scenario, _standing_run(pose))
+    X_WB = transforms[f"{ROOT}/robot"]
+    for sensor, direction in (("s1", (-1.0, 0.0)), ("s8", (1.0, 0.0))):
+        vertices, rgba = meshcat.meshes[f"{ROOT}/robot/sonar/{sensor}/3"]
+        world = X_WB.multiply(vertices)[:2] - pose[:2, None]
+        far = world[:, np.argmax(np.hypot(*world))]
+        # The beam's far end lies along `direction` from the robot.
+        assert np.dot(far, direction) > 0.4, (sensor, far)
+        assert abs(far[0] * direction[1] - far[1] * direction[0]) < 0.05
+    # Echo rays are purple-ish, not the avoidance colour.
+    _, rgba = meshcat.meshes[f"{ROOT}/robot/sonar/s1/0"]
+    echo = animation_module._rgba(ECHO_COLOR)
+    avoid = animation_module._rgba(MODE_COLORS["avoidance"])
+    assert abs(rgba.r() - echo.r()) + abs(rgba.b() - echo.b()) < 0.1
+    assert abs(rgba.b() - avoid.b()) > 0.5
+
+
+def test_html_has_a_legend_and_a_time_and_mode_readout(html):
+    text = html.read_text()
+    assert 'id="da-legend"' in text and 'id="da-readout"' in text
+    for words in ("motion tracking", "obstacle avoidance", "self-rotation",
+                  "sonar echo", "S1 (3, 1)"):
+        assert words in text

@@ -61,7 +61,7 @@ def _cli(*args):
 
 def test_cli_json_lines_have_the_documented_fields():
     done = _cli("simulate", str(SCENARIOS / "fig10_mixed_shapes.yaml"),
-                "--start", "0", "--json", "--quiet")
+                "--start", "1", "--json", "--quiet")
     assert done.returncode == 0, done.stderr
     rows = [json.loads(line) for line in done.stdout.splitlines()]
     assert len(rows) == 1

@@ -1,5 +1,6 @@
 """The paper-style figures: phases, letters, and the files written."""
 
+import math
 import subprocess
 import sys
 import types
@@ -11,10 +12,13 @@ from matplotlib.collections import LineCollection
 
 from drake_adaptive import load_scenario, simulate
 from drake_adaptive.mode import Mode
-from drake_adaptive.viz.plotting import (
-    AVOIDANCE, MODE_COLORS, SELF_ROTATION, TRACKING, plot_time_series,
-    plot_trajectories, plt, sustained_phases, switch_points,
+from drake_adaptive.viz.figures import (
+    paper_letters, plot_time_series, plot_trajectories, plt,
     write_scenario_figures)
+from drake_adaptive.viz.phases import (
+    run_switches, sustained_phases, switch_points)
+from drake_adaptive.viz.style import (
+    AVOIDANCE, MODE_COLORS, SELF_ROTATION, TRACKING, number, point)
 
 from conftest import SCENARIOS
 
@@ -53,17 +57,28 @@ def test_a_sustained_self_rotation_is_its_own_phase():
         TRACKING, AVOIDANCE]
 
 
-def test_letters_run_on_through_the_starts():
+def test_letters_are_per_run():
+    # Each run is lettered on its own and named with its start, so a
+    # switch has one name in every view: with or without the other start.
     first = types.SimpleNamespace(start_index=0, **dict(zip(
         ("modes", "times"), _modes((T, 5.0), (A, 5.0), (T, 5.0)))))
     second = types.SimpleNamespace(start_index=1, **dict(zip(
         ("modes", "times"), _modes((A, 5.0), (T, 5.0)))))
     _, points = switch_points([first, second])
-    assert [(p.letter, p.start_index, p.before, p.after) for p in points] == [
-        ("a", 0, TRACKING, AVOIDANCE), ("b", 0, AVOIDANCE, TRACKING),
-        ("c", 1, AVOIDANCE, TRACKING)]
+    assert [(p.label, p.before, p.after) for p in points] == [
+        ("S1 a", TRACKING, AVOIDANCE), ("S1 b", AVOIDANCE, TRACKING),
+        ("S2 a", AVOIDANCE, TRACKING)]
+    _, alone = switch_points([second])
+    assert [p.label for p in alone] == ["S2 a"]
+    assert [p.label for p in run_switches(second)[1]] == ["S2 a"]
     # The switch is where the old phase's last move ended.
     assert points[0].sample == 49 and points[0].time == pytest.approx(4.9)
+
+
+def test_numbers_are_rounded_for_people():
+    assert number(2.4154845105922655) == "2.42"
+    assert number(3.0) == "3" and number(-0.0001) == "0"
+    assert point((2.4154845105922655, 1.0461923)) == "(2.42, 1.05)"
 
 
 @pytest.fixture(scope="module")
@@ -81,47 +96,135 @@ def fig9():
 def test_fig8_switches_follow_the_paper(fig8):
     # Section IV: from (3, 1) tracking to a, avoidance (right turn) to b,
     # tracking to the object; from (2.5, 2.5) avoidance to c, tracking.
-    _, results = fig8
+    scenario, results = fig8
     phases, points = switch_points(results)
     assert [_kinds(p) for p in phases] == [
         [TRACKING, AVOIDANCE, TRACKING], [AVOIDANCE, TRACKING]]
-    assert [p.letter for p in points] == ["a", "b", "c"]
+    assert [p.label for p in points] == ["S1 a", "S1 b", "S2 a"]
+    assert paper_letters(scenario, points) == {
+        "S1 a": "a", "S1 b": "b", "S2 a": "c"}
+
+
+def test_fig8_letters_agree_between_views(fig8):
+    # The second start's switch is "S2 a" in the trajectory figure of both
+    # starts, in the figure of S2 alone and in S2's time series.
+    scenario, results = fig8
+
+    def labels(figure):
+        return {t.get_text() for ax in figure.axes for t in ax.texts}
+    both = plot_trajectories(scenario, results)
+    alone = plot_trajectories(scenario, results[1:])
+    series = plot_time_series(scenario, results[1])
+    assert "S2 a" in labels(both) & labels(alone) & labels(series)
+    assert "S1 a" not in labels(alone) | labels(series)
+    # Fig. 8's mapping to the paper's letters is on the figure.
+    assert any("S2 a = c" in text for text in labels(both))
+    for figure in (both, alone, series):
+        plt.close(figure)
 
 
 def test_fig9_switches_follow_the_paper(fig9):
-    # The paper's a-b is a turn inside avoidance, so its b..f are our a..e.
-    _, results = fig9
+    # The paper's a-b is a turn inside avoidance, so its b..f are our a..e;
+    # the figure says so.
+    scenario, results = fig9
     phases, points = switch_points(results)
     assert _kinds(phases[0]) == [AVOIDANCE, TRACKING] * 3
     assert [p.letter for p in points] == list("abcde")
+    assert paper_letters(scenario, points) == dict(zip(
+        [f"S1 {x}" for x in "abcde"], "bcdef"))
+    figure = plot_trajectories(scenario, results)
+    texts = " ".join(t.get_text() for ax in figure.axes for t in ax.texts)
+    assert "S1 a = b" in texts and "S1 e = f" in texts
+    assert "its b–f" in texts
+    plt.close(figure)
+
+
+def test_s1_is_drawn_on_the_robots_left():
+    # A robot heading +y: its left is -x, its right +x. The beams drawn in
+    # the trajectory figure (at the start) must say so.
+    scenario = load_scenario(SCENARIOS / "fig8_u_shapes.yaml")
+    n = 30
+    pose = [3.0, 1.0, math.pi / 2]
+    run = types.SimpleNamespace(
+        scenario=scenario.name, start_index=0, start=pose,
+        outcome="timeout", sim_time=0.1 * (n - 1), min_clearance=0.5,
+        times=np.arange(n) * 0.1, poses=np.tile(pose, (n, 1)),
+        modes=np.full(n, int(T)), ranges=np.full((n, 8), 0.4),
+        wheel_velocities=np.zeros((n, 2)))
+    figure = plot_trajectories(scenario, [run])
+    lines = {line.get_gid(): line for line in figure.axes[0].lines
+             if line.get_gid()}
+    for sensor, direction in (("sonar-s1", -1.0), ("sonar-s8", 1.0)):
+        x, y = lines[sensor].get_xdata(), lines[sensor].get_ydata()
+        # From the body edge outwards, along -x for s1 and +x for s8.
+        assert direction * (x[1] - x[0]) == pytest.approx(0.4)
+        assert direction * (x[0] - pose[0]) == pytest.approx(
+            scenario.sonar.mount_radius)
+        assert y[0] == pytest.approx(pose[1]) and y[1] == pytest.approx(
+            pose[1])
+    plt.close(figure)
+
+
+def test_the_goal_is_written_rounded_in_the_legend(fig8):
+    scenario, results = fig8
+    import dataclasses
+    odd = dataclasses.replace(scenario, goal=[3.0000000001, 5.4999999999])
+    figure = plot_trajectories(odd, results[:1])
+    legend = figure.axes[1].get_legend()
+    assert "object (3, 5.5)" in [t.get_text() for t in legend.get_texts()]
+    plt.close(figure)
+
+
+def test_two_starts_have_two_line_styles(fig8):
+    scenario, results = fig8
+    figure = plot_trajectories(scenario, results)
+    styles = {}
+    for c in figure.axes[0].collections:
+        if isinstance(c, LineCollection) and (c.get_gid() or "").startswith(
+                "path-"):
+            styles.setdefault(float(c.get_linewidth()[0]), set()).add(
+                str(c.get_linestyle()[0]))
+    assert len(styles) == 2, styles
+    plt.close(figure)
 
 
 def test_path_is_coloured_tick_by_tick(fig9):
     scenario, results = fig9
     figure = plot_trajectories(scenario, results)
     ax = figure.axes[0]
-    (lines,) = [c for c in ax.collections if isinstance(c, LineCollection)]
-    colours = lines.get_colors()
     result = results[0]
-    assert len(colours) == len(result.poses) - 1
     turning = sum(Mode(int(m)).is_self_rotation for m in result.modes[1:])
     assert turning > 0  # this run has self-rotation blips to show
-    green = matplotlib.colors.to_rgba(MODE_COLORS[SELF_ROTATION])
-    assert sum(np.allclose(c, green) for c in colours) == turning
-    letters = {t.get_text() for t in ax.texts}
-    assert set("abcde") <= letters and "f" not in letters
+    # Every tick's segment is drawn once, in its mode's colour.
+    drawn = {kind: 0 for kind in MODE_COLORS}
+    for c in ax.collections:
+        gid = c.get_gid() or ""
+        if isinstance(c, LineCollection) and gid.startswith("path-"):
+            kind = gid[len("path-"):]
+            assert np.allclose(c.get_colors()[0],
+                               matplotlib.colors.to_rgba(MODE_COLORS[kind]))
+            drawn[kind] += sum(len(p) - 1 for p in c.get_segments())
+    assert sum(drawn.values()) == len(result.poses) - 1
+    assert drawn[SELF_ROTATION] == turning
+    labels = {t.get_text() for t in ax.texts}
+    assert {f"S1 {x}" for x in "abcde"} <= labels and "S1 f" not in labels
     assert ax.get_xlabel() == "u (m)" and ax.get_aspect() == 1.0
     plt.close(figure)
 
 
-def test_time_series_has_the_four_panels(fig9):
+def test_time_series_has_the_five_panels(fig9):
     scenario, results = fig9
     figure = plot_time_series(scenario, results[0])
     labels = [ax.get_ylabel() for ax in figure.axes]
-    assert labels[:4] == ["d_ro (m)", "mode", "wheel speed (m/s)", "sonar"]
-    bounds = sorted(line.get_ydata()[0] for line in figure.axes[2].lines
+    assert labels[:5] == ["d_ro (m)", "clearance (m)", "mode",
+                          "wheel speed (m/s)", "sonar"]
+    bounds = sorted(line.get_ydata()[0] for line in figure.axes[3].lines
                     if line.get_linestyle() == "--")
     assert bounds == [-scenario.robot.v_max, scenario.robot.v_max]
+    # min_clearance is marked, named and equals the result's.
+    texts = [t.get_text() for t in figure.axes[1].texts]
+    assert f"min_clearance {number(results[0].min_clearance, 3)} m" in texts
+    assert any("not bounded by d_s" in t for t in texts)
     plt.close(figure)
 
 

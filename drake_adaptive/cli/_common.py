@@ -64,13 +64,16 @@ def _load(path):
 
 
 def _starts(scenario, start, path):
+    """0-based start indices for ``--start K``. K is 1-based, as the S1,
+    S2, ... of the figures, file names and table: ``--start 2`` is S2,
+    Python's ``start_index`` 1."""
     if start is None:
         return list(range(len(scenario.starts)))
-    if not 0 <= start < len(scenario.starts):
-        raise BadInput(f"{path}: --start {start}: the scenario has "
-                       f"{len(scenario.starts)} start(s), 0..."
-                       f"{len(scenario.starts) - 1}")
-    return [start]
+    n = len(scenario.starts)
+    if not 1 <= start <= n:
+        raise BadInput(f"{path}: --start {start}: the scenario has {n} "
+                       f"start(s), S1..S{n} (--start 1..{n})")
+    return [start - 1]
 
 
 def _writable_folder(path, option):
@@ -92,7 +95,8 @@ def _table(rows):
               "min_clearance_m", "ticks", "wall_s")
     lines = [header]
     for r in rows:
-        lines.append((r["scenario"], str(r["start_index"]), r["outcome"],
+        lines.append((r["scenario"], f"S{r['start_index'] + 1}",
+                      r["outcome"],
                       f"{r['sim_time']:.1f}", f"{r['path_length']:.2f}",
                       "-" if r["min_clearance"] is None
                       else f"{r['min_clearance']:.3f}", str(r["ticks"]),
@@ -124,7 +128,7 @@ def _simulate_jobs(jobs, t_max, quiet, each=None):
         if each is not None:
             each(results[-1])
         if not quiet:
-            _progress(f"[{n}/{len(jobs)}] {scenario.name} start {k}: "
+            _progress(f"[{n}/{len(jobs)}] {scenario.name} S{k + 1}: "
                       f"{results[-1].outcome} "
                       f"({time.perf_counter() - began:.1f} s)")
     return results

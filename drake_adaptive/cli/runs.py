@@ -15,6 +15,8 @@ def cmd_simulate(args) -> int:
         jobs += [(scenario, k) for k in _starts(scenario, args.start, path)]
     if args.plot_dir:
         _writable_folder(args.plot_dir, "--plot-dir")
+        from drake_adaptive.cli.viz import plan_plot_dir
+        figure_plan = plan_plot_dir(jobs, args.plot_dir, force=args.force)
     def report(result):
         if args.json:
             print(json.dumps(result.summary(), allow_nan=False), flush=True)
@@ -24,8 +26,10 @@ def cmd_simulate(args) -> int:
     if not args.json:
         print(_table(rows))
     if args.plot_dir:
-        from drake_adaptive.viz.plotting import write_scenario_figures
-        write_scenario_figures(jobs, results, args.plot_dir)
+        from drake_adaptive.viz.figures import write_scenario_figures
+        write_scenario_figures(jobs, results, args.plot_dir,
+                               plan=figure_plan, force=args.force,
+                               progress=not args.quiet)
     return 0 if all(r["outcome"] == "reached" for r in rows) else 1
 
 
@@ -60,13 +64,16 @@ def register(sub) -> None:
     p.add_argument("scenarios", nargs="*", metavar="SCENARIO.yaml",
                    help="scenario files (default: the four paper worlds)")
     p.add_argument("--start", type=int, default=None,
-                   help="simulate only start K (0-based)")
+                   help="simulate only start K: 1 for S1 (as the figures)")
     p.add_argument("--json", action="store_true",
                    help="one JSON object per run per line")
     p.add_argument("--t-max", type=POSITIVE, default=None,
                    help="override the scenario's t_max (s)")
     p.add_argument("--plot-dir", default=None,
-                   help="also write one trajectory figure per scenario here")
+                   help="also write one trajectory figure per scenario "
+                   "and a time series per run here (names made safe)")
+    p.add_argument("--force", action="store_true",
+                   help="replace existing figures in --plot-dir")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=cmd_simulate)
 

@@ -1,24 +1,79 @@
-"""``plot``, ``diagram`` and ``animate``: seeing a run."""
+"""``plot``, ``diagram`` and ``animate``: seeing a run.
 
-import json
+Every output path is checked before anything is simulated or built (one
+line, exit 2): the right suffix, not a folder, in a folder that exists and
+can be written, not an existing file that cannot be replaced. A file the
+user named with ``-o`` may be replaced; one the user did not name (the DOT
+file written beside ``diagram -o X.svg``, the figures ``simulate
+--plot-dir`` names after scenarios) is kept unless ``--force`` is given.
+"""
+
 import os
+import stat
 import sys
 
 from drake_adaptive.cli._common import (
-    INDEX, NON_NEGATIVE, POSITIVE, BadInput, _load, _output_path,
-    _simulate_starts, _starts, paper_scenario_paths)
+    INDEX, NON_NEGATIVE, POSITIVE, BadInput, _load, _simulate_starts,
+    _starts, paper_scenario_paths)
+
+FIGURE_TYPES = (".png", ".svg", ".pdf")
+
+
+def check_output(path, suffixes, what, *, option="-o"):
+    """Refuses, as bad input, an output path that cannot be written."""
+    if os.path.splitext(path)[1].lower() not in suffixes:
+        raise BadInput(f"{option} {path}: {what} must end in "
+                       f"{', '.join(suffixes)}")
+    if os.path.isdir(path):
+        raise BadInput(f"{option} {path}: is a folder; name a file in it")
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise BadInput(f"{option} {path}: no such folder {folder}")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise BadInput(f"{option} {path}: cannot write in {folder}")
+    if os.path.lexists(path):
+        mode = os.stat(path).st_mode if os.path.exists(path) else 0
+        if not stat.S_ISREG(mode):
+            raise BadInput(f"{option} {path}: exists and is not a regular "
+                           f"file")
+        if not os.access(path, os.W_OK):
+            raise BadInput(f"{option} {path}: exists and is not writable")
+
+
+def check_unnamed(paths, option, *, force):
+    """Refuses to replace files the user did not name, unless ``force``."""
+    from drake_adaptive.viz.outputs import existing
+    if force:
+        return
+    found = existing(paths)
+    if found:
+        more = f" (and {len(found) - 1} more)" if len(found) > 1 else ""
+        raise BadInput(f"{option}: {found[0]}{more} exists; pass --force "
+                       f"to replace it")
+
+
+def plan_plot_dir(jobs, folder, *, force):
+    """The figure files ``simulate --plot-dir`` will write, checked before
+    any simulation: safe names inside ``folder``, no existing file replaced
+    without ``force``."""
+    from drake_adaptive.viz.outputs import plan_figure_files
+    plan = plan_figure_files(jobs, folder)
+    check_unnamed([p for entry in plan for p in entry.paths],
+                  f"--plot-dir {folder}", force=force)
+    return plan
 
 
 def cmd_plot(args) -> int:
-    figure_types = (".png", ".svg", ".pdf")
-    _output_path(args.output, figure_types, "the figure")
+    check_output(args.output, FIGURE_TYPES, "the figure")
     if args.time_series:
-        _output_path(args.time_series, figure_types, "--time-series")
+        check_output(args.time_series, FIGURE_TYPES, "the time series",
+                     option="--time-series")
     scenario = _load(args.scenario)
     starts = _starts(scenario, args.start, args.scenario)
     results = _simulate_starts(scenario, starts, args.t_max, args.quiet)
-    from drake_adaptive.viz.plotting import (
-        MIN_PHASE, plot_time_series, plot_trajectories, plt)
+    from drake_adaptive.viz.figures import (
+        plot_time_series, plot_trajectories, plt)
+    from drake_adaptive.viz.phases import MIN_PHASE
     min_phase = MIN_PHASE if args.min_phase is None else args.min_phase
     figure = plot_trajectories(scenario, results, min_phase=min_phase)
     figure.savefig(args.output, dpi=130)
@@ -33,10 +88,15 @@ def cmd_plot(args) -> int:
 
 
 def cmd_diagram(args) -> int:
-    from drake_adaptive.runs.diagram import build_diagram
-    from drake_adaptive.viz.graph import GraphvizNotFound, write_graph
-    _output_path(args.output, (".dot", ".gv", ".svg", ".png", ".pdf"),
+    check_output(args.output, (".dot", ".gv", ".svg", ".png", ".pdf"),
                  "the graph")
+    from drake_adaptive.viz.graph import (
+        GraphvizNotFound, dot_path_for, write_graph)
+    dot_path = dot_path_for(args.output)
+    if dot_path != args.output:
+        check_output(dot_path, (".dot",), "the DOT file beside it")
+        check_unnamed([dot_path], f"-o {args.output}", force=args.force)
+    from drake_adaptive.runs.diagram import build_diagram
     path = args.scenario or paper_scenario_paths()[0]
     scenario = _load(path)
     start = _starts(scenario, args.start, path)[0] if (
@@ -44,9 +104,8 @@ def cmd_diagram(args) -> int:
     diagram = build_diagram(scenario, start, log=not args.no_log)
     try:
         written = write_graph(diagram, args.output,
-                              max_depth=args.max_depth)
+                              max_depth=args.max_depth, force=args.force)
     except GraphvizNotFound as e:
-        dot_path = os.path.splitext(args.output)[0] + ".dot"
         print(dot_path)
         print(f"drake-adaptive: {e}; wrote the DOT text to {dot_path} but "
               f"not {args.output}", file=sys.stderr)
@@ -57,21 +116,17 @@ def cmd_diagram(args) -> int:
 
 
 def cmd_animate(args) -> int:
-    _output_path(args.output, (".html",), "the animation")
+    check_output(args.output, (".html",), "the animation")
     if not args.speed > 0.0:
         raise BadInput(f"--speed {args.speed}: must be positive")
     scenario = _load(args.scenario)
     start = _starts(scenario, args.start, args.scenario)[0] if (
         args.start is not None) else 0
     (result,) = _simulate_starts(scenario, [start], args.t_max, args.quiet)
-    from drake_adaptive.viz.animation import check_in_chromium, write_html
+    from drake_adaptive.viz.animation import write_html
     write_html(scenario, result, args.output, speed=args.speed,
                progress=not args.quiet)
     print(args.output)
-    if args.check:
-        report = check_in_chromium(args.output)
-        print(json.dumps(report))
-        return 0 if report["ok"] else 1
     return 0
 
 def register(sub) -> None:
@@ -80,13 +135,13 @@ def register(sub) -> None:
         "plot", help="paper-style trajectory figure of a scenario",
         description="Simulates every start of SCENARIO (or --start K) and "
         "draws them on one figure: obstacles, the path coloured by mode, "
-        "the switches between sustained phases lettered a, b, c, ..., the "
+        "the switches between sustained phases named S1 a, S1 b, ..., the "
         "robot and its sonar rays at the start and at each switch.")
     p.add_argument("scenario", metavar="SCENARIO.yaml")
     p.add_argument("-o", "--output", required=True, metavar="FILE",
                    help="figure file: .png, .svg or .pdf")
     p.add_argument("--start", type=int, default=None,
-                   help="only start K (0-based)")
+                   help="only start K: 1 for S1 (the figures' numbering)")
     p.add_argument("--time-series", metavar="FILE", default=None,
                    help="also write the time series of the first run drawn")
     p.add_argument("--min-phase", type=NON_NEGATIVE, default=None,
@@ -107,11 +162,14 @@ def register(sub) -> None:
     p.add_argument("-o", "--output", required=True, metavar="FILE",
                    help=".dot, .svg, .png or .pdf")
     p.add_argument("--start", type=int, default=None,
-                   help="start K (0-based; default 0)")
+                   help="start K: 1 for S1 (default 1)")
     p.add_argument("--no-log", action="store_true",
                    help="leave out the four VectorLogSinks")
     p.add_argument("--max-depth", type=INDEX, default=None,
                    help="depth of nested diagrams to draw")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing DOT file written beside a "
+                   ".svg/.png/.pdf (kept by default: it was not named)")
     p.set_defaults(func=cmd_diagram)
 
     p = sub.add_parser(
@@ -122,13 +180,10 @@ def register(sub) -> None:
     p.add_argument("scenario", metavar="SCENARIO.yaml")
     p.add_argument("-o", "--output", required=True, metavar="FILE.html")
     p.add_argument("--start", type=int, default=None,
-                   help="start K (0-based; default 0)")
+                   help="start K: 1 for S1 (default 1)")
     p.add_argument("--speed", type=POSITIVE, default=10.0,
                    help="playback speed, times real time (default 10)")
     p.add_argument("--t-max", type=POSITIVE, default=None,
                    help="override the scenario's t_max (s)")
-    p.add_argument("--check", action="store_true",
-                   help="open the file in headless Chromium and report "
-                   "(exit 1 on script errors or an empty scene)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=cmd_animate)

@@ -13,18 +13,25 @@ built from pieces switched on and off:
 - the path so far is a chain of short pieces in the mode's colour, each
   shown from the moment the robot has driven it.
 
+- the robot's top disk shows the present mode: one disk per mode colour,
+  the present one shown.
+
 ``Meshcat.StaticHtml()`` then packs scene and animation into one HTML file
-that a browser plays with no server.
+that a browser plays with no server; :func:`write_html` adds a legend and
+a readout of the simulated time and mode to that page.
+
+Meshcat's default lights shade the flat path strips darker than their
+colour; :func:`replay` sets an even light (:func:`flat_lighting`) so that the
+modes show the colours of the figures' legend. The beams are placed by
+:mod:`drake_adaptive.systems.beams`, the one home of the paper-to-world
+beam convention.
 """
 
+import html
 import json
 import math
 import os
-import re
-import shutil
-import subprocess
 import sys
-import tempfile
 import time
 
 import numpy as np
@@ -32,9 +39,13 @@ from pydrake.geometry import (
     Box as BoxShape, Cylinder, Meshcat, MeshcatAnimation, Rgba, Sphere)
 from pydrake.math import RigidTransform, RotationMatrix
 
+from drake_adaptive.systems.beams import echo_points, mount_points
+from drake_adaptive.viz.phases import phase_kind, runs_of, start_label
+from drake_adaptive.viz.style import (
+    ECHO_COLOR, MODE_COLORS, MODE_LABELS, NO_ECHO_COLOR, PHASE_KINDS,
+    SELF_ROTATION, number, point)
 from drake_adaptive.worlds.geometry import (
     Circle, Polygon, as_polygon_or_circle, triangulate)
-from drake_adaptive.viz.plotting import MODE_COLORS, SELF_ROTATION, phase_kind
 
 ROOT = "/drake_adaptive"
 OBSTACLE_HEIGHT = 0.3
@@ -50,8 +61,13 @@ def _rgba(hex_color: str, alpha: float = 1.0) -> Rgba:
 
 
 def _range_rgba(fraction: float) -> Rgba:
-    """Near echoes red, far ones yellow (fraction of d_e)."""
-    return Rgba(0.85, 0.1 + 0.8 * fraction, 0.1, 1.0)
+    """Echo colour for a reading at ``fraction`` of d_e: the figures'
+    purple, dark near and pale far (never a mode's colour)."""
+    base = _rgba(ECHO_COLOR)
+    mix = 0.55 * fraction
+    return Rgba(base.r() + (1.0 - base.r()) * mix,
+                base.g() + (1.0 - base.g()) * mix,
+                base.b() + (1.0 - base.b()) * mix, 1.0)
 
 
 def _prism(vertices, height):
@@ -137,33 +153,36 @@ def _bin_of(reading: float, max_range: float) -> int:
 
 
 def draw_robot(meshcat: Meshcat, scenario, *, prefix: str = ROOT):
-    """The body, its heading mark and every sonar piece, in the body frame
-    at ``{prefix}/robot``."""
+    """The body, its heading mark, a top disk per mode colour and every
+    sonar piece, in the body frame at ``{prefix}/robot``."""
     robot, sonar = scenario.robot, scenario.sonar
     path = f"{prefix}/robot"
     meshcat.SetObject(f"{path}/body", Cylinder(robot.body_radius, 0.12),
-                      Rgba(0.25, 0.45, 0.85, 0.9))
+                      Rgba(0.35, 0.36, 0.38, 0.9))
     meshcat.SetTransform(f"{path}/body", RigidTransform([0.0, 0.0, 0.06]))
+    for kind in PHASE_KINDS:
+        meshcat.SetObject(f"{path}/mode/{kind}",
+                          Cylinder(0.8 * robot.body_radius, 0.01),
+                          _rgba(MODE_COLORS[kind]))
+        meshcat.SetTransform(f"{path}/mode/{kind}",
+                             RigidTransform([0.0, 0.0, 0.125]))
     meshcat.SetObject(f"{path}/heading",
                       BoxShape(robot.body_radius, 0.05, 0.03),
                       Rgba(0.05, 0.05, 0.05, 1.0))
     meshcat.SetTransform(f"{path}/heading", RigidTransform(
-        [robot.body_radius / 2.0, 0.0, 0.135]))
+        [robot.body_radius / 2.0, 0.0, 0.14]))
     step = sonar.max_range / RANGE_BINS
-    for i, angle_deg in enumerate(sonar.angles_deg):
-        # Paper angles are clockwise-positive (sonar.py).
-        beam = -math.radians(angle_deg)
-        c, s = math.cos(beam), math.sin(beam)
-        for b in range(RANGE_BINS + 1):
-            length = sonar.max_range if b == RANGE_BINS else (b + 0.5) * step
-            start = sonar.mount_radius
-            ends = np.array([[start * c, start * s],
-                             [(start + length) * c, (start + length) * s]])
-            no_echo = b == RANGE_BINS
-            rgba = (Rgba(0.55, 0.55, 0.55, 0.45) if no_echo
-                    else _range_rgba(b / RANGE_BINS))
-            vertices, faces = _ribbon(ends, 0.008 if no_echo else 0.018,
-                                      0.1)
+    # In the body frame: the pose (0, 0, 0).
+    starts = mount_points([0.0, 0.0, 0.0], sonar)
+    for b in range(RANGE_BINS + 1):
+        no_echo = b == RANGE_BINS
+        length = sonar.max_range if no_echo else (b + 0.5) * step
+        ends = echo_points([0.0, 0.0, 0.0], [length] * len(starts), sonar)
+        rgba = (_rgba(NO_ECHO_COLOR, 0.45) if no_echo
+                else _range_rgba(b / RANGE_BINS))
+        for i, (a, e) in enumerate(zip(starts, ends)):
+            vertices, faces = _ribbon(np.array([a, e]),
+                                      0.008 if no_echo else 0.018, 0.1)
             meshcat.SetTriangleMesh(f"{path}/sonar/s{i + 1}/{b}", vertices,
                                     faces, rgba)
 
@@ -218,6 +237,7 @@ def replay(meshcat: Meshcat, scenario, result, *, speed: float = 10.0,
     live Meshcat (a notebook's) as well as before ``StaticHtml()``."""
     began = time.perf_counter()
     meshcat.Delete(prefix)
+    flat_lighting(meshcat)
     meshcat.SetProperty("/Axes", "visible", False)
     meshcat.SetProperty("/Grid", "visible", False)
     # A white sky: the grey obstacles stand out, as in the figures.
@@ -241,6 +261,8 @@ def replay(meshcat: Meshcat, scenario, result, *, speed: float = 10.0,
     frames = int(math.ceil(duration / speed * frames_per_second)) + 1
     robot = f"{prefix}/robot"
     shown_bins = [None] * ranges.shape[1]
+    kinds = [phase_kind(m) for m in result.modes]
+    shown_kind = None
     pending = sorted(pieces, key=lambda p: p[1])
     for path, _ in pending:
         animation.SetProperty(0, path, "visible", False)
@@ -251,6 +273,11 @@ def replay(meshcat: Meshcat, scenario, result, *, speed: float = 10.0,
         k = int(np.searchsorted(times, t, side="right")) - 1
         k = max(k, 0)
         animation.SetTransform(frame, robot, _pose_transform(poses[k]))
+        if kinds[k] != shown_kind:
+            for kind in PHASE_KINDS:
+                animation.SetProperty(frame, f"{robot}/mode/{kind}",
+                                      "visible", kind == kinds[k])
+            shown_kind = kinds[k]
         for i, reading in enumerate(ranges[k]):
             b = _bin_of(float(reading), max_range)
             if b != shown_bins[i]:
@@ -271,127 +298,107 @@ def replay(meshcat: Meshcat, scenario, result, *, speed: float = 10.0,
             next_piece += 1
     meshcat.SetAnimation(animation)
     if progress:
-        print(f"replay of {scenario.name} start S{result.start_index + 1}: "
+        print(f"replay of {scenario.name} {start_label(result.start_index)}: "
               f"{frames} frames ({duration:.0f} s at {speed:g}x) "
               f"({time.perf_counter() - began:.1f} s)", file=sys.stderr,
               flush=True)
     return animation
 
 
+def flat_lighting(meshcat: Meshcat, *, ambient: float = 3.0,
+                  fill: float = 0.3):
+    """Lights that keep colours as the legend shows them: an even ambient
+    light and a soft fill for the obstacles' sides. Meshcat's default spot
+    and point lights shade the flat path strips, seen from above, darker
+    than their colour."""
+    for light in ("SpotLight", "PointLightNegativeX", "PointLightPositiveX"):
+        meshcat.SetProperty(f"/Lights/{light}/<object>", "intensity", 0.0)
+    meshcat.SetProperty("/Lights/AmbientLight/<object>", "intensity",
+                        ambient)
+    meshcat.SetProperty("/Lights/FillLight/<object>", "intensity", fill)
+
+
+def _swatch(color, *, shape="bar"):
+    style = {"bar": "width:22px;height:5px",
+             "dot": "width:10px;height:10px;border-radius:50%",
+             "box": "width:11px;height:11px"}[shape]
+    return (f'<span style="display:inline-block;{style};background:{color};'
+            f'margin-right:6px;vertical-align:middle"></span>')
+
+
+def overlay_html(scenario, result, *, speed: float) -> str:
+    """The legend and the live time-and-mode readout added to the page:
+    a box of HTML and a script that reads the Meshcat animation's clock
+    (``viewer.animator``) and shows the simulated time and the mode that
+    drives the robot at that time."""
+    kinds = [phase_kind(m) for m in result.modes]
+    changes = [[round(float(result.times[first]), 3), MODE_LABELS[kind],
+                MODE_COLORS[kind]] for kind, first, _ in runs_of(kinds)]
+    duration = float(result.times[-1])
+    rows = "".join(f"<div>{_swatch(MODE_COLORS[k])}{MODE_LABELS[k]}</div>"
+                   for k in PHASE_KINDS)
+    title = html.escape(
+        f"{scenario.name} {start_label(result.start_index)} "
+        f"{point(result.start[:2])} → object {point(scenario.goal)}: "
+        f"{result.outcome} at {result.sim_time:.1f} s")
+    legend = (
+        f'<div style="font-weight:bold;margin-bottom:4px">{title}</div>'
+        f'<div style="margin-bottom:2px">path and robot top: mode</div>'
+        f"{rows}"
+        f"<div>{_swatch(ECHO_COLOR)}sonar echo (dark near, pale far)</div>"
+        f"<div>{_swatch(NO_ECHO_COLOR)}sonar, no echo "
+        f"(d_e = {number(scenario.sonar.max_range)} m)</div>"
+        f'<div>{_swatch("#8c9399", shape="box")}obstacle</div>'
+        f'<div>{_swatch("#ffd60a", shape="dot")}object</div>'
+        f'<div>{_swatch("#000000", shape="box")}start</div>'
+        f'<div style="color:#555">played at {number(speed)}× real time'
+        f"</div>")
+    box = ("position:fixed;left:10px;top:10px;z-index:10;"
+           "background:rgba(255,255,255,0.92);border:1px solid #bbb;"
+           "border-radius:4px;padding:8px 10px;font:13px sans-serif;"
+           "color:#222;pointer-events:none")
+    readout_style = (box.replace("top:10px", "bottom:10px")
+                     + ";font:bold 16px sans-serif")
+    return f"""
+<div id="da-legend" style="{box}">{legend}</div>
+<div id="da-readout" style="{readout_style}">t = 0.0 s</div>
+<script>
+(function () {{
+  const changes = {json.dumps(changes)};
+  const speed = {json.dumps(float(speed))}, duration = {json.dumps(duration)};
+  const readout = document.getElementById("da-readout");
+  function update() {{
+    let clip = 0;
+    if (typeof viewer !== "undefined" && viewer.animator) {{
+      clip = viewer.animator.actions.reduce((m, a) => Math.max(m, a.time), 0);
+    }}
+    const t = Math.min(clip * speed, duration);
+    let k = 0;
+    while (k + 1 < changes.length && changes[k + 1][0] <= t + 1e-9) k++;
+    readout.innerHTML = "t = " + t.toFixed(1) + " s of " +
+      duration.toFixed(0) + " s &nbsp; mode: " +
+      '<span style="color:' + changes[k][2] + '">' + changes[k][1] +
+      "</span>";
+    requestAnimationFrame(update);
+  }}
+  requestAnimationFrame(update);
+}})();
+</script>
+"""
+
+
 def write_html(scenario, result, path: str, *, meshcat: Meshcat = None,
                speed: float = 10.0, progress: bool = False) -> str:
-    """Writes the replay of ``result`` as one self-contained HTML file."""
+    """Writes the replay of ``result`` as one self-contained HTML file, with
+    a legend and a readout of the simulated time and mode."""
     meshcat = meshcat or Meshcat()
     replay(meshcat, scenario, result, speed=speed, progress=progress)
     directory = os.path.dirname(os.path.abspath(path))
     os.makedirs(directory, exist_ok=True)
+    page = meshcat.StaticHtml()
+    extra = overlay_html(scenario, result, speed=speed)
+    at = page.rfind("</body>")
+    page = page[:at] + extra + page[at:] if at >= 0 else page + extra
     with open(path, "w", encoding="utf-8") as f:
-        f.write(meshcat.StaticHtml())
+        f.write(page)
     return path
-
-
-# ------------------------------------------------- checking in a browser
-
-CHROMIUM_FLAGS = (
-    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-    "--no-first-run", "--disable-background-networking",
-    "--disable-component-update", "--disable-sync", "--hide-scrollbars",
-    "--window-size=1000,800")
-"""Flags for a headless Chromium that needs no network and no GPU."""
-
-# Injected into a copy of the page: reports script errors, and what was
-# built, as console messages (which Chromium's --enable-logging prints).
-_PROBE = """<script>
-window.addEventListener('error', e => console.log(
-  'DA-ERROR error: ' + e.message));
-window.addEventListener('unhandledrejection', e => console.log(
-  'DA-ERROR unhandled rejection: ' + e.reason));
-(function () {
-  const error = console.error;
-  console.error = function (...args) {
-    console.log('DA-ERROR console.error: ' + args.join(' '));
-    error.apply(console, args);
-  };
-})();
-window.addEventListener('load', () => setTimeout(() => console.log(
-  'DA-CHECK ' + JSON.stringify({
-    canvases: document.querySelectorAll('canvas').length})), 1000));
-</script>"""
-
-
-def find_chromium() -> str:
-    """Path of a Chromium (Debian's ``chromium``) or Chrome, or None."""
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        found = shutil.which(name)
-        if found:
-            return found
-    return None
-
-
-def _run_chromium(chromium, url, extra, timeout):
-    with tempfile.TemporaryDirectory(prefix="da-chromium-") as profile:
-        return subprocess.run(
-            [chromium, *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
-             *extra, url], capture_output=True, text=True, timeout=timeout)
-
-
-def _count_pixels(png_path) -> dict:
-    import matplotlib.image
-    rgb = matplotlib.image.imread(png_path)[..., :3]
-    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
-    return {
-        # The robot's body (and tracking path): clearly blue.
-        "blue": int(((b > r + 0.3) & (b > g + 0.15)).sum()),
-        # Avoidance path and near echoes: orange-red.
-        "red": int(((r > 0.6) & (g < 0.45) & (b < 0.25)).sum()),
-        # The object: yellow.
-        "yellow": int(((r > 0.7) & (g > 0.6) & (b < 0.3)).sum()),
-        "dark": int((rgb.max(axis=-1) < 0.5).sum()),
-    }
-
-
-def check_in_chromium(html_path: str, *, chromium: str = None,
-                      virtual_time_ms: int = 8000, timeout: float = 180.0,
-                      screenshot: str = None) -> dict:
-    """Opens (a copy of) ``html_path`` in headless Chromium, with a probe
-    that reports script errors, and takes a screenshot after
-    ``virtual_time_ms`` of page time (the replay plays on load). Returns
-    ``{"errors": [...], "canvases": n, "pixels": {...}, "screenshot":
-    path, "ok": bool}``; ``ok`` means no script error, a WebGL canvas, and
-    the robot, the avoidance path and the object all on the screenshot."""
-    chromium = chromium or find_chromium()
-    if chromium is None:
-        raise FileNotFoundError(
-            "no Chromium found; install it (Debian: `apt-get install "
-            "chromium`)")
-    html_path = os.path.abspath(html_path)
-    screenshot = os.path.abspath(
-        screenshot or os.path.splitext(html_path)[0] + ".png")
-    if os.path.exists(screenshot):
-        os.remove(screenshot)
-    with open(html_path, encoding="utf-8") as f:
-        html = f.read()
-    with tempfile.TemporaryDirectory(prefix="da-check-") as scratch:
-        probed = os.path.join(scratch, "probed.html")
-        with open(probed, "w", encoding="utf-8") as f:
-            f.write(html.replace("<head>", "<head>\n" + _PROBE, 1))
-        run = _run_chromium(chromium, "file://" + probed, [
-            "--enable-logging=stderr", "--v=0",
-            f"--screenshot={screenshot}",
-            f"--virtual-time-budget={int(virtual_time_ms)}"], timeout)
-    errors = re.findall(r'"DA-ERROR (.*?)", source:', run.stderr)
-    checks = re.findall(r'"DA-CHECK (.*?)", source:', run.stderr)
-    report = {"errors": errors, "canvases": 0}
-    if checks:
-        report.update(json.loads(checks[-1].replace('\\"', '"')))
-    else:
-        report["errors"].append("the page did not finish loading")
-    report["screenshot"] = screenshot if os.path.exists(screenshot) else None
-    report["pixels"] = (_count_pixels(screenshot) if report["screenshot"]
-                        else {})
-    pixels = report["pixels"]
-    report["ok"] = bool(
-        not report["errors"] and report["canvases"] >= 1 and pixels
-        and pixels["blue"] > 100 and pixels["red"] > 30
-        and pixels["yellow"] > 10)
-    return report

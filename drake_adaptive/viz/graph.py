@@ -88,19 +88,30 @@ def render(dot_text: str, path: str, *, fmt: str = None) -> str:
     return path
 
 
-def write_graph(system, path: str, *, max_depth: int = None) -> list[str]:
-    """Writes the graph of ``system``: always as DOT (``path`` itself when
-    it ends in ``.dot``, else beside it with that suffix), and rendered
-    when ``path`` ends in .svg, .png or .pdf. Returns the paths written.
-    Raises :class:`GraphvizNotFound` (after writing the DOT) when rendering
-    needs ``dot`` and it is missing."""
+def dot_path_for(path: str) -> str:
+    """Where :func:`write_graph` writes the DOT text for ``path``: ``path``
+    itself for .dot/.gv, else beside it with the suffix .dot."""
     stem, suffix = os.path.splitext(path)
-    fmt = suffix.lstrip(".").lower()
+    return path if suffix.lower() in (".dot", ".gv") else stem + ".dot"
+
+
+def write_graph(system, path: str, *, max_depth: int = None,
+                force: bool = True) -> list[str]:
+    """Writes the graph of ``system``: always as DOT (``path`` itself when
+    it ends in ``.dot``, else beside it, :func:`dot_path_for`), and rendered
+    when ``path`` ends in .svg, .png or .pdf. Returns the paths written.
+    With ``force=False`` the DOT file beside a rendered ``path`` (a file
+    the caller did not name) is only created, never replaced
+    (``FileExistsError``). Raises :class:`GraphvizNotFound` (after writing
+    the DOT) when rendering needs ``dot`` and it is missing."""
+    fmt = os.path.splitext(path)[1].lstrip(".").lower()
     if fmt not in ("dot", "gv") + RENDERED_FORMATS:
         raise ValueError(f"{path}: expected a .dot, .svg, .png or .pdf file")
     text = graphviz_dot(system, max_depth=max_depth)
-    dot_path = path if fmt in ("dot", "gv") else stem + ".dot"
-    with open(dot_path, "w", encoding="utf-8") as f:
+    dot_path = dot_path_for(path)
+    named = dot_path == path
+    with open(dot_path, "w" if named or force else "x",
+              encoding="utf-8") as f:
         f.write(text)
     written = [dot_path]
     if fmt in RENDERED_FORMATS:

@@ -1,0 +1,100 @@
+"""File names for figures derived from scenario names, made safe.
+
+A scenario's ``name:`` is text from a file the user may not have written.
+Used as a file name unchecked, ``name: "/home/me/victim"`` would replace
+``/home/me/victim.png``, ``"../x"`` would write outside the folder, and two
+scenarios both named ``w`` would share (and overwrite) one figure. So:
+
+- :func:`safe_stem` keeps letters, digits, ``.``, ``_`` and ``-`` and turns
+  anything else (separators included) into ``_``; no leading dot, so never
+  ``..`` nor a hidden file;
+- :func:`plan_figure_files` gives every scenario (every *object*, not every
+  name) its own stem, numbered ``-2``, ``-3``, ... when stems collide, and
+  checks that every path lies in the folder given;
+- :func:`save_figure` creates the file exclusively unless told to replace
+  it, so a file that appeared meanwhile is never overwritten either.
+"""
+
+import dataclasses
+import os
+import re
+
+from drake_adaptive.viz.phases import start_label
+
+_UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
+MAX_STEM = 80
+
+
+def safe_stem(name: str) -> str:
+    """A file-name stem for ``name``: no separators, no traversal, no
+    hidden file, at most :data:`MAX_STEM` characters, never empty."""
+    stem = _UNSAFE.sub("_", str(name)).lstrip("._-")[:MAX_STEM].rstrip(".")
+    return stem or "scenario"
+
+
+@dataclasses.dataclass
+class FigureFiles:
+    """The files written for one scenario's runs."""
+
+    scenario: object
+    starts: list
+    """0-based start indices, in order."""
+    figure: list
+    """Path of the trajectory figure, one per format."""
+    series: dict
+    """start index -> paths of its time series, one per format."""
+
+    @property
+    def paths(self) -> list:
+        return self.figure + [p for k in self.starts for p in self.series[k]]
+
+
+def plan_figure_files(jobs, out_dir, *, formats=("png",)
+                      ) -> list[FigureFiles]:
+    """The files :func:`~drake_adaptive.viz.figures.write_scenario_figures`
+    writes for ``jobs`` (a list of (scenario, start_index)): per scenario
+    ``<stem>.<fmt>`` and ``<stem>_s<K>_series.<fmt>`` (K = 1, 2, ... as the
+    figures' S1, S2, ...), every name unique (compared without case, for
+    case-insensitive file systems) and inside ``out_dir``."""
+    groups = {}
+    for scenario, k in jobs:
+        groups.setdefault(id(scenario), (scenario, []))[1].append(k)
+    folder = os.path.abspath(out_dir)
+    taken, plan = set(), []
+    for scenario, starts in groups.values():
+        starts = sorted(set(starts))
+        base = safe_stem(scenario.name)
+        for n in range(1, len(groups) + len(taken) + 2):
+            stem = base if n == 1 else f"{base}-{n}"
+            names = {k: [f"{stem}_{start_label(k).lower()}_series.{fmt}"
+                         for fmt in formats] for k in starts}
+            figure = [f"{stem}.{fmt}" for fmt in formats]
+            every = figure + [x for v in names.values() for x in v]
+            if not any(x.lower() in taken for x in every):
+                break
+        taken.update(x.lower() for x in every)
+        entry = FigureFiles(
+            scenario=scenario, starts=starts,
+            figure=[os.path.join(folder, x) for x in figure],
+            series={k: [os.path.join(folder, x) for x in v]
+                    for k, v in names.items()})
+        for path in entry.paths:
+            # (safe_stem makes this hold; checked, not assumed)
+            if os.path.dirname(path) != folder:
+                raise ValueError(f"{path}: outside {folder}")
+        plan.append(entry)
+    return plan
+
+
+def existing(paths) -> list:
+    """The ones of ``paths`` that exist already (a dangling link counts)."""
+    return [p for p in paths if os.path.lexists(p)]
+
+
+def save_figure(fig, path, *, force: bool = False, dpi: int = 130) -> str:
+    """Saves ``fig`` to ``path``; without ``force`` only as a new file
+    (``FileExistsError`` if there is one, a link included)."""
+    fmt = os.path.splitext(path)[1].lstrip(".").lower()
+    with open(path, "wb" if force else "xb") as f:
+        fig.savefig(f, format=fmt, dpi=dpi)
+    return path
