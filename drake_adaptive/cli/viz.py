@@ -11,6 +11,7 @@ file written beside ``diagram -o X.svg``, the figures ``simulate
 import os
 import stat
 import sys
+import tempfile
 
 from drake_adaptive.cli._common import (
     INDEX, NON_NEGATIVE, POSITIVE, BadInput, _load, _simulate_starts,
@@ -29,8 +30,14 @@ def check_output(path, suffixes, what, *, option="-o"):
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise BadInput(f"{option} {path}: no such folder {folder}")
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise BadInput(f"{option} {path}: cannot write in {folder}")
+    # Tried, not asked of os.access: root passes every access check, and a
+    # read-only or special file system refuses only the real write.
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as e:
+        raise BadInput(f"{option} {path}: cannot write in {folder}: "
+                       f"{e.strerror}") from None
     if os.path.lexists(path):
         mode = os.stat(path).st_mode if os.path.exists(path) else 0
         if not stat.S_ISREG(mode):

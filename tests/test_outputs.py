@@ -1,0 +1,146 @@
+"""No file a user did not name is written or replaced: safe figure names,
+output paths checked before anything is simulated (one line, exit 2)."""
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+from drake_adaptive.viz.outputs import plan_figure_files, safe_stem
+from drake_adaptive.worlds.scenario import load_scenario
+
+from conftest import SCENARIOS
+
+FIG10 = (SCENARIOS / "fig10_mixed_shapes.yaml").read_text()
+
+
+def _cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "drake_adaptive.cli",
+                           *map(str, args)], capture_output=True, text=True,
+                          cwd=cwd, timeout=300)
+
+
+def _scenario(folder, file_name, name):
+    path = folder / file_name
+    path.write_text(FIG10.replace("name: fig10_mixed_shapes",
+                                  f"name: {name!r}"))
+    return path
+
+
+def _one_line_exit_2(run):
+    assert run.returncode == 2, (run.returncode, run.stderr)
+    assert len(run.stderr.strip().splitlines()) == 1, run.stderr
+    assert "Traceback" not in run.stderr
+    # Refused before anything ran: no progress line, no table.
+    assert run.stdout == ""
+
+
+@pytest.mark.parametrize("name, stem", [
+    ("/tmp/x/victim", "tmp_x_victim"), ("../x", "x"), ("a/b", "a_b"),
+    ("..", "scenario"), ("", "scenario"), ("C:\\evil", "C_evil"),
+    (".hidden", "hidden"), ("fig8 (copy)", "fig8_copy_")])
+def test_safe_stem(name, stem):
+    assert safe_stem(name) == stem
+    assert os.sep not in safe_stem(name) and not safe_stem(name).startswith(
+        ".")
+
+
+def test_two_scenarios_of_one_name_get_two_sets_of_files(tmp_path):
+    a = load_scenario(_scenario(tmp_path, "a.yaml", "w"))
+    b = load_scenario(_scenario(tmp_path, "b.yaml", "w"))
+    c = load_scenario(_scenario(tmp_path, "c.yaml", "w_s1_series"))
+    plan = plan_figure_files([(a, 0), (b, 0), (c, 0)], tmp_path / "out")
+    names = [os.path.basename(p) for entry in plan for p in entry.paths]
+    assert names == ["w.png", "w_s1_series.png", "w-2.png",
+                     "w-2_s1_series.png", "w_s1_series-2.png",
+                     "w_s1_series-2_s1_series.png"]
+    assert len(set(names)) == len(names)
+    assert {os.path.dirname(p) for e in plan for p in e.paths} == {
+        str(tmp_path / "out")}
+
+
+def test_plot_dir_names_stay_in_the_folder(tmp_path):
+    # A victim file outside the folder, named as a scenario's name.
+    victim = tmp_path / "victim.png"
+    victim.write_bytes(b"precious")
+    files = [_scenario(tmp_path, "v.yaml", str(tmp_path / "victim")),
+             _scenario(tmp_path, "t.yaml", "../x"),
+             _scenario(tmp_path, "s.yaml", "a/b"),
+             _scenario(tmp_path, "w1.yaml", "w"),
+             _scenario(tmp_path, "w2.yaml", "w")]
+    out = tmp_path / "plots"
+    run = _cli("simulate", *files, "--t-max", "1", "--plot-dir", out,
+               "--quiet")
+    assert run.returncode == 1, run.stderr  # timeouts, by design
+    assert run.stderr == ""  # --quiet: no progress lines at all
+    assert victim.read_bytes() == b"precious"
+    assert not (tmp_path / "x.png").exists()
+    written = sorted(os.listdir(out))
+    stems = [f"{tmp_path}/victim".replace("/", "_").lstrip("_"), "x",
+             "a_b", "w", "w-2"]
+    assert written == sorted(
+        n for s in stems for n in (f"{s}.png", f"{s}_s1_series.png"))
+    assert sorted(os.listdir(tmp_path)) == sorted(
+        ["victim.png", "plots"] + [f.name for f in files])
+
+    # Again: the files exist and the user did not name them.
+    before = {n: (out / n).stat().st_mtime_ns for n in written}
+    again = _cli("simulate", files[3], "--t-max", "1", "--plot-dir", out)
+    _one_line_exit_2(again)
+    assert "w.png" in again.stderr and "--force" in again.stderr
+    assert {n: (out / n).stat().st_mtime_ns for n in written} == before
+    forced = _cli("simulate", files[3], "--t-max", "1", "--plot-dir", out,
+                  "--force", "--quiet")
+    assert forced.returncode == 1, forced.stderr
+    assert (out / "w.png").stat().st_mtime_ns != before["w.png"]
+
+
+def test_diagram_keeps_a_dot_file_it_was_not_given(tmp_path):
+    dot = tmp_path / "loop.dot"
+    dot.write_text("mine")
+    run = _cli("diagram", "-o", tmp_path / "loop.svg")
+    _one_line_exit_2(run)
+    assert "loop.dot" in run.stderr and "--force" in run.stderr
+    assert dot.read_text() == "mine"
+    assert not (tmp_path / "loop.svg").exists()
+    # Named, it is replaced; with --force, too.
+    assert _cli("diagram", "-o", dot).returncode == 0
+    assert dot.read_text().startswith("digraph")
+    dot.write_text("mine")
+    forced = _cli("diagram", "-o", tmp_path / "loop.svg", "--force")
+    assert forced.returncode in (0, 1)  # 1: no Graphviz to render the SVG
+    assert dot.read_text().startswith("digraph")
+
+
+@pytest.mark.parametrize("command", ["plot", "animate", "diagram"])
+def test_output_that_is_a_folder_or_cannot_be_written(tmp_path, command):
+    suffix = {"plot": ".png", "animate": ".html", "diagram": ".svg"}[command]
+    folder = tmp_path / f"dir{suffix}"
+    folder.mkdir()
+    scenario = SCENARIOS / "fig10_mixed_shapes.yaml"
+    run = _cli(command, scenario, "-o", folder)
+    _one_line_exit_2(run)
+    assert "is a folder" in run.stderr
+    # /proc takes no new files, not even from root.
+    run = _cli(command, scenario, "-o", f"/proc/out{suffix}")
+    _one_line_exit_2(run)
+    assert "cannot write in /proc" in run.stderr
+    run = _cli(command, scenario, "-o", tmp_path / "nope" / f"x{suffix}")
+    _one_line_exit_2(run)
+    assert "no such folder" in run.stderr
+
+
+def test_start_is_numbered_as_in_the_figures(tmp_path):
+    # --start 2 is S2 (Python's start_index 1), everywhere.
+    scenario = SCENARIOS / "fig8_u_shapes.yaml"
+    run = _cli("simulate", scenario, "--start", "2", "--t-max", "1",
+               "--json", "--quiet")
+    assert run.returncode == 1, run.stderr
+    assert '"start_index": 1' in run.stdout
+    table = _cli("simulate", scenario, "--start", "2", "--t-max", "1",
+                 "--quiet")
+    assert " S2 " in table.stdout
+    bad = _cli("simulate", scenario, "--start", "0")
+    _one_line_exit_2(bad)
+    assert "S1..S2 (--start 1..2)" in bad.stderr
