@@ -33,6 +33,15 @@ def test_notebook_runs(path, tmp_path, monkeypatch):
                             resources={"metadata": {"path": str(tmp_path)}})
     client.execute()  # raises CellExecutionError naming the failing cell
     assert (tmp_path / "fig9_replay.html").stat().st_size > 1_000_000
+    printed = "".join(output.get("text", "") for cell in notebook.cells
+                      if cell.cell_type == "code" for output in cell.outputs)
+    # It teaches from what it ran: the ports read from the diagram, eq. (7)
+    # on both sides, r_s for the four cases, the study's table.
+    assert "planner    in: [('pose', 3), ('ranges', 8), ('goal', 2)]" in (
+        printed)
+    assert "wall on the right" in printed and "-> t_r = 0" in printed
+    assert printed.count("-> r_s = ") == 4
+    assert printed.count("fig9_cluttered_maze ") >= 3
 
 
 def test_quick_flag_is_read_by_the_notebook():
