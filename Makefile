@@ -1,12 +1,13 @@
 # Two commands do all the set-up on a fresh machine:
 #   make run    create .venv, install, simulate the four paper worlds, write out/
 #   make test   create .venv if missing, install, run the tests
+#   make notebook   also install JupyterLab and open notebooks/tour.ipynb
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test bench clean venv diagrams
+.PHONY: run test bench clean venv diagrams notebook
 
 venv: $(STAMP)
 
@@ -28,6 +29,17 @@ test: $(STAMP)
 # code; tests/test_graph.py fails while a committed graph is stale.
 diagrams: $(STAMP)
 	$(BIN)/python diagrams/regenerate.py
+
+NOTEBOOK_STAMP := $(VENV)/.notebook
+
+$(NOTEBOOK_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[test,notebook]'
+	touch $(NOTEBOOK_STAMP)
+
+# JupyterLab on the tour; it prints the URL to open (add --no-browser
+# through JUPYTER_ARGS on a machine without a display).
+notebook: $(NOTEBOOK_STAMP)
+	$(BIN)/jupyter lab $(JUPYTER_ARGS) notebooks/tour.ipynb
 
 bench: $(STAMP)
 	$(BIN)/drake-adaptive bench

@@ -80,6 +80,13 @@ def draw_path(ax, poses, modes, *, linewidth=2.0, linestyle="solid",
     # One collection per stretch of one kind, so that a dashed start keeps
     # its dash pattern along the stretch instead of restarting each tick.
     for kind, first, stop in runs_of(kinds):
+        if linestyle != "solid":
+            # A white casing under a broken line: its gaps show white, also
+            # where it runs over another start's path of the same colour.
+            ax.add_collection(LineCollection(
+                [np.vstack([segments[first:stop, 0],
+                            segments[stop - 1, 1:]])],
+                colors=["white"], linewidths=linewidth, zorder=zorder))
         ax.add_collection(LineCollection(
             [np.vstack([segments[first:stop, 0], segments[stop - 1, 1:]])],
             colors=[MODE_COLORS[kind]], linewidths=linewidth,

@@ -27,14 +27,15 @@ ECHO_COLOR, NO_ECHO_COLOR = "#7b2cbf", "#9e9e9e"
 read as a stretch of avoidance."""
 
 START_STYLES = (
-    dict(linestyle="solid", linewidth=3.0),
-    dict(linestyle=(0, (4.0, 2.0)), linewidth=1.8),
-    dict(linestyle=(0, (1.0, 1.5)), linewidth=1.8),
-    dict(linestyle=(0, (6.0, 1.5, 1.0, 1.5)), linewidth=1.8),
+    dict(linestyle="solid", linewidth=4.0),
+    dict(linestyle=(0, (3.0, 1.5)), linewidth=1.6),
+    dict(linestyle=(0, (1.0, 1.2)), linewidth=1.6),
+    dict(linestyle=(0, (5.0, 1.2, 1.0, 1.2)), linewidth=1.6),
 )
 """Line style of start S1, S2, ... (cycled). S1 is drawn thick and solid
-underneath, the later starts thinner and broken on top: where two runs
-share a stretch both stay visible."""
+underneath; the later starts thinner, broken, on a white casing and on
+top: where two runs share a stretch one sees S1's colour on both sides of
+a white-gapped line."""
 
 
 def start_style(start_index: int) -> dict:
