@@ -65,7 +65,7 @@ def _count_pixels(png_path) -> dict:
     rgb = matplotlib.image.imread(png_path)[..., :3]
     r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
     return {
-        # The robot's body (and tracking path): clearly blue.
+        # The tracking path: clearly blue.
         "blue": int(((b > r + 0.3) & (b > g + 0.15)).sum()),
         # The avoidance path: orange-red (echoes are purple).
         "red": int(((r > 0.6) & (g < 0.45) & (b < 0.25)).sum()),
