@@ -410,7 +410,7 @@ def plot_time_series(scenario, result, *, min_phase: float = MIN_PHASE,
     fig = fig or plt.figure(figsize=(10.5, 10.5))
     axes = fig.subplots(5, 1, sharex=True, gridspec_kw=dict(
         height_ratios=[0.9, 0.8, 0.8, 0.9, 1.1], hspace=0.14))
-    fig.subplots_adjust(left=0.1, right=0.88, top=0.93, bottom=0.05)
+    fig.subplots_adjust(left=0.1, right=0.88, top=0.92, bottom=0.05)
     t = result.times
     goal = np.asarray(scenario.goal)
     d_ro = np.hypot(result.poses[:, 0] - goal[0],
@@ -419,6 +419,11 @@ def plot_time_series(scenario, result, *, min_phase: float = MIN_PHASE,
     fig.suptitle(f"{scenario.name}, start {start_label(result.start_index)} "
                  f"{point(result.start[:2])}: {result.outcome} at "
                  f"t = {result.sim_time:.1f} s", fontsize=12)
+    mapping = paper_letters(scenario, points)
+    if mapping:
+        fig.text(0.5, 0.955, "Paper's letters: " + ", ".join(
+            f"{ours} = {theirs}" for ours, theirs in mapping.items()),
+            ha="center", fontsize=8.5, color="#444444")
 
     ax = axes[0]
     ax.plot(t, d_ro, color="black", linewidth=1.2)
@@ -434,9 +439,11 @@ def plot_time_series(scenario, result, *, min_phase: float = MIN_PHASE,
         ax.plot(t[k], clearance[k], marker="o", color="#c1121f",
                 markersize=5, zorder=5)
         ax.annotate(f"min_clearance {number(clearance[k], 3)} m",
-                    (t[k], clearance[k]), xytext=(6, 4),
+                    (t[k], clearance[k]), xytext=(6, -12),
                     textcoords="offset points", fontsize=8,
-                    color="#c1121f")
+                    color="#c1121f", bbox=dict(facecolor="white",
+                                               edgecolor="none", alpha=0.8,
+                                               pad=1.0))
         ax.axhline(d_s, color="#666666", linestyle="--", linewidth=0.8)
         ax.text(1.005, d_s, f"d_s = {number(d_s)}", fontsize=8,
                 va="center", transform=ax.get_yaxis_transform())
