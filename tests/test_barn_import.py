@@ -26,7 +26,8 @@ def _cylinder_models(path):
 def test_every_cylinder_once(index):
     path = os.path.join(DATA, f"world_{index}.world")
     obstacles = read_world(path)
-    # The <state> block repeats each pose: reading it would double them.
+    # One obstacle per model: the <state> block (which repeats the poses)
+    # and the <visual> geometry add none.
     assert len(obstacles) == _cylinder_models(path)
     assert all(isinstance(o, Circle) and o.radius == 0.075
                for o in obstacles)
