@@ -1,0 +1,211 @@
+"""Is the object reachable at all for the robot's body?
+
+A benchmark that counts ``stuck`` as a failure must know whether any path
+exists: in a world whose gaps are all narrower than the body, ``stuck`` is
+the right answer. This module decides it on a fine grid of the plane (the
+configuration space of a disk robot is the plane minus the obstacles grown
+by the body radius), bracketing the exact answer from both sides:
+
+- **conservative** (``reachable``): a cell is free when its centre is at
+  least ``body_radius + h/√2`` from every obstacle (h: the grid step);
+  8-connected. The straight segment between two neighbouring centres stays
+  within h/√2 of one of them, so the polyline through free cells keeps the
+  whole body clear: True here is a proof that a collision-free path exists.
+- **optimistic**: a cell is free when its centre is at least
+  ``body_radius - h/√2`` from every obstacle; 4-connected. Any
+  collision-free path crosses a 4-connected chain of cells, each centre
+  within h/√2 of the path, so False here is a proof that none exists.
+
+The two agree unless some passage is within about 1.4 h of the body's width
+(``certain`` is then False); at the default h = 1 cm that band is 1.4 cm
+wide. ``reachable`` (the conservative answer) is what benchmarks count:
+a world is called reachable only when a path is proved.
+
+Bounds: the plane is unbounded, so the grid covers the obstacles, the start
+and the goal with a margin of one body diameter and a few cells; past the
+obstacles everything is free, so a way round the outside is on the grid.
+Worlds that wall themselves in (BARN, walls given as obstacles) are bounded
+by their own walls.
+
+``path_length`` is the length of the shortest 8-connected grid path in the
+conservative free space (Dijkstra, steps h and h√2): a proof-carrying
+upper bound on the shortest collision-free path, within about 8 % of the
+true shortest path at this clearance (the 8-connected metric's excess).
+"""
+
+import dataclasses
+import heapq
+import math
+
+import numba
+import numpy as np
+
+from drake_adaptive.worlds.geometry import ObstacleField
+from drake_adaptive.worlds.scenario import Scenario
+
+RESOLUTION = 0.01
+"""Default grid step h (m)."""
+
+
+@dataclasses.dataclass
+class Reachability:
+    """The answer of :func:`reachability` for one start."""
+
+    reachable: bool
+    """A collision-free path for the body is proved to exist (conservative
+    grid)."""
+    optimistic: bool
+    """False proves that no collision-free path exists."""
+    resolution: float
+    """Grid step h (m)."""
+    path_length: float
+    """Shortest conservative grid path (m); ``nan`` when not reachable."""
+
+    @property
+    def certain(self) -> bool:
+        """Both grids agree, so the answer is exact."""
+        return self.reachable == self.optimistic
+
+
+def clearance_grid(obstacles, bounds, resolution: float, reach: float):
+    """Distance from each cell centre of the grid over ``bounds`` (u0, v0,
+    u1, v1) to the nearest obstacle, exact up to ``reach`` (farther cells
+    read +inf). Returns (clearance[nu, nv], u0, v0)."""
+    u0, v0, u1, v1 = bounds
+    nu = int(math.ceil((u1 - u0) / resolution))
+    nv = int(math.ceil((v1 - v0) / resolution))
+    clearance = np.full((nu, nv), np.inf)
+    for obstacle in obstacles:
+        field = ObstacleField([obstacle])
+        a0, b0, a1, b1 = field.bounds()
+        # Only the cells within reach of the obstacle's box can matter.
+        i0 = max(0, int(math.floor((a0 - reach - u0) / resolution)))
+        j0 = max(0, int(math.floor((b0 - reach - v0) / resolution)))
+        i1 = min(nu, int(math.ceil((a1 + reach - u0) / resolution)) + 1)
+        j1 = min(nv, int(math.ceil((b1 + reach - v0) / resolution)) + 1)
+        if i0 >= i1 or j0 >= j1:
+            continue
+        iu, iv = np.meshgrid(np.arange(i0, i1), np.arange(j0, j1),
+                             indexing="ij")
+        points = np.column_stack((u0 + (iu.ravel() + 0.5) * resolution,
+                                  v0 + (iv.ravel() + 0.5) * resolution))
+        d = field.signed_distances(points).reshape(iu.shape)
+        np.minimum(clearance[i0:i1, j0:j1], d, out=clearance[i0:i1, j0:j1])
+    return clearance, u0, v0
+
+
+@numba.njit(cache=True)
+def _flood4(free, seeds_i, seeds_j):
+    """Cells 4-connected to the seeds through ``free`` cells."""
+    nu, nv = free.shape
+    seen = np.zeros((nu, nv), dtype=np.bool_)
+    stack = []
+    for k in range(len(seeds_i)):
+        i, j = seeds_i[k], seeds_j[k]
+        if free[i, j] and not seen[i, j]:
+            seen[i, j] = True
+            stack.append((i, j))
+    while stack:
+        i, j = stack.pop()
+        for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            a, b = i + di, j + dj
+            if 0 <= a < nu and 0 <= b < nv and free[a, b] and not seen[a, b]:
+                seen[a, b] = True
+                stack.append((a, b))
+    return seen
+
+
+@numba.njit(cache=True)
+def _dijkstra8(free, seeds_i, seeds_j, goal):
+    """Shortest 8-connected path length (in cells) from the seeds to any
+    ``goal`` cell through ``free`` cells; inf when there is none."""
+    nu, nv = free.shape
+    dist = np.full((nu, nv), np.inf)
+    heap = [(0.0, 0, 0)]
+    heap.pop()
+    for k in range(len(seeds_i)):
+        i, j = seeds_i[k], seeds_j[k]
+        if free[i, j]:
+            dist[i, j] = 0.0
+            heapq.heappush(heap, (0.0, i, j))
+    diagonal = math.sqrt(2.0)
+    while heap:
+        d, i, j = heapq.heappop(heap)
+        if d > dist[i, j]:
+            continue
+        if goal[i, j]:
+            return d
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                if di == 0 and dj == 0:
+                    continue
+                a, b = i + di, j + dj
+                if not (0 <= a < nu and 0 <= b < nv) or not free[a, b]:
+                    continue
+                step = diagonal if di != 0 and dj != 0 else 1.0
+                if d + step < dist[a, b]:
+                    dist[a, b] = d + step
+                    heapq.heappush(heap, (d + step, a, b))
+    return np.inf
+
+
+def _cells_near(point, radius, u0, v0, shape, resolution):
+    """Indices of the cells whose centres lie within ``radius`` of
+    ``point`` (at least the cell holding it)."""
+    ci = int(math.floor((point[0] - u0) / resolution))
+    cj = int(math.floor((point[1] - v0) / resolution))
+    span = int(math.ceil(radius / resolution)) + 1
+    ii, jj = [], []
+    for i in range(ci - span, ci + span + 1):
+        for j in range(cj - span, cj + span + 1):
+            if not (0 <= i < shape[0] and 0 <= j < shape[1]):
+                continue
+            du = u0 + (i + 0.5) * resolution - point[0]
+            dv = v0 + (j + 0.5) * resolution - point[1]
+            if (i, j) == (ci, cj) or math.hypot(du, dv) <= radius:
+                ii.append(i)
+                jj.append(j)
+    return np.array(ii, dtype=np.int64), np.array(jj, dtype=np.int64)
+
+
+def reachability(scenario: Scenario, start_index: int = 0, *,
+                 resolution: float = RESOLUTION,
+                 body_radius: float = None) -> Reachability:
+    """Whether the robot body (a disk of ``body_radius``, default the
+    scenario's) can get from start ``start_index`` to within the planner's
+    goal tolerance of the object without touching an obstacle; see the
+    module docstring for the two grids and the bounds."""
+    if not resolution > 0.0:
+        raise ValueError(f"resolution {resolution!r}: must be positive")
+    radius = float(scenario.robot.body_radius if body_radius is None
+                   else body_radius)
+    start = scenario.starts[start_index]
+    goal = scenario.goal
+    slack = resolution / math.sqrt(2.0)
+    points = [start[:2], goal]
+    field = ObstacleField(scenario.obstacles)
+    if not field.empty:
+        u_lo, v_lo, u_hi, v_hi = field.bounds()
+        points += [[u_lo, v_lo], [u_hi, v_hi]]
+    points = np.asarray(points, dtype=float)
+    margin = 2.0 * radius + 4.0 * resolution
+    bounds = (*(points.min(axis=0) - margin), *(points.max(axis=0) + margin))
+    clearance, u0, v0 = clearance_grid(scenario.obstacles, bounds,
+                                       resolution, radius + 2.0 * resolution)
+    tolerance = max(scenario.planner.goal_tolerance, resolution)
+    # From the cell holding the start: its centre is within h/√2 of it, so
+    # the first segment keeps the body clear too.
+    si, sj = _cells_near(start, 0.0, u0, v0, clearance.shape, resolution)
+    gi, gj = _cells_near(goal, tolerance, u0, v0, clearance.shape,
+                         resolution)
+    goal_cells = np.zeros(clearance.shape, dtype=np.bool_)
+    goal_cells[gi, gj] = True
+    optimistic_free = clearance >= radius - slack
+    optimistic = bool(_flood4(optimistic_free, si, sj)[gi, gj].any())
+    conservative_free = clearance >= radius + slack
+    cells = _dijkstra8(conservative_free, si, sj, goal_cells) if optimistic \
+        else np.inf
+    reachable = bool(np.isfinite(cells))
+    return Reachability(
+        reachable=reachable, optimistic=optimistic, resolution=resolution,
+        path_length=float(cells * resolution) if reachable else math.nan)
