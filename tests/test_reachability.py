@@ -33,8 +33,8 @@ def _room(gap: float) -> Scenario:
 @pytest.mark.parametrize("gap, expected", [(0.41, True), (0.39, False),
                                            (0.6, True), (0.2, False)])
 def test_door_a_little_wider_or_narrower_than_the_body(gap, expected):
-    # Body diameter 0.4 m; at h = 2 mm the grids' band is 0.4 ± 0.006 m.
-    answer = reachability(_room(gap), resolution=0.002)
+    # Body diameter 0.4 m; at h = 2 mm the grids' band is [0.397, 0.405].
+    answer = reachability(_room(gap), resolution=0.002, refine=0)
     assert answer.reachable is expected
     assert answer.certain
     if expected:
@@ -53,10 +53,17 @@ def test_body_radius_argument():
 
 def test_inside_the_band_is_flagged_uncertain():
     # A door 0.404 m wide at h = 1 cm: the conservative grid cannot prove a
-    # way (it needs 0.414 m) and the optimistic one cannot refute it.
-    answer = reachability(_room(0.404), resolution=0.01)
+    # way (it needs 0.424 m) and the optimistic one cannot refute it.
+    answer = reachability(_room(0.404), resolution=0.01, refine=0)
     assert not answer.reachable and answer.optimistic
     assert not answer.certain
+    # Refined to 2.5 mm the band is [0.3965, 0.406]: still in it; to
+    # 1.25 mm, [0.398, 0.403]: proved.
+    assert not reachability(_room(0.404), resolution=0.01,
+                            refine=2).certain
+    refined = reachability(_room(0.404), resolution=0.01, refine=3)
+    assert refined.certain and refined.reachable
+    assert refined.resolution == 0.00125
 
 
 def test_open_plane_goes_round_the_outside():
@@ -96,8 +103,8 @@ def test_barn_world_is_reachable():
 @pytest.mark.parametrize("shift", [0.0, 0.0025, 0.005, 0.0075])
 def test_band_is_as_documented(shift):
     # Whatever the grid's offset, at h = 1 cm a door wider than
-    # 0.4 + 2·h/√2 is proved passable and one narrower than 0.4 - 2·h/√2 is
-    # proved impassable.
+    # 0.4 + (1 + √2) h is proved passable and one narrower than 0.4 - √2 h
+    # is proved impassable.
     def shifted(gap):
         room = _room(gap)
         for wall in room.obstacles:
@@ -105,5 +112,7 @@ def test_band_is_as_documented(shift):
         room.starts[0][0] += shift
         room.goal[0] += shift
         return room
-    assert reachability(shifted(0.416)).reachable
-    assert not reachability(shifted(0.384)).optimistic
+    assert reachability(shifted(0.425), resolution=0.01,
+                        refine=0).reachable
+    assert not reachability(shifted(0.385), resolution=0.01,
+                            refine=0).optimistic

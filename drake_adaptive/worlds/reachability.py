@@ -16,10 +16,14 @@ by the body radius), bracketing the exact answer from both sides:
   collision-free path crosses a 4-connected chain of cells, each centre
   within h/√2 of the path, so False here is a proof that none exists.
 
-The two agree unless some passage is within about 1.4 h of the body's width
-(``certain`` is then False); at the default h = 1 cm that band is 1.4 cm
-wide. ``reachable`` (the conservative answer) is what benchmarks count:
-a world is called reachable only when a path is proved.
+The two agree unless some passage is close to the body's width: a door
+of width w is proved passable once some cell centre (at most h/2 off its
+middle line) clears it, w ≥ 2R + (1 + √2) h, and proved impassable once
+w < 2R - √2 h. Where they disagree (``certain`` False) the grid is refined
+(h halved, at most ``refine`` times), so the band ends up at most
+3.8 h / 2^refine wide: 1.2 mm at the default h = 5 mm and refine = 2.
+``reachable`` (the conservative answer) is what benchmarks count: a world
+is called reachable only when a path is proved.
 
 Bounds: the plane is unbounded, so the grid covers the obstacles, the start
 and the goal with a margin of one body diameter and a few cells; past the
@@ -43,8 +47,13 @@ import numpy as np
 from drake_adaptive.worlds.geometry import ObstacleField
 from drake_adaptive.worlds.scenario import Scenario
 
-RESOLUTION = 0.01
-"""Default grid step h (m)."""
+RESOLUTION = 0.005
+"""Default grid step h (m): 5 mm. BARN's cylinder gaps come in steps of
+a few cm (centres on a 0.15 m lattice), so a band of 1.2 mm after
+refinement decides every one of the even half (see ``certain``)."""
+
+REFINE = 2
+"""Default number of grid refinements where the two grids disagree."""
 
 
 @dataclasses.dataclass
@@ -169,14 +178,24 @@ def _cells_near(point, radius, u0, v0, shape, resolution):
 
 
 def reachability(scenario: Scenario, start_index: int = 0, *,
-                 resolution: float = RESOLUTION,
+                 resolution: float = RESOLUTION, refine: int = REFINE,
                  body_radius: float = None) -> Reachability:
     """Whether the robot body (a disk of ``body_radius``, default the
     scenario's) can get from start ``start_index`` to within the planner's
     goal tolerance of the object without touching an obstacle; see the
-    module docstring for the two grids and the bounds."""
+    module docstring for the two grids, the refinement and the bounds."""
     if not resolution > 0.0:
         raise ValueError(f"resolution {resolution!r}: must be positive")
+    answer = _on_grid(scenario, start_index, resolution, body_radius)
+    for _ in range(max(0, int(refine))):
+        if answer.certain:
+            break
+        resolution /= 2.0
+        answer = _on_grid(scenario, start_index, resolution, body_radius)
+    return answer
+
+
+def _on_grid(scenario, start_index, resolution, body_radius):
     radius = float(scenario.robot.body_radius if body_radius is None
                    else body_radius)
     start = scenario.starts[start_index]
