@@ -1,0 +1,157 @@
+"""``barn``: the BARN benchmark on a folder of BARN worlds."""
+
+import json
+import os
+
+from drake_adaptive.cli._common import (
+    COUNT, POSITIVE, BadInput, _progress, _writable_folder)
+
+
+def parse_worlds(text: str) -> list[int]:
+    """``0,2,4`` or ``START:STOP[:STEP]`` (Python's range, STOP excluded),
+    or a comma-separated mix of both."""
+    indices = []
+    for item in text.split(","):
+        item = item.strip()
+        try:
+            if ":" in item:
+                parts = [int(p) for p in item.split(":")]
+                if len(parts) not in (2, 3) or (len(parts) == 3
+                                                and parts[2] < 1):
+                    raise ValueError
+                indices += list(range(*parts))
+            else:
+                indices.append(int(item))
+        except ValueError:
+            raise BadInput(f"--worlds {text!r}: expected K,K,... or "
+                           "START:STOP[:STEP], e.g. 0:300:2") from None
+    if not indices or min(indices) < 0:
+        raise BadInput(f"--worlds {text!r}: no world indices (or a "
+                       "negative one)")
+    return list(dict.fromkeys(indices))
+
+
+def _table(runs) -> str:
+    from drake_adaptive.runs.summary import text_table
+
+    def number(x, fmt):
+        import math
+        return "-" if x is None or not math.isfinite(x) else fmt.format(x)
+    lines = []
+    for r in runs:
+        lines.append((r.world, r.outcome, number(r.sim_time, "{:.1f}"),
+                      number(r.path_length, "{:.2f}"),
+                      number(r.reference_length, "{:.2f}"),
+                      number(r.path_ratio, "{:.2f}") if r.outcome ==
+                      "reached" else "-",
+                      number(r.min_clearance, "{:.3f}"),
+                      {None: "-", True: "yes", False: "no"}[r.reachable]))
+    return text_table(("world", "outcome", "time_s", "path_m", "ref_m",
+                       "ratio", "min_clear_m", "reachable"), lines)
+
+
+def cmd_barn(args) -> int:
+    from drake_adaptive.runs.barn import missing_worlds, plot_barn, run_barn
+    from drake_adaptive.runs.summary import summarize, summary_line
+    from drake_adaptive.runs.tasks import apply_overrides, planner_kinds
+    from drake_adaptive.worlds.scenario import Scenario
+    folder = args.folder
+    if not os.path.isdir(folder):
+        raise BadInput(f"{folder}: no such folder")
+    indices = parse_worlds(args.worlds)
+    missing = missing_worlds(folder, indices)
+    if missing:
+        shown = ", ".join(str(k) for k in missing[:10])
+        more = f" and {len(missing) - 10} more" if len(missing) > 10 else ""
+        raise BadInput(f"{folder}: {len(missing)} of {len(indices)} worlds "
+                       f"missing (world_K.world or path_files/path_K.npy), "
+                       f"K = {shown}{more}")
+    if args.planner not in planner_kinds():
+        raise BadInput(f"--planner {args.planner}: unknown; known: "
+                       f"{', '.join(planner_kinds())}")
+    try:
+        apply_overrides(Scenario(), args.set)
+    except ValueError as e:
+        raise BadInput(str(e)) from None
+    if args.scheduler:
+        raise BadInput("--scheduler: this build runs BARN on local "
+                       "processes only (the Dask batch engine has not "
+                       "landed); use --workers")
+    if args.out:
+        _writable_folder(args.out, "--out")
+
+    def progress(run):
+        if args.json:
+            print(json.dumps(run.row(), allow_nan=False), flush=True)
+        if not args.quiet:
+            _progress(f"  {run.world}: {run.outcome} ({run.wall_time:.1f} s)"
+                      + ("" if run.outcome == "reached"
+                         else f": {run.reason}"))
+
+    runs = run_barn(folder, indices, planner=args.planner,
+                    body_radius=args.body_radius, overrides=args.set,
+                    workers=args.workers, on_result=progress)
+    summary = summarize(runs)
+    if args.json:
+        print(json.dumps({"summary": summary, "planner": args.planner,
+                          "set": list(args.set)}, allow_nan=False))
+    else:
+        print(_table(runs))
+        print(f"{len(runs)} BARN worlds, planner {args.planner}"
+              + (f", {' '.join(args.set)}" if args.set else "") + ": "
+              + summary_line(summary))
+        if summary["right_refusals"]:
+            print(f"stuck or timed out in unreachable worlds (the right "
+                  f"answer): {summary['right_refusals']}")
+    if args.out:
+        import matplotlib
+        matplotlib.use("Agg")
+        stem = os.path.join(args.out, f"barn_{args.planner}")
+        with open(stem + ".json", "w") as f:
+            json.dump({"summary": summary, "planner": args.planner,
+                       "set": list(args.set),
+                       "runs": [r.row() for r in runs]}, f, indent=1,
+                      allow_nan=False)
+        figure = plot_barn(runs, folder)
+        figure.savefig(stem + ".png", dpi=120)
+        if not args.quiet:
+            _progress(f"wrote {stem}.json and {stem}.png")
+    return 0 if summary["collision"] == 0 and summary["error"] == 0 else 1
+
+
+def register(sub) -> None:
+    """Adds this module's subcommands to ``sub``."""
+    p = sub.add_parser(
+        "barn", help="run the BARN benchmark worlds of a folder",
+        description="Simulates BARN worlds (DIR/world_K.world, reference "
+        "paths DIR/path_files/path_K.npy) from the challenge's start to its "
+        "goal and reports, per world, the outcome, time, path length, the "
+        "dataset's reference length and their ratio, the minimum clearance "
+        "and whether the goal is reachable for the robot body; then the "
+        "summary (success over reachable worlds). Exit status 1 if any run "
+        "collided or raised, 2 on bad input (e.g. a missing world).")
+    p.add_argument("folder", metavar="DIR", help="a BARN folder")
+    p.add_argument("--worlds", default="0:300:2",
+                   help="world indices: K,K,... or START:STOP[:STEP] "
+                   "(default 0:300:2, the even half)")
+    p.add_argument("--planner", default="paper",
+                   help="planner kind (drake-adaptive planners lists them)")
+    p.add_argument("--body-radius", type=POSITIVE, default=None,
+                   metavar="R", help="robot body radius (m; default the "
+                   "paper robot's 0.2; 0.335 is a disk round BARN's Jackal)")
+    p.add_argument("--set", action="append", default=[],
+                   metavar="FIELD=VALUE",
+                   help="a scenario field for every world, e.g. "
+                   "planner.d_s=0.12 (repeatable)")
+    p.add_argument("--workers", type=COUNT, default=None,
+                   help="processes (default: all cores)")
+    p.add_argument("--scheduler", default=None, metavar="ADDR",
+                   help="a dask.distributed scheduler address (needs the "
+                   "batch engine; see docs/benchmarks.md)")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="write barn_<planner>.json (every row) and "
+                   "barn_<planner>.png (summary figure) in DIR")
+    p.add_argument("--json", action="store_true",
+                   help="one JSON line per world, then the summary")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=cmd_barn)

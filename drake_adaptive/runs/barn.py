@@ -1,0 +1,168 @@
+"""The BARN benchmark: every chosen world of a BARN folder, one run each,
+judged like every other run here, with the dataset's reference path and the
+world's reachability for the robot body."""
+
+import math
+import os
+import time
+import traceback
+import typing
+
+import numpy as np
+
+from drake_adaptive.runs.summary import BenchmarkRun, summarize
+from drake_adaptive.runs.tasks import (
+    apply_overrides, run_calls, set_planner)
+
+PATH_STEP = 0.05
+"""Spacing (m) of the thinned path kept for figures."""
+
+
+def thin_path(points: np.ndarray, step: float = PATH_STEP) -> list:
+    """Every point at least ``step`` past the last kept one, and the end."""
+    if not len(points):
+        return []
+    kept = [points[0]]
+    for point in points[1:]:
+        if math.dist(point, kept[-1]) >= step:
+            kept.append(point)
+    if not np.array_equal(kept[-1], points[-1]):
+        kept.append(points[-1])
+    return [[round(float(u), 4), round(float(v), 4)] for u, v in kept]
+
+
+def error_run(suite, world, planner, error, began) -> BenchmarkRun:
+    """The row of a run that raised (a bug, never expected)."""
+    last = traceback.extract_tb(error.__traceback__)[-1]
+    return BenchmarkRun(
+        suite=suite, world=world, planner=planner, outcome="error",
+        reason=(f"{type(error).__name__}: {error} "
+                f"({os.path.basename(last.filename)}:{last.lineno})"),
+        wall_time=time.perf_counter() - began)
+
+
+def run_barn_world(folder: str, index: int, planner: str = "paper",
+                   body_radius: float = None,
+                   overrides: typing.Sequence[str] = (),
+                   check_reachability: bool = True) -> BenchmarkRun:
+    """Simulates BARN world ``index`` of ``folder``; never raises (a run
+    that does is an ``error`` row)."""
+    from drake_adaptive.runs.simulate import simulate
+    from drake_adaptive.worlds.barn import (
+        load_barn_scenario, reference_path_length)
+    from drake_adaptive.worlds.reachability import reachability
+    began = time.perf_counter()
+    world = f"barn_{index}"
+    try:
+        scenario = load_barn_scenario(folder, index, body_radius=body_radius)
+        set_planner(scenario, planner)
+        apply_overrides(scenario, overrides)
+        reference = reference_path_length(folder, index)
+        reach = reachability(scenario) if check_reachability else None
+        result = simulate(scenario)
+        return BenchmarkRun(
+            suite="barn", world=world, planner=planner,
+            outcome=result.outcome, reason=result.reason,
+            sim_time=result.sim_time, path_length=result.path_length,
+            reference_length=reference,
+            min_clearance=result.min_clearance,
+            reachable=None if reach is None else reach.reachable,
+            reachability_certain=None if reach is None else reach.certain,
+            wall_time=time.perf_counter() - began,
+            path=thin_path(result.poses[:, :2]))
+    # pydrake raises a failed internal check as SystemExit: record it too.
+    except (Exception, SystemExit) as e:  # noqa: BLE001 -- an error row
+        return error_run("barn", world, planner, e, began)
+
+
+def missing_worlds(folder: str, indices: typing.Sequence[int]) -> list[int]:
+    """The indices whose world or path file is not in ``folder``."""
+    from drake_adaptive.worlds.barn import path_file, world_path
+    return [k for k in indices if not (
+        os.path.isfile(world_path(folder, k))
+        and os.path.isfile(path_file(folder, k)))]
+
+
+def run_barn(folder: str, indices: typing.Sequence[int], *,
+             planner: str = "paper", body_radius: float = None,
+             overrides: typing.Sequence[str] = (), workers: int = None,
+             on_result: typing.Callable[[BenchmarkRun], None] = None
+             ) -> list[BenchmarkRun]:
+    """Runs every world of ``indices``; returns the rows in index order."""
+    calls = [(os.fspath(folder), int(k), planner, body_radius,
+              tuple(overrides)) for k in indices]
+    runs = []
+    for run in run_calls(run_barn_world, calls, workers=workers):
+        runs.append(run)
+        if on_result:
+            on_result(run)
+    runs.sort(key=lambda r: int(r.world.split("_")[1]))
+    return runs
+
+
+def plot_barn(runs: typing.Sequence[BenchmarkRun], folder: str, *,
+              title: str = ""):
+    """The summary figure: per world, the path ratio of each run that
+    reached and the outcome of each that did not (left); the driven paths
+    of up to six runs that did not reach, over their worlds (right)."""
+    import matplotlib.pyplot as plt
+    from drake_adaptive.viz.plotting import draw_obstacles
+    from drake_adaptive.worlds.barn import GOAL, START, load_barn_scenario
+    colors = {"reached": "tab:green", "stuck": "tab:orange",
+              "timeout": "tab:purple", "collision": "tab:red",
+              "missed": "tab:brown", "fault": "black", "error": "black"}
+    failures = [r for r in runs if r.outcome != "reached" and r.path][:6]
+    columns = max(1, len(failures))
+    figure = plt.figure(figsize=(4.0 + 2.0 * columns, 5.5))
+    grid = figure.add_gridspec(1, 1 + columns,
+                               width_ratios=[3.0] + [1.0] * columns)
+    ax = figure.add_subplot(grid[0, 0])
+    summary = summarize(runs)
+    indices = [int(r.world.split("_")[1]) for r in runs]
+    top = max([r.path_ratio for r in runs if r.outcome == "reached"
+               and math.isfinite(r.path_ratio)] + [1.5]) + 0.3
+    for k, run in zip(indices, runs):
+        if run.outcome == "reached":
+            ax.plot(k, run.path_ratio, "o", color=colors["reached"], ms=4)
+        else:
+            ax.plot(k, top, "v", color=colors.get(run.outcome, "black"),
+                    ms=6)
+        if run.reachable is False:
+            ax.plot(k, top + 0.12, "x", color="gray", ms=5)
+    for outcome, color in colors.items():
+        count = summary.get(outcome, summary["reached"] if outcome ==
+                            "reached" else 0)
+        if count:
+            ax.plot([], [], "o" if outcome == "reached" else "v",
+                    color=color, label=f"{outcome} ({count})")
+    ax.axhline(1.0, color="gray", lw=0.8, ls=":")
+    ax.axhline(top - 0.15, color="gray", lw=0.5)
+    ax.text(0.01, top + 0.04, "not reached (x: unreachable)",
+            transform=ax.get_yaxis_transform(), fontsize=8, color="gray")
+    ax.set_xlabel("BARN world")
+    ax.set_ylabel("path length / reference length (reached)")
+    ax.set_ylim(0.8, top + 0.3)
+    success = summary["success"]
+    ax.set_title(title or (
+        f"{runs[0].planner if runs else ''}: "
+        f"{summary['reached']}/{summary['reachable']} reachable worlds "
+        f"reached ({'-' if success is None else f'{success:.0%}'})"))
+    ax.legend(loc="lower right", fontsize=8)
+    for column, run in enumerate(failures):
+        axw = figure.add_subplot(grid[0, 1 + column])
+        index = int(run.world.split("_")[1])
+        scenario = load_barn_scenario(folder, index)
+        draw_obstacles(axw, scenario.obstacles)
+        path = np.asarray(run.path)
+        axw.plot(path[:, 0], path[:, 1], color=colors.get(
+            run.outcome, "black"), lw=1.2)
+        axw.plot(*START[:2], "ks", ms=4)
+        axw.plot(*GOAL, "k*", ms=8)
+        axw.set_aspect("equal")
+        axw.set_xlim(-5.0, 0.5)
+        axw.set_ylim(-0.5, 13.5)
+        axw.set_xticks([])
+        axw.set_yticks([])
+        axw.set_title(f"{run.world}\n{run.outcome}", fontsize=9)
+    figure.tight_layout()
+    return figure

@@ -1,0 +1,95 @@
+"""``drake-adaptive barn`` on the vendored worlds, and the summary rules."""
+
+import json
+import os
+
+import pytest
+
+from drake_adaptive.cli import main
+from drake_adaptive.cli.barn import parse_worlds
+from drake_adaptive.cli._common import BadInput
+from drake_adaptive.runs.summary import BenchmarkRun, summarize
+from drake_adaptive.runs.tasks import apply_overrides
+from drake_adaptive.worlds.scenario import Scenario
+
+DATA = os.path.join(os.path.dirname(__file__), "data", "barn")
+
+
+def test_parse_worlds():
+    assert parse_worlds("0,2,4") == [0, 2, 4]
+    assert parse_worlds("0:300:2")[:3] == [0, 2, 4]
+    assert len(parse_worlds("0:300:2")) == 150
+    assert parse_worlds("4,0:3") == [4, 0, 1, 2]
+    for bad in ("a", "0:10:0", "-1", "1:2:3:4", ""):
+        with pytest.raises(BadInput):
+            parse_worlds(bad)
+
+
+def test_missing_world_is_one_line_exit_2(capsys):
+    assert main(["barn", DATA, "--worlds", "0:6"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert "3 of 6 worlds missing" in err[0] and "K = 1, 3, 5" in err[0]
+
+
+def test_unknown_planner_and_bad_set(capsys):
+    assert main(["barn", DATA, "--worlds", "0", "--planner", "nope"]) == 2
+    assert main(["barn", DATA, "--worlds", "0", "--set", "planner.x=1"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown" in err and "no field 'planner.x'" in err
+
+
+def test_one_world_json_and_figure(tmp_path, capsys):
+    # World 4 ends stuck within some 500 s of simulated time (a few s).
+    code = main(["barn", DATA, "--worlds", "4", "--workers", "1", "--json",
+                 "--quiet", "--out", str(tmp_path)])
+    lines = capsys.readouterr().out.strip().splitlines()
+    row, summary = json.loads(lines[0]), json.loads(lines[1])["summary"]
+    assert code == (1 if row["outcome"] == "collision" else 0)
+    assert row["world"] == "barn_4" and row["reachable"] is True
+    assert row["reference_length"] == pytest.approx(11.93, abs=0.01)
+    assert row["path_ratio"] == pytest.approx(
+        row["path_length"] / row["reference_length"], rel=1e-4)
+    assert row["min_clearance"] is not None
+    assert summary["runs"] == 1 and summary["reachable"] == 1
+    saved = json.load(open(tmp_path / "barn_paper.json"))
+    assert saved["runs"][0]["outcome"] == row["outcome"]
+    assert (tmp_path / "barn_paper.png").stat().st_size > 10_000
+
+
+def test_body_radius_reaches_the_scenario(tmp_path, capsys):
+    # A body too large for the field: the world cannot be loaded for it,
+    # which is an error row (exit 1), not a crash.
+    code = main(["barn", DATA, "--worlds", "0", "--workers", "1", "--json",
+                 "--quiet", "--body-radius", "2.5"])
+    row = json.loads(capsys.readouterr().out.splitlines()[0])
+    assert code == 1 and row["outcome"] == "error"
+    assert "body_radius" in row["reason"]
+
+
+def test_summary_counts_over_reachable():
+    def run(outcome, reachable, ratio=1.2):
+        return BenchmarkRun(suite="t", world="w", planner="p",
+                            outcome=outcome, reachable=reachable,
+                            path_length=ratio * 10.0, reference_length=10.0,
+                            sim_time=100.0)
+    runs = [run("reached", True), run("reached", True, 1.4),
+            run("stuck", True), run("stuck", False), run("timeout", False),
+            run("collision", True)]
+    s = summarize(runs)
+    assert s["reachable"] == 4 and s["success"] == 0.5
+    assert s["stuck"] == 2 and s["timeout"] == 1 and s["collision"] == 1
+    assert s["right_refusals"] == 2
+    assert s["mean_path_ratio"] == pytest.approx(1.3)
+
+
+def test_overrides():
+    scenario = Scenario()
+    apply_overrides(scenario, ["planner.d_s=0.12", "sonar.rays_per_beam=5"])
+    assert scenario.planner.d_s == 0.12
+    assert scenario.sonar.rays_per_beam == 5
+    for bad in ("planner.d_s", "planner.d_s=abc", "nope.x=1"):
+        with pytest.raises(ValueError):
+            apply_overrides(scenario, [bad])
+
+
