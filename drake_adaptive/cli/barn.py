@@ -53,7 +53,8 @@ def _table(runs) -> str:
 def cmd_barn(args) -> int:
     from drake_adaptive.runs.barn import missing_worlds, plot_barn, run_barn
     from drake_adaptive.runs.summary import summarize, summary_line
-    from drake_adaptive.runs.tasks import apply_overrides, planner_kinds
+    from drake_adaptive.runs.tasks import (
+        apply_overrides, benchmark_planners)
     from drake_adaptive.worlds.scenario import Scenario
     folder = args.folder
     if not os.path.isdir(folder):
@@ -66,9 +67,9 @@ def cmd_barn(args) -> int:
         raise BadInput(f"{folder}: {len(missing)} of {len(indices)} worlds "
                        f"missing (world_K.world or path_files/path_K.npy), "
                        f"K = {shown}{more}")
-    if args.planner not in planner_kinds():
+    if args.planner not in benchmark_planners():
         raise BadInput(f"--planner {args.planner}: unknown; known: "
-                       f"{', '.join(planner_kinds())}")
+                       f"{', '.join(benchmark_planners())}")
     try:
         apply_overrides(Scenario(), args.set)
     except ValueError as e:
@@ -135,7 +136,9 @@ def register(sub) -> None:
                    help="world indices: K,K,... or START:STOP[:STEP] "
                    "(default 0:300:2, the even half)")
     p.add_argument("--planner", default="paper",
-                   help="planner kind (drake-adaptive planners lists them)")
+                   help="planner kind (drake-adaptive planners lists them), "
+                   "or navground-hl / navground-orca / navground-hrvo (the "
+                   "navground peer, with the optional extra 'navground')")
     p.add_argument("--body-radius", type=POSITIVE, default=None,
                    metavar="R", help="robot body radius (m; default the "
                    "paper robot's 0.2; 0.335 is a disk round BARN's Jackal)")

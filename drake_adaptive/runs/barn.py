@@ -65,6 +65,7 @@ def run_barn_world(folder: str, index: int, planner: str = "paper",
             outcome=result.outcome, reason=result.reason,
             sim_time=result.sim_time, path_length=result.path_length,
             reference_length=reference,
+            shortest_length=math.nan if reach is None else reach.path_length,
             min_clearance=result.min_clearance,
             reachable=None if reach is None else reach.reachable,
             reachability_certain=None if reach is None else reach.certain,
@@ -88,11 +89,15 @@ def run_barn(folder: str, indices: typing.Sequence[int], *,
              overrides: typing.Sequence[str] = (), workers: int = None,
              on_result: typing.Callable[[BenchmarkRun], None] = None
              ) -> list[BenchmarkRun]:
-    """Runs every world of ``indices``; returns the rows in index order."""
+    """Runs every world of ``indices`` with ``planner`` (a planner kind, or
+    a navground peer of :mod:`~drake_adaptive.runs.peers`); returns the
+    rows in index order."""
+    from drake_adaptive.runs.peers import is_peer, run_barn_peer
     calls = [(os.fspath(folder), int(k), planner, body_radius,
               tuple(overrides)) for k in indices]
+    function = run_barn_peer if is_peer(planner) else run_barn_world
     runs = []
-    for run in run_calls(run_barn_world, calls, workers=workers):
+    for run in run_calls(function, calls, workers=workers):
         runs.append(run)
         if on_result:
             on_result(run)

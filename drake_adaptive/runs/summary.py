@@ -11,7 +11,8 @@ can put them in one table. Counting rules, chosen here:
   pretend to arrive and did not hit anything).
 - collisions, stuck, timeouts, missed, faults and errors are counted over
   all runs.
-- ``mean_path_ratio`` (path length over the reference) and
+- ``mean_path_ratio`` (path length over the suite's reference),
+  ``mean_shortest_ratio`` (over the grid's shortest way for the body) and
   ``mean_time_to_arrive`` are over the runs that reached.
 """
 
@@ -38,6 +39,10 @@ class BenchmarkRun:
     """The suite's reference (BARN: the dataset's path; otherwise the grid
     path of :mod:`~drake_adaptive.worlds.reachability`, or the straight
     line)."""
+    shortest_length: float = math.nan
+    """The shortest way the body fits through (the conservative grid path
+    of :mod:`~drake_adaptive.worlds.reachability`, an upper bound within
+    some 8 % of the true one); nan where not computed."""
     min_clearance: float = math.nan
     reachable: typing.Optional[bool] = None
     """None: not decided (counted as reachable)."""
@@ -48,9 +53,17 @@ class BenchmarkRun:
 
     @property
     def path_ratio(self) -> float:
+        """Path length over the suite's reference length."""
         if not (self.reference_length > 0.0):
             return math.nan
         return self.path_length / self.reference_length
+
+    @property
+    def shortest_ratio(self) -> float:
+        """Path length over the grid's shortest way for the body."""
+        if not (self.shortest_length > 0.0):
+            return math.nan
+        return self.path_length / self.shortest_length
 
     def row(self) -> dict:
         """The scalar columns, JSON-ready (nan and inf as None)."""
@@ -60,6 +73,7 @@ class BenchmarkRun:
                 continue
             out[field.name] = _plain(getattr(self, field.name))
         out["path_ratio"] = _plain(self.path_ratio)
+        out["shortest_ratio"] = _plain(self.shortest_ratio)
         return out
 
 
@@ -78,6 +92,8 @@ def summarize(runs: typing.Sequence[BenchmarkRun]) -> dict:
     reached = [r for r in reachable if r.outcome == "reached"]
     arrived = [r for r in runs if r.outcome == "reached"]
     ratios = [r.path_ratio for r in arrived if math.isfinite(r.path_ratio)]
+    shortest = [r.shortest_ratio for r in arrived
+                if math.isfinite(r.shortest_ratio)]
     times = [r.sim_time for r in arrived if math.isfinite(r.sim_time)]
     summary = {
         "runs": len(runs),
@@ -93,6 +109,8 @@ def summarize(runs: typing.Sequence[BenchmarkRun]) -> dict:
     summary["uncertain_reachability"] = sum(
         r.reachability_certain is False for r in runs)
     summary["mean_path_ratio"] = statistics.fmean(ratios) if ratios else None
+    summary["mean_shortest_ratio"] = statistics.fmean(shortest) if \
+        shortest else None
     summary["mean_time_to_arrive"] = statistics.fmean(times) if times \
         else None
     return summary
@@ -104,6 +122,7 @@ SUMMARY_COLUMNS = (
     ("stuck", "stuck", "{}"), ("timeout", "timeouts", "{}"),
     ("missed", "missed", "{}"), ("fault", "faults", "{}"),
     ("error", "errors", "{}"), ("mean_path_ratio", "path ratio", "{:.2f}"),
+    ("mean_shortest_ratio", "path/shortest", "{:.2f}"),
     ("mean_time_to_arrive", "time to arrive (s)", "{:.0f}"))
 
 
