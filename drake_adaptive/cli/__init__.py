@@ -2,17 +2,17 @@
 
 Each module here adds its own subcommands (``register(sub)``): ``runs``
 (simulate, bench), ``batch`` (random), ``viz`` (plot, diagram, animate),
-``barn`` (barn).
+``barn`` (barn), ``compare`` (crossing, compare).
 """
 
 import argparse
 import sys
 
-from drake_adaptive.cli import barn, batch, runs, viz
+from drake_adaptive.cli import barn, batch, compare, runs, viz
 from drake_adaptive.cli._common import (  # noqa: F401 -- re-exported
     BadInput, paper_scenario_paths)
 
-COMMAND_MODULES = (runs, batch, viz, barn)
+COMMAND_MODULES = (runs, batch, viz, barn, compare)
 
 
 def build_parser() -> argparse.ArgumentParser:

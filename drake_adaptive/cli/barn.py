@@ -111,7 +111,8 @@ def cmd_barn(args) -> int:
         with open(stem + ".json", "w") as f:
             json.dump({"summary": summary, "planner": args.planner,
                        "set": list(args.set),
-                       "runs": [r.row() for r in runs]}, f, indent=1,
+                       "runs": [r.row() for r in runs],
+                       "paths": {r.world: r.path for r in runs}}, f,
                       allow_nan=False)
         figure = plot_barn(runs, folder)
         figure.savefig(stem + ".png", dpi=120)

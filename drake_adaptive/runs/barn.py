@@ -117,8 +117,8 @@ def plot_barn(runs: typing.Sequence[BenchmarkRun], folder: str, *,
               "timeout": "tab:purple", "collision": "tab:red",
               "missed": "tab:brown", "fault": "black", "error": "black"}
     failures = [r for r in runs if r.outcome != "reached" and r.path][:6]
-    columns = max(1, len(failures))
-    figure = plt.figure(figsize=(4.0 + 2.0 * columns, 5.5))
+    columns = len(failures)
+    figure = plt.figure(figsize=(6.0 + 2.0 * columns, 5.5))
     grid = figure.add_gridspec(1, 1 + columns,
                                width_ratios=[3.0] + [1.0] * columns)
     ax = figure.add_subplot(grid[0, 0])
@@ -146,7 +146,9 @@ def plot_barn(runs: typing.Sequence[BenchmarkRun], folder: str, *,
             transform=ax.get_yaxis_transform(), fontsize=8, color="gray")
     ax.set_xlabel("BARN world")
     ax.set_ylabel("path length / reference length (reached)")
-    ax.set_ylim(0.8, top + 0.3)
+    low = min([r.path_ratio for r in runs if r.outcome == "reached"
+               and math.isfinite(r.path_ratio)] + [1.0])
+    ax.set_ylim(min(0.8, low - 0.05), top + 0.3)
     success = summary["success"]
     ax.set_title(title or (
         f"{runs[0].planner if runs else ''}: "

@@ -77,6 +77,20 @@ class BenchmarkRun:
         return out
 
 
+def from_row(row: dict, path=()) -> BenchmarkRun:
+    """The run of a :meth:`BenchmarkRun.row` (None read back as nan)."""
+    names = {f.name for f in dataclasses.fields(BenchmarkRun)}
+    values = {}
+    for key, value in row.items():
+        if key not in names or key == "path":
+            continue
+        if value is None and key not in ("reachable",
+                                         "reachability_certain"):
+            value = math.nan
+        values[key] = value
+    return BenchmarkRun(path=list(path), **values)
+
+
 def _plain(value):
     if isinstance(value, float):
         return round(value, 6) if math.isfinite(value) else None

@@ -1,0 +1,176 @@
+"""``crossing`` and ``compare``: robots crossing a circle, and every
+planner on every benchmark suite."""
+
+import datetime
+import json
+import os
+import time
+
+from drake_adaptive.cli._common import (
+    COUNT, INDEX, BadInput, _progress, _writable_folder)
+
+
+def _planners(text):
+    from drake_adaptive.runs.tasks import benchmark_planners
+    known = benchmark_planners()
+    names = known if text in (None, "all") else [
+        p.strip() for p in text.split(",") if p.strip()]
+    unknown = [p for p in names if p not in known]
+    if unknown or not names:
+        raise BadInput(f"--planners {text}: unknown {', '.join(unknown)}; "
+                       f"known: {', '.join(known)}")
+    return names
+
+
+def _counts(text, option):
+    from drake_adaptive.cli.barn import parse_worlds
+    try:
+        if ":" in text and text.count(":") == 1:
+            a, b = (int(x) for x in text.split(":"))
+            values = list(range(a, b + 1))  # 2:6 is 2..6, as the issue says
+        else:
+            values = parse_worlds(text)
+    except (ValueError, BadInput):
+        raise BadInput(f"{option} {text!r}: expected N, N,N or A:B") \
+            from None
+    if not values or min(values) < 1:
+        raise BadInput(f"{option} {text!r}: at least one robot")
+    return values
+
+
+def cmd_crossing(args) -> int:
+    from drake_adaptive.runs.compare import _call, comparison_table
+    from drake_adaptive.runs.compare import markdown
+    from drake_adaptive.runs.crossing import run_crossing
+    from drake_adaptive.runs.peers import is_peer, run_peer_crossing
+    from drake_adaptive.runs.tasks import run_calls
+    counts = _counts(args.robots, "--robots")
+    planners = _planners(args.planner)
+    calls = [((run_peer_crossing if is_peer(p) else run_crossing),
+              (n, k, args.rotations, p))
+             for p in planners for n in counts for k in range(args.rotations)]
+    rows = []
+    for result in run_calls(_call, calls, workers=args.workers):
+        rows += result
+        if args.json:
+            for row in result:
+                print(json.dumps(row.row(), allow_nan=False), flush=True)
+        if not args.quiet:
+            arrived = sum(r.outcome == "reached" for r in result)
+            _progress(f"  {result[0].world.split('/')[0]} "
+                      f"{result[0].planner}: {arrived}/{len(result)} "
+                      f"arrived; " + ", ".join(
+                          f"{r.world.split('/')[1]} {r.outcome}"
+                          for r in result if r.outcome != "reached"))
+    table = comparison_table(rows)
+    if args.json:
+        print(json.dumps({"table": table}, allow_nan=False))
+    else:
+        print(markdown(table))
+    return 0
+
+
+def cmd_compare(args) -> int:
+    from drake_adaptive.cli.barn import parse_worlds
+    from drake_adaptive.runs.barn import missing_worlds
+    from drake_adaptive.runs.compare import (
+        SUITES, Plan, comparison_table, run_comparison, write_comparison)
+    from drake_adaptive.runs.summary import summary_line
+    planners = _planners(args.planners)
+    suites = [s.strip() for s in args.suites.split(",") if s.strip()]
+    if not suites or any(s not in SUITES for s in suites):
+        raise BadInput(f"--suites {args.suites}: choose from "
+                       f"{', '.join(SUITES)}")
+    worlds = []
+    if "barn" in suites:
+        if not args.barn:
+            raise BadInput("--barn DIR: needed for the barn suite (or "
+                           "leave barn out of --suites)")
+        worlds = parse_worlds(args.barn_worlds)
+        missing = missing_worlds(args.barn, worlds)
+        if missing:
+            raise BadInput(f"{args.barn}: {len(missing)} of {len(worlds)} "
+                           f"worlds missing, K = "
+                           f"{', '.join(map(str, missing[:10]))}")
+    _writable_folder(args.out, "--out")
+    plan = Plan(planners=planners, suites=suites, random_count=args.random,
+                barn_folder=args.barn, barn_worlds=worlds,
+                robot_counts=_counts(args.robots, "--robots"),
+                rotations=args.rotations)
+    total = len(plan.calls())
+    began = time.perf_counter()
+    done = [0]
+
+    def progress(rows):
+        done[0] += 1
+        if not args.quiet and (done[0] % max(1, total // 50) == 0
+                               or done[0] == total):
+            _progress(f"[{done[0]}/{total}] "
+                      f"{time.perf_counter() - began:.0f} s")
+
+    rows = run_comparison(plan, workers=args.workers, on_result=progress)
+    stamp = datetime.datetime.now(datetime.timezone.utc).strftime(
+        "%Y-%m-%d %H:%M UTC")
+    note = (f"Generated {stamp} by `drake-adaptive compare "
+            f"--suites {','.join(suites)} --planners {','.join(planners)} "
+            f"--random {args.random}"
+            + (f" --barn DIR --barn-worlds {args.barn_worlds}"
+               if "barn" in suites else "")
+            + f" --robots {args.robots} --rotations {args.rotations}`; "
+            f"{len(rows)} runs, {time.perf_counter() - began:.0f} s wall.")
+    paths = write_comparison(rows, args.out, note=note)
+    for s in comparison_table(rows):
+        print(f"{s['suite']:9s} {s['planner']:15s} {summary_line(s)}")
+    if not args.quiet:
+        _progress("wrote " + ", ".join(paths.values()))
+    return 0
+
+
+def register(sub) -> None:
+    """Adds this module's subcommands to ``sub``."""
+    p = sub.add_parser(
+        "crossing", help="robots on a circle swapping to the antipodes",
+        description="N robots on a 2 m circle drive to their antipodes, "
+        "sensing one another through SceneGraph; robot-robot contact is a "
+        "collision. Reports arrivals and contacts per planner.")
+    p.add_argument("--robots", default="2:6",
+                   help="robot counts: A:B (A..B), or N,N,... (default 2:6)")
+    p.add_argument("--rotations", type=COUNT, default=3,
+                   help="rotations of the ring per count (default 3)")
+    p.add_argument("--planner", default="paper",
+                   help="planner name(s), comma-separated, or 'all'")
+    p.add_argument("--workers", type=COUNT, default=None,
+                   help="processes (default: all cores)")
+    p.add_argument("--json", action="store_true",
+                   help="one JSON line per robot, then the table")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=cmd_crossing)
+
+    p = sub.add_parser(
+        "compare", help="every planner on every benchmark suite",
+        description="Runs every planner on the paper worlds, N random "
+        "worlds, a BARN folder and the crossings, and writes the summary "
+        "table (comparison.md), every row (comparison.json) and a figure "
+        "(comparison.png) in --out.")
+    p.add_argument("--out", default=os.path.join("docs", "comparison"),
+                   metavar="DIR", help="output folder (default "
+                   "docs/comparison)")
+    p.add_argument("--planners", default="all",
+                   help="comma-separated planner names, or 'all' (default: "
+                   "every planner and, where installed, navground's)")
+    p.add_argument("--suites", default="paper,random,barn,crossing",
+                   help="comma-separated suites (default all four)")
+    p.add_argument("--random", type=INDEX, default=1000, metavar="N",
+                   help="random worlds, seeds 0..N-1 (default 1000)")
+    p.add_argument("--barn", default=None, metavar="DIR",
+                   help="BARN folder (world_K.world, path_files/)")
+    p.add_argument("--barn-worlds", default="0:300:2",
+                   help="BARN indices (default 0:300:2)")
+    p.add_argument("--robots", default="2:6",
+                   help="crossing robot counts (default 2:6)")
+    p.add_argument("--rotations", type=COUNT, default=3,
+                   help="crossing rotations per count (default 3)")
+    p.add_argument("--workers", type=COUNT, default=None,
+                   help="processes (default: all cores)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=cmd_compare)

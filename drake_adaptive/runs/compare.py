@@ -1,0 +1,256 @@
+"""The comparison: every planner on every suite, one table and one figure.
+
+Suites (each optional):
+
+- ``paper``: the paper's worlds, every start (7 runs).
+- ``random``: seeded random worlds (:mod:`~drake_adaptive.worlds.random_worlds`),
+  seeds 0..N-1, noise off.
+- ``barn``: the BARN worlds of a folder (:mod:`~drake_adaptive.runs.barn`).
+- ``crossing``: the crossings (:mod:`~drake_adaptive.runs.crossing`); one
+  row per robot.
+
+Every run is judged as :func:`~drake_adaptive.runs.simulate.simulate`
+judges (navground peers by :mod:`~drake_adaptive.runs.peers` with the same
+rules), and its world's reachability for the body is decided by
+:mod:`~drake_adaptive.worlds.reachability`. The reference length is the
+dataset's path for BARN, the straight way for crossings, and the grid's
+shortest way for the body elsewhere.
+"""
+
+import dataclasses
+import json
+import os
+import time
+import typing
+
+from drake_adaptive.runs.summary import (
+    SUMMARY_COLUMNS, BenchmarkRun, format_cell, summarize)
+from drake_adaptive.runs.tasks import run_calls, set_planner
+
+SUITES = ("paper", "random", "barn", "crossing")
+
+
+def _scenario_run(scenario, start_index, planner, suite, world):
+    """One start of ``scenario`` with ``planner`` (ours or a peer)."""
+    from drake_adaptive.runs.barn import error_run, thin_path
+    from drake_adaptive.runs.peers import is_peer, run_peer_scenario
+    from drake_adaptive.runs.simulate import simulate
+    from drake_adaptive.worlds.reachability import reachability
+    began = time.perf_counter()
+    try:
+        reach = reachability(scenario, start_index)
+        if is_peer(planner):
+            return run_peer_scenario(
+                scenario, planner, suite=suite, world=world,
+                reference_length=reach.path_length, start_index=start_index,
+                reachable=reach.reachable, certain=reach.certain,
+                shortest_length=reach.path_length)
+        set_planner(scenario, planner)
+        result = simulate(scenario, start_index)
+        return BenchmarkRun(
+            suite=suite, world=world, planner=planner,
+            outcome=result.outcome, reason=result.reason,
+            sim_time=result.sim_time, path_length=result.path_length,
+            reference_length=reach.path_length,
+            shortest_length=reach.path_length,
+            min_clearance=result.min_clearance, reachable=reach.reachable,
+            reachability_certain=reach.certain,
+            wall_time=time.perf_counter() - began,
+            path=thin_path(result.poses[:, :2]))
+    except (Exception, SystemExit) as e:  # noqa: BLE001 -- an error row
+        return error_run(suite, world, planner, e, began)
+
+
+def _paper_paths() -> list[str]:
+    try:
+        from drake_adaptive import paper_scenario_paths
+    except ImportError:
+        from drake_adaptive.cli._common import paper_scenario_paths
+    return list(paper_scenario_paths())
+
+
+def run_paper_start(path: str, start_index: int, planner: str
+                    ) -> BenchmarkRun:
+    from drake_adaptive.runs.barn import error_run
+    from drake_adaptive.worlds.scenario import load_scenario
+    world = f"{os.path.splitext(os.path.basename(path))[0]}/S{start_index + 1}"
+    try:
+        scenario = load_scenario(path)
+    except (Exception, SystemExit) as e:  # noqa: BLE001 -- an error row
+        return error_run("paper", world, planner, e, time.perf_counter())
+    return _scenario_run(scenario, start_index, planner, "paper", world)
+
+
+def run_random_seed(seed: int, planner: str) -> BenchmarkRun:
+    from drake_adaptive.worlds.random_worlds import random_world
+    return _scenario_run(random_world(seed), 0, planner, "random",
+                         f"seed_{seed}")
+
+
+def _flat(result):
+    return result if isinstance(result, list) else [result]
+
+
+@dataclasses.dataclass
+class Plan:
+    """What one comparison covers."""
+
+    planners: list[str]
+    suites: list[str]
+    random_count: int = 1000
+    barn_folder: typing.Optional[str] = None
+    barn_worlds: list[int] = dataclasses.field(default_factory=list)
+    robot_counts: list[int] = dataclasses.field(
+        default_factory=lambda: [2, 3, 4, 5, 6])
+    rotations: int = 3
+
+    def calls(self) -> list[tuple]:
+        """(function, args) of every task."""
+        from drake_adaptive.runs.barn import run_barn_world
+        from drake_adaptive.runs.crossing import run_crossing
+        from drake_adaptive.runs.peers import (
+            is_peer, run_barn_peer, run_peer_crossing)
+        from drake_adaptive.worlds.scenario import load_scenario
+        out = []
+        for planner in self.planners:
+            if "paper" in self.suites:
+                for path in _paper_paths():
+                    for k in range(len(load_scenario(path).starts)):
+                        out.append((run_paper_start, (path, k, planner)))
+            if "random" in self.suites:
+                out += [(run_random_seed, (seed, planner))
+                        for seed in range(self.random_count)]
+            if "barn" in self.suites and self.barn_folder:
+                function = run_barn_peer if is_peer(planner) else \
+                    run_barn_world
+                out += [(function, (self.barn_folder, k, planner))
+                        for k in self.barn_worlds]
+            if "crossing" in self.suites:
+                function = run_peer_crossing if is_peer(planner) else \
+                    run_crossing
+                out += [(function, (n, k, self.rotations, planner))
+                        for n in self.robot_counts
+                        for k in range(self.rotations)]
+        return out
+
+
+def _call(function, args):
+    return function(*args)
+
+
+def run_comparison(plan: Plan, *, workers: int = None,
+                   on_result: typing.Callable = None) -> list[BenchmarkRun]:
+    """Every task of ``plan``; rows in no particular order."""
+    rows = []
+    for result in run_calls(_call, plan.calls(), workers=workers):
+        for row in _flat(result):
+            rows.append(row)
+        if on_result:
+            on_result(_flat(result))
+    return rows
+
+
+def comparison_table(rows: typing.Sequence[BenchmarkRun]) -> list[dict]:
+    """One summary per (suite, planner), suites in :data:`SUITES` order."""
+    from drake_adaptive.runs.crossing import crossing_summary
+    groups = {}
+    for row in rows:
+        groups.setdefault((row.suite, row.planner), []).append(row)
+    order = {s: i for i, s in enumerate(SUITES)}
+    table = []
+    for (suite, planner), group in sorted(
+            groups.items(), key=lambda kv: (order.get(kv[0][0], 99),
+                                            kv[0][1])):
+        summary = summarize(group)
+        summary.update(suite=suite, planner=planner)
+        if suite == "crossing":
+            summary.update(crossing_summary(group))
+        table.append(summary)
+    return table
+
+
+def markdown(table: typing.Sequence[dict], *, note: str = "") -> str:
+    """The table as markdown: one line per (suite, planner)."""
+    header = ["suite", "planner"] + [label for _, label, _ in
+                                     SUMMARY_COLUMNS] + ["crossings all "
+                                                         "arrived / contact"]
+    lines = ["| " + " | ".join(header) + " |",
+             "|" + "---|" * len(header)]
+    for s in table:
+        cells = [s["suite"], f"`{s['planner']}`"] + [
+            format_cell(s.get(key), fmt) for key, _, fmt in SUMMARY_COLUMNS]
+        cells.append(f"{s['all_arrived']}/{s['crossings']} / "
+                     f"{s['with_contact']}" if "crossings" in s else "")
+        lines.append("| " + " | ".join(cells) + " |")
+    return (note + "\n\n" if note else "") + "\n".join(lines) + "\n"
+
+
+def plot_comparison(table: typing.Sequence[dict]):
+    """Success over reachable (bars, labelled; runs that collided in red
+    above) per suite and planner, and the mean path over the grid's
+    shortest way for the body (the one reference every suite has)."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+    suites = [s for s in SUITES if any(t["suite"] == s for t in table)]
+    planners = sorted({t["planner"] for t in table},
+                      key=lambda p: (p != "paper", p))
+    by = {(t["suite"], t["planner"]): t for t in table}
+    figure, (ax, bx) = plt.subplots(1, 2, figsize=(13, 4.8))
+    width = 0.8 / max(1, len(planners))
+    x = np.arange(len(suites))
+    cmap = plt.get_cmap("tab10")
+    for k, planner in enumerate(planners):
+        offsets = x - 0.4 + width * (k + 0.5)
+        for o, suite in zip(offsets, suites):
+            entry = by.get((suite, planner))
+            if not entry:
+                continue
+            success = entry.get("success")
+            if success is not None:
+                ax.bar(o, 100 * success, width, color=cmap(k))
+                ax.text(o, 100 * success + 1, f"{100 * success:.0f}",
+                        ha="center", fontsize=7)
+            if entry["collision"]:
+                ax.text(o, 108, f"{entry['collision']}c", ha="center",
+                        fontsize=7, color="red")
+            ratio = entry.get("mean_shortest_ratio")
+            if ratio is None and suite == "crossing":
+                ratio = entry.get("mean_path_ratio")
+            if ratio is not None:
+                bx.bar(o, ratio, width, color=cmap(k))
+    for axis, label in ((ax, "success over reachable worlds (%)"),
+                        (bx, "mean path / shortest way for the body "
+                             "(reached)")):
+        axis.set_xticks(x, suites)
+        axis.set_ylabel(label)
+    ax.set_ylim(0, 115)
+    ax.set_yticks([0, 20, 40, 60, 80, 100])
+    bx.axhline(1.0, color="gray", lw=0.8, ls=":")
+    ax.set_title("success; red 'Nc': N runs collided")
+    bx.set_title("path ratio (crossings: over the straight 4 m)")
+    from matplotlib.patches import Patch
+    figure.legend([Patch(color=cmap(k)) for k in range(len(planners))],
+                  planners, loc="lower center",
+                  ncol=min(8, len(planners)), fontsize=8)
+    figure.tight_layout(rect=(0, 0.08, 1, 1))
+    return figure
+
+
+def write_comparison(rows, out: str, *, note: str = "") -> dict:
+    """Writes comparison.md, comparison.json (summaries and every row) and
+    comparison.png in ``out``; returns the paths."""
+    import matplotlib
+    matplotlib.use("Agg")
+    os.makedirs(out, exist_ok=True)
+    table = comparison_table(rows)
+    paths = {k: os.path.join(out, f"comparison.{k}")
+             for k in ("md", "json", "png")}
+    with open(paths["md"], "w") as f:
+        f.write(markdown(table, note=note))
+    with open(paths["json"], "w") as f:
+        json.dump({"note": note, "table": table,
+                   "rows": [r.row() for r in rows]}, f, indent=1,
+                  allow_nan=False)
+    plot_comparison(table).savefig(paths["png"], dpi=120)
+    return paths
+
