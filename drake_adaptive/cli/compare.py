@@ -11,7 +11,7 @@ from drake_adaptive.cli._common import (
 
 
 def _planners(text):
-    from drake_adaptive.runs.tasks import benchmark_planners
+    from drake_adaptive.runs.suites import benchmark_planners
     known = benchmark_planners()
     names = known if text in (None, "all") else [
         p.strip() for p in text.split(",") if p.strip()]
@@ -43,7 +43,7 @@ def cmd_crossing(args) -> int:
     from drake_adaptive.runs.compare import markdown
     from drake_adaptive.runs.crossing import run_crossing
     from drake_adaptive.runs.peers import is_peer, run_peer_crossing
-    from drake_adaptive.runs.tasks import run_calls
+    from drake_adaptive.runs.suites import run_calls
     counts = _counts(args.robots, "--robots")
     planners = _planners(args.planner)
     calls = [((run_peer_crossing if is_peer(p) else run_crossing),

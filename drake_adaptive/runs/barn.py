@@ -11,7 +11,7 @@ import typing
 import numpy as np
 
 from drake_adaptive.runs.summary import BenchmarkRun, summarize
-from drake_adaptive.runs.tasks import (
+from drake_adaptive.runs.suites import (
     apply_overrides, run_calls, set_planner)
 
 PATH_STEP = 0.05

@@ -25,7 +25,7 @@ import typing
 
 from drake_adaptive.runs.summary import (
     SUMMARY_COLUMNS, BenchmarkRun, format_cell, summarize)
-from drake_adaptive.runs.tasks import run_calls, set_planner
+from drake_adaptive.runs.suites import run_calls, set_planner
 
 SUITES = ("paper", "random", "barn", "crossing")
 

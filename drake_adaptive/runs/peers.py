@@ -236,7 +236,7 @@ def run_barn_peer(folder: str, index: int, behavior: str,
                   check_reachability: bool = True) -> BenchmarkRun:
     """:func:`~drake_adaptive.runs.barn.run_barn_world` for the peer."""
     from drake_adaptive.runs.barn import error_run
-    from drake_adaptive.runs.tasks import apply_overrides
+    from drake_adaptive.runs.suites import apply_overrides
     from drake_adaptive.worlds.barn import (
         load_barn_scenario, reference_path_length)
     from drake_adaptive.worlds.reachability import reachability

@@ -1,4 +1,4 @@
-"""Where benchmark runs execute: one small function between the benchmarks
+"""Where benchmark runs execute (BARN, compare, crossing): one small function
 and the engine, so that the engine can change without them.
 
 ``run_calls(function, calls, workers=...)`` calls ``function(*args)`` for
