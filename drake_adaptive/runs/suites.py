@@ -1,5 +1,6 @@
-"""Where benchmark runs execute (BARN, compare, crossing): one small function
-and the engine, so that the engine can change without them.
+"""Where the benchmark runs (BARN, compare, crossing) execute, and the
+planner and parameter choices they share: one small function between the
+benchmarks and the engine, so that the engine can change without them.
 
 ``run_calls(function, calls, workers=...)`` calls ``function(*args)`` for
 every ``args`` in ``calls``, in worker processes (threads would share one
