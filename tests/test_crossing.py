@@ -53,3 +53,21 @@ def test_robots_sense_each_other():
 def test_bad_crossing():
     with pytest.raises(ValueError, match="rotation"):
         Crossing(robots=3, rotation=3, rotations=3).starts_and_goals()
+
+
+def test_two_robot_crossing_is_judged():
+    # Needs the multi-robot judge (runs.simulate.simulate_robots).
+    simulate = pytest.importorskip("drake_adaptive.runs.simulate")
+    if not hasattr(simulate, "simulate_robots"):
+        pytest.skip("simulate_robots has not landed")
+    from drake_adaptive.runs.crossing import crossing_summary, run_crossing
+    rows = run_crossing(2, 0, 1, "paper")
+    assert [r.world for r in rows] == ["crossing_2r_0of1/r0",
+                                       "crossing_2r_0of1/r1"]
+    assert all(r.outcome != "error" for r in rows), rows[0].reason
+    summary = crossing_summary(rows)
+    assert summary["crossings"] == 1
+    for row in rows:
+        # Contact is a collision; without one the bodies stayed apart.
+        assert (row.outcome == "collision") == (row.min_clearance < 0.0)
+        assert row.reference_length == pytest.approx(3.95)
