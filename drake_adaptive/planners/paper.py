@@ -259,11 +259,8 @@ def clean_ranges(ranges, max_range: float) -> list[float]:
     is as near as can be. One beyond d_e (+inf included) is clamped to d_e,
     no echo. The rules downstream then see only readings a sonar can give,
     and every output stays finite."""
-    cleaned = []
-    for r in ranges:
-        r = float(r)
-        cleaned.append(max_range if r != r else min(max(r, 0.0), max_range))
-    return cleaned
+    return [max_range if r != r else min(max(r, 0.0), max_range)
+            for r in map(float, ranges)]
 
 
 def beyond_object_dropped(ranges, d_ro: float, max_range: float
@@ -303,15 +300,14 @@ def plan_step(memory: PlannerMemory, pose, ranges, goal, *,
     new.d_min = min(memory.d_min, d_ro)
     seen = ranges
     ranges = beyond_object_dropped(ranges, d_ro, sonar.max_range)
-    if any(r < sonar.max_range for r in seen) and not any(
-            r < sonar.max_range for r in ranges):
+    if min(seen) < sonar.max_range <= min(ranges):
         # Everything the sonars see lies beyond the object: nothing is
         # between them (section III-D's reason for r_s = 1).
         theta_o = object_angle(pose, goal)
         new.mode = Mode.MOTION_TRACKING
         return new, step_towards(pose, theta_o, params.d_n)
-    d_m = intensities(ranges, sonar.max_range)
-    echo = sum(d_m) > 0.0
+    # Some d_mi > 0 (section III): some reading is below d_e.
+    echo = min(ranges) < sonar.max_range
     theta_o = object_angle(pose, goal)
     theta_e = heading_error(theta, theta_o)
 
@@ -345,7 +341,7 @@ def plan_step(memory: PlannerMemory, pose, ranges, goal, *,
     if memory.mode == Mode.MOTION_TRACKING:
         if not echo:
             return track()
-        t_r = turn_command(d_m)
+        t_r = turn_command(intensities(ranges, sonar.max_range))
         if not in_the_way(ranges, params=params, sonar=sonar) and (
                 robot_state(t_r, theta_e) == 1):
             return track()
