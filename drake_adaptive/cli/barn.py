@@ -53,8 +53,8 @@ def _table(runs) -> str:
 def cmd_barn(args) -> int:
     from drake_adaptive.runs.barn import missing_worlds, plot_barn, run_barn
     from drake_adaptive.runs.summary import summarize, summary_line
-    from drake_adaptive.runs.suites import (
-        apply_overrides, benchmark_planners)
+    from drake_adaptive.runs.peers import benchmark_planners
+    from drake_adaptive.runs.suites import apply_overrides
     from drake_adaptive.worlds.scenario import Scenario
     folder = args.folder
     if not os.path.isdir(folder):

@@ -11,7 +11,7 @@ from drake_adaptive.cli._common import (
 
 
 def _planners(text):
-    from drake_adaptive.runs.suites import benchmark_planners
+    from drake_adaptive.runs.peers import benchmark_planners
     known = benchmark_planners()
     names = known if text in (None, "all") else [
         p.strip() for p in text.split(",") if p.strip()]

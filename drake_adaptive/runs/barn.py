@@ -5,40 +5,14 @@ world's reachability for the robot body."""
 import math
 import os
 import time
-import traceback
 import typing
 
 import numpy as np
 
-from drake_adaptive.runs.summary import BenchmarkRun, summarize
+from drake_adaptive.runs.summary import (
+    BenchmarkRun, error_run, summarize, thin_path)
 from drake_adaptive.runs.suites import (
     apply_overrides, run_calls, set_planner)
-
-PATH_STEP = 0.05
-"""Spacing (m) of the thinned path kept for figures."""
-
-
-def thin_path(points: np.ndarray, step: float = PATH_STEP) -> list:
-    """Every point at least ``step`` past the last kept one, and the end."""
-    if not len(points):
-        return []
-    kept = [points[0]]
-    for point in points[1:]:
-        if math.dist(point, kept[-1]) >= step:
-            kept.append(point)
-    if not np.array_equal(kept[-1], points[-1]):
-        kept.append(points[-1])
-    return [[round(float(u), 4), round(float(v), 4)] for u, v in kept]
-
-
-def error_run(suite, world, planner, error, began) -> BenchmarkRun:
-    """The row of a run that raised (a bug, never expected)."""
-    last = traceback.extract_tb(error.__traceback__)[-1]
-    return BenchmarkRun(
-        suite=suite, world=world, planner=planner, outcome="error",
-        reason=(f"{type(error).__name__}: {error} "
-                f"({os.path.basename(last.filename)}:{last.lineno})"),
-        wall_time=time.perf_counter() - began)
 
 
 def run_barn_world(folder: str, index: int, planner: str = "paper",

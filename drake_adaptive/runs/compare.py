@@ -32,7 +32,7 @@ SUITES = ("paper", "random", "barn", "crossing")
 
 def _scenario_run(scenario, start_index, planner, suite, world):
     """One start of ``scenario`` with ``planner`` (ours or a peer)."""
-    from drake_adaptive.runs.barn import error_run, thin_path
+    from drake_adaptive.runs.summary import error_run, thin_path
     from drake_adaptive.runs.peers import is_peer, run_peer_scenario
     from drake_adaptive.runs.simulate import simulate
     from drake_adaptive.worlds.reachability import reachability
@@ -71,7 +71,7 @@ def _paper_paths() -> list[str]:
 
 def run_paper_start(path: str, start_index: int, planner: str
                     ) -> BenchmarkRun:
-    from drake_adaptive.runs.barn import error_run
+    from drake_adaptive.runs.summary import error_run
     from drake_adaptive.worlds.scenario import load_scenario
     world = f"{os.path.splitext(os.path.basename(path))[0]}/S{start_index + 1}"
     try:

@@ -116,7 +116,7 @@ def run_crossing(robots: int, rotation: int, rotations: int,
     """Simulates one crossing; one row per robot (``world`` the crossing's
     name and the robot's). Never raises: a crossing that does is one
     ``error`` row per robot."""
-    from drake_adaptive.runs.barn import error_run, thin_path
+    from drake_adaptive.runs.summary import error_run, thin_path
     crossing = Crossing(robots=robots, rotation=rotation,
                         rotations=rotations)
     began = time.perf_counter()

@@ -69,6 +69,12 @@ def available() -> bool:
     return True
 
 
+def benchmark_planners() -> list[str]:
+    """The planner kinds and, where navground is installed, its peers."""
+    from drake_adaptive.runs.suites import planner_kinds
+    return planner_kinds() + (list(BEHAVIORS) if available() else [])
+
+
 def is_peer(planner: str) -> bool:
     return planner in BEHAVIORS
 
@@ -196,7 +202,7 @@ def simulate_peers(behavior: str, scenario, pairs, *, t_max: float = None
 
 def _row(track, *, suite, world, planner, start, reference, began,
          reachable=None, certain=None, shortest=math.nan):
-    from drake_adaptive.runs.barn import thin_path
+    from drake_adaptive.runs.summary import thin_path
     # The track records up to (and with) its deciding sample only.
     keep = np.array([start[:2]] + track.points, dtype=float)
     steps = np.diff(keep, axis=0)
@@ -216,7 +222,7 @@ def run_peer_scenario(scenario, behavior: str, *, suite: str, world: str,
                       reachable=None, certain=None,
                       shortest_length: float = math.nan) -> BenchmarkRun:
     """One navground run of a start of ``scenario``; never raises."""
-    from drake_adaptive.runs.barn import error_run
+    from drake_adaptive.runs.summary import error_run
     began = time.perf_counter()
     try:
         start = scenario.starts[start_index]
@@ -235,7 +241,7 @@ def run_barn_peer(folder: str, index: int, behavior: str,
                   overrides: typing.Sequence[str] = (),
                   check_reachability: bool = True) -> BenchmarkRun:
     """:func:`~drake_adaptive.runs.barn.run_barn_world` for the peer."""
-    from drake_adaptive.runs.barn import error_run
+    from drake_adaptive.runs.summary import error_run
     from drake_adaptive.runs.suites import apply_overrides
     from drake_adaptive.worlds.barn import (
         load_barn_scenario, reference_path_length)
@@ -260,7 +266,7 @@ def run_peer_crossing(robots: int, rotation: int, rotations: int,
                       behavior: str) -> list[BenchmarkRun]:
     """:func:`~drake_adaptive.runs.crossing.run_crossing` for the peer:
     navground agents sense one another as exact moving disks."""
-    from drake_adaptive.runs.barn import error_run
+    from drake_adaptive.runs.summary import error_run
     from drake_adaptive.runs.crossing import T_MAX, Crossing
     from drake_adaptive.worlds.scenario import Scenario
     crossing = Crossing(robots=robots, rotation=rotation,

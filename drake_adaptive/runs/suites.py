@@ -24,12 +24,6 @@ def planner_kinds() -> list[str]:
     return list(planner_names())
 
 
-def benchmark_planners() -> list[str]:
-    """The planner kinds and, where navground is installed, its peers."""
-    from drake_adaptive.runs.peers import BEHAVIORS, available
-    return planner_kinds() + (list(BEHAVIORS) if available() else [])
-
-
 def set_planner(scenario, kind: str) -> None:
     """Selects planner ``kind`` for ``scenario`` (its ``planner_kind``)."""
     kinds = planner_kinds()
