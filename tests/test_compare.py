@@ -66,3 +66,23 @@ def test_compare_writes_table_json_and_figure(tmp_path, capsys):
 def test_compare_refuses_barn_without_folder(capsys):
     assert main(["compare", "--suites", "barn", "--out", "/tmp/x"]) == 2
     assert "--barn DIR" in capsys.readouterr().err
+
+
+def test_compare_reuses_barn_results(tmp_path, capsys):
+    saved = tmp_path / "barn_paper.json"
+    row = _run("barn", "barn_4", "stuck").row()
+    saved.write_text(json.dumps({"summary": {}, "planner": "paper",
+                                 "set": [], "runs": [row]}))
+    code = main(["compare", "--out", str(tmp_path / "out"), "--suites",
+                 "barn", "--barn", DATA, "--barn-worlds", "4",
+                 "--planners", "paper", "--barn-results", str(saved),
+                 "--workers", "1", "--quiet"])
+    assert code == 0
+    table = json.load(open(tmp_path / "out" / "comparison.json"))["table"]
+    # The saved row, not a new run (a new one would not be this one).
+    assert [(t["suite"], t["runs"], t["stuck"]) for t in table] == [
+        ("barn", 1, 1)]
+    assert main(["compare", "--out", str(tmp_path / "out"), "--suites",
+                 "barn", "--barn", DATA, "--barn-worlds", "2,4",
+                 "--barn-results", str(saved)]) == 2
+    assert "lacks worlds 2" in capsys.readouterr().err

@@ -70,6 +70,30 @@ def cmd_crossing(args) -> int:
     return 0
 
 
+def _reused_barn(paths, worlds):
+    """The rows of earlier ``barn --out`` files, for the worlds asked."""
+    from drake_adaptive.runs.summary import from_row
+    rows = []
+    for path in paths:
+        try:
+            with open(path) as f:
+                saved = json.load(f)
+            runs = saved["runs"]
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            raise BadInput(f"--barn-results {path}: not a barn --out JSON "
+                           f"file ({e})") from None
+        if saved.get("set"):
+            raise BadInput(f"--barn-results {path}: run with --set "
+                           f"{' '.join(saved['set'])}, not the defaults")
+        found = {int(r["world"].split("_")[1]): r for r in runs}
+        missing = [k for k in worlds if k not in found]
+        if missing:
+            raise BadInput(f"--barn-results {path}: lacks worlds "
+                           f"{', '.join(map(str, missing[:10]))}")
+        rows += [from_row(found[k]) for k in worlds]
+    return rows
+
+
 def cmd_compare(args) -> int:
     from drake_adaptive.cli.barn import parse_worlds
     from drake_adaptive.runs.barn import missing_worlds
@@ -93,8 +117,10 @@ def cmd_compare(args) -> int:
                            f"worlds missing, K = "
                            f"{', '.join(map(str, missing[:10]))}")
     _writable_folder(args.out, "--out")
+    reused = _reused_barn(args.barn_results, worlds)
     plan = Plan(planners=planners, suites=suites, random_count=args.random,
                 barn_folder=args.barn, barn_worlds=worlds,
+                barn_done=sorted({r.planner for r in reused}),
                 robot_counts=_counts(args.robots, "--robots"),
                 rotations=args.rotations)
     total = len(plan.calls())
@@ -108,7 +134,8 @@ def cmd_compare(args) -> int:
             _progress(f"[{done[0]}/{total}] "
                       f"{time.perf_counter() - began:.0f} s")
 
-    rows = run_comparison(plan, workers=args.workers, on_result=progress)
+    rows = reused + run_comparison(plan, workers=args.workers,
+                                   on_result=progress)
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime(
         "%Y-%m-%d %H:%M UTC")
     note = (f"Generated {stamp} by `drake-adaptive compare "
@@ -116,6 +143,8 @@ def cmd_compare(args) -> int:
             f"--random {args.random}"
             + (f" --barn DIR --barn-worlds {args.barn_worlds}"
                if "barn" in suites else "")
+            + "".join(f" --barn-results {os.path.basename(p)}"
+                      for p in args.barn_results)
             + f" --robots {args.robots} --rotations {args.rotations}`; "
             f"{len(rows)} runs, {time.perf_counter() - began:.0f} s wall.")
     paths = write_comparison(rows, args.out, note=note)
@@ -166,6 +195,11 @@ def register(sub) -> None:
                    help="BARN folder (world_K.world, path_files/)")
     p.add_argument("--barn-worlds", default="0:300:2",
                    help="BARN indices (default 0:300:2)")
+    p.add_argument("--barn-results", action="append", default=[],
+                   metavar="FILE.json",
+                   help="rows of an earlier 'barn --out' run to use instead "
+                   "of running that planner's BARN worlds again "
+                   "(repeatable)")
     p.add_argument("--robots", default="2:6",
                    help="crossing robot counts (default 2:6)")
     p.add_argument("--rotations", type=COUNT, default=3,

@@ -128,7 +128,7 @@ def plot_barn(runs: typing.Sequence[BenchmarkRun], folder: str, *,
         f"{runs[0].planner if runs else ''}: "
         f"{summary['reached']}/{summary['reachable']} reachable worlds "
         f"reached ({'-' if success is None else f'{success:.0%}'})"))
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="upper right", fontsize=8)
     for column, run in enumerate(failures):
         axw = figure.add_subplot(grid[0, 1 + column])
         index = int(run.world.split("_")[1])

@@ -100,6 +100,8 @@ class Plan:
     random_count: int = 1000
     barn_folder: typing.Optional[str] = None
     barn_worlds: list[int] = dataclasses.field(default_factory=list)
+    barn_done: list[str] = dataclasses.field(default_factory=list)
+    """Planners whose BARN rows come from elsewhere (not run again)."""
     robot_counts: list[int] = dataclasses.field(
         default_factory=lambda: [2, 3, 4, 5, 6])
     rotations: int = 3
@@ -120,7 +122,8 @@ class Plan:
             if "random" in self.suites:
                 out += [(run_random_seed, (seed, planner))
                         for seed in range(self.random_count)]
-            if "barn" in self.suites and self.barn_folder:
+            if "barn" in self.suites and self.barn_folder and \
+                    planner not in self.barn_done:
                 function = run_barn_peer if is_peer(planner) else \
                     run_barn_world
                 out += [(function, (self.barn_folder, k, planner))
