@@ -7,9 +7,9 @@ Scenario` dataclass and both run on files and on in-memory scenarios alike:
 1. :func:`check_raw`, the schema: untyped data (a file's YAML, or an
    in-memory scenario seen through :func:`as_raw`) against the dataclass
    type hints: unknown or misspelt keys, wrong types, integers too large
-   for a float.
+   for a float, lists too long to check in bounded time.
 2. :func:`check_scenario`, the values: finite numbers, positive sizes,
-   simple polygons, parameters in range, coordinates and world extent in
+   simple polygons, parameters in range, coordinates in
    bounds, list lengths, and starts and goal in free space.
 
 Why a hand-written schema pass when ``yaml_load_typed`` checks types: what
