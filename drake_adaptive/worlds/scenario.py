@@ -29,7 +29,8 @@ import typing
 from drake_adaptive.worlds import validation, yaml_file
 from drake_adaptive.worlds.errors import (  # noqa: F401 -- re-exported
     Problem, ScenarioError, ScenarioValidationError)
-from drake_adaptive.worlds.geometry import OBSTACLE_TYPES, Obstacle
+from drake_adaptive.worlds.geometry import (
+    OBSTACLE_TYPES, Box, Circle, Obstacle, Polygon)
 from drake_adaptive.systems.noise import NoiseParams
 from drake_adaptive.params import (
     ControllerParams, PlannerParams, RobotParams, SonarParams)
@@ -81,9 +82,9 @@ class Scenario:
 
 
 _REQUIRED = {
-    "!Circle": {"radius": "a circle needs its radius"},
-    "!Box": {"size": "a box needs its size"},
-    "!Polygon": {"vertices": "a polygon needs its vertices"},
+    Circle: {"radius": "a circle needs its radius"},
+    Box: {"size": "a box needs its size"},
+    Polygon: {"vertices": "a polygon needs its vertices"},
 }
 """Obstacle fields without a usable default (Drake would keep 0 or [])."""
 
@@ -107,8 +108,8 @@ def _missing(raw: dict, source: str) -> list[Problem]:
     for k, obstacle in enumerate(obstacles if isinstance(
             obstacles, list) else []):
         if isinstance(obstacle, dict):
-            tag = obstacle.get("_tag", first)
-            for key, why in _REQUIRED.get(tag, {}).items():
+            kind = OBSTACLE_TYPES.get(obstacle.get("_tag", first))
+            for key, why in _REQUIRED.get(kind, {}).items():
                 if key not in obstacle:
                     problems.append(Problem(
                         source, f"obstacles[{k}].{key}", f"missing: {why}"))
