@@ -2,10 +2,11 @@
 output paths checked before anything is simulated (one line, exit 2)."""
 
 import os
-import subprocess
-import sys
+import types
 
 import pytest
+
+from drake_adaptive.cli import main
 
 from drake_adaptive.viz.outputs import plan_figure_files, safe_stem
 from drake_adaptive.worlds.scenario import load_scenario
@@ -15,10 +16,16 @@ from conftest import SCENARIOS
 FIG10 = (SCENARIOS / "fig10_mixed_shapes.yaml").read_text()
 
 
-def _cli(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "drake_adaptive.cli",
-                           *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd, timeout=300)
+@pytest.fixture
+def cli(capsys):
+    """Runs the command line in this process (fast; the same main() as
+    the installed script), returning its exit status and output."""
+    def run(*args):
+        capsys.readouterr()
+        code = main([str(a) for a in args])
+        out, err = capsys.readouterr()
+        return types.SimpleNamespace(returncode=code, stdout=out, stderr=err)
+    return run
 
 
 def _scenario(folder, file_name, name):
@@ -60,7 +67,7 @@ def test_two_scenarios_of_one_name_get_two_sets_of_files(tmp_path):
         str(tmp_path / "out")}
 
 
-def test_plot_dir_names_stay_in_the_folder(tmp_path):
+def test_plot_dir_names_stay_in_the_folder(cli, tmp_path):
     # A victim file outside the folder, named as a scenario's name.
     victim = tmp_path / "victim.png"
     victim.write_bytes(b"precious")
@@ -70,7 +77,7 @@ def test_plot_dir_names_stay_in_the_folder(tmp_path):
              _scenario(tmp_path, "w1.yaml", "w"),
              _scenario(tmp_path, "w2.yaml", "w")]
     out = tmp_path / "plots"
-    run = _cli("simulate", *files, "--t-max", "1", "--plot-dir", out,
+    run = cli("simulate", *files, "--t-max", "1", "--plot-dir", out,
                "--quiet")
     assert run.returncode == 1, run.stderr  # timeouts, by design
     assert run.stderr == ""  # --quiet: no progress lines at all
@@ -86,61 +93,61 @@ def test_plot_dir_names_stay_in_the_folder(tmp_path):
 
     # Again: the files exist and the user did not name them.
     before = {n: (out / n).stat().st_mtime_ns for n in written}
-    again = _cli("simulate", files[3], "--t-max", "1", "--plot-dir", out)
+    again = cli("simulate", files[3], "--t-max", "1", "--plot-dir", out)
     _one_line_exit_2(again)
     assert "w.png" in again.stderr and "--force" in again.stderr
     assert {n: (out / n).stat().st_mtime_ns for n in written} == before
-    forced = _cli("simulate", files[3], "--t-max", "1", "--plot-dir", out,
+    forced = cli("simulate", files[3], "--t-max", "1", "--plot-dir", out,
                   "--force", "--quiet")
     assert forced.returncode == 1, forced.stderr
     assert (out / "w.png").stat().st_mtime_ns != before["w.png"]
 
 
-def test_diagram_keeps_a_dot_file_it_was_not_given(tmp_path):
+def test_diagram_keeps_a_dot_file_it_was_not_given(cli, tmp_path):
     dot = tmp_path / "loop.dot"
     dot.write_text("mine")
-    run = _cli("diagram", "-o", tmp_path / "loop.svg")
+    run = cli("diagram", "-o", tmp_path / "loop.svg")
     _one_line_exit_2(run)
     assert "loop.dot" in run.stderr and "--force" in run.stderr
     assert dot.read_text() == "mine"
     assert not (tmp_path / "loop.svg").exists()
     # Named, it is replaced; with --force, too.
-    assert _cli("diagram", "-o", dot).returncode == 0
+    assert cli("diagram", "-o", dot).returncode == 0
     assert dot.read_text().startswith("digraph")
     dot.write_text("mine")
-    forced = _cli("diagram", "-o", tmp_path / "loop.svg", "--force")
+    forced = cli("diagram", "-o", tmp_path / "loop.svg", "--force")
     assert forced.returncode in (0, 1)  # 1: no Graphviz to render the SVG
     assert dot.read_text().startswith("digraph")
 
 
 @pytest.mark.parametrize("command", ["plot", "animate", "diagram"])
-def test_output_that_is_a_folder_or_cannot_be_written(tmp_path, command):
+def test_output_that_is_a_folder_or_cannot_be_written(cli, tmp_path, command):
     suffix = {"plot": ".png", "animate": ".html", "diagram": ".svg"}[command]
     folder = tmp_path / f"dir{suffix}"
     folder.mkdir()
     scenario = SCENARIOS / "fig10_mixed_shapes.yaml"
-    run = _cli(command, scenario, "-o", folder)
+    run = cli(command, scenario, "-o", folder)
     _one_line_exit_2(run)
     assert "is a folder" in run.stderr
     # /proc takes no new files, not even from root.
-    run = _cli(command, scenario, "-o", f"/proc/out{suffix}")
+    run = cli(command, scenario, "-o", f"/proc/out{suffix}")
     _one_line_exit_2(run)
     assert "cannot write in /proc" in run.stderr
-    run = _cli(command, scenario, "-o", tmp_path / "nope" / f"x{suffix}")
+    run = cli(command, scenario, "-o", tmp_path / "nope" / f"x{suffix}")
     _one_line_exit_2(run)
     assert "no such folder" in run.stderr
 
 
-def test_start_is_numbered_as_in_the_figures(tmp_path):
+def test_start_is_numbered_as_in_the_figures(cli, tmp_path):
     # --start 2 is S2 (Python's start_index 1), everywhere.
     scenario = SCENARIOS / "fig8_u_shapes.yaml"
-    run = _cli("simulate", scenario, "--start", "2", "--t-max", "1",
+    run = cli("simulate", scenario, "--start", "2", "--t-max", "1",
                "--json", "--quiet")
     assert run.returncode == 1, run.stderr
     assert '"start_index": 1' in run.stdout
-    table = _cli("simulate", scenario, "--start", "2", "--t-max", "1",
+    table = cli("simulate", scenario, "--start", "2", "--t-max", "1",
                  "--quiet")
     assert " S2 " in table.stdout
-    bad = _cli("simulate", scenario, "--start", "0")
+    bad = cli("simulate", scenario, "--start", "0")
     _one_line_exit_2(bad)
     assert "S1..S2 (--start 1..2)" in bad.stderr
