@@ -80,7 +80,8 @@ def test_random_command_reports_counts_and_saves_failures(tmp_path, capsys):
     status = main(["random", "-n", "3", "--seed", "12", "--workers", "1",
                    "--save-failures", str(folder), "--quiet"])
     out = capsys.readouterr().out
-    assert status == (0 if expected.safe else 1)
+    # Exit status as simulate's: 0 only when every run reached.
+    assert status == (0 if not expected.failures() else 1)
     assert "3 random worlds, seeds 12..14" in out
     counts = expected.counts
     assert "  ".join(f"{k} {v}" for k, v in counts.items()) in out

@@ -32,6 +32,10 @@ def main(argv=None) -> int:
         return e.code if isinstance(e.code, int) else 2
     try:
         return args.func(args)
+    except KeyboardInterrupt:
+        # A batch prints its own summary; elsewhere Ctrl-C just stops.
+        print("drake-adaptive: interrupted", file=sys.stderr)
+        return 130
     except BadInput as e:
         # One line per problem (a scenario may have several).
         for line in str(e).splitlines() or [""]:

@@ -1,22 +1,117 @@
-"""``random``: seeded random worlds in parallel."""
+"""``random``: seeded random worlds on the batch engine (local processes or
+a Dask cluster).
 
-import dataclasses
+Exit status, the same rule as ``simulate``: 0 when every run reached the
+object, 1 when any did not (missed, collision, stuck, timeout, fault,
+error), 2 for bad input (or a cluster that cannot run the batch), 130 after
+Ctrl-C and 143 after SIGTERM (the summary of what finished is printed
+first, and every failure found so far is already saved).
+"""
+
 import json
 import os
+import re
+import signal
+import sys
 import time
 
 from drake_adaptive.cli._common import (
     COUNT, INDEX, POSITIVE, BadInput, _progress, _writable_folder)
 
+NOISE_SEED_MAX = 2**32 - 1
+"""``noise.seed``'s range (validation.py): ``--noise`` seeds the noise by
+the world's seed."""
 
-def cmd_random(args) -> int:
-    from drake_adaptive.runs.batch import ALL_OUTCOMES, run_worlds
-    from drake_adaptive.worlds.random_worlds import (
-        WorldOptions, noisy, random_world, write_scenario)
-    if args.count < 1:
-        raise BadInput(f"--count {args.count}: must be at least 1")
-    if args.workers is not None and args.workers < 1:
-        raise BadInput(f"--workers {args.workers}: must be at least 1")
+INTERRUPT_STATUS = {signal.SIGINT: 130, signal.SIGTERM: 143}
+
+
+def cap_workers(requested, tasks, scheduler, quiet):
+    """The local workers to start: one per core at most (a simulation is
+    one busy thread; more processes than cores only share them) and one
+    per task at most. Says so on stderr when the request is cut."""
+    if scheduler is not None:
+        if requested is not None and not quiet:
+            _progress(f"note: --workers {requested} ignored: the cluster "
+                      f"at {scheduler} has its own workers")
+        return None
+    cores = os.cpu_count() or 1
+    wanted = requested or cores
+    workers = max(1, min(wanted, cores, tasks))
+    if requested is not None and workers < requested and not quiet:
+        why = ("the tasks" if tasks < min(requested, cores)
+               else f"the {cores} cores of this machine; use --scheduler "
+               "for a cluster")
+        _progress(f"note: --workers {requested}: starting {workers} "
+                  f"({why})")
+    return workers
+
+
+class FailureSaver:
+    """Writes each failed world as a scenario file when it is found; never
+    replaces a file unless ``force``."""
+
+    PATTERN = re.compile(r"random_(\d+)\.yaml$")
+
+    def __init__(self, folder, force):
+        self.folder = folder
+        self.force = force
+        self.saved = []
+
+    def check(self, first, count):
+        """Refuses (bad input) a folder that already holds a file this
+        batch may write, unless ``force``."""
+        if self.force:
+            return
+        clash = sorted(
+            name for name in os.listdir(self.folder)
+            if (m := self.PATTERN.fullmatch(name))
+            and first <= int(m.group(1)) < first + count)
+        if clash:
+            more = f" and {len(clash) - 1} more" if len(clash) > 1 else ""
+            raise BadInput(
+                f"--save-failures {self.folder}: already holds {clash[0]}"
+                f"{more} from an earlier batch of these seeds; choose "
+                "another folder or add --force to replace them")
+
+    def save(self, scenario) -> str:
+        from drake_adaptive.worlds.random_worlds import scenario_text
+        path = os.path.join(self.folder, f"{scenario.name}.yaml")
+        text = (f"# Replay: drake-adaptive simulate {path}\n"
+                + scenario_text(scenario))
+        # Written aside, then linked in place: a reader (or an interrupt)
+        # never sees half a file, and os.link refuses to replace one.
+        temp = os.path.join(self.folder, f".{scenario.name}.{os.getpid()}"
+                            ".tmp")
+        with open(temp, "w") as f:
+            f.write(text)
+        try:
+            if self.force:
+                os.replace(temp, path)
+            else:
+                path = _link_unique(temp, path)
+        finally:
+            if os.path.exists(temp):
+                os.unlink(temp)
+        self.saved.append(path)
+        return path
+
+
+def _link_unique(temp, path):
+    """Links ``temp`` at ``path``, or at ``path`` with ``-2``, ``-3``...
+    if a file appeared there since :meth:`FailureSaver.check`."""
+    stem, ext = os.path.splitext(path)
+    for n in range(1, 1000):
+        target = path if n == 1 else f"{stem}-{n}{ext}"
+        try:
+            os.link(temp, target)
+            return target
+        except FileExistsError:
+            continue
+    raise OSError(f"{path}: no free name")
+
+
+def options_from(args):
+    from drake_adaptive.worlds.random_worlds import WorldOptions
     options = WorldOptions()
     if args.size is not None:
         options.size = args.size
@@ -30,64 +125,149 @@ def cmd_random(args) -> int:
             and options.max_obstacles >= 0):
         raise BadInput("--size must be at least 2 m, --t-max positive and "
                        "--max-obstacles not negative")
+    return options
+
+
+def cmd_random(args) -> int:
+    from drake_adaptive.runs.batch import (
+        BatchError, BatchInterrupted, random_tasks, run_batch)
+    from drake_adaptive.runs.tasks import planner_names
+    from drake_adaptive.worlds.random_worlds import noisy, random_world
+    if args.count < 1:
+        raise BadInput(f"--count {args.count}: must be at least 1")
+    if args.workers is not None and args.workers < 1:
+        raise BadInput(f"--workers {args.workers}: must be at least 1")
+    last = args.seed + args.count - 1
+    if args.noise and last > NOISE_SEED_MAX:
+        raise BadInput(
+            f"--seed {args.seed}: with --noise the seeds seed the noise, "
+            f"which takes 0..{NOISE_SEED_MAX}; the last seed would be "
+            f"{last}")
+    if args.planner not in planner_names():
+        raise BadInput(f"--planner {args.planner}: unknown (known: "
+                       f"{', '.join(planner_names())})")
+    options = options_from(args)
+    saver = None
     if args.save_failures:
         _writable_folder(args.save_failures, "--save-failures")
-    seeds = list(range(args.seed, args.seed + args.count))
+        saver = FailureSaver(args.save_failures, args.force)
+        saver.check(args.seed, args.count)
+    workers = cap_workers(args.workers, args.count, args.scheduler,
+                          args.quiet)
+    bar = (not args.quiet) and sys.stderr.isatty()
     step = max(1, args.count // 20)
     began = time.perf_counter()
+    done = [0]
 
-    def progress(done, total, run):
-        if args.quiet:
-            return
-        if run.outcome != "reached":
-            _progress(f"  seed {run.seed}: {run.outcome}: {run.reason}")
-        if done % step == 0 or done == total:
-            _progress(f"[{done}/{total}] {time.perf_counter() - began:.0f} s")
+    def each(row):
+        done[0] += 1
+        seed = int(row["world"].rsplit("_", 1)[1])
+        if row["outcome"] != "reached":
+            if saver is not None:
+                saver.save(random_world(seed, options, noise=noisy(
+                    seed) if args.noise else None))
+            if not args.quiet:
+                line = f"  seed {seed}: {row['outcome']}: {row['reason']}"
+                if bar:
+                    from tqdm import tqdm
+                    tqdm.write(line, file=sys.stderr)
+                else:
+                    _progress(line)
+        if not (args.quiet or bar) and (done[0] % step == 0
+                                        or done[0] == args.count):
+            _progress(f"[{done[0]}/{args.count}] "
+                      f"{time.perf_counter() - began:.0f} s")
 
-    report = run_worlds(seeds, options=options, with_noise=args.noise,
-                        workers=args.workers, progress=progress)
-    counts = report.counts
+    tasks = random_tasks(args.seed, args.count, options=options,
+                         with_noise=args.noise)
+    if args.planner != "paper":
+        import dataclasses
+        tasks = (dataclasses.replace(t, planner=args.planner) for t in tasks)
+    status = None
+    try:
+        report = run_batch(tasks, workers=workers, scheduler=args.scheduler,
+                           progress=bar, on_result=each, total=args.count,
+                           keep_rows=False)
+    except BatchInterrupted as e:
+        report, status = e.report, INTERRUPT_STATUS[e.signum]
+    except BatchError as e:
+        raise BadInput(str(e)) from None
+    _summary(args, report, saver)
+    if status is not None:
+        return status
+    return 0 if report.counts.get("reached", 0) == report.done else 1
+
+
+def _summary(args, report, saver):
+    counts = report.outcome_counts()
+    failures = sorted(report.failures, key=lambda r: r["world"])
+    first, last = args.seed, args.seed + args.count - 1
+
+    def seed_of(row):
+        return int(row["world"].rsplit("_", 1)[1])
+
     if args.json:
         print(json.dumps({
-            "seeds": [seeds[0], seeds[-1]], "noise": args.noise,
-            "counts": counts, "workers": report.workers,
+            "seeds": [first, last], "noise": args.noise,
+            "planner": args.planner, "done": report.done,
+            "interrupted": report.interrupted, "counts": counts,
+            "workers": report.workers,
             "wall_time": round(report.wall_time, 1),
-            "failures": [dataclasses.asdict(r) for r in report.failures()]}))
-    else:
-        print(f"{len(seeds)} random worlds, seeds {seeds[0]}..{seeds[-1]}, "
-              f"noise {'on' if args.noise else 'off'}, {report.workers} "
-              f"workers, {report.wall_time:.0f} s")
-        print("  ".join(f"{o} {counts[o]}" for o in ALL_OUTCOMES))
-        for run in report.failures():
-            print(f"seed {run.seed}: {run.outcome}: {run.reason}")
-    if args.save_failures:
-        for run in report.failures():
-            scenario = random_world(run.seed, options, noise=noisy(
-                run.seed) if args.noise else None)
-            write_scenario(scenario, os.path.join(
-                args.save_failures, f"{scenario.name}.yaml"))
-    return 0 if report.safe else 1
+            "failures": [dict(seed=seed_of(r), outcome=r["outcome"],
+                              reason=r["reason"], sim_time=r["sim_time"],
+                              min_clearance=r["min_clearance"],
+                              goal_miss=r["goal_miss"],
+                              wall_time=r["wall_time"])
+                         for r in sorted(failures, key=seed_of)],
+            "saved": saver.saved if saver else []}, default=str))
+        return
+    head = (f"{args.count} random worlds, seeds {first}..{last}, noise "
+            f"{'on' if args.noise else 'off'}, {report.workers} workers, "
+            f"{report.wall_time:.0f} s")
+    if report.interrupted:
+        head += (f"; interrupted ({report.interrupted}) after {report.done}"
+                 f" of {args.count} runs")
+    print(head)
+    print("  ".join(f"{o} {n}" for o, n in counts.items()))
+    for row in sorted(failures, key=seed_of):
+        print(f"seed {seed_of(row)}: {row['outcome']}: {row['reason']}")
+    if saver and saver.saved:
+        print(f"{len(saver.saved)} failure(s) saved in {saver.folder}")
+
 
 def register(sub) -> None:
     """Adds this module's subcommands to ``sub``."""
     p = sub.add_parser(
         "random", help="simulate seeded random worlds in parallel",
         description="Simulates the random worlds of seeds SEED..SEED+N-1 "
-        "(drake_adaptive.worlds.random_worlds) in parallel processes and counts the "
-        "outcomes. Every run that does not reach the object is listed with "
-        "its seed. Exit status 1 if any run collided or raised.")
+        "(drake_adaptive.worlds.random_worlds) on local worker processes or "
+        "a Dask cluster and counts the outcomes. Every run that does not "
+        "reach the object is listed with its seed. Exit status: 0 if every "
+        "run reached the object, 1 if any did not, 2 for bad input, 130 "
+        "after Ctrl-C and 143 after SIGTERM (the runs that finished are "
+        "summarised and their failures saved).")
     p.add_argument("-n", "--count", type=COUNT, default=100,
                    help="number of worlds (default 100)")
     p.add_argument("--seed", type=INDEX, default=0,
                    help="seed of the first world (default 0)")
     p.add_argument("--workers", type=COUNT, default=None,
-                   help="processes (default: all cores)")
+                   help="local worker processes (default and most: one per "
+                   "core; 1 runs in this process)")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
+                   help="run on an existing Dask cluster (dask scheduler + "
+                   "dask worker; see docs/batches.md)")
+    p.add_argument("--planner", default="paper",
+                   help="planner kind (default paper)")
     p.add_argument("--noise", action="store_true",
                    help="range noise, missed echoes and odometry drift "
-                   "(random_worlds.noisy), seeded by the world's seed")
+                   "(random_worlds.noisy), seeded by the world's seed "
+                   f"(seeds 0..{NOISE_SEED_MAX})")
     p.add_argument("--save-failures", metavar="DIR", default=None,
                    help="write each world that did not reach as a scenario "
-                   "file in DIR")
+                   "file in DIR as soon as it is found")
+    p.add_argument("--force", action="store_true",
+                   help="with --save-failures: replace files of the same "
+                   "seeds left in DIR by an earlier batch")
     p.add_argument("--size", type=POSITIVE, default=None,
                    help="world side (m, default 6)")
     p.add_argument("--max-obstacles", type=COUNT, default=None,

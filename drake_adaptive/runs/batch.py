@@ -1,32 +1,341 @@
-"""Runs many seeded random worlds in parallel processes and counts the
-outcomes.
+"""The batch engine: runs many :class:`~drake_adaptive.runs.tasks.Task` on
+``dask.distributed`` and streams their rows back as they finish.
 
-Each world is simulated in a worker process (Python threads would share
-one interpreter lock, and Drake's ``MonteCarloSimulation`` takes no
-parallelism argument in Python). A run that raises is recorded with outcome
-``error`` and the exception, so that every seed ends with an outcome.
+- Without a scheduler, :func:`run_batch` starts a ``LocalCluster`` of
+  ``workers`` processes of one thread each (Python threads do not speed a
+  simulation: the GIL). ``workers=1`` runs in this process, without a
+  cluster: the same rows, no start-up cost.
+- With ``scheduler="tcp://HOST:PORT"`` it uses a cluster started with
+  ``dask scheduler`` and ``dask worker`` (docs/batches.md); the project must
+  be installed on every worker.
+
+Tasks are submitted lazily, a bounded number in flight (``2 x`` the
+workers' threads), so an iterator of a billion tasks costs no memory up
+front. A run that raises is recorded with outcome ``error``; a task that
+kills its worker (dask gives up after a few tries) likewise. Workers that do
+not start within ``start_timeout`` seconds, or a cluster that loses every
+worker for that long, end the batch with :class:`BatchError` instead of a
+wait forever.
+
+Ctrl-C (SIGINT) or SIGTERM during :func:`run_batch` cancels what is in
+flight, closes a cluster it started, and raises :class:`BatchInterrupted`
+(a ``KeyboardInterrupt``) carrying the report of the runs that finished.
 """
 
 import collections
+import contextlib
 import dataclasses
-import multiprocessing
+import itertools
+import logging
 import os
+import signal
+import sys
+import threading
 import time
-import traceback
 import typing
 
 from drake_adaptive.runs.simulate import OUTCOMES
-from drake_adaptive.worlds.random_worlds import WorldOptions, noisy, random_world
+from drake_adaptive.runs.tasks import ERROR, RandomWorld, Task, run_task
+from drake_adaptive.worlds.random_worlds import WorldOptions
 
-ERROR = "error"
-"""Outcome of a run that raised instead of ending (a bug, never expected)."""
+ALL_OUTCOMES = tuple(OUTCOMES) + (ERROR,)
 
-ALL_OUTCOMES = OUTCOMES + (ERROR,)
+START_TIMEOUT = 120.0
+"""Seconds to wait for workers to start (a loaded machine needs tens)."""
+
+
+class BatchError(RuntimeError):
+    """The batch cannot run: no worker started, none is left, or a worker
+    cannot import the project."""
+
+
+class BatchInterrupted(KeyboardInterrupt):
+    """Ctrl-C or SIGTERM during a batch; ``report`` holds what finished and
+    ``signum`` the signal (``signal.SIGINT`` or ``signal.SIGTERM``)."""
+
+    def __init__(self, report, signum):
+        super().__init__(signal.Signals(signum).name)
+        self.report = report
+        self.signum = signum
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread like Ctrl-C's KeyboardInterrupt."""
 
 
 @dataclasses.dataclass
+class BatchReport:
+    """What a batch did. ``rows`` holds every row if asked for
+    (``keep_rows``), in the order they finished; ``failures`` always holds
+    the rows that did not reach the object."""
+
+    counts: collections.Counter = dataclasses.field(
+        default_factory=collections.Counter)
+    failures: list = dataclasses.field(default_factory=list)
+    rows: typing.Optional[list] = None
+    done: int = 0
+    total: typing.Optional[int] = None
+    workers: int = 0
+    wall_time: float = 0.0
+    interrupted: typing.Optional[str] = None
+    """``"SIGINT"`` or ``"SIGTERM"`` if the batch was stopped early."""
+
+    def outcome_counts(self) -> dict:
+        """Every known outcome (and any other seen), zeros included."""
+        known = list(ALL_OUTCOMES)
+        known += sorted(set(self.counts) - set(known))
+        return {o: self.counts.get(o, 0) for o in known}
+
+    def record(self, row, keep):
+        self.done += 1
+        self.counts[row["outcome"]] += 1
+        if row["outcome"] != "reached":
+            self.failures.append(row)
+        if keep:
+            self.rows.append(row)
+
+
+def _worker_setup():
+    """On a worker: the project imports (else a clear error now, not one
+    ``error`` row per task)."""
+    import drake_adaptive.runs.simulate  # noqa: F401
+    import drake_adaptive
+    return os.path.dirname(drake_adaptive.__file__)
+
+
+def _auto_progress(progress) -> bool:
+    if progress is None:
+        return sys.stderr.isatty()
+    return bool(progress)
+
+
+@contextlib.contextmanager
+def _signals_as_interrupts():
+    """SIGTERM raises like SIGINT in the main thread, for the duration."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        raise _Terminated()
+
+    old = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+@contextlib.contextmanager
+def _quiet_dask():
+    """Dask logs at WARNING about closing workers and cancelled tasks at
+    the end of an interrupted batch; those are expected, not news."""
+    loggers = [logging.getLogger(n) for n in ("distributed", "tornado",
+                                               "asyncio")]
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        for lg, level in zip(loggers, levels):
+            lg.setLevel(level)
+
+
+def run_batch(tasks: typing.Iterable[Task], *, workers: int = None,
+              scheduler: str = None, progress: bool = None,
+              on_result: typing.Callable[[dict], None] = None,
+              total: int = None, keep_rows: bool = True,
+              start_timeout: float = START_TIMEOUT,
+              cluster_options: dict = None) -> BatchReport:
+    """Runs ``tasks`` and returns the :class:`BatchReport`.
+
+    ``workers``: processes of a local cluster (default: all cores, at most
+    one per task when ``tasks`` has a length); 1 runs here, without a
+    cluster. ``scheduler``: the address of an existing cluster (then
+    ``workers`` is ignored). ``progress``: a tqdm bar on stderr (default:
+    only when stderr is a terminal). ``on_result(row)`` is called in this
+    process as each run finishes, in finishing order. ``total``: the number
+    of tasks, for the bar, when ``tasks`` is an iterator.
+    ``cluster_options``: more keyword arguments for ``LocalCluster``.
+    """
+    if total is None and hasattr(tasks, "__len__"):
+        total = len(tasks)
+    if scheduler is None:
+        workers = max(1, workers or os.cpu_count() or 1)
+        if total is not None:
+            workers = max(1, min(workers, total))
+    report = BatchReport(rows=[] if keep_rows else None, total=total,
+                         workers=workers or 0)
+    bar = None
+    if _auto_progress(progress):
+        from tqdm import tqdm
+        bar = tqdm(total=total, unit="run", file=sys.stderr, smoothing=0.05)
+
+    def record(row):
+        report.record(row, keep_rows)
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix_str(_short_counts(report.counts), refresh=False)
+        if on_result is not None:
+            on_result(row)
+
+    began = time.perf_counter()
+    try:
+        with _signals_as_interrupts():
+            if scheduler is None and workers == 1:
+                for task in tasks:
+                    record(run_task(task))
+            else:
+                _run_on_dask(iter(tasks), record, report, workers=workers,
+                             scheduler=scheduler, start_timeout=start_timeout,
+                             cluster_options=cluster_options or {})
+    except KeyboardInterrupt as e:
+        report.interrupted = ("SIGTERM" if isinstance(e, _Terminated)
+                              else "SIGINT")
+        report.wall_time = time.perf_counter() - began
+        raise BatchInterrupted(report, signal.Signals[report.interrupted]
+                               ) from None
+    finally:
+        if bar is not None:
+            bar.close()
+    report.wall_time = time.perf_counter() - began
+    return report
+
+
+def _short_counts(counts) -> str:
+    return " ".join(f"{o} {n}" for o, n in sorted(counts.items()))
+
+
+def _run_on_dask(tasks, record, report, *, workers, scheduler,
+                 start_timeout, cluster_options):
+    from distributed import Client, as_completed
+
+    with contextlib.ExitStack() as stack:
+        stack.enter_context(_quiet_dask())
+        if scheduler is None:
+            cluster = _local_cluster(workers, cluster_options)
+            stack.callback(_close, cluster)
+            client = Client(cluster, set_as_default=False)
+            stack.callback(_close, client)
+            cluster.scale(workers)
+            wanted = workers
+        else:
+            try:
+                client = Client(scheduler, set_as_default=False,
+                                timeout=min(start_timeout, 30.0))
+            except (OSError, TimeoutError) as e:
+                raise BatchError(f"--scheduler {scheduler}: cannot connect "
+                                 f"({e})") from None
+            stack.callback(_close, client)
+            wanted = 1
+        where = scheduler or "the local cluster"
+        try:
+            client.wait_for_workers(wanted, timeout=start_timeout)
+        except TimeoutError:
+            raise BatchError(
+                f"{where}: {wanted} worker(s) did not start within "
+                f"{start_timeout:g} s") from None
+        _check_workers(client, where)
+        report.workers = len(client.nthreads())
+        in_flight = set()
+        pending = as_completed(loop=client.loop)
+        stack.callback(_cancel, client, in_flight)
+        no_worker_since = None
+        next_check = time.monotonic() + 2.0
+        exhausted = False
+        while True:
+            # Keep every thread busy and one more task queued per thread.
+            limit = 2 * max(1, sum(client.nthreads().values())
+                            if time.monotonic() >= next_check
+                            else report.workers)
+            while not exhausted and len(in_flight) < limit:
+                task = next(tasks, None)
+                if task is None:
+                    exhausted = True
+                    break
+                future = client.submit(run_task, task, pure=False,
+                                       key=f"run-{task.run_id}-"
+                                       f"{report.done + len(in_flight)}")
+                future.task = task
+                in_flight.add(future)
+                pending.add(future)
+            if not in_flight:
+                break
+            if pending.has_ready():
+                for future in pending.next_batch(block=False):
+                    in_flight.discard(future)
+                    record(_row_of(future))
+                continue
+            time.sleep(0.05)
+            if time.monotonic() >= next_check:
+                next_check = time.monotonic() + 2.0
+                threads = client.nthreads()
+                report.workers = max(report.workers, len(threads))
+                if threads:
+                    no_worker_since = None
+                elif no_worker_since is None:
+                    no_worker_since = time.monotonic()
+                elif time.monotonic() - no_worker_since > start_timeout:
+                    raise BatchError(
+                        f"{where}: no worker left for {start_timeout:g} s; "
+                        f"{len(in_flight)} run(s) unfinished")
+
+
+def _row_of(future) -> dict:
+    """The run's row; a task that failed outside :func:`run_task` (a worker
+    killed by it, or one that cannot unpickle it) becomes an ``error``
+    row."""
+    from drake_adaptive.runs.tasks import ROW_FIELDS, describe_error
+    try:
+        return future.result()
+    except Exception as e:  # noqa: BLE001 -- recorded as the run's reason.
+        task = future.task
+        row = dict.fromkeys(ROW_FIELDS)
+        row.update(run_id=task.run_id, world=task.world.world_id,
+                   start=task.world.start, planner=task.planner,
+                   seed=task.seed, outcome=ERROR, reason=describe_error(e),
+                   **dict(task.overrides))
+        return row
+
+
+def _local_cluster(workers, options):
+    from distributed import LocalCluster
+    kwargs = dict(n_workers=0, threads_per_worker=1, processes=True,
+                  dashboard_address=None, silence_logs=logging.CRITICAL,
+                  # A Ctrl-C at the terminal reaches the workers too (one
+                  # process group): they ignore it and the client stops
+                  # them, so it ends with one summary, not a traceback each.
+                  preload=["drake_adaptive.runs._worker_preload"])
+    kwargs.update(options)
+    return LocalCluster(**kwargs)
+
+
+def _check_workers(client, where):
+    try:
+        client.run(_worker_setup)
+    except Exception as e:  # noqa: BLE001 -- any failure means no batch.
+        raise BatchError(f"{where}: a worker cannot import drake_adaptive "
+                         f"(is the project installed on every worker?): "
+                         f"{type(e).__name__}: {e}") from None
+
+
+def _cancel(client, futures):
+    if futures:
+        with contextlib.suppress(Exception):
+            client.cancel(list(futures), force=True)
+
+
+def _close(thing):
+    with contextlib.suppress(Exception):
+        thing.close()
+
+
+# --- random worlds (the ``random`` command's batch) -----------------------
+
+@dataclasses.dataclass
 class WorldRun:
-    """One world's run, in plain values (it crosses a process boundary)."""
+    """One random world's run."""
 
     seed: int
     outcome: str
@@ -37,38 +346,21 @@ class WorldRun:
     """True distance from the robot to the object at the end (m)."""
     wall_time: float = 0.0
 
-
-def run_world(seed: int, options: WorldOptions, with_noise: bool) -> WorldRun:
-    """Builds and simulates the world of ``seed``; never raises."""
-    from drake_adaptive.runs.simulate import simulate
-    began = time.perf_counter()
-    try:
-        scenario = random_world(seed, options,
-                                noise=noisy(seed) if with_noise else None)
-        result = simulate(scenario)
-        end = result.end_pose
-        return WorldRun(
-            seed=seed, outcome=result.outcome, reason=result.reason,
-            sim_time=result.sim_time, min_clearance=result.min_clearance,
-            goal_miss=((end[0] - scenario.goal[0]) ** 2
-                       + (end[1] - scenario.goal[1]) ** 2) ** 0.5,
-            wall_time=time.perf_counter() - began)
-    # pydrake raises a failed internal check as SystemExit, which is not an
-    # Exception: catch it too, so the world is recorded, not the worker lost.
-    except (Exception, SystemExit) as e:  # noqa: BLE001 -- reported, exit 1.
-        last = traceback.extract_tb(e.__traceback__)[-1]
-        return WorldRun(seed=seed, outcome=ERROR, reason=(
-            f"{type(e).__name__}: {e} ({os.path.basename(last.filename)}:"
-            f"{last.lineno})"), wall_time=time.perf_counter() - began)
-
-
-def _run(task):
-    return run_world(*task)
+    @classmethod
+    def from_row(cls, row, seed):
+        def number(key, default):
+            value = row.get(key)
+            return default if value is None else float(value)
+        return cls(seed=seed, outcome=row["outcome"], reason=row["reason"],
+                   sim_time=number("sim_time", 0.0),
+                   min_clearance=number("min_clearance", float("nan")),
+                   goal_miss=number("goal_miss", float("nan")),
+                   wall_time=number("wall_time", 0.0))
 
 
 @dataclasses.dataclass
 class Report:
-    """The runs of one batch, sorted by seed."""
+    """The runs of one batch of random worlds, sorted by seed."""
 
     runs: list[WorldRun]
     wall_time: float
@@ -91,34 +383,35 @@ class Report:
         return counts["collision"] == 0 and counts[ERROR] == 0
 
 
+def random_tasks(first_seed: int, count: int, *, options: WorldOptions = None,
+                 with_noise: bool = False) -> typing.Iterator[Task]:
+    """The tasks of seeds first_seed..first_seed+count-1, made one at a
+    time (a billion seeds cost nothing until they are run)."""
+    options = options or WorldOptions()
+    return (Task(RandomWorld(seed, options, with_noise))
+            for seed in itertools.islice(itertools.count(first_seed), count))
+
+
 def run_worlds(seeds: typing.Sequence[int], *, options: WorldOptions = None,
                with_noise: bool = False, workers: int = None,
+               scheduler: str = None,
                progress: typing.Callable[[int, int, WorldRun], None] = None
                ) -> Report:
-    """Runs the world of every seed on ``workers`` processes (default: all
-    cores; 1 runs in this process). ``progress(done, total, run)`` is called
+    """Runs the random world of every seed (see :func:`run_batch` for
+    ``workers`` and ``scheduler``). ``progress(done, total, run)`` is called
     as each run ends, in the order they end."""
     options = options or WorldOptions()
-    workers = max(1, min(workers or os.cpu_count() or 1, len(seeds) or 1))
-    tasks = [(int(seed), options, with_noise) for seed in seeds]
+    seeds = [int(s) for s in seeds]
     runs = []
-    began = time.perf_counter()
 
-    def record(run):
-        runs.append(run)
+    def each(row):
+        runs.append(WorldRun.from_row(row, int(row["world"].split("_")[-1])))
         if progress:
-            progress(len(runs), len(tasks), run)
+            progress(len(runs), len(seeds), runs[-1])
 
-    if workers == 1:
-        for task in tasks:
-            record(_run(task))
-    else:
-        # spawn: a fresh interpreter per worker, not a fork of one that has
-        # Drake (and maybe threads) loaded.
-        context = multiprocessing.get_context("spawn")
-        with context.Pool(workers) as pool:
-            for run in pool.imap_unordered(_run, tasks, chunksize=1):
-                record(run)
+    tasks = [Task(RandomWorld(seed, options, with_noise)) for seed in seeds]
+    report = run_batch(tasks, workers=workers, scheduler=scheduler,
+                       progress=False, on_result=each, keep_rows=False)
     runs.sort(key=lambda r: r.seed)
-    return Report(runs=runs, wall_time=time.perf_counter() - began,
-                  workers=workers, with_noise=with_noise)
+    return Report(runs=runs, wall_time=report.wall_time,
+                  workers=report.workers, with_noise=with_noise)

@@ -10,6 +10,7 @@ can be replayed with ``drake-adaptive simulate FILE``.
 import dataclasses
 import math
 import os
+import re
 
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
@@ -124,11 +125,19 @@ def random_world(seed: int, options: WorldOptions = None, *,
     return scenario
 
 
+def scenario_text(scenario: Scenario) -> str:
+    """``scenario`` as scenario-file YAML, every obstacle tagged."""
+    # yaml_dump_typed leaves the first alternative of a variant untagged
+    # (Polygon, for obstacles); a file a user reads should say what it is.
+    return re.sub(r"^- vertices:", "- !Polygon\n  vertices:",
+                  yaml_dump_typed(scenario), flags=re.MULTILINE)
+
+
 def write_scenario(scenario: Scenario, path) -> str:
     """Writes ``scenario`` as a scenario file that :func:`load_scenario`
     reads back to the same scenario; returns the path."""
     path = os.fspath(path)
-    text = yaml_dump_typed(scenario)
+    text = scenario_text(scenario)
     with open(path, "w") as f:
         f.write(f"# Replay: drake-adaptive simulate {path}\n")
         f.write(text)

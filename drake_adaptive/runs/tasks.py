@@ -1,0 +1,278 @@
+"""One run of a batch, named in plain values so that it crosses a process
+(or machine) boundary: a world, scenario-field overrides, a planner kind
+and a seed; and :func:`run_task`, which turns it into one table row.
+
+A world is one of
+
+- :class:`FileWorld`: a scenario file, read where the run happens (so the
+  file must be at the same path on every worker; a sweep reads its files
+  once and ships the :class:`Scenario` instead);
+- :class:`RandomWorld`: a seed and :class:`WorldOptions`
+  (``random_worlds.random_world``), optionally with the ``random --noise``
+  noise seeded by the world's seed;
+- :class:`BarnWorld`: a BARN folder and a world index
+  (``drake_adaptive.worlds.barn.load_barn_scenario``, imported only when a
+  BARN world is run; the folder must be at the same path on every worker);
+- a :class:`Scenario` held in memory.
+"""
+
+import dataclasses
+import hashlib
+import json
+import math
+import os
+import time
+import traceback
+import typing
+
+from drake_adaptive.worlds.random_worlds import WorldOptions, noisy, random_world
+from drake_adaptive.worlds.scenario import Scenario
+
+ERROR = "error"
+"""Outcome of a run that raised instead of ending (a bug, never expected)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class FileWorld:
+    path: str
+    start: int = 0
+
+    @property
+    def world_id(self) -> str:
+        stem = os.path.splitext(os.path.basename(self.path))[0]
+        return f"{stem}:{self.start}"
+
+    def key(self) -> str:
+        return f"file:{self.path}:{self.start}"
+
+    def scenario(self) -> Scenario:
+        from drake_adaptive.worlds.scenario import load_scenario
+        return load_scenario(self.path)
+
+
+@dataclasses.dataclass(frozen=True)
+class RandomWorld:
+    seed: int
+    options: WorldOptions = dataclasses.field(default_factory=WorldOptions)
+    noise: bool = False
+    """The ``random --noise`` noise (``random_worlds.noisy(seed)``)."""
+    start: int = 0
+
+    @property
+    def world_id(self) -> str:
+        return f"random_{self.seed}"
+
+    def key(self) -> str:
+        options = json.dumps(dataclasses.asdict(self.options),
+                             sort_keys=True)
+        return f"random:{self.seed}:{options}:noise={self.noise}"
+
+    def scenario(self) -> Scenario:
+        return random_world(self.seed, self.options,
+                            noise=noisy(self.seed) if self.noise else None)
+
+
+@dataclasses.dataclass(frozen=True)
+class BarnWorld:
+    folder: str
+    index: int
+    body_radius: typing.Optional[float] = None
+    start: int = 0
+
+    @property
+    def world_id(self) -> str:
+        return f"barn_{self.index}"
+
+    def key(self) -> str:
+        return f"barn:{self.folder}:{self.index}:{self.body_radius}"
+
+    def scenario(self) -> Scenario:
+        # Written in parallel by the BARN work; imported only when needed.
+        from drake_adaptive.worlds.barn import load_barn_scenario
+        return load_barn_scenario(self.folder, self.index,
+                                  body_radius=self.body_radius)
+
+
+@dataclasses.dataclass(frozen=True)
+class MemoryWorld:
+    """A :class:`Scenario` held in memory; ``key`` names it for resume (by
+    default its name and start)."""
+
+    value: Scenario
+    start: int = 0
+    name: str = ""
+
+    @property
+    def world_id(self) -> str:
+        return f"{self.name or self.value.name}:{self.start}"
+
+    def key(self) -> str:
+        return f"memory:{self.name or self.value.name}:{self.start}"
+
+    def scenario(self) -> Scenario:
+        return self.value
+
+
+World = typing.Union[FileWorld, RandomWorld, BarnWorld, MemoryWorld]
+
+
+@dataclasses.dataclass(frozen=True)
+class Task:
+    """One run. ``overrides`` maps dotted scenario fields (``planner.d_s``,
+    ``sonar.beam_width_deg``, ``noise.range_sigma``, ``t_max``) to values;
+    ``seed``, when given, is the noise seed (``noise.seed``) of the run, so
+    several seeds of one world differ only where noise is on."""
+
+    world: World
+    overrides: tuple = ()
+    """``(name, value)`` pairs (a tuple keeps the task hashable); a dict
+    is accepted and converted."""
+    planner: str = "paper"
+    seed: typing.Optional[int] = None
+
+    def __post_init__(self):
+        if isinstance(self.world, Scenario):
+            object.__setattr__(self, "world", MemoryWorld(self.world))
+        if isinstance(self.overrides, dict):
+            object.__setattr__(self, "overrides",
+                               tuple(self.overrides.items()))
+
+    @property
+    def run_id(self) -> str:
+        """Stable over processes and sessions: a hash of the world's key,
+        the overrides, the planner and the seed (resume keys on it)."""
+        text = json.dumps([self.world.key(), sorted(
+            [name, value] for name, value in self.overrides),
+            self.planner, self.seed], sort_keys=True, default=str)
+        return hashlib.sha1(text.encode()).hexdigest()[:16]
+
+    def scenario(self) -> Scenario:
+        """The world with the overrides, planner and seed applied, checked
+        like a scenario file (``validate_scenario``)."""
+        from drake_adaptive.worlds.validation import validate_scenario
+        scenario = apply_overrides(self.world.scenario(), self.overrides)
+        if self.seed is not None:
+            scenario = apply_overrides(scenario, [("noise.seed", self.seed)])
+        scenario = with_planner(scenario, self.planner)
+        validate_scenario(scenario, self.world.world_id)
+        return scenario
+
+
+def _field_types(cls) -> dict:
+    return {f.name: f for f in dataclasses.fields(cls)}
+
+
+def apply_overrides(scenario: Scenario, overrides) -> Scenario:
+    """A copy of ``scenario`` with each dotted field set (the original is
+    not changed). Raises ``KeyError`` naming a field that does not exist
+    and ``TypeError`` for a value of the wrong kind; value ranges are left
+    to ``validate_scenario``."""
+    for name, value in overrides:
+        scenario = _replace(scenario, name.split("."), value, name)
+    return scenario
+
+
+def _replace(obj, parts, value, full):
+    fields = _field_types(type(obj))
+    head = parts[0]
+    if head not in fields:
+        raise KeyError(f"{full}: no such scenario field")
+    current = getattr(obj, head)
+    if len(parts) > 1:
+        if not dataclasses.is_dataclass(current):
+            raise KeyError(f"{full}: {head} has no fields")
+        new = _replace(current, parts[1:], value, full)
+    else:
+        if dataclasses.is_dataclass(current):
+            raise TypeError(f"{full}: is a group of fields; name one of "
+                            f"{', '.join(_field_types(type(current)))}")
+        new = _coerce(current, value, full)
+    return dataclasses.replace(obj, **{head: new})
+
+
+def _coerce(current, value, full):
+    """``value`` as the type of the field it replaces (YAML reads 1 as an
+    int where a float is meant)."""
+    kind = type(current)
+    if isinstance(value, bool) and kind is not bool:
+        raise TypeError(f"{full}: expected a {kind.__name__}, got {value!r}")
+    if kind is float and isinstance(value, (int, float)):
+        return float(value)
+    if kind is int and isinstance(value, int):
+        return value
+    if kind is int and isinstance(value, float) and value.is_integer():
+        return int(value)
+    if kind in (list, str, bool) and isinstance(value, kind):
+        return value
+    raise TypeError(f"{full}: expected a {kind.__name__}, got {value!r}")
+
+
+def planner_names() -> tuple:
+    """The planner kinds this installation knows: the planners registry's
+    once it exists, else only the paper's."""
+    try:
+        from drake_adaptive.planners import planner_names as names
+    except ImportError:
+        return ("paper",)
+    return tuple(names())
+
+
+def with_planner(scenario: Scenario, kind: str) -> Scenario:
+    """``scenario`` set to planner ``kind`` (the ``planner_kind`` field)."""
+    if kind not in planner_names():
+        raise ValueError(f"planner {kind!r}: unknown (known: "
+                         f"{', '.join(planner_names())})")
+    if "planner_kind" in _field_types(Scenario):
+        return dataclasses.replace(scenario, planner_kind=kind)
+    return scenario  # Before the registry: the paper's planner is the one.
+
+
+ROW_FIELDS = ("run_id", "world", "start", "planner", "seed", "outcome",
+              "goal_miss", "sim_time", "path_length", "min_clearance",
+              "wall_time", "reason")
+"""The columns of every row, before the overridden parameters (one column
+each, named by the dotted field)."""
+
+
+def _goal_miss(result, scenario) -> float:
+    miss = getattr(result, "goal_miss", None)
+    if miss is not None:
+        return float(miss)
+    # Before the judge reports it: the true end pose against the object.
+    end = result.end_pose
+    return math.hypot(end[0] - scenario.goal[0], end[1] - scenario.goal[1])
+
+
+def run_task(task: Task) -> dict:
+    """Runs ``task``; never raises. The row has :data:`ROW_FIELDS` and the
+    overrides (by dotted name); a run that raises has outcome ``error`` and
+    the exception as its reason."""
+    from drake_adaptive.runs.simulate import simulate
+    began = time.perf_counter()
+    row = dict.fromkeys(ROW_FIELDS)
+    row.update(run_id=task.run_id, world=task.world.world_id,
+               start=task.world.start, planner=task.planner, seed=task.seed,
+               **dict(task.overrides))
+    try:
+        scenario = task.scenario()
+        row["seed"] = scenario.noise.seed
+        result = simulate(scenario, task.world.start)
+        row.update(outcome=result.outcome, reason=result.reason,
+                   goal_miss=_goal_miss(result, scenario),
+                   sim_time=result.sim_time, path_length=result.path_length,
+                   min_clearance=result.min_clearance)
+    # pydrake raises a failed internal check as SystemExit, which is not an
+    # Exception: catch it too, so the run is recorded, not the worker lost.
+    except (Exception, SystemExit) as e:  # noqa: BLE001 -- recorded.
+        row.update(outcome=ERROR, reason=describe_error(e))
+    row["wall_time"] = time.perf_counter() - began
+    return row
+
+
+def describe_error(e: BaseException) -> str:
+    """One line: the exception and where it was raised."""
+    frames = traceback.extract_tb(e.__traceback__)
+    where = (f" ({os.path.basename(frames[-1].filename)}:{frames[-1].lineno})"
+             if frames else "")
+    text = " ".join(str(e).split())
+    return f"{type(e).__name__}: {text}{where}"
