@@ -1,17 +1,17 @@
 """The ``drake-adaptive`` command line.
 
 Each module here adds its own subcommands (``register(sub)``): ``runs``
-(simulate, bench), ``batch`` (random), ``viz`` (plot, diagram, animate).
+(simulate, bench), ``batch`` (random), ``sweep`` (sweep), ``viz`` (plot, diagram, animate).
 """
 
 import argparse
 import sys
 
-from drake_adaptive.cli import batch, runs, viz
+from drake_adaptive.cli import batch, runs, sweep, viz
 from drake_adaptive.cli._common import (  # noqa: F401 -- re-exported
     BadInput, paper_scenario_paths)
 
-COMMAND_MODULES = (runs, batch, viz)
+COMMAND_MODULES = (runs, batch, sweep, viz)
 
 
 def build_parser() -> argparse.ArgumentParser:

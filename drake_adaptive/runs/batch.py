@@ -27,6 +27,7 @@ import contextlib
 import dataclasses
 import itertools
 import logging
+import multiprocessing
 import os
 import signal
 import sys
@@ -214,8 +215,9 @@ def _run_on_dask(tasks, record, report, *, workers, scheduler,
     with contextlib.ExitStack() as stack:
         stack.enter_context(_quiet_dask())
         if scheduler is None:
+            before = set(multiprocessing.active_children())
             cluster = _local_cluster(workers, cluster_options)
-            stack.callback(_close, cluster)
+            stack.callback(_close_cluster, cluster, before)
             client = Client(cluster, set_as_default=False)
             stack.callback(_close, client)
             cluster.scale(workers)
@@ -329,6 +331,23 @@ def _cancel(client, futures):
 def _close(thing):
     with contextlib.suppress(Exception):
         thing.close()
+
+
+def _close_cluster(cluster, children_before):
+    """Closes a local cluster, in bounded time: a worker stuck in start-up
+    does not answer its nanny, so what is left after a grace period is
+    killed (only the processes this cluster started)."""
+    closer = threading.Thread(target=_close, args=(cluster,), daemon=True)
+    closer.start()
+    closer.join(timeout=15.0)
+    for child in set(multiprocessing.active_children()) - children_before:
+        with contextlib.suppress(Exception):
+            child.kill()
+            child.join(timeout=5.0)
+    if closer.is_alive():
+        # Else dask's exit hook tries (and fails, loudly) to close it again.
+        from distributed.core import Status
+        cluster.status = Status.closed
 
 
 # --- random worlds (the ``random`` command's batch) -----------------------

@@ -101,10 +101,12 @@ class MemoryWorld:
     value: Scenario
     start: int = 0
     name: str = ""
+    label: str = ""
+    """The table's world column (default: the scenario's name)."""
 
     @property
     def world_id(self) -> str:
-        return f"{self.name or self.value.name}:{self.start}"
+        return f"{self.label or self.value.name}:{self.start}"
 
     def key(self) -> str:
         return f"memory:{self.name or self.value.name}:{self.start}"

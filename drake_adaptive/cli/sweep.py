@@ -1,0 +1,92 @@
+"""``sweep``: every combination of worlds, parameter values, planners and
+seeds of a spec, one row per run in ``OUT/runs.csv``, resumable.
+
+Exit status as ``random``: 0 when every run of the spec (those run now and
+those already in the table) reached the object, 1 when any did not, 2 for
+a bad spec or folder, 130 after Ctrl-C and 143 after SIGTERM (every
+finished run is already in the table; a rerun does only the rest).
+"""
+
+import collections
+import os
+import sys
+
+from drake_adaptive.cli._common import COUNT, BadInput, _writable_folder
+from drake_adaptive.cli.batch import INTERRUPT_STATUS, cap_workers
+
+
+def cmd_sweep(args) -> int:
+    from drake_adaptive.runs.batch import BatchError, BatchInterrupted
+    from drake_adaptive.runs.sweep import (
+        TABLE, SweepSpecError, load_spec, read_table, run_sweep)
+    try:
+        spec = load_spec(args.spec)
+    except SweepSpecError as e:
+        raise BadInput(str(e)) from None
+    if args.workers is not None and args.workers < 1:
+        raise BadInput(f"--workers {args.workers}: must be at least 1")
+    _writable_folder(args.out, "--out")
+    workers = cap_workers(args.workers, spec.count(), args.scheduler,
+                          args.quiet)
+    status = None
+    try:
+        skipped, report = run_sweep(
+            spec, args.out, workers=workers, scheduler=args.scheduler,
+            progress=(not args.quiet) and sys.stderr.isatty(),
+            on_result=None if args.quiet else _line)
+    except BatchInterrupted as e:
+        skipped, report = None, e.report
+        status = INTERRUPT_STATUS[e.signum]
+    except BatchError as e:
+        raise BadInput(str(e)) from None
+    except SweepSpecError as e:
+        raise BadInput(str(e)) from None
+    table = os.path.join(args.out, TABLE)
+    rows = read_table(table)
+    ids = {t.run_id for t in spec.tasks()}
+    mine = [r for r in rows if r["run_id"] in ids]
+    counts = collections.Counter(r["outcome"] for r in mine)
+    from drake_adaptive.viz.sweep import write_sweep_figures
+    figures = write_sweep_figures(mine, spec.parameters, args.out)
+    head = f"sweep {args.spec}: {len(mine)} of {spec.count()} runs in {table}"
+    if skipped:
+        head += f" ({skipped} from an earlier session)"
+    if report.interrupted:
+        head += (f"; interrupted ({report.interrupted}) after {report.done}"
+                 " runs this session")
+    print(head)
+    print("  ".join(f"{o} {n}" for o, n in sorted(counts.items())))
+    print("figures: " + " ".join(figures))
+    if status is not None:
+        return status
+    return 0 if counts.get("reached", 0) == len(mine) else 1
+
+
+def _line(row):
+    params = " ".join(f"{k}={v}" for k, v in row.items() if "." in k
+                      or k == "t_max")
+    print(f"  {row['world']} {row['planner']} seed {row['seed']} {params}: "
+          f"{row['outcome']}", file=sys.stderr, flush=True)
+
+
+def register(sub) -> None:
+    """Adds this module's subcommands to ``sub``."""
+    p = sub.add_parser(
+        "sweep", help="run every combination of a parameter sweep spec",
+        description="Runs every combination of the worlds, grid values, "
+        "planners and seeds of SPEC.yaml (docs/batches.md) on local worker "
+        "processes or a Dask cluster, appends one row per run to "
+        "OUT/runs.csv as it finishes, skips the runs already there "
+        "(resume), and writes summary figures in OUT. Exit status: 0 if "
+        "every run reached the object, 1 if any did not, 2 for a bad spec, "
+        "130 after Ctrl-C, 143 after SIGTERM.")
+    p.add_argument("spec", metavar="SPEC.yaml")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="folder of the table (runs.csv) and figures")
+    p.add_argument("--workers", type=COUNT, default=None,
+                   help="local worker processes (default and most: one per "
+                   "core; 1 runs in this process)")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
+                   help="run on an existing Dask cluster")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=cmd_sweep)

@@ -1,0 +1,140 @@
+"""``sweep``: spec checks (one line per problem, exit 2), one table row per
+run, resume after an interrupt, and the table as pandas reads it."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from drake_adaptive.cli import main
+from drake_adaptive.runs.sweep import (
+    SweepSpecError, load_spec, read_table)
+
+CLI = [sys.executable, "-m", "drake_adaptive.cli"]
+
+SPEC = """\
+worlds:
+  random: {seeds: {first: 10000, count: 3}, size: 4.0, max_obstacles: 5}
+grid:
+  planner.d_s: [0.15, 0.25]
+  noise.range_sigma: [0.0, 0.02]
+set: {t_max: 100.0}
+"""
+"""12 runs of small worlds (10001 and 10002 time out at t_max 100 s)."""
+
+
+def _write(tmp_path, text, name="spec.yaml"):
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def test_a_bad_spec_is_one_line_per_problem_exit_2(tmp_path, capsys,
+                                                   paper_scenario_path):
+    spec = _write(tmp_path, f"""\
+        worlds:
+          files: [{paper_scenario_path('fig7_four_squares')}, none/*.yaml]
+          random: {{seeds: [1, 1], colour: red}}
+        grid:
+          planner.d_x: [0.1]
+          planner.d_s: [0.15, -1]
+          sonar: [1]
+          noise.range_sigma: []
+        planners: [paper, nonesuch]
+        seeds: [-1]
+        extra: 1
+        """)
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "o")]) == 2
+    lines = capsys.readouterr().err.splitlines()
+    expected = [
+        "extra: unknown field",
+        "worlds.files[1]: no file matches 'none/*.yaml'",
+        "worlds.random.colour: unknown field",
+        "worlds.random.seeds: a value is given twice",
+        "grid.noise.range_sigma: expected a non-empty list",
+        "planners[1]: unknown planner 'nonesuch'",
+        "seeds[0]: expected an integer",
+        "grid.planner.d_x[0]: no such scenario field",
+        "grid.planner.d_s[1]: must be > 0, got -1",
+        "grid.sonar[0]: is a group of fields",
+    ]
+    assert len(lines) == len(expected), lines
+    for want in expected:
+        assert any(line.startswith(f"drake-adaptive: error: {spec}: {want}")
+                   for line in lines), (want, lines)
+    assert not (tmp_path / "o").exists()
+
+
+def test_spec_refuses_duplicate_keys_and_non_mappings(tmp_path):
+    with pytest.raises(SweepSpecError, match="given twice"):
+        load_spec(_write(tmp_path, "grid: {}\ngrid: {}\n"))
+    with pytest.raises(SweepSpecError, match="expected a mapping"):
+        load_spec(_write(tmp_path, "- 1\n"))
+    with pytest.raises(SweepSpecError, match="not valid YAML"):
+        load_spec(_write(tmp_path, "a: [\n"))
+
+
+def test_every_combination_is_one_run_with_stable_ids(tmp_path):
+    spec = load_spec(_write(tmp_path, SPEC + "seeds: [1, 2]\n"))
+    tasks = list(spec.tasks())
+    assert spec.count() == len(tasks) == 3 * 2 * 2 * 2
+    assert len({t.run_id for t in tasks}) == len(tasks)
+    again = load_spec(_write(tmp_path, SPEC + "seeds: [1, 2]\n", "b.yaml"))
+    assert [t.run_id for t in again.tasks()] == [t.run_id for t in tasks]
+
+
+def test_interrupted_sweep_resumes_with_only_the_missing_runs(tmp_path):
+    pandas = pytest.importorskip("pandas")
+    spec = _write(tmp_path, SPEC)
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        CLI + ["sweep", str(spec), "--out", str(out), "--workers", "1"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        start_new_session=True)
+    try:
+        for _ in range(5):  # five runs finished (one line each)
+            assert proc.stderr.readline().startswith("  random_")
+        os.killpg(proc.pid, signal.SIGINT)
+        first_out, first_err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130, first_err
+    assert "Traceback" not in first_err
+    assert "interrupted (SIGINT)" in first_out
+    rows = read_table(out / "runs.csv")
+    assert 5 <= len(rows) < 12
+
+    status = main(["sweep", str(spec), "--out", str(out), "--workers", "1",
+                   "--quiet"])
+    assert status == 1  # some runs time out
+    table = pandas.read_csv(out / "runs.csv")
+    assert len(table) == 12 and table["run_id"].is_unique
+    # The first rows are kept as they were: only the missing ones ran.
+    assert list(table["run_id"][:len(rows)]) == [r["run_id"] for r in rows]
+    assert set(table.columns) >= {
+        "run_id", "world", "planner", "seed", "planner.d_s",
+        "noise.range_sigma", "outcome", "goal_miss", "sim_time",
+        "path_length", "min_clearance", "wall_time", "reason"}
+    assert table["outcome"].isin(["reached", "timeout"]).all()
+    timed_out = set(table.loc[table["outcome"] == "timeout", "world"])
+    assert timed_out == {"random_10001", "random_10002"}
+    assert sorted(table["planner.d_s"].unique()) == [0.15, 0.25]
+    for name in ("summary_planner.d_s.png", "summary_noise.range_sigma.png"):
+        assert (out / name).stat().st_size > 10_000
+
+    # Nothing is left to do: a third run adds no row.
+    assert main(["sweep", str(spec), "--out", str(out), "--quiet"]) == 1
+    assert len(read_table(out / "runs.csv")) == 12
+
+
+def test_a_table_of_another_spec_is_refused(tmp_path, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "runs.csv").write_text("run_id,world,other\n")
+    spec = _write(tmp_path, SPEC)
+    assert main(["sweep", str(spec), "--out", str(out)]) == 2
+    assert "written by a sweep with other columns" in capsys.readouterr().err
