@@ -125,6 +125,14 @@ def options_from(args):
             and options.max_obstacles >= 0):
         raise BadInput("--size must be at least 2 m, --t-max positive and "
                        "--max-obstacles not negative")
+    # The options' own bounds (e.g. at most MAX_RANDOM_OBSTACLES), named by
+    # the option that set them.
+    options_of = {"WorldOptions.size": "--size",
+                  "WorldOptions.t_max": "--t-max",
+                  "WorldOptions.max_obstacles": "--max-obstacles"}
+    for problem in options.problems():
+        field, _, message = problem.partition(": ")
+        raise BadInput(f"{options_of.get(field, field)}: {message}")
     return options
 
 

@@ -11,14 +11,26 @@ import dataclasses
 import math
 
 import numpy as np
+import typing
 from pydrake.systems.framework import LeafSystem
+
+from drake_adaptive.params import (
+    NON_NEGATIVE, POSITIVE, Range, _Checked, frozen_copy, number_problem,
+    raise_problems)
 
 _RANGE_STREAM, _ODOMETRY_STREAM = 1, 2
 
 
 @dataclasses.dataclass
-class NoiseParams:
+class NoiseParams(_Checked):
     """Noise on what the planner sees; every field 0 means no noise."""
+
+    GROUP: typing.ClassVar[str] = "noise"
+    RANGES: typing.ClassVar[dict] = {
+        "range_sigma": NON_NEGATIVE,
+        "miss_probability": Range(low=0.0, high=1.0, closed_low=True),
+        "drift_distance": NON_NEGATIVE, "drift_heading": NON_NEGATIVE,
+        "seed": Range(low=0, closed_low=True, high=2**32 - 1)}
 
     range_sigma: float = 0.0
     """Standard deviation (m) of Gaussian noise added to each echo (a
@@ -50,6 +62,19 @@ class NoiseParams:
     @property
     def enabled(self) -> bool:
         return self.ranges_enabled or self.odometry_enabled
+
+
+def _checked(noise: NoiseParams, what: str, **positive) -> NoiseParams:
+    """A copy of ``noise`` after checking it and the positive numbers
+    ``positive`` (``ValueError`` naming each bad field)."""
+    noise = frozen_copy(noise)
+    problems = noise.problems()
+    for name, value in positive.items():
+        message = number_problem(value, POSITIVE)
+        if message:
+            problems.append((name, message))
+    raise_problems(problems, what)
+    return noise
 
 
 def _generator(seed: int, stream: int, tick: int) -> np.random.Generator:
@@ -85,7 +110,8 @@ class NoisyRanges(LeafSystem):
     def __init__(self, *, noise: NoiseParams, max_range: float,
                  count: int = 8, period: float = 0.1):
         super().__init__()
-        self._noise = noise
+        self._noise = _checked(noise, "NoisyRanges", max_range=max_range,
+                               period=period)
         self._max_range = float(max_range)
         self._period = float(period)
         self._input = self.DeclareVectorInputPort("ranges", count)
@@ -152,7 +178,8 @@ class OdometryDrift(LeafSystem):
     def __init__(self, *, noise: NoiseParams, half_axle: float = 0.167,
                  period: float = 0.1):
         super().__init__()
-        self._noise = noise
+        self._noise = _checked(noise, "OdometryDrift", half_axle=half_axle,
+                               period=period)
         self._half_axle = float(half_axle)
         self._period = float(period)
         self._input = self.DeclareVectorInputPort("pose", 3)
