@@ -339,7 +339,7 @@ def _close_cluster(cluster, children_before):
     killed (only the processes this cluster started)."""
     closer = threading.Thread(target=_close, args=(cluster,), daemon=True)
     closer.start()
-    closer.join(timeout=15.0)
+    closer.join(timeout=5.0)
     for child in set(multiprocessing.active_children()) - children_before:
         with contextlib.suppress(Exception):
             child.kill()
