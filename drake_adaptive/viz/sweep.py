@@ -57,7 +57,8 @@ def write_sweep_figures(rows, parameters, folder) -> list:
                               ha="center")
         left.set_ylim(-0.05, 1.1)
         left.set_ylabel("success rate (reached / runs)")
-        left.set_title("success rate")
+        left.set_title("success rate" + (f" ({planners[0]})"
+                                         if len(planners) == 1 else ""))
         width = 0.8 / max(1, len(planners))
         for j, planner in enumerate(planners):
             bottom = [0.0] * len(values)
