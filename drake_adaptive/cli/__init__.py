@@ -1,18 +1,18 @@
 """The ``drake-adaptive`` command line.
 
 Each module here adds its own subcommands (``register(sub)``): ``runs``
-(simulate, bench), ``batch`` (random), ``viz`` (plot, diagram, animate),
+(simulate, bench), ``batch`` (random), ``sweep`` (sweep), ``viz`` (plot, diagram, animate),
 ``barn`` (barn), ``compare`` (crossing, compare).
 """
 
 import argparse
 import sys
 
-from drake_adaptive.cli import barn, batch, compare, runs, viz
+from drake_adaptive.cli import barn, batch, compare, runs, sweep, viz
 from drake_adaptive.cli._common import (  # noqa: F401 -- re-exported
     BadInput, paper_scenario_paths)
 
-COMMAND_MODULES = (runs, batch, viz, barn, compare)
+COMMAND_MODULES = (runs, batch, sweep, viz, barn, compare)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -33,6 +33,10 @@ def main(argv=None) -> int:
         return e.code if isinstance(e.code, int) else 2
     try:
         return args.func(args)
+    except KeyboardInterrupt:
+        # A batch prints its own summary; elsewhere Ctrl-C just stops.
+        print("drake-adaptive: interrupted", file=sys.stderr)
+        return 130
     except BadInput as e:
         # One line per problem (a scenario may have several).
         for line in str(e).splitlines() or [""]:
