@@ -45,10 +45,9 @@ from drake_adaptive.viz.style import (
     ECHO_COLOR, MODE_COLORS, MODE_LABELS, NO_ECHO_COLOR, PHASE_KINDS,
     SELF_ROTATION, number, point)
 from drake_adaptive.worlds.geometry import (
-    Circle, Polygon, as_polygon_or_circle, triangulate)
+    OBSTACLE_HEIGHT, Circle, Polygon, as_polygon_or_circle, triangulate)
 
 ROOT = "/drake_adaptive"
-OBSTACLE_HEIGHT = 0.3
 RANGE_BINS = 8
 """Range bins per sonar beam, evenly over (0, d_e); a reading of exactly
 d_e (no echo) has its own faint piece."""
