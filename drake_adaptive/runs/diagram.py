@@ -1,37 +1,42 @@
-"""Wires plant, sonar ring, planner and controller into one Drake diagram."""
+"""The closed loop of the paper for one start of a scenario, as one Drake
+diagram: :func:`add_adaptive_robot` with the scenario's parameters, noise
+and loggers, and the robot's signals exported."""
+
+import operator
 
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from drake_adaptive.systems.controller import PIController
-from drake_adaptive.systems.noise import NoisyRanges, OdometryDrift
-from drake_adaptive.planners.paper import AdaptivePathPlanner
-from drake_adaptive.systems.plant import DifferentialDrivePlant
+from drake_adaptive.runs.robots import add_adaptive_robot, connect_loop
 from drake_adaptive.worlds.scenario import Scenario
-from drake_adaptive.systems.sonar import SonarRing
+
+__all__ = ["build_diagram", "check_start_index", "connect_loop"]
 
 
-def connect_loop(builder, *, plant, sonar, planner, controller,
-                 estimate=None, ranges=None) -> None:
-    """Wires the paper's closed loop among four systems already added to
-    ``builder``: the plant's pose feeds the sonar; ``estimate`` (default:
-    the plant's pose) feeds the planner and the controller; ``ranges``
-    (default: the sonar's) feeds the planner; the planner's reference and
-    mode feed the controller, whose wheel speeds drive the plant. The
-    planner's ``goal`` input is left to the caller."""
-    pose = plant.get_pose_output_port()
-    estimate = estimate or pose
-    ranges = ranges or sonar.get_ranges_output_port()
-    builder.Connect(pose, sonar.get_pose_input_port())
-    builder.Connect(estimate, planner.get_pose_input_port())
-    builder.Connect(estimate, controller.get_pose_input_port())
-    builder.Connect(ranges, planner.get_ranges_input_port())
-    builder.Connect(planner.get_reference_output_port(),
-                    controller.get_reference_input_port())
-    builder.Connect(planner.get_mode_output_port(),
-                    controller.get_mode_input_port())
-    builder.Connect(controller.get_wheel_velocities_output_port(),
-                    plant.get_wheel_velocities_input_port())
+def check_start_index(scenario: Scenario, start_index) -> int:
+    """``start_index`` as an int, or ValueError naming it."""
+    count = len(scenario.starts)
+    if isinstance(start_index, bool):
+        raise ValueError(f"start_index must be an integer, got {start_index!r}")
+    try:
+        start_index = operator.index(start_index)
+    except TypeError:
+        raise ValueError(f"start_index must be an integer, got "
+                         f"{start_index!r}") from None
+    if not 0 <= start_index < count:
+        raise ValueError(
+            f"start_index {start_index} is out of range: scenario "
+            f"{scenario.name!r} has {count} start(s)"
+            + (f", 0...{count - 1}" if count else ""))
+    return int(start_index)
+
+
+def check_scenario_input(scenario: Scenario) -> None:
+    """A scenario built or changed in Python gets the checks a YAML file
+    gets (``ScenarioValidationError``, a ValueError, naming the field)."""
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"expected a Scenario, got {type(scenario).__name__}")
+    from drake_adaptive.worlds.validation import validate_scenario
+    validate_scenario(scenario, scenario.name or "<python>")
 
 
 def build_diagram(scenario: Scenario, start_index: int = 0, *,
@@ -49,64 +54,26 @@ def build_diagram(scenario: Scenario, start_index: int = 0, *,
     :class:`OdometryDrift`) stands between the plant's pose and the planner
     and controller, and ``range_noise`` (a :class:`NoisyRanges`) between
     the sonar and the planner. ``pose`` and ``ranges`` (exported and
-    logged) stay the true ones: collisions are judged on the true pose.
+    logged) stay the true ones: the judge works on the true pose.
+
+    The scenario is checked first as a scenario file would be
+    (``validate_scenario``), and ``start_index`` must name one of its
+    starts: both raise a ValueError naming the field.
     """
-    if not 0 <= start_index < len(scenario.starts):
-        raise IndexError(
-            f"start_index {start_index} is out of range: scenario "
-            f"{scenario.name!r} has {len(scenario.starts)} start(s)")
+    check_scenario_input(scenario)
+    start_index = check_start_index(scenario, start_index)
     builder = DiagramBuilder()
-    plant = builder.AddNamedSystem("plant", DifferentialDrivePlant(
-        robot=scenario.robot, period=scenario.planner.dt,
-        initial_pose=scenario.starts[start_index]))
-    sonar = builder.AddNamedSystem("sonar", SonarRing(
-        obstacles=scenario.obstacles, sonar=scenario.sonar))
-    planner = builder.AddNamedSystem("planner", AdaptivePathPlanner(
-        params=scenario.planner, sonar=scenario.sonar))
-    controller = builder.AddNamedSystem("controller", PIController(
-        controller=scenario.controller, robot=scenario.robot,
-        planner=scenario.planner))
-    goal = builder.AddNamedSystem(
-        "goal", ConstantVectorSource(list(scenario.goal)))
-
-    pose = plant.get_pose_output_port()
-    # With noise on, the planner and the controller see the odometry's pose
-    # and the noisy ranges; the sonar and the logs see the true pose.
-    estimate, ranges = pose, sonar.get_ranges_output_port()
-    noise = scenario.noise
-    if noise.odometry_enabled:
-        odometry = builder.AddNamedSystem("odometry", OdometryDrift(
-            noise=noise, half_axle=scenario.robot.half_axle,
-            period=scenario.planner.dt))
-        builder.Connect(pose, odometry.get_input_port())
-        estimate = odometry.get_output_port()
-    if noise.ranges_enabled:
-        range_noise = builder.AddNamedSystem("range_noise", NoisyRanges(
-            noise=noise, max_range=scenario.sonar.max_range,
-            count=len(scenario.sonar.angles_deg),
-            period=scenario.sonar.period))
-        builder.Connect(ranges, range_noise.get_input_port())
-        ranges = range_noise.get_output_port()
-    connect_loop(builder, plant=plant, sonar=sonar, planner=planner,
-                 controller=controller, estimate=estimate, ranges=ranges)
-    builder.Connect(goal.get_output_port(), planner.get_goal_input_port())
-
-    builder.ExportOutput(pose, "pose")
-    builder.ExportOutput(planner.get_mode_output_port(), "mode")
-    builder.ExportOutput(sonar.get_ranges_output_port(), "ranges")
-    builder.ExportOutput(planner.get_reference_output_port(), "reference")
-    builder.ExportOutput(plant.get_applied_wheel_velocities_output_port(),
-                         "wheel_velocities")
-    if log:
-        period = scenario.planner.dt
-        for name, port in (
-                ("pose_log", pose),
-                ("mode_log", planner.get_mode_output_port()),
-                ("ranges_log", sonar.get_ranges_output_port()),
-                ("wheel_log",
-                 plant.get_applied_wheel_velocities_output_port())):
-            LogVectorOutput(port, builder, publish_period=period).set_name(
-                name)
+    robot = add_adaptive_robot(
+        builder, name="", start=scenario.starts[start_index],
+        goal=scenario.goal, obstacles=scenario.obstacles,
+        robot=scenario.robot, sonar=scenario.sonar,
+        planner=scenario.planner, controller=scenario.controller,
+        noise=scenario.noise, log=log)
+    builder.ExportOutput(robot.pose, "pose")
+    builder.ExportOutput(robot.mode, "mode")
+    builder.ExportOutput(robot.ranges, "ranges")
+    builder.ExportOutput(robot.reference, "reference")
+    builder.ExportOutput(robot.wheel_velocities, "wheel_velocities")
     diagram = builder.Build()
     diagram.set_name(scenario.name or "adaptive_path_planning")
     return diagram

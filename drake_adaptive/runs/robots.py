@@ -1,14 +1,20 @@
-"""Adds one complete robot (plant, sonar, planner, controller) to a caller's
-DiagramBuilder, so that any number of them can share one diagram."""
+"""Adds one complete robot (plant, sonar, planner, controller, and on
+request noise and loggers) to a caller's DiagramBuilder, so that any number
+of them can share one diagram. :func:`build_diagram` is this plus a name.
+
+This is the one place where a robot is wired: ``build_diagram`` (one robot,
+bare subsystem names) and multi-robot diagrams (``<name>_`` prefixes) both
+call :func:`add_adaptive_robot`.
+"""
 
 import dataclasses
 import typing
 
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from drake_adaptive.systems.controller import PIController
-from drake_adaptive.runs.diagram import connect_loop
+from drake_adaptive.systems.noise import NoiseParams, NoisyRanges, OdometryDrift
 from drake_adaptive.worlds.geometry import Obstacle
 from drake_adaptive.params import (
     ControllerParams, PlannerParams, RobotParams, SonarParams)
@@ -17,6 +23,10 @@ from drake_adaptive.systems.plant import DifferentialDrivePlant
 from drake_adaptive.systems.robot_geometry import RobotBodyGeometry
 from drake_adaptive.systems.scenegraph_sonar import SceneGraphSonarRing
 from drake_adaptive.systems.sonar import SonarRing
+
+LOG_NAMES = ("pose_log", "mode_log", "ranges_log", "wheel_log")
+"""The VectorLogSinks a robot added with ``log=True`` gets (each prefixed
+``<name>_`` when the robot has a name)."""
 
 
 @dataclasses.dataclass
@@ -34,19 +44,65 @@ class AdaptiveRobot:
     """The body registered with SceneGraph; None with the analytic sonar."""
 
     pose: object
-    """OutputPort: [u, v, θ] (m, m, rad) of the plant."""
+    """OutputPort: the true [u, v, θ] (m, m, rad) of the plant."""
     mode: object
     """OutputPort: the planner's :class:`Mode` as a number."""
     reference: object
     """OutputPort: the planner's [u_d, v_d] (m)."""
     ranges: object
-    """OutputPort: the eight sonar ranges (m)."""
+    """OutputPort: the eight true sonar ranges (m), before any noise."""
     wheel_velocities: object
     """OutputPort: the applied [v_r, v_l] (m/s)."""
     goal: typing.Optional[object]
     """InputPort: the planner's ``goal`` [u_o, v_o] (m), for the caller to
     connect; None when a fixed ``goal`` was given (then it is fed by a
     ConstantVectorSource named ``<name>_goal``)."""
+    robot_params: RobotParams = None
+    planner_params: PlannerParams = None
+    """The parameters the robot was built with (the judge reads the body
+    radius and ``goal_tolerance`` here)."""
+    scene_graph: object = None
+    """The SceneGraph the body was registered with, or None."""
+    obstacles: tuple = ()
+    """The obstacles of the analytic sonar (empty with ``scene_graph``)."""
+    logs: typing.Optional[dict] = None
+    """With ``log=True``: ``{"pose_log": sink, "mode_log": ..., "ranges_log":
+    ..., "wheel_log": ...}`` (VectorLogSinks sampled every planner period,
+    the true pose and ranges); None otherwise. :func:`simulate_robots`
+    needs them."""
+
+
+def _prefixed(name: str, part: str) -> str:
+    return f"{name}_{part}" if name else part
+
+
+def _make_planner(*, planner: PlannerParams, sonar: SonarParams):
+    """The one place a robot's planner is constructed (a planner chosen by
+    name will be picked here)."""
+    return AdaptivePathPlanner(params=planner, sonar=sonar)
+
+
+def connect_loop(builder, *, plant, sonar, planner, controller,
+                 estimate=None, ranges=None) -> None:
+    """Wires the paper's closed loop among four systems already added to
+    ``builder``: the plant's pose feeds the sonar; ``estimate`` (default:
+    the plant's pose) feeds the planner and the controller; ``ranges``
+    (default: the sonar's) feeds the planner; the planner's reference and
+    mode feed the controller, whose wheel speeds drive the plant. The
+    planner's ``goal`` input is left to the caller."""
+    pose = plant.get_pose_output_port()
+    estimate = estimate or pose
+    ranges = ranges or sonar.get_ranges_output_port()
+    builder.Connect(pose, sonar.get_pose_input_port())
+    builder.Connect(estimate, planner.get_pose_input_port())
+    builder.Connect(estimate, controller.get_pose_input_port())
+    builder.Connect(ranges, planner.get_ranges_input_port())
+    builder.Connect(planner.get_reference_output_port(),
+                    controller.get_reference_input_port())
+    builder.Connect(planner.get_mode_output_port(),
+                    controller.get_mode_input_port())
+    builder.Connect(controller.get_wheel_velocities_output_port(),
+                    plant.get_wheel_velocities_input_port())
 
 
 def add_adaptive_robot(
@@ -54,6 +110,7 @@ def add_adaptive_robot(
         scene_graph=None, obstacles: typing.Sequence[Obstacle] = (),
         robot: RobotParams = None, sonar: SonarParams = None,
         planner: PlannerParams = None, controller: ControllerParams = None,
+        noise: NoiseParams = None, log: bool = False,
         color=(0.2, 0.4, 0.8, 1.0)) -> AdaptiveRobot:
     """Adds a robot that starts at ``start`` [u, v, θ] and plans towards
     ``goal`` [u_o, v_o] (or towards whatever the caller connects to the
@@ -61,10 +118,13 @@ def add_adaptive_robot(
 
     Its subsystems are named ``<name>_plant``, ``<name>_sonar``,
     ``<name>_planner`` and ``<name>_controller`` (and ``<name>_body``,
-    ``<name>_goal``), wired as in :func:`build_diagram`: the plant's pose
-    feeds the sonar, planner and controller; the sonar's ranges feed the
-    planner; the planner's reference and mode feed the controller, whose
-    wheel speeds drive the plant. All run at ``planner.dt``.
+    ``<name>_goal``, ``<name>_odometry``, ``<name>_range_noise`` and the
+    loggers ``<name>_pose_log`` ... when present); with ``name=""`` the
+    bare names (``plant``, ``sonar``, ...) that :func:`build_diagram` uses.
+    The plant's pose feeds the sonar, planner and controller; the sonar's
+    ranges feed the planner; the planner's reference and mode feed the
+    controller, whose wheel speeds drive the plant. The plant and
+    controller run at ``planner.dt``, the sonar at ``sonar.period``.
 
     With ``scene_graph`` the robot's body is registered there (as the
     source ``name``, so names must be unique) and the sonar is a
@@ -72,46 +132,88 @@ def add_adaptive_robot(
     except this body — the world and every other robot. Without it the
     sonar is a :class:`SonarRing` over ``obstacles``, which sees no other
     robot.
+
+    When ``noise`` turns it on, an :class:`OdometryDrift` stands between
+    the plant's pose and the planner and controller, and a
+    :class:`NoisyRanges` between the sonar and the planner. The returned
+    ``pose`` and ``ranges`` (and the logs) stay the true ones.
+
+    With ``log`` four VectorLogSinks sample the true pose, the mode, the
+    true ranges and the applied wheel speeds every planner period (see
+    ``AdaptiveRobot.logs``); :func:`simulate_robots` judges from them.
     """
     robot = robot or RobotParams()
     sonar = sonar or SonarParams()
     planner = planner or PlannerParams()
     controller = controller or ControllerParams()
-    plant = builder.AddNamedSystem(f"{name}_plant", DifferentialDrivePlant(
+    noise = noise or NoiseParams()
+    plant = builder.AddNamedSystem(_prefixed(name, "plant"),
+                                   DifferentialDrivePlant(
         robot=robot, period=planner.dt, initial_pose=start))
     body = None
     if scene_graph is None:
-        ring = builder.AddNamedSystem(f"{name}_sonar", SonarRing(
+        ring = builder.AddNamedSystem(_prefixed(name, "sonar"), SonarRing(
             obstacles=obstacles, sonar=sonar))
     else:
-        body = builder.AddNamedSystem(f"{name}_body", RobotBodyGeometry(
-            scene_graph, name=name, robot=robot, color=color))
+        source = name or "robot"
+        body = builder.AddNamedSystem(_prefixed(name, "body"),
+                                      RobotBodyGeometry(
+            scene_graph, name=source, robot=robot, color=color))
         builder.Connect(plant.get_pose_output_port(),
                         body.get_pose_input_port())
         builder.Connect(body.get_geometry_pose_output_port(),
                         scene_graph.get_source_pose_port(body.source_id()))
-        ring = builder.AddNamedSystem(f"{name}_sonar", SceneGraphSonarRing(
+        ring = builder.AddNamedSystem(_prefixed(name, "sonar"),
+                                      SceneGraphSonarRing(
             sonar=sonar, excluded_geometries=body.body_geometry_ids()))
         builder.Connect(scene_graph.get_query_output_port(),
                         ring.get_query_object_input_port())
-    brain = builder.AddNamedSystem(f"{name}_planner", AdaptivePathPlanner(
-        params=planner, sonar=sonar))
-    pi = builder.AddNamedSystem(f"{name}_controller", PIController(
+    brain = builder.AddNamedSystem(_prefixed(name, "planner"),
+                                   _make_planner(planner=planner, sonar=sonar))
+    pi = builder.AddNamedSystem(_prefixed(name, "controller"), PIController(
         controller=controller, robot=robot, planner=planner))
-
-    connect_loop(builder, plant=plant, sonar=ring, planner=brain,
-                 controller=pi)
-    pose = plant.get_pose_output_port()
     goal_input = brain.get_goal_input_port()
     if goal is not None:
         source = builder.AddNamedSystem(
-            f"{name}_goal", ConstantVectorSource(list(goal)))
+            _prefixed(name, "goal"), ConstantVectorSource(list(goal)))
         builder.Connect(source.get_output_port(), goal_input)
         goal_input = None
+
+    pose = plant.get_pose_output_port()
+    true_ranges = ring.get_ranges_output_port()
+    # With noise on, the planner and the controller see the odometry's pose
+    # and the noisy ranges; the sonar and the logs see the true pose.
+    estimate, ranges = pose, true_ranges
+    if noise.odometry_enabled:
+        odometry = builder.AddNamedSystem(
+            _prefixed(name, "odometry"), OdometryDrift(
+                noise=noise, half_axle=robot.half_axle, period=planner.dt))
+        builder.Connect(pose, odometry.get_input_port())
+        estimate = odometry.get_output_port()
+    if noise.ranges_enabled:
+        range_noise = builder.AddNamedSystem(
+            _prefixed(name, "range_noise"), NoisyRanges(
+                noise=noise, max_range=sonar.max_range,
+                count=len(sonar.angles_deg), period=sonar.period))
+        builder.Connect(ranges, range_noise.get_input_port())
+        ranges = range_noise.get_output_port()
+    connect_loop(builder, plant=plant, sonar=ring, planner=brain,
+                 controller=pi, estimate=estimate, ranges=ranges)
+
+    wheels = plant.get_applied_wheel_velocities_output_port()
+    logs = None
+    if log:
+        logs = {}
+        for log_name, port in zip(LOG_NAMES, (
+                pose, brain.get_mode_output_port(), true_ranges, wheels)):
+            sink = LogVectorOutput(port, builder, publish_period=planner.dt)
+            sink.set_name(_prefixed(name, log_name))
+            logs[log_name] = sink
     return AdaptiveRobot(
         name=name, plant=plant, sonar=ring, planner=brain, controller=pi,
         body=body, pose=pose, mode=brain.get_mode_output_port(),
-        reference=brain.get_reference_output_port(),
-        ranges=ring.get_ranges_output_port(),
-        wheel_velocities=plant.get_applied_wheel_velocities_output_port(),
-        goal=goal_input)
+        reference=brain.get_reference_output_port(), ranges=true_ranges,
+        wheel_velocities=wheels, goal=goal_input, robot_params=robot,
+        planner_params=planner, scene_graph=scene_graph,
+        obstacles=tuple(obstacles) if scene_graph is None else (),
+        logs=logs)
