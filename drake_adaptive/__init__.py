@@ -18,7 +18,9 @@ from drake_adaptive.systems.plant import (
 from drake_adaptive.systems.robot_geometry import RobotBodyGeometry
 from drake_adaptive.runs.robots import AdaptiveRobot, add_adaptive_robot
 from drake_adaptive.worlds.scenario import Scenario, ScenarioError, load_scenario
-from drake_adaptive.runs.simulate import SimulationResult, StuckRule, simulate
+from drake_adaptive.runs.judge import OUTCOMES
+from drake_adaptive.runs.simulate import (
+    SimulationResult, StuckRule, simulate, simulate_robots)
 from drake_adaptive.systems.scenegraph_sonar import SceneGraphSonarRing
 from drake_adaptive.systems.sonar import SonarRing
 from drake_adaptive.worlds.multibody import (
@@ -27,10 +29,10 @@ from drake_adaptive.worlds.multibody import (
 __all__ = [
     "AdaptivePathPlanner", "AdaptiveRobot", "Box", "Circle",
     "ControllerParams", "DifferentialDrivePlant", "DifferentialDrivePlant_",
-    "Mode", "PIController", "PIController_", "PlannerParams", "Polygon",
+    "Mode", "OUTCOMES", "PIController", "PIController_", "PlannerParams", "Polygon",
     "RobotBodyGeometry", "RobotParams", "Scenario", "ScenarioError",
     "SceneGraphSonarRing", "SimulationResult", "SonarParams", "SonarRing",
     "StuckRule", "add_adaptive_robot", "add_obstacles", "add_scenario_world",
-    "add_sdf_world", "build_diagram", "load_scenario", "simulate",
+    "add_sdf_world", "build_diagram", "load_scenario", "simulate", "simulate_robots",
     "write_sdf",
 ]

@@ -46,12 +46,10 @@ def run_world(seed: int, options: WorldOptions, with_noise: bool) -> WorldRun:
         scenario = random_world(seed, options,
                                 noise=noisy(seed) if with_noise else None)
         result = simulate(scenario)
-        end = result.end_pose
         return WorldRun(
             seed=seed, outcome=result.outcome, reason=result.reason,
             sim_time=result.sim_time, min_clearance=result.min_clearance,
-            goal_miss=((end[0] - scenario.goal[0]) ** 2
-                       + (end[1] - scenario.goal[1]) ** 2) ** 0.5,
+            goal_miss=result.goal_miss,
             wall_time=time.perf_counter() - began)
     # pydrake raises a failed internal check as SystemExit, which is not an
     # Exception: catch it too, so the world is recorded, not the worker lost.

@@ -1,41 +1,45 @@
-"""Runs one start of a scenario with Drake's Simulator and judges it."""
+"""Runs a diagram with Drake's Simulator and judges it (see
+:mod:`drake_adaptive.runs.judge`): one start of a scenario
+(:func:`simulate`), or every robot of a diagram built with
+``add_adaptive_robot`` (:func:`simulate_robots`)."""
 
 import dataclasses
 import math
 import time
+import typing
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import EventStatus
+from pydrake.systems.analysis import Simulator, SimulatorStatus
 
-from drake_adaptive.runs.diagram import build_diagram
-from drake_adaptive.worlds.geometry import ObstacleField
-from drake_adaptive.mode import Mode
-from drake_adaptive.params import wrap_angle
-from drake_adaptive.planners.paper import BAD_INPUT_PREFIX
+from drake_adaptive.runs.diagram import (
+    build_diagram, check_scenario_input, check_start_index)
+from drake_adaptive.runs.judge import (
+    OUTCOMES, JudgedRobot, Judge, ObstacleWorld, SceneGraphWorld, StuckRule,
+    Verdict)
 from drake_adaptive.worlds.scenario import Scenario
 
-OUTCOMES = ("reached", "collision", "timeout", "stuck", "fault")
-"""``fault``: a system stopped the run on an input it cannot use (the
-planner on a pose that is not finite); the reason names it."""
+__all__ = ["OUTCOMES", "SimulationResult", "StuckRule", "simulate",
+           "simulate_robots"]
 
 
 @dataclasses.dataclass
 class SimulationResult:
-    """What one run did. Arrays are sampled once per planner period, before
-    that instant's updates: ``poses[k]`` is the pose at ``times[k]``;
-    ``modes[k]`` and ``wheel_velocities[k]`` are what drove the robot *into*
-    that pose; ``ranges[k]`` is the reading the planner uses at ``times[k]``,
-    which the ring sampled at ``poses[k - 1]`` (one period of echo latency,
-    see ``docs/design.md``). So ``reached`` is reported at the first sample
-    whose mode is GOAL_REACHED, one period after the planner decided it."""
+    """What one robot's run did. Arrays are sampled once per planner
+    period, before that instant's updates: ``poses[k]`` is the true pose at
+    ``times[k]``; ``modes[k]`` and ``wheel_velocities[k]`` are what drove
+    the robot *into* that pose; ``ranges[k]`` is the (true) reading the
+    planner uses at ``times[k]``, which the ring sampled at ``poses[k - 1]``
+    (one period of echo latency, see ``docs/design.md``). So ``reached`` is
+    reported at the first sample whose mode is GOAL_REACHED, one period
+    after the planner decided it."""
 
     scenario: str
     start_index: int
     start: list[float]
     goal: list[float]
     outcome: str
-    """One of ``OUTCOMES``."""
+    """One of ``OUTCOMES``: reached, missed, collision, stuck, timeout,
+    fault."""
     reason: str
     """One line on why the run ended where it did."""
     sim_time: float
@@ -44,7 +48,10 @@ class SimulationResult:
     path_length: float
     min_clearance: float
     """Smallest distance (m) between the robot's body disk and any obstacle
-    over the run, judged on the true geometry; negative after a collision."""
+    (or other robot) over the run, judged on the true geometry; negative
+    after a collision, inf with nothing near."""
+    goal_miss: float
+    """True distance (m) from the robot to the object at the end."""
     wall_time: float
     end_pose: list[float]
     times: np.ndarray
@@ -52,267 +59,227 @@ class SimulationResult:
     modes: np.ndarray
     ranges: np.ndarray
     wheel_velocities: np.ndarray
+    robot: str = ""
+    """The robot's name in a diagram of several (``simulate_robots``)."""
 
     def summary(self) -> dict:
         """The scalar fields, as plain Python values (JSON-ready)."""
-        return {
+        def finite_or_none(x):
+            # JSON has no infinity: an obstacle-free run reads null.
+            return round(x, 6) if math.isfinite(x) else None
+        row = {
             "scenario": self.scenario, "start_index": self.start_index,
             "start": list(self.start), "goal": list(self.goal),
             "outcome": self.outcome, "reason": self.reason,
             "sim_time": round(self.sim_time, 6), "ticks": self.ticks,
             "path_length": round(self.path_length, 6),
-            # JSON has no infinity: an obstacle-free run reads null.
-            "min_clearance": (round(self.min_clearance, 6)
-                              if math.isfinite(self.min_clearance) else None),
+            "min_clearance": finite_or_none(self.min_clearance),
+            "goal_miss": finite_or_none(self.goal_miss),
             "wall_time": round(self.wall_time, 6),
             "end_pose": [round(x, 6) for x in self.end_pose],
         }
+        if self.robot:
+            row["robot"] = self.robot
+        return row
 
 
-@dataclasses.dataclass
-class StuckRule:
-    """When a run is judged ``stuck``, by the first of three rules:
-
-    - *loop*: the robot is back at a pose it held at least ``loop_after``
-      (s) earlier — within ``loop_distance`` (m) and ``loop_heading_deg``,
-      in the same mode — and its best distance to the object has not
-      improved by ``progress`` since. The planner's memory is then what it
-      was, so it would go round the same loop again. A robot that stands
-      still (in one mode) that long is caught too.
-    - *spin*: one self-rotation turns more than ``spin_turns`` full turns
-      (plus ``spin_margin_deg``) without finding an obstacle.
-    - *no progress*: the best distance has not improved by ``progress`` for
-      ``window`` (s). Wall following around a large obstacle moves away
-      from the object for a while, so the window is long compared with one
-      obstacle's perimeter at d_n/Δt = 0.04 m/s; the loop rule usually
-      decides well before it.
-
-    One self-rotation turn at v_c = 0.04 m/s takes 2πb/v_c ≈ 26 s, so
-    ``loop_after`` is above that: a robot that turns once and leaves is not
-    stuck."""
-
-    window: float = 400.0
-    progress: float = 0.01
-    loop_after: float = 60.0
-    loop_distance: float = 0.03
-    loop_heading_deg: float = 10.0
-    loop_sample: float = 0.5
-    """Poses are remembered every this many seconds (s): at d_n/Δt the
-    robot moves 2 cm in 0.5 s, well inside ``loop_distance``."""
-    spin_turns: float = 1.0
-    spin_margin_deg: float = 30.0
+def _check_t_max(t_max) -> float:
+    try:
+        value = float(t_max)
+    except (TypeError, ValueError):
+        raise ValueError(f"t_max must be a number, got {t_max!r}") from None
+    if not (math.isfinite(value) and value > 0.0):
+        raise ValueError(f"t_max must be positive and finite, got {t_max!r}")
+    return value
 
 
-_ROTATION_MODES = (int(Mode.SELF_ROTATION_CW), int(Mode.SELF_ROTATION_CCW))
+def _advance(diagram, judge: Judge, t_max: float):
+    """Runs ``diagram`` to ``t_max`` under ``judge``; fills every verdict
+    (``fault`` when a system stopped the run, else ``timeout``)."""
+    simulator = Simulator(diagram)
+    simulator.set_monitor(judge)
+    began = time.perf_counter()
+    try:
+        simulator.Initialize()
+        status = simulator.AdvanceTo(t_max)
+    except SystemExit as e:
+        # A failed Drake internal check: never let it end the interpreter.
+        raise RuntimeError(f"Drake stopped the simulation: {e}") from None
+    context = simulator.get_context()
+    if not judge.decided:
+        judge.check(context)
+    wall_time = time.perf_counter() - began
+    now = context.get_time()
+    stopped = (status.reason() == SimulatorStatus.ReturnReason
+               .kReachedTerminationCondition and not judge.decided)
+    for verdict in judge.verdicts:
+        if verdict.outcome is not None:
+            continue
+        if stopped:
+            # Any system's stop, not only the planner's.
+            system = status.system()
+            name = system.get_name() if system is not None else "a system"
+            verdict.outcome, verdict.end_time = "fault", now
+            verdict.reason = (f"{name} stopped the run at t = {now:.1f} s: "
+                              f"{status.message()}")
+        else:
+            verdict.outcome, verdict.end_time = "timeout", now
+            verdict.reason = f"t_max = {t_max:g} s passed"
+    return context, wall_time
 
 
-class _Judge:
-    """Simulator monitor: ends the run on goal, collision or no progress.
-
-    Collisions are judged on the true geometry (the body disk against the
-    obstacles), outside the planner. To keep the per-tick cost near zero the
-    judge reads the logged poses and modes every ``check_period`` seconds of
-    simulated time and judges all the new samples at once; the first
-    deciding sample gives the outcome's exact time and place, and the run is
-    cut back to it (the robot is simulated at most ``check_period`` past
-    it)."""
-
-    def __init__(self, diagram, scenario: Scenario, stuck: StuckRule,
-                 check_period: float = 5.0):
-        self._pose_log = diagram.GetSubsystemByName("pose_log")
-        self._mode_log = diagram.GetSubsystemByName("mode_log")
-        self._plant = diagram.GetSubsystemByName("plant")
-        self._field = ObstacleField(scenario.obstacles)
-        self._radius = scenario.robot.body_radius
-        self._goal = scenario.goal
-        self._stuck = stuck
-        self._check_period = check_period
-        self._next_check = check_period
-        self._judged = 0
-        self._best = math.inf
-        self._best_time = 0.0
-        self._visits = {}
-        self._next_visit = 0.0
-        self._spin_from = None
-        self._last_theta = None
-        self._heading_cells = max(1, int(2.0 * math.pi / math.radians(
-            stuck.loop_heading_deg)))
-        self.outcome = None
-        self.reason = ""
-        self.end_time = None
-
-    @staticmethod
-    def _where(t, pose):
-        return f"at t = {t:.1f} s, (u, v) = ({pose[0]:.3f}, {pose[1]:.3f})"
-
-    def __call__(self, root_context):
-        if root_context.get_time() < self._next_check:
-            return EventStatus.Succeeded()
-        self._next_check += self._check_period
-        if self.check(root_context):
-            return EventStatus.ReachedTermination(self._plant, self.reason)
-        return EventStatus.Succeeded()
-
-    def check(self, root_context) -> bool:
-        """Judges the samples logged since the last check; True (and the
-        outcome set) when the run is decided."""
-        pose_log = self._pose_log.FindLog(root_context)
-        mode_log = self._mode_log.FindLog(root_context)
-        start = self._judged
-        times = pose_log.sample_times()[start:]
-        if not len(times):
-            return False
-        points = pose_log.data()[:2, start:].T
-        thetas = pose_log.data()[2, start:]
-        modes = mode_log.data()[0, start:]
-        self._judged += len(times)
-        # Earliest decision among the new samples, by kind.
-        decisions = []
-        if not self._field.empty:
-            clearance = self._field.signed_distances(points) - self._radius
-            hits = np.flatnonzero(clearance < 0.0)
-            if len(hits):
-                k = hits[0]
-                decisions.append((k, "collision", "robot body hit an "
-                                  "obstacle " + self._where(times[k],
-                                                            points[k])))
-        distances = np.hypot(points[:, 0] - self._goal[0],
-                             points[:, 1] - self._goal[1])
-        reached = np.flatnonzero(modes == int(Mode.GOAL_REACHED))
-        if len(reached):
-            k = reached[0]
-            # With odometry drift the planner's "reached" is its own belief;
-            # the true distance says how far off it was.
-            decisions.append((k, "reached", "object reached " + self._where(
-                times[k], points[k]) + f", true distance to it "
-                f"{distances[k]:.3f} m"))
-        for k, (t, d_ro, theta, mode) in enumerate(zip(
-                times.tolist(), distances.tolist(), thetas.tolist(),
-                modes.tolist())):
-            if d_ro < self._best - self._stuck.progress:
-                self._best, self._best_time = d_ro, t
-            elif t - self._best_time > self._stuck.window:
-                decisions.append((k, "stuck", (
-                    f"no progress towards the object for "
-                    f"{self._stuck.window:g} s {self._where(t, points[k])}; "
-                    f"closest was {self._best:.3f} m")))
-                break
-            why = self._spinning(t, theta, int(mode))
-            if why is None and t >= self._next_visit:
-                self._next_visit = t + self._stuck.loop_sample
-                why = self._looping(t, points[k], theta, int(mode))
-            if why is not None:
-                decisions.append((k, "stuck", why + " " + self._where(
-                    t, points[k]) + f"; closest was {self._best:.3f} m"))
-                break
-        if not decisions:
-            return False
-        k, self.outcome, self.reason = min(decisions, key=lambda d: d[0])
-        self.end_time = float(times[k])
-        return True
-
-    def _spinning(self, t, theta, mode):
-        """The spin rule on one sample (see :class:`StuckRule`)."""
-        last, self._last_theta = self._last_theta, theta
-        if mode not in _ROTATION_MODES:
-            self._spin_from = None
-            return None
-        if self._spin_from is None:
-            # The mode of a sample drove the robot into it: the turn began
-            # at the previous pose.
-            self._spin_from = (t, theta if last is None else last)
-            return None
-        turned = abs(theta - self._spin_from[1])
-        limit = 2.0 * math.pi * self._stuck.spin_turns + math.radians(
-            self._stuck.spin_margin_deg)
-        if turned <= limit:
-            return None
-        return (f"spinning in self-rotation: turned "
-                f"{math.degrees(turned):.0f}° since t = "
-                f"{self._spin_from[0]:.1f} s without finding the obstacle")
-
-    def _looping(self, t, point, theta, mode):
-        """The loop rule on one (remembered) sample; see :class:`StuckRule`.
-        Poses are kept in a grid of cells loop_distance x loop_heading, so a
-        look-up reads the 27 cells around the pose."""
-        rule = self._stuck
-        cell = rule.loop_distance
-        heading = theta % (2.0 * math.pi)
-        hcell = 2.0 * math.pi / self._heading_cells
-        iu, iv = int(math.floor(point[0] / cell)), int(
-            math.floor(point[1] / cell))
-        ih = int(heading / hcell) % self._heading_cells
-        tolerance = math.radians(rule.loop_heading_deg)
-        for du in (-1, 0, 1):
-            for dv in (-1, 0, 1):
-                for dh in (-1, 0, 1):
-                    key = (iu + du, iv + dv,
-                           (ih + dh) % self._heading_cells, mode)
-                    for t0, best0, u0, v0, h0 in self._visits.get(key, ()):
-                        if (t - t0 >= rule.loop_after
-                                and self._best > best0 - rule.progress
-                                and math.hypot(point[0] - u0, point[1] - v0)
-                                <= rule.loop_distance
-                                and abs(wrap_angle(heading - h0))
-                                <= tolerance):
-                            return (f"going round a loop: back at the pose "
-                                    f"held at t = {t0:.1f} s ({t - t0:.0f} s "
-                                    "earlier), no closer to the object "
-                                    "since,")
-        self._visits.setdefault((iu, iv, ih, mode), []).append(
-            (t, self._best, float(point[0]), float(point[1]), heading))
-        return None
+def _result(*, name, start_index, robot: JudgedRobot, logs, verdict: Verdict,
+            world, context, goal, wall_time, other_poses=(), robot_name=""
+            ) -> SimulationResult:
+    """One robot's result, its logs cut back to the deciding sample (the
+    judge's batches run past it)."""
+    pose_log, mode_log, ranges_log, wheel_log = (
+        sink.FindLog(context) for sink in logs)
+    times = pose_log.sample_times()
+    keep = times <= verdict.end_time + 1e-9
+    poses = pose_log.data().T[keep]
+    steps = np.diff(poses[:, :2], axis=0)
+    clearance = world.signed_distances(poses[:, :2], context) - robot.radius
+    for others, radius in other_poses:
+        n = min(len(poses), len(others))
+        clearance = np.concatenate((clearance, np.hypot(
+            poses[:n, 0] - others[:n, 0], poses[:n, 1] - others[:n, 1])
+            - robot.radius - radius))
+    end = poses[-1]
+    return SimulationResult(
+        scenario=name, start_index=start_index,
+        start=[float(x) for x in poses[0]], goal=[float(x) for x in goal],
+        outcome=verdict.outcome, reason=verdict.reason,
+        sim_time=verdict.end_time,
+        ticks=int(round(verdict.end_time / robot.period)),
+        path_length=float(np.hypot(steps[:, 0], steps[:, 1]).sum()),
+        min_clearance=float(clearance.min()) if len(clearance) else math.inf,
+        goal_miss=float(math.hypot(end[0] - goal[0], end[1] - goal[1])),
+        wall_time=wall_time, end_pose=[float(x) for x in end],
+        times=times[keep].copy(), poses=poses,
+        modes=mode_log.data()[0][keep].astype(int),
+        ranges=ranges_log.data().T[keep],
+        wheel_velocities=wheel_log.data().T[keep], robot=robot_name)
 
 
 def simulate(scenario: Scenario, start_index: int = 0, *,
              t_max: float = None, stuck: StuckRule = None,
              diagram=None) -> SimulationResult:
-    """Simulates one start of ``scenario`` until the object is reached, the
-    robot collides, it stops making progress, or ``t_max`` (default: the
-    scenario's) passes. ``diagram`` may be given pre-built (from
-    :func:`build_diagram` for the same scenario and start)."""
-    t_max = scenario.t_max if t_max is None else float(t_max)
+    """Simulates one start of ``scenario`` until the object is reached (or
+    missed), the robot collides, it stops making progress, a system stops
+    the run, or ``t_max`` (default: the scenario's) passes.
+
+    ``diagram`` may be given pre-built (from :func:`build_diagram` for the
+    same scenario and start). The scenario is checked as a file would be,
+    ``start_index`` must name a start and ``t_max`` be positive and finite
+    (ValueError naming the argument otherwise)."""
+    check_scenario_input(scenario)
+    start_index = check_start_index(scenario, start_index)
+    t_max = _check_t_max(scenario.t_max if t_max is None else t_max)
     diagram = diagram or build_diagram(scenario, start_index)
-    simulator = Simulator(diagram)
-    judge = _Judge(diagram, scenario, stuck or StuckRule())
-    simulator.set_monitor(judge)
-    wall_start = time.perf_counter()
-    simulator.Initialize()
-    status = simulator.AdvanceTo(t_max)
-    context = simulator.get_context()
-    if judge.outcome is None:
-        judge.check(context)
-    wall_time = time.perf_counter() - wall_start
-    if judge.outcome is None and status.message().startswith(
-            BAD_INPUT_PREFIX):
-        judge.outcome, judge.end_time = "fault", context.get_time()
-        judge.reason = (f"{status.message()} at t = "
-                        f"{context.get_time():.1f} s")
-    if judge.outcome is None:
-        judge.outcome, judge.end_time = "timeout", context.get_time()
-        judge.reason = f"t_max = {t_max:g} s passed"
-    logs = {name: diagram.GetSubsystemByName(name).FindLog(context)
-            for name in ("pose_log", "mode_log", "ranges_log", "wheel_log")}
-    times = logs["pose_log"].sample_times()
-    # The judge decides a few ticks late (batched checks): cut back.
-    keep = times <= judge.end_time + 1e-9
-    poses = logs["pose_log"].data().T[keep]
-    steps = np.diff(poses[:, :2], axis=0)
-    # Over the poses the result keeps: the judge's batches run past the
-    # deciding sample.
-    field = ObstacleField(scenario.obstacles)
-    min_clearance = math.inf if field.empty else float(
-        (field.signed_distances(poses[:, :2])
-         - scenario.robot.body_radius).min())
-    return SimulationResult(
-        scenario=scenario.name, start_index=start_index,
-        start=list(scenario.starts[start_index]), goal=list(scenario.goal),
-        outcome=judge.outcome, reason=judge.reason, sim_time=judge.end_time,
-        ticks=int(round(judge.end_time / scenario.planner.dt)),
-        path_length=float(np.hypot(steps[:, 0], steps[:, 1]).sum()),
-        min_clearance=min_clearance, wall_time=wall_time,
-        end_pose=[float(x) for x in poses[-1]],
-        times=times[keep].copy(), poses=poses,
-        modes=logs["mode_log"].data()[0][keep].astype(int),
-        ranges=logs["ranges_log"].data().T[keep],
-        wheel_velocities=logs["wheel_log"].data().T[keep])
+    sinks = [diagram.GetSubsystemByName(name) for name in (
+        "pose_log", "mode_log", "ranges_log", "wheel_log")]
+    robot = JudgedRobot(
+        name="", pose_log=sinks[0], mode_log=sinks[1],
+        planner=diagram.GetSubsystemByName("planner"),
+        radius=scenario.robot.body_radius,
+        goal_tolerance=scenario.planner.goal_tolerance,
+        period=scenario.planner.dt)
+    world = ObstacleWorld(scenario.obstacles)
+    judge = Judge([robot], world=world, stuck=stuck,
+                  stop_system=diagram.GetSubsystemByName("plant"))
+    context, wall_time = _advance(diagram, judge, t_max)
+    return _result(name=scenario.name, start_index=start_index, robot=robot,
+                   logs=sinks, verdict=judge.verdicts[0], world=world,
+                   context=context, goal=list(scenario.goal),
+                   wall_time=wall_time)
+
+
+def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
+                    obstacles=None, stuck: StuckRule = None,
+                    check_period: float = 5.0) -> list[SimulationResult]:
+    """Simulates a diagram holding several robots and judges each one.
+
+    Build the diagram yourself: add each robot with
+    ``add_adaptive_robot(builder, name=..., start=..., goal=...,
+    scene_graph=..., log=True)`` (``log=True`` is required: the judge reads
+    the logs), add anything else you like, ``builder.Build()``, then pass
+    the diagram and the returned :class:`AdaptiveRobot` objects here::
+
+        builder = DiagramBuilder()
+        _, scene_graph = add_scenario_world(builder, scenario)  # or SDF
+        robots = [add_adaptive_robot(builder, name=f"r{k}", start=s,
+                                     goal=g, scene_graph=scene_graph,
+                                     log=True)
+                  for k, (s, g) in enumerate(zip(starts, goals))]
+        results = simulate_robots(builder.Build(), robots, t_max=600.0)
+
+    The run goes on until every robot is decided or ``t_max`` (s) passes;
+    ``results[k]`` is robot k's :class:`SimulationResult` (``robot`` is its
+    name, ``scenario`` the diagram's name, ``start_index`` k), with its
+    logs cut at its own deciding tick. Each robot is judged as
+    :func:`simulate` judges one (outcomes in ``OUTCOMES``), and two body
+    disks that overlap are a ``collision`` for each robot still undecided
+    then. A decided robot stays where it is, as an obstacle to the others.
+
+    The world's true geometry: ``obstacles`` (planar, judged analytically)
+    when given; else, when the robots were added with a ``scene_graph``,
+    its proximity geometry except the robots' bodies (SDFormat worlds
+    included); else the obstacles the robots' analytic sonars were given.
+    Every robot must run at one planner period. ``goal_miss`` and
+    reached/missed use each planner's ``goal`` input as it stands at the
+    checks."""
+    t_max = _check_t_max(t_max)
+    robots = list(robots)
+    if not robots:
+        raise ValueError("robots: give at least one AdaptiveRobot")
+    names = [r.name for r in robots]
+    if len(set(names)) != len(names):
+        raise ValueError(f"robots: names must be unique, got {names}")
+    for r in robots:
+        if r.logs is None:
+            raise ValueError(f"robots: robot {r.name!r} has no logs: add it "
+                             "with add_adaptive_robot(..., log=True)")
+        if not diagram.HasSubsystemNamed(r.plant.get_name()):
+            raise ValueError(f"robots: robot {r.name!r} is not in the "
+                             "diagram")
+    scene_graphs = {id(r.scene_graph): r.scene_graph for r in robots
+                    if r.scene_graph is not None}
+    if obstacles is not None:
+        world = ObstacleWorld(obstacles)
+    elif scene_graphs:
+        if len(scene_graphs) > 1:
+            raise ValueError("robots: all robots must share one SceneGraph")
+        bodies = [i for r in robots if r.body is not None
+                  for i in r.body.body_geometry_ids()]
+        world = SceneGraphWorld(next(iter(scene_graphs.values())),
+                                excluded=bodies)
+    else:
+        seen = {}
+        for r in robots:
+            for obstacle in r.obstacles:
+                seen.setdefault(id(obstacle), obstacle)
+        world = ObstacleWorld(list(seen.values()))
+    judged = [JudgedRobot(
+        name=r.name, pose_log=r.logs["pose_log"], mode_log=r.logs["mode_log"],
+        planner=r.planner, radius=r.robot_params.body_radius,
+        goal_tolerance=r.planner_params.goal_tolerance,
+        period=r.planner_params.dt) for r in robots]
+    judge = Judge(judged, world=world, stuck=stuck,
+                  check_period=check_period, stop_system=robots[0].plant)
+    context, wall_time = _advance(diagram, judge, t_max)
+    poses = [r.logs["pose_log"].FindLog(context).data().T for r in robots]
+    results = []
+    for k, (r, j, verdict) in enumerate(zip(robots, judged,
+                                            judge.verdicts)):
+        goal = r.planner.get_goal_input_port().Eval(
+            r.planner.GetMyContextFromRoot(context))
+        others = [(poses[n], judged[n].radius) for n in range(len(robots))
+                  if n != k]
+        results.append(_result(
+            name=diagram.get_name(), start_index=k, robot=j,
+            logs=[r.logs[name] for name in (
+                "pose_log", "mode_log", "ranges_log", "wheel_log")],
+            verdict=verdict, world=world, context=context, goal=list(goal),
+            wall_time=wall_time, other_poses=others, robot_name=r.name))
+    return results
