@@ -13,6 +13,7 @@ from drake_adaptive.runs.diagram import build_diagram
 from drake_adaptive.systems.noise import (
     NoiseParams, NoisyRanges, OdometryDrift, compose, relative_step)
 from drake_adaptive.worlds.scenario import load_scenario
+from drake_adaptive.mode import Mode
 from drake_adaptive.runs.simulate import simulate
 
 D_E = 0.65
@@ -144,15 +145,17 @@ def test_noisy_run_is_judged_on_the_true_pose(paper_scenario_path):
                                  drift_distance=0.02, drift_heading=0.03,
                                  seed=11)
     result = simulate(scenario, 0)
-    assert result.outcome == "reached"
+    # The planner stopped on its drifted belief (within the tolerance);
+    # the true pose is farther: the judge calls it missed, not reached.
+    assert result.outcome == "missed"
+    assert result.modes[-1] == Mode.GOAL_REACHED
     # The logs hold the true pose: the robot's true end pose is where the
     # reason says, and the true distance to the object is reported.
     u, v = result.end_pose[:2]
     assert f"({u:.3f}, {v:.3f})" in result.reason
     miss = math.hypot(u - 3.0, v - 5.5)
-    assert f"true distance to it {miss:.3f} m" in result.reason
-    # The planner stopped on its drifted belief (within the tolerance);
-    # the true pose the result holds is farther: the two are not the same.
+    assert result.goal_miss == pytest.approx(miss, abs=1e-12)
+    assert f"the true robot is {miss:.3f} m from it" in result.reason
     assert miss > scenario.planner.goal_tolerance
     # Noise changed the run (same world without noise differs).
     clean = simulate(load_scenario(paper_scenario_path("fig8_u_shapes")), 0)

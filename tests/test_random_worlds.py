@@ -10,7 +10,7 @@ from drake_adaptive.cli import main
 from drake_adaptive.worlds.geometry import Box, Circle, ObstacleField, Polygon
 from drake_adaptive.runs.batch import ERROR, run_worlds
 from drake_adaptive.worlds.scenario import load_scenario
-from drake_adaptive.runs.simulate import OUTCOMES
+from drake_adaptive.params import PlannerParams
 from drake_adaptive.worlds.validation import check_scenario, polygon_problem
 from drake_adaptive.worlds.random_worlds import WorldOptions, random_world, write_scenario
 
@@ -61,16 +61,29 @@ def test_no_collision_in_a_few_hundred_worlds(with_noise, seeds):
                         workers=min(2, os.cpu_count() or 1))
     assert len(report.runs) == len(seeds)
     assert [r.seed for r in report.runs] == list(seeds)
-    assert all(r.outcome in OUTCOMES + (ERROR,) for r in report.runs)
     bad = [(r.seed, r.outcome, r.reason) for r in report.runs
            if r.outcome in ("collision", ERROR, "fault")]
     assert bad == []
-    # Every run ended on its own, and not by overrunning t_max.
-    assert all(r.sim_time <= SMALL.t_max + 1e-6 for r in report.runs)
     assert all(r.min_clearance > 0.0 for r in report.runs)
-    # The worlds are not trivial: most are reached, but not all.
+    # Success is counted on the truth: no run is called reached whose true
+    # end lies farther than the tolerance, and every missed one does.
+    tolerance = PlannerParams().goal_tolerance
+    for r in report.runs:
+        if r.outcome == "reached":
+            assert r.goal_miss <= tolerance + 1e-9, r
+        if r.outcome == "missed":
+            assert r.goal_miss > tolerance, r
+    # Only a timeout runs to t_max.
+    for r in report.runs:
+        assert (r.outcome == "timeout") == (
+            r.sim_time >= SMALL.t_max - 0.1 - 1e-6), r
+    # The worlds are not trivial: most end at the object (on the truth
+    # within the tolerance, or believed), but not all.
     counts = report.counts
-    assert counts["reached"] >= 0.6 * len(seeds)
+    assert counts["reached"] + counts["missed"] >= 0.6 * len(seeds)
+    if not with_noise:
+        # Without noise the belief is the truth: nothing is missed.
+        assert counts["missed"] == 0
 
 
 def test_random_command_reports_counts_and_saves_failures(tmp_path, capsys):
