@@ -78,3 +78,44 @@ def test_planner_refuses_a_ring_it_cannot_read():
     import pytest
     with pytest.raises(ValueError, match="eight sonars"):
         AdaptivePathPlanner(sonar=SonarParams(angles_deg=[-90, 0, 90]))
+
+
+def test_a_named_robot_gets_prefixed_parts_noise_and_logs():
+    from pydrake.systems.framework import DiagramBuilder
+    from drake_adaptive import add_adaptive_robot
+    from drake_adaptive.systems.noise import NoiseParams
+    builder = DiagramBuilder()
+    robot = add_adaptive_robot(
+        builder, name="r", start=[0, 0, 0], goal=[1, 0], log=True,
+        noise=NoiseParams(range_sigma=0.01, drift_distance=0.01, seed=1))
+    diagram = builder.Build()
+    names = {s.get_name() for s in diagram.GetSystems()}
+    assert names == {f"r_{part}" for part in (
+        "plant", "sonar", "planner", "controller", "goal", "odometry",
+        "range_noise", "pose_log", "mode_log", "ranges_log", "wheel_log")}
+    assert set(robot.logs) == {"pose_log", "mode_log", "ranges_log",
+                               "wheel_log"}
+    # The planner and controller read the odometry, the sonar the truth.
+    odometry = diagram.GetSubsystemByName("r_odometry")
+    context = diagram.CreateDefaultContext()
+    simulator = Simulator(diagram, context)
+    simulator.AdvanceTo(20.0)
+    true = robot.pose.Eval(robot.plant.GetMyContextFromRoot(context))
+    seen = odometry.get_output_port().Eval(
+        odometry.GetMyContextFromRoot(context))
+    planner_seen = robot.planner.get_pose_input_port().Eval(
+        robot.planner.GetMyContextFromRoot(context))
+    np.testing.assert_array_equal(planner_seen, seen)
+    assert not np.array_equal(seen, true)
+    np.testing.assert_array_equal(robot.logs["pose_log"].FindLog(
+        context).data()[:, -1], true)
+
+
+def test_build_diagram_with_noise_puts_odometry_between_plant_and_planner():
+    scenario = load_scenario(SCENARIOS / "fig8_u_shapes.yaml")
+    scenario.noise.drift_distance = 0.02
+    scenario.noise.seed = 3
+    diagram = build_diagram(scenario)
+    diagram.GetSubsystemByName("odometry")
+    with __import__("pytest").raises(RuntimeError):
+        diagram.GetSubsystemByName("range_noise")
