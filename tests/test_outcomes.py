@@ -13,10 +13,9 @@ from pydrake.geometry import SceneGraph
 from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
 
 from drake_adaptive import (
-    OUTCOMES, Box, Circle, Mode, RobotParams,
-    Scenario, SonarParams, add_adaptive_robot, add_scenario_world,
-    add_sdf_world, build_diagram, load_scenario, simulate, simulate_robots,
-    write_sdf)
+    OUTCOMES, Box, Circle, Mode, RobotParams, Scenario, SonarParams,
+    StuckRule, add_adaptive_robot, add_scenario_world, add_sdf_world,
+    build_diagram, load_scenario, simulate, simulate_robots, write_sdf)
 from drake_adaptive.runs import robots as robots_module
 from drake_adaptive.worlds.validation import ScenarioValidationError
 
@@ -314,3 +313,53 @@ def test_every_outcome_is_documented_in_the_judge():
     from drake_adaptive.runs import judge
     for outcome in OUTCOMES:
         assert f"``{outcome}``" in judge.__doc__, outcome
+
+
+class _SpinningPlanner(LeafSystem):
+    """A planner that turns on the spot for ever (the paper's own planner
+    leaves self-rotation after one full turn, planners/paper.py, so the
+    spin rule guards planners chosen by name)."""
+
+    def __init__(self):
+        super().__init__()
+        self._pose_input = self.DeclareVectorInputPort("pose", 3)
+        self._ranges_input = self.DeclareVectorInputPort("ranges", 8)
+        self._goal_input = self.DeclareVectorInputPort("goal", 2)
+        self._reference_output = self.DeclareVectorOutputPort(
+            "reference", 2, lambda context, out: out.SetFromVector(
+                self._pose_input.Eval(context)[:2]))
+        self._mode_output = self.DeclareVectorOutputPort(
+            "mode", 1, lambda context, out: out.SetFromVector(
+                [float(Mode.SELF_ROTATION_CCW)]))
+
+    def get_pose_input_port(self):
+        return self._pose_input
+
+    def get_ranges_input_port(self):
+        return self._ranges_input
+
+    def get_goal_input_port(self):
+        return self._goal_input
+
+    def get_reference_output_port(self):
+        return self._reference_output
+
+    def get_mode_output_port(self):
+        return self._mode_output
+
+
+def test_a_planner_that_spins_for_ever_is_stuck_by_the_spin_rule(
+        monkeypatch):
+    monkeypatch.setattr(robots_module, "_make_planner",
+                        lambda **_: _SpinningPlanner())
+    scenario = Scenario(name="open", goal=[3.0, 0.0],
+                        starts=[[0.0, 0.0, 0.0]], t_max=300.0)
+    result = simulate(scenario)
+    assert result.outcome == "stuck", result.reason
+    assert result.reason.startswith("spinning in self-rotation: turned")
+    # Stuck at the first sample past one turn and 30° (before the loop
+    # rule's 60 s could say it), not one tick later.
+    turned = np.abs(result.poses[:, 2] - result.poses[0, 2])
+    limit = 2 * math.pi + math.radians(30.0)
+    assert turned[-1] > limit >= turned[-2]
+    assert result.sim_time < StuckRule().loop_after
