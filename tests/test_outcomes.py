@@ -363,3 +363,17 @@ def test_a_planner_that_spins_for_ever_is_stuck_by_the_spin_rule(
     limit = 2 * math.pi + math.radians(30.0)
     assert turned[-1] > limit >= turned[-2]
     assert result.sim_time < StuckRule().loop_after
+
+
+def test_simulate_refuses_a_diagram_without_logs(paper_scenario_path):
+    scenario = load_scenario(paper_scenario_path("fig10_mixed_shapes"))
+    with pytest.raises(ValueError, match="pose_log"):
+        simulate(scenario, diagram=build_diagram(scenario, log=False))
+
+
+def test_a_second_robot_of_the_same_name_is_a_value_error():
+    builder = DiagramBuilder()
+    add_adaptive_robot(builder, name="a", start=[0, 0, 0], goal=[1, 0])
+    with pytest.raises(ValueError, match="'a'.*unique"):
+        add_adaptive_robot(builder, name="a", start=[1, 1, 0], goal=[0, 0])
+    builder.Build()  # The first robot alone still builds.

@@ -142,6 +142,12 @@ def add_adaptive_robot(
     true ranges and the applied wheel speeds every planner period (see
     ``AdaptiveRobot.logs``); :func:`simulate_robots` judges from them.
     """
+    if not isinstance(name, str):
+        raise ValueError(f"name must be a str, got {name!r}")
+    if builder.HasSubsystemNamed(_prefixed(name, "plant")):
+        # Drake would stop the interpreter at Build() (SystemExit).
+        raise ValueError(f"name {name!r}: this builder already has a robot "
+                         "of that name; robot names must be unique")
     robot = robot or RobotParams()
     sonar = sonar or SonarParams()
     planner = planner or PlannerParams()

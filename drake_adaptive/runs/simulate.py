@@ -16,6 +16,7 @@ from drake_adaptive.runs.diagram import (
 from drake_adaptive.runs.judge import (
     OUTCOMES, JudgedRobot, Judge, ObstacleWorld, SceneGraphWorld, StuckRule,
     Verdict)
+from drake_adaptive.runs.robots import LOG_NAMES
 from drake_adaptive.worlds.scenario import Scenario
 
 __all__ = ["OUTCOMES", "SimulationResult", "StuckRule", "simulate",
@@ -177,8 +178,12 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     start_index = check_start_index(scenario, start_index)
     t_max = _check_t_max(scenario.t_max if t_max is None else t_max)
     diagram = diagram or build_diagram(scenario, start_index)
-    sinks = [diagram.GetSubsystemByName(name) for name in (
-        "pose_log", "mode_log", "ranges_log", "wheel_log")]
+    missing = [name for name in LOG_NAMES + ("plant", "planner")
+               if not diagram.HasSubsystemNamed(name)]
+    if missing:
+        raise ValueError(f"diagram: has no {', '.join(missing)}: give one "
+                         "built by build_diagram(..., log=True)")
+    sinks = [diagram.GetSubsystemByName(name) for name in LOG_NAMES]
     robot = JudgedRobot(
         name="", pose_log=sinks[0], mode_log=sinks[1],
         planner=diagram.GetSubsystemByName("planner"),
@@ -278,8 +283,7 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
                   if n != k]
         results.append(_result(
             name=diagram.get_name(), start_index=k, robot=j,
-            logs=[r.logs[name] for name in (
-                "pose_log", "mode_log", "ranges_log", "wheel_log")],
+            logs=[r.logs[name] for name in LOG_NAMES],
             verdict=verdict, world=world, context=context, goal=list(goal),
             wall_time=wall_time, other_poses=others, robot_name=r.name))
     return results
