@@ -89,15 +89,13 @@ def _progress(message):
 
 def _table(rows):
     header = ("scenario", "start", "outcome", "sim_time_s", "path_m",
-              "min_clearance_m", "goal_miss_m", "ticks", "wall_s")
+              "min_clearance_m", "ticks", "wall_s")
     lines = [header]
     for r in rows:
         lines.append((r["scenario"], str(r["start_index"]), r["outcome"],
                       f"{r['sim_time']:.1f}", f"{r['path_length']:.2f}",
                       "-" if r["min_clearance"] is None
-                      else f"{r['min_clearance']:.3f}",
-                      "-" if r["goal_miss"] is None
-                      else f"{r['goal_miss']:.3f}", str(r["ticks"]),
+                      else f"{r['min_clearance']:.3f}", str(r["ticks"]),
                       f"{r['wall_time']:.2f}"))
     widths = [max(len(line[i]) for line in lines) for i in range(len(header))]
     return "\n".join("  ".join(cell.ljust(w) for cell, w in zip(line, widths))

@@ -3,8 +3,35 @@
 import json
 
 from drake_adaptive.cli._common import (
-    COUNT, POSITIVE, _load, _simulate_jobs, _starts, _table,
-    _writable_folder, paper_scenario_paths)
+    COUNT, POSITIVE, _load, _simulate_jobs, _starts, _writable_folder,
+    paper_scenario_paths)
+
+_COLUMNS = (
+    ("scenario", lambda r: r["scenario"]),
+    ("start", lambda r: str(r["start_index"])),
+    ("outcome", lambda r: r["outcome"]),
+    ("sim_time_s", lambda r: f"{r['sim_time']:.1f}"),
+    ("path_m", lambda r: f"{r['path_length']:.2f}"),
+    ("min_clearance_m", lambda r: _metres(r["min_clearance"])),
+    ("goal_miss_m", lambda r: _metres(r["goal_miss"])),
+    ("ticks", lambda r: str(r["ticks"])),
+    ("wall_s", lambda r: f"{r['wall_time']:.2f}"),
+)
+"""The simulate table: one row per run, from ``SimulationResult.summary``.
+``goal_miss_m`` is the true distance to the object at the end."""
+
+
+def _metres(x):
+    return "-" if x is None else f"{x:.3f}"
+
+
+def _table(rows):
+    lines = [tuple(name for name, _ in _COLUMNS)]
+    lines += [tuple(cell(r) for _, cell in _COLUMNS) for r in rows]
+    widths = [max(len(line[i]) for line in lines)
+              for i in range(len(_COLUMNS))]
+    return "\n".join("  ".join(cell.ljust(w) for cell, w in zip(line, widths))
+                     .rstrip() for line in lines)
 
 
 def cmd_simulate(args) -> int:
