@@ -76,10 +76,15 @@ def judge_in_batches(feeds, boundaries, *, obstacles=(), stuck=None,
 
 
 def batch_schedules(total, decisive):
-    """Batch boundaries to try: batches of 1, 2, 3, 7 and 50 samples (50:
-    the monitor's 5 s at 0.1 s), and batches that end just before, at and
-    just after the ``decisive`` sample."""
-    schedules = [list(range(step, total, step)) for step in (1, 2, 3, 7, 50)]
+    """Batch boundaries to try: batches of 50 samples (the monitor's 5 s at
+    0.1 s) turning into batches of 1, 2, 3 or 7 for the 300 samples up to
+    and past the ``decisive`` one; and batches of 50 that end just before,
+    at and just after it."""
+    near = max(0, decisive - 300)
+    schedules = []
+    for step in (1, 2, 3, 7, 50):
+        schedules.append(list(range(50, near, 50))
+                         + list(range(near, min(total, decisive + 20), step)))
     for k in (decisive - 1, decisive, decisive + 1, decisive + 2):
         schedules.append([k])
         schedules.append(list(range(k % 50, total, 50)))

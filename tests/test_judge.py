@@ -1,11 +1,11 @@
 """The judge on real logs, fed in batch-sized slices as the Simulator's
 monitor feeds it: every deciding tick is pinned, and must not move with
-the batch boundaries (batches of 1, 2, 3, 7, 50 samples, and batches ending
-just before, at and after the deciding sample).
+the batch boundaries (batches of 1, 2, 3, 7, 50 samples near the deciding
+sample, and batches ending just before, at and after it).
 
 The logs in tests/data/judge/ are recorded by tests/data/judge/record.py
 (a paper run, a noisy random world, a post in the sonars' blind gap, a
-closed ring of walls), so these ticks do not move when the planner does.
+closed ring of walls, a random world without progress), so these ticks do not move when the planner does.
 """
 
 import math
@@ -131,6 +131,17 @@ def test_going_round_a_closed_ring_is_stuck_by_the_loop_rule():
         "going round a loop: back at the pose held at t = 72.0 s (232 s "
         "earlier)")
     assert "at t = 303.5 s, (u, v) = (2.851, 1.745)" in verdict.reason
+
+
+def test_wandering_without_coming_closer_is_stuck_by_no_progress():
+    """Random world 397: after t = 3.7 s the robot never gets 1 cm closer
+    than its best, and never comes back to an old pose (no loop): the
+    no-progress rule decides at the first sample 400 s later."""
+    verdict = _every_schedule("no_progress_seed397", 4037)
+    assert verdict.outcome == "stuck"
+    assert verdict.reason == (
+        "no progress towards the object for 400 s at t = 403.7 s, (u, v) = "
+        "(1.583, 1.603); closest was 1.533 m")
 
 
 def test_a_collision_before_the_planner_stops_wins():

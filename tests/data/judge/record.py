@@ -45,6 +45,9 @@ def worlds():
                           obstacles=[Circle(center=[1.5, 0.0], radius=0.01)],
                           t_max=200.0,
                           sonar=SonarParams(beam_width_deg=0.0)), 60.0),
+        # A random world where the robot wanders without coming closer for
+        # 400 s, never back at an old pose (stuck by the no-progress rule).
+        "no_progress_seed397": (random_world(397, WorldOptions()), 410.0),
         # The object inside a closed ring of walls (stuck by the loop rule).
         "ring": (Scenario(name="ring", goal=[3.0, 3.0],
                           starts=[[0.5, 0.5, 0.0]], obstacles=ring,
@@ -67,7 +70,10 @@ def record(scenario, t_end):
 
 
 if __name__ == "__main__":
+    only = sys.argv[1:]
     for name, (scenario, t_end) in worlds().items():
+        if only and name not in only:
+            continue
         path = os.path.join(HERE, name + ".npz")
         np.savez_compressed(path, **record(scenario, t_end))
         print("wrote", path)
