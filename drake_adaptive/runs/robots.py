@@ -17,7 +17,8 @@ from drake_adaptive.systems.controller import PIController
 from drake_adaptive.systems.noise import NoiseParams, NoisyRanges, OdometryDrift
 from drake_adaptive.worlds.geometry import Obstacle
 from drake_adaptive.params import (
-    ControllerParams, PlannerParams, RobotParams, SonarParams)
+    ControllerParams, PlannerParams, RobotParams, SonarParams, at_rate,
+    raise_problems, rate_problems)
 from drake_adaptive.planners.paper import AdaptivePathPlanner
 from drake_adaptive.systems.plant import DifferentialDrivePlant
 from drake_adaptive.systems.robot_geometry import RobotBodyGeometry
@@ -89,7 +90,11 @@ def connect_loop(builder, *, plant, sonar, planner, controller,
     the plant's pose) feeds the planner and the controller; ``ranges``
     (default: the sonar's) feeds the planner; the planner's reference and
     mode feed the controller, whose wheel speeds drive the plant. The
-    planner's ``goal`` input is left to the caller."""
+    planner's ``goal`` input is left to the caller. The four must run at
+    one rate (``ValueError`` naming the periods that differ)."""
+    raise_problems(rate_problems(_loop_periods(
+        plant=plant, sonar=sonar, planner=planner, controller=controller)),
+        "connect_loop")
     pose = plant.get_pose_output_port()
     estimate = estimate or pose
     ranges = ranges or sonar.get_ranges_output_port()
@@ -103,6 +108,21 @@ def connect_loop(builder, *, plant, sonar, planner, controller,
                     controller.get_mode_input_port())
     builder.Connect(controller.get_wheel_velocities_output_port(),
                     plant.get_wheel_velocities_input_port())
+
+
+def _loop_periods(*, plant, sonar, planner, controller) -> dict:
+    """The period of each of the four systems that states one."""
+    periods = {}
+    for name, read in (
+            ("planner.dt", lambda: planner.params.dt),
+            ("sonar.period", lambda: sonar.sonar.period),
+            ("controller.period", lambda: controller.period),
+            ("plant.period", lambda: plant.period)):
+        try:
+            periods[name] = float(read())
+        except AttributeError:  # a user's system: nothing to compare
+            pass
+    return periods
 
 
 def add_adaptive_robot(
@@ -123,8 +143,10 @@ def add_adaptive_robot(
     bare names (``plant``, ``sonar``, ...) that :func:`build_diagram` uses.
     The plant's pose feeds the sonar, planner and controller; the sonar's
     ranges feed the planner; the planner's reference and mode feed the
-    controller, whose wheel speeds drive the plant. The plant and
-    controller run at ``planner.dt``, the sonar at ``sonar.period``.
+    controller, whose wheel speeds drive the plant. All run at
+    ``planner.dt``: a ``sonar`` or ``controller`` not given gets that
+    period, and given ones must have it (``ValueError`` naming the field
+    otherwise).
 
     With ``scene_graph`` the robot's body is registered there (as the
     source ``name``, so names must be unique) and the sonar is a
@@ -149,9 +171,11 @@ def add_adaptive_robot(
         raise ValueError(f"name {name!r}: this builder already has a robot "
                          "of that name; robot names must be unique")
     robot = robot or RobotParams()
-    sonar = sonar or SonarParams()
     planner = planner or PlannerParams()
-    controller = controller or ControllerParams()
+    # One rate: sonar and controller left to their defaults run at
+    # planner.dt; given ones must already (connect_loop checks).
+    sonar, controller = at_rate(planner.dt, sonar=sonar,
+                                controller=controller)
     noise = noise or NoiseParams()
     plant = builder.AddNamedSystem(_prefixed(name, "plant"),
                                    DifferentialDrivePlant(
