@@ -115,6 +115,24 @@ class PlannerParams:
     request past 180° would wrap and turn the robot the other way, towards
     the obstacle; bounding it keeps the turn on the side eq. (7) chose."""
 
+    # The switches of the ``extended`` planner (planners/extended.py); the
+    # paper's planner reads none of them. Each turns one addition on or
+    # off, so that its effect can be measured alone.
+    hit_memory: bool = True
+    """extended: remember hit points; meeting one again flips t_r."""
+
+    tangent_leave: bool = True
+    """extended: leave the boundary when the sonars show a free way to the
+    object that brings d_ro below its best on this boundary (TangentBug)."""
+
+    adaptive_d_s: bool = True
+    """extended: the safety distance shrinks to the gap the robot is in,
+    down to ``d_s_min``."""
+
+    d_s_min: float = 0.05
+    """extended: the least safety distance (m) the adaptation may use: the
+    margin by which the body stays clear of the obstacles beside it."""
+
 
 @dataclasses.dataclass
 class ControllerParams:

@@ -1,17 +1,18 @@
 """The ``drake-adaptive`` command line.
 
 Each module here adds its own subcommands (``register(sub)``): ``runs``
-(simulate, bench), ``batch`` (random), ``viz`` (plot, diagram, animate).
+(simulate, bench), ``batch`` (random), ``viz`` (plot, diagram, animate),
+``planners`` (planners).
 """
 
 import argparse
 import sys
 
-from drake_adaptive.cli import batch, runs, viz
+from drake_adaptive.cli import batch, planners, runs, viz
 from drake_adaptive.cli._common import (  # noqa: F401 -- re-exported
     BadInput, paper_scenario_paths)
 
-COMMAND_MODULES = (runs, batch, viz)
+COMMAND_MODULES = (runs, batch, viz, planners)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -5,6 +5,7 @@ import json
 from drake_adaptive.cli._common import (
     COUNT, POSITIVE, _load, _simulate_jobs, _starts, _table,
     _writable_folder, paper_scenario_paths)
+from drake_adaptive.planners import planner_names
 
 
 def cmd_simulate(args) -> int:
@@ -12,6 +13,8 @@ def cmd_simulate(args) -> int:
     jobs = []
     for path in paths:
         scenario = _load(path)
+        if args.planner is not None:
+            scenario.planner_kind = args.planner
         jobs += [(scenario, k) for k in _starts(scenario, args.start, path)]
     if args.plot_dir:
         _writable_folder(args.plot_dir, "--plot-dir")
@@ -68,6 +71,9 @@ def register(sub) -> None:
     p.add_argument("--plot-dir", default=None,
                    help="also write one trajectory figure per scenario here")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--planner", choices=planner_names(), default=None,
+                   help="planner kind (default: the scenario's "
+                   "planner_kind, paper); see 'drake-adaptive planners'")
     p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser("bench", help="time the paper suite")

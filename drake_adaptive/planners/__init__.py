@@ -1,0 +1,64 @@
+"""Planners by name: every one a LeafSystem with the ports and contract of
+:class:`~drake_adaptive.planners.paper.AdaptivePathPlanner` (inputs
+``pose`` (3), ``ranges`` (8), ``goal`` (2); outputs ``reference`` (2),
+``mode`` (1, a :class:`~drake_adaptive.mode.Mode` value); a periodic
+unrestricted update every ``params.dt``), so that any one drops into the
+same diagrams. ``make_planner(kind, params=..., sonar=...)`` builds one;
+``planner_names()`` lists them; ``"paper"`` is the default everywhere.
+
+Modules are imported when a planner is made, so that importing this
+registry (as ``worlds/scenario.py`` validation does) stays cheap.
+"""
+
+import importlib
+
+from drake_adaptive.params import PlannerParams, SonarParams
+
+DEFAULT_PLANNER = "paper"
+
+_REGISTRY = {
+    "paper": ("drake_adaptive.planners.paper", "AdaptivePathPlanner",
+              "Wai & Liu's adaptive planner as the paper gives it "
+              "(section III), unchanged."),
+    "extended": ("drake_adaptive.planners.extended", "ExtendedPlanner",
+                 "the paper's rules plus hit-point memory, a TangentBug "
+                 "leave rule and a gap-adaptive safety distance."),
+    "bug2": ("drake_adaptive.planners.bug2", "Bug2Planner",
+             "Lumelsky & Stepanov's Bug2: m-line, hit and leave points."),
+    "tangent-bug": ("drake_adaptive.planners.tangent_bug",
+                    "TangentBugPlanner",
+                    "Kamon, Rivlin & Rimon's TangentBug on the sonar "
+                    "ring's local tangent graph."),
+    "vfh": ("drake_adaptive.planners.vfh", "VFHPlanner",
+            "Borenstein & Koren's vector field histogram on a sonar "
+            "certainty grid."),
+}
+
+
+def planner_names() -> list[str]:
+    """The registered planner kinds, the default first."""
+    return list(_REGISTRY)
+
+
+def planner_description(kind: str) -> str:
+    """The one-line description of planner ``kind``."""
+    return _REGISTRY[_checked(kind)][2]
+
+
+def _checked(kind: str) -> str:
+    if kind not in _REGISTRY:
+        raise ValueError(f"unknown planner {kind!r}; known: "
+                         f"{', '.join(_REGISTRY)}")
+    return kind
+
+
+def planner_class(kind: str):
+    """The LeafSystem class of planner ``kind``."""
+    module, name, _ = _REGISTRY[_checked(kind)]
+    return getattr(importlib.import_module(module), name)
+
+
+def make_planner(kind: str = DEFAULT_PLANNER, *,
+                 params: PlannerParams = None, sonar: SonarParams = None):
+    """A new planner system of ``kind`` (see :func:`planner_names`)."""
+    return planner_class(kind)(params=params, sonar=sonar)

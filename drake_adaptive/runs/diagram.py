@@ -5,7 +5,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from drake_adaptive.systems.controller import PIController
 from drake_adaptive.systems.noise import NoisyRanges, OdometryDrift
-from drake_adaptive.planners.paper import AdaptivePathPlanner
+from drake_adaptive.planners import make_planner
 from drake_adaptive.systems.plant import DifferentialDrivePlant
 from drake_adaptive.worlds.scenario import Scenario
 from drake_adaptive.systems.sonar import SonarRing
@@ -61,8 +61,8 @@ def build_diagram(scenario: Scenario, start_index: int = 0, *,
         initial_pose=scenario.starts[start_index]))
     sonar = builder.AddNamedSystem("sonar", SonarRing(
         obstacles=scenario.obstacles, sonar=scenario.sonar))
-    planner = builder.AddNamedSystem("planner", AdaptivePathPlanner(
-        params=scenario.planner, sonar=scenario.sonar))
+    planner = builder.AddNamedSystem("planner", make_planner(
+        scenario.planner_kind, params=scenario.planner, sonar=scenario.sonar))
     controller = builder.AddNamedSystem("controller", PIController(
         controller=scenario.controller, robot=scenario.robot,
         planner=scenario.planner))

@@ -12,6 +12,7 @@ from drake_adaptive.runs.diagram import connect_loop
 from drake_adaptive.worlds.geometry import Obstacle
 from drake_adaptive.params import (
     ControllerParams, PlannerParams, RobotParams, SonarParams)
+from drake_adaptive.planners import make_planner
 from drake_adaptive.planners.paper import AdaptivePathPlanner
 from drake_adaptive.systems.plant import DifferentialDrivePlant
 from drake_adaptive.systems.robot_geometry import RobotBodyGeometry
@@ -54,7 +55,7 @@ def add_adaptive_robot(
         scene_graph=None, obstacles: typing.Sequence[Obstacle] = (),
         robot: RobotParams = None, sonar: SonarParams = None,
         planner: PlannerParams = None, controller: ControllerParams = None,
-        color=(0.2, 0.4, 0.8, 1.0)) -> AdaptiveRobot:
+        color=(0.2, 0.4, 0.8, 1.0), kind: str = "paper") -> AdaptiveRobot:
     """Adds a robot that starts at ``start`` [u, v, θ] and plans towards
     ``goal`` [u_o, v_o] (or towards whatever the caller connects to the
     returned ``goal`` input, when ``goal`` is None).
@@ -94,8 +95,8 @@ def add_adaptive_robot(
             sonar=sonar, excluded_geometries=body.body_geometry_ids()))
         builder.Connect(scene_graph.get_query_output_port(),
                         ring.get_query_object_input_port())
-    brain = builder.AddNamedSystem(f"{name}_planner", AdaptivePathPlanner(
-        params=planner, sonar=sonar))
+    brain = builder.AddNamedSystem(f"{name}_planner", make_planner(
+        kind, params=planner, sonar=sonar))
     pi = builder.AddNamedSystem(f"{name}_controller", PIController(
         controller=controller, robot=robot, planner=planner))
 

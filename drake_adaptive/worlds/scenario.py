@@ -68,6 +68,10 @@ class Scenario:
     planner: PlannerParams = dataclasses.field(default_factory=PlannerParams)
     """Planner parameters."""
 
+    planner_kind: str = "paper"
+    """Which planner runs (one of ``drake_adaptive.planners.planner_names()``,
+    listed by ``drake-adaptive planners``); ``paper`` is Wai & Liu's."""
+
     controller: ControllerParams = dataclasses.field(
         default_factory=ControllerParams)
     """Controller parameters."""

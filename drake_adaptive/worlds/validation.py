@@ -292,7 +292,8 @@ PARAMETER_RANGES = {
         "d_s": _POSITIVE, "goal_tolerance": _POSITIVE,
         "situation_tolerance": _NON_NEGATIVE,
         "leave_margin": _NON_NEGATIVE,
-        "max_turn_deg": Range(low=0.0, high=180.0, closed_high=False)}),
+        "max_turn_deg": Range(low=0.0, high=180.0, closed_high=False),
+        "d_s_min": _POSITIVE}),
     "controller": (ControllerParams, {
         "period": _POSITIVE, "kp_distance": _POSITIVE,
         "ki_distance": _NON_NEGATIVE, "kp_heading": _POSITIVE,
@@ -509,6 +510,10 @@ def check_scenario(scenario, source: str = "<scenario>") -> list[Problem]:
     if not isinstance(scenario.name, str):
         c.add("name", f"expected text, got {_kind(scenario.name)}")
     c.number("t_max", scenario.t_max, _POSITIVE)
+    from drake_adaptive.planners import planner_names
+    if scenario.planner_kind not in planner_names():
+        c.add("planner_kind", f"unknown planner {scenario.planner_kind!r}; "
+              f"known: {', '.join(planner_names())}")
     goal_ok = c.numbers("goal", scenario.goal, 2, "[u, v]")
     starts_ok = []
     if not isinstance(scenario.starts, list) or not scenario.starts:

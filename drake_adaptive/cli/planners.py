@@ -1,0 +1,22 @@
+"""``planners``: the planner kinds that ``--planner`` and the scenario key
+``planner_kind`` accept."""
+
+from drake_adaptive.planners import planner_description, planner_names
+
+
+def cmd_planners(args) -> int:
+    names = planner_names()
+    width = max(map(len, names))
+    for name in names:
+        line = name if args.names_only else (
+            f"{name:{width}s}  {planner_description(name)}")
+        print(line)
+    return 0
+
+
+def register(sub) -> None:
+    """Adds this module's subcommands to ``sub``."""
+    p = sub.add_parser("planners", help="list the planner kinds")
+    p.add_argument("--names-only", action="store_true",
+                   help="one name a line, nothing else")
+    p.set_defaults(func=cmd_planners)

@@ -1,0 +1,128 @@
+"""Bug2 (Lumelsky & Stepanov, "Path-planning strategies for a point
+mobile automaton moving amidst unknown obstacles of arbitrary shape",
+Algorithmica 2, 1987) behind the paper's ports and eight sonars."""
+
+import dataclasses
+import math
+
+from drake_adaptive.mode import Mode
+from drake_adaptive.planners._base import SonarPlanner
+from drake_adaptive.planners._follow import follow
+from drake_adaptive.planners.paper import (
+    LEFT_TURN, clean_ranges, distance_to_object, object_angle, step_towards)
+
+TO_GOAL, FOLLOW, HALTED = "to_goal", "follow", "halted"
+
+M_LINE_TOLERANCE = 0.02
+"""A pose within this (m) of the m-line is on it: five motion steps d_n,
+so a crossing at an angle is never stepped over."""
+
+HIT_RETURN = 0.15
+"""Back within this (m) of the hit point, after having gone farther than
+``HIT_DEPARTED``, is a full tour of the obstacle: the goal is unreachable."""
+HIT_DEPARTED = 0.5
+
+
+@dataclasses.dataclass(frozen=True)
+class Bug2Memory:
+    phase: str = TO_GOAL
+    start: tuple = None
+    """The first pose seen: the m-line runs from here to the goal."""
+    hit: tuple = None
+    d_hit: float = math.inf
+    departed: bool = False
+    rotation: object = None
+    reached: bool = False
+
+
+def blocked(ranges, *, params, sonar) -> bool:
+    """A hit: an echo of the front sonars s3..s6 within d_s, or of s2/s7
+    within d_s/2. Bug2 assumes contact sensing; here the hit is sensed at
+    the safety distance so that the body never touches."""
+    return (min(ranges[2:6]) < params.d_s
+            or min(ranges[1], ranges[6]) < 0.5 * params.d_s)
+
+
+class Bug2Planner(SonarPlanner):
+    """Bug2: go along the m-line (start to goal); on a hit, follow the
+    obstacle in a fixed direction (the obstacle on the right) and leave it
+    at the first point of the m-line nearer the goal than the hit point,
+    the way to the goal free. Back at the hit point: the goal cannot be
+    reached, and the robot halts.
+
+    .. pydrake_system::
+
+        name: Bug2Planner
+        input_ports:
+        - pose
+        - ranges
+        - goal
+        output_ports:
+        - reference
+        - mode
+
+    Ports and update as ``AdaptivePathPlanner``. The start of the m-line is
+    the first pose the planner sees. Following uses the paper's eq. (9)
+    follower (see ``planners/_follow.py``).
+
+    What the eight-sonar ring costs it: Bug2 is complete for a point robot
+    with contact sensing; here the hit is at d_s from the body, the sonars
+    look only forward (±105°), and the follower loses convex corners
+    between the 40° gaps of s1/s2 and s7/s8, so an obstacle can be lost and
+    the tour of it cut short; a gap narrower than body + 2·d_s is a wall to
+    it. A halted robot is judged ``stuck``.
+    """
+
+    T_R = LEFT_TURN
+    """Bug2's fixed local direction: the obstacle kept on the right."""
+
+    def initial_memory(self):
+        return Bug2Memory()
+
+    def step(self, memory, pose, ranges, goal):
+        p, s = self._params, self._sonar
+        ranges = clean_ranges(ranges, s.max_range)
+        here = (pose[0], pose[1])
+        if memory.start is None:
+            memory = dataclasses.replace(memory, start=here)
+        d_ro = distance_to_object(pose, goal)
+        if memory.reached or d_ro <= p.goal_tolerance:
+            return (dataclasses.replace(memory, reached=True),
+                    Mode.GOAL_REACHED, here)
+        if memory.phase == HALTED:
+            return memory, Mode.MOTION_TRACKING, here
+        to_goal = step_towards(pose, object_angle(pose, goal), p.d_n)
+        if memory.phase == TO_GOAL:
+            if not blocked(ranges, params=p, sonar=s):
+                return memory, Mode.MOTION_TRACKING, to_goal
+            memory = dataclasses.replace(
+                memory, phase=FOLLOW, hit=here, d_hit=d_ro, departed=False,
+                rotation=None)
+        # Following the boundary.
+        from_hit = math.dist(here, memory.hit)
+        departed = memory.departed or from_hit > HIT_DEPARTED
+        if memory.departed and from_hit < HIT_RETURN:
+            return (dataclasses.replace(memory, phase=HALTED),
+                    Mode.MOTION_TRACKING, here)
+        if (departed and self._on_m_line(here, memory.start, goal)
+                and d_ro < memory.d_hit - p.l
+                and not blocked(ranges, params=p, sonar=s)):
+            return (dataclasses.replace(memory, phase=TO_GOAL),
+                    Mode.MOTION_TRACKING, to_goal)
+        mode, reference, rotation = follow(
+            pose, ranges, self.T_R, memory.rotation, params=p, sonar=s)
+        if rotation is not None and rotation.turned >= 2.0 * math.pi:
+            # Nothing anywhere within d_e: no obstacle to follow.
+            return (dataclasses.replace(memory, phase=TO_GOAL, rotation=None),
+                    Mode.MOTION_TRACKING, to_goal)
+        return (dataclasses.replace(memory, departed=departed,
+                                    rotation=rotation), mode, reference)
+
+    @staticmethod
+    def _on_m_line(here, start, goal) -> bool:
+        du, dv = goal[0] - start[0], goal[1] - start[1]
+        length = math.hypot(du, dv)
+        if length == 0.0:
+            return True
+        offset = (du * (here[1] - start[1]) - dv * (here[0] - start[0]))
+        return abs(offset) / length <= M_LINE_TOLERANCE

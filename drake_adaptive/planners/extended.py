@@ -1,0 +1,174 @@
+"""The paper's scheme carried beyond where its rules fail.
+
+Every step is the paper's :func:`~drake_adaptive.planners.paper.plan_step`,
+unchanged, with three additions around it, each behind its own switch in
+:class:`~drake_adaptive.params.PlannerParams` (``hit_memory``,
+``tangent_leave``, ``adaptive_d_s``) so that its effect is measured alone.
+The measurements that justify each are in the notes beside its code and in
+the planners' report (``docs/planners.md``).
+"""
+
+import dataclasses
+import math
+
+from drake_adaptive.mode import Mode
+from drake_adaptive.planners._base import SonarPlanner
+from drake_adaptive.planners.paper import (
+    PlannerMemory, avoidance_heading, beyond_object_dropped, clean_ranges,
+    distance_to_object, in_the_way, object_angle, plan_step, step_towards)
+from drake_adaptive.planners.tangent_bug import free_way
+from drake_adaptive.systems.beams import body_beam_angles, echo_points
+
+HIT_RADIUS = 0.3
+"""Within this (m) of a remembered hit point the robot is back at it."""
+HIT_DEPARTED = 1.0
+"""A hit point is remembered once the robot has followed the obstacle this
+far (m) from it: a short avoidance that ends near where it began is not a
+tour of the obstacle, and flipping t_r on it made the robot dither."""
+LEAVE_MARGIN = 0.1
+"""The TangentBug leave needs d_reach this much (m, = l of eq. 8) below
+d_followed."""
+BESIDE_DEG = 25.0
+"""Sonars at least this far off the heading (s1-s3, s6-s8) measure the
+gap beside the robot; the front pair s4, s5 looks at what is ahead."""
+
+
+@dataclasses.dataclass(frozen=True)
+class ExtendedMemory:
+    paper: PlannerMemory = dataclasses.field(default_factory=PlannerMemory)
+    """The paper's memory, as plan_step keeps it (never mutated once
+    stored: plan_step returns a new one)."""
+    hits: tuple = ()
+    """Remembered hit points (u, v, t_r): toured from at least
+    HIT_DEPARTED."""
+    hit: tuple = None
+    """(u, v) where the present avoidance began; None while tracking."""
+    departed: bool = False
+    d_followed: float = math.inf
+    """TangentBug's d_followed: the least distance to the object of any
+    echo point seen on the present boundary."""
+
+
+def gap_safety_distance(ranges, params, sonar) -> float:
+    """The adaptive safety distance: d_s where the robot has room, else
+    half the free width across the robot, never below ``d_s_min``.
+
+    The free width is measured from the echoes of the sonars beside the
+    robot (s1-s3 on the left, s6-s8 on the right): their lateral distance
+    from the body edge. With an obstacle on both sides, centring the body
+    leaves (left + right)/2 on each side; eq. (8) at that d_s holds it
+    there. With an obstacle on one side only, d_s as given."""
+    left = right = math.inf
+    reach = sonar.mount_radius
+    beside = math.radians(BESIDE_DEG)
+    for angle, r in zip(body_beam_angles(sonar), ranges):
+        if r >= sonar.max_range or abs(angle) < beside:
+            continue
+        y = (reach + r) * math.sin(angle)
+        if y > 0.0:
+            left = min(left, y - reach)
+        else:
+            right = min(right, -y - reach)
+    if math.isinf(left) or math.isinf(right):
+        return params.d_s
+    return min(params.d_s, max(params.d_s_min, 0.5 * (left + right)))
+
+
+class ExtendedPlanner(SonarPlanner):
+    """The paper's planner with hit-point memory, a TangentBug leave rule
+    and a safety distance that adapts to the gap.
+
+    .. pydrake_system::
+
+        name: ExtendedPlanner
+        input_ports:
+        - pose
+        - ranges
+        - goal
+        output_ports:
+        - reference
+        - mode
+
+    Ports and update as ``AdaptivePathPlanner``; with all three switches
+    off it computes exactly what the paper's planner does (tested).
+
+    - ``adaptive_d_s``: each step runs the paper's rules with d_s from
+      :func:`gap_safety_distance`. The paper's fixed d_s makes every gap
+      narrower than body + 2·d_s a wall.
+    - ``tangent_leave``: while following, leave for motion tracking when
+      the cone holding the object's direction is free, the way is clear
+      (:func:`in_the_way`), and d_reach < d_followed - ``LEAVE_MARGIN``
+      (Kamon, Rivlin & Rimon 1998). The paper's situation 1 asks for d_ro
+      below its running minimum over the whole run, which a robot that had
+      to back away round an obstacle never meets again.
+    - ``hit_memory``: a hit point is remembered once the robot has followed
+      the obstacle ``HIT_DEPARTED`` from it; arriving within ``HIT_RADIUS``
+      of a remembered hit point (following again, or meeting the obstacle
+      there again from tracking) flips t_r (Bug-family): the way round
+      that side was tried.
+    """
+
+    def initial_memory(self):
+        return ExtendedMemory()
+
+    def step(self, memory, pose, ranges, goal):
+        p, s = self._params, self._sonar
+        ranges = clean_ranges(ranges, s.max_range)
+        params = p
+        if p.adaptive_d_s:
+            d_s = gap_safety_distance(ranges, p, s)
+            if d_s != p.d_s:
+                params = dataclasses.replace(p, d_s=d_s)
+        prev = memory.paper
+        paper, reference = plan_step(prev, pose, ranges, goal,
+                                     params=params, sonar=s)
+        mode = paper.mode
+        here = (float(pose[0]), float(pose[1]))
+        if mode in (Mode.MOTION_TRACKING, Mode.GOAL_REACHED):
+            return (dataclasses.replace(
+                memory, paper=paper, hit=None, departed=False,
+                d_followed=math.inf), mode, reference)
+        d_ro = distance_to_object(pose, goal)
+        dropped = beyond_object_dropped(ranges, d_ro, s.max_range)
+        hits, hit, departed = memory.hits, memory.hit, memory.departed
+        if p.hit_memory:
+            entering = prev.mode == Mode.MOTION_TRACKING
+            if entering:
+                hit, departed = here, False
+            flip = None
+            for k, (u, v, t_r) in enumerate(hits):
+                if math.hypot(here[0] - u, here[1] - v) < HIT_RADIUS and (
+                        entering or departed):
+                    flip = k
+                    break
+            if flip is not None:
+                u, v, t_r = hits[flip]
+                paper.t_r = 1 - t_r
+                hits = hits[:flip] + ((u, v, paper.t_r),) + hits[flip + 1:]
+                hit, departed = here, False
+                if mode == Mode.OBSTACLE_AVOIDANCE:
+                    reference = step_towards(pose, avoidance_heading(
+                        pose[2], dropped, paper.t_r, params=params, sonar=s),
+                        params.d_n)
+            elif hit is not None and not departed and math.hypot(
+                    here[0] - hit[0], here[1] - hit[1]) > HIT_DEPARTED:
+                departed = True
+                hits = hits + ((hit[0], hit[1], paper.t_r),)
+        d_followed = memory.d_followed
+        if p.tangent_leave:
+            for (x, y), r in zip(echo_points(pose, dropped, s), dropped):
+                if r < s.max_range:
+                    d_followed = min(d_followed,
+                                     math.hypot(x - goal[0], y - goal[1]))
+            free, d_reach = free_way(pose, dropped, goal, s)
+            if free and d_reach < d_followed - LEAVE_MARGIN and not (
+                    in_the_way(dropped, params=params, sonar=s)):
+                paper.mode = Mode.MOTION_TRACKING
+                return (dataclasses.replace(
+                    memory, paper=paper, hits=hits, hit=None,
+                    departed=False, d_followed=math.inf),
+                    Mode.MOTION_TRACKING,
+                    step_towards(pose, object_angle(pose, goal), params.d_n))
+        return (dataclasses.replace(
+            memory, paper=paper, hits=hits, hit=hit, departed=departed,
+            d_followed=d_followed), mode, reference)
