@@ -1,0 +1,194 @@
+"""The contract every registered planner keeps (ports, names, sizes, update,
+state in the Context, free-space run, nothing but its ports), and the
+registry's wiring into scenarios, diagrams and the command line."""
+
+import dataclasses
+import inspect
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+import drake_adaptive as da
+from drake_adaptive.mode import Mode
+from drake_adaptive.params import PlannerParams, SonarParams
+from drake_adaptive.planners import (
+    make_planner, planner_class, planner_description, planner_names)
+from drake_adaptive.worlds.validation import (
+    ScenarioValidationError, validate_scenario)
+
+NAMES = planner_names()
+
+
+def test_registry_names_and_default():
+    assert NAMES[0] == "paper"
+    assert {"paper", "extended", "bug2", "tangent-bug", "vfh"} <= set(NAMES)
+    for name in NAMES:
+        assert planner_description(name)
+    with pytest.raises(ValueError, match="unknown planner 'nope'"):
+        make_planner("nope")
+
+
+@pytest.mark.parametrize("kind", NAMES)
+def test_ports_names_sizes_and_docstring(kind):
+    planner = make_planner(kind, params=PlannerParams(), sonar=SonarParams())
+    inputs = {planner.get_input_port(i).get_name():
+              planner.get_input_port(i).size()
+              for i in range(planner.num_input_ports())}
+    outputs = {planner.get_output_port(i).get_name():
+               planner.get_output_port(i).size()
+               for i in range(planner.num_output_ports())}
+    assert inputs == {"pose": 3, "ranges": 8, "goal": 2}
+    assert outputs == {"reference": 2, "mode": 1}
+    assert planner.get_pose_input_port().get_name() == "pose"
+    assert planner.get_reference_output_port().get_name() == "reference"
+    doc = planner_class(kind).__doc__
+    assert ".. pydrake_system::" in doc
+    # Keyword-only constructor taking nothing but the parameters: no map.
+    parameters = inspect.signature(planner_class(kind)).parameters
+    assert set(parameters) == {"params", "sonar"}
+    assert all(q.kind == q.KEYWORD_ONLY for q in parameters.values())
+    with pytest.raises(ValueError, match="eight sonars"):
+        make_planner(kind, sonar=SonarParams(angles_deg=[-90.0, 0.0, 90.0]))
+
+
+def _standalone(kind, params=None):
+    planner = make_planner(kind, params=params or PlannerParams())
+    simulator = Simulator(planner)
+    context = simulator.get_mutable_context()
+    return planner, simulator, context
+
+
+@pytest.mark.parametrize("kind", NAMES)
+def test_periodic_update_at_dt(kind):
+    """The reference changes at t = 0, dt, 2 dt, ... and not between."""
+    planner, simulator, context = _standalone(kind)
+    d_e = planner.sonar.max_range
+    planner.get_pose_input_port().FixValue(context, [0.0, 0.0, 0.0])
+    planner.get_ranges_input_port().FixValue(context, [d_e] * 8)
+    planner.get_goal_input_port().FixValue(context, [3.0, 0.0])
+    simulator.AdvanceTo(0.0)
+    first = planner.get_reference_output_port().Eval(context).copy()
+    assert first[0] > 0.0 and abs(first[1]) < 1e-12
+    planner.get_pose_input_port().FixValue(context, [0.5, 0.0, 0.0])
+    simulator.AdvanceTo(0.5 * planner.params.dt)
+    np.testing.assert_array_equal(
+        planner.get_reference_output_port().Eval(context), first)
+    # Drake handles the events of time t at the start of the step after t.
+    simulator.AdvanceTo(1.5 * planner.params.dt)
+    moved = planner.get_reference_output_port().Eval(context)
+    assert moved[0] > 0.5
+    mode = planner.get_mode_output_port().Eval(context)[0]
+    assert Mode(int(mode)) == Mode.MOTION_TRACKING
+
+
+@pytest.mark.parametrize("kind", NAMES)
+def test_state_lives_in_the_context(kind):
+    """Two contexts of one system, stepped in turn, each give what it gives
+    alone: nothing per-run is kept on the system."""
+    planner = make_planner(kind)
+    d_e = planner.sonar.max_range
+
+    def run(contexts_inputs, interleave):
+        sims = []
+        for pose, ranges in contexts_inputs:
+            sim = Simulator(planner)
+            c = sim.get_mutable_context()
+            planner.get_pose_input_port().FixValue(c, pose)
+            planner.get_ranges_input_port().FixValue(c, ranges)
+            planner.get_goal_input_port().FixValue(c, [2.0, 2.0])
+            sims.append(sim)
+        outs = [[] for _ in sims]
+        steps = [k * planner.params.dt for k in range(1, 30)]
+        order = ([(t, i) for t in steps for i in range(len(sims))]
+                 if interleave else
+                 [(t, i) for i in range(len(sims)) for t in steps])
+        for t, i in order:
+            sims[i].AdvanceTo(t)
+            c = sims[i].get_context()
+            outs[i].append(np.concatenate((
+                planner.get_reference_output_port().Eval(c),
+                planner.get_mode_output_port().Eval(c))))
+        return outs
+
+    a = ([0.0, 0.0, 0.0], [d_e, d_e, d_e, 0.2, 0.2, d_e, d_e, d_e])
+    b = ([1.0, 0.0, 1.0], [0.1] + [d_e] * 7)
+    np.testing.assert_array_equal(run([a, b], True), run([a, b], False))
+
+
+@pytest.mark.parametrize("kind", NAMES)
+def test_free_space_run_reaches_the_goal(kind):
+    scenario = da.Scenario(name=f"free_{kind}", goal=[2.0, 1.0],
+                           starts=[[0.0, 0.0, 0.3]], t_max=200.0,
+                           planner_kind=kind)
+    result = da.simulate(scenario)
+    assert result.outcome == "reached", result.reason
+    assert result.path_length < 1.1 * np.hypot(2.0, 1.0)
+    assert type(da.build_diagram(scenario).GetSubsystemByName(
+        "planner")) is planner_class(kind)
+
+
+@pytest.mark.parametrize("kind", NAMES)
+def test_bad_pose_stops_the_run(kind):
+    from drake_adaptive.planners.paper import BAD_INPUT_PREFIX
+    planner, simulator, context = _standalone(kind)
+    planner.get_pose_input_port().FixValue(context, [np.nan, 0.0, 0.0])
+    planner.get_ranges_input_port().FixValue(context, [0.65] * 8)
+    planner.get_goal_input_port().FixValue(context, [1.0, 0.0])
+    simulator.Initialize()
+    status = simulator.AdvanceTo(1.0)
+    assert status.message().startswith(BAD_INPUT_PREFIX)
+
+
+def test_extended_with_every_switch_off_is_the_paper(paper_scenario_path):
+    scenario = da.load_scenario(paper_scenario_path("fig7_four_squares"))
+    paper = da.simulate(scenario, 2)
+    off = dataclasses.replace(scenario, planner_kind="extended",
+                              planner=dataclasses.replace(
+                                  scenario.planner, hit_memory=False,
+                                  tangent_leave=False, adaptive_d_s=False))
+    extended = da.simulate(off, 2)
+    assert paper.outcome == extended.outcome == "reached"
+    np.testing.assert_array_equal(paper.poses, extended.poses)
+    np.testing.assert_array_equal(paper.modes, extended.modes)
+
+
+def test_planner_kind_is_validated():
+    scenario = da.Scenario(name="x", goal=[1.0, 0.0],
+                           starts=[[0.0, 0.0, 0.0]], planner_kind="nope")
+    with pytest.raises(ScenarioValidationError, match="planner_kind"):
+        validate_scenario(scenario)
+    validate_scenario(dataclasses.replace(scenario, planner_kind="bug2"))
+
+
+def test_planner_kind_from_yaml(tmp_path):
+    path = tmp_path / "w.yaml"
+    path.write_text("name: w\ngoal: [1.0, 0.0]\nstarts: [[0.0, 0.0, 0.0]]\n"
+                    "planner_kind: tangent-bug\n")
+    assert da.load_scenario(path).planner_kind == "tangent-bug"
+    path.write_text("name: w\ngoal: [1.0, 0.0]\nstarts: [[0.0, 0.0, 0.0]]\n"
+                    "planner_kind: dwa\n")
+    with pytest.raises(ScenarioValidationError, match="planner_kind"):
+        da.load_scenario(path)
+
+
+def test_add_adaptive_robot_kind():
+    from pydrake.systems.framework import DiagramBuilder
+    builder = DiagramBuilder()
+    robot = da.add_adaptive_robot(builder, name="r", start=[0.0, 0.0, 0.0],
+                                  goal=[1.0, 0.0], kind="vfh")
+    assert type(robot.planner) is planner_class("vfh")
+    builder.Build()
+
+
+def test_cli_planners_and_simulate_planner(tmp_path, capsys):
+    from drake_adaptive.cli import main
+    assert main(["planners", "--names-only"]) == 0
+    assert capsys.readouterr().out.split() == NAMES
+    path = tmp_path / "free.yaml"
+    path.write_text("name: free\ngoal: [0.5, 0.0]\n"
+                    "starts: [[0.0, 0.0, 0.0]]\n")
+    assert main(["simulate", "--quiet", "--json", "--planner", "bug2",
+                 str(path)]) == 0
+    assert '"outcome": "reached"' in capsys.readouterr().out
+    assert main(["simulate", "--planner", "nope", str(path)]) == 2
+    assert "nope" in capsys.readouterr().err
