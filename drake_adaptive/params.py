@@ -125,6 +125,11 @@ class PlannerParams:
     """extended: leave the boundary when the sonars show a free way to the
     object that brings d_ro below its best on this boundary (TangentBug)."""
 
+    reverse_after: float = 1.5
+    """extended: when d_ro has grown this much (m) above its value where
+    the present avoidance began, the robot turns back and follows the
+    obstacle the other way, once per avoidance; 0 turns it off."""
+
     adaptive_d_s: bool = True
     """extended: the safety distance shrinks to the gap the robot is in,
     down to ``d_s_min``."""

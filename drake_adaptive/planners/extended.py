@@ -16,6 +16,8 @@ from drake_adaptive.planners._base import SonarPlanner
 from drake_adaptive.planners.paper import (
     PlannerMemory, avoidance_heading, beyond_object_dropped, clean_ranges,
     distance_to_object, in_the_way, object_angle, plan_step, step_towards)
+from drake_adaptive.params import wrap_angle
+from drake_adaptive.planners._follow import beam_covering
 from drake_adaptive.planners.tangent_bug import free_way
 from drake_adaptive.systems.beams import body_beam_angles, echo_points
 
@@ -28,6 +30,8 @@ tour of the obstacle, and flipping t_r on it made the robot dither."""
 LEAVE_MARGIN = 0.1
 """The TangentBug leave needs d_reach this much (m, = l of eq. 8) below
 d_followed."""
+LOOK_SPACING = 0.5
+"""Distance (m) the robot follows between two looks towards the object."""
 BESIDE_DEG = 25.0
 """Sonars at least this far off the heading (s1-s3, s6-s8) measure the
 gap beside the robot; the front pair s4, s5 looks at what is ahead."""
@@ -47,6 +51,16 @@ class ExtendedMemory:
     d_followed: float = math.inf
     """TangentBug's d_followed: the least distance to the object of any
     echo point seen on the present boundary."""
+    d_hit: float = math.inf
+    """d_ro where the present avoidance began."""
+    reversed: bool = False
+    """Whether the present avoidance has turned back (``reverse_after``)."""
+    looking: bool = False
+    """Turning in place towards the object to see whether the way is free
+    (the TangentBug leave test needs a sonar facing the object)."""
+    looked_at: tuple = None
+    """(u, v) of the last look: the next one waits until the robot has
+    moved ``LOOK_SPACING`` from it."""
 
 
 def gap_safety_distance(ranges, params, sonar) -> float:
@@ -72,6 +86,26 @@ def gap_safety_distance(ranges, params, sonar) -> float:
     if math.isinf(left) or math.isinf(right):
         return params.d_s
     return min(params.d_s, max(params.d_s_min, 0.5 * (left + right)))
+
+
+def tangent_view(pose, ranges, goal, params, sonar):
+    """(seen, d_reach) of the TangentBug leave test on the eight cones.
+
+    ``seen`` is None when no cone holds the object's direction (the rear,
+    or the 20° gaps beside s1/s8); else whether the way there is free: that
+    cone without an echo nearer than the object, and its neighbours without
+    one nearer than d_s (room for the body beside the free line).
+    ``d_reach`` is the distance to the object of the farthest point seen
+    free on that line."""
+    bearing = wrap_angle(object_angle(pose, goal) - pose[2])
+    i = beam_covering(bearing, sonar)
+    if i is None:
+        return None, math.inf
+    free, d_reach = free_way(pose, ranges, goal, sonar)
+    for j in (i - 1, i + 1):
+        if 0 <= j < len(ranges) and ranges[j] < params.d_s:
+            free = False
+    return free, d_reach
 
 
 class ExtendedPlanner(SonarPlanner):
@@ -127,7 +161,8 @@ class ExtendedPlanner(SonarPlanner):
         if mode in (Mode.MOTION_TRACKING, Mode.GOAL_REACHED):
             return (dataclasses.replace(
                 memory, paper=paper, hit=None, departed=False,
-                d_followed=math.inf), mode, reference)
+                d_followed=math.inf, looking=False, looked_at=None,
+                d_hit=math.inf, reversed=False), mode, reference)
         d_ro = distance_to_object(pose, goal)
         dropped = beyond_object_dropped(ranges, d_ro, s.max_range)
         hits, hit, departed = memory.hits, memory.hit, memory.departed
@@ -154,21 +189,58 @@ class ExtendedPlanner(SonarPlanner):
                     here[0] - hit[0], here[1] - hit[1]) > HIT_DEPARTED:
                 departed = True
                 hits = hits + ((hit[0], hit[1], paper.t_r),)
+        d_hit, turned_back = memory.d_hit, memory.reversed
+        if prev.mode == Mode.MOTION_TRACKING:
+            d_hit, turned_back = d_ro, False
+        if p.reverse_after > 0.0 and not turned_back and (
+                d_ro > d_hit + p.reverse_after):
+            # Bounded search along the boundary: the way round this side
+            # leads away from the object; try the other side, once.
+            turned_back = True
+            paper.t_r = 1 - paper.t_r
+            hit, departed = None, False
+            if mode == Mode.OBSTACLE_AVOIDANCE:
+                reference = step_towards(pose, avoidance_heading(
+                    pose[2], dropped, paper.t_r, params=params, sonar=s),
+                    params.d_n)
+        memory = dataclasses.replace(memory, d_hit=d_hit,
+                                     reversed=turned_back)
         d_followed = memory.d_followed
+        looking, looked_at = memory.looking, memory.looked_at
         if p.tangent_leave:
             for (x, y), r in zip(echo_points(pose, dropped, s), dropped):
                 if r < s.max_range:
                     d_followed = min(d_followed,
                                      math.hypot(x - goal[0], y - goal[1]))
-            free, d_reach = free_way(pose, dropped, goal, s)
-            if free and d_reach < d_followed - LEAVE_MARGIN and not (
-                    in_the_way(dropped, params=params, sonar=s)):
-                paper.mode = Mode.MOTION_TRACKING
-                return (dataclasses.replace(
-                    memory, paper=paper, hits=hits, hit=None,
-                    departed=False, d_followed=math.inf),
-                    Mode.MOTION_TRACKING,
-                    step_towards(pose, object_angle(pose, goal), params.d_n))
+            seen, d_reach = tangent_view(pose, dropped, goal, params, s)
+            if seen is None:
+                # The object's direction is outside every cone. Worth a
+                # look only if a free way there could beat d_followed.
+                promising = (d_ro - s.mount_radius - s.max_range
+                             < d_followed - LEAVE_MARGIN)
+                if looking or (promising and (looked_at is None or math.hypot(
+                        here[0] - looked_at[0], here[1] - looked_at[1])
+                        > LOOK_SPACING)):
+                    bearing = wrap_angle(object_angle(pose, goal) - pose[2])
+                    turn = (Mode.SELF_ROTATION_CCW if bearing > 0.0
+                            else Mode.SELF_ROTATION_CW)
+                    return (dataclasses.replace(
+                        memory, hits=hits, hit=hit, departed=departed,
+                        d_followed=d_followed, looking=True,
+                        looked_at=here), turn, here)
+            else:
+                if looking:
+                    looking, looked_at = False, here
+                if seen and d_reach < d_followed - LEAVE_MARGIN:
+                    paper.mode = Mode.MOTION_TRACKING
+                    return (dataclasses.replace(
+                        memory, paper=paper, hits=hits, hit=None,
+                        departed=False, d_followed=math.inf, looking=False,
+                        looked_at=None, d_hit=math.inf, reversed=False),
+                        Mode.MOTION_TRACKING,
+                        step_towards(pose, object_angle(pose, goal),
+                                     params.d_n))
         return (dataclasses.replace(
             memory, paper=paper, hits=hits, hit=hit, departed=departed,
-            d_followed=d_followed), mode, reference)
+            d_followed=d_followed, looking=looking, looked_at=looked_at),
+            mode, reference)

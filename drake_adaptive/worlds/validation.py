@@ -293,7 +293,7 @@ PARAMETER_RANGES = {
         "situation_tolerance": _NON_NEGATIVE,
         "leave_margin": _NON_NEGATIVE,
         "max_turn_deg": Range(low=0.0, high=180.0, closed_high=False),
-        "d_s_min": _POSITIVE}),
+        "d_s_min": _POSITIVE, "reverse_after": _NON_NEGATIVE}),
     "controller": (ControllerParams, {
         "period": _POSITIVE, "kp_distance": _POSITIVE,
         "ki_distance": _NON_NEGATIVE, "kp_heading": _POSITIVE,
