@@ -4,14 +4,33 @@ The sonar ring casts 24 rays every control tick. In NumPy that is some forty
 array operations on arrays of a few dozen elements, and NumPy's cost there
 is per operation (about 1 µs each on these machines), not per element: the
 ray cast alone took 45-75 µs of the 200 µs a tick may cost. The same loops
-compiled by numba take 2-3 µs. ``geometry.ObstacleField.cast_rays`` keeps
-the plain NumPy version, which the tests use as the reference.
+compiled by numba take 2-3 µs. The tests check them against a brute-force
+march along each ray (``tests/test_properties.py``) and against hand-worked
+ranges (``tests/test_sonar.py``).
 """
 
 import numba
 
 
-@numba.njit(cache=True, nogil=True)
+def _compiled(function):
+    """``numba.njit(nogil=True)`` with the on-disk cache when numba can find
+    somewhere to write it (the package's ``__pycache__``, ``$HOME/.cache``
+    or ``$NUMBA_CACHE_DIR``), without when it cannot (a system install run
+    by a service account): then each process compiles again, about a second,
+    rather than failing at import with "no locator available".
+
+    No fallback to a shared temporary folder: numba's cache files are
+    pickles, and loading them from a folder another user can write would
+    run that user's code."""
+    try:
+        return numba.njit(cache=True, nogil=True)(function)
+    except RuntimeError as error:
+        if "no locator available" not in str(error):
+            raise
+        return numba.njit(nogil=True)(function)
+
+
+@_compiled
 def cast_body_rays(u, v, c, s, origin_x, origin_y, dir_x, dir_y,
                    start_x, start_y, span_x, span_y,
                    center_x, center_y, radius_sq, max_range, out):
@@ -55,7 +74,7 @@ def cast_body_rays(u, v, c, s, origin_x, origin_y, dir_x, dir_y,
     return out
 
 
-@numba.njit(cache=True, nogil=True)
+@_compiled
 def beam_minimum(ray_ranges, rays_per_beam, out):
     """The nearest echo of each beam from its consecutive rays."""
     for i in range(out.shape[0]):
@@ -66,3 +85,14 @@ def beam_minimum(ray_ranges, rays_per_beam, out):
                 best = r
         out[i] = best
     return out
+
+
+def warm_up() -> None:
+    """Compiles (or loads from the cache) both kernels now, so that the
+    first control tick does not pay for it. Idempotent and cheap after the
+    first call."""
+    import numpy as np
+    empty, one = np.zeros(0), np.zeros(1)
+    cast_body_rays(0.0, 0.0, 1.0, 0.0, one, one, one, one, empty, empty,
+                   empty, empty, empty, empty, empty, 1.0, one)
+    beam_minimum(one, 1, one)
