@@ -2,17 +2,17 @@
 
 Each module here adds its own subcommands (``register(sub)``): ``runs``
 (simulate, bench), ``batch`` (random), ``viz`` (plot, diagram, animate),
-``planners`` (planners).
+``barn`` (barn), ``planners`` (planners).
 """
 
 import argparse
 import sys
 
-from drake_adaptive.cli import batch, planners, runs, viz
+from drake_adaptive.cli import barn, batch, planners, runs, viz
 from drake_adaptive.cli._common import (  # noqa: F401 -- re-exported
     BadInput, paper_scenario_paths)
 
-COMMAND_MODULES = (runs, batch, viz, planners)
+COMMAND_MODULES = (runs, batch, viz, barn, planners)
 
 
 def build_parser() -> argparse.ArgumentParser:
