@@ -1,9 +1,10 @@
 """The paper's scheme carried beyond where its rules fail.
 
 Every step is the paper's :func:`~drake_adaptive.planners.paper.plan_step`,
-unchanged, with three additions around it, each behind its own switch in
-:class:`~drake_adaptive.params.PlannerParams` (``hit_memory``,
-``tangent_leave``, ``adaptive_d_s``) so that its effect is measured alone.
+unchanged, with four additions around it, each behind its own switch in
+:class:`~drake_adaptive.params.PlannerParams` (``adaptive_d_s``,
+``tangent_leave``, ``reverse_after``, ``hit_memory``) so that its effect is
+measured alone.
 The measurements that justify each are in the notes beside its code and in
 the planners' report (``docs/planners.md``).
 """
@@ -123,8 +124,10 @@ class ExtendedPlanner(SonarPlanner):
         - reference
         - mode
 
-    Ports and update as ``AdaptivePathPlanner``; with all three switches
-    off it computes exactly what the paper's planner does (tested).
+    Ports and update as ``AdaptivePathPlanner``; with every switch off it
+    computes exactly what the paper's planner does (tested). Unlike the
+    paper's planner it does not restart its memory when the ``goal`` input
+    moves (the benchmarks' goals are fixed).
 
     - ``adaptive_d_s``: each step runs the paper's rules with d_s from
       :func:`gap_safety_distance`. The paper's fixed d_s makes every gap
@@ -135,6 +138,17 @@ class ExtendedPlanner(SonarPlanner):
       (Kamon, Rivlin & Rimon 1998). The paper's situation 1 asks for d_ro
       below its running minimum over the whole run, which a robot that had
       to back away round an obstacle never meets again.
+    - ``tangent_leave`` also looks: when the object's direction lies in no
+      sonar cone (the ring sees ±105° only) and a free way there could beat
+      d_followed, the robot turns in place towards the object until a cone
+      holds it, at most once every ``LOOK_SPACING`` of following, and then
+      makes the leave test.
+    - ``reverse_after``: once per avoidance, when d_ro has grown
+      ``reverse_after`` above its value at the hit, t_r flips and the robot
+      follows the obstacle back the other way: a bounded search, so that a
+      cluster that joins the outer wall is not followed round the world
+      (BARN world 0: the paper's planner follows the right wall down and
+      round; with this it turns back and reaches the object).
     - ``hit_memory``: a hit point is remembered once the robot has followed
       the obstacle ``HIT_DEPARTED`` from it; arriving within ``HIT_RADIUS``
       of a remembered hit point (following again, or meeting the obstacle
@@ -231,7 +245,12 @@ class ExtendedPlanner(SonarPlanner):
             else:
                 if looking:
                     looking, looked_at = False, here
-                if seen and d_reach < d_followed - LEAVE_MARGIN:
+                # The way must also be clear as the paper's own leave asks
+                # (no echo of s3..s6): without it, 18 of 50 BARN worlds
+                # (every 6th even one) ended in a collision just after a
+                # leave, against none with it.
+                if seen and d_reach < d_followed - LEAVE_MARGIN and not (
+                        in_the_way(dropped, params=params, sonar=s)):
                     paper.mode = Mode.MOTION_TRACKING
                     return (dataclasses.replace(
                         memory, paper=paper, hits=hits, hit=None,
