@@ -18,6 +18,8 @@ def cmd_simulate(args) -> int:
         jobs += [(scenario, k) for k in _starts(scenario, args.start, path)]
     if args.plot_dir:
         _writable_folder(args.plot_dir, "--plot-dir")
+        from drake_adaptive.cli.viz import plan_plot_dir
+        figure_plan = plan_plot_dir(jobs, args.plot_dir, force=args.force)
     def report(result):
         if args.json:
             print(json.dumps(result.summary(), allow_nan=False), flush=True)
@@ -27,8 +29,10 @@ def cmd_simulate(args) -> int:
     if not args.json:
         print(_table(rows))
     if args.plot_dir:
-        from drake_adaptive.viz.plotting import write_scenario_figures
-        write_scenario_figures(jobs, results, args.plot_dir)
+        from drake_adaptive.viz.figures import write_scenario_figures
+        write_scenario_figures(jobs, results, args.plot_dir,
+                               plan=figure_plan, force=args.force,
+                               progress=not args.quiet)
     return 0 if all(r["outcome"] == "reached" for r in rows) else 1
 
 
@@ -83,14 +87,20 @@ def _bench_large(args) -> None:
         if args.json:
             print(json.dumps(row), flush=True)
         else:
-            print(f"{name:28s} load {row['load_s']:6.2f} s  build "
-                  f"{row['build_s']:5.2f} s  peak {row['rss_peak_mb']:6.0f} "
+            print(f"{name:28s} kernels {row['kernels_s']:4.2f} s  load "
+                  f"{row['load_s']:6.2f} s  build {row['build_s']:5.2f} s  "
+                  f"peak {row['rss_peak_mb']:6.0f} "
                   f"MB (imports {row['rss_before_mb']:.0f})  "
                   f"{row['us_per_tick']:6.1f} us/tick over {row['ticks']} "
                   f"ticks ({row['outcome']})", flush=True)
+            if row.get("load_refused"):
+                print(f"  (the file was refused: {row['load_refused']}; "
+                      "built from memory)", flush=True)
     if not args.json:
         for big, small in (("10,000 circles, 316 m", "10 circles, 10 m"),
                            ("10,000 boxes, 316 m", "10 boxes, 10 m")):
+            if big not in rows or small not in rows:
+                continue
             print(f"{big} / {small}: "
                   f"{rows[big]['us_per_tick'] / rows[small]['us_per_tick']:.2f}"
                   "x per tick")
@@ -102,13 +112,16 @@ def register(sub) -> None:
     p.add_argument("scenarios", nargs="*", metavar="SCENARIO.yaml",
                    help="scenario files (default: the four paper worlds)")
     p.add_argument("--start", type=int, default=None,
-                   help="simulate only start K (0-based)")
+                   help="simulate only start K: 1 for S1 (as the figures)")
     p.add_argument("--json", action="store_true",
                    help="one JSON object per run per line")
     p.add_argument("--t-max", type=POSITIVE, default=None,
                    help="override the scenario's t_max (s)")
     p.add_argument("--plot-dir", default=None,
-                   help="also write one trajectory figure per scenario here")
+                   help="also write one trajectory figure per scenario "
+                   "and a time series per run here (names made safe)")
+    p.add_argument("--force", action="store_true",
+                   help="replace existing figures in --plot-dir")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--planner", choices=planner_names(), default=None,
                    help="planner kind (default: the scenario's "

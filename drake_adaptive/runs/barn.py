@@ -5,40 +5,14 @@ world's reachability for the robot body."""
 import math
 import os
 import time
-import traceback
 import typing
 
 import numpy as np
 
-from drake_adaptive.runs.summary import BenchmarkRun, summarize
-from drake_adaptive.runs.tasks import (
+from drake_adaptive.runs.summary import (
+    BenchmarkRun, error_run, summarize, thin_path)
+from drake_adaptive.runs.suites import (
     apply_overrides, run_calls, set_planner)
-
-PATH_STEP = 0.05
-"""Spacing (m) of the thinned path kept for figures."""
-
-
-def thin_path(points: np.ndarray, step: float = PATH_STEP) -> list:
-    """Every point at least ``step`` past the last kept one, and the end."""
-    if not len(points):
-        return []
-    kept = [points[0]]
-    for point in points[1:]:
-        if math.dist(point, kept[-1]) >= step:
-            kept.append(point)
-    if not np.array_equal(kept[-1], points[-1]):
-        kept.append(points[-1])
-    return [[round(float(u), 4), round(float(v), 4)] for u, v in kept]
-
-
-def error_run(suite, world, planner, error, began) -> BenchmarkRun:
-    """The row of a run that raised (a bug, never expected)."""
-    last = traceback.extract_tb(error.__traceback__)[-1]
-    return BenchmarkRun(
-        suite=suite, world=world, planner=planner, outcome="error",
-        reason=(f"{type(error).__name__}: {error} "
-                f"({os.path.basename(last.filename)}:{last.lineno})"),
-        wall_time=time.perf_counter() - began)
 
 
 def run_barn_world(folder: str, index: int, planner: str = "paper",
@@ -65,6 +39,7 @@ def run_barn_world(folder: str, index: int, planner: str = "paper",
             outcome=result.outcome, reason=result.reason,
             sim_time=result.sim_time, path_length=result.path_length,
             reference_length=reference,
+            shortest_length=math.nan if reach is None else reach.path_length,
             min_clearance=result.min_clearance,
             reachable=None if reach is None else reach.reachable,
             reachability_certain=None if reach is None else reach.certain,
@@ -88,11 +63,15 @@ def run_barn(folder: str, indices: typing.Sequence[int], *,
              overrides: typing.Sequence[str] = (), workers: int = None,
              on_result: typing.Callable[[BenchmarkRun], None] = None
              ) -> list[BenchmarkRun]:
-    """Runs every world of ``indices``; returns the rows in index order."""
+    """Runs every world of ``indices`` with ``planner`` (a planner kind, or
+    a navground peer of :mod:`~drake_adaptive.runs.peers`); returns the
+    rows in index order."""
+    from drake_adaptive.runs.peers import is_peer, run_barn_peer
     calls = [(os.fspath(folder), int(k), planner, body_radius,
               tuple(overrides)) for k in indices]
+    function = run_barn_peer if is_peer(planner) else run_barn_world
     runs = []
-    for run in run_calls(run_barn_world, calls, workers=workers):
+    for run in run_calls(function, calls, workers=workers):
         runs.append(run)
         if on_result:
             on_result(run)
@@ -112,8 +91,8 @@ def plot_barn(runs: typing.Sequence[BenchmarkRun], folder: str, *,
               "timeout": "tab:purple", "collision": "tab:red",
               "missed": "tab:brown", "fault": "black", "error": "black"}
     failures = [r for r in runs if r.outcome != "reached" and r.path][:6]
-    columns = max(1, len(failures))
-    figure = plt.figure(figsize=(4.0 + 2.0 * columns, 5.5))
+    columns = len(failures)
+    figure = plt.figure(figsize=(6.0 + 2.0 * columns, 5.5))
     grid = figure.add_gridspec(1, 1 + columns,
                                width_ratios=[3.0] + [1.0] * columns)
     ax = figure.add_subplot(grid[0, 0])
@@ -141,7 +120,9 @@ def plot_barn(runs: typing.Sequence[BenchmarkRun], folder: str, *,
             transform=ax.get_yaxis_transform(), fontsize=8, color="gray")
     ax.set_xlabel("BARN world")
     ax.set_ylabel("path length / reference length (reached)")
-    ax.set_ylim(0.8, top + 0.3)
+    low = min([r.path_ratio for r in runs if r.outcome == "reached"
+               and math.isfinite(r.path_ratio)] + [1.0])
+    ax.set_ylim(min(0.8, low - 0.05), top + 0.3)
     success = summary["success"]
     ax.set_title(title or (
         f"{runs[0].planner if runs else ''}: "

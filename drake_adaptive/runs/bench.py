@@ -233,8 +233,9 @@ def _peak_rss_mb() -> float:
 
 
 def measure_large_world(name: str) -> dict:
-    """One case of :data:`LARGE_CASES` in this process: the scenario file's
-    load (parse and validate) and the diagram's build, timed; one run
+    """One case of :data:`LARGE_CASES` in this process: loading the
+    compiled kernels, the scenario file's load (parse and validate) and the
+    diagram's build, timed; one run
     without the stuck rule (so a run lasts, unless it ends on the goal or a
     collision), its cost per tick; the peak resident memory before the
     world was touched and after."""
@@ -242,25 +243,32 @@ def measure_large_world(name: str) -> dict:
     from drake_adaptive.runs.simulate import StuckRule
     from drake_adaptive.systems._kernels import warm_up
     from drake_adaptive.worlds.random_worlds import write_scenario
-    from drake_adaptive.worlds.scenario import load_scenario
+    from drake_adaptive.worlds.scenario import ScenarioError, load_scenario
     count, kind, side, t_max = LARGE_CASES[name]
     scenario = large_world(count, kind, side, t_max)
     with tempfile.TemporaryDirectory() as folder:
         path = write_scenario(scenario, os.path.join(folder, "world.yaml"))
         rss_before = _peak_rss_mb()
+        # numba's compiled kernels (from its cache), once per process.
         began = time.perf_counter()
-        scenario = load_scenario(path)
+        warm_up()
+        warmed = time.perf_counter()
+        refused = None
+        try:
+            scenario = load_scenario(path)
+        except ScenarioError as error:
+            # The file reader's bounds (issue 9) may refuse a world this
+            # large; the rest is measured on the world built in memory.
+            refused = str(error).splitlines()[0]
         loaded = time.perf_counter()
         diagram = build_diagram(scenario, 0)
-        # The ring loads its compiled cast only if something is near the
-        # origin; a user pays for that before the first tick either way.
-        warm_up()
         built = time.perf_counter()
     never = StuckRule(window=math.inf, loop_after=math.inf,
                       spin_turns=math.inf)
     result = simulate(scenario, 0, diagram=diagram, stuck=never)
     return {"case": name, "obstacles": count, "side_m": side,
-            "load_s": round(loaded - began, 3),
+            "kernels_s": round(warmed - began, 3),
+            "load_s": round(loaded - warmed, 3), "load_refused": refused,
             "build_s": round(built - loaded, 3),
             "outcome": result.outcome, "sim_time": round(result.sim_time, 1),
             "ticks": result.ticks,
@@ -277,10 +285,13 @@ def bench_large_world(name: str, repeats: int = 3) -> dict:
     for _ in range(repeats):
         done = subprocess.run(
             [sys.executable, "-m", "drake_adaptive.runs.bench", name],
-            capture_output=True, text=True, check=True)
+            capture_output=True, text=True)
+        if done.returncode:
+            raise RuntimeError(f"bench of {name!r} failed: "
+                               f"{done.stderr.strip()[-2000:]}")
         runs.append(json.loads(done.stdout.strip().splitlines()[-1]))
     row = dict(runs[-1])
-    for key in ("load_s", "build_s", "us_per_tick", "rss_before_mb",
+    for key in ("kernels_s", "load_s", "build_s", "us_per_tick", "rss_before_mb",
                 "rss_peak_mb"):
         row[key] = statistics.median(r[key] for r in runs)
     row["repeats"] = repeats

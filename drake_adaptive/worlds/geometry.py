@@ -41,6 +41,20 @@ class Box:
 
 Obstacle = typing.Union[Polygon, Circle, Box]
 
+OBSTACLE_TYPES: dict[str, type] = {
+    f"!{kind.__name__}": kind for kind in typing.get_args(Obstacle)}
+"""The scenario file's obstacle tags and their classes, in the order of
+:data:`Obstacle` (Drake reads an untagged obstacle as the first)."""
+
+OBSTACLE_TAGS_TEXT = ", ".join(list(OBSTACLE_TYPES)[:-1]) + (
+    f" or {list(OBSTACLE_TYPES)[-1]}")
+"""``!Polygon, !Circle or !Box``, for messages."""
+
+OBSTACLE_HEIGHT = 0.5
+"""How tall (m) an obstacle is when a planar world is extruded into 3D
+(SceneGraph/SDFormat worlds, figures in 3D): above the robot body and the
+sonar plane, so that every sonar sees every obstacle."""
+
 
 def box_vertices(box: Box) -> list[list[float]]:
     """The four corners of ``box``, counterclockwise."""
@@ -93,6 +107,72 @@ def triangulate(vertices) -> list[list[int]]:
     return triangles
 
 
+def _orientations(a, b, points) -> np.ndarray:
+    """Sign (-1, 0, 1) of the turn a -> b -> each of ``points``, with 1e-12
+    as zero."""
+    value = ((b[0] - a[0]) * (points[..., 1] - a[1])
+             - (b[1] - a[1]) * (points[..., 0] - a[0]))
+    return np.where(np.abs(value) < 1e-12, 0, np.sign(value))
+
+
+def _within(a, b, points) -> np.ndarray:
+    """Whether each of ``points`` lies in the bounding box of segment ab
+    (1e-12 slack): with a zero orientation, on the segment."""
+    return ((np.minimum(a[..., 0], b[..., 0]) - 1e-12 <= points[..., 0])
+            & (points[..., 0] <= np.maximum(a[..., 0], b[..., 0]) + 1e-12)
+            & (np.minimum(a[..., 1], b[..., 1]) - 1e-12 <= points[..., 1])
+            & (points[..., 1] <= np.maximum(a[..., 1], b[..., 1]) + 1e-12))
+
+
+def polygon_problem(vertices) -> typing.Optional[str]:
+    """Why ``vertices`` is not a simple polygon, or None: fewer than three
+    vertices, two neighbours that coincide, two edges that are not
+    neighbours sharing a point (touching counts), or zero area. The first
+    problem found is reported, edges in order of their first vertex.
+
+    Each edge is tested against all later ones at once (NumPy), so a
+    1,000-vertex polygon takes milliseconds rather than seconds."""
+    n = len(vertices)
+    if n < 3:
+        return f"a polygon needs at least 3 vertices, got {n}"
+    p = np.asarray(vertices, dtype=float)
+    q = np.roll(p, -1, axis=0)  # Edge k runs p[k] -> q[k].
+    same = np.flatnonzero((p[:, 0] == q[:, 0]) & (p[:, 1] == q[:, 1]))
+    if same.size:
+        k = int(same[0])
+        return f"vertices {k} and {(k + 1) % n} coincide"
+    for i in range(n - 2):
+        # Later edges that are not neighbours of edge i.
+        j = np.arange(i + 2, n - 1 if i == 0 else n)
+        if j.size == 0:
+            continue
+        r, s = p[j], q[j]
+        o1, o2 = _orientations(p[i], q[i], r), _orientations(p[i], q[i], s)
+        o3 = _orientations_many(r, s, p[i])
+        o4 = _orientations_many(r, s, q[i])
+        cross_ = (o1 != o2) & (o3 != o4)
+        touch = (((o1 == 0) & _within(p[i], q[i], r))
+                 | ((o2 == 0) & _within(p[i], q[i], s))
+                 | ((o3 == 0) & _within(r, s, p[i][None, :]))
+                 | ((o4 == 0) & _within(r, s, q[i][None, :])))
+        hit = np.flatnonzero(cross_ | touch)
+        if hit.size:
+            k = int(j[hit[0]])
+            return (f"edges {i} ({i}->{(i + 1) % n}) and {k} "
+                    f"({k}->{(k + 1) % n}) cross: the polygon must be "
+                    "simple")
+    if abs(signed_area(vertices)) < 1e-12:
+        return "the polygon has zero area"
+    return None
+
+
+def _orientations_many(a, b, point) -> np.ndarray:
+    """Sign of the turn a[k] -> b[k] -> ``point`` for each k."""
+    value = ((b[:, 0] - a[:, 0]) * (point[1] - a[:, 1])
+             - (b[:, 1] - a[:, 1]) * (point[0] - a[:, 0]))
+    return np.where(np.abs(value) < 1e-12, 0, np.sign(value))
+
+
 def as_polygon_or_circle(obstacle: Obstacle) -> Obstacle:
     """Boxes become polygons; polygons and circles are returned as given."""
     if isinstance(obstacle, Box):
@@ -113,17 +193,19 @@ class ObstacleField:
     bit whatever the world's size.
     """
 
-    _DENSE_ELEMENTS = 1 << 18
-    """:meth:`signed_distances` works on (points × elements) arrays of at
-    most this many entries (a few MB); above it, per chunk of points, only
-    the pairs the tree finds."""
+    _DENSE_MAX = 128
+    """:meth:`signed_distances` compares every point with every edge and
+    disk in worlds of at most this many (the paper's have 16-29), faster
+    there than the tree (measured crossover: ~130); in larger worlds, per
+    chunk of points, only the pairs the tree finds."""
+    _DENSE_ELEMENTS = 1 << 16
+    """Entries of the (points × elements) arrays of the dense path."""
     _TREE_CHUNK = 4096
     _CELL_CACHE = 1 << 16
     """Cells kept per reach before the cache starts afresh (a long run
     visits a few thousand)."""
 
     def __init__(self, obstacles: typing.Sequence[Obstacle] = ()):
-        starts, ends, owners = [], [], []
         centers, radii = [], []
         self.polygons: list[np.ndarray] = []
         self.circles: list[tuple[np.ndarray, float]] = []
@@ -135,27 +217,30 @@ class ObstacleField:
                 self.circles.append((np.asarray(shape.center, float),
                                      float(shape.radius)))
                 continue
-            vertices = np.asarray(shape.vertices, dtype=float)
-            self.polygons.append(vertices)
-            owner = len(self.polygons) - 1
-            for k in range(len(vertices)):
-                starts.append(vertices[k])
-                ends.append(vertices[(k + 1) % len(vertices)])
-                owners.append(owner)
-        self._a = np.asarray(starts, dtype=float).reshape(-1, 2)
-        self._d = np.asarray(ends, dtype=float).reshape(-1, 2) - self._a
-        self._owner = np.asarray(owners, dtype=np.intp)
+            self.polygons.append(
+                np.asarray(shape.vertices, dtype=float).reshape(-1, 2))
+        # Edge k of a polygon runs from its vertex k to vertex k + 1.
+        sizes = [len(p) for p in self.polygons]
+        self._sizes = np.asarray(sizes, dtype=np.intp)
+        self._owner = np.repeat(np.arange(len(sizes), dtype=np.intp),
+                                self._sizes)
+        if self.polygons:
+            self._a = np.concatenate(self.polygons).reshape(-1, 2)
+            ends = np.concatenate([np.roll(p, -1, axis=0)
+                                   for p in self.polygons]).reshape(-1, 2)
+        else:
+            self._a = ends = np.zeros((0, 2))
+        self._d = ends - self._a
         self._dd = np.einsum("ij,ij->i", self._d, self._d)
         self._c = np.asarray(centers, dtype=float).reshape(-1, 2)
         self._r = np.asarray(radii, dtype=float)
         self._num_polygons = len(self.polygons)
-        sizes = [len(p) for p in self.polygons]
-        self._sizes = np.asarray(sizes, dtype=np.intp)
         self._first_edges = np.concatenate(
             ([0], np.cumsum(sizes)[:-1])).astype(np.intp) if sizes else (
                 np.zeros(0, np.intp))
         self._grids = {}
-        self._trees = None
+        # Built now (linear in the obstacles), not inside a simulated tick.
+        self._trees = _Trees(self)
 
     @property
     def empty(self) -> bool:
@@ -184,7 +269,8 @@ class ObstacleField:
         centre (so within ``reach`` of any point of the cell). Sets are found
         in the tree when a cell is first asked for and kept, so a control
         tick is a dictionary look-up and the memory grows with the cells a
-        run visits, not with the world's area."""
+        run visits, not with the world's area. Safe from several threads:
+        two may compute the same cell, and either's (equal) set is kept."""
         grid = self._grids.get(reach)
         if grid is None:
             grid = self._grids[reach] = self._new_grid(reach)
@@ -258,15 +344,14 @@ class ObstacleField:
 
         Memory is bounded whatever N and the number of obstacles: small
         worlds are computed densely in chunks of points, large ones from the
-        (point, element) pairs the tree finds within each point's nearest
-        distance."""
+        (point, element) pairs the tree finds around each point. Both give
+        the same bits."""
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         out = np.full(len(points), np.inf)
         elements = len(self._a) + len(self._c)
         if not elements:
             return out
-        if elements * min(len(points), self._TREE_CHUNK) <= (
-                self._DENSE_ELEMENTS):
+        if elements <= self._DENSE_MAX:
             chunk, method = max(1, self._DENSE_ELEMENTS // elements), (
                 self._signed_distances_dense)
         else:
