@@ -2,17 +2,19 @@
 
 Each module here adds its own subcommands (``register(sub)``): ``runs``
 (simulate, bench), ``batch`` (random), ``sweep`` (sweep), ``viz`` (plot, diagram, animate),
-``barn`` (barn), ``compare`` (crossing, compare).
+``barn`` (barn), ``compare`` (crossing, compare), ``planners``
+(planners).
 """
 
 import argparse
 import sys
 
-from drake_adaptive.cli import barn, batch, compare, runs, sweep, viz
+from drake_adaptive.cli import (
+    barn, batch, compare, planners, runs, sweep, viz)
 from drake_adaptive.cli._common import (  # noqa: F401 -- re-exported
     BadInput, paper_scenario_paths)
 
-COMMAND_MODULES = (runs, batch, sweep, viz, barn, compare)
+COMMAND_MODULES = (runs, batch, sweep, viz, barn, compare, planners)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -68,7 +68,7 @@ def build_diagram(scenario: Scenario, start_index: int = 0, *,
         goal=scenario.goal, obstacles=scenario.obstacles,
         robot=scenario.robot, sonar=scenario.sonar,
         planner=scenario.planner, controller=scenario.controller,
-        noise=scenario.noise, log=log)
+        noise=scenario.noise, log=log, kind=scenario.planner_kind)
     builder.ExportOutput(robot.pose, "pose")
     builder.ExportOutput(robot.mode, "mode")
     builder.ExportOutput(robot.ranges, "ranges")

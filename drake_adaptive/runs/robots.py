@@ -19,6 +19,7 @@ from drake_adaptive.worlds.geometry import Obstacle
 from drake_adaptive.params import (
     ControllerParams, PlannerParams, RobotParams, SonarParams, at_rate,
     raise_problems, rate_problems)
+from drake_adaptive.planners import make_planner
 from drake_adaptive.planners.paper import AdaptivePathPlanner
 from drake_adaptive.systems.plant import DifferentialDrivePlant
 from drake_adaptive.systems.robot_geometry import RobotBodyGeometry
@@ -77,10 +78,10 @@ def _prefixed(name: str, part: str) -> str:
     return f"{name}_{part}" if name else part
 
 
-def _make_planner(*, planner: PlannerParams, sonar: SonarParams):
-    """The one place a robot's planner is constructed (a planner chosen by
-    name will be picked here)."""
-    return AdaptivePathPlanner(params=planner, sonar=sonar)
+def _make_planner(*, kind: str, planner: PlannerParams, sonar: SonarParams):
+    """The one place a robot's planner is constructed: by name, from the
+    registry (``drake_adaptive.planners``)."""
+    return make_planner(kind, params=planner, sonar=sonar)
 
 
 def connect_loop(builder, *, plant, sonar, planner, controller,
@@ -131,7 +132,7 @@ def add_adaptive_robot(
         robot: RobotParams = None, sonar: SonarParams = None,
         planner: PlannerParams = None, controller: ControllerParams = None,
         noise: NoiseParams = None, log: bool = False,
-        color=(0.2, 0.4, 0.8, 1.0)) -> AdaptiveRobot:
+        color=(0.2, 0.4, 0.8, 1.0), kind: str = "paper") -> AdaptiveRobot:
     """Adds a robot that starts at ``start`` [u, v, θ] and plans towards
     ``goal`` [u_o, v_o] (or towards whatever the caller connects to the
     returned ``goal`` input, when ``goal`` is None).
@@ -199,7 +200,8 @@ def add_adaptive_robot(
         builder.Connect(scene_graph.get_query_output_port(),
                         ring.get_query_object_input_port())
     brain = builder.AddNamedSystem(_prefixed(name, "planner"),
-                                   _make_planner(planner=planner, sonar=sonar))
+                                   _make_planner(kind=kind, planner=planner,
+                                                sonar=sonar))
     pi = builder.AddNamedSystem(_prefixed(name, "controller"), PIController(
         controller=controller, robot=robot, planner=planner))
     goal_input = brain.get_goal_input_port()
