@@ -74,23 +74,6 @@ def _progress(message):
     print(message, file=sys.stderr, flush=True)
 
 
-def _table(rows):
-    header = ("scenario", "start", "outcome", "sim_time_s", "path_m",
-              "min_clearance_m", "ticks", "wall_s")
-    lines = [header]
-    for r in rows:
-        lines.append((r["scenario"], f"S{r['start_index'] + 1}",
-                      r["outcome"],
-                      f"{r['sim_time']:.1f}", f"{r['path_length']:.2f}",
-                      "-" if r["min_clearance"] is None
-                      else f"{r['min_clearance']:.3f}", str(r["ticks"]),
-                      f"{r['wall_time']:.2f}"))
-    widths = [max(len(line[i]) for line in lines) for i in range(len(header))]
-    return "\n".join("  ".join(cell.ljust(w) for cell, w in zip(line, widths))
-                     .rstrip() for line in lines)
-
-
-
 def _output_path(path, suffixes, what):
     """Refuses an output path with the wrong suffix or no folder to go in."""
     if os.path.splitext(path)[1].lower() not in suffixes:

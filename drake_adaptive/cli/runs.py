@@ -9,7 +9,7 @@ from drake_adaptive.planners import planner_names
 
 _COLUMNS = (
     ("scenario", lambda r: r["scenario"]),
-    ("start", lambda r: str(r["start_index"])),
+    ("start", lambda r: f"S{r['start_index'] + 1}"),
     ("outcome", lambda r: r["outcome"]),
     ("sim_time_s", lambda r: f"{r['sim_time']:.1f}"),
     ("path_m", lambda r: f"{r['path_length']:.2f}"),
