@@ -7,9 +7,9 @@ Scenario` dataclass and both run on files and on in-memory scenarios alike:
 1. :func:`check_raw`, the schema: untyped data (a file's YAML, or an
    in-memory scenario seen through :func:`as_raw`) against the dataclass
    type hints: unknown or misspelt keys, wrong types, integers too large
-   for a float.
+   for a float, lists too long to check in bounded time.
 2. :func:`check_scenario`, the values: finite numbers, positive sizes,
-   simple polygons, parameters in range, coordinates and world extent in
+   simple polygons, parameters in range, coordinates in
    bounds, list lengths, and starts and goal in free space.
 
 Why a hand-written schema pass when ``yaml_load_typed`` checks types: what
@@ -406,6 +406,10 @@ def check_scenario(scenario, source: str = "<python>") -> list[Problem]:
         return problems
     c = _ValueChecker(source)
     c.number("t_max", scenario.t_max, _POSITIVE)
+    from drake_adaptive.planners import planner_names
+    if scenario.planner_kind not in planner_names():
+        c.add("planner_kind", f"unknown planner {scenario.planner_kind!r}; "
+              f"known: {', '.join(planner_names())}")
     goal_ok = c.numbers("goal", scenario.goal, 2, "[u, v]", MAX_COORDINATE)
     starts_ok = []
     if not scenario.starts:
