@@ -14,7 +14,7 @@ venv: $(STAMP)
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet -e '.[test,navground]'
 	touch $(STAMP)
 
 run: $(STAMP)
@@ -33,7 +33,7 @@ diagrams: $(STAMP)
 NOTEBOOK_STAMP := $(VENV)/.notebook
 
 $(NOTEBOOK_STAMP): $(STAMP)
-	$(BIN)/python -m pip install --quiet -e '.[test,notebook]'
+	$(BIN)/python -m pip install --quiet -e '.[test,navground,notebook]'
 	touch $(NOTEBOOK_STAMP)
 
 # JupyterLab on the tour; it prints the URL to open (add --no-browser

@@ -56,10 +56,6 @@ def test_bad_crossing():
 
 
 def test_two_robot_crossing_is_judged():
-    # Needs the multi-robot judge (runs.simulate.simulate_robots).
-    simulate = pytest.importorskip("drake_adaptive.runs.simulate")
-    if not hasattr(simulate, "simulate_robots"):
-        pytest.skip("simulate_robots has not landed")
     from drake_adaptive.runs.crossing import crossing_summary, run_crossing
     rows = run_crossing(2, 0, 1, "paper")
     assert [r.world for r in rows] == ["crossing_2r_0of1/r0",
