@@ -64,13 +64,21 @@ CASES = [
     ("huge-circle", GOOD + "  - !Circle {center: [9, 9], radius: 1.0e+300}\n",
      "obstacles[1].radius", "must be <= 1e+07, got 1e+300"),
     ("too-many-obstacles", GOOD + "  - !Circle {center: [5, 5], radius: "
-     "0.1}\n" * 5000, "obstacles", "5,001 obstacles, more than the 5,000 "
-     "allowed"),
+     "0.1}\n" * validation.MAX_OBSTACLES, "obstacles",
+     f"{validation.MAX_OBSTACLES + 1:,} obstacles, more than the "
+     f"{validation.MAX_OBSTACLES:,} allowed"),
     ("too-many-vertices", GOOD + "  - !Polygon {vertices: [" + ", ".join(
         f"[{5 + math.cos(a / 1001 * 2 * math.pi):.6f}, "
         f"{9 + math.sin(a / 1001 * 2 * math.pi):.6f}]" for a in range(1001))
      + "]}\n", "obstacles[1].vertices", "1,001 vertices, more than the "
      "1,000 allowed"),
+    ("too-many-polygon-pairs", GOOD + "".join(
+        "  - !Polygon {vertices: [" + ", ".join(
+            f"[{20 + 3 * k + math.cos(a / 1000 * 2 * math.pi):.6f}, "
+            f"{9 + math.sin(a / 1000 * 2 * math.pi):.6f}]"
+            for a in range(1000)) + "]}\n" for k in range(21)),
+     "obstacles", "would test 21,000,000 vertex pairs (the sum of each "
+     "polygon's vertex count squared), more than the 20,000,000 allowed"),
     ("alias-bomb", "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n" + "".join(
         f"{c}: &{c} [*{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, "
         f"*{p}]\n" for p, c in zip("abcdefgh", "bcdefghi")) + GOOD, "",
@@ -136,8 +144,8 @@ def test_a_file_over_the_size_cap_is_refused_unread(tmp_path):
         f.truncate(100 * 1024 * 1024)
     began = time.perf_counter()
     with pytest.raises(ScenarioValidationError, match=(
-            r"huge.yaml: is 104,857,600 bytes, more than the 262,144 a "
-            r"scenario file may have$")):
+            rf"huge.yaml: is 104,857,600 bytes, more than the "
+            rf"{yaml_file.MAX_FILE_BYTES:,} a scenario file may have$")):
         load_scenario(path)
     assert time.perf_counter() - began < 1.0
 
@@ -145,7 +153,7 @@ def test_a_file_over_the_size_cap_is_refused_unread(tmp_path):
 def test_a_file_just_over_the_cap_is_refused(tmp_path):
     path = _write(tmp_path, GOOD + "#" * yaml_file.MAX_FILE_BYTES)
     with pytest.raises(ScenarioValidationError, match="more than the "
-                       "262,144"):
+                       f"{yaml_file.MAX_FILE_BYTES:,}"):
         load_scenario(path)
 
 
@@ -185,13 +193,14 @@ def test_a_fifo_swapped_in_after_stat_is_refused(tmp_path, monkeypatch):
 
 def test_bounds_allow_the_largest_worlds_in_use(tmp_path):
     """Just inside the bounds is accepted: obstacles 1e6 m apart from a
-    file (the broad phase's memory does not grow with extent), and 5,000
-    obstacles, 1,000 starts and a 1,000-vertex polygon in Python."""
+    file (the broad phase's memory does not grow with extent), and
+    MAX_OBSTACLES (20,000) obstacles, 1,000 starts and a 1,000-vertex polygon in Python."""
     text = GOOD + "  - !Circle {center: [-1.0e+6, 1.0e+6], radius: 0.5}\n"
     assert load_scenario(_write(tmp_path, text)).obstacles[1].radius == 0.5
     scenario = load_scenario(_write(tmp_path, GOOD, "good.yaml"))
     scenario.obstacles += [Circle(center=[6 + k % 70 * 0.5, k // 70 * 0.5],
-                                  radius=0.1) for k in range(4998)]
+                                  radius=0.1)
+                           for k in range(validation.MAX_OBSTACLES - 2)]
     scenario.obstacles.append(Polygon(vertices=[
         [-20 + math.cos(a / 1000 * 2 * math.pi),
          20 + math.sin(a / 1000 * 2 * math.pi)] for a in range(1000)]))

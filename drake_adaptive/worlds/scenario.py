@@ -16,15 +16,29 @@ A scenario is written by hand as YAML and loaded into :class:`Scenario` with
 :func:`load_scenario` reads a file in bounded time and memory
 (:mod:`~drake_adaptive.worlds.yaml_file`), checks its keys and types
 against :class:`Scenario` (:func:`validation.check_raw`), that the fields
-a world needs are there, lets Drake's ``yaml_load_typed`` build the
-:class:`Scenario`, and checks its values
-(:func:`validation.validate_scenario`, which code that builds a Scenario in
-Python calls too).
+a world needs are there, builds the :class:`Scenario`, and checks its
+values (:func:`validation.validate_scenario`, which code that builds a
+Scenario in Python calls too).
+
+The file is parsed once, by libyaml. The obstacles (all but a few lines of
+a large world) are built directly from that checked data
+(:func:`obstacle_from_raw`), with Drake's conversions (an integer read as a
+float becomes one); everything else is handed to Drake's
+``yaml_load_typed``, so that Drake still decides how the parameters and the
+rest load. Before, ``yaml_load_typed`` parsed the whole text again with
+PyYAML's pure-Python loader: 10,000 circles took 12-26 s to load on a
+loaded machine, and the file size and obstacle count were capped to keep
+that bounded; now the load is linear in the file and about a second at
+10,000 obstacles (``docs/robustness.md`` has the measurements and the
+bounds).
 """
 
 import dataclasses
+import functools
 import os
 import typing
+
+import yaml
 
 from drake_adaptive.worlds import validation, yaml_file
 from drake_adaptive.worlds.errors import (  # noqa: F401 -- re-exported
@@ -116,14 +130,81 @@ def _missing(raw: dict, source: str) -> list[Problem]:
     return problems
 
 
+def _as_float(value):
+    return float(value) if type(value) is int else value
+
+
+def _same(value):
+    return value
+
+
+@functools.lru_cache(maxsize=None)
+def _converter(hint):
+    """How Drake's ``yaml_load_typed`` converts a value of type ``hint``
+    that :func:`validation.check_raw` has accepted: an int for a float
+    field becomes a float, lists are new lists. Built once per type (a
+    world has tens of thousands of values)."""
+    if hint is float:
+        return _as_float
+    if hint in (str, bool):
+        return _same
+    if typing.get_origin(hint) is list:
+        (inner,) = typing.get_args(hint)
+        if inner is float:
+            return lambda values: [float(x) if type(x) is int else x
+                                   for x in values]
+        convert = _converter(inner)
+        return lambda values: [convert(x) for x in values]
+    # An obstacle field of a type added after this was written: refuse
+    # to guess (load_scenario reports it as "cannot be loaded").
+    raise TypeError(f"no direct conversion to {hint}")
+
+
+@functools.lru_cache(maxsize=None)
+def _converters(kind) -> dict:
+    return {name: _converter(hint)
+            for name, hint in typing.get_type_hints(kind).items()}
+
+
+def obstacle_from_raw(raw: dict) -> Obstacle:
+    """One obstacle from its untyped data (a mapping with ``_tag``, or
+    without: the first type of :data:`~drake_adaptive.worlds.geometry.
+    Obstacle`, as Drake reads it), which :func:`validation.check_raw` has
+    accepted. Fields not given keep their defaults."""
+    tag = raw.get("_tag", next(iter(OBSTACLE_TYPES)))
+    kind = OBSTACLE_TYPES[tag]
+    converters = _converters(kind)
+    obstacle = kind()
+    for key, value in raw.items():
+        if key != "_tag":
+            setattr(obstacle, key, converters[key](value))
+    return obstacle
+
+
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+def _load_typed(raw: dict) -> Scenario:
+    """A :class:`Scenario` from checked untyped data: Drake's
+    ``yaml_load_typed`` on everything but the obstacles (written back as
+    YAML: a few lines), the obstacles by :func:`obstacle_from_raw`."""
+    from pydrake.common.yaml import yaml_load_typed
+    rest = {key: value for key, value in raw.items() if key != "obstacles"}
+    scenario = yaml_load_typed(schema=Scenario, data=yaml.dump(
+        rest, Dumper=_DUMPER, allow_unicode=True))
+    if "obstacles" in raw:
+        scenario.obstacles = [obstacle_from_raw(item)
+                              for item in raw["obstacles"]]
+    return scenario
+
+
 def load_scenario(path: typing.Union[str, os.PathLike]) -> Scenario:
     """Reads a scenario YAML file and checks it (see the module). Raises
     :class:`ScenarioValidationError` (a :class:`ScenarioError`) naming the
     file, the field and what is wrong for every problem found; a file
     without ``name`` is named after the file."""
-    from pydrake.common.yaml import yaml_load_typed
     path = os.fspath(path)
-    text, raw, problems = yaml_file.read_yaml_file(path)
+    _, raw, problems = yaml_file.read_yaml_file(path)
     if not problems and raw is None:
         problems = [Problem(path, "", "is empty; expected a mapping of "
                             "scenario fields (goal, starts, obstacles, "
@@ -137,8 +218,7 @@ def load_scenario(path: typing.Union[str, os.PathLike]) -> Scenario:
     if problems:
         raise ScenarioValidationError(problems)
     try:
-        # The text already read: the file is not opened twice.
-        scenario = yaml_load_typed(schema=Scenario, data=text)
+        scenario = _load_typed(raw)
     except Exception as e:  # noqa: BLE001 -- the checks above should
         # have caught it; Drake's message names no file: add it.
         detail = str(e).strip().splitlines()
@@ -147,5 +227,6 @@ def load_scenario(path: typing.Union[str, os.PathLike]) -> Scenario:
             f"{detail[0] if detail else ''})")]) from None
     if not scenario.name:
         scenario.name = os.path.splitext(os.path.basename(path))[0]
-    validation.validate_scenario(scenario, path)
+    # check_raw has passed on this very data: only the values are left.
+    validation.validate_scenario(scenario, path, schema_checked=True)
     return scenario

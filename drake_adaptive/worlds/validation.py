@@ -74,14 +74,26 @@ keeps steps of 2e-9 m, far below the planner's millimetre tolerances;
 beyond, -1e308 as a start gave ``OverflowError`` and 1e308 as a goal a
 false ``stuck``."""
 
-MAX_OBSTACLES = 5000
-"""Obstacles per scenario (a BARN world has about 300)."""
+MAX_OBSTACLES = 20_000
+"""Obstacles per scenario (a BARN world has about 300; issue 10's large
+world 10,000). Was 5,000 while Drake's pure-Python parse of the whole file
+set the load time; the load is now linear in the file (see
+:mod:`~drake_adaptive.worlds.scenario`) and the worst file measured in
+``docs/robustness.md``."""
 
 MAX_STARTS = 1000
 """Starts per scenario."""
 
 MAX_POLYGON_VERTICES = 1000
 """Vertices per polygon; the simplicity check is quadratic in them."""
+
+MAX_POLYGON_PAIRS = 20_000_000
+"""The sum over polygons of their vertex count squared: the work of the
+simplicity check (:func:`~drake_adaptive.worlds.geometry.polygon_problem`
+tests each edge against every later one), 20 polygons of 1,000 vertices
+or 20,000 of 31. With the 4 MiB file cap alone, 246 polygons of 1,000
+vertices would pass and take minutes to check; at this bound the worst
+file measured is in ``docs/robustness.md``."""
 
 MAX_INTEGER = 2 ** 63
 """Integers beyond ±2⁶³ are refused before any arithmetic (a 400-digit
@@ -176,6 +188,8 @@ class _RawChecker:
             if not isinstance(item, (list, tuple)):
                 self.add(field, f"expected a list, got {describe(item)}")
                 return
+            if inner is float and all(type(x) is float for x in item):
+                return  # Nothing to report (most lists of a large world).
             for k, element in enumerate(item):
                 self.value(element, inner, f"{field}[{k}]")
         elif origin is typing.Union:
@@ -227,10 +241,20 @@ def _check_counts(raw, checker: _RawChecker):
     obstacles = raw.get("obstacles")
     if count("obstacles", obstacles, MAX_OBSTACLES, "obstacles") and (
             isinstance(obstacles, (list, tuple))):
+        pairs = 0
         for k, obstacle in enumerate(obstacles):
             if isinstance(obstacle, dict):
-                count(f"obstacles[{k}].vertices", obstacle.get("vertices"),
-                      MAX_POLYGON_VERTICES, "vertices")
+                vertices = obstacle.get("vertices")
+                if count(f"obstacles[{k}].vertices", vertices,
+                         MAX_POLYGON_VERTICES, "vertices") and isinstance(
+                             vertices, (list, tuple)):
+                    pairs += len(vertices) ** 2
+        if pairs > MAX_POLYGON_PAIRS and not checker.problems:
+            checker.add("obstacles", f"the polygons' simplicity check "
+                        f"would test {pairs:,} vertex pairs (the sum of "
+                        "each polygon's vertex count squared), more than "
+                        f"the {MAX_POLYGON_PAIRS:,} allowed: use fewer or "
+                        "simpler polygons")
 
 
 def check_raw(raw, schema, source: str) -> list[Problem]:
@@ -393,17 +417,24 @@ def _check_free(scenario, obstacles, c: _ValueChecker, goal_ok, starts_ok):
                   f"(robot.body_radius = {radius:g})")
 
 
-def check_scenario(scenario, source: str = "<python>") -> list[Problem]:
+def check_scenario(scenario, source: str = "<python>", *,
+                   schema_checked: bool = False) -> list[Problem]:
     """Every problem with ``scenario`` (a
     :class:`~drake_adaptive.worlds.scenario.Scenario`, from a file or built
     in code): first its schema (:func:`check_raw` on :func:`as_raw`), then,
-    if the types are right, its values (see the module)."""
+    if the types are right, its values (see the module).
+
+    ``schema_checked``: the scenario was just built from untyped data that
+    :func:`check_raw` accepted (``load_scenario`` does so), so the schema
+    pass is skipped; walking 10,000 obstacles through :func:`as_raw` again
+    was a third of the validation's time."""
     if not dataclasses.is_dataclass(scenario) or isinstance(scenario, type):
         return [Problem(source, "", f"expected a Scenario, got "
                         f"{type(scenario).__name__}")]
-    problems = check_raw(as_raw(scenario), type(scenario), source)
-    if problems:
-        return problems
+    if not schema_checked:
+        problems = check_raw(as_raw(scenario), type(scenario), source)
+        if problems:
+            return problems
     c = _ValueChecker(source)
     c.number("t_max", scenario.t_max, _POSITIVE)
     goal_ok = c.numbers("goal", scenario.goal, 2, "[u, v]", MAX_COORDINATE)
@@ -448,13 +479,16 @@ def scenario_warnings(scenario, source: str = "<python>") -> list[Problem]:
 _warned: set[str] = set()
 
 
-def validate_scenario(scenario, source: str = "<python>") -> None:
+def validate_scenario(scenario, source: str = "<python>", *,
+                      schema_checked: bool = False) -> None:
     """Raises :class:`ScenarioValidationError` listing every problem of
     ``scenario`` (a file's, or one built or changed in Python: the same
     rules and messages); ``source`` names it in the messages. Logs each
     warning of :func:`scenario_warnings` once per process (logger
-    ``drake_adaptive.worlds``)."""
-    problems = check_scenario(scenario, source)
+    ``drake_adaptive.worlds``). ``schema_checked``: see
+    :func:`check_scenario`."""
+    problems = check_scenario(scenario, source,
+                              schema_checked=schema_checked)
     if problems:
         raise ScenarioValidationError(problems)
     for warning in scenario_warnings(scenario, source):

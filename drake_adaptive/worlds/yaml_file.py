@@ -8,7 +8,7 @@ limit below is a refusal with its own message, never a traceback or a hang:
 - only a regular file is read: a FIFO, a device or a socket is refused from
   ``fstat`` on a descriptor opened with ``O_NONBLOCK`` (so opening a FIFO
   with no writer does not block, and nothing is read from it);
-- at most :data:`MAX_FILE_BYTES` (256 KiB) are read;
+- at most :data:`MAX_FILE_BYTES` (4 MiB) are read;
 - nesting is checked on PyYAML's event stream (which is iterative) before
   any recursive composing or constructing, so 500 nested lists are a
   message, not a ``RecursionError``;
@@ -26,14 +26,16 @@ import yaml
 
 from drake_adaptive.worlds.errors import Problem
 
-MAX_FILE_BYTES = 256 * 1024
-"""A scenario file is at most 256 KiB. The paper's largest is 3 KB, a
-300-cylinder BARN world written out about 15 KB, a 1,000-obstacle random
-world about 150 KB. The bound is set by the slowest step, Drake's
-pure-Python YAML parse in ``yaml_load_typed``: the worst file the checks
-let through (polygons of 1,000 vertices) took 97 s to load at 1 MB on this
-shared machine, and about a quarter of that at 256 KiB (a 100 MB file took
-90 s just to parse, unchecked, before this cap)."""
+MAX_FILE_BYTES = 4 * 1024 * 1024
+"""A scenario file is at most 4 MiB. The paper's largest is 3 KB, a
+300-cylinder BARN world written out about 15 KB, a 10,000-circle world
+0.9 MB, 20,000 boxes (the most obstacles allowed,
+:data:`~drake_adaptive.worlds.validation.MAX_OBSTACLES`) about 2.7 MB.
+The file is parsed once, by libyaml (:data:`_LOADER`), and the obstacles
+are built from that data (:func:`~drake_adaptive.worlds.scenario.
+load_scenario`), so the cost is linear in the file's size; the worst file
+the checks let through is measured in ``docs/robustness.md`` (a 100 MB
+file took 90 s just to parse, unchecked, before there was a cap)."""
 
 MAX_DEPTH = 16
 """Deepest nesting of lists and mappings. The schema needs 4
@@ -47,6 +49,13 @@ _CORE = "tag:yaml.org,2002:"
 _LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 """libyaml's safe loader where PyYAML has it (it parses about ten times
 faster than the pure-Python one); the same nodes and values either way."""
+
+
+_PLAIN_SCALARS = {
+    _CORE + kind: _LOADER.yaml_constructors[_CORE + kind]
+    for kind in ("str", "int", "float", "bool", "null")}
+"""The constructors of the scalars a scenario holds, called directly (the
+same functions ``construct_object`` would call for these tags)."""
 
 
 class _Refusal(Exception):
@@ -165,7 +174,12 @@ class _Builder:
                     for k, item in enumerate(node.value)]
         if isinstance(node, yaml.MappingNode):
             return self.mapping(node, field, tag if local else None)
+        plain = _PLAIN_SCALARS.get(tag)
         try:
+            if plain is not None:
+                # A core scalar: its constructor directly, without
+                # construct_object's bookkeeping (a third of the time).
+                return plain(self.loader, node)
             return self.loader.construct_object(node, deep=True)
         except yaml.YAMLError as e:
             raise _Refusal(field, f"cannot read the value{_where(node.start_mark)}"
