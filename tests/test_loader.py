@@ -5,6 +5,7 @@ checks. The old path is kept here only, as the reference."""
 import glob
 import os
 
+import numpy as np
 import pytest
 
 from drake_adaptive.worlds import scenario as scenario_module
@@ -175,3 +176,91 @@ def test_values_are_still_checked_on_the_new_path(tmp_path):
         str(p) for p in expected]
     assert any("obstacles[1].size[0]" in str(p) for p in expected)
     assert any(p.field == "goal" for p in expected)
+
+
+def _old_polygon_problem(vertices):
+    """polygon_problem before it tested blocks of edges (one edge at a time
+    against all later ones), kept as the reference."""
+    from drake_adaptive.worlds.geometry import signed_area
+
+    def orientations(a, b, points):
+        value = ((b[0] - a[0]) * (points[..., 1] - a[1])
+                 - (b[1] - a[1]) * (points[..., 0] - a[0]))
+        return np.where(np.abs(value) < 1e-12, 0, np.sign(value))
+
+    def orientations_many(a, b, point):
+        value = ((b[:, 0] - a[:, 0]) * (point[1] - a[:, 1])
+                 - (b[:, 1] - a[:, 1]) * (point[0] - a[:, 0]))
+        return np.where(np.abs(value) < 1e-12, 0, np.sign(value))
+
+    def within(a, b, points):
+        return ((np.minimum(a[..., 0], b[..., 0]) - 1e-12 <= points[..., 0])
+                & (points[..., 0] <= np.maximum(a[..., 0], b[..., 0]) + 1e-12)
+                & (np.minimum(a[..., 1], b[..., 1]) - 1e-12 <= points[..., 1])
+                & (points[..., 1] <= np.maximum(a[..., 1], b[..., 1]) + 1e-12))
+
+    n = len(vertices)
+    if n < 3:
+        return f"a polygon needs at least 3 vertices, got {n}"
+    p = np.asarray(vertices, dtype=float)
+    q = np.roll(p, -1, axis=0)
+    same = np.flatnonzero((p[:, 0] == q[:, 0]) & (p[:, 1] == q[:, 1]))
+    if same.size:
+        k = int(same[0])
+        return f"vertices {k} and {(k + 1) % n} coincide"
+    for i in range(n - 2):
+        j = np.arange(i + 2, n - 1 if i == 0 else n)
+        if j.size == 0:
+            continue
+        r, s = p[j], q[j]
+        o1, o2 = orientations(p[i], q[i], r), orientations(p[i], q[i], s)
+        o3 = orientations_many(r, s, p[i])
+        o4 = orientations_many(r, s, q[i])
+        cross_ = (o1 != o2) & (o3 != o4)
+        touch = (((o1 == 0) & within(p[i], q[i], r))
+                 | ((o2 == 0) & within(p[i], q[i], s))
+                 | ((o3 == 0) & within(r, s, p[i][None, :]))
+                 | ((o4 == 0) & within(r, s, q[i][None, :])))
+        hit = np.flatnonzero(cross_ | touch)
+        if hit.size:
+            k = int(j[hit[0]])
+            return (f"edges {i} ({i}->{(i + 1) % n}) and {k} "
+                    f"({k}->{(k + 1) % n}) cross: the polygon must be "
+                    "simple")
+    if abs(signed_area(vertices)) < 1e-12:
+        return "the polygon has zero area"
+    return None
+
+
+def _polygons(seed):
+    """Random polygons: stars (simple), shuffled points (mostly not), grid
+    points (touching and collinear edges), sizes 3..300."""
+    rng = np.random.default_rng(seed)
+    for _ in range(60):
+        n = int(rng.choice([3, 4, 5, 8, 17, 40, 120, 300]))
+        kind = rng.integers(3)
+        if kind == 0:
+            angles = np.sort(rng.uniform(0, 2 * np.pi, n))
+            radii = rng.uniform(0.5, 2.0, n)
+            points = np.c_[radii * np.cos(angles), radii * np.sin(angles)]
+        elif kind == 1:
+            points = rng.uniform(-1, 1, (n, 2))
+        else:
+            points = rng.integers(0, 4, (n, 2)).astype(float)
+        yield points.tolist()
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_polygon_problem_by_blocks_is_the_old_answer(seed, monkeypatch):
+    """Same message (so the same first pair) as one edge at a time, with
+    blocks of several rows and of one row."""
+    from drake_adaptive.worlds import geometry
+    answers = set()
+    for vertices in _polygons(seed):
+        expected = _old_polygon_problem(vertices)
+        answers.add(expected is None)
+        assert geometry.polygon_problem(vertices) == expected
+        monkeypatch.setattr(geometry, "_PAIR_BLOCK", 7)
+        assert geometry.polygon_problem(vertices) == expected
+        monkeypatch.undo()
+    assert answers == {True, False}  # Both simple and not were tried.

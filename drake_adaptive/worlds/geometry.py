@@ -107,11 +107,11 @@ def triangulate(vertices) -> list[list[int]]:
     return triangles
 
 
-def _orientations(a, b, points) -> np.ndarray:
-    """Sign (-1, 0, 1) of the turn a -> b -> each of ``points``, with 1e-12
-    as zero."""
-    value = ((b[0] - a[0]) * (points[..., 1] - a[1])
-             - (b[1] - a[1]) * (points[..., 0] - a[0]))
+def _turns(a, b, c) -> np.ndarray:
+    """Sign (-1, 0, 1) of each turn a -> b -> c (arrays of points that
+    broadcast, coordinates on the last axis), with 1e-12 as zero."""
+    value = ((b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1])
+             - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0]))
     return np.where(np.abs(value) < 1e-12, 0, np.sign(value))
 
 
@@ -124,14 +124,19 @@ def _within(a, b, points) -> np.ndarray:
             & (points[..., 1] <= np.maximum(a[..., 1], b[..., 1]) + 1e-12))
 
 
+_PAIR_BLOCK = 1 << 15
+"""Edge pairs tested at once by :func:`polygon_problem` (a few MB of
+temporaries)."""
+
+
 def polygon_problem(vertices) -> typing.Optional[str]:
     """Why ``vertices`` is not a simple polygon, or None: fewer than three
     vertices, two neighbours that coincide, two edges that are not
     neighbours sharing a point (touching counts), or zero area. The first
     problem found is reported, edges in order of their first vertex.
 
-    Each edge is tested against all later ones at once (NumPy), so a
-    1,000-vertex polygon takes milliseconds rather than seconds."""
+    Blocks of edges are tested against all later ones at once (NumPy), so
+    a 1,000-vertex polygon takes milliseconds rather than seconds."""
     n = len(vertices)
     if n < 3:
         return f"a polygon needs at least 3 vertices, got {n}"
@@ -141,36 +146,36 @@ def polygon_problem(vertices) -> typing.Optional[str]:
     if same.size:
         k = int(same[0])
         return f"vertices {k} and {(k + 1) % n} coincide"
-    for i in range(n - 2):
-        # Later edges that are not neighbours of edge i.
-        j = np.arange(i + 2, n - 1 if i == 0 else n)
-        if j.size == 0:
-            continue
-        r, s = p[j], q[j]
-        o1, o2 = _orientations(p[i], q[i], r), _orientations(p[i], q[i], s)
-        o3 = _orientations_many(r, s, p[i])
-        o4 = _orientations_many(r, s, q[i])
+    # Edge i against each later edge k that is not its neighbour, a block
+    # of rows i at a time (at most _PAIR_BLOCK pairs): the same
+    # element-wise arithmetic as one edge at a time, and the first pair hit
+    # in row order is the one reported, but a few NumPy calls per block
+    # rather than a dozen per edge (7,445 polygons of 31 vertices took 33 s
+    # of CPU one edge at a time).
+    k = np.arange(n)
+    rows = max(1, _PAIR_BLOCK // n)
+    for first in range(0, n - 2, rows):
+        i = np.arange(first, min(first + rows, n - 2))[:, None]
+        valid = (k[None, :] >= i + 2) & ((i != 0) | (k[None, :] < n - 1))
+        a, b = p[i[:, 0]][:, None, :], q[i[:, 0]][:, None, :]
+        r, s = p[None, :, :], q[None, :, :]
+        o1, o2 = _turns(a, b, r), _turns(a, b, s)
+        o3, o4 = _turns(r, s, a), _turns(r, s, b)
         cross_ = (o1 != o2) & (o3 != o4)
-        touch = (((o1 == 0) & _within(p[i], q[i], r))
-                 | ((o2 == 0) & _within(p[i], q[i], s))
-                 | ((o3 == 0) & _within(r, s, p[i][None, :]))
-                 | ((o4 == 0) & _within(r, s, q[i][None, :])))
-        hit = np.flatnonzero(cross_ | touch)
+        touch = (((o1 == 0) & _within(a, b, r))
+                 | ((o2 == 0) & _within(a, b, s))
+                 | ((o3 == 0) & _within(r, s, a))
+                 | ((o4 == 0) & _within(r, s, b)))
+        hit = np.flatnonzero(valid & (cross_ | touch))
         if hit.size:
-            k = int(j[hit[0]])
-            return (f"edges {i} ({i}->{(i + 1) % n}) and {k} "
-                    f"({k}->{(k + 1) % n}) cross: the polygon must be "
+            row, col = divmod(int(hit[0]), n)
+            e, f = first + row, col
+            return (f"edges {e} ({e}->{(e + 1) % n}) and {f} "
+                    f"({f}->{(f + 1) % n}) cross: the polygon must be "
                     "simple")
     if abs(signed_area(vertices)) < 1e-12:
         return "the polygon has zero area"
     return None
-
-
-def _orientations_many(a, b, point) -> np.ndarray:
-    """Sign of the turn a[k] -> b[k] -> ``point`` for each k."""
-    value = ((b[:, 0] - a[:, 0]) * (point[1] - a[:, 1])
-             - (b[:, 1] - a[:, 1]) * (point[0] - a[:, 0]))
-    return np.where(np.abs(value) < 1e-12, 0, np.sign(value))
 
 
 def as_polygon_or_circle(obstacle: Obstacle) -> Obstacle:
