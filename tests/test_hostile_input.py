@@ -79,6 +79,12 @@ CASES = [
             for a in range(1000)) + "]}\n" for k in range(21)),
      "obstacles", "would test 21,000,000 vertex pairs (the sum of each "
      "polygon's vertex count squared), more than the 20,000,000 allowed"),
+    ("too-many-polygon-vertices", GOOD + ("  - !Polygon {vertices: ["
+     + ", ".join(f"[{20 + math.cos(a / 10 * 2 * math.pi):.3f}, "
+                 f"{20 + math.sin(a / 10 * 2 * math.pi):.3f}]"
+                 for a in range(10)) + "]}\n") * 10_001, "obstacles",
+     "the polygons have 100,010 vertices in all, more than the 100,000 "
+     "allowed"),
     ("alias-bomb", "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n" + "".join(
         f"{c}: &{c} [*{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, "
         f"*{p}]\n" for p, c in zip("abcdefgh", "bcdefghi")) + GOOD, "",

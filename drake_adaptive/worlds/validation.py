@@ -87,6 +87,13 @@ MAX_STARTS = 1000
 MAX_POLYGON_VERTICES = 1000
 """Vertices per polygon; the simplicity check is quadratic in them."""
 
+MAX_TOTAL_VERTICES = 100_000
+"""Vertices of all polygons together (20,000 boxes, which are not
+polygons in a file, have 80,000 corners). With the 4 MiB file cap alone,
+7,445 polygons of 31 vertices (231,000 vertices) passed and took 12.5 s of
+CPU and 628 MB to load; see ``docs/robustness.md`` for the worst file
+within this bound."""
+
 MAX_POLYGON_PAIRS = 20_000_000
 """The sum over polygons of their vertex count squared: the work of the
 simplicity check (:func:`~drake_adaptive.worlds.geometry.polygon_problem`
@@ -241,7 +248,7 @@ def _check_counts(raw, checker: _RawChecker):
     obstacles = raw.get("obstacles")
     if count("obstacles", obstacles, MAX_OBSTACLES, "obstacles") and (
             isinstance(obstacles, (list, tuple))):
-        pairs = 0
+        pairs = total = 0
         for k, obstacle in enumerate(obstacles):
             if isinstance(obstacle, dict):
                 vertices = obstacle.get("vertices")
@@ -249,7 +256,12 @@ def _check_counts(raw, checker: _RawChecker):
                          MAX_POLYGON_VERTICES, "vertices") and isinstance(
                              vertices, (list, tuple)):
                     pairs += len(vertices) ** 2
-        if pairs > MAX_POLYGON_PAIRS and not checker.problems:
+                    total += len(vertices)
+        if total > MAX_TOTAL_VERTICES and not checker.problems:
+            checker.add("obstacles", f"the polygons have {total:,} "
+                        f"vertices in all, more than the "
+                        f"{MAX_TOTAL_VERTICES:,} allowed")
+        elif pairs > MAX_POLYGON_PAIRS and not checker.problems:
             checker.add("obstacles", f"the polygons' simplicity check "
                         f"would test {pairs:,} vertex pairs (the sum of "
                         "each polygon's vertex count squared), more than "
