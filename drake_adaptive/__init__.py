@@ -23,7 +23,9 @@ from drake_adaptive.worlds.scenario import Scenario, ScenarioError, load_scenari
 from drake_adaptive.worlds.paper_scenarios import (
     paper_scenario_paths, paper_scenarios)
 from drake_adaptive.worlds.validation import validate_scenario
-from drake_adaptive.runs.simulate import SimulationResult, StuckRule, simulate
+from drake_adaptive.runs.judge import OUTCOMES
+from drake_adaptive.runs.simulate import (
+    SimulationResult, StuckRule, simulate, simulate_robots)
 from drake_adaptive.systems.scenegraph_sonar import SceneGraphSonarRing
 from drake_adaptive.systems.sonar import SonarRing
 from drake_adaptive.worlds.multibody import (
@@ -33,11 +35,12 @@ __all__ = [
     "AdaptivePathPlanner", "AdaptiveRobot", "Box", "Circle",
     "ClosedLoopLinearization",
     "ControllerParams", "DifferentialDrivePlant", "DifferentialDrivePlant_",
-    "Mode", "PIController", "PIController_", "PlannerParams", "Polygon",
+    "Mode", "OUTCOMES", "PIController", "PIController_", "PlannerParams",
+    "Polygon",
     "RobotBodyGeometry", "RobotParams", "Scenario", "ScenarioError",
     "SceneGraphSonarRing", "SimulationResult", "SonarParams", "SonarRing",
     "StuckRule", "add_adaptive_robot", "add_obstacles", "add_scenario_world",
     "add_sdf_world", "build_diagram", "linearize_tracking_loop",
     "load_scenario", "paper_scenario_paths", "paper_scenarios", "simulate",
-    "validate_scenario", "write_sdf",
+    "simulate_robots", "validate_scenario", "write_sdf",
 ]

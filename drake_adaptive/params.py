@@ -240,7 +240,8 @@ class PlannerParams(_Checked):
         "situation_tolerance": NON_NEGATIVE,
         "leave_margin": NON_NEGATIVE,
         "max_turn_deg": Range(low=0.0, high=180.0, closed_high=False),
-        "goal_change_tolerance": NON_NEGATIVE}
+        "goal_change_tolerance": NON_NEGATIVE,
+        "d_s_min": POSITIVE, "reverse_after": NON_NEGATIVE}
 
     d_n: float = 0.004
     """Motion step of eqs. (5) and (10)."""
@@ -290,6 +291,29 @@ class PlannerParams(_Checked):
     motion steps d_n: smaller moves are read as jitter of the goal's source
     and keep the memory, while each step still heads for the goal as it now
     is. 0 restarts on any change."""
+
+    # The switches of the ``extended`` planner (planners/extended.py); the
+    # paper's planner reads none of them. Each turns one addition on or
+    # off, so that its effect can be measured alone.
+    hit_memory: bool = True
+    """extended: remember hit points; meeting one again flips t_r."""
+
+    tangent_leave: bool = True
+    """extended: leave the boundary when the sonars show a free way to the
+    object that brings d_ro below its best on this boundary (TangentBug)."""
+
+    reverse_after: float = 1.5
+    """extended: when d_ro has grown this much (m) above its value where
+    the present avoidance began, the robot turns back and follows the
+    obstacle the other way, once per avoidance; 0 turns it off."""
+
+    adaptive_d_s: bool = True
+    """extended: the safety distance shrinks to the gap the robot is in,
+    down to ``d_s_min``."""
+
+    d_s_min: float = 0.05
+    """extended: the least safety distance (m) the adaptation may use: the
+    margin by which the body stays clear of the obstacles beside it."""
 
 
 @dataclasses.dataclass

@@ -3,8 +3,36 @@
 import json
 
 from drake_adaptive.cli._common import (
-    COUNT, POSITIVE, _load, _simulate_jobs, _starts, _table,
-    _writable_folder, paper_scenario_paths)
+    COUNT, POSITIVE, _load, _simulate_jobs, _starts, _writable_folder,
+    paper_scenario_paths)
+from drake_adaptive.planners import planner_names
+
+_COLUMNS = (
+    ("scenario", lambda r: r["scenario"]),
+    ("start", lambda r: f"S{r['start_index'] + 1}"),
+    ("outcome", lambda r: r["outcome"]),
+    ("sim_time_s", lambda r: f"{r['sim_time']:.1f}"),
+    ("path_m", lambda r: f"{r['path_length']:.2f}"),
+    ("min_clearance_m", lambda r: _metres(r["min_clearance"])),
+    ("goal_miss_m", lambda r: _metres(r["goal_miss"])),
+    ("ticks", lambda r: str(r["ticks"])),
+    ("wall_s", lambda r: f"{r['wall_time']:.2f}"),
+)
+"""The simulate table: one row per run, from ``SimulationResult.summary``.
+``goal_miss_m`` is the true distance to the object at the end."""
+
+
+def _metres(x):
+    return "-" if x is None else f"{x:.3f}"
+
+
+def _table(rows):
+    lines = [tuple(name for name, _ in _COLUMNS)]
+    lines += [tuple(cell(r) for _, cell in _COLUMNS) for r in rows]
+    widths = [max(len(line[i]) for line in lines)
+              for i in range(len(_COLUMNS))]
+    return "\n".join("  ".join(cell.ljust(w) for cell, w in zip(line, widths))
+                     .rstrip() for line in lines)
 
 
 def cmd_simulate(args) -> int:
@@ -12,6 +40,8 @@ def cmd_simulate(args) -> int:
     jobs = []
     for path in paths:
         scenario = _load(path)
+        if args.planner is not None:
+            scenario.planner_kind = args.planner
         jobs += [(scenario, k) for k in _starts(scenario, args.start, path)]
     if args.plot_dir:
         _writable_folder(args.plot_dir, "--plot-dir")
@@ -120,6 +150,9 @@ def register(sub) -> None:
     p.add_argument("--force", action="store_true",
                    help="replace existing figures in --plot-dir")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--planner", choices=planner_names(), default=None,
+                   help="planner kind (default: the scenario's "
+                   "planner_kind, paper); see 'drake-adaptive planners'")
     p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser("bench", help="time the paper suite against Drake's "

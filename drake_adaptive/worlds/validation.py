@@ -449,6 +449,10 @@ def check_scenario(scenario, source: str = "<python>", *,
             return problems
     c = _ValueChecker(source)
     c.number("t_max", scenario.t_max, _POSITIVE)
+    from drake_adaptive.planners import planner_names
+    if scenario.planner_kind not in planner_names():
+        c.add("planner_kind", f"unknown planner {scenario.planner_kind!r}; "
+              f"known: {', '.join(planner_names())}")
     goal_ok = c.numbers("goal", scenario.goal, 2, "[u, v]", MAX_COORDINATE)
     starts_ok = []
     if not scenario.starts:
