@@ -94,6 +94,7 @@ workspace: [-1, -1, 20, 20]
 robot: {body_radius: 0.2}
 planner: {d_s: 0.2}
 noise: {seed: 3, range_sigma: 0}
+planner_kind: paper
 """
 
 

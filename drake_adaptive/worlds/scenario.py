@@ -1,7 +1,8 @@
 """Scenario files: a world of stationary obstacles, an object and starts.
 
-A scenario is written by hand as YAML and loaded into :class:`Scenario` with
-``pydrake.common.yaml.yaml_load_typed``; for example::
+A scenario is written by hand as YAML and loaded into :class:`Scenario`
+(the schema ``pydrake.common.yaml.yaml_load_typed`` reads); for
+example::
 
     name: fig8_u_shapes
     goal: [3.0, 5.5]
