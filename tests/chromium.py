@@ -108,7 +108,12 @@ def check_in_chromium(html_path: str, *, chromium: str = None,
     checks = re.findall(r'"DA-CHECK (.*?)", source:', run.stderr)
     report = {"errors": errors, "canvases": 0}
     if checks:
-        report.update(json.loads(checks[-1].replace('\\"', '"')))
+        seen = [json.loads(c.replace('\\"', '"')) for c in checks]
+        report.update(seen[-1])
+        # Every readout the probe saw, in page order: how the replay's
+        # clock moved (it runs on the page's frames, which a busy machine
+        # delivers fewer of in the same virtual time).
+        report["readouts"] = [s.get("readout", "") for s in seen]
     else:
         report["errors"].append("the page did not finish loading")
     report["screenshot"] = screenshot if os.path.exists(screenshot) else None
