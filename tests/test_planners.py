@@ -192,3 +192,65 @@ def test_cli_planners_and_simulate_planner(tmp_path, capsys):
     assert '"outcome": "reached"' in capsys.readouterr().out
     assert main(["simulate", "--planner", "nope", str(path)]) == 2
     assert "nope" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("kind", NAMES)
+def test_forced_events_step_the_planner_alone(kind):
+    """A user unit-tests any planner without a Simulator: fix the inputs,
+    execute the forced events, read the outputs."""
+    planner = make_planner(kind, params=PlannerParams())
+    context = planner.CreateDefaultContext()
+    planner.get_pose_input_port().FixValue(context, [0.0, 0.0, 0.0])
+    planner.get_ranges_input_port().FixValue(context, [0.65] * 8)
+    planner.get_goal_input_port().FixValue(context, [3.0, 0.0])
+    before = planner.get_reference_output_port().Eval(context).copy()
+    planner.ExecuteForcedEvents(context)
+    after = planner.get_reference_output_port().Eval(context)
+    assert not np.allclose(before, after)
+    # Free space, object ahead: one step d_n towards it.
+    np.testing.assert_allclose(after, [PlannerParams().d_n, 0.0], atol=1e-9)
+    assert planner.get_mode_output_port().Eval(context)[0] == (
+        Mode.MOTION_TRACKING)
+
+
+@pytest.mark.parametrize("kind", NAMES)
+def test_parameters_are_copied_at_construction(kind):
+    params = PlannerParams()
+    planner = make_planner(kind, params=params)
+    params.d_n = 0.1
+    planner.params.d_n = 0.2
+    assert planner.params.d_n == PlannerParams().d_n
+    with pytest.raises(ValueError, match="d_n"):
+        make_planner(kind, params=PlannerParams(d_n=-1.0))
+
+
+@pytest.mark.parametrize("kind", NAMES)
+def test_a_goal_moved_after_arriving_is_reached_too(kind):
+    """The goal port may change: after the first goal is reached, a second
+    one (fed through the same port) is reached as well."""
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import LogVectorOutput
+    from pydrake.trajectories import PiecewisePolynomial
+    from pydrake.systems.primitives import TrajectorySource
+    builder = DiagramBuilder()
+    robot = da.add_adaptive_robot(builder, name="r", start=[0.0, 0.0, 0.0],
+                                  kind=kind)
+    # Goal (1, 0) until t = 60 s, then (1, 1).
+    goals = PiecewisePolynomial.ZeroOrderHold(
+        [0.0, 60.0, 1e4], np.array([[1.0, 1.0, 1.0], [0.0, 1.0, 1.0]]))
+    source = builder.AddSystem(TrajectorySource(goals))
+    builder.Connect(source.get_output_port(), robot.goal)
+    log = LogVectorOutput(robot.pose, builder, publish_period=0.1)
+    modes = LogVectorOutput(robot.mode, builder, publish_period=0.1)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(150.0)
+    context = simulator.get_context()
+    times = log.FindLog(context).sample_times()
+    poses = log.FindLog(context).data().T
+    reached = modes.FindLog(context).data()[0] == int(Mode.GOAL_REACHED)
+    first = reached & (times < 60.0)
+    assert first.any(), "the first goal was not reached before t = 60 s"
+    assert np.hypot(*(poses[first][0, :2] - [1.0, 0.0])) <= 0.05
+    assert reached[-1], "the moved goal was not reached"
+    assert np.hypot(*(poses[-1, :2] - [1.0, 1.0])) <= 0.05

@@ -14,7 +14,9 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from drake_adaptive.mode import Mode
-from drake_adaptive.params import PlannerParams, SonarParams
+from drake_adaptive.params import (
+    PlannerParams, SonarParams, frozen_copy, raise_problems,
+    safety_distance_problems, sonar_count_problems)
 from drake_adaptive.planners.paper import BAD_INPUT_PREFIX
 
 
@@ -41,17 +43,28 @@ class SonarPlanner(LeafSystem):
     message starting with ``BAD_INPUT_PREFIX``, as the paper's planner does.
 
     A subclass gives :meth:`initial_memory` and :meth:`step`.
+
+    The contract of ``AdaptivePathPlanner`` holds for every subclass: the
+    parameters are checked (``ValueError`` naming the field) and copied at
+    construction, and ``params``/``sonar`` hand out copies; the step is
+    also a forced unrestricted update (``ExecuteForcedEvents`` steps the
+    planner alone); and when ``goal`` moves farther than
+    ``params.goal_change_tolerance`` from the goal the memory was built
+    for, the planner starts afresh from :meth:`initial_memory` (hit points,
+    latches and running minima of the old goal say nothing of the new).
     """
 
     def __init__(self, *, params: PlannerParams = None,
                  sonar: SonarParams = None):
         super().__init__()
-        self._params = params or PlannerParams()
-        self._sonar = sonar or SonarParams()
-        if len(self._sonar.angles_deg) != 8:
-            raise ValueError(
-                f"{type(self).__name__} needs the paper's eight sonars, got "
-                f"{len(self._sonar.angles_deg)} angles")
+        params = frozen_copy(params or PlannerParams())
+        sonar = frozen_copy(sonar or SonarParams())
+        name = type(self).__name__
+        raise_problems(sonar_count_problems(sonar),
+                       f"{name} needs the paper's eight sonars")
+        raise_problems(params.problems() + sonar.problems()
+                       + safety_distance_problems(params, sonar), name)
+        self._params, self._sonar = params, sonar
         self._pose_input = self.DeclareVectorInputPort("pose", 3)
         self._ranges_input = self.DeclareVectorInputPort("ranges", 8)
         self._goal_input = self.DeclareVectorInputPort("goal", 2)
@@ -60,20 +73,26 @@ class SonarPlanner(LeafSystem):
             [float(Mode.MOTION_TRACKING)])
         self._memory_state = self.DeclareAbstractState(
             AbstractValue.Make(self.initial_memory()))
+        # The goal the memory was built for (NaN before the first step).
+        self._memory_goal_state = self.DeclareDiscreteState(
+            [math.nan, math.nan])
         self._reference_output = self.DeclareStateOutputPort(
             "reference", self._reference_state)
         self._mode_output = self.DeclareStateOutputPort(
             "mode", self._mode_state)
         self.DeclarePeriodicUnrestrictedUpdateEvent(
             period_sec=self._params.dt, offset_sec=0.0, update=self._update)
+        self.DeclareForcedUnrestrictedUpdateEvent(self._update)
 
     @property
     def params(self) -> PlannerParams:
-        return self._params
+        """A copy of the planner's parameters."""
+        return frozen_copy(self._params)
 
     @property
     def sonar(self) -> SonarParams:
-        return self._sonar
+        """A copy of the sonar parameters the planner reads ranges with."""
+        return frozen_copy(self._sonar)
 
     def get_pose_input_port(self):
         return self._pose_input
@@ -111,10 +130,18 @@ class SonarPlanner(LeafSystem):
             return EventStatus.ReachedTermination(
                 self, f"{BAD_INPUT_PREFIX}{port} input is not finite: "
                 f"{values}")
+        memory = self.memory(context)
+        built_for = context.get_discrete_state(
+            self._memory_goal_state).get_value()
+        if not (math.hypot(goal[0] - built_for[0], goal[1] - built_for[1])
+                <= self._params.goal_change_tolerance):
+            # First step (NaN) or a moved goal: start afresh for it.
+            memory = self.initial_memory()
+            built_for = goal
         memory, mode, reference = self.step(
-            self.memory(context), pose,
-            self._ranges_input.Eval(context).tolist(), goal)
+            memory, pose, self._ranges_input.Eval(context).tolist(), goal)
         discrete = state.get_mutable_discrete_state()
+        discrete.set_value(self._memory_goal_state, list(built_for))
         discrete.set_value(self._reference_state, reference)
         discrete.set_value(self._mode_state, (float(mode),))
         state.get_mutable_abstract_state(self._memory_state).set_value(memory)
