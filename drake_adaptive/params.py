@@ -307,6 +307,10 @@ class PlannerParams(_Checked):
     the present avoidance began, the robot turns back and follows the
     obstacle the other way, once per avoidance; 0 turns it off."""
 
+    goal_side: bool = False
+    """extended: at a hit point, go round by the side whose free sonar
+    beam points nearest the object (eq. 7 on a tie or with none free)."""
+
     adaptive_d_s: bool = True
     """extended: the safety distance shrinks to the gap the robot is in,
     down to ``d_s_min``."""
@@ -314,6 +318,11 @@ class PlannerParams(_Checked):
     d_s_min: float = 0.05
     """extended: the least safety distance (m) the adaptation may use: the
     margin by which the body stays clear of the obstacles beside it."""
+
+    squeeze_guard: bool = False
+    """extended, with ``adaptive_d_s``: where an echo beside the robot is
+    already nearer than ``d_s_min`` the adaptation gives the paper's d_s
+    back, so the robot steers off instead of squeezing on."""
 
 
 @dataclasses.dataclass

@@ -8,10 +8,13 @@ import pytest
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import PlannerParams, SonarParams
 from drake_adaptive.planners.extended import (
-    ExtendedMemory, ExtendedPlanner, gap_safety_distance, tangent_view)
+    ExtendedMemory, ExtendedPlanner, gap_safety_distance, goal_side_turn,
+    tangent_view)
+from drake_adaptive.planners.paper import LEFT_TURN, RIGHT_TURN
 
 D_E = 0.65
 OFF = dict(hit_memory=False, tangent_leave=False, adaptive_d_s=False,
+           goal_side=False,
            reverse_after=0.0)
 
 
@@ -29,6 +32,14 @@ def test_gap_safety_distance():
     assert gap_safety_distance([0.4] + [D_E] * 6 + [0.4], p, s) == p.d_s
     assert gap_safety_distance([0.01] + [D_E] * 6 + [0.01], p, s) == (
         p.d_s_min)
+    # squeeze_guard: an echo beside the robot already nearer than d_s_min
+    # gives the paper's d_s back, however wide the other side.
+    guard = PlannerParams(squeeze_guard=True)
+    assert gap_safety_distance([0.01] + [D_E] * 6 + [0.01], guard, s) == (
+        p.d_s)
+    lopsided = [0.04] + [D_E] * 6 + [0.2]
+    assert gap_safety_distance(lopsided, p, s) == pytest.approx(0.12)
+    assert gap_safety_distance(lopsided, guard, s) == p.d_s
     # The front pair looks ahead, not beside: it does not narrow the gap.
     assert gap_safety_distance(
         [D_E] * 3 + [0.05, 0.05] + [D_E] * 3, p, s) == p.d_s
@@ -100,3 +111,29 @@ def test_switches_are_dataclass_fields_with_defaults_on():
     fields = {f.name: f.default for f in dataclasses.fields(PlannerParams)}
     assert fields["hit_memory"] and fields["tangent_leave"]
     assert fields["adaptive_d_s"] and fields["reverse_after"] > 0.0
+
+
+def test_goal_side_picks_the_free_gap_nearest_the_object():
+    s = SonarParams()
+    goal = (3.0, 0.0)  # straight ahead of a robot at the origin heading +u
+    # Body angles s1..s8: +90, +50, +30, +10, -10, -30, -50, -90 (CCW).
+    # Front pair blocked; a near echo straight left (s1) makes eq. (7) turn
+    # right, but the free gap nearest the object is s3 (30° left); on the
+    # right the nearest free beam is s8 (90°).
+    ranges = [0.05, D_E, D_E, 0.2, 0.2, 0.5, 0.5, D_E]
+    assert goal_side_turn((0.0, 0.0, 0.0), ranges, goal, s) == LEFT_TURN
+    # Symmetric gaps tie: eq. (7) decides. No free beam: eq. (7) decides.
+    tie = [D_E, D_E, 0.3, 0.2, 0.2, 0.3, D_E, D_E]
+    assert goal_side_turn((0.0, 0.0, 0.0), tie, goal, s) is None
+    assert goal_side_turn((0.0, 0.0, 0.0), [0.3] * 8, goal, s) is None
+
+    def t_r_at_hit(goal_side):
+        planner = ExtendedPlanner(params=PlannerParams(
+            **dict(OFF, goal_side=goal_side)))
+        memory, mode, _ = _step(planner, ExtendedMemory(), (0.0, 0.0, 0.0),
+                                ranges, goal)
+        assert mode == Mode.OBSTACLE_AVOIDANCE
+        return memory.paper.t_r
+
+    assert t_r_at_hit(False) == RIGHT_TURN  # eq. (7): the heavier left
+    assert t_r_at_hit(True) == LEFT_TURN

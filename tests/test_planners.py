@@ -145,7 +145,8 @@ def test_extended_with_every_switch_off_is_the_paper(paper_scenario_path):
     off = dataclasses.replace(scenario, planner_kind="extended",
                               planner=dataclasses.replace(
                                   scenario.planner, hit_memory=False,
-                                  tangent_leave=False, adaptive_d_s=False))
+                                  tangent_leave=False, adaptive_d_s=False,
+                                  goal_side=False, reverse_after=0.0))
     extended = da.simulate(off, 2)
     assert paper.outcome == extended.outcome == "reached"
     np.testing.assert_array_equal(paper.poses, extended.poses)

@@ -4,7 +4,8 @@ Every step is the paper's :func:`~drake_adaptive.planners.paper.plan_step`,
 unchanged, with four additions around it, each behind its own switch in
 :class:`~drake_adaptive.params.PlannerParams` (``adaptive_d_s``,
 ``tangent_leave``, ``reverse_after``, ``hit_memory``) so that its effect is
-measured alone.
+measured alone, and two more that were measured and are off by default
+(``goal_side``, ``squeeze_guard``).
 The measurements that justify each are in the notes beside its code and in
 the planners' report (``docs/planners.md``).
 """
@@ -15,8 +16,8 @@ import math
 from drake_adaptive.mode import Mode
 from drake_adaptive.planners._base import SonarPlanner
 from drake_adaptive.planners.paper import (
-    PlannerMemory, avoidance_heading, beyond_object_dropped, clean_ranges,
-    distance_to_object, in_the_way, object_angle, plan_step, step_towards)
+    LEFT_TURN, RIGHT_TURN, PlannerMemory, area_has_echo, avoidance_heading,
+    beyond_object_dropped, clean_ranges, distance_to_object, in_the_way, object_angle, plan_step, step_towards)
 from drake_adaptive.params import wrap_angle
 from drake_adaptive.planners._follow import beam_covering
 from drake_adaptive.planners.tangent_bug import free_way
@@ -86,7 +87,44 @@ def gap_safety_distance(ranges, params, sonar) -> float:
             right = min(right, -y - reach)
     if math.isinf(left) or math.isinf(right):
         return params.d_s
+    if params.squeeze_guard and min(left, right) < params.d_s_min:
+        # Closer than the margin on one side: this is no gap the body
+        # passes with d_s_min to spare; the paper's d_s steers off it.
+        # Off by default: on BARN 0:300:6 it gave 25/50 reached against
+        # 29/50 without (the robot backs out of gaps it used to pass).
+        return params.d_s
     return min(params.d_s, max(params.d_s_min, 0.5 * (left + right)))
+
+
+GOAL_SIDE_TIE_DEG = 45.0
+"""Free beams on the two sides whose offsets from the object's direction
+differ by less than this are a tie: eq. (7) decides. With 5°
+``goal_side`` reached 33/50 (BARN 0:300:6) and 35/50 (2:300:6, one
+collision, world 140) but left fig7's three starts stuck (S1 orbits the two
+lower squares); with 25° one paper run looped; with 45° all 7 paper runs
+reach, 32/50 and 31/50 (against 29 and 32 without goal_side): no gain on
+the check set, so ``goal_side`` is off by default."""
+
+
+def goal_side_turn(pose, ranges, goal, sonar):
+    """t_r that goes round by the side of the free gap nearest the object.
+
+    A beam without an echo (``ranges`` at d_e) is a free gap; the one whose
+    direction is nearest the object's wins, and the robot turns to its
+    side (a gap on the left is a left turn, t_r = 0). None when no beam is
+    free or the nearest free beams of the two sides tie."""
+    bearing = wrap_angle(object_angle(pose, goal) - pose[2])
+    best = {LEFT_TURN: math.inf, RIGHT_TURN: math.inf}
+    for angle, r in zip(body_beam_angles(sonar), ranges):
+        if r < sonar.max_range or angle == 0.0:
+            continue
+        side = LEFT_TURN if angle > 0.0 else RIGHT_TURN
+        best[side] = min(best[side], abs(wrap_angle(angle - bearing)))
+    left, right = best[LEFT_TURN], best[RIGHT_TURN]
+    if math.isinf(min(left, right)) or abs(left - right) < math.radians(
+            GOAL_SIDE_TIE_DEG):
+        return None
+    return LEFT_TURN if left < right else RIGHT_TURN
 
 
 def tangent_view(pose, ranges, goal, params, sonar):
@@ -154,6 +192,12 @@ class ExtendedPlanner(SonarPlanner):
       of a remembered hit point (following again, or meeting the obstacle
       there again from tracking) flips t_r (Bug-family): the way round
       that side was tried.
+    - ``goal_side`` (off by default, measured, see ``GOAL_SIDE_TIE_DEG``):
+      at a hit, t_r from :func:`goal_side_turn` instead of eq. (7) when the
+      free gaps of the two sides are clearly unequal.
+    - ``squeeze_guard`` (off by default, measured, see
+      :func:`gap_safety_distance`): with ``adaptive_d_s``, the paper's d_s
+      comes back where an echo beside the robot is nearer than d_s_min.
     """
 
     def initial_memory(self):
@@ -172,6 +216,17 @@ class ExtendedPlanner(SonarPlanner):
                                      params=params, sonar=s)
         mode = paper.mode
         here = (float(pose[0]), float(pose[1]))
+        if p.goal_side and prev.mode == Mode.MOTION_TRACKING and (
+                mode == Mode.OBSTACLE_AVOIDANCE):
+            dropped = beyond_object_dropped(
+                ranges, distance_to_object(pose, goal), s.max_range)
+            t_r = goal_side_turn(pose, dropped, goal, s)
+            if t_r is not None and t_r != paper.t_r and area_has_echo(
+                    dropped, t_r, s.max_range):
+                paper.t_r = t_r
+                reference = step_towards(pose, avoidance_heading(
+                    pose[2], dropped, t_r, params=params, sonar=s),
+                    params.d_n)
         if mode in (Mode.MOTION_TRACKING, Mode.GOAL_REACHED):
             return (dataclasses.replace(
                 memory, paper=paper, hit=None, departed=False,
