@@ -101,7 +101,7 @@ GOAL_SIDE_TIE_DEG = 45.0
 differ by less than this are a tie: eq. (7) decides. With 5°
 ``goal_side`` reached 33/50 (BARN 0:300:6) and 35/50 (2:300:6, one
 collision, world 140) but left fig7's three starts stuck (S1 orbits the two
-lower squares); with 25° one paper run looped; with 45° all 7 paper runs
+lower squares); with 15° three paper runs looped, with 25° or 35° one; with 45° all 7 paper runs
 reach, 32/50 and 31/50 (against 29 and 32 without goal_side): no gain on
 the check set, so ``goal_side`` is off by default."""
 
