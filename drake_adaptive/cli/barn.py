@@ -1,7 +1,15 @@
-"""``barn``: the BARN benchmark on a folder of BARN worlds."""
+"""``barn``: the BARN benchmark on a folder of BARN worlds, its runs on the
+batch engine (local processes or a Dask cluster).
+
+Exit status: 0 when no run collided or raised, 1 when any did, 2 for bad
+input (or a cluster that cannot run the batch), 130 after Ctrl-C and 143
+after SIGTERM (the table and summary of the worlds that finished are
+printed first; ``--out`` files are not written for a batch cut short).
+"""
 
 import json
 import os
+import sys
 
 from drake_adaptive.cli._common import (
     COUNT, POSITIVE, BadInput, _progress, _writable_folder)
@@ -51,7 +59,10 @@ def _table(runs) -> str:
 
 
 def cmd_barn(args) -> int:
-    from drake_adaptive.runs.barn import missing_worlds, plot_barn, run_barn
+    from drake_adaptive.cli.batch import INTERRUPT_STATUS, cap_workers
+    from drake_adaptive.runs.barn import (
+        by_index, missing_worlds, plot_barn, run_barn)
+    from drake_adaptive.runs.batch import BatchError, BatchInterrupted
     from drake_adaptive.runs.summary import summarize, summary_line
     from drake_adaptive.runs.peers import benchmark_planners
     from drake_adaptive.runs.suites import apply_overrides
@@ -74,28 +85,42 @@ def cmd_barn(args) -> int:
         apply_overrides(Scenario(), args.set)
     except ValueError as e:
         raise BadInput(str(e)) from None
-    if args.scheduler:
-        raise BadInput("--scheduler: this build runs BARN on local "
-                       "processes only (the Dask batch engine has not "
-                       "landed); use --workers")
     if args.out:
         _writable_folder(args.out, "--out")
+    workers = cap_workers(args.workers, len(indices), args.scheduler,
+                          args.quiet)
+    bar = (not args.quiet) and sys.stderr.isatty()
 
     def progress(run):
         if args.json:
             print(json.dumps(run.row(), allow_nan=False), flush=True)
         if not args.quiet:
-            _progress(f"  {run.world}: {run.outcome} ({run.wall_time:.1f} s)"
-                      + ("" if run.outcome == "reached"
-                         else f": {run.reason}"))
+            line = (f"  {run.world}: {run.outcome} ({run.wall_time:.1f} s)"
+                    + ("" if run.outcome == "reached"
+                       else f": {run.reason}"))
+            if bar:
+                from tqdm import tqdm
+                tqdm.write(line, file=sys.stderr)
+            else:
+                _progress(line)
 
-    runs = run_barn(folder, indices, planner=args.planner,
-                    body_radius=args.body_radius, overrides=args.set,
-                    workers=args.workers, on_result=progress)
+    interrupted = None
+    try:
+        runs = run_barn(folder, indices, planner=args.planner,
+                        body_radius=args.body_radius, overrides=args.set,
+                        workers=workers, scheduler=args.scheduler,
+                        progress=bar, on_result=progress)
+    except BatchInterrupted as e:
+        runs, interrupted = by_index(e.report.rows), e
+    except BatchError as e:
+        raise BadInput(str(e)) from None
     summary = summarize(runs)
     if args.json:
         print(json.dumps({"summary": summary, "planner": args.planner,
-                          "set": list(args.set)}, allow_nan=False))
+                          "set": list(args.set)}
+                         | ({"interrupted": interrupted.report.interrupted,
+                             "asked": len(indices)} if interrupted else {}),
+                         allow_nan=False))
     else:
         print(_table(runs))
         print(f"{len(runs)} BARN worlds, planner {args.planner}"
@@ -104,6 +129,11 @@ def cmd_barn(args) -> int:
         if summary["right_refusals"]:
             print(f"stuck or timed out in unreachable worlds (the right "
                   f"answer): {summary['right_refusals']}")
+        if interrupted:
+            print(f"interrupted ({interrupted.report.interrupted}) after "
+                  f"{len(runs)} of {len(indices)} worlds")
+    if interrupted:
+        return INTERRUPT_STATUS[interrupted.signum]
     if args.out:
         import matplotlib
         matplotlib.use("Agg")
@@ -130,8 +160,10 @@ def register(sub) -> None:
         "goal and reports, per world, the outcome, time, path length, the "
         "dataset's reference length and their ratio, the minimum clearance "
         "and whether the goal is reachable for the robot body; then the "
-        "summary (success over reachable worlds). Exit status 1 if any run "
-        "collided or raised, 2 on bad input (e.g. a missing world).")
+        "summary (success over reachable worlds). The runs go on local worker "
+        "processes or a Dask cluster (--scheduler). Exit status 1 if any "
+        "run collided or raised, 2 on bad input (e.g. a missing world), 130 "
+        "after Ctrl-C and 143 after SIGTERM (what finished is summarised).")
     p.add_argument("folder", metavar="DIR", help="a BARN folder")
     p.add_argument("--worlds", default="0:300:2",
                    help="world indices: K,K,... or START:STOP[:STEP] "
@@ -148,10 +180,12 @@ def register(sub) -> None:
                    help="a scenario field for every world, e.g. "
                    "planner.d_s=0.12 (repeatable)")
     p.add_argument("--workers", type=COUNT, default=None,
-                   help="processes (default: all cores)")
-    p.add_argument("--scheduler", default=None, metavar="ADDR",
-                   help="a dask.distributed scheduler address (needs the "
-                   "batch engine; see docs/benchmarks.md)")
+                   help="local worker processes (default and most: one per "
+                   "core; 1 runs in this process)")
+    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                   help="run on an existing Dask cluster (dask scheduler + "
+                   "dask worker, the project and DIR at the same path on "
+                   "every worker; see docs/batches.md)")
     p.add_argument("--out", metavar="DIR", default=None,
                    help="write barn_<planner>.json (every row) and "
                    "barn_<planner>.png (summary figure) in DIR")

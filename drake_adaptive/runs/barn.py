@@ -11,8 +11,7 @@ import numpy as np
 
 from drake_adaptive.runs.summary import (
     BenchmarkRun, error_run, summarize, thin_path)
-from drake_adaptive.runs.suites import (
-    apply_overrides, run_calls, set_planner)
+from drake_adaptive.runs.suites import apply_overrides, set_planner
 
 
 def run_barn_world(folder: str, index: int, planner: str = "paper",
@@ -58,25 +57,60 @@ def missing_worlds(folder: str, indices: typing.Sequence[int]) -> list[int]:
         and os.path.isfile(path_file(folder, k)))]
 
 
+def barn_failure(folder, index, planner, *args, error) -> BenchmarkRun:
+    """The ``error`` row of a world whose run never ended (its worker
+    died): the arguments of :func:`run_barn_world` (or the peer's), and
+    the exception the engine saw."""
+    from drake_adaptive.runs.tasks import describe_error
+    return BenchmarkRun(suite="barn", world=f"barn_{index}",
+                        planner=planner, outcome="error",
+                        reason=describe_error(error))
+
+
+def barn_tasks(folder: str, indices: typing.Sequence[int], *,
+               planner: str = "paper", body_radius: float = None,
+               overrides: typing.Sequence[str] = ()) -> list:
+    """One batch-engine task per world. The per-world extras that are not
+    simulation (reference length, reachability and its shortest way) are
+    computed in the task itself, on the worker, beside the run: they cost
+    as much as a short run, and so spread over the workers with it."""
+    from drake_adaptive.runs.peers import is_peer, run_barn_peer
+    from drake_adaptive.runs.tasks import CallTask
+    function = run_barn_peer if is_peer(planner) else run_barn_world
+    folder = os.path.abspath(os.fspath(folder))
+    return [CallTask(function=function,
+                     args=(folder, int(k), planner, body_radius,
+                           tuple(overrides)),
+                     name=f"barn:{folder}:{int(k)}:{planner}:{body_radius}:"
+                     f"{list(overrides)}",
+                     failure=barn_failure)
+            for k in indices]
+
+
+def by_index(runs: typing.Iterable[BenchmarkRun]) -> list[BenchmarkRun]:
+    """``runs`` in world-index order (the engine yields them as they end)."""
+    return sorted(runs, key=lambda r: int(r.world.split("_")[1]))
+
+
 def run_barn(folder: str, indices: typing.Sequence[int], *,
              planner: str = "paper", body_radius: float = None,
              overrides: typing.Sequence[str] = (), workers: int = None,
+             scheduler: str = None, progress: bool = False,
              on_result: typing.Callable[[BenchmarkRun], None] = None
              ) -> list[BenchmarkRun]:
     """Runs every world of ``indices`` with ``planner`` (a planner kind, or
-    a navground peer of :mod:`~drake_adaptive.runs.peers`); returns the
-    rows in index order."""
-    from drake_adaptive.runs.peers import is_peer, run_barn_peer
-    calls = [(os.fspath(folder), int(k), planner, body_radius,
-              tuple(overrides)) for k in indices]
-    function = run_barn_peer if is_peer(planner) else run_barn_world
-    runs = []
-    for run in run_calls(function, calls, workers=workers):
-        runs.append(run)
-        if on_result:
-            on_result(run)
-    runs.sort(key=lambda r: int(r.world.split("_")[1]))
-    return runs
+    a navground peer of :mod:`~drake_adaptive.runs.peers`) on the batch
+    engine (:func:`~drake_adaptive.runs.batch.run_batch`: ``workers``
+    local processes, 1 in this process, or the cluster at ``scheduler``);
+    ``on_result`` sees each row as it ends. Returns the rows in index
+    order. Ctrl-C or SIGTERM raises the engine's ``BatchInterrupted``,
+    whose ``report.rows`` are the rows that finished."""
+    from drake_adaptive.runs.batch import run_batch
+    tasks = barn_tasks(folder, indices, planner=planner,
+                       body_radius=body_radius, overrides=overrides)
+    report = run_batch(tasks, workers=workers, scheduler=scheduler,
+                       progress=progress, on_result=on_result)
+    return by_index(report.rows)
 
 
 def plot_barn(runs: typing.Sequence[BenchmarkRun], folder: str, *,

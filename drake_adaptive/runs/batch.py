@@ -1,4 +1,5 @@
-"""The batch engine: runs many :class:`~drake_adaptive.runs.tasks.Task` on
+"""The batch engine: runs many :class:`~drake_adaptive.runs.tasks.Task` (or
+:class:`~drake_adaptive.runs.tasks.CallTask`: the ``barn`` benchmark's) on
 ``dask.distributed`` and streams their rows back as they finish.
 
 - Without a scheduler, :func:`run_batch` starts a ``LocalCluster`` of
@@ -89,8 +90,10 @@ class BatchReport:
 
     def record(self, row, keep):
         self.done += 1
-        self.counts[row["outcome"]] += 1
-        if row["outcome"] != "reached":
+        # A CallTask's row may be an object (e.g. a BenchmarkRun).
+        outcome = row["outcome"] if isinstance(row, dict) else row.outcome
+        self.counts[outcome] += 1
+        if outcome != "reached":
             self.failures.append(row)
         if keep:
             self.rows.append(row)
@@ -288,11 +291,14 @@ def _row_of(future) -> dict:
     """The run's row; a task that failed outside :func:`run_task` (a worker
     killed by it, or one that cannot unpickle it) becomes an ``error``
     row."""
-    from drake_adaptive.runs.tasks import ROW_FIELDS, describe_error
+    from drake_adaptive.runs.tasks import (
+        ROW_FIELDS, CallTask, describe_error)
     try:
         return future.result()
     except Exception as e:  # noqa: BLE001 -- recorded as the run's reason.
         task = future.task
+        if isinstance(task, CallTask):
+            return task.failed(e)
         row = dict.fromkeys(ROW_FIELDS)
         row.update(run_id=task.run_id, world=task.world.world_id,
                    start=task.world.start, planner=task.planner,

@@ -14,6 +14,11 @@ A world is one of
   (``drake_adaptive.worlds.barn.load_barn_scenario``, imported only when a
   BARN world is run; the folder must be at the same path on every worker);
 - a :class:`Scenario` held in memory.
+
+A :class:`CallTask` is the other kind of task: a module-level function and
+its plain arguments, for a run whose row is more than :func:`run_task`'s
+(the ``barn`` benchmark's reference length, reachability and driven path,
+or a navground peer's run); the function makes its own row and never raises.
 """
 
 import dataclasses
@@ -160,6 +165,31 @@ class Task:
         return scenario
 
 
+@dataclasses.dataclass(frozen=True)
+class CallTask:
+    """``function(*args)`` as one run of a batch. ``function`` is a
+    module-level function (it is pickled by name to the workers) that
+    returns its own row (a dict, or an object with an ``outcome``) and
+    never raises; ``failed(error)`` is the row of a run that could not
+    end (its worker died): ``failure(*args, error=error)``."""
+
+    function: typing.Callable
+    args: tuple
+    name: str
+    """Names the run (the dask key, and its ``run_id``)."""
+    failure: typing.Callable
+
+    @property
+    def run_id(self) -> str:
+        return hashlib.sha1(self.name.encode()).hexdigest()[:16]
+
+    def run(self):
+        return self.function(*self.args)
+
+    def failed(self, error: BaseException):
+        return self.failure(*self.args, error=error)
+
+
 def _field_types(cls) -> dict:
     return {f.name: f for f in dataclasses.fields(cls)}
 
@@ -248,7 +278,9 @@ def _goal_miss(result, scenario) -> float:
 def run_task(task: Task) -> dict:
     """Runs ``task``; never raises. The row has :data:`ROW_FIELDS` and the
     overrides (by dotted name); a run that raises has outcome ``error`` and
-    the exception as its reason."""
+    the exception as its reason. A :class:`CallTask` returns its own row."""
+    if isinstance(task, CallTask):
+        return task.run()
     from drake_adaptive.runs.simulate import simulate
     began = time.perf_counter()
     row = dict.fromkeys(ROW_FIELDS)
