@@ -96,6 +96,26 @@ def test_random_on_a_cluster_gives_the_counts_of_one_process(cluster,
     assert failures(there) == failures(here)
 
 
+BARN = os.path.join(os.path.dirname(__file__), "data", "barn")
+
+
+def test_barn_on_a_cluster_gives_the_rows_of_one_process(cluster, capsys):
+    def rows(out):
+        lines = [json.loads(line) for line in out.strip().splitlines()]
+        for r in lines[:-1]:
+            r.pop("wall_time")
+        return sorted(lines[:-1], key=lambda r: r["world"]), lines[-1]
+    worlds = ["barn", BARN, "--worlds", "0,2,4", "--json", "--quiet"]
+    assert main([*worlds, "--workers", "1"]) in (0, 1)
+    here = rows(capsys.readouterr().out)
+    done = subprocess.run(CLI + [*worlds, "--scheduler", cluster],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode in (0, 1), done.stderr
+    assert "Traceback" not in done.stderr
+    assert len(here[0]) == 3
+    assert rows(done.stdout) == here
+
+
 def test_a_cluster_without_workers_is_a_clear_error_in_bounded_time(
         tmp_path):
     from drake_adaptive.runs.batch import BatchError, random_tasks, run_batch

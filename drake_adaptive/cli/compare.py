@@ -1,9 +1,15 @@
 """``crossing`` and ``compare``: robots crossing a circle, and every
-planner on every benchmark suite."""
+planner on every benchmark suite; their runs on the batch engine (local
+processes or a Dask cluster, ``--scheduler``).
+
+Ctrl-C or SIGTERM: the table of what finished is printed (``compare``
+writes no files for a batch cut short) and the exit status is 130 or 143.
+"""
 
 import datetime
 import json
 import os
+import sys
 import time
 
 from drake_adaptive.cli._common import (
@@ -38,35 +44,73 @@ def _counts(text, option):
     return values
 
 
+def _run(tasks, args, on_result):
+    """The rows of ``tasks`` on the engine, and the exit status of an
+    interrupt (None when the batch ended)."""
+    from drake_adaptive.cli.batch import INTERRUPT_STATUS, cap_workers
+    from drake_adaptive.runs.batch import BatchError, BatchInterrupted
+    from drake_adaptive.runs.compare import rows_of, run_tasks
+    workers = cap_workers(args.workers, len(tasks), args.scheduler,
+                          args.quiet)
+    try:
+        return run_tasks(tasks, workers=workers, scheduler=args.scheduler,
+                         progress=_bar(args), on_result=on_result), None
+    except BatchInterrupted as e:
+        return rows_of(e.report), INTERRUPT_STATUS[e.signum]
+    except BatchError as e:
+        raise BadInput(str(e)) from None
+
+
+def _bar(args) -> bool:
+    return (not args.quiet) and sys.stderr.isatty()
+
+
+def _line(args, text):
+    """A progress line, above the bar when there is one."""
+    if _bar(args):
+        from tqdm import tqdm
+        tqdm.write(text, file=sys.stderr)
+    else:
+        _progress(text)
+
+
+def _interrupted(status, rows, total):
+    print(f"interrupted after {len(rows)} rows of {total} runs")
+    return status
+
+
 def cmd_crossing(args) -> int:
-    from drake_adaptive.runs.compare import _call, comparison_table
+    from drake_adaptive.runs.compare import call_task, comparison_table
     from drake_adaptive.runs.compare import markdown
     from drake_adaptive.runs.crossing import run_crossing
     from drake_adaptive.runs.peers import is_peer, run_peer_crossing
-    from drake_adaptive.runs.suites import run_calls
     counts = _counts(args.robots, "--robots")
     planners = _planners(args.planner)
-    calls = [((run_peer_crossing if is_peer(p) else run_crossing),
-              (n, k, args.rotations, p))
+    tasks = [call_task("crossing", (run_peer_crossing if is_peer(p)
+                                    else run_crossing),
+                       (n, k, args.rotations, p), p)
              for p in planners for n in counts for k in range(args.rotations)]
-    rows = []
-    for result in run_calls(_call, calls, workers=args.workers):
-        rows += result
+
+    def each(result):
         if args.json:
             for row in result:
                 print(json.dumps(row.row(), allow_nan=False), flush=True)
         if not args.quiet:
             arrived = sum(r.outcome == "reached" for r in result)
-            _progress(f"  {result[0].world.split('/')[0]} "
-                      f"{result[0].planner}: {arrived}/{len(result)} "
-                      f"arrived; " + ", ".join(
-                          f"{r.world.split('/')[1]} {r.outcome}"
-                          for r in result if r.outcome != "reached"))
+            _line(args, f"  {result[0].world.split('/')[0]} "
+                  f"{result[0].planner}: {arrived}/{len(result)} "
+                  f"arrived; " + ", ".join(
+                      f"{r.world.split('/')[-1]} {r.outcome}"
+                      for r in result if r.outcome != "reached"))
+
+    rows, status = _run(tasks, args, each)
     table = comparison_table(rows)
     if args.json:
         print(json.dumps({"table": table}, allow_nan=False))
     else:
         print(markdown(table))
+    if status is not None:
+        return _interrupted(status, rows, len(tasks))
     return 0
 
 
@@ -98,7 +142,7 @@ def cmd_compare(args) -> int:
     from drake_adaptive.cli.barn import parse_worlds
     from drake_adaptive.runs.barn import missing_worlds
     from drake_adaptive.runs.compare import (
-        SUITES, Plan, comparison_table, run_comparison, write_comparison)
+        SUITES, Plan, comparison_table, write_comparison)
     from drake_adaptive.runs.summary import summary_line
     planners = _planners(args.planners)
     suites = [s.strip() for s in args.suites.split(",") if s.strip()]
@@ -123,19 +167,24 @@ def cmd_compare(args) -> int:
                 barn_done=sorted({r.planner for r in reused}),
                 robot_counts=_counts(args.robots, "--robots"),
                 rotations=args.rotations)
-    total = len(plan.calls())
+    tasks = plan.tasks()
+    total = len(tasks)
     began = time.perf_counter()
     done = [0]
 
     def progress(rows):
         done[0] += 1
-        if not args.quiet and (done[0] % max(1, total // 50) == 0
-                               or done[0] == total):
+        if not (args.quiet or _bar(args)) and (
+                done[0] % max(1, total // 50) == 0 or done[0] == total):
             _progress(f"[{done[0]}/{total}] "
                       f"{time.perf_counter() - began:.0f} s")
 
-    rows = reused + run_comparison(plan, workers=args.workers,
-                                   on_result=progress)
+    ran, status = _run(tasks, args, progress)
+    rows = reused + ran
+    if status is not None:
+        for s in comparison_table(rows):
+            print(f"{s['suite']:9s} {s['planner']:15s} {summary_line(s)}")
+        return _interrupted(status, ran, total)
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime(
         "%Y-%m-%d %H:%M UTC")
     note = (f"Generated {stamp} by `drake-adaptive compare "
@@ -169,7 +218,11 @@ def register(sub) -> None:
     p.add_argument("--planner", default="paper",
                    help="planner name(s), comma-separated, or 'all'")
     p.add_argument("--workers", type=COUNT, default=None,
-                   help="processes (default: all cores)")
+                   help="local worker processes (default and most: one per "
+                   "core; 1 runs in this process)")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
+                   help="run on an existing Dask cluster (dask scheduler + "
+                   "dask worker; see docs/batches.md)")
     p.add_argument("--json", action="store_true",
                    help="one JSON line per robot, then the table")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
@@ -205,6 +258,10 @@ def register(sub) -> None:
     p.add_argument("--rotations", type=COUNT, default=3,
                    help="crossing rotations per count (default 3)")
     p.add_argument("--workers", type=COUNT, default=None,
-                   help="processes (default: all cores)")
+                   help="local worker processes (default and most: one per "
+                   "core; 1 runs in this process)")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
+                   help="run on an existing Dask cluster (dask scheduler + "
+                   "dask worker; see docs/batches.md)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=cmd_compare)

@@ -90,11 +90,13 @@ class BatchReport:
 
     def record(self, row, keep):
         self.done += 1
-        # A CallTask's row may be an object (e.g. a BenchmarkRun).
-        outcome = row["outcome"] if isinstance(row, dict) else row.outcome
-        self.counts[outcome] += 1
-        if outcome != "reached":
-            self.failures.append(row)
+        # A CallTask's row may be an object (e.g. a BenchmarkRun), or a
+        # list of them (a crossing: one per robot), each counted.
+        for one in row if isinstance(row, list) else [row]:
+            outcome = one["outcome"] if isinstance(one, dict) else one.outcome
+            self.counts[outcome] += 1
+            if outcome != "reached":
+                self.failures.append(one)
         if keep:
             self.rows.append(row)
 

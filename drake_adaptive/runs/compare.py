@@ -18,6 +18,7 @@ shortest way for the body elsewhere.
 """
 
 import dataclasses
+import functools
 import json
 import os
 import time
@@ -25,7 +26,7 @@ import typing
 
 from drake_adaptive.runs.summary import (
     SUMMARY_COLUMNS, BenchmarkRun, format_cell, summarize)
-from drake_adaptive.runs.suites import run_calls, set_planner
+from drake_adaptive.runs.suites import set_planner
 
 SUITES = ("paper", "random", "barn", "crossing")
 
@@ -106,8 +107,8 @@ class Plan:
         default_factory=lambda: [2, 3, 4, 5, 6])
     rotations: int = 3
 
-    def calls(self) -> list[tuple]:
-        """(function, args) of every task."""
+    def tasks(self) -> list:
+        """Every run, as a batch-engine task (:func:`call_task`)."""
         from drake_adaptive.runs.barn import run_barn_world
         from drake_adaptive.runs.crossing import run_crossing
         from drake_adaptive.runs.peers import (
@@ -118,39 +119,66 @@ class Plan:
             if "paper" in self.suites:
                 for path in _paper_paths():
                     for k in range(len(load_scenario(path).starts)):
-                        out.append((run_paper_start, (path, k, planner)))
+                        out.append(call_task("paper", run_paper_start,
+                                             (path, k, planner), planner))
             if "random" in self.suites:
-                out += [(run_random_seed, (seed, planner))
+                out += [call_task("random", run_random_seed, (seed, planner),
+                                  planner)
                         for seed in range(self.random_count)]
             if "barn" in self.suites and self.barn_folder and \
                     planner not in self.barn_done:
                 function = run_barn_peer if is_peer(planner) else \
                     run_barn_world
-                out += [(function, (self.barn_folder, k, planner))
+                folder = os.path.abspath(self.barn_folder)
+                out += [call_task("barn", function, (folder, k, planner),
+                                  planner)
                         for k in self.barn_worlds]
             if "crossing" in self.suites:
                 function = run_peer_crossing if is_peer(planner) else \
                     run_crossing
-                out += [(function, (n, k, self.rotations, planner))
+                out += [call_task("crossing", function,
+                                  (n, k, self.rotations, planner), planner)
                         for n in self.robot_counts
                         for k in range(self.rotations)]
         return out
 
 
-def _call(function, args):
-    return function(*args)
+def call_task(suite: str, function: typing.Callable, args: tuple,
+              planner: str):
+    """``function(*args)`` (a benchmark run that makes its own row, or a
+    crossing's list of rows, and never raises) as a task of the batch
+    engine; a run whose worker died is one ``error`` row named by the
+    task."""
+    from drake_adaptive.runs.tasks import CallTask
+    name = f"{suite}:{function.__name__}{tuple(args)!r}"
+    return CallTask(function=function, args=tuple(args), name=name,
+                    failure=functools.partial(_failed, suite, name, planner))
 
 
-def run_comparison(plan: Plan, *, workers: int = None,
-                   on_result: typing.Callable = None) -> list[BenchmarkRun]:
-    """Every task of ``plan``; rows in no particular order."""
-    rows = []
-    for result in run_calls(_call, plan.calls(), workers=workers):
-        for row in _flat(result):
-            rows.append(row)
-        if on_result:
-            on_result(_flat(result))
-    return rows
+def _failed(suite, name, planner, *args, error):
+    from drake_adaptive.runs.tasks import describe_error
+    return BenchmarkRun(suite=suite, world=name, planner=planner,
+                        outcome="error", reason=describe_error(error))
+
+
+def run_tasks(tasks: typing.Sequence, *, workers: int = None,
+              scheduler: str = None, progress: bool = False,
+              on_result: typing.Callable = None) -> list[BenchmarkRun]:
+    """Runs ``tasks`` (of :func:`call_task`) on the batch engine
+    (:func:`~drake_adaptive.runs.batch.run_batch`); ``on_result`` sees the
+    rows of each task (a list) as it ends. Returns every row, in the order
+    they ended. Ctrl-C or SIGTERM raises ``BatchInterrupted``
+    (:func:`rows_of` its ``report`` for what finished)."""
+    from drake_adaptive.runs.batch import run_batch
+    report = run_batch(tasks, workers=workers, scheduler=scheduler,
+                       progress=progress, on_result=None if on_result is None
+                       else (lambda result: on_result(_flat(result))))
+    return rows_of(report)
+
+
+def rows_of(report) -> list[BenchmarkRun]:
+    """The rows of a batch report of :func:`call_task` tasks, flat."""
+    return [row for result in report.rows for row in _flat(result)]
 
 
 def comparison_table(rows: typing.Sequence[BenchmarkRun]) -> list[dict]:

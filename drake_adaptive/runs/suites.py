@@ -1,16 +1,8 @@
-"""Where the benchmark runs (BARN, compare, crossing) execute, and the
-planner and parameter choices they share: one small function between the
-benchmarks and the engine, so that the engine can change without them.
+"""The planner and parameter choices the benchmarks (BARN, compare,
+crossing) share. Their runs go on the batch engine
+(:func:`~drake_adaptive.runs.batch.run_batch`, as
+:class:`~drake_adaptive.runs.tasks.CallTask`)."""
 
-``run_calls(function, calls, workers=...)`` calls ``function(*args)`` for
-every ``args`` in ``calls``, in worker processes (threads would share one
-interpreter lock), and yields the results as they end, in the order they
-end. Each function must never raise (return an error row instead) and take
-and return plain picklable values.
-"""
-
-import multiprocessing
-import os
 import typing
 
 
@@ -74,29 +66,3 @@ def apply_overrides(scenario, overrides: typing.Sequence[str]) -> None:
             raise ValueError(f"--set {item!r}: {name} takes a "
                              f"{type(old).__name__}")
         setattr(target, parts[-1], new)
-
-
-def run_calls(function: typing.Callable, calls: typing.Sequence[tuple], *,
-              workers: int = None) -> typing.Iterator:
-    """Yields ``function(*args)`` for each ``args`` in ``calls``, as they
-    end, on ``workers`` processes (default: all cores; 1: in this
-    process)."""
-    workers = max(1, min(workers or os.cpu_count() or 1, len(calls) or 1))
-    if workers == 1:
-        for args in calls:
-            yield function(*args)
-        return
-    # spawn: fresh interpreters, not forks of one with Drake loaded.
-    context = multiprocessing.get_context("spawn")
-    with context.Pool(workers) as pool:
-        yield from pool.imap_unordered(_Star(function), calls, chunksize=1)
-
-
-class _Star:
-    """Picklable ``lambda args: function(*args)``."""
-
-    def __init__(self, function):
-        self.function = function
-
-    def __call__(self, args):
-        return self.function(*args)
