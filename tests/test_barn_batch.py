@@ -1,6 +1,6 @@
-"""``barn`` on the batch engine: the rows do not depend on where the runs
-go (this process, a local cluster of two workers), and Ctrl-C ends it with
-the summary of what finished."""
+"""``barn`` and ``crossing`` on the batch engine: the rows do not depend on
+where the runs go (this process, a local cluster of two workers), and
+Ctrl-C ends ``barn`` with the summary of what finished."""
 
 import json
 import os
@@ -36,6 +36,19 @@ def test_one_worker_and_two_give_the_same_rows(capsys):
     assert [r["world"] for r in one[1]] == ["barn_0", "barn_2", "barn_4"]
     assert all(r["outcome"] != "error" for r in one[1]), one[1]
     assert two == one
+
+
+def test_crossing_with_one_worker_and_two_gives_the_same_rows(capsys):
+    def rows(*options):
+        code = main(["crossing", "--robots", "2", "--rotations", "2",
+                     "--json", "--quiet", *options])
+        rows, table = rows_of(capsys.readouterr().out)
+        return code, rows, table
+    one = rows("--workers", "1")
+    assert [r["world"] for r in one[1]] == [
+        "crossing_2r_0of2/r0", "crossing_2r_0of2/r1",
+        "crossing_2r_1of2/r0", "crossing_2r_1of2/r1"]
+    assert rows("--workers", "2") == one
 
 
 def test_sigint_prints_what_finished_and_exits_130():
