@@ -56,6 +56,9 @@ def _run(tasks, args, on_result):
         return run_tasks(tasks, workers=workers, scheduler=args.scheduler,
                          progress=_bar(args), on_result=on_result), None
     except BatchInterrupted as e:
+        # On stderr: stdout keeps its shape (the table, or JSON lines).
+        _progress(f"interrupted ({e.report.interrupted}) after "
+                  f"{e.report.done} of {len(tasks)} runs")
         return rows_of(e.report), INTERRUPT_STATUS[e.signum]
     except BatchError as e:
         raise BadInput(str(e)) from None
@@ -72,11 +75,6 @@ def _line(args, text):
         tqdm.write(text, file=sys.stderr)
     else:
         _progress(text)
-
-
-def _interrupted(status, rows, total):
-    print(f"interrupted after {len(rows)} rows of {total} runs")
-    return status
 
 
 def cmd_crossing(args) -> int:
@@ -109,9 +107,7 @@ def cmd_crossing(args) -> int:
         print(json.dumps({"table": table}, allow_nan=False))
     else:
         print(markdown(table))
-    if status is not None:
-        return _interrupted(status, rows, len(tasks))
-    return 0
+    return 0 if status is None else status
 
 
 def _reused_barn(paths, worlds):
@@ -184,7 +180,7 @@ def cmd_compare(args) -> int:
     if status is not None:
         for s in comparison_table(rows):
             print(f"{s['suite']:9s} {s['planner']:15s} {summary_line(s)}")
-        return _interrupted(status, ran, total)
+        return status
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime(
         "%Y-%m-%d %H:%M UTC")
     note = (f"Generated {stamp} by `drake-adaptive compare "
