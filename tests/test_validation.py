@@ -370,3 +370,18 @@ def test_python_scenario_of_the_wrong_kind():
     with pytest.raises(ScenarioValidationError, match=(
             "^<python>: expected a Scenario, got dict$")):
         validate_scenario({"goal": [1, 2]})
+
+
+def test_a_closed_pipe_ends_quietly(tmp_path):
+    """`drake-adaptive simulate --json | head -1`: no BrokenPipeError
+    traceback once the reader has gone."""
+    import subprocess
+    import sys
+    reader = subprocess.Popen(
+        [sys.executable, "-m", "drake_adaptive.cli", "simulate", "--json",
+         "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    reader.stdout.readline()
+    reader.stdout.close()  # the reader goes away after one line
+    _, err = reader.communicate(timeout=300)
+    assert b"Traceback" not in err and b"BrokenPipe" not in err, err
+    assert reader.returncode == 141

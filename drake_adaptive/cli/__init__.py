@@ -7,6 +7,7 @@ Each module here adds its own subcommands (``register(sub)``): ``runs``
 """
 
 import argparse
+import os
 import sys
 
 from drake_adaptive.cli import (
@@ -44,6 +45,13 @@ def main(argv=None) -> int:
         for line in str(e).splitlines() or [""]:
             print(f"drake-adaptive: error: {line}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        # The reader went away (`... --json | head -3`): stop quietly, as a
+        # tool killed by SIGPIPE would. Point stdout at /dev/null so that
+        # the interpreter's final flush cannot raise again.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":
