@@ -104,3 +104,15 @@ def _simulate_jobs(jobs, t_max, quiet, each=None):
 def _simulate_starts(scenario, starts, t_max, quiet):
     return _simulate_jobs([(scenario, k) for k in starts], t_max, quiet)
 
+
+
+def add_engine_options(parser) -> None:
+    """``--workers`` and ``--scheduler``: where a batch command's runs go
+    (runs/batch.py's engine), the same for every batch command."""
+    parser.add_argument("--workers", type=COUNT, default=None,
+                        help="local worker processes (default and most: one "
+                        "per core; 1 runs in this process)")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                        default=None,
+                        help="run on an existing Dask cluster (dask "
+                        "scheduler + dask worker; see docs/batches.md)")

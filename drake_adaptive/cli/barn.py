@@ -12,7 +12,7 @@ import os
 import sys
 
 from drake_adaptive.cli._common import (
-    COUNT, POSITIVE, BadInput, _progress, _writable_folder)
+    POSITIVE, BadInput, _progress, _writable_folder, add_engine_options)
 
 
 def parse_worlds(text: str) -> list[int]:
@@ -179,13 +179,7 @@ def register(sub) -> None:
                    metavar="FIELD=VALUE",
                    help="a scenario field for every world, e.g. "
                    "planner.d_s=0.12 (repeatable)")
-    p.add_argument("--workers", type=COUNT, default=None,
-                   help="local worker processes (default and most: one per "
-                   "core; 1 runs in this process)")
-    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
-                   help="run on an existing Dask cluster (dask scheduler + "
-                   "dask worker, the project and DIR at the same path on "
-                   "every worker; see docs/batches.md)")
+    add_engine_options(p)
     p.add_argument("--out", metavar="DIR", default=None,
                    help="write barn_<planner>.json (every row) and "
                    "barn_<planner>.png (summary figure) in DIR")

@@ -15,7 +15,8 @@ import signal
 import sys
 import time
 
-from drake_adaptive.cli._common import (
+from drake_adaptive.cli._common import (  # noqa: I100
+    add_engine_options,
     COUNT, INDEX, POSITIVE, BadInput, _progress, _writable_folder)
 
 NOISE_SEED_MAX = 2**32 - 1
@@ -258,12 +259,7 @@ def register(sub) -> None:
                    help="number of worlds (default 100)")
     p.add_argument("--seed", type=INDEX, default=0,
                    help="seed of the first world (default 0)")
-    p.add_argument("--workers", type=COUNT, default=None,
-                   help="local worker processes (default and most: one per "
-                   "core; 1 runs in this process)")
-    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
-                   help="run on an existing Dask cluster (dask scheduler + "
-                   "dask worker; see docs/batches.md)")
+    add_engine_options(p)
     p.add_argument("--planner", default="paper",
                    help="planner kind (default paper)")
     p.add_argument("--noise", action="store_true",

@@ -12,7 +12,8 @@ import os
 import sys
 import time
 
-from drake_adaptive.cli._common import (
+from drake_adaptive.cli._common import (  # noqa: I100
+    add_engine_options,
     COUNT, INDEX, BadInput, _progress, _writable_folder)
 
 
@@ -213,12 +214,7 @@ def register(sub) -> None:
                    help="rotations of the ring per count (default 3)")
     p.add_argument("--planner", default="paper",
                    help="planner name(s), comma-separated, or 'all'")
-    p.add_argument("--workers", type=COUNT, default=None,
-                   help="local worker processes (default and most: one per "
-                   "core; 1 runs in this process)")
-    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
-                   help="run on an existing Dask cluster (dask scheduler + "
-                   "dask worker; see docs/batches.md)")
+    add_engine_options(p)
     p.add_argument("--json", action="store_true",
                    help="one JSON line per robot, then the table")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
@@ -253,11 +249,6 @@ def register(sub) -> None:
                    help="crossing robot counts (default 2:6)")
     p.add_argument("--rotations", type=COUNT, default=3,
                    help="crossing rotations per count (default 3)")
-    p.add_argument("--workers", type=COUNT, default=None,
-                   help="local worker processes (default and most: one per "
-                   "core; 1 runs in this process)")
-    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
-                   help="run on an existing Dask cluster (dask scheduler + "
-                   "dask worker; see docs/batches.md)")
+    add_engine_options(p)
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=cmd_compare)

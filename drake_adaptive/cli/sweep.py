@@ -11,7 +11,8 @@ import collections
 import os
 import sys
 
-from drake_adaptive.cli._common import COUNT, BadInput, _writable_folder
+from drake_adaptive.cli._common import (
+    BadInput, _writable_folder, add_engine_options)
 from drake_adaptive.cli.batch import INTERRUPT_STATUS, cap_workers
 
 
@@ -83,10 +84,6 @@ def register(sub) -> None:
     p.add_argument("spec", metavar="SPEC.yaml")
     p.add_argument("--out", required=True, metavar="DIR",
                    help="folder of the table (runs.csv) and figures")
-    p.add_argument("--workers", type=COUNT, default=None,
-                   help="local worker processes (default and most: one per "
-                   "core; 1 runs in this process)")
-    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
-                   help="run on an existing Dask cluster")
+    add_engine_options(p)
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=cmd_sweep)
