@@ -319,6 +319,13 @@ class PlannerParams(_Checked):
     """extended: the least safety distance (m) the adaptation may use: the
     margin by which the body stays clear of the obstacles beside it."""
 
+    echo_map: bool = True
+    """extended: remember where echoes were seen (a grid of 5 cm cells),
+    search a path to the object on it (unknown = free, cells within the
+    body radius + ``d_s_min`` of an echo blocked) and steer by a carrot on
+    that path: the side to go round, when to leave, where to track
+    (planners/_echo_map.py). With no path on the map, as if off."""
+
     squeeze_guard: bool = False
     """extended, with ``adaptive_d_s``: where an echo beside the robot is
     already nearer than ``d_s_min`` the adaptation gives the paper's d_s

@@ -19,6 +19,7 @@ from drake_adaptive.planners.paper import (
     LEFT_TURN, RIGHT_TURN, PlannerMemory, area_has_echo, avoidance_heading,
     beyond_object_dropped, clean_ranges, distance_to_object, in_the_way, object_angle, plan_step, step_towards)
 from drake_adaptive.params import wrap_angle
+from drake_adaptive.planners._echo_map import EchoMap, Plan, carrot, plan_path
 from drake_adaptive.planners._follow import beam_covering
 from drake_adaptive.planners.tangent_bug import free_way
 from drake_adaptive.systems.beams import body_beam_angles, echo_points
@@ -63,6 +64,13 @@ class ExtendedMemory:
     looked_at: tuple = None
     """(u, v) of the last look: the next one waits until the robot has
     moved ``LOOK_SPACING`` from it."""
+    echoes: EchoMap = None
+    """``echo_map``: every cell an echo has been seen in (None: off)."""
+    plan: Plan = None
+    """``echo_map``: the latest path to the object on that map, or None
+    when the map leaves none (then the reactive rules alone steer)."""
+    plan_age: int = 0
+    """Steps since ``plan`` was searched."""
 
 
 def gap_safety_distance(ranges, params, sonar) -> float:
@@ -125,6 +133,31 @@ def goal_side_turn(pose, ranges, goal, sonar):
             GOAL_SIDE_TIE_DEG):
         return None
     return LEFT_TURN if left < right else RIGHT_TURN
+
+
+REPLAN_STEPS = 10
+"""``echo_map``: steps (of dt = 0.1 s) between two path searches on the
+map when no new echo lies on the path: 1 s, 0.4 m of travel."""
+SIDE_DEADBAND_DEG = 15.0
+"""``echo_map``: a carrot within this of the obstacle's direction, or of
+the opposite direction, names no side: t_r stays as it is."""
+
+
+def path_side(pose, ranges, aim, sonar):
+    """t_r that goes round the nearest echo by the side of ``aim`` (the
+    carrot): LEFT_TURN when it lies counterclockwise of the echo's
+    direction (the obstacle then stays on the right). None without an
+    echo or within ``SIDE_DEADBAND_DEG`` of ahead of or behind it."""
+    near = min(range(len(ranges)), key=lambda i: ranges[i])
+    if ranges[near] >= sonar.max_range:
+        return None
+    x, y = echo_points(pose, ranges, sonar)[near]
+    delta = wrap_angle(object_angle(pose, aim)
+                       - math.atan2(y - pose[1], x - pose[0]))
+    dead = math.radians(SIDE_DEADBAND_DEG)
+    if abs(delta) < dead or abs(delta) > math.pi - dead:
+        return None
+    return LEFT_TURN if delta > 0.0 else RIGHT_TURN
 
 
 def tangent_view(pose, ranges, goal, params, sonar):
@@ -204,13 +237,120 @@ class ExtendedPlanner(SonarPlanner):
         return ExtendedMemory()
 
     def step(self, memory, pose, ranges, goal):
+        if not self._params.echo_map:
+            return self._reactive_step(memory, pose, ranges, goal,
+                                       self._params)
+        return self._guided_step(memory, pose, ranges, goal)
+
+    def _step_params(self, ranges, p):
+        """``p`` with this step's d_s (``adaptive_d_s``)."""
+        if p.adaptive_d_s:
+            d_s = gap_safety_distance(ranges, p, self._sonar)
+            if d_s != p.d_s:
+                return dataclasses.replace(p, d_s=d_s)
+        return p
+
+    def _guided_step(self, memory, pose, ranges, goal):
+        """``echo_map``: the reactive rules, steered by a path on the map.
+
+        The map takes every echo (also those beyond the object: the map is
+        of obstacles, not of this object's way). A path is searched again
+        every ``REPLAN_STEPS`` and at once when a new echo cell lies on the
+        present one. With no path, the reactive step as the switches say.
+        With one, its carrot replaces the object where the reactive rules
+        choose a direction, and the TangentBug leave, the turn back and the
+        hit memory (which guess at what the map knows) are off:
+
+        - tracking heads for the carrot; an avoidance starts only with an
+          echo in the way (:func:`in_the_way`): robot state selection
+          compares the obstacle's side with the object's direction, which
+          the carrot replaces;
+        - at a hit, t_r goes round by the side the path goes
+          (:func:`path_side`), and again at every new plan while following;
+        - following ends (for tracking the carrot) as soon as the carrot's
+          cone is free and nothing is in the way.
+
+        Eq. (8)-(9) with the safety distance (adaptive or not) stay the
+        reactive layer that keeps the body clear."""
         p, s = self._params, self._sonar
         ranges = clean_ranges(ranges, s.max_range)
-        params = p
-        if p.adaptive_d_s:
-            d_s = gap_safety_distance(ranges, p, s)
-            if d_s != p.d_s:
-                params = dataclasses.replace(p, d_s=d_s)
+        echoes, new = (memory.echoes or EchoMap()).with_echoes(
+            pose, ranges, s)
+        plan, age = memory.plan, memory.plan_age + 1
+        if memory.echoes is None or age >= REPLAN_STEPS or (
+                plan is not None and plan.blocked_by(new)):
+            plan, age = plan_path(echoes, pose, goal,
+                                  body_radius=s.mount_radius,
+                                  margin=p.d_s_min), 0
+        memory = dataclasses.replace(memory, echoes=echoes, plan=plan,
+                                     plan_age=age)
+        if plan is None:
+            return self._reactive_step(memory, pose, ranges, goal, p)
+        aim = carrot(plan, pose)
+        before = memory.paper.mode
+        memory, mode, reference = self._reactive_step(
+            memory, pose, ranges, goal, dataclasses.replace(
+                p, tangent_leave=False, reverse_after=0.0, hit_memory=False,
+                goal_side=False))
+        if mode == Mode.GOAL_REACHED:
+            return memory, mode, reference
+        params = self._step_params(ranges, p)
+        dropped = beyond_object_dropped(
+            ranges, distance_to_object(pose, goal), s.max_range)
+        clear = not in_the_way(dropped, params=params, sonar=s)
+        paper = memory.paper
+
+        def track():
+            paper.mode = Mode.MOTION_TRACKING
+            return (dataclasses.replace(
+                memory, paper=paper, hit=None, departed=False,
+                d_followed=math.inf, looking=False, looked_at=None,
+                d_hit=math.inf, reversed=False), Mode.MOTION_TRACKING,
+                step_towards(pose, object_angle(pose, aim), params.d_n))
+
+        if mode == Mode.MOTION_TRACKING:
+            return track()
+        entering = before == Mode.MOTION_TRACKING
+        if entering and clear:
+            return track()
+        if not entering and clear and tangent_view(
+                pose, dropped, aim, params, s)[0]:
+            return track()
+        looking, looked_at = memory.looking, memory.looked_at
+        if not entering:
+            # The carrot outside every cone (behind, as often when the
+            # path turns back): turn in place until a cone holds it, then
+            # the leave test above; at most once per LOOK_SPACING of
+            # following. A disc turning in place sweeps nothing.
+            bearing = wrap_angle(object_angle(pose, aim) - pose[2])
+            here = (float(pose[0]), float(pose[1]))
+            if beam_covering(bearing, s) is None:
+                if looking or looked_at is None or math.hypot(
+                        here[0] - looked_at[0],
+                        here[1] - looked_at[1]) > LOOK_SPACING:
+                    return (dataclasses.replace(
+                        memory, paper=paper, looking=True, looked_at=here),
+                        Mode.SELF_ROTATION_CCW if bearing > 0.0
+                        else Mode.SELF_ROTATION_CW, here)
+            elif looking:
+                looking, looked_at = False, here
+        memory = dataclasses.replace(memory, looking=looking,
+                                     looked_at=looked_at)
+        if mode == Mode.OBSTACLE_AVOIDANCE and (entering or age == 0):
+            side = path_side(pose, dropped, aim, s)
+            if side is not None and side != paper.t_r:
+                paper.t_r = side
+                reference = step_towards(pose, avoidance_heading(
+                    pose[2], dropped, side, params=params, sonar=s),
+                    params.d_n)
+        return dataclasses.replace(memory, paper=paper), mode, reference
+
+    def _reactive_step(self, memory, pose, ranges, goal, p):
+        """The paper's step with the reactive additions that ``p`` turns
+        on."""
+        s = self._sonar
+        ranges = clean_ranges(ranges, s.max_range)
+        params = self._step_params(ranges, p)
         prev = memory.paper
         paper, reference = plan_step(prev, pose, ranges, goal,
                                      params=params, sonar=s)

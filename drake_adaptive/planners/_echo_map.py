@@ -1,0 +1,364 @@
+"""The ``extended`` planner's echo map: where the sonars have seen
+obstacles, and a grid path to the object through what is not known to be
+blocked.
+
+The planner sees its ports only (pose and the eight ranges), so the map is
+made of what those give: the echo point of every beam with an echo
+(:func:`~drake_adaptive.systems.beams.echo_points`), rounded to a cell of
+``CELL``. What no beam has hit is free (the free-space assumption of the
+D*/"optimistic" planners, Koenig & Likhachev 2002): the path goes where
+nothing has been seen, and is searched again as the map fills.
+
+**Choice (which echoes).** Only the point on the beam's centre line at the
+reading, as the VFH baseline marks its certainty grid. A sonar reports the
+nearest echo anywhere in its 30° cone, so this point may lie up to
+``d sin 15°`` (0.17 m at d_e) beside the real surface; the body radius of
+inflation covers most of that, and the reactive layer (eq. 8) never relies
+on the map to keep the body clear.
+
+Both values that hold the map and its plan are immutable once built, and
+copy as themselves (``__deepcopy__``): Drake copies an abstract state value
+with ``copy.deepcopy`` on every update (checked: ``AbstractValue.Clone`` and
+``SetFrom`` both call it), so a map of thousands of cells would otherwise
+be copied twice a tick.
+"""
+
+import math
+
+import numpy as np
+
+from drake_adaptive.systems._kernels import _compiled
+from drake_adaptive.systems.beams import echo_points
+
+CELL = 0.05
+"""Side (m) of a map cell: a third of a BARN cylinder's 0.15 m diameter, a
+quarter of the paper's body radius."""
+SOFT_ZONE = 0.15
+"""Beyond the blocked radius, cells this much (m) farther from an echo
+still cost more to cross (up to ``SOFT_WEIGHT`` times a free cell, falling
+linearly to 1): the path keeps to the middle of a gap instead of grazing
+the blocked band, where eq. (8) would push the robot off it."""
+SOFT_WEIGHT = 3.0
+PAD = 1.0
+"""The searched grid is the box round the robot, the object and every
+echo cell, widened by this (m): room to plan round the outside of what
+has been seen."""
+ESCAPE = 0.3
+"""Blocked cells within this (m) of the robot (or the object) may be
+crossed at ``ESCAPE_COST`` per cell: a robot pressed against an obstacle
+closer than the blocked radius (or an object beside a wall) still has a
+path out; a path that needs a blocked cell farther than this is no path."""
+ESCAPE_COST = 50.0
+LOOKAHEAD = 1.0
+"""The sub-goal (carrot) is the farthest point of the path within this
+(m) of the robot that it sees in a straight line on the map."""
+CARROT_REACH = 1.0
+"""A carrot nearer than this (m) that is not the object is pushed out to
+this distance along its direction, so that "the carrot's cone is free"
+means no echo in it at all (a sonar sees 0.65 m)."""
+
+
+class EchoMap:
+    """The set of cells (i, j) = floor((u, v) / CELL) that hold an echo.
+
+    Immutable: :meth:`with_echoes` returns ``self`` when every echo falls
+    in a known cell (the common tick: no copy) and a new map otherwise."""
+
+    __slots__ = ("cells", "_array")
+
+    def __init__(self, cells=frozenset()):
+        self.cells = frozenset(cells)
+        self._array = None
+
+    def __deepcopy__(self, memo):
+        return self
+
+    def __copy__(self):
+        return self
+
+    def __len__(self):
+        return len(self.cells)
+
+    def with_echoes(self, pose, ranges, sonar):
+        """The map with the echo points of ``ranges`` (readings below d_e)
+        added, and the cells that were new (a tuple)."""
+        new = []
+        for (x, y), r in zip(echo_points(pose, ranges, sonar), ranges):
+            if r < sonar.max_range:
+                cell = (math.floor(x / CELL), math.floor(y / CELL))
+                if cell not in self.cells and cell not in new:
+                    new.append(cell)
+        if not new:
+            return self, ()
+        return EchoMap(self.cells.union(new)), tuple(new)
+
+    def array(self) -> np.ndarray:
+        """(n, 2) int64 of the cells (built once per map)."""
+        if self._array is None:
+            self._array = (np.array(sorted(self.cells), dtype=np.int64)
+                           .reshape(-1, 2))
+        return self._array
+
+
+class Plan:
+    """A path found on one map: ``path`` (m, 2) world points from the
+    robot's cell to the object, and the grid it was searched on (for the
+    line-of-sight test of the carrot). Immutable, copies as itself."""
+
+    __slots__ = ("path", "clearance", "origin", "blocked_radius", "goal")
+
+    def __init__(self, path, clearance, origin, blocked_radius, goal):
+        self.path = path
+        self.clearance = clearance
+        self.origin = origin
+        self.blocked_radius = blocked_radius
+        self.goal = goal
+        path.setflags(write=False)
+        clearance.setflags(write=False)
+
+    def __deepcopy__(self, memo):
+        return self
+
+    def __copy__(self):
+        return self
+
+    def blocked_by(self, cells) -> bool:
+        """Whether one of the map cells ``cells`` lies within the blocked
+        radius of the path: the plan goes through a newly seen obstacle."""
+        if not cells:
+            return False
+        centres = (np.asarray(cells, dtype=float) + 0.5) * CELL
+        d = np.hypot(self.path[None, :, 0] - centres[:, None, 0],
+                     self.path[None, :, 1] - centres[:, None, 1])
+        return bool(d.min() < self.blocked_radius)
+
+
+@_compiled
+def _clearance_grid(cells, i0, j0, nx, ny, reach):
+    """Distance (m) from every grid cell centre to the nearest echo cell
+    centre, capped at ``reach`` (stamped disc by disc)."""
+    grid = np.full((nx, ny), reach)
+    k = int(math.ceil(reach / CELL))
+    for n in range(cells.shape[0]):
+        ci, cj = cells[n, 0] - i0, cells[n, 1] - j0
+        for di in range(-k, k + 1):
+            i = ci + di
+            if i < 0 or i >= nx:
+                continue
+            for dj in range(-k, k + 1):
+                j = cj + dj
+                if j < 0 or j >= ny:
+                    continue
+                d = math.sqrt(di * di + dj * dj) * CELL
+                if d < grid[i, j]:
+                    grid[i, j] = d
+    return grid
+
+
+@_compiled
+def _cell_costs(clearance, blocked, soft, si, sj, gi, gj, escape_cells,
+                soft_weight, escape_cost):
+    """Cost of entering each cell: 1 when free, up to ``soft_weight`` in
+    the soft band, ``escape_cost`` in a blocked cell near the start or the
+    object, inf elsewhere blocked."""
+    nx, ny = clearance.shape
+    cost = np.ones((nx, ny))
+    e2 = escape_cells * escape_cells
+    for i in range(nx):
+        for j in range(ny):
+            c = clearance[i, j]
+            if c < blocked:
+                near = ((i - si) ** 2 + (j - sj) ** 2 <= e2 or
+                        (i - gi) ** 2 + (j - gj) ** 2 <= e2)
+                cost[i, j] = escape_cost if near else np.inf
+            elif c < soft:
+                cost[i, j] = 1.0 + (soft_weight - 1.0) * (soft - c) / (
+                    soft - blocked)
+    return cost
+
+
+@_compiled
+def _heap_push(keys, vals, size, key, val):
+    k = size
+    keys[k] = key
+    vals[k] = val
+    while k > 0:
+        parent = (k - 1) // 2
+        if keys[parent] <= keys[k]:
+            break
+        keys[parent], keys[k] = keys[k], keys[parent]
+        vals[parent], vals[k] = vals[k], vals[parent]
+        k = parent
+    return size + 1
+
+
+@_compiled
+def _heap_pop(keys, vals, size):
+    val = vals[0]
+    size -= 1
+    keys[0] = keys[size]
+    vals[0] = vals[size]
+    k = 0
+    while True:
+        left = 2 * k + 1
+        if left >= size:
+            break
+        child = left
+        if left + 1 < size and keys[left + 1] < keys[left]:
+            child = left + 1
+        if keys[k] <= keys[child]:
+            break
+        keys[k], keys[child] = keys[child], keys[k]
+        vals[k], vals[child] = vals[child], vals[k]
+        k = child
+    return val, size
+
+
+@_compiled
+def _astar(cost, si, sj, gi, gj):
+    """A* over the 8-connected grid (octile heuristic, admissible since
+    every cell costs at least 1). Returns the cells from start to goal as
+    (m, 2) int64, empty when the goal cannot be reached. A diagonal step
+    needs both cells beside it passable (no corner cutting)."""
+    nx, ny = cost.shape
+    n = nx * ny
+    g = np.full(n, np.inf)
+    parent = np.full(n, -1, np.int64)
+    closed = np.zeros(n, np.bool_)
+    cap = 8 * n + 8
+    keys = np.empty(cap)
+    vals = np.empty(cap, np.int64)
+    start, goal = si * ny + sj, gi * ny + gj
+    root2 = math.sqrt(2.0)
+    g[start] = 0.0
+    size = _heap_push(keys, vals, 0, 0.0, start)
+    found = False
+    while size > 0:
+        u, size = _heap_pop(keys, vals, size)
+        if closed[u]:
+            continue
+        closed[u] = True
+        if u == goal:
+            found = True
+            break
+        ui, uj = u // ny, u % ny
+        for di in range(-1, 2):
+            for dj in range(-1, 2):
+                if di == 0 and dj == 0:
+                    continue
+                vi, vj = ui + di, uj + dj
+                if vi < 0 or vi >= nx or vj < 0 or vj >= ny:
+                    continue
+                c = cost[vi, vj]
+                if not c < np.inf:
+                    continue
+                step = 1.0
+                if di != 0 and dj != 0:
+                    if not (cost[ui + di, uj] < np.inf and
+                            cost[ui, uj + dj] < np.inf):
+                        continue
+                    step = root2
+                v = vi * ny + vj
+                ng = g[u] + step * c
+                if ng < g[v]:
+                    g[v] = ng
+                    parent[v] = u
+                    ai, aj = abs(gi - vi), abs(gj - vj)
+                    h = max(ai, aj) + (root2 - 1.0) * min(ai, aj)
+                    size = _heap_push(keys, vals, size, ng + h, v)
+    if not found:
+        return np.zeros((0, 2), np.int64)
+    count = 1
+    u = goal
+    while u != start:
+        u = parent[u]
+        count += 1
+    out = np.empty((count, 2), np.int64)
+    u = goal
+    for k in range(count - 1, -1, -1):
+        out[k, 0], out[k, 1] = u // ny, u % ny
+        if k > 0:
+            u = parent[u]
+    return out
+
+
+@_compiled
+def _carrot_index(path, clearance, ox, oy, u, v, lookahead, blocked):
+    """The index of the farthest path point within ``lookahead`` of (u, v)
+    past the point nearest the robot, seen from (u, v) along a segment of
+    cells whose clearance is at least ``blocked`` (the first 2 cells of
+    the segment, under the robot, are not tested)."""
+    nx, ny = clearance.shape
+    m = path.shape[0]
+    nearest, best_d = 0, np.inf
+    for k in range(m):
+        d = math.hypot(path[k, 0] - u, path[k, 1] - v)
+        if d < best_d:
+            nearest, best_d = k, d
+    best = min(nearest + 1, m - 1)
+    for k in range(nearest, m):
+        dx, dy = path[k, 0] - u, path[k, 1] - v
+        length = math.hypot(dx, dy)
+        if length > lookahead:
+            break
+        steps = int(length / (0.5 * CELL))
+        seen = True
+        for s in range(4, steps + 1):
+            t = s / max(steps, 1)
+            i = int(math.floor((u + t * dx - ox) / CELL))
+            j = int(math.floor((v + t * dy - oy) / CELL))
+            if 0 <= i < nx and 0 <= j < ny and clearance[i, j] < blocked:
+                seen = False
+                break
+        if seen:
+            best = k
+    return best
+
+
+def plan_path(echo_map: EchoMap, start, goal, *, body_radius: float,
+              margin: float):
+    """A grid path from ``start`` to ``goal`` (world points) on the map,
+    with every cell whose centre lies within ``body_radius + margin`` of an
+    echo cell blocked, or None when there is none. Unknown cells are free.
+    """
+    blocked = body_radius + margin
+    soft = blocked + SOFT_ZONE
+    cells = echo_map.array()
+    si, sj = math.floor(start[0] / CELL), math.floor(start[1] / CELL)
+    gi, gj = math.floor(goal[0] / CELL), math.floor(goal[1] / CELL)
+    pad = int(math.ceil((PAD + soft) / CELL))
+    lo_i, hi_i = min(si, gi), max(si, gi)
+    lo_j, hi_j = min(sj, gj), max(sj, gj)
+    if len(cells):
+        lo_i, hi_i = min(lo_i, cells[:, 0].min()), max(hi_i, cells[:, 0].max())
+        lo_j, hi_j = min(lo_j, cells[:, 1].min()), max(hi_j, cells[:, 1].max())
+    i0, j0 = int(lo_i) - pad, int(lo_j) - pad
+    nx, ny = int(hi_i) + pad + 1 - i0, int(hi_j) + pad + 1 - j0
+    clearance = _clearance_grid(cells, i0, j0, nx, ny, soft)
+    cost = _cell_costs(clearance, blocked, soft, si - i0, sj - j0, gi - i0,
+                       gj - j0, int(math.ceil(ESCAPE / CELL)), SOFT_WEIGHT,
+                       ESCAPE_COST)
+    found = _astar(cost, si - i0, sj - j0, gi - i0, gj - j0)
+    if len(found) == 0:
+        return None
+    path = (found + np.array([i0, j0]) + 0.5) * CELL
+    path[-1] = goal
+    return Plan(path, clearance, (i0 * CELL, j0 * CELL), blocked,
+                (float(goal[0]), float(goal[1])))
+
+
+def carrot(plan: Plan, pose):
+    """The sub-goal on ``plan`` for a robot at ``pose``: the farthest path
+    point within ``LOOKAHEAD`` in line of sight on the map; the object
+    itself when that is it, else pushed out to ``CARROT_REACH``."""
+    u, v = float(pose[0]), float(pose[1])
+    k = _carrot_index(plan.path, plan.clearance, plan.origin[0],
+                      plan.origin[1], u, v, LOOKAHEAD, plan.blocked_radius)
+    if k == len(plan.path) - 1:
+        return plan.goal
+    x, y = float(plan.path[k, 0]), float(plan.path[k, 1])
+    d = math.hypot(x - u, y - v)
+    if d < 1e-9:
+        return (x, y)
+    scale = max(1.0, CARROT_REACH / d)
+    return (u + (x - u) * scale, v + (y - v) * scale)
