@@ -28,7 +28,8 @@ import math
 import numpy as np
 
 from drake_adaptive.systems._kernels import _compiled
-from drake_adaptive.systems.beams import echo_points
+from drake_adaptive.systems.beams import (
+    echo_points, mount_points, world_beam_angles)
 
 CELL = 0.05
 """Side (m) of a map cell: a third of a BARN cylinder's 0.15 m diameter, a
@@ -58,17 +59,40 @@ this distance along its direction, so that "the carrot's cone is free"
 means no echo in it at all (a sonar sees 0.65 m)."""
 
 
+BLOCK = 16
+"""The map is kept in square blocks of this many cells a side (0.8 m),
+so that a tick reads and replaces only the few blocks round the robot."""
+CLEAR_WIDTH = 0.5 * CELL
+"""A known echo cell whose centre lies this near (m) a beam's centre line,
+nearer the sonar than the beam's reading less a cell, is erased: that ray
+passed there and met nothing. This clears the phantoms of the cone (an
+echo from the edge of a cone is put on its centre line, and such points
+closed the 0.8 m gap of BARN world 48 that the reference path takes)."""
+
+
 class EchoMap:
-    """The set of cells (i, j) = floor((u, v) / CELL) that hold an echo.
+    """The cells (i, j) = floor((u, v) / CELL) that hold an echo not since
+    crossed by a beam's centre line.
 
-    Immutable: :meth:`with_echoes` returns ``self`` when every echo falls
-    in a known cell (the common tick: no copy) and a new map otherwise."""
+    Immutable: :meth:`with_echoes` returns ``self`` when nothing changed
+    (the common tick: no copy) and a new map otherwise, which shares every
+    block it did not change."""
 
-    __slots__ = ("cells", "_array")
+    __slots__ = ("blocks", "_arrays", "_array")
 
-    def __init__(self, cells=frozenset()):
-        self.cells = frozenset(cells)
+    def __init__(self, blocks=None):
+        self.blocks = dict(blocks or {})
+        """(bi, bj) -> frozenset of the cells in that block."""
+        self._arrays = {}
         self._array = None
+
+    @classmethod
+    def of_cells(cls, cells):
+        """The map of the cells ``cells`` (for tests and figures)."""
+        blocks = {}
+        for c in cells:
+            blocks.setdefault(_block(c), set()).add(tuple(map(int, c)))
+        return cls({b: frozenset(v) for b, v in blocks.items()})
 
     def __deepcopy__(self, memo):
         return self
@@ -77,27 +101,95 @@ class EchoMap:
         return self
 
     def __len__(self):
-        return len(self.cells)
+        return sum(map(len, self.blocks.values()))
+
+    def __contains__(self, cell):
+        return cell in self.blocks.get(_block(cell), ())
+
+    def _block_array(self, b):
+        a = self._arrays.get(b)
+        if a is None:
+            a = np.array(sorted(self.blocks[b]), dtype=np.int64).reshape(
+                -1, 2)
+            self._arrays[b] = a
+        return a
 
     def with_echoes(self, pose, ranges, sonar):
-        """The map with the echo points of ``ranges`` (readings below d_e)
-        added, and the cells that were new (a tuple)."""
-        new = []
+        """The map after one reading: the echo point of every beam below
+        d_e added, the cells its centre line crossed erased
+        (``CLEAR_WIDTH``). Returns (map, the cells that were added)."""
+        mounts = mount_points(pose, sonar)
+        angles = world_beam_angles(float(pose[2]), sonar)
+        reach = sonar.mount_radius + sonar.max_range + CELL
+        side = BLOCK * CELL
+        near = [(bi, bj)
+                for bi in range(math.floor((pose[0] - reach) / side),
+                                math.floor((pose[0] + reach) / side) + 1)
+                for bj in range(math.floor((pose[1] - reach) / side),
+                                math.floor((pose[1] + reach) / side) + 1)
+                if (bi, bj) in self.blocks]
+        changed = {}
+        if near:
+            cells = np.concatenate([self._block_array(b) for b in near])
+            erase = _crossed(cells, mounts, np.cos(angles), np.sin(angles),
+                             np.asarray(ranges, dtype=float), CLEAR_WIDTH)
+            if erase.any():
+                gone = set(map(tuple, cells[erase].tolist()))
+                for b in near:
+                    if not gone.isdisjoint(self.blocks[b]):
+                        changed[b] = self.blocks[b] - gone
+        added = []
         for (x, y), r in zip(echo_points(pose, ranges, sonar), ranges):
             if r < sonar.max_range:
                 cell = (math.floor(x / CELL), math.floor(y / CELL))
-                if cell not in self.cells and cell not in new:
-                    new.append(cell)
-        if not new:
+                b = _block(cell)
+                if cell not in changed.get(b, self.blocks.get(b, ())):
+                    changed[b] = changed.get(
+                        b, self.blocks.get(b, frozenset())) | {cell}
+                    added.append(cell)
+        if not changed:
             return self, ()
-        return EchoMap(self.cells.union(new)), tuple(new)
+        blocks = dict(self.blocks)
+        for b, v in changed.items():
+            if v:
+                blocks[b] = frozenset(v)
+            else:
+                blocks.pop(b, None)
+        new = EchoMap(blocks)
+        new._arrays = {b: a for b, a in self._arrays.items()
+                       if b not in changed}
+        return new, tuple(added)
 
     def array(self) -> np.ndarray:
         """(n, 2) int64 of the cells (built once per map)."""
         if self._array is None:
-            self._array = (np.array(sorted(self.cells), dtype=np.int64)
-                           .reshape(-1, 2))
+            parts = [self._block_array(b) for b in sorted(self.blocks)]
+            self._array = (np.concatenate(parts) if parts
+                           else np.zeros((0, 2), np.int64))
         return self._array
+
+
+def _block(cell):
+    return (cell[0] // BLOCK, cell[1] // BLOCK)
+
+
+@_compiled
+def _crossed(cells, mounts, dir_x, dir_y, ranges, width):
+    """Which cells (centres) lie within ``width`` of a beam's centre line,
+    from its sonar to its reading less a cell."""
+    out = np.zeros(cells.shape[0], np.bool_)
+    for n in range(cells.shape[0]):
+        x = (cells[n, 0] + 0.5) * CELL
+        y = (cells[n, 1] + 0.5) * CELL
+        for k in range(mounts.shape[0]):
+            fx, fy = x - mounts[k, 0], y - mounts[k, 1]
+            along = fx * dir_x[k] + fy * dir_y[k]
+            if along <= 0.0 or along >= ranges[k] - CELL:
+                continue
+            if abs(fx * dir_y[k] - fy * dir_x[k]) < width:
+                out[n] = True
+                break
+    return out
 
 
 class Plan:
