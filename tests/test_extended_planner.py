@@ -14,7 +14,7 @@ from drake_adaptive.planners.paper import LEFT_TURN, RIGHT_TURN
 
 D_E = 0.65
 OFF = dict(hit_memory=False, tangent_leave=False, adaptive_d_s=False,
-           goal_side=False,
+           goal_side=False, echo_map=False,
            reverse_after=0.0)
 
 

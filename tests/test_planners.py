@@ -146,7 +146,8 @@ def test_extended_with_every_switch_off_is_the_paper(paper_scenario_path):
                               planner=dataclasses.replace(
                                   scenario.planner, hit_memory=False,
                                   tangent_leave=False, adaptive_d_s=False,
-                                  goal_side=False, reverse_after=0.0))
+                                  goal_side=False, reverse_after=0.0,
+                                  echo_map=False))
     extended = da.simulate(off, 2)
     assert paper.outcome == extended.outcome == "reached"
     np.testing.assert_array_equal(paper.poses, extended.poses)

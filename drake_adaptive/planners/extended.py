@@ -69,8 +69,8 @@ class ExtendedMemory:
     plan: Plan = None
     """``echo_map``: the latest path to the object on that map, or None
     when the map leaves none (then the reactive rules alone steer)."""
-    plan_age: int = 0
-    """Steps since ``plan`` was searched."""
+    plan_age: int = None
+    """Steps since ``plan`` was searched (None: never)."""
 
 
 def gap_safety_distance(ranges, params, sonar) -> float:
@@ -276,9 +276,10 @@ class ExtendedPlanner(SonarPlanner):
         ranges = clean_ranges(ranges, s.max_range)
         echoes, new = (memory.echoes or EchoMap()).with_echoes(
             pose, ranges, s)
-        plan, age = memory.plan, memory.plan_age + 1
-        if memory.echoes is None or age >= REPLAN_STEPS or (
-                plan is not None and plan.blocked_by(new)):
+        plan = memory.plan
+        age = REPLAN_STEPS if memory.plan_age is None else (
+            memory.plan_age + 1)
+        if age >= REPLAN_STEPS or (plan is not None and plan.blocked_by(new)):
             plan, age = plan_path(echoes, pose, goal,
                                   body_radius=s.mount_radius,
                                   margin=p.d_s_min), 0

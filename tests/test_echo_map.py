@@ -1,0 +1,175 @@
+"""The ``extended`` planner's echo map (``echo_map``): the map, the path
+search on it, the carrot and how the planner steers by them."""
+
+import copy
+import dataclasses
+import math
+import os
+
+import numpy as np
+import pytest
+
+import drake_adaptive as da
+from drake_adaptive.mode import Mode
+from drake_adaptive.params import PlannerParams, SonarParams
+from drake_adaptive.planners._echo_map import (
+    CARROT_REACH, CELL, LOOKAHEAD, EchoMap, carrot, plan_path)
+from drake_adaptive.planners.extended import (
+    ExtendedMemory, ExtendedPlanner, path_side)
+from drake_adaptive.planners.paper import LEFT_TURN, RIGHT_TURN
+from drake_adaptive.worlds.barn import load_barn_scenario
+
+D_E = 0.65
+BODY = 0.2
+DATA = os.path.join(os.path.dirname(__file__), "data", "barn")
+
+
+def _wall(u0, u1, v):
+    """Echo cells along v = const from u0 to u1."""
+    return {(math.floor(u / CELL), math.floor(v / CELL))
+            for u in np.arange(u0, u1 + 1e-9, CELL / 2)}
+
+
+def _clearance(path, cells):
+    centres = (np.array(sorted(cells), dtype=float) + 0.5) * CELL
+    return np.hypot(path[:, None, 0] - centres[None, :, 0],
+                    path[:, None, 1] - centres[None, :, 1]).min(axis=1)
+
+
+def test_path_goes_round_a_wall_and_through_a_wide_gap_only():
+    # A wall across the way from u = -1 to 3: round its left end.
+    wall = _wall(-1.0, 3.0, 2.0)
+    plan = plan_path(EchoMap.of_cells(wall), (0.0, 0.0), (0.0, 4.0),
+                     body_radius=BODY, margin=0.05)
+    assert plan is not None
+    assert plan.path[:, 0].min() < -1.0 - BODY
+    assert _clearance(plan.path, wall).min() >= BODY + 0.05
+    assert tuple(plan.path[-1]) == (0.0, 4.0)
+    # A wall from u = -3 to 3 with a gap of 0.8 m at u in [0.5, 1.3]:
+    # through the gap, not round the ends.
+    gapped = _wall(-3.0, 0.5, 2.0) | _wall(1.3, 3.0, 2.0)
+    plan = plan_path(EchoMap.of_cells(gapped), (0.0, 0.0), (0.0, 4.0),
+                     body_radius=BODY, margin=0.05)
+    crossing = plan.path[np.argmin(abs(plan.path[:, 1] - 2.0))]
+    assert 0.5 < crossing[0] < 1.3
+    # A gap of 0.3 m is narrower than the body: round an end.
+    narrow = _wall(-3.0, 0.5, 2.0) | _wall(0.8, 3.0, 2.0)
+    plan = plan_path(EchoMap.of_cells(narrow), (0.0, 0.0), (0.0, 4.0),
+                     body_radius=BODY, margin=0.05)
+    assert plan.path[:, 0].min() < -3.0 or plan.path[:, 0].max() > 3.0
+
+
+def test_an_enclosed_object_has_no_path():
+    ring = {(math.floor((2.0 + math.cos(a)) / CELL),
+             math.floor((2.0 + math.sin(a)) / CELL))
+            for a in np.linspace(0.0, 2.0 * math.pi, 400)}
+    assert plan_path(EchoMap.of_cells(ring), (0.0, 0.0), (2.0, 2.0),
+                     body_radius=BODY, margin=0.05) is None
+
+
+def test_carrot_is_the_farthest_visible_point_within_the_lookahead():
+    wall = _wall(-1.0, 3.0, 2.0)
+    plan = plan_path(EchoMap.of_cells(wall), (0.0, 0.0), (0.0, 4.0),
+                     body_radius=BODY, margin=0.05)
+    aim = carrot(plan, (0.0, 0.0, 0.0))
+    # Up and to the left, towards the wall's end, pushed out to the reach.
+    assert aim[0] < 0.0 and aim[1] > 0.0
+    assert math.hypot(*aim) == pytest.approx(max(LOOKAHEAD, CARROT_REACH),
+                                             abs=CELL)
+    # Near the object the carrot is the object itself.
+    assert carrot(plan, (0.0, 3.5, 0.0)) == (0.0, 4.0)
+
+
+def test_map_is_immutable_and_a_tick_without_news_keeps_it():
+    s = SonarParams()
+    pose = (0.0, 0.0, 0.0)
+    front = [D_E, D_E, D_E, 0.3, 0.3, D_E, D_E, D_E]
+    empty = EchoMap()
+    one, added = empty.with_echoes(pose, front, s)
+    assert len(empty) == 0 and len(one) == len(added) == 2
+    same, added = one.with_echoes(pose, front, s)
+    assert same is one and added == ()
+    # Drake copies abstract state with deepcopy: the map copies as itself.
+    assert copy.deepcopy(one) is one
+    memory = ExtendedMemory(echoes=one)
+    assert copy.deepcopy(memory).echoes is one
+
+
+def test_a_centre_line_that_passes_a_cell_erases_it():
+    s = SonarParams()
+    pose = (0.0, 0.0, 0.0)
+    # s4's centre line points at +10°, from its sonar on the body edge.
+    beam = math.radians(10.0)
+    x = s.mount_radius + 0.3
+    cell = (math.floor(x * math.cos(beam) / CELL),
+            math.floor(x * math.sin(beam) / CELL))
+    phantom = EchoMap.of_cells({cell})
+    # A reading beyond the cell (here none: d_e): the ray passed it.
+    cleared, _ = phantom.with_echoes(pose, [D_E] * 8, s)
+    assert cell not in cleared
+    # A reading nearer than the cell: the ray stopped before it.
+    near = [D_E, D_E, D_E, 0.1, D_E, D_E, D_E, D_E]
+    kept, _ = phantom.with_echoes(pose, near, s)
+    assert cell in kept
+
+
+def test_path_side_goes_round_by_the_carrot():
+    s = SonarParams()
+    front = [D_E, D_E, D_E, 0.2, 0.2, D_E, D_E, D_E]
+    assert path_side((0.0, 0.0, 0.0), front, (1.0, 1.0), s) == LEFT_TURN
+    assert path_side((0.0, 0.0, 0.0), front, (1.0, -1.0), s) == RIGHT_TURN
+    # Straight behind the echo or no echo: no side.
+    assert path_side((0.0, 0.0, 0.0), front, (3.0, 0.3), s) is None
+    assert path_side((0.0, 0.0, 0.0), [D_E] * 8, (1.0, 1.0), s) is None
+
+
+def _first_step(params, memory):
+    planner = ExtendedPlanner(params=params)
+    front = [D_E, D_E, D_E, 0.2, 0.2, D_E, D_E, D_E]
+    return planner.step(memory, [0.0, 0.0, 0.0], front, [5.0, 0.0])
+
+
+def test_at_a_hit_the_robot_goes_round_by_the_side_of_the_path():
+    # Met head-on, eq. (7) ties and turns right (t_r = 1). The map knows
+    # the wall ahead reaches far to the right and ends 0.3 m to the left:
+    # the path, and so t_r, goes left.
+    wall = {(math.floor(0.45 / CELL), math.floor(v / CELL))
+            for v in np.arange(-3.0, 0.3, CELL / 2)}
+    params = PlannerParams()
+    memory, mode, _ = _first_step(
+        dataclasses.replace(params, echo_map=False), ExtendedMemory())
+    assert mode == Mode.OBSTACLE_AVOIDANCE and memory.paper.t_r == RIGHT_TURN
+    memory, mode, _ = _first_step(
+        params, ExtendedMemory(echoes=EchoMap.of_cells(wall)))
+    assert memory.plan is not None
+    assert mode == Mode.OBSTACLE_AVOIDANCE and memory.paper.t_r == LEFT_TURN
+
+
+def test_with_no_path_on_the_map_the_planner_falls_back():
+    # The object (5, 0) walled in on the map: no path, so the step is the
+    # reactive one, exactly as with the switch off.
+    ring = {(math.floor((5.0 + 0.8 * math.cos(a)) / CELL),
+             math.floor(0.8 * math.sin(a) / CELL))
+            for a in np.linspace(0.0, 2.0 * math.pi, 400)}
+    walled = ExtendedMemory(echoes=EchoMap.of_cells(ring))
+    on_memory, on_mode, on_reference = _first_step(PlannerParams(), walled)
+    assert on_memory.plan is None
+    off_memory, off_mode, off_reference = _first_step(
+        PlannerParams(echo_map=False), ExtendedMemory())
+    assert on_mode == off_mode and on_reference == off_reference
+    assert on_memory.paper == off_memory.paper
+
+
+def test_barn_world_2_is_reached_with_the_echo_map_only():
+    """Vendored BARN world 2: the reactive additions alone follow the
+    cylinders round and stop ``stuck`` (6.9 m from the object); with the
+    echo map the robot reaches it by a path shorter than the reference."""
+    scenario = load_barn_scenario(DATA, 2)
+    scenario.planner_kind = "extended"
+    on = da.simulate(scenario, 0)
+    assert on.outcome == "reached", on.reason
+    assert on.min_clearance > 0.0
+    scenario.planner.echo_map = False
+    off = da.simulate(scenario, 0)
+    assert off.outcome != "reached"
+    assert on.path_length < off.path_length
