@@ -1,11 +1,13 @@
 """The paper's scheme carried beyond where its rules fail.
 
 Every step is the paper's :func:`~drake_adaptive.planners.paper.plan_step`,
-unchanged, with four additions around it, each behind its own switch in
-:class:`~drake_adaptive.params.PlannerParams` (``adaptive_d_s``,
+unchanged, with four reactive additions around it, each behind its own
+switch in :class:`~drake_adaptive.params.PlannerParams` (``adaptive_d_s``,
 ``tangent_leave``, ``reverse_after``, ``hit_memory``) so that its effect is
-measured alone, and two more that were measured and are off by default
-(``goal_side``, ``squeeze_guard``).
+measured alone, two more that were measured and are off by default
+(``goal_side``, ``squeeze_guard``), and a map of where echoes were seen
+that steers the reactive rules by a path (``echo_map``,
+:mod:`~drake_adaptive.planners._echo_map`).
 The measurements that justify each are in the notes beside its code and in
 the planners' report (``docs/planners.md``).
 """
@@ -19,7 +21,8 @@ from drake_adaptive.planners.paper import (
     LEFT_TURN, RIGHT_TURN, PlannerMemory, area_has_echo, avoidance_heading,
     beyond_object_dropped, clean_ranges, distance_to_object, in_the_way, object_angle, plan_step, step_towards)
 from drake_adaptive.params import wrap_angle
-from drake_adaptive.planners._echo_map import EchoMap, Plan, carrot, plan_path
+from drake_adaptive.planners._echo_map import (
+    CELL, EchoMap, Plan, carrot, plan_path)
 from drake_adaptive.planners._follow import beam_covering
 from drake_adaptive.planners.tangent_bug import free_way
 from drake_adaptive.systems.beams import body_beam_angles, echo_points
@@ -138,6 +141,8 @@ def goal_side_turn(pose, ranges, goal, sonar):
 REPLAN_STEPS = 10
 """``echo_map``: steps (of dt = 0.1 s) between two path searches on the
 map when no new echo lies on the path: 1 s, 0.4 m of travel."""
+MAP_MARGIN_SCALE = 1.0
+OPTIMISTIC_RETRY = False
 SIDE_DEADBAND_DEG = 15.0
 """``echo_map``: a carrot within this of the obstacle's direction, or of
 the opposite direction, names no side: t_r stays as it is."""
@@ -231,6 +236,12 @@ class ExtendedPlanner(SonarPlanner):
     - ``squeeze_guard`` (off by default, measured, see
       :func:`gap_safety_distance`): with ``adaptive_d_s``, the paper's d_s
       comes back where an echo beside the robot is nearer than d_s_min.
+    - ``echo_map``: the echo points seen so far, kept as grid cells in the
+      memory, a path to the object on them (unknown is free), and a carrot
+      on that path that the rules steer by in place of the object (see
+      :meth:`_guided_step`). The reactive rules cannot see that the
+      boundary they follow leads away: the eight cones see ±105° and
+      nothing of where the robot has been.
     """
 
     def initial_memory(self):
@@ -282,7 +293,10 @@ class ExtendedPlanner(SonarPlanner):
         if age >= REPLAN_STEPS or (plan is not None and plan.blocked_by(new)):
             plan, age = plan_path(echoes, pose, goal,
                                   body_radius=s.mount_radius,
-                                  margin=p.d_s_min), 0
+                                  margin=p.d_s_min * MAP_MARGIN_SCALE), 0
+            if plan is None and OPTIMISTIC_RETRY:
+                plan = plan_path(echoes, pose, goal,
+                                 body_radius=s.mount_radius, margin=-CELL)
         memory = dataclasses.replace(memory, echoes=echoes, plan=plan,
                                      plan_age=age)
         if plan is None:
