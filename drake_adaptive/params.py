@@ -322,7 +322,7 @@ class PlannerParams(_Checked):
     echo_map: bool = True
     """extended: remember where echoes were seen (a grid of 5 cm cells),
     search a path to the object on it (unknown = free, cells within the
-    body radius + ``d_s_min`` of an echo blocked) and steer by a carrot on
+    body radius of an echo blocked) and steer by a carrot on
     that path: the side to go round, when to leave, where to track
     (planners/_echo_map.py). With no path on the map, as if off."""
 

@@ -22,7 +22,7 @@ from drake_adaptive.planners.paper import (
     beyond_object_dropped, clean_ranges, distance_to_object, in_the_way, object_angle, plan_step, step_towards)
 from drake_adaptive.params import wrap_angle
 from drake_adaptive.planners._echo_map import (
-    CELL, EchoMap, Plan, carrot, plan_path)
+    EchoMap, Plan, carrot, plan_path)
 from drake_adaptive.planners._follow import beam_covering
 from drake_adaptive.planners.tangent_bug import free_way
 from drake_adaptive.systems.beams import body_beam_angles, echo_points
@@ -141,8 +141,15 @@ def goal_side_turn(pose, ranges, goal, sonar):
 REPLAN_STEPS = 10
 """``echo_map``: steps (of dt = 0.1 s) between two path searches on the
 map when no new echo lies on the path: 1 s, 0.4 m of travel."""
-MAP_MARGIN_SCALE = 1.0
-OPTIMISTIC_RETRY = False
+MAP_MARGIN = 0.0
+"""``echo_map``: map cells whose centre lies within the body radius (the
+sonars' mount radius: the ports carry no other) plus this (m) of an echo
+cell are blocked. The soft band beyond (``_echo_map.SOFT_ZONE``) keeps the
+path in the middle of a gap; eq. (8) keeps the body clear. Measured on
+BARN (reached of 50, 0:300:6 / 2:300:6, 0 collisions in all): 0 m gave
+47 / 48, d_s_min = 0.05 m 46 / 44 (it closed passages of 0.55 m, such as
+world 126's, that the adaptive d_s passes); a second search at -CELL when
+the first finds none changed nothing (47 / 48)."""
 SIDE_DEADBAND_DEG = 15.0
 """``echo_map``: a carrot within this of the obstacle's direction, or of
 the opposite direction, names no side: t_r stays as it is."""
@@ -293,10 +300,7 @@ class ExtendedPlanner(SonarPlanner):
         if age >= REPLAN_STEPS or (plan is not None and plan.blocked_by(new)):
             plan, age = plan_path(echoes, pose, goal,
                                   body_radius=s.mount_radius,
-                                  margin=p.d_s_min * MAP_MARGIN_SCALE), 0
-            if plan is None and OPTIMISTIC_RETRY:
-                plan = plan_path(echoes, pose, goal,
-                                 body_radius=s.mount_radius, margin=-CELL)
+                                  margin=MAP_MARGIN), 0
         memory = dataclasses.replace(memory, echoes=echoes, plan=plan,
                                      plan_age=age)
         if plan is None:
@@ -312,7 +316,13 @@ class ExtendedPlanner(SonarPlanner):
         params = self._step_params(ranges, p)
         dropped = beyond_object_dropped(
             ranges, distance_to_object(pose, goal), s.max_range)
-        clear = not in_the_way(dropped, params=params, sonar=s)
+        # Tracking the carrot has no eq. (8): it may start only with nothing
+        # in the way and no echo nearer than d_s_min beside the robot
+        # either. Without the second part the robot, turning towards a
+        # carrot, grazed a cylinder at its side (s8 read 0.01 m; BARN 188
+        # and 266 with the blocked radius at the body radius).
+        clear = not in_the_way(dropped, params=params, sonar=s) and (
+            min(dropped) >= p.d_s_min)
         paper = memory.paper
 
         def track():
@@ -323,11 +333,19 @@ class ExtendedPlanner(SonarPlanner):
                 d_hit=math.inf, reversed=False), Mode.MOTION_TRACKING,
                 step_towards(pose, object_angle(pose, aim), params.d_n))
 
-        if mode == Mode.MOTION_TRACKING:
-            return track()
         entering = before == Mode.MOTION_TRACKING
-        if entering and clear:
-            return track()
+        if entering or mode == Mode.MOTION_TRACKING:
+            if clear:
+                return track()
+            if mode == Mode.MOTION_TRACKING:
+                # The paper tracks past an echo beside it (r_s = 1); the
+                # carrot may lie on that side: follow it by eq. (9) instead.
+                entering = True
+                mode = paper.mode = Mode.OBSTACLE_AVOIDANCE
+                paper.d_hit = distance_to_object(pose, goal)
+                reference = step_towards(pose, avoidance_heading(
+                    pose[2], dropped, paper.t_r, params=params, sonar=s),
+                    params.d_n)
         if not entering and clear and tangent_view(
                 pose, dropped, aim, params, s)[0]:
             return track()
