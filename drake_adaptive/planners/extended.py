@@ -25,7 +25,8 @@ from drake_adaptive.planners._echo_map import (
     EchoMap, Plan, carrot, plan_path)
 from drake_adaptive.planners._follow import beam_covering
 from drake_adaptive.planners.tangent_bug import free_way
-from drake_adaptive.systems.beams import body_beam_angles, echo_points
+from drake_adaptive.systems.beams import (
+    body_beam_angles, echo_points, world_beam_angles)
 
 HIT_RADIUS = 0.3
 """Within this (m) of a remembered hit point the robot is back at it."""
@@ -155,6 +156,36 @@ SIDE_DEADBAND_DEG = 15.0
 the opposite direction, names no side: t_r stays as it is."""
 
 
+def way_is_clear(pose, ranges, aim, sonar, half_width) -> bool:
+    """``echo_map``: whether no echo lies in the corridor of ``half_width``
+    (m) from the robot towards ``aim`` (to ``aim`` and half_width beyond).
+
+    A sonar does not tell where in its cone the echo was, so each reading
+    counts at the two edges and the centre of its cone's arc.
+
+    **Choice.** This, not the paper's "at the direct front"
+    (:func:`in_the_way`: any echo of s3-s6) with the carrot's cone free
+    (:func:`tangent_view`), decides when the robot may track the carrot:
+    a gap is entered when the body fits the corridor, where the ±45° that
+    s3-s6 cover see its edges. BARN, reached of 50 (0:300:6 / 2:300:6,
+    0 collisions in both): 49 / 50 with the corridor, 47 / 48 with the
+    paper's test (the misses looped at gap mouths, e.g. world 114)."""
+    angle = object_angle(pose, aim)
+    ux, uy = math.cos(angle), math.sin(angle)
+    length = distance_to_object(pose, aim) + half_width
+    half = math.radians(sonar.beam_width_deg) / 2.0
+    for beam, r in zip(world_beam_angles(pose[2], sonar), ranges):
+        if r >= sonar.max_range:
+            continue
+        reach = sonar.mount_radius + r
+        for a in (beam - half, beam, beam + half):
+            fx, fy = reach * math.cos(a), reach * math.sin(a)
+            along = fx * ux + fy * uy
+            if 0.0 < along < length and abs(fx * uy - fy * ux) < half_width:
+                return False
+    return True
+
+
 def path_side(pose, ranges, aim, sonar):
     """t_r that goes round the nearest echo by the side of ``aim`` (the
     carrot): LEFT_TURN when it lies counterclockwise of the echo's
@@ -279,14 +310,16 @@ class ExtendedPlanner(SonarPlanner):
         choose a direction, and the TangentBug leave, the turn back and the
         hit memory (which guess at what the map knows) are off:
 
-        - tracking heads for the carrot; an avoidance starts only with an
-          echo in the way (:func:`in_the_way`): robot state selection
-          compares the obstacle's side with the object's direction, which
-          the carrot replaces;
+        - tracking heads for the carrot while the way there is clear
+          (:func:`way_is_clear`, the body's corridor) and no echo is
+          nearer than d_s_min; else eq. (9) follows the obstacle. Robot
+          state selection (r_s) is not used: it compares the obstacle's
+          side with the object's direction, which the carrot replaces;
         - at a hit, t_r goes round by the side the path goes
           (:func:`path_side`), and again at every new plan while following;
-        - following ends (for tracking the carrot) as soon as the carrot's
-          cone is free and nothing is in the way.
+        - following ends (for tracking the carrot) as soon as that way is
+          clear; with the carrot outside every cone the robot first turns
+          in place to look (as ``tangent_leave`` does for the object).
 
         Eq. (8)-(9) with the safety distance (adaptive or not) stay the
         reactive layer that keeps the body clear."""
@@ -321,7 +354,7 @@ class ExtendedPlanner(SonarPlanner):
         # either. Without the second part the robot, turning towards a
         # carrot, grazed a cylinder at its side (s8 read 0.01 m; BARN 188
         # and 266 with the blocked radius at the body radius).
-        clear = not in_the_way(dropped, params=params, sonar=s) and (
+        clear = way_is_clear(pose, dropped, aim, s, s.mount_radius) and (
             min(dropped) >= p.d_s_min)
         paper = memory.paper
 
@@ -346,8 +379,7 @@ class ExtendedPlanner(SonarPlanner):
                 reference = step_towards(pose, avoidance_heading(
                     pose[2], dropped, paper.t_r, params=params, sonar=s),
                     params.d_n)
-        if not entering and clear and tangent_view(
-                pose, dropped, aim, params, s)[0]:
+        if not entering and clear:
             return track()
         looking, looked_at = memory.looking, memory.looked_at
         if not entering:
