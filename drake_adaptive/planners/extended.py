@@ -75,6 +75,8 @@ class ExtendedMemory:
     when the map leaves none (then the reactive rules alone steer)."""
     plan_age: int = None
     """Steps since ``plan`` was searched (None: never)."""
+    followed: int = 0
+    """``echo_map``: steps since the present avoidance began."""
 
 
 def gap_safety_distance(ranges, params, sonar) -> float:
@@ -151,6 +153,12 @@ BARN (reached of 50, 0:300:6 / 2:300:6, 0 collisions in all): 0 m gave
 47 / 48, d_s_min = 0.05 m 46 / 44 (it closed passages of 0.55 m, such as
 world 126's, that the adaptive d_s passes); a second search at -CELL when
 the first finds none changed nothing (47 / 48)."""
+MIN_FOLLOW_STEPS = 10
+"""``echo_map``: an avoidance lasts at least this many steps (1 s) before
+the robot may leave it for the carrot. Without it a robot whose carrot lay
+just past the end of the obstacle beside it turned in place, right by
+eq. (9) and left towards the carrot, one step each, for ever (4 of 200
+random worlds stuck, e.g. seed 124)."""
 SIDE_DEADBAND_DEG = 15.0
 """``echo_map``: a carrot within this of the obstacle's direction, or of
 the opposite direction, names no side: t_r stays as it is."""
@@ -361,26 +369,26 @@ class ExtendedPlanner(SonarPlanner):
         def track():
             paper.mode = Mode.MOTION_TRACKING
             return (dataclasses.replace(
-                memory, paper=paper, hit=None, departed=False,
+                memory, paper=paper, hit=None, departed=False, followed=0,
                 d_followed=math.inf, looking=False, looked_at=None,
                 d_hit=math.inf, reversed=False), Mode.MOTION_TRACKING,
                 step_towards(pose, object_angle(pose, aim), params.d_n))
 
         entering = before == Mode.MOTION_TRACKING
-        if entering or mode == Mode.MOTION_TRACKING:
-            if clear:
-                return track()
-            if mode == Mode.MOTION_TRACKING:
-                # The paper tracks past an echo beside it (r_s = 1); the
-                # carrot may lie on that side: follow it by eq. (9) instead.
-                entering = True
-                mode = paper.mode = Mode.OBSTACLE_AVOIDANCE
-                paper.d_hit = distance_to_object(pose, goal)
-                reference = step_towards(pose, avoidance_heading(
-                    pose[2], dropped, paper.t_r, params=params, sonar=s),
-                    params.d_n)
-        if not entering and clear:
+        if clear and (entering or memory.followed >= MIN_FOLLOW_STEPS):
             return track()
+        if mode == Mode.MOTION_TRACKING:
+            # The paper tracks past an echo beside it (r_s = 1), or leaves
+            # by its own rule; the carrot may lie on that side, or the
+            # avoidance is too young to end: follow by eq. (9) instead.
+            mode = paper.mode = Mode.OBSTACLE_AVOIDANCE
+            if entering:
+                paper.d_hit = distance_to_object(pose, goal)
+            reference = step_towards(pose, avoidance_heading(
+                pose[2], dropped, paper.t_r, params=params, sonar=s),
+                params.d_n)
+        memory = dataclasses.replace(
+            memory, followed=0 if entering else memory.followed + 1)
         looking, looked_at = memory.looking, memory.looked_at
         if not entering:
             # The carrot outside every cone (behind, as often when the
