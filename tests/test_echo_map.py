@@ -15,8 +15,9 @@ from drake_adaptive.params import PlannerParams, SonarParams
 from drake_adaptive.planners._echo_map import (
     CARROT_REACH, CELL, LOOKAHEAD, EchoMap, carrot, plan_path)
 from drake_adaptive.planners.extended import (
-    ExtendedMemory, ExtendedPlanner, path_side)
-from drake_adaptive.planners.paper import LEFT_TURN, RIGHT_TURN
+    MIN_FOLLOW_STEPS, ExtendedMemory, ExtendedPlanner, path_side,
+    way_is_clear)
+from drake_adaptive.planners.paper import LEFT_TURN, RIGHT_TURN, in_the_way
 from drake_adaptive.worlds.barn import load_barn_scenario
 
 D_E = 0.65
@@ -173,3 +174,46 @@ def test_barn_world_2_is_reached_with_the_echo_map_only():
     off = da.simulate(scenario, 0)
     assert off.outcome != "reached"
     assert on.path_length < off.path_length
+
+
+def test_way_is_clear_is_the_body_corridor_with_the_cone_arcs():
+    s = SonarParams()
+    pose, aim = (0.0, 0.0, 0.0), (2.0, 0.0)
+    assert way_is_clear(pose, [D_E] * 8, aim, s, BODY)
+    # s4 (+10°) echo at 0.4 m: its whole arc lies in the corridor.
+    ahead = [D_E, D_E, D_E, 0.4, D_E, D_E, D_E, D_E]
+    assert not way_is_clear(pose, ahead, aim, s, BODY)
+    # s1 (+90°) echo at 0.3 m: beside the body, outside the corridor...
+    beside = [0.3] + [D_E] * 7
+    assert way_is_clear(pose, beside, aim, s, BODY)
+    # ...and the paper's "direct front" test calls an s3 (+30°) echo at
+    # 0.5 m in the way, though its nearest arc point (+15°) lies
+    # 0.7 sin 15° = 0.18 m off the line: inside the 0.2 m corridor.
+    s3 = [D_E, D_E, 0.5, D_E, D_E, D_E, D_E, D_E]
+    assert not way_is_clear(pose, s3, aim, s, BODY)
+    # s2 (+50°) at 0.5 m: its arc comes no nearer than 0.7 sin 35° = 0.4 m.
+    s2 = [D_E, 0.5, D_E, D_E, D_E, D_E, D_E, D_E]
+    assert way_is_clear(pose, s2, aim, s, BODY)
+    assert in_the_way(s3, params=PlannerParams(), sonar=s)
+    assert in_the_way([D_E, D_E, D_E, D_E, D_E, 0.6, D_E, D_E],
+                      params=PlannerParams(), sonar=s)
+    assert way_is_clear(pose, [D_E, D_E, D_E, D_E, D_E, 0.6, D_E, D_E], aim,
+                        s, BODY)
+
+
+def test_an_avoidance_is_not_left_for_the_carrot_within_a_second():
+    planner = ExtendedPlanner(params=PlannerParams())
+    goal = [5.0, 0.0]
+    front = [D_E, D_E, D_E, 0.2, 0.2, D_E, D_E, D_E]
+    memory, mode, _ = planner.step(ExtendedMemory(), [0.0, 0.0, 0.0],
+                                   front, goal)
+    assert mode == Mode.OBSTACLE_AVOIDANCE
+    # The way ahead is clear at once: still following, until
+    # MIN_FOLLOW_STEPS steps have passed.
+    modes = []
+    for _ in range(MIN_FOLLOW_STEPS + 1):
+        memory, mode, _ = planner.step(memory, [0.0, 0.0, 0.0], [D_E] * 8,
+                                       goal)
+        modes.append(mode)
+    assert Mode.MOTION_TRACKING not in modes[:MIN_FOLLOW_STEPS - 1]
+    assert modes[-1] == Mode.MOTION_TRACKING
