@@ -346,7 +346,10 @@ class ExtendedPlanner(SonarPlanner):
                                      plan_age=age)
         if plan is None:
             return self._reactive_step(memory, pose, ranges, goal, p)
-        aim = carrot(plan, pose)
+        # Nothing seen yet: the object itself, as the paper tracks it (a
+        # carrot on the grid would be off the line by up to half a cell).
+        aim = carrot(plan, pose) if len(echoes) else (
+            float(goal[0]), float(goal[1]))
         before = memory.paper.mode
         memory, mode, reference = self._reactive_step(
             memory, pose, ranges, goal, dataclasses.replace(
