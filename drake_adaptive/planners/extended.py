@@ -152,7 +152,8 @@ path in the middle of a gap; eq. (8) keeps the body clear. Measured on
 BARN (reached of 50, 0:300:6 / 2:300:6, 0 collisions in all): 0 m gave
 47 / 48, d_s_min = 0.05 m 46 / 44 (it closed passages of 0.55 m, such as
 world 126's, that the adaptive d_s passes); a second search at -CELL when
-the first finds none changed nothing (47 / 48)."""
+the first finds none changed nothing (47 / 48). Measured before the
+corridor test and the least avoidance; docs/planners.md has every row."""
 MIN_FOLLOW_STEPS = 10
 """``echo_map``: an avoidance lasts at least this many steps (1 s) before
 the robot may leave it for the carrot. Without it a robot whose carrot lay
@@ -177,7 +178,8 @@ def way_is_clear(pose, ranges, aim, sonar, half_width) -> bool:
     a gap is entered when the body fits the corridor, where the ±45° that
     s3-s6 cover see its edges. BARN, reached of 50 (0:300:6 / 2:300:6,
     0 collisions in both): 49 / 50 with the corridor, 47 / 48 with the
-    paper's test (the misses looped at gap mouths, e.g. world 114)."""
+    paper's test (the misses looped at gap mouths, e.g. world 114),
+    measured before ``MIN_FOLLOW_STEPS`` (docs/planners.md)."""
     angle = object_angle(pose, aim)
     ux, uy = math.cos(angle), math.sin(angle)
     length = distance_to_object(pose, aim) + half_width
