@@ -9,6 +9,9 @@
 - With ``scheduler="tcp://HOST:PORT"`` it uses a cluster started with
   ``dask scheduler`` and ``dask worker`` (docs/batches.md); the project must
   be installed on every worker.
+- On a worker, each run happens in a child process of that worker
+  (:mod:`drake_adaptive.runs._child`): in the worker's own process the
+  event loop's wake-ups cost a simulation about twice its CPU time.
 
 Tasks are submitted lazily, a bounded number in flight (``2 x`` the
 workers' threads), so an iterator of a billion tasks costs no memory up
@@ -36,6 +39,7 @@ import threading
 import time
 import typing
 
+from drake_adaptive.runs._child import run_in_child
 from drake_adaptive.runs.simulate import OUTCOMES
 from drake_adaptive.runs.tasks import ERROR, RandomWorld, Task, run_task
 from drake_adaptive.worlds.random_worlds import WorldOptions
@@ -104,6 +108,8 @@ class BatchReport:
 def _worker_setup():
     """On a worker: the project imports (else a clear error now, not one
     ``error`` row per task)."""
+    from drake_adaptive.runs._child import start_child
+    start_child()
     import drake_adaptive.runs.simulate  # noqa: F401
     import drake_adaptive
     return os.path.dirname(drake_adaptive.__file__)
@@ -221,6 +227,9 @@ def _run_on_dask(tasks, record, report, *, workers, scheduler,
         stack.enter_context(_quiet_dask())
         if scheduler is None:
             before = set(multiprocessing.active_children())
+            # Each nanny hands the config of its creation to its worker.
+            import dask
+            stack.enter_context(dask.config.set(WORKER_CONFIG))
             cluster = _local_cluster(workers, cluster_options)
             stack.callback(_close_cluster, cluster, before)
             client = Client(cluster, set_as_default=False)
@@ -261,7 +270,7 @@ def _run_on_dask(tasks, record, report, *, workers, scheduler,
                 if task is None:
                     exhausted = True
                     break
-                future = client.submit(run_task, task, pure=False,
+                future = client.submit(run_in_child, task, pure=False,
                                        key=f"run-{task.run_id}-"
                                        f"{report.done + len(in_flight)}")
                 future.task = task
@@ -307,6 +316,16 @@ def _row_of(future) -> dict:
                    seed=task.seed, outcome=ERROR, reason=describe_error(e),
                    **dict(task.overrides))
         return row
+
+
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+"""Dask settings of the local cluster's workers. The statistical profiler
+(on by default) wakes every 10 ms in each worker and walks its threads'
+stacks; on 2 cores that CPU is taken from the runs. Measured (60 random
+worlds, seeds 5000-5059, warm cluster of 2 workers, machine also
+loaded by another job): 12.3 s and 14.8 s without it, 16.8 s and 19.5 s
+with it. For a cluster of your own, set
+``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False`` (docs/batches.md)."""
 
 
 def _local_cluster(workers, options):
