@@ -407,17 +407,37 @@ def _check_parameters(scenario, c: _ValueChecker) -> None:
         c.add(field, message)
 
 
+def _may_come_within(obstacle, points, radius) -> bool:
+    """Whether ``obstacle`` may lie within ``radius`` of one of ``points``
+    (True for a polygon: not worth bounding)."""
+    if isinstance(obstacle, Circle):
+        reach = obstacle.radius
+    elif isinstance(obstacle, Box):
+        reach = 0.5 * math.hypot(*obstacle.size)
+    else:
+        return True
+    u, v = obstacle.center[:2]
+    return any(math.hypot(p[0] - u, p[1] - v) <= reach + radius + 1e-9
+               for p in points)
+
+
 def _check_free(scenario, obstacles, c: _ValueChecker, goal_ok, starts_ok):
     """Starts and goal must leave the robot's body clear of every obstacle."""
     if not obstacles:
         return
-    field = ObstacleField([obstacle for _, obstacle in obstacles])
     radius = scenario.robot.body_radius
     points = []
     if goal_ok:
         points.append(("goal", scenario.goal[:2], "the object"))
     for k in starts_ok:
         points.append((f"starts[{k}]", scenario.starts[k][:2], "the start"))
+    # Only obstacles whose bounding disc comes within a radius of a point
+    # can decide either message: building the field (and its tree) of all
+    # 10,000 obstacles of a large world for three points was a fifth of
+    # the file's load time.
+    field = ObstacleField([
+        obstacle for _, obstacle in obstacles
+        if _may_come_within(obstacle, [p for _, p, _ in points], radius)])
     for where, point, what in points:
         d = field.signed_distance(point)
         if d <= 0.0:
