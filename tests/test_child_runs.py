@@ -50,3 +50,24 @@ def test_a_run_that_kills_its_process_is_an_error_row_and_the_next_runs():
     assert "exit status 3" in by_label["crash"]["reason"]
     assert all(by_label[k]["outcome"] == "reached" for k in "abc")
     assert report.counts == {"reached": 3, "error": 1}
+
+
+def test_runs_go_several_to_a_dask_task_and_a_crash_costs_only_its_run():
+    from drake_adaptive.runs.batch import _chunk_size
+    labels = [f"r{k}" for k in range(64)]
+    labels[21] = "crash"
+    assert _chunk_size(len(labels), 2) == 2
+    report = run_batch(_tasks(_crash, labels), workers=2)
+    by_label = {r["label"]: r for r in report.rows}
+    assert sorted(by_label) == sorted(labels)
+    assert by_label["crash"]["outcome"] == "error"
+    assert "exit status 3" in by_label["crash"]["reason"]
+    assert report.counts == {"reached": 63, "error": 1}
+
+
+def test_chunk_sizes_share_dask_costs_but_keep_tasks_for_balance():
+    from drake_adaptive.runs.batch import MAX_CHUNK, _chunk_size
+    assert _chunk_size(None, 2) == 1  # an iterator of unknown length
+    assert _chunk_size(31, 2) == 1
+    assert _chunk_size(200, 2) == 6
+    assert _chunk_size(10**6, 2) == MAX_CHUNK

@@ -133,6 +133,19 @@ def run_in_child(task):
     return row
 
 
+def run_chunk_in_child(tasks):
+    """:func:`run_in_child` of each of ``tasks`` in turn: the list of their
+    rows, with the :class:`ChildDied` error in place of the row of a run
+    that killed its child (the next run gets a new child)."""
+    rows = []
+    for task in tasks:
+        try:
+            rows.append(run_in_child(task))
+        except ChildDied as e:
+            rows.append(e)
+    return rows
+
+
 def _serve():
     """The child's loop: a task in on stdin, its row out on stdout, until
     stdin closes. Anything the runs print goes to stderr, not into the

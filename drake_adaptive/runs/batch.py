@@ -13,8 +13,9 @@
   (:mod:`drake_adaptive.runs._child`): in the worker's own process the
   event loop's wake-ups cost a simulation about twice its CPU time.
 
-Tasks are submitted lazily, a bounded number in flight (``2 x`` the
-workers' threads), so an iterator of a billion tasks costs no memory up
+Tasks are submitted lazily, in dask tasks of a few runs each
+(:func:`_chunk_size`), a bounded number in flight (``2 x`` the workers'
+threads), so an iterator of a billion tasks costs no memory up
 front. A run that raises is recorded with outcome ``error``; a task that
 kills its worker (dask gives up after a few tries) likewise. Workers that do
 not start within ``start_timeout`` seconds, or a cluster that loses every
@@ -39,7 +40,7 @@ import threading
 import time
 import typing
 
-from drake_adaptive.runs._child import run_in_child
+from drake_adaptive.runs._child import run_chunk_in_child
 from drake_adaptive.runs.simulate import OUTCOMES
 from drake_adaptive.runs.tasks import ERROR, RandomWorld, Task, run_task
 from drake_adaptive.worlds.random_worlds import WorldOptions
@@ -139,6 +140,36 @@ def _signals_as_interrupts():
 
 
 @contextlib.contextmanager
+def _signals_held():
+    """SIGINT and SIGTERM wait until the block ends: a row is recorded
+    whole (counted, saved and printed) or not at all, never counted and
+    saved by the interrupt's summary without its progress line. (Blocking
+    the signals with ``pthread_sigmask`` would not do: dask's threads of
+    this process take them, and Python runs the handler in this thread.)"""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught = []
+
+    def hold(signum, frame):
+        caught.append(signum)
+
+    old = {s: signal.signal(s, hold) for s in (signal.SIGINT,
+                                               signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for signum, handler in old.items():
+            signal.signal(signum, handler)
+        for signum in caught:
+            handler = old[signum]
+            if callable(handler):
+                handler(signum, None)
+            elif handler == signal.SIG_DFL:
+                os.kill(os.getpid(), signum)
+
+
+@contextlib.contextmanager
 def _quiet_dask():
     """Dask logs at WARNING about closing workers and cancelled tasks at
     the end of an interrupted batch; those are expected, not news."""
@@ -197,7 +228,9 @@ def run_batch(tasks: typing.Iterable[Task], *, workers: int = None,
         with _signals_as_interrupts():
             if scheduler is None and workers == 1:
                 for task in tasks:
-                    record(run_task(task))
+                    row = run_task(task)
+                    with _signals_held():
+                        record(row)
             else:
                 _run_on_dask(iter(tasks), record, report, workers=workers,
                              scheduler=scheduler, start_timeout=start_timeout,
@@ -255,6 +288,8 @@ def _run_on_dask(tasks, record, report, *, workers, scheduler,
         _check_workers(client, where)
         report.workers = len(client.nthreads())
         in_flight = set()
+        submitted = 0
+        chunk_size = _chunk_size(report.total, report.workers)
         pending = as_completed(loop=client.loop)
         stack.callback(_cancel, client, in_flight)
         no_worker_since = None
@@ -266,14 +301,17 @@ def _run_on_dask(tasks, record, report, *, workers, scheduler,
                             if time.monotonic() >= next_check
                             else report.workers)
             while not exhausted and len(in_flight) < limit:
-                task = next(tasks, None)
-                if task is None:
+                chunk = list(itertools.islice(tasks, chunk_size))
+                if len(chunk) < chunk_size:
                     exhausted = True
+                if not chunk:
                     break
-                future = client.submit(run_in_child, task, pure=False,
-                                       key=f"run-{task.run_id}-"
-                                       f"{report.done + len(in_flight)}")
-                future.task = task
+                future = client.submit(run_chunk_in_child, chunk,
+                                       pure=False,
+                                       key=f"run-{chunk[0].run_id}-"
+                                       f"{submitted}")
+                submitted += len(chunk)
+                future.tasks = chunk
                 in_flight.add(future)
                 pending.add(future)
             if not in_flight:
@@ -281,7 +319,10 @@ def _run_on_dask(tasks, record, report, *, workers, scheduler,
             if pending.has_ready():
                 for future in pending.next_batch(block=False):
                     in_flight.discard(future)
-                    record(_row_of(future))
+                    rows = _rows_of(future)
+                    with _signals_held():
+                        for row in rows:
+                            record(row)
                 continue
             time.sleep(0.05)
             if time.monotonic() >= next_check:
@@ -295,27 +336,48 @@ def _run_on_dask(tasks, record, report, *, workers, scheduler,
                 elif time.monotonic() - no_worker_since > start_timeout:
                     raise BatchError(
                         f"{where}: no worker left for {start_timeout:g} s; "
-                        f"{len(in_flight)} run(s) unfinished")
+                        f"{sum(len(f.tasks) for f in in_flight)} run(s) "
+                        "unfinished")
 
 
-def _row_of(future) -> dict:
-    """The run's row; a task that failed outside :func:`run_task` (a worker
-    killed by it, or one that cannot unpickle it) becomes an ``error``
-    row."""
+MAX_CHUNK = 8
+"""Runs per dask task at most. Dask's own work per task (client,
+scheduler and worker messages) took ~40 % of a core beside two workers
+running 0.1 s runs one per task; a few runs per task share it."""
+
+
+def _chunk_size(total, workers) -> int:
+    """Runs per dask task: enough to share dask's cost per task, few enough
+    that every worker gets ~16 tasks (the last ones balance the load)."""
+    if not total:
+        return 1
+    return max(1, min(MAX_CHUNK, total // (16 * max(1, workers))))
+
+
+def _rows_of(future) -> list:
+    """The rows of a chunk's runs, in its order: a run whose child died is
+    an ``error`` row, and so is every run of a task that failed outside
+    :func:`run_task` (a worker killed by it, or one that cannot unpickle
+    it)."""
+    try:
+        results = future.result()
+    except Exception as e:  # noqa: BLE001 -- recorded as the run's reason.
+        return [_error_row(task, e) for task in future.tasks]
+    return [_error_row(task, result) if isinstance(result, BaseException)
+            else result for task, result in zip(future.tasks, results)]
+
+
+def _error_row(task, e: BaseException) -> dict:
     from drake_adaptive.runs.tasks import (
         ROW_FIELDS, CallTask, describe_error)
-    try:
-        return future.result()
-    except Exception as e:  # noqa: BLE001 -- recorded as the run's reason.
-        task = future.task
-        if isinstance(task, CallTask):
-            return task.failed(e)
-        row = dict.fromkeys(ROW_FIELDS)
-        row.update(run_id=task.run_id, world=task.world.world_id,
-                   start=task.world.start, planner=task.planner,
-                   seed=task.seed, outcome=ERROR, reason=describe_error(e),
-                   **dict(task.overrides))
-        return row
+    if isinstance(task, CallTask):
+        return task.failed(e)
+    row = dict.fromkeys(ROW_FIELDS)
+    row.update(run_id=task.run_id, world=task.world.world_id,
+               start=task.world.start, planner=task.planner,
+               seed=task.seed, outcome=ERROR, reason=describe_error(e),
+               **dict(task.overrides))
+    return row
 
 
 WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
