@@ -14,10 +14,10 @@ costs nothing). A larger ``sys.setswitchinterval`` halves the loss at
 best (9.7 s). A child process of the worker has no other thread: the
 runs cost there what they cost in one process.
 
-The child is started (``spawn``: a dask worker has threads, so no
-``fork``) once per worker and kept; a child that dies (a run that
-crashes the interpreter) makes that run an ``error`` row and the next
-run starts a new child.
+The child is a fresh interpreter (``python -m drake_adaptive.runs._child``,
+not a fork of a process that has threads), started once per worker thread
+and kept; a child that dies (a run that crashes the interpreter) makes
+that run an ``error`` row and the next run starts a new child.
 """
 
 import contextlib

@@ -107,7 +107,8 @@ class BatchReport:
 
 
 def _worker_setup():
-    """On a worker: the project imports (else a clear error now, not one
+    """On a worker: starts its first child process (runs/_child.py), and
+    checks that the project imports (else a clear error now, not one
     ``error`` row per task)."""
     from drake_adaptive.runs._child import start_child
     start_child()
