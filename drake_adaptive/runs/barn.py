@@ -119,6 +119,7 @@ def plot_barn(runs: typing.Sequence[BenchmarkRun], folder: str, *,
     reached and the outcome of each that did not (left); the driven paths
     of up to six runs that did not reach, over their worlds (right)."""
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
     from drake_adaptive.viz.plotting import draw_obstacles
     from drake_adaptive.worlds.barn import GOAL, START, load_barn_scenario
     colors = {"reached": "tab:green", "stuck": "tab:orange",
@@ -153,6 +154,8 @@ def plot_barn(runs: typing.Sequence[BenchmarkRun], folder: str, *,
     ax.text(0.01, top + 0.04, "not reached (x: unreachable)",
             transform=ax.get_yaxis_transform(), fontsize=8, color="gray")
     ax.set_xlabel("BARN world")
+    # World indices are whole numbers: no tick at world 0.5.
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel("path length / reference length (reached)")
     low = min([r.path_ratio for r in runs if r.outcome == "reached"
                and math.isfinite(r.path_ratio)] + [1.0])
