@@ -241,7 +241,8 @@ class PlannerParams(_Checked):
         "leave_margin": NON_NEGATIVE,
         "max_turn_deg": Range(low=0.0, high=180.0, closed_high=False),
         "goal_change_tolerance": NON_NEGATIVE,
-        "d_s_min": POSITIVE, "reverse_after": NON_NEGATIVE}
+        "d_s_min": POSITIVE, "reverse_after": NON_NEGATIVE,
+        "keep_right": NON_NEGATIVE, "forget_after": NON_NEGATIVE}
 
     d_n: float = 0.004
     """Motion step of eqs. (5) and (10)."""
@@ -325,6 +326,22 @@ class PlannerParams(_Checked):
     body radius of an echo blocked) and steer by a carrot on
     that path: the side to go round, when to leave, where to track
     (planners/_echo_map.py). With no path on the map, as if off."""
+
+    keep_right: float = 0.0
+    """extended, with ``echo_map``: cells left of the line from the robot
+    to the object cost this fraction more on the map, so that of two
+    nearly equal ways round what is ahead the path keeps it on the left
+    (two robots meeting head-on both turn right, as ships do). 0: off.
+    Off by default, measured (``extended.py``, ``FORGET_CHOICE``): 0.05
+    alone took the crossings from 10/15 to 14/15 all arrived (22/25 at 5
+    rotations), but beside ``forget_after`` it added nothing there and
+    BARN gave 93 against 95 of 100."""
+
+    forget_after: float = 60.0
+    """extended, with ``echo_map``: a map cell not seen for this long (s)
+    is forgotten, so that the trail of something that moved (another
+    robot) does not stay a wall. 0: never. See ``FORGET_CHOICE`` in
+    ``planners/extended.py`` for the measurements behind 60 s."""
 
     squeeze_guard: bool = False
     """extended, with ``adaptive_d_s``: where an echo beside the robot is

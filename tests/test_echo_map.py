@@ -13,11 +13,12 @@ import drake_adaptive as da
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import PlannerParams, SonarParams
 from drake_adaptive.planners._echo_map import (
-    CARROT_REACH, CELL, LOOKAHEAD, EchoMap, carrot, plan_path)
+    CARROT_REACH, CELL, LOOKAHEAD, EchoMap, _block, carrot, plan_path)
 from drake_adaptive.planners.extended import (
     MIN_FOLLOW_STEPS, ExtendedMemory, ExtendedPlanner, path_side,
     way_is_clear)
 from drake_adaptive.planners.paper import LEFT_TURN, RIGHT_TURN, in_the_way
+from drake_adaptive.systems.beams import echo_points
 from drake_adaptive.worlds.barn import load_barn_scenario
 
 D_E = 0.65
@@ -217,3 +218,59 @@ def test_an_avoidance_is_not_left_for_the_carrot_within_a_second():
         modes.append(mode)
     assert Mode.MOTION_TRACKING not in modes[:MIN_FOLLOW_STEPS - 1]
     assert modes[-1] == Mode.MOTION_TRACKING
+
+
+def test_a_cell_not_seen_for_forget_after_is_forgotten():
+    s = SonarParams()
+    pose = (0.0, 0.0, 0.0)
+    left = [0.3, D_E, D_E, D_E, D_E, D_E, D_E, D_E]
+    (x, y), = echo_points(pose, left, s)[:1]
+    echo = (math.floor(x / CELL), math.floor(y / CELL))
+    # A cell of the same block just beyond s1's echo (its ray stops
+    # short of it), seen at step 0.
+    beside = next(c for c in [(echo[0] + 1, echo[1]), (echo[0] - 1, echo[1]),
+                              (echo[0], echo[1] + 1), (echo[0], echo[1] - 1)]
+                  if _block(c) == _block(echo) and math.hypot(
+                      *c) > math.hypot(*echo))
+    old = EchoMap.of_cells({beside})
+    both, added = old.with_echoes(pose, left, s, step=50)
+    assert len(both) == 2 and added == (echo,)
+    # At step 55 the old cell is 55 steps old, s1's 5.
+    kept = both.forgetting(55 - 10)
+    assert len(kept) == 1 and echo in kept
+    assert both.forgetting(0) is both
+    # Seen again once RESTAMP_STEPS old, a cell is renewed, not added.
+    renewed, again = both.with_echoes(pose, left, s, step=65)
+    assert again == () and renewed is not both
+    assert added[0] in renewed.forgetting(60)
+    assert added[0] not in both.forgetting(60)
+    # Seen again sooner, nothing changes (no copy).
+    same, _ = renewed.with_echoes(pose, left, s, step=66)
+    assert same is renewed
+
+
+def test_keep_right_goes_round_an_obstacle_on_the_line_by_the_right():
+    wall = _wall(-1.0, 1.0, 2.0)
+    north = plan_path(EchoMap.of_cells(wall), (0.0, 0.0), (0.0, 4.0),
+                      body_radius=BODY, margin=0.05, keep_right=0.05)
+    # Heading +v, the right is +u: the wall stays on the left.
+    assert north.path[:, 0].max() > 1.0 + BODY
+    assert north.path[:, 0].min() > -0.1
+    south = plan_path(EchoMap.of_cells(wall), (0.0, 4.0), (0.0, 0.0),
+                      body_radius=BODY, margin=0.05, keep_right=0.05)
+    assert south.path[:, 0].min() < -1.0 - BODY
+    # Not worth a detour: a way clearly shorter on the left is still taken.
+    short_left = _wall(-0.5, 2.0, 2.0)
+    plan = plan_path(EchoMap.of_cells(short_left), (0.0, 0.0), (0.0, 4.0),
+                     body_radius=BODY, margin=0.05, keep_right=0.05)
+    assert plan.path[:, 0].min() < -0.5 - BODY
+
+
+def test_two_robots_meeting_head_on_both_arrive():
+    # Crossing 2r_0: the two meet head-on, turn the same way and drive off
+    # side by side, each mapping the other's trail as a wall that grows as
+    # fast as they go (stuck, both, with the map never forgetting).
+    from drake_adaptive.runs.crossing import run_crossing
+    rows = run_crossing(2, 0, 3, "extended")
+    assert [r.outcome for r in rows] == ["reached", "reached"], [
+        r.reason for r in rows]

@@ -21,8 +21,11 @@ _REGISTRY = {
               "Wai & Liu's adaptive planner as the paper gives it "
               "(section III), unchanged."),
     "extended": ("drake_adaptive.planners.extended", "ExtendedPlanner",
-                 "the paper's rules plus a gap-adaptive safety distance, a "
-                 "TangentBug leave rule, one turn back and hit-point memory."),
+                 "the paper's rules plus a gap-adaptive safety distance, "
+                 "steered by a path on a map of the echoes seen (forgetting "
+                 "what is not seen again for 60 s); without a path, a "
+                 "TangentBug leave rule, one turn back and hit-point "
+                 "memory."),
     "bug2": ("drake_adaptive.planners.bug2", "Bug2Planner",
              "Lumelsky & Stepanov's Bug2: m-line, hit and leave points."),
     "tangent-bug": ("drake_adaptive.planners.tangent_bug",

@@ -59,6 +59,9 @@ this distance along its direction, so that "the carrot's cone is free"
 means no echo in it at all (a sonar sees 0.65 m)."""
 
 
+RESTAMP_STEPS = 10
+"""A known cell seen again has its step renewed only once it is this many
+steps old: a tick that sees only known cells keeps the map as it is."""
 BLOCK = 16
 """The map is kept in square blocks of this many cells a side (0.8 m),
 so that a tick reads and replaces only the few blocks round the robot."""
@@ -72,7 +75,8 @@ closed the 0.8 m gap of BARN world 48 that the reference path takes)."""
 
 class EchoMap:
     """The cells (i, j) = floor((u, v) / CELL) that hold an echo not since
-    crossed by a beam's centre line.
+    crossed by a beam's centre line, each with the step it was last seen
+    at.
 
     Immutable: :meth:`with_echoes` returns ``self`` when nothing changed
     (the common tick: no copy) and a new map otherwise, which shares every
@@ -82,7 +86,8 @@ class EchoMap:
 
     def __init__(self, blocks=None):
         self.blocks = dict(blocks or {})
-        """(bi, bj) -> frozenset of the cells in that block."""
+        """(bi, bj) -> {cell: step last seen} of the cells in that block
+        (never changed once stored)."""
         self._arrays = {}
         self._array = None
 
@@ -91,8 +96,8 @@ class EchoMap:
         """The map of the cells ``cells`` (for tests and figures)."""
         blocks = {}
         for c in cells:
-            blocks.setdefault(_block(c), set()).add(tuple(map(int, c)))
-        return cls({b: frozenset(v) for b, v in blocks.items()})
+            blocks.setdefault(_block(c), {})[tuple(map(int, c))] = 0
+        return cls(blocks)
 
     def __deepcopy__(self, memo):
         return self
@@ -114,9 +119,10 @@ class EchoMap:
             self._arrays[b] = a
         return a
 
-    def with_echoes(self, pose, ranges, sonar):
-        """The map after one reading: the echo point of every beam below
-        d_e added, the cells its centre line crossed erased
+    def with_echoes(self, pose, ranges, sonar, step=0):
+        """The map after one reading at step ``step``: the echo point of
+        every beam below d_e added (or, when known, its step renewed once
+        ``RESTAMP_STEPS`` old), the cells its centre line crossed erased
         (``CLEAR_WIDTH``). Returns (map, the cells that were added)."""
         mounts = mount_points(pose, sonar)
         angles = world_beam_angles(float(pose[2]), sonar)
@@ -137,28 +143,43 @@ class EchoMap:
                 gone = set(map(tuple, cells[erase].tolist()))
                 for b in near:
                     if not gone.isdisjoint(self.blocks[b]):
-                        changed[b] = self.blocks[b] - gone
+                        changed[b] = {c: t for c, t in self.blocks[b].items()
+                                      if c not in gone}
         added = []
         for (x, y), r in zip(echo_points(pose, ranges, sonar), ranges):
             if r < sonar.max_range:
                 cell = (math.floor(x / CELL), math.floor(y / CELL))
                 b = _block(cell)
-                if cell not in changed.get(b, self.blocks.get(b, ())):
-                    changed[b] = changed.get(
-                        b, self.blocks.get(b, frozenset())) | {cell}
-                    added.append(cell)
+                known = changed.get(b, self.blocks.get(b, {}))
+                seen = known.get(cell)
+                if seen is None or seen < step - RESTAMP_STEPS:
+                    if b not in changed:
+                        changed[b] = dict(known)
+                    changed[b][cell] = step
+                    if seen is None:
+                        added.append(cell)
         if not changed:
             return self, ()
+        return self._with_blocks(changed), tuple(added)
+
+    def forgetting(self, before):
+        """The map without the cells last seen before step ``before``."""
+        changed = {b: {c: t for c, t in v.items() if t >= before}
+                   for b, v in self.blocks.items()
+                   if min(v.values()) < before}
+        return self._with_blocks(changed) if changed else self
+
+    def _with_blocks(self, changed):
         blocks = dict(self.blocks)
         for b, v in changed.items():
             if v:
-                blocks[b] = frozenset(v)
+                blocks[b] = v
             else:
                 blocks.pop(b, None)
         new = EchoMap(blocks)
         new._arrays = {b: a for b, a in self._arrays.items()
                        if b not in changed}
-        return new, tuple(added)
+        return new
 
     def array(self) -> np.ndarray:
         """(n, 2) int64 of the cells (built once per map)."""
@@ -249,10 +270,11 @@ def _clearance_grid(cells, i0, j0, nx, ny, reach):
 
 @_compiled
 def _cell_costs(clearance, blocked, soft, si, sj, gi, gj, escape_cells,
-                soft_weight, escape_cost):
+                soft_weight, escape_cost, keep_right):
     """Cost of entering each cell: 1 when free, up to ``soft_weight`` in
     the soft band, ``escape_cost`` in a blocked cell near the start or the
-    object, inf elsewhere blocked."""
+    object, inf elsewhere blocked; a free or soft cell left of the line
+    from the start to the object costs ``1 + keep_right`` times more."""
     nx, ny = clearance.shape
     cost = np.ones((nx, ny))
     e2 = escape_cells * escape_cells
@@ -263,9 +285,12 @@ def _cell_costs(clearance, blocked, soft, si, sj, gi, gj, escape_cells,
                 near = ((i - si) ** 2 + (j - sj) ** 2 <= e2 or
                         (i - gi) ** 2 + (j - gj) ** 2 <= e2)
                 cost[i, j] = escape_cost if near else np.inf
-            elif c < soft:
+                continue
+            if c < soft:
                 cost[i, j] = 1.0 + (soft_weight - 1.0) * (soft - c) / (
                     soft - blocked)
+            if (gi - si) * (j - sj) - (gj - sj) * (i - si) > 0:
+                cost[i, j] *= 1.0 + keep_right
     return cost
 
 
@@ -408,10 +433,14 @@ def _carrot_index(path, clearance, ox, oy, u, v, lookahead, blocked):
 
 
 def plan_path(echo_map: EchoMap, start, goal, *, body_radius: float,
-              margin: float):
+              margin: float, keep_right: float = 0.0):
     """A grid path from ``start`` to ``goal`` (world points) on the map,
     with every cell whose centre lies within ``body_radius + margin`` of an
     echo cell blocked, or None when there is none. Unknown cells are free.
+    With ``keep_right`` > 0 a cell left of the line from ``start`` to
+    ``goal`` costs that fraction more: of two ways round an obstacle on the
+    line that are nearly as long, the path takes the one that keeps it on
+    the robot's left.
     """
     blocked = body_radius + margin
     soft = blocked + SOFT_ZONE
@@ -429,7 +458,7 @@ def plan_path(echo_map: EchoMap, start, goal, *, body_radius: float,
     clearance = _clearance_grid(cells, i0, j0, nx, ny, soft)
     cost = _cell_costs(clearance, blocked, soft, si - i0, sj - j0, gi - i0,
                        gj - j0, int(math.ceil(ESCAPE / CELL)), SOFT_WEIGHT,
-                       ESCAPE_COST)
+                       ESCAPE_COST, float(keep_right))
     found = _astar(cost, si - i0, sj - j0, gi - i0, gj - j0)
     if len(found) == 0:
         return None

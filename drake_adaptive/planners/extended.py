@@ -77,6 +77,8 @@ class ExtendedMemory:
     """Steps since ``plan`` was searched (None: never)."""
     followed: int = 0
     """``echo_map``: steps since the present avoidance began."""
+    step: int = 0
+    """``echo_map``: steps taken (the map's clock)."""
 
 
 def gap_safety_distance(ranges, params, sonar) -> float:
@@ -154,6 +156,34 @@ BARN (reached of 50, 0:300:6 / 2:300:6, 0 collisions in all): 0 m gave
 world 126's, that the adaptive d_s passes); a second search at -CELL when
 the first finds none changed nothing (47 / 48). Measured before the
 corridor test and the least avoidance; docs/planners.md has every row."""
+FORGET_CHOICE = """``forget_after`` (on, 60 s) and ``keep_right`` (off).
+
+**Why forget.** In a crossing two robots that meet side by side each map
+the other's trail as a wall, and each tick's new echoes on the other's
+body extend that wall as fast as both go: the shortest way round is always
+just past the other's front, so each tries to cut in front of the other
+and both drive off together (crossings 2r_0, 3r_0, 4r_0, 5r_0 and 6r_1 of
+``crossing --robots 2:6 --rotations 3`` stuck so). A map that forgets what
+it has not seen again for a while keeps only the trail's last stretch,
+and the way round its tail opens. Occupancy maps of changing worlds decay
+for the same reason (the "clearing" and decay of ROS costmaps).
+
+**Why 60 s** (2.4 m of the paper's travel): long enough that the walls of
+a dead end outlive the robot's way out of it. Measured, reached of 50 BARN
+worlds (0:300:6 / 2:300:6, 0 collisions in all), and crossings all arrived
+(3 rotations; 5 rotations):
+
+| forget_after | keep_right | BARN | crossings |
+|---|---|---|---|
+| never | 0 | 45 / 48 | 10/15 |
+| never | 0.05 | 46 / 47 | 14/15; 22/25 |
+| 30 s | 0.05 | | 15/15 |
+| 30 s | 0 | 45 / 46 | |
+| 60 s | 0.05 | 45 / 48 | 15/15; 25/25 |
+| 120 s | 0.05 | 46 / 48 | 14/15 |
+| **60 s** | **0** | **47 / 48** | **15/15; 25/25** |
+
+Random worlds 0-199 with the last row: 200/200."""
 MIN_FOLLOW_STEPS = 10
 """``echo_map``: an avoidance lasts at least this many steps (1 s) before
 the robot may leave it for the carrot. Without it a robot whose carrot lay
@@ -335,17 +365,22 @@ class ExtendedPlanner(SonarPlanner):
         reactive layer that keeps the body clear."""
         p, s = self._params, self._sonar
         ranges = clean_ranges(ranges, s.max_range)
+        step = memory.step + 1
         echoes, new = (memory.echoes or EchoMap()).with_echoes(
-            pose, ranges, s)
+            pose, ranges, s, step)
         plan = memory.plan
         age = REPLAN_STEPS if memory.plan_age is None else (
             memory.plan_age + 1)
+        if age >= REPLAN_STEPS and p.forget_after > 0.0:
+            echoes = echoes.forgetting(
+                step - round(p.forget_after / p.dt))
         if age >= REPLAN_STEPS or (plan is not None and plan.blocked_by(new)):
             plan, age = plan_path(echoes, pose, goal,
                                   body_radius=s.mount_radius,
-                                  margin=MAP_MARGIN), 0
+                                  margin=MAP_MARGIN,
+                                  keep_right=p.keep_right), 0
         memory = dataclasses.replace(memory, echoes=echoes, plan=plan,
-                                     plan_age=age)
+                                     plan_age=age, step=step)
         if plan is None:
             return self._reactive_step(memory, pose, ranges, goal, p)
         # Nothing seen yet: the object itself, as the paper tracks it (a
