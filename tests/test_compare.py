@@ -86,3 +86,32 @@ def test_compare_reuses_barn_results(tmp_path, capsys):
                  "barn", "--barn", DATA, "--barn-worlds", "2,4",
                  "--barn-results", str(saved)]) == 2
     assert "lacks worlds 2" in capsys.readouterr().err
+
+
+def test_compare_reuses_whole_pairs_of_an_earlier_comparison(tmp_path,
+                                                             capsys):
+    from drake_adaptive.runs.compare import write_comparison
+    # An earlier comparison: paper on random seeds 0-2 (seed 1 stuck, which
+    # a new run of that easy world would not be), bug2 on seed 0 only.
+    earlier = [_run("random", f"seed_{k}", "stuck" if k == 1 else "reached")
+               for k in range(3)] + [_run("random", "seed_0", "reached",
+                                          planner="bug2")]
+    write_comparison(earlier, str(tmp_path / "old"), note="the old run")
+    saved = str(tmp_path / "old" / "comparison.json")
+    out = tmp_path / "new"
+    code = main(["compare", "--out", str(out), "--suites", "random",
+                 "--random", "2", "--planners", "paper", "--reuse", saved,
+                 "--workers", "1", "--quiet"])
+    assert code == 0
+    table = json.load(open(out / "comparison.json"))["table"]
+    # Seeds 0 and 1 of the saved rows, none run again.
+    assert [(t["planner"], t["runs"], t["stuck"]) for t in table] == [
+        ("paper", 2, 1)]
+    text = open(out / "comparison.md").read()
+    assert "0 of them run now" in text and "the old run" in text
+    # bug2 is there for seed 0 only: not whole for --random 2.
+    assert main(["compare", "--out", str(out), "--suites", "random",
+                 "--random", "2", "--planners", "paper,bug2", "--reuse",
+                 saved, "--workers", "1", "--quiet"]) == 2
+    assert "random bug2: lacks 1 of 2 runs (e.g. seed_1)" in \
+        capsys.readouterr().err

@@ -135,6 +135,24 @@ def _reused_barn(paths, worlds):
     return rows
 
 
+def _saved_comparison(path):
+    """(rows, note) of an earlier ``compare`` run's comparison.json."""
+    from drake_adaptive.runs.summary import from_row
+    try:
+        with open(path) as f:
+            saved = json.load(f)
+        return [from_row(r) for r in saved["rows"]], saved.get("note", "")
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise BadInput(f"--reuse {path}: not a compare comparison.json "
+                       f"file ({e})") from None
+
+
+def _reuse_note(path, note, pairs):
+    names = ", ".join(f"{suite} `{planner}`" for suite, planner in pairs)
+    return (f"\n\nThe rows of {names} are those of an earlier run "
+            f"({os.path.basename(path)}): {note or '(no note)'}")
+
+
 def cmd_compare(args) -> int:
     from drake_adaptive.cli.barn import parse_worlds
     from drake_adaptive.runs.barn import missing_worlds
@@ -164,6 +182,17 @@ def cmd_compare(args) -> int:
                 barn_done=sorted({r.planner for r in reused}),
                 robot_counts=_counts(args.robots, "--robots"),
                 rotations=args.rotations)
+    earlier = []
+    for path in args.reuse:
+        rows, note = _saved_comparison(path)
+        taken, problems = plan.reused_rows(rows)
+        if problems:
+            raise BadInput("; ".join(f"--reuse {path}: {p}"
+                                     for p in problems))
+        if taken:
+            reused += taken
+            earlier.append((path, note, sorted({(r.suite, r.planner)
+                                                for r in taken})))
     tasks = plan.tasks()
     total = len(tasks)
     began = time.perf_counter()
@@ -191,8 +220,13 @@ def cmd_compare(args) -> int:
                if "barn" in suites else "")
             + "".join(f" --barn-results {os.path.basename(p)}"
                       for p in args.barn_results)
+            + "".join(f" --reuse {os.path.basename(p)}"
+                      for p, _, _ in earlier)
             + f" --robots {args.robots} --rotations {args.rotations}`; "
-            f"{len(rows)} runs, {time.perf_counter() - began:.0f} s wall.")
+            f"{len(rows)} runs, {len(ran)} of them run now in "
+            f"{time.perf_counter() - began:.0f} s wall."
+            + "".join(_reuse_note(p, note, pairs)
+                      for p, note, pairs in earlier))
     paths = write_comparison(rows, args.out, note=note)
     for s in comparison_table(rows):
         print(f"{s['suite']:9s} {s['planner']:15s} {summary_line(s)}")
@@ -245,6 +279,12 @@ def register(sub) -> None:
                    help="rows of an earlier 'barn --out' run to use instead "
                    "of running that planner's BARN worlds again "
                    "(repeatable)")
+    p.add_argument("--reuse", action="append", default=[],
+                   metavar="FILE.json",
+                   help="comparison.json of an earlier compare run: every "
+                   "(suite, planner) pair it holds whole for this "
+                   "comparison's worlds is taken from it, not run again "
+                   "(repeatable; its note goes into comparison.md)")
     p.add_argument("--robots", default="2:6",
                    help="crossing robot counts (default 2:6)")
     p.add_argument("--rotations", type=COUNT, default=3,

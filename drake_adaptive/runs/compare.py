@@ -106,6 +106,55 @@ class Plan:
     robot_counts: list[int] = dataclasses.field(
         default_factory=lambda: [2, 3, 4, 5, 6])
     rotations: int = 3
+    done: set = dataclasses.field(default_factory=set)
+    """(suite, planner) pairs whose rows come from elsewhere (not run
+    again)."""
+
+    def worlds(self, suite: str) -> list[str]:
+        """The ``world`` of every row a planner's runs of ``suite`` give."""
+        from drake_adaptive.runs.crossing import Crossing
+        from drake_adaptive.worlds.scenario import load_scenario
+        if suite == "paper":
+            return [f"{os.path.splitext(os.path.basename(path))[0]}/S{k + 1}"
+                    for path in _paper_paths()
+                    for k in range(len(load_scenario(path).starts))]
+        if suite == "random":
+            return [f"seed_{seed}" for seed in range(self.random_count)]
+        if suite == "barn":
+            return [f"barn_{k}" for k in self.barn_worlds]
+        if suite == "crossing":
+            return [f"{c.name}/r{i}" for n in self.robot_counts
+                    for c in [Crossing(robots=n, rotation=k,
+                                       rotations=self.rotations)
+                              for k in range(self.rotations)]
+                    for i in range(n)]
+        raise ValueError(f"suite {suite!r}: not one of {', '.join(SUITES)}")
+
+    def reused_rows(self, rows) -> tuple[list[BenchmarkRun], list[str]]:
+        """The rows among ``rows`` (of an earlier comparison) that stand
+        for whole (suite, planner) pairs of this plan: (those rows, one
+        line per pair that ``rows`` holds only in part). Pairs found whole
+        are added to :attr:`done`."""
+        by = {}
+        for row in rows:
+            by.setdefault((row.suite, row.planner), {})[row.world] = row
+        taken, problems = [], []
+        for suite in self.suites:
+            worlds = None
+            for planner in self.planners:
+                found = by.get((suite, planner))
+                if not found or (suite, planner) in self.done:
+                    continue
+                worlds = worlds if worlds is not None else self.worlds(suite)
+                missing = [w for w in worlds if w not in found]
+                if missing:
+                    problems.append(
+                        f"{suite} {planner}: lacks {len(missing)} of "
+                        f"{len(worlds)} runs (e.g. {missing[0]})")
+                    continue
+                taken += [found[w] for w in worlds]
+                self.done.add((suite, planner))
+        return taken, problems
 
     def tasks(self) -> list:
         """Every run, as a batch-engine task (:func:`call_task`)."""
@@ -116,24 +165,27 @@ class Plan:
         from drake_adaptive.worlds.scenario import load_scenario
         out = []
         for planner in self.planners:
-            if "paper" in self.suites:
+            if "paper" in self.suites and ("paper", planner) not in self.done:
                 for path in _paper_paths():
                     for k in range(len(load_scenario(path).starts)):
                         out.append(call_task("paper", run_paper_start,
                                              (path, k, planner), planner))
-            if "random" in self.suites:
+            if "random" in self.suites and (
+                    "random", planner) not in self.done:
                 out += [call_task("random", run_random_seed, (seed, planner),
                                   planner)
                         for seed in range(self.random_count)]
             if "barn" in self.suites and self.barn_folder and \
-                    planner not in self.barn_done:
+                    planner not in self.barn_done and (
+                        "barn", planner) not in self.done:
                 function = run_barn_peer if is_peer(planner) else \
                     run_barn_world
                 folder = os.path.abspath(self.barn_folder)
                 out += [call_task("barn", function, (folder, k, planner),
                                   planner)
                         for k in self.barn_worlds]
-            if "crossing" in self.suites:
+            if "crossing" in self.suites and (
+                    "crossing", planner) not in self.done:
                 function = run_peer_crossing if is_peer(planner) else \
                     run_crossing
                 out += [call_task("crossing", function,
