@@ -150,7 +150,14 @@ def _saved_comparison(path):
 def _reuse_note(path, note, pairs):
     names = ", ".join(f"{suite} `{planner}`" for suite, planner in pairs)
     return (f"\n\nThe rows of {names} are those of an earlier run "
-            f"({os.path.basename(path)}): {note or '(no note)'}")
+            f"({_shown(path)}): {note or '(no note)'}")
+
+
+def _shown(path):
+    """``path`` as a note shows it: its folder's name and its own (every
+    comparison file is called comparison.json)."""
+    folder, name = os.path.split(os.path.abspath(path))
+    return os.path.join(os.path.basename(folder), name)
 
 
 def cmd_compare(args) -> int:
@@ -220,8 +227,7 @@ def cmd_compare(args) -> int:
                if "barn" in suites else "")
             + "".join(f" --barn-results {os.path.basename(p)}"
                       for p in args.barn_results)
-            + "".join(f" --reuse {os.path.basename(p)}"
-                      for p, _, _ in earlier)
+            + "".join(f" --reuse {_shown(p)}" for p, _, _ in earlier)
             + f" --robots {args.robots} --rotations {args.rotations}`; "
             f"{len(rows)} runs, {len(ran)} of them run now in "
             f"{time.perf_counter() - began:.0f} s wall."

@@ -294,8 +294,10 @@ def plot_comparison(table: typing.Sequence[dict]):
                 ax.text(o, 100 * success + 1, f"{100 * success:.0f}",
                         ha="center", fontsize=7)
             if entry["collision"]:
-                ax.text(o, 108, f"{entry['collision']}c", ha="center",
-                        fontsize=7, color="red")
+                # Staggered: the labels of neighbouring bars overlap at
+                # three digits.
+                ax.text(o, 105 + 5 * (k % 2), f"{entry['collision']}c",
+                        ha="center", fontsize=7, color="red")
             ratio = entry.get("mean_shortest_ratio")
             if ratio is None and suite == "crossing":
                 ratio = entry.get("mean_path_ratio")
@@ -306,7 +308,7 @@ def plot_comparison(table: typing.Sequence[dict]):
                              "(reached)")):
         axis.set_xticks(x, suites)
         axis.set_ylabel(label)
-    ax.set_ylim(0, 115)
+    ax.set_ylim(0, 116)
     ax.set_yticks([0, 20, 40, 60, 80, 100])
     bx.axhline(1.0, color="gray", lw=0.8, ls=":")
     ax.set_title("success; red 'Nc': N runs collided")
