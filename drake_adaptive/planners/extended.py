@@ -186,7 +186,7 @@ worlds (0:300:6 / 2:300:6, 0 collisions in all), and crossings all arrived
 Random worlds 0-199 with the last row: 200/200; 0-999: 994/1000 (995
 never forgetting). **Its cost**: seeds 1000-1999, not tuned on, 988/1000
 against 995 (and 1 collision) never forgetting; 8 of the 12 stuck there
-loop back into a dead end whose walls were forgotten (docs/planners.md)."""
+(all going round loops) are reached never forgetting (docs/planners.md)."""
 MIN_FOLLOW_STEPS = 10
 """``echo_map``: an avoidance lasts at least this many steps (1 s) before
 the robot may leave it for the carrot. Without it a robot whose carrot lay
