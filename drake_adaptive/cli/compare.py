@@ -186,7 +186,7 @@ def cmd_compare(args) -> int:
     reused = _reused_barn(args.barn_results, worlds)
     plan = Plan(planners=planners, suites=suites, random_count=args.random,
                 barn_folder=args.barn, barn_worlds=worlds,
-                barn_done=sorted({r.planner for r in reused}),
+                done={("barn", r.planner) for r in reused},
                 robot_counts=_counts(args.robots, "--robots"),
                 rotations=args.rotations)
     earlier = []

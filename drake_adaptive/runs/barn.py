@@ -22,10 +22,10 @@ def run_barn_world(folder: str, index: int, planner: str = "paper",
     that does is an ``error`` row)."""
     from drake_adaptive.runs.simulate import simulate
     from drake_adaptive.worlds.barn import (
-        load_barn_scenario, reference_path_length)
+        barn_world_name, load_barn_scenario, reference_path_length)
     from drake_adaptive.worlds.reachability import reachability
     began = time.perf_counter()
-    world = f"barn_{index}"
+    world = barn_world_name(index)
     try:
         scenario = load_barn_scenario(folder, index, body_radius=body_radius)
         set_planner(scenario, planner)
@@ -62,7 +62,8 @@ def barn_failure(folder, index, planner, *args, error) -> BenchmarkRun:
     died): the arguments of :func:`run_barn_world` (or the peer's), and
     the exception the engine saw."""
     from drake_adaptive.runs.tasks import describe_error
-    return BenchmarkRun(suite="barn", world=f"barn_{index}",
+    from drake_adaptive.worlds.barn import barn_world_name
+    return BenchmarkRun(suite="barn", world=barn_world_name(index),
                         planner=planner, outcome="error",
                         reason=describe_error(error))
 

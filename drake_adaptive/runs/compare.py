@@ -70,11 +70,21 @@ def _paper_paths() -> list[str]:
     return list(paper_scenario_paths())
 
 
+def paper_world_name(path: str, start_index: int) -> str:
+    """``<file stem>/S<k>``: a paper start's name in the rows (S1 first)."""
+    return f"{os.path.splitext(os.path.basename(path))[0]}/S{start_index + 1}"
+
+
+def random_world_name(seed: int) -> str:
+    """``seed_<seed>``: a random world's name in the rows."""
+    return f"seed_{seed}"
+
+
 def run_paper_start(path: str, start_index: int, planner: str
                     ) -> BenchmarkRun:
     from drake_adaptive.runs.summary import error_run
     from drake_adaptive.worlds.scenario import load_scenario
-    world = f"{os.path.splitext(os.path.basename(path))[0]}/S{start_index + 1}"
+    world = paper_world_name(path, start_index)
     try:
         scenario = load_scenario(path)
     except (Exception, SystemExit) as e:  # noqa: BLE001 -- an error row
@@ -85,7 +95,7 @@ def run_paper_start(path: str, start_index: int, planner: str
 def run_random_seed(seed: int, planner: str) -> BenchmarkRun:
     from drake_adaptive.worlds.random_worlds import random_world
     return _scenario_run(random_world(seed), 0, planner, "random",
-                         f"seed_{seed}")
+                         random_world_name(seed))
 
 
 def _flat(result):
@@ -101,8 +111,6 @@ class Plan:
     random_count: int = 1000
     barn_folder: typing.Optional[str] = None
     barn_worlds: list[int] = dataclasses.field(default_factory=list)
-    barn_done: list[str] = dataclasses.field(default_factory=list)
-    """Planners whose BARN rows come from elsewhere (not run again)."""
     robot_counts: list[int] = dataclasses.field(
         default_factory=lambda: [2, 3, 4, 5, 6])
     rotations: int = 3
@@ -113,15 +121,16 @@ class Plan:
     def worlds(self, suite: str) -> list[str]:
         """The ``world`` of every row a planner's runs of ``suite`` give."""
         from drake_adaptive.runs.crossing import Crossing
+        from drake_adaptive.worlds.barn import barn_world_name
         from drake_adaptive.worlds.scenario import load_scenario
         if suite == "paper":
-            return [f"{os.path.splitext(os.path.basename(path))[0]}/S{k + 1}"
-                    for path in _paper_paths()
+            return [paper_world_name(path, k) for path in _paper_paths()
                     for k in range(len(load_scenario(path).starts))]
         if suite == "random":
-            return [f"seed_{seed}" for seed in range(self.random_count)]
+            return [random_world_name(seed)
+                    for seed in range(self.random_count)]
         if suite == "barn":
-            return [f"barn_{k}" for k in self.barn_worlds]
+            return [barn_world_name(k) for k in self.barn_worlds]
         if suite == "crossing":
             return [f"{c.name}/r{i}" for n in self.robot_counts
                     for c in [Crossing(robots=n, rotation=k,
@@ -175,9 +184,8 @@ class Plan:
                 out += [call_task("random", run_random_seed, (seed, planner),
                                   planner)
                         for seed in range(self.random_count)]
-            if "barn" in self.suites and self.barn_folder and \
-                    planner not in self.barn_done and (
-                        "barn", planner) not in self.done:
+            if "barn" in self.suites and self.barn_folder and (
+                    "barn", planner) not in self.done:
                 function = run_barn_peer if is_peer(planner) else \
                     run_barn_world
                 folder = os.path.abspath(self.barn_folder)

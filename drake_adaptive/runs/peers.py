@@ -244,22 +244,23 @@ def run_barn_peer(folder: str, index: int, behavior: str,
     from drake_adaptive.runs.summary import error_run
     from drake_adaptive.runs.suites import apply_overrides
     from drake_adaptive.worlds.barn import (
-        load_barn_scenario, reference_path_length)
+        barn_world_name, load_barn_scenario, reference_path_length)
     from drake_adaptive.worlds.reachability import reachability
     began = time.perf_counter()
+    world = barn_world_name(index)
     try:
         scenario = load_barn_scenario(folder, index, body_radius=body_radius)
         apply_overrides(scenario, overrides)
         reach = reachability(scenario) if check_reachability else None
         return run_peer_scenario(
-            scenario, behavior, suite="barn", world=f"barn_{index}",
+            scenario, behavior, suite="barn", world=world,
             reference_length=reference_path_length(folder, index),
             reachable=None if reach is None else reach.reachable,
             certain=None if reach is None else reach.certain,
             shortest_length=math.nan if reach is None else
             reach.path_length)
     except (Exception, SystemExit) as e:  # noqa: BLE001 -- an error row
-        return error_run("barn", f"barn_{index}", behavior, e, began)
+        return error_run("barn", world, behavior, e, began)
 
 
 def run_peer_crossing(robots: int, rotation: int, rotations: int,

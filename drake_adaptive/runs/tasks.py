@@ -86,7 +86,8 @@ class BarnWorld:
 
     @property
     def world_id(self) -> str:
-        return f"barn_{self.index}"
+        from drake_adaptive.worlds.barn import barn_world_name
+        return barn_world_name(self.index)
 
     def key(self) -> str:
         return f"barn:{self.folder}:{self.index}:{self.body_radius}"

@@ -65,6 +65,12 @@ def path_file(folder: PathLike, index: int) -> str:
                         f"path_{int(index)}.npy")
 
 
+def barn_world_name(index) -> str:
+    """``barn_<index>``: the name of BARN world ``index`` as a scenario and
+    in every benchmark row."""
+    return f"barn_{int(index)}"
+
+
 def load_barn_scenario(folder: PathLike, index: int, *,
                        body_radius: float = None) -> Scenario:
     """The BARN world ``index`` of ``folder`` as a one-start scenario named
@@ -76,7 +82,7 @@ def load_barn_scenario(folder: PathLike, index: int, *,
     path = world_path(folder, index)
     obstacles = read_world(path)
     scenario = Scenario(
-        name=f"barn_{int(index)}",
+        name=barn_world_name(index),
         description=(f"BARN world {int(index)} (Perille et al. 2020, MIT "
                      f"licence), read from {os.path.basename(path)}"),
         goal=list(GOAL), starts=[list(START)], obstacles=obstacles,
