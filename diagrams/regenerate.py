@@ -18,7 +18,7 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
-from drake_adaptive.runs import diagram as diagram_module  # noqa: E402
+from drake_adaptive.loop import diagram as diagram_module  # noqa: E402
 from drake_adaptive.viz import graph  # noqa: E402
 from drake_adaptive.worlds.scenario import load_scenario  # noqa: E402
 

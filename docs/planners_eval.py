@@ -34,7 +34,7 @@ def load(kind_set, idx):
 
 def run(task):
     kind_set, idx, planner, sets = task
-    from drake_adaptive.runs.simulate import simulate
+    from drake_adaptive.loop.simulate import simulate
     sc = load(kind_set, idx)
     k = 0
     if isinstance(sc, tuple):

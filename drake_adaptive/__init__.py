@@ -7,8 +7,8 @@ and a helper that adds whole robots (see docs/embedding.md).
 """
 
 from drake_adaptive.systems.controller import PIController, PIController_
-from drake_adaptive.runs.diagram import build_diagram
-from drake_adaptive.worlds.geometry import Box, Circle, Polygon
+from drake_adaptive.loop.diagram import build_diagram
+from drake_adaptive.geometry.obstacles import Box, Circle, Polygon
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import (
     ControllerParams, PlannerParams, RobotParams, SonarParams)
@@ -16,15 +16,15 @@ from drake_adaptive.planners.paper import AdaptivePathPlanner
 from drake_adaptive.systems.plant import (
     DifferentialDrivePlant, DifferentialDrivePlant_)
 from drake_adaptive.systems.robot_geometry import RobotBodyGeometry
-from drake_adaptive.runs.linearize import (
+from drake_adaptive.loop.linearize import (
     ClosedLoopLinearization, linearize_tracking_loop)
-from drake_adaptive.runs.robots import AdaptiveRobot, add_adaptive_robot
+from drake_adaptive.loop.robots import AdaptiveRobot, add_adaptive_robot
 from drake_adaptive.worlds.scenario import Scenario, ScenarioError, load_scenario
 from drake_adaptive.worlds.paper_scenarios import (
     paper_scenario_paths, paper_scenarios)
 from drake_adaptive.worlds.validation import validate_scenario
-from drake_adaptive.runs.judge import OUTCOMES
-from drake_adaptive.runs.simulate import (
+from drake_adaptive.loop.judge import OUTCOMES
+from drake_adaptive.loop.simulate import (
     SimulationResult, StuckRule, simulate, simulate_robots)
 from drake_adaptive.systems.scenegraph_sonar import SceneGraphSonarRing
 from drake_adaptive.systems.sonar import SonarRing

@@ -3,7 +3,7 @@ Simulator monitor would, without a Simulator."""
 
 import numpy as np
 
-from drake_adaptive.runs.judge import Judge, JudgedRobot, ObstacleWorld
+from drake_adaptive.loop.judge import Judge, JudgedRobot, ObstacleWorld
 
 
 class _Log:

@@ -14,7 +14,7 @@ from drake_adaptive.viz import animation as animation_module
 from drake_adaptive.viz.animation import (
     RANGE_BINS, ROOT, _bin_of, _path_pieces, replay, write_html)
 from drake_adaptive.viz.style import ECHO_COLOR, MODE_COLORS
-from drake_adaptive.worlds.geometry import triangulate
+from drake_adaptive.geometry.obstacles import triangulate
 
 from chromium import check_in_chromium, find_chromium
 from conftest import SCENARIOS

@@ -8,8 +8,8 @@ import pytest
 from drake_adaptive.cli import main
 from drake_adaptive.cli.barn import parse_worlds
 from drake_adaptive.cli._common import BadInput
-from drake_adaptive.runs.summary import BenchmarkRun, summarize
-from drake_adaptive.runs.suites import apply_overrides
+from drake_adaptive.benchmarks.summary import BenchmarkRun, summarize
+from drake_adaptive.benchmarks.suites import apply_overrides
 from drake_adaptive.worlds.scenario import Scenario
 
 DATA = os.path.join(os.path.dirname(__file__), "data", "barn")

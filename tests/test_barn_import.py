@@ -11,7 +11,7 @@ from drake_adaptive.worlds.barn import (
     GOAL, START, available_indices, load_barn_scenario,
     reference_path_length, reference_points)
 from drake_adaptive.worlds.gazebo import read_world
-from drake_adaptive.worlds.geometry import Box, Circle
+from drake_adaptive.geometry.obstacles import Box, Circle
 
 DATA = os.path.join(os.path.dirname(__file__), "data", "barn")
 

@@ -1,4 +1,4 @@
-"""The batch engine (runs/batch.py, runs/tasks.py) and the ``random``
+"""The batch engine (engine/batch.py, engine/tasks.py) and the ``random``
 command on it: rows, errors, overrides, bounded start-up, arguments, and
 Ctrl-C / SIGTERM."""
 
@@ -12,9 +12,9 @@ import time
 import pytest
 
 from drake_adaptive.cli import main
-from drake_adaptive.runs.batch import (
+from drake_adaptive.engine.batch import (
     BatchError, random_tasks, run_batch)
-from drake_adaptive.runs.tasks import (
+from drake_adaptive.engine.tasks import (
     ERROR, MemoryWorld, RandomWorld, Task, apply_overrides, run_task)
 from drake_adaptive.worlds.random_worlds import WorldOptions, random_world
 from drake_adaptive.worlds.scenario import load_scenario

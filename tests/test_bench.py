@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 
-from drake_adaptive.runs.bench import (
+from drake_adaptive.benchmarks.timing import (
     LARGE_CASES, drake_floor, floor_diagram, large_world)
-from drake_adaptive.worlds.geometry import ObstacleField
+from drake_adaptive.geometry.obstacles import ObstacleField
 from drake_adaptive.worlds.validation import validate_scenario
 
 

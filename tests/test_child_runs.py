@@ -1,12 +1,12 @@
 """On a dask worker each run happens in a child process of that worker
-(runs/_child.py): the simulating process has no other thread waking it,
+(engine/_child.py): the simulating process has no other thread waking it,
 and a run that kills its process is one ``error`` row, not a lost worker."""
 
 import os
 import threading
 
-from drake_adaptive.runs.batch import run_batch
-from drake_adaptive.runs.tasks import CallTask
+from drake_adaptive.engine.batch import run_batch
+from drake_adaptive.engine.tasks import CallTask
 
 
 def _where(label):
@@ -53,7 +53,7 @@ def test_a_run_that_kills_its_process_is_an_error_row_and_the_next_runs():
 
 
 def test_runs_go_several_to_a_dask_task_and_a_crash_costs_only_its_run():
-    from drake_adaptive.runs.batch import _chunk_size
+    from drake_adaptive.engine.batch import _chunk_size
     labels = [f"r{k}" for k in range(64)]
     labels[21] = "crash"
     assert _chunk_size(len(labels), 2) == 2
@@ -66,7 +66,7 @@ def test_runs_go_several_to_a_dask_task_and_a_crash_costs_only_its_run():
 
 
 def test_chunk_sizes_share_dask_costs_but_keep_tasks_for_balance():
-    from drake_adaptive.runs.batch import MAX_CHUNK, _chunk_size
+    from drake_adaptive.engine.batch import MAX_CHUNK, _chunk_size
     assert _chunk_size(None, 2) == 1  # an iterator of unknown length
     assert _chunk_size(31, 2) == 1
     assert _chunk_size(200, 2) == 6

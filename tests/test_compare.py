@@ -4,9 +4,9 @@ import json
 import os
 
 from drake_adaptive.cli import main
-from drake_adaptive.runs.compare import comparison_table, markdown
-from drake_adaptive.runs.crossing import crossing_summary
-from drake_adaptive.runs.summary import BenchmarkRun
+from drake_adaptive.benchmarks.compare import comparison_table, markdown
+from drake_adaptive.benchmarks.crossing import crossing_summary
+from drake_adaptive.benchmarks.summary import BenchmarkRun
 
 DATA = os.path.join(os.path.dirname(__file__), "data", "barn")
 
@@ -90,7 +90,7 @@ def test_compare_reuses_barn_results(tmp_path, capsys):
 
 def test_compare_reuses_whole_pairs_of_an_earlier_comparison(tmp_path,
                                                              capsys):
-    from drake_adaptive.runs.compare import write_comparison
+    from drake_adaptive.benchmarks.compare import write_comparison
     # An earlier comparison: paper on random seeds 0-2 (seed 1 stuck, which
     # a new run of that easy world would not be), bug2 on seed 0 only.
     earlier = [_run("random", f"seed_{k}", "stuck" if k == 1 else "reached")

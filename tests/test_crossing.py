@@ -6,7 +6,7 @@ import math
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from drake_adaptive.runs.crossing import Crossing, build_crossing, crossings
+from drake_adaptive.benchmarks.crossing import Crossing, build_crossing, crossings
 
 
 @pytest.mark.parametrize("n", [2, 3, 6])
@@ -56,7 +56,7 @@ def test_bad_crossing():
 
 
 def test_two_robot_crossing_is_judged():
-    from drake_adaptive.runs.crossing import crossing_summary, run_crossing
+    from drake_adaptive.benchmarks.crossing import crossing_summary, run_crossing
     rows = run_crossing(2, 0, 1, "paper")
     assert [r.world for r in rows] == ["crossing_2r_0of1/r0",
                                        "crossing_2r_0of1/r1"]

@@ -118,7 +118,7 @@ def test_barn_on_a_cluster_gives_the_rows_of_one_process(cluster, capsys):
 
 def test_a_cluster_without_workers_is_a_clear_error_in_bounded_time(
         tmp_path):
-    from drake_adaptive.runs.batch import BatchError, random_tasks, run_batch
+    from drake_adaptive.engine.batch import BatchError, random_tasks, run_batch
     port = _free_port()
     log = open(tmp_path / "scheduler.log", "w")
     scheduler = _start(["scheduler", "--host", "127.0.0.1", "--port",

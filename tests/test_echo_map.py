@@ -270,7 +270,7 @@ def test_two_robots_meeting_head_on_both_arrive():
     # Crossing 2r_0: the two meet head-on, turn the same way and drive off
     # side by side, each mapping the other's trail as a wall that grows as
     # fast as they go (stuck, both, with the map never forgetting).
-    from drake_adaptive.runs.crossing import run_crossing
+    from drake_adaptive.benchmarks.crossing import run_crossing
     rows = run_crossing(2, 0, 3, "extended")
     assert [r.outcome for r in rows] == ["reached", "reached"], [
         r.reason for r in rows]

@@ -81,7 +81,7 @@ def test_users_own_plant_driven_to_goal_by_the_planner():
                                 planner, scenario.t_max)
     poses = log.FindLog(context).data().T
     assert math.dist(poses[-1, :2], scenario.goal) <= 0.05
-    field_clearance = da.worlds.geometry.ObstacleField(
+    field_clearance = da.geometry.obstacles.ObstacleField(
         scenario.obstacles).signed_distances(poses[:, :2]) - robot.body_radius
     assert field_clearance.min() > 0.0
 
@@ -104,7 +104,7 @@ def test_multibody_world_with_scenegraph_sonar_reaches_goal(name):
                                 scenario.t_max)
     poses = log.FindLog(context).data().T
     assert math.dist(poses[-1, :2], scenario.goal) <= 0.05
-    clearance = da.worlds.geometry.ObstacleField(scenario.obstacles
+    clearance = da.geometry.obstacles.ObstacleField(scenario.obstacles
                                           ).signed_distances(poses[:, :2])
     assert clearance.min() > scenario.robot.body_radius
 

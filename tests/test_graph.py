@@ -10,7 +10,7 @@ import sys
 import pytest
 from pydrake.systems.framework import DiagramBuilder
 
-import drake_adaptive.runs.diagram
+import drake_adaptive.loop.diagram
 from drake_adaptive import build_diagram, load_scenario
 from drake_adaptive.viz.graph import graphviz_dot
 
@@ -35,14 +35,14 @@ def test_committed_graphs_match_the_code(regenerate):
 
 
 def test_renaming_a_system_makes_the_graph_stale(regenerate, monkeypatch):
-    build = drake_adaptive.runs.diagram.build_diagram
+    build = drake_adaptive.loop.diagram.build_diagram
 
     def renamed(*args, **kwargs):
         diagram = build(*args, **kwargs)
         diagram.GetSubsystemByName("sonar").set_name("sonar_ring")
         return diagram
 
-    monkeypatch.setattr(drake_adaptive.runs.diagram, "build_diagram", renamed)
+    monkeypatch.setattr(drake_adaptive.loop.diagram, "build_diagram", renamed)
     assert regenerate.stale() == ["closed_loop", "closed_loop_logged"]
 
 
@@ -53,7 +53,7 @@ def test_renaming_a_port_makes_the_graph_stale(regenerate, monkeypatch):
                 name = "planner_mode"
             return super().ExportOutput(output, name)
 
-    monkeypatch.setattr(drake_adaptive.runs.diagram, "DiagramBuilder", Builder)
+    monkeypatch.setattr(drake_adaptive.loop.diagram, "DiagramBuilder", Builder)
     assert regenerate.stale() == ["closed_loop", "closed_loop_logged"]
 
 

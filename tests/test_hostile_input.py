@@ -13,7 +13,7 @@ import pytest
 
 from drake_adaptive.cli import main
 from drake_adaptive.worlds import validation, yaml_file
-from drake_adaptive.worlds.geometry import Circle, Polygon
+from drake_adaptive.geometry.obstacles import Circle, Polygon
 from drake_adaptive.worlds.random_worlds import (
     RandomWorldError, WorldOptions, random_world)
 from drake_adaptive.worlds.scenario import load_scenario

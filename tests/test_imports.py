@@ -98,3 +98,56 @@ def test_the_walker_finds_a_cycle_inside_a_function(tmp_path):
 def test_no_module_imports_another_that_imports_it_back():
     cycle = find_cycle(import_graph())
     assert cycle is None, " -> ".join(cycle)
+
+
+# The package's folders from the bottom up (issue 19): each imports only
+# from the folders before it and from itself, so the folder list reads as
+# the architecture. ``mode`` and ``params`` are the core every layer uses;
+# the package's ``__init__`` re-exports the public API and is left out.
+LAYERS = (
+    ("mode", "params"),
+    ("geometry",),      # obstacle shapes and the distance field
+    ("systems",),       # plant, sonars, controller, noise: Drake systems
+    ("planners",),      # the planners behind one port contract
+    ("worlds",),        # scenarios, their files, BARN import, reachability
+    ("loop",),          # one closed loop: robots, diagram, simulate, judge
+    ("engine",),        # the batch engine: tasks, dask, child processes
+    ("benchmarks",),    # suites: paper, random, BARN, crossings, peers
+    ("viz",),           # figures, replays, graphs
+    ("cli",),           # the command line
+)
+
+
+def layer_of(module: str) -> int:
+    """The index in :data:`LAYERS` of a ``drake_adaptive.X...`` module."""
+    top = module.split(".")[1]
+    for index, names in enumerate(LAYERS):
+        if top in names:
+            return index
+    raise AssertionError(f"{module}: its folder is in no layer of LAYERS")
+
+
+def layer_violations(graph: dict[str, set[str]]) -> list[str]:
+    """Each import of a module from a higher layer, as 'a -> b'."""
+    found = []
+    for module, targets in sorted(graph.items()):
+        if module == "drake_adaptive":
+            continue
+        for target in sorted(targets):
+            if target == "drake_adaptive" or (
+                    layer_of(target) > layer_of(module)):
+                found.append(f"{module} -> {target}")
+    return found
+
+
+def test_every_folder_imports_only_from_the_folders_below_it():
+    assert layer_violations(import_graph()) == []
+
+
+def test_the_layer_rule_sees_an_upward_import():
+    graph = {"drake_adaptive.worlds.a": {"drake_adaptive.planners.b"},
+             "drake_adaptive.planners.b": {"drake_adaptive.loop.c"},
+             "drake_adaptive.loop.c": {"drake_adaptive"}}
+    assert layer_violations(graph) == [
+        "drake_adaptive.loop.c -> drake_adaptive",
+        "drake_adaptive.planners.b -> drake_adaptive.loop.c"]

@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from drake_adaptive import Circle, Mode
-from drake_adaptive.runs.judge import StuckRule
-from drake_adaptive.worlds.geometry import ObstacleField
+from drake_adaptive.loop.judge import StuckRule
+from drake_adaptive.geometry.obstacles import ObstacleField
 
 from judge_feed import Feed, batch_schedules, judge_in_batches
 

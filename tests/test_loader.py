@@ -182,7 +182,7 @@ def test_values_are_still_checked_on_the_new_path(tmp_path):
 def _old_polygon_problem(vertices):
     """polygon_problem before it tested blocks of edges (one edge at a time
     against all later ones), kept as the reference."""
-    from drake_adaptive.worlds.geometry import signed_area
+    from drake_adaptive.geometry.obstacles import signed_area
 
     def orientations(a, b, points):
         value = ((b[0] - a[0]) * (points[..., 1] - a[1])

@@ -9,12 +9,12 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from drake_adaptive.runs.diagram import build_diagram
+from drake_adaptive.loop.diagram import build_diagram
 from drake_adaptive.systems.noise import (
     NoiseParams, NoisyRanges, OdometryDrift, compose, relative_step)
 from drake_adaptive.worlds.scenario import load_scenario
 from drake_adaptive.mode import Mode
-from drake_adaptive.runs.simulate import simulate
+from drake_adaptive.loop.simulate import simulate
 
 D_E = 0.65
 

@@ -16,7 +16,7 @@ from drake_adaptive import (
     OUTCOMES, Box, Circle, Mode, RobotParams, Scenario, SonarParams,
     StuckRule, add_adaptive_robot, add_scenario_world, add_sdf_world,
     build_diagram, load_scenario, simulate, simulate_robots, write_sdf)
-from drake_adaptive.runs import robots as robots_module
+from drake_adaptive.loop import robots as robots_module
 from drake_adaptive.worlds.validation import ScenarioValidationError
 
 
@@ -310,7 +310,7 @@ def test_simulate_robots_refuses_robots_it_cannot_judge():
 
 
 def test_every_outcome_is_documented_in_the_judge():
-    from drake_adaptive.runs import judge
+    from drake_adaptive.loop import judge
     for outcome in OUTCOMES:
         assert f"``{outcome}``" in judge.__doc__, outcome
 

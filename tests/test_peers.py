@@ -8,9 +8,9 @@ import pytest
 
 pytest.importorskip("navground.sim")
 
-from drake_adaptive.runs.peers import (  # noqa: E402
+from drake_adaptive.benchmarks.peers import (  # noqa: E402
     _Track, run_barn_peer, run_peer_crossing, simulate_peers)
-from drake_adaptive.worlds.geometry import Box  # noqa: E402
+from drake_adaptive.geometry.obstacles import Box  # noqa: E402
 from drake_adaptive.worlds.scenario import Scenario  # noqa: E402
 
 DATA = os.path.join(os.path.dirname(__file__), "data", "barn")

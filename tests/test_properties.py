@@ -10,7 +10,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_adaptive.systems.controller import PIController
-from drake_adaptive.worlds.geometry import Circle, ObstacleField, Polygon
+from drake_adaptive.geometry.obstacles import Circle, ObstacleField, Polygon
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import PlannerParams, RobotParams, SonarParams
 from drake_adaptive.planners.paper import (

@@ -7,8 +7,8 @@ import os
 import pytest
 
 from drake_adaptive.cli import main
-from drake_adaptive.worlds.geometry import Box, Circle, ObstacleField, Polygon
-from drake_adaptive.runs.batch import ERROR, run_worlds
+from drake_adaptive.geometry.obstacles import Box, Circle, ObstacleField, Polygon
+from drake_adaptive.engine.batch import ERROR, run_worlds
 from drake_adaptive.worlds.scenario import load_scenario
 from drake_adaptive.params import PlannerParams
 from drake_adaptive.worlds.validation import check_scenario, polygon_problem

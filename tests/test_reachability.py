@@ -7,7 +7,7 @@ import os
 import pytest
 
 from drake_adaptive.worlds.barn import load_barn_scenario
-from drake_adaptive.worlds.geometry import Box, Circle
+from drake_adaptive.geometry.obstacles import Box, Circle
 from drake_adaptive.worlds.reachability import reachability
 from drake_adaptive.worlds.scenario import Scenario
 

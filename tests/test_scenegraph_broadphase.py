@@ -59,7 +59,7 @@ def test_cull_changes_no_reading_and_skips_queries():
 
 
 def test_a_far_obstacle_costs_one_query():
-    from drake_adaptive.worlds.geometry import Circle
+    from drake_adaptive.geometry.obstacles import Circle
     scenario = Scenario(obstacles=[Circle(center=[50.0, 0.0], radius=1.0)])
     ring = _Counting(cull=True)
     assert (ring.measure(_query(scenario), [0.0, 0.0, 0.0])

@@ -10,7 +10,7 @@ import textwrap
 import pytest
 
 from drake_adaptive.cli import main
-from drake_adaptive.runs.sweep import (
+from drake_adaptive.engine.sweep import (
     SweepSpecError, load_spec, read_table)
 
 CLI = [sys.executable, "-m", "drake_adaptive.cli"]

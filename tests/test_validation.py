@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from drake_adaptive.worlds.geometry import Box, Circle, Polygon
+from drake_adaptive.geometry.obstacles import Box, Circle, Polygon
 
 from drake_adaptive.cli import main
 from drake_adaptive.worlds.scenario import ScenarioError, load_scenario

@@ -87,7 +87,7 @@ def _output_path(path, suffixes, what):
 def _simulate_jobs(jobs, t_max, quiet, each=None):
     """Simulates (scenario, start) jobs in order with a progress line per
     run on stderr; ``each(result)`` is called as each run ends."""
-    from drake_adaptive.runs.simulate import simulate
+    from drake_adaptive.loop.simulate import simulate
     results = []
     for n, (scenario, k) in enumerate(jobs, 1):
         began = time.perf_counter()
@@ -108,7 +108,7 @@ def _simulate_starts(scenario, starts, t_max, quiet):
 
 def add_engine_options(parser) -> None:
     """``--workers`` and ``--scheduler``: where a batch command's runs go
-    (runs/batch.py's engine), the same for every batch command."""
+    (engine/batch.py's engine), the same for every batch command."""
     parser.add_argument("--workers", type=COUNT, default=None,
                         help="local worker processes (default and most: one "
                         "per core; 1 runs in this process)")

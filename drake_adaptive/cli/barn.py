@@ -40,7 +40,7 @@ def parse_worlds(text: str) -> list[int]:
 
 
 def _table(runs) -> str:
-    from drake_adaptive.runs.summary import text_table
+    from drake_adaptive.benchmarks.summary import text_table
 
     def number(x, fmt):
         import math
@@ -60,12 +60,13 @@ def _table(runs) -> str:
 
 def cmd_barn(args) -> int:
     from drake_adaptive.cli.batch import INTERRUPT_STATUS, cap_workers
-    from drake_adaptive.runs.barn import (
-        by_index, missing_worlds, plot_barn, run_barn)
-    from drake_adaptive.runs.batch import BatchError, BatchInterrupted
-    from drake_adaptive.runs.summary import summarize, summary_line
-    from drake_adaptive.runs.peers import benchmark_planners
-    from drake_adaptive.runs.suites import apply_overrides
+    from drake_adaptive.benchmarks.barn import (
+        by_index, missing_worlds, run_barn)
+    from drake_adaptive.viz.barn import plot_barn
+    from drake_adaptive.engine.batch import BatchError, BatchInterrupted
+    from drake_adaptive.benchmarks.summary import summarize, summary_line
+    from drake_adaptive.benchmarks.peers import benchmark_planners
+    from drake_adaptive.benchmarks.suites import apply_overrides
     from drake_adaptive.worlds.scenario import Scenario
     folder = args.folder
     if not os.path.isdir(folder):

@@ -18,7 +18,7 @@ from drake_adaptive.cli._common import (  # noqa: I100
 
 
 def _planners(text):
-    from drake_adaptive.runs.peers import benchmark_planners
+    from drake_adaptive.benchmarks.peers import benchmark_planners
     known = benchmark_planners()
     names = known if text in (None, "all") else [
         p.strip() for p in text.split(",") if p.strip()]
@@ -49,8 +49,8 @@ def _run(tasks, args, on_result):
     """The rows of ``tasks`` on the engine, and the exit status of an
     interrupt (None when the batch ended)."""
     from drake_adaptive.cli.batch import INTERRUPT_STATUS, cap_workers
-    from drake_adaptive.runs.batch import BatchError, BatchInterrupted
-    from drake_adaptive.runs.compare import rows_of, run_tasks
+    from drake_adaptive.engine.batch import BatchError, BatchInterrupted
+    from drake_adaptive.benchmarks.compare import rows_of, run_tasks
     workers = cap_workers(args.workers, len(tasks), args.scheduler,
                           args.quiet)
     try:
@@ -79,10 +79,10 @@ def _line(args, text):
 
 
 def cmd_crossing(args) -> int:
-    from drake_adaptive.runs.compare import call_task, comparison_table
-    from drake_adaptive.runs.compare import markdown
-    from drake_adaptive.runs.crossing import run_crossing
-    from drake_adaptive.runs.peers import is_peer, run_peer_crossing
+    from drake_adaptive.benchmarks.compare import call_task, comparison_table
+    from drake_adaptive.benchmarks.compare import markdown
+    from drake_adaptive.benchmarks.crossing import run_crossing
+    from drake_adaptive.benchmarks.peers import is_peer, run_peer_crossing
     counts = _counts(args.robots, "--robots")
     planners = _planners(args.planner)
     tasks = [call_task("crossing", (run_peer_crossing if is_peer(p)
@@ -113,7 +113,7 @@ def cmd_crossing(args) -> int:
 
 def _reused_barn(paths, worlds):
     """The rows of earlier ``barn --out`` files, for the worlds asked."""
-    from drake_adaptive.runs.summary import from_row
+    from drake_adaptive.benchmarks.summary import from_row
     rows = []
     for path in paths:
         try:
@@ -137,7 +137,7 @@ def _reused_barn(paths, worlds):
 
 def _saved_comparison(path):
     """(rows, note) of an earlier ``compare`` run's comparison.json."""
-    from drake_adaptive.runs.summary import from_row
+    from drake_adaptive.benchmarks.summary import from_row
     try:
         with open(path) as f:
             saved = json.load(f)
@@ -162,10 +162,10 @@ def _shown(path):
 
 def cmd_compare(args) -> int:
     from drake_adaptive.cli.barn import parse_worlds
-    from drake_adaptive.runs.barn import missing_worlds
-    from drake_adaptive.runs.compare import (
+    from drake_adaptive.benchmarks.barn import missing_worlds
+    from drake_adaptive.benchmarks.compare import (
         SUITES, Plan, comparison_table, write_comparison)
-    from drake_adaptive.runs.summary import summary_line
+    from drake_adaptive.benchmarks.summary import summary_line
     planners = _planners(args.planners)
     suites = [s.strip() for s in args.suites.split(",") if s.strip()]
     if not suites or any(s not in SUITES for s in suites):
@@ -233,8 +233,11 @@ def cmd_compare(args) -> int:
             f"{time.perf_counter() - began:.0f} s wall."
             + "".join(_reuse_note(p, note, pairs)
                       for p, note, pairs in earlier))
+    from drake_adaptive.viz.compare import write_comparison_figure
     paths = write_comparison(rows, args.out, note=note)
-    for s in comparison_table(rows):
+    table = comparison_table(rows)
+    paths["png"] = write_comparison_figure(table, args.out)
+    for s in table:
         print(f"{s['suite']:9s} {s['planner']:15s} {summary_line(s)}")
     if not args.quiet:
         _progress("wrote " + ", ".join(paths.values()))

@@ -64,7 +64,7 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from drake_adaptive.runs.bench import bench_start, drake_floor
+    from drake_adaptive.benchmarks.timing import bench_start, drake_floor
     paths = args.scenarios or paper_scenario_paths()
     rows = []
     # Drake's floor first and last, so that a load change during the suite
@@ -107,7 +107,7 @@ def cmd_bench(args) -> int:
 
 
 def _bench_large(args) -> None:
-    from drake_adaptive.runs.bench import LARGE_CASES, bench_large_world
+    from drake_adaptive.benchmarks.timing import LARGE_CASES, bench_large_world
     rows = {}
     for name in LARGE_CASES:
         row = rows[name] = bench_large_world(name, repeats=args.repeats)

@@ -17,8 +17,8 @@ from drake_adaptive.cli.batch import INTERRUPT_STATUS, cap_workers
 
 
 def cmd_sweep(args) -> int:
-    from drake_adaptive.runs.batch import BatchError, BatchInterrupted
-    from drake_adaptive.runs.sweep import (
+    from drake_adaptive.engine.batch import BatchError, BatchInterrupted
+    from drake_adaptive.engine.sweep import (
         TABLE, SweepSpecError, load_spec, read_table, run_sweep)
     try:
         spec = load_spec(args.spec)

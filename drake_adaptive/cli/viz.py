@@ -103,7 +103,7 @@ def cmd_diagram(args) -> int:
     if dot_path != args.output:
         check_output(dot_path, (".dot",), "the DOT file beside it")
         check_unnamed([dot_path], f"-o {args.output}", force=args.force)
-    from drake_adaptive.runs.diagram import build_diagram
+    from drake_adaptive.loop.diagram import build_diagram
     path = args.scenario or paper_scenario_paths()[0]
     scenario = _load(path)
     start = _starts(scenario, args.start, path)[0] if (

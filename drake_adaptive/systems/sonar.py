@@ -10,7 +10,7 @@ from drake_adaptive.params import SonarParams, frozen_copy
 from drake_adaptive.systems._kernels import (
     beam_minimum, cast_body_rays, warm_up)
 from drake_adaptive.systems.beams import body_beam_angles
-from drake_adaptive.worlds.geometry import Obstacle, ObstacleField
+from drake_adaptive.geometry.obstacles import Obstacle, ObstacleField
 
 
 class SonarGeometry:

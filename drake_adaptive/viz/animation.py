@@ -2,7 +2,7 @@
 
 The scene is drawn with Meshcat's own primitives, not a MeshcatVisualizer:
 the closed loop is planar and has no SceneGraph, and a replay of a logged
-:class:`~drake_adaptive.runs.simulate.SimulationResult` needs no simulation. The
+:class:`~drake_adaptive.loop.simulate.SimulationResult` needs no simulation. The
 animation is recorded into a ``MeshcatAnimation`` whose tracks are only
 transforms and ``visible`` flags, the two kinds Meshcat documents for
 animations. So what would need a property that changes continuously is
@@ -44,7 +44,7 @@ from drake_adaptive.viz.phases import phase_kind, runs_of, start_label
 from drake_adaptive.viz.style import (
     ECHO_COLOR, MODE_COLORS, MODE_LABELS, NO_ECHO_COLOR, PHASE_KINDS,
     SELF_ROTATION, number, point)
-from drake_adaptive.worlds.geometry import (
+from drake_adaptive.geometry.obstacles import (
     OBSTACLE_HEIGHT, Circle, Polygon, as_polygon_or_circle, triangulate)
 
 ROOT = "/drake_adaptive"

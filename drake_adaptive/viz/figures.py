@@ -43,7 +43,7 @@ from drake_adaptive.viz.style import (  # noqa: E402
     AVOIDANCE, ECHO_COLOR, MODE_COLORS, MODE_LABELS, NO_ECHO_COLOR,
     OBSTACLE_EDGE, OBSTACLE_FACE, SELF_ROTATION, TRACKING, number, point,
     start_style)
-from drake_adaptive.worlds.geometry import (  # noqa: E402
+from drake_adaptive.geometry.obstacles import (  # noqa: E402
     Circle, ObstacleField, as_polygon_or_circle)
 
 CLEARANCE_DEFINITION = (

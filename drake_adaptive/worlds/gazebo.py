@@ -35,7 +35,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from drake_adaptive.worlds.geometry import Box, Circle, Obstacle
+from drake_adaptive.geometry.obstacles import Box, Circle, Obstacle
 
 _VERTICAL_TOLERANCE = 1e-6
 """|1 - |R_zz|| above which a collision's axis counts as tipped."""

@@ -30,7 +30,7 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import (
     AddMultibodyPlantSceneGraph, CoulombFriction, MultibodyPlant)
 
-from drake_adaptive.worlds.geometry import (  # noqa: F401 -- re-exported
+from drake_adaptive.geometry.obstacles import (  # noqa: F401 -- re-exported
     OBSTACLE_HEIGHT, Box, Circle, Obstacle, Polygon, cross, signed_area,
     triangulate)
 from drake_adaptive.worlds.scenario import Scenario

@@ -15,7 +15,7 @@ import re
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_adaptive.worlds.geometry import Box, Circle, ObstacleField, Polygon
+from drake_adaptive.geometry.obstacles import Box, Circle, ObstacleField, Polygon
 from drake_adaptive.systems.noise import NoiseParams
 from drake_adaptive.worlds.scenario import Scenario
 from drake_adaptive.worlds.validation import MAX_COORDINATE, validate_scenario

@@ -44,7 +44,7 @@ import math
 import numba
 import numpy as np
 
-from drake_adaptive.worlds.geometry import ObstacleField
+from drake_adaptive.geometry.obstacles import ObstacleField
 from drake_adaptive.worlds.scenario import Scenario
 
 RESOLUTION = 0.005

@@ -44,7 +44,7 @@ import yaml
 from drake_adaptive.worlds import validation, yaml_file
 from drake_adaptive.worlds.errors import (  # noqa: F401 -- re-exported
     Problem, ScenarioError, ScenarioValidationError)
-from drake_adaptive.worlds.geometry import (
+from drake_adaptive.geometry.obstacles import (
     OBSTACLE_TYPES, Box, Circle, Obstacle, Polygon)
 from drake_adaptive.systems.noise import NoiseParams
 from drake_adaptive.params import (
@@ -173,7 +173,7 @@ def _converters(kind) -> dict:
 
 def obstacle_from_raw(raw: dict) -> Obstacle:
     """One obstacle from its untyped data (a mapping with ``_tag``, or
-    without: the first type of :data:`~drake_adaptive.worlds.geometry.
+    without: the first type of :data:`~drake_adaptive.geometry.obstacles.
     Obstacle`, as Drake reads it), which :func:`validation.check_raw` has
     accepted. Fields not given keep their defaults."""
     tag = raw.get("_tag", next(iter(OBSTACLE_TYPES)))

@@ -57,7 +57,7 @@ import typing
 
 from drake_adaptive.worlds.errors import (  # noqa: F401 -- re-exported
     Problem, ScenarioError, ScenarioValidationError)
-from drake_adaptive.worlds.geometry import (  # noqa: F401 -- re-exported
+from drake_adaptive.geometry.obstacles import (  # noqa: F401 -- re-exported
     OBSTACLE_TAGS_TEXT, OBSTACLE_TYPES, Box, Circle, ObstacleField, Polygon,
     polygon_problem)
 from drake_adaptive.params import POSITIVE, Range, parameter_problems
@@ -96,7 +96,7 @@ within this bound."""
 
 MAX_POLYGON_PAIRS = 20_000_000
 """The sum over polygons of their vertex count squared: the work of the
-simplicity check (:func:`~drake_adaptive.worlds.geometry.polygon_problem`
+simplicity check (:func:`~drake_adaptive.geometry.obstacles.polygon_problem`
 tests each edge against every later one), 20 polygons of 1,000 vertices
 or 20,000 of 31. With the 4 MiB file cap alone, 246 polygons of 1,000
 vertices would pass and take minutes to check; at this bound the worst

@@ -5,12 +5,12 @@ Suites (each optional):
 - ``paper``: the paper's worlds, every start (7 runs).
 - ``random``: seeded random worlds (:mod:`~drake_adaptive.worlds.random_worlds`),
   seeds 0..N-1, noise off.
-- ``barn``: the BARN worlds of a folder (:mod:`~drake_adaptive.runs.barn`).
-- ``crossing``: the crossings (:mod:`~drake_adaptive.runs.crossing`); one
+- ``barn``: the BARN worlds of a folder (:mod:`~drake_adaptive.benchmarks.barn`).
+- ``crossing``: the crossings (:mod:`~drake_adaptive.benchmarks.crossing`); one
   row per robot.
 
-Every run is judged as :func:`~drake_adaptive.runs.simulate.simulate`
-judges (navground peers by :mod:`~drake_adaptive.runs.peers` with the same
+Every run is judged as :func:`~drake_adaptive.loop.simulate.simulate`
+judges (navground peers by :mod:`~drake_adaptive.benchmarks.peers` with the same
 rules), and its world's reachability for the body is decided by
 :mod:`~drake_adaptive.worlds.reachability`. The reference length is the
 dataset's path for BARN, the straight way for crossings, and the grid's
@@ -24,18 +24,19 @@ import os
 import time
 import typing
 
-from drake_adaptive.runs.summary import (
+from drake_adaptive.benchmarks.summary import (
     SUMMARY_COLUMNS, BenchmarkRun, format_cell, summarize)
-from drake_adaptive.runs.suites import set_planner
+from drake_adaptive.benchmarks.suites import set_planner
+from drake_adaptive.worlds.paper_scenarios import paper_scenario_paths
 
 SUITES = ("paper", "random", "barn", "crossing")
 
 
 def _scenario_run(scenario, start_index, planner, suite, world):
     """One start of ``scenario`` with ``planner`` (ours or a peer)."""
-    from drake_adaptive.runs.summary import error_run, thin_path
-    from drake_adaptive.runs.peers import is_peer, run_peer_scenario
-    from drake_adaptive.runs.simulate import simulate
+    from drake_adaptive.benchmarks.summary import error_run, thin_path
+    from drake_adaptive.benchmarks.peers import is_peer, run_peer_scenario
+    from drake_adaptive.loop.simulate import simulate
     from drake_adaptive.worlds.reachability import reachability
     began = time.perf_counter()
     try:
@@ -63,10 +64,6 @@ def _scenario_run(scenario, start_index, planner, suite, world):
 
 
 def _paper_paths() -> list[str]:
-    try:
-        from drake_adaptive import paper_scenario_paths
-    except ImportError:
-        from drake_adaptive.cli._common import paper_scenario_paths
     return list(paper_scenario_paths())
 
 
@@ -82,7 +79,7 @@ def random_world_name(seed: int) -> str:
 
 def run_paper_start(path: str, start_index: int, planner: str
                     ) -> BenchmarkRun:
-    from drake_adaptive.runs.summary import error_run
+    from drake_adaptive.benchmarks.summary import error_run
     from drake_adaptive.worlds.scenario import load_scenario
     world = paper_world_name(path, start_index)
     try:
@@ -120,7 +117,7 @@ class Plan:
 
     def worlds(self, suite: str) -> list[str]:
         """The ``world`` of every row a planner's runs of ``suite`` give."""
-        from drake_adaptive.runs.crossing import Crossing
+        from drake_adaptive.benchmarks.crossing import Crossing
         from drake_adaptive.worlds.barn import barn_world_name
         from drake_adaptive.worlds.scenario import load_scenario
         if suite == "paper":
@@ -167,9 +164,9 @@ class Plan:
 
     def tasks(self) -> list:
         """Every run, as a batch-engine task (:func:`call_task`)."""
-        from drake_adaptive.runs.barn import run_barn_world
-        from drake_adaptive.runs.crossing import run_crossing
-        from drake_adaptive.runs.peers import (
+        from drake_adaptive.benchmarks.barn import run_barn_world
+        from drake_adaptive.benchmarks.crossing import run_crossing
+        from drake_adaptive.benchmarks.peers import (
             is_peer, run_barn_peer, run_peer_crossing)
         from drake_adaptive.worlds.scenario import load_scenario
         out = []
@@ -209,14 +206,14 @@ def call_task(suite: str, function: typing.Callable, args: tuple,
     crossing's list of rows, and never raises) as a task of the batch
     engine; a run whose worker died is one ``error`` row named by the
     task."""
-    from drake_adaptive.runs.tasks import CallTask
+    from drake_adaptive.engine.tasks import CallTask
     name = f"{suite}:{function.__name__}{tuple(args)!r}"
     return CallTask(function=function, args=tuple(args), name=name,
                     failure=functools.partial(_failed, suite, name, planner))
 
 
 def _failed(suite, name, planner, *args, error):
-    from drake_adaptive.runs.tasks import describe_error
+    from drake_adaptive.engine.tasks import describe_error
     return BenchmarkRun(suite=suite, world=name, planner=planner,
                         outcome="error", reason=describe_error(error))
 
@@ -225,11 +222,11 @@ def run_tasks(tasks: typing.Sequence, *, workers: int = None,
               scheduler: str = None, progress: bool = False,
               on_result: typing.Callable = None) -> list[BenchmarkRun]:
     """Runs ``tasks`` (of :func:`call_task`) on the batch engine
-    (:func:`~drake_adaptive.runs.batch.run_batch`); ``on_result`` sees the
+    (:func:`~drake_adaptive.engine.batch.run_batch`); ``on_result`` sees the
     rows of each task (a list) as it ends. Returns every row, in the order
     they ended. Ctrl-C or SIGTERM raises ``BatchInterrupted``
     (:func:`rows_of` its ``report`` for what finished)."""
-    from drake_adaptive.runs.batch import run_batch
+    from drake_adaptive.engine.batch import run_batch
     report = run_batch(tasks, workers=workers, scheduler=scheduler,
                        progress=progress, on_result=None if on_result is None
                        else (lambda result: on_result(_flat(result))))
@@ -243,7 +240,7 @@ def rows_of(report) -> list[BenchmarkRun]:
 
 def comparison_table(rows: typing.Sequence[BenchmarkRun]) -> list[dict]:
     """One summary per (suite, planner), suites in :data:`SUITES` order."""
-    from drake_adaptive.runs.crossing import crossing_summary
+    from drake_adaptive.benchmarks.crossing import crossing_summary
     groups = {}
     for row in rows:
         groups.setdefault((row.suite, row.planner), []).append(row)
@@ -276,74 +273,19 @@ def markdown(table: typing.Sequence[dict], *, note: str = "") -> str:
     return (note + "\n\n" if note else "") + "\n".join(lines) + "\n"
 
 
-def plot_comparison(table: typing.Sequence[dict]):
-    """Success over reachable (bars, labelled; runs that collided in red
-    above) per suite and planner, and the mean path over the grid's
-    shortest way for the body (the one reference every suite has)."""
-    import matplotlib.pyplot as plt
-    import numpy as np
-    suites = [s for s in SUITES if any(t["suite"] == s for t in table)]
-    planners = sorted({t["planner"] for t in table},
-                      key=lambda p: (p != "paper", p))
-    by = {(t["suite"], t["planner"]): t for t in table}
-    figure, (ax, bx) = plt.subplots(1, 2, figsize=(13, 4.8))
-    width = 0.8 / max(1, len(planners))
-    x = np.arange(len(suites))
-    cmap = plt.get_cmap("tab10")
-    for k, planner in enumerate(planners):
-        offsets = x - 0.4 + width * (k + 0.5)
-        for o, suite in zip(offsets, suites):
-            entry = by.get((suite, planner))
-            if not entry:
-                continue
-            success = entry.get("success")
-            if success is not None:
-                ax.bar(o, 100 * success, width, color=cmap(k))
-                ax.text(o, 100 * success + 1, f"{100 * success:.0f}",
-                        ha="center", fontsize=7)
-            if entry["collision"]:
-                # Staggered: the labels of neighbouring bars overlap at
-                # three digits.
-                ax.text(o, 105 + 5 * (k % 2), f"{entry['collision']}c",
-                        ha="center", fontsize=7, color="red")
-            ratio = entry.get("mean_shortest_ratio")
-            if ratio is None and suite == "crossing":
-                ratio = entry.get("mean_path_ratio")
-            if ratio is not None:
-                bx.bar(o, ratio, width, color=cmap(k))
-    for axis, label in ((ax, "success over reachable worlds (%)"),
-                        (bx, "mean path / shortest way for the body "
-                             "(reached)")):
-        axis.set_xticks(x, suites)
-        axis.set_ylabel(label)
-    ax.set_ylim(0, 116)
-    ax.set_yticks([0, 20, 40, 60, 80, 100])
-    bx.axhline(1.0, color="gray", lw=0.8, ls=":")
-    ax.set_title("success; red 'Nc': N runs collided")
-    bx.set_title("path ratio (crossings: over the straight 4 m)")
-    from matplotlib.patches import Patch
-    figure.legend([Patch(color=cmap(k)) for k in range(len(planners))],
-                  planners, loc="lower center",
-                  ncol=min(8, len(planners)), fontsize=8)
-    figure.tight_layout(rect=(0, 0.08, 1, 1))
-    return figure
-
-
 def write_comparison(rows, out: str, *, note: str = "") -> dict:
-    """Writes comparison.md, comparison.json (summaries and every row) and
-    comparison.png in ``out``; returns the paths."""
-    import matplotlib
-    matplotlib.use("Agg")
+    """Writes comparison.md and comparison.json (summaries and every row) in
+    ``out``; returns their paths (the figure is
+    :func:`drake_adaptive.viz.compare.write_comparison_figure`'s)."""
     os.makedirs(out, exist_ok=True)
     table = comparison_table(rows)
     paths = {k: os.path.join(out, f"comparison.{k}")
-             for k in ("md", "json", "png")}
+             for k in ("md", "json")}
     with open(paths["md"], "w") as f:
         f.write(markdown(table, note=note))
     with open(paths["json"], "w") as f:
         json.dump({"note": note, "table": table,
                    "rows": [r.row() for r in rows]}, f, indent=1,
                   allow_nan=False)
-    plot_comparison(table).savefig(paths["png"], dpi=120)
     return paths
 

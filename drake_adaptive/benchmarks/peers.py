@@ -8,7 +8,7 @@ differential drive with the paper's axle 2b = 0.334 m), the control period
 (the planner's Δt = 0.1 s), start, goal and goal tolerance, the obstacles,
 t_max, and the judge's geometry (collisions are a body overlap on the true
 obstacles, checked at every step, here as in
-:mod:`~drake_adaptive.runs.simulate`).
+:mod:`~drake_adaptive.loop.simulate`).
 
 What differs, and matters when reading the numbers:
 
@@ -37,7 +37,7 @@ import typing
 
 import numpy as np
 
-from drake_adaptive.runs.summary import BenchmarkRun
+from drake_adaptive.benchmarks.summary import BenchmarkRun
 
 BEHAVIORS = {"navground-hl": "HL", "navground-orca": "ORCA",
              "navground-hrvo": "HRVO"}
@@ -71,7 +71,7 @@ def available() -> bool:
 
 def benchmark_planners() -> list[str]:
     """The planner kinds and, where navground is installed, its peers."""
-    from drake_adaptive.runs.suites import planner_kinds
+    from drake_adaptive.benchmarks.suites import planner_kinds
     return planner_kinds() + (list(BEHAVIORS) if available() else [])
 
 
@@ -80,7 +80,7 @@ def is_peer(planner: str) -> bool:
 
 
 def _edges(obstacle):
-    from drake_adaptive.worlds.geometry import Circle, as_polygon_or_circle
+    from drake_adaptive.geometry.obstacles import Circle, as_polygon_or_circle
     shape = as_polygon_or_circle(obstacle)
     if isinstance(shape, Circle):
         return None
@@ -90,7 +90,7 @@ def _edges(obstacle):
 
 def _world(obstacles):
     from navground import sim
-    from drake_adaptive.worlds.geometry import Circle, as_polygon_or_circle
+    from drake_adaptive.geometry.obstacles import Circle, as_polygon_or_circle
     world = sim.World()
     # Our judge, not navground's contact resolution, decides collisions.
     world.ignore_collisions = True
@@ -166,7 +166,7 @@ def simulate_peers(behavior: str, scenario, pairs, *, t_max: float = None
     scenario's world until each is decided or t_max; a decided agent stops
     (an agent whose task is done stands still at its goal, an obstacle to
     the others)."""
-    from drake_adaptive.worlds.geometry import ObstacleField
+    from drake_adaptive.geometry.obstacles import ObstacleField
     t_max = scenario.t_max if t_max is None else t_max
     world = _world(scenario.obstacles)
     agents = [_agent(behavior, scenario, s, g) for s, g in pairs]
@@ -202,7 +202,7 @@ def simulate_peers(behavior: str, scenario, pairs, *, t_max: float = None
 
 def _row(track, *, suite, world, planner, start, reference, began,
          reachable=None, certain=None, shortest=math.nan):
-    from drake_adaptive.runs.summary import thin_path
+    from drake_adaptive.benchmarks.summary import thin_path
     # The track records up to (and with) its deciding sample only.
     keep = np.array([start[:2]] + track.points, dtype=float)
     steps = np.diff(keep, axis=0)
@@ -222,7 +222,7 @@ def run_peer_scenario(scenario, behavior: str, *, suite: str, world: str,
                       reachable=None, certain=None,
                       shortest_length: float = math.nan) -> BenchmarkRun:
     """One navground run of a start of ``scenario``; never raises."""
-    from drake_adaptive.runs.summary import error_run
+    from drake_adaptive.benchmarks.summary import error_run
     began = time.perf_counter()
     try:
         start = scenario.starts[start_index]
@@ -240,9 +240,9 @@ def run_barn_peer(folder: str, index: int, behavior: str,
                   body_radius: float = None,
                   overrides: typing.Sequence[str] = (),
                   check_reachability: bool = True) -> BenchmarkRun:
-    """:func:`~drake_adaptive.runs.barn.run_barn_world` for the peer."""
-    from drake_adaptive.runs.summary import error_run
-    from drake_adaptive.runs.suites import apply_overrides
+    """:func:`~drake_adaptive.benchmarks.barn.run_barn_world` for the peer."""
+    from drake_adaptive.benchmarks.summary import error_run
+    from drake_adaptive.benchmarks.suites import apply_overrides
     from drake_adaptive.worlds.barn import (
         barn_world_name, load_barn_scenario, reference_path_length)
     from drake_adaptive.worlds.reachability import reachability
@@ -265,10 +265,10 @@ def run_barn_peer(folder: str, index: int, behavior: str,
 
 def run_peer_crossing(robots: int, rotation: int, rotations: int,
                       behavior: str) -> list[BenchmarkRun]:
-    """:func:`~drake_adaptive.runs.crossing.run_crossing` for the peer:
+    """:func:`~drake_adaptive.benchmarks.crossing.run_crossing` for the peer:
     navground agents sense one another as exact moving disks."""
-    from drake_adaptive.runs.summary import error_run
-    from drake_adaptive.runs.crossing import T_MAX, Crossing
+    from drake_adaptive.benchmarks.summary import error_run
+    from drake_adaptive.benchmarks.crossing import T_MAX, Crossing
     from drake_adaptive.worlds.scenario import Scenario
     crossing = Crossing(robots=robots, rotation=rotation,
                         rotations=rotations)

@@ -14,7 +14,7 @@ costs nothing). A larger ``sys.setswitchinterval`` halves the loss at
 best (9.7 s). A child process of the worker has no other thread: the
 runs cost there what they cost in one process.
 
-The child is a fresh interpreter (``python -m drake_adaptive.runs._child``,
+The child is a fresh interpreter (``python -m drake_adaptive.engine._child``,
 not a fork of a process that has threads), started once per worker thread
 and kept; a child that dies (a run that crashes the interpreter) makes
 that run an ``error`` row and the next run starts a new child.
@@ -80,7 +80,7 @@ class _Child:
         env = dict(os.environ, PYTHONPATH=os.pathsep.join(
             p for p in sys.path if p))
         self._process = subprocess.Popen(
-            [sys.executable, "-m", "drake_adaptive.runs._child",
+            [sys.executable, "-m", "drake_adaptive.engine._child",
              "1" if main else "0"],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
 
@@ -124,7 +124,7 @@ def start_child():
 
 
 def run_in_child(task):
-    """:func:`~drake_adaptive.runs.tasks.run_task` of ``task``, run in a
+    """:func:`~drake_adaptive.engine.tasks.run_task` of ``task``, run in a
     child process of this worker; raises :class:`ChildDied` if it died
     (and the next run starts a new one)."""
     child = _take()
@@ -156,7 +156,7 @@ def _serve():
     os.dup2(2, 1)
     sys.stdout = sys.stderr
     inp = os.fdopen(os.dup(0), "rb")
-    from drake_adaptive.runs.tasks import run_task
+    from drake_adaptive.engine.tasks import run_task
     while True:
         try:
             task = _read(inp)

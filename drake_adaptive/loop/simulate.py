@@ -1,5 +1,5 @@
 """Runs a diagram with Drake's Simulator and judges it (see
-:mod:`drake_adaptive.runs.judge`): one start of a scenario
+:mod:`drake_adaptive.loop.judge`): one start of a scenario
 (:func:`simulate`), or every robot of a diagram built with
 ``add_adaptive_robot`` (:func:`simulate_robots`)."""
 
@@ -11,12 +11,12 @@ import typing
 import numpy as np
 from pydrake.systems.analysis import Simulator, SimulatorStatus
 
-from drake_adaptive.runs.diagram import (
+from drake_adaptive.loop.diagram import (
     build_diagram, check_scenario_input, check_start_index)
-from drake_adaptive.runs.judge import (
+from drake_adaptive.loop.judge import (
     OUTCOMES, JudgedRobot, Judge, ObstacleWorld, SceneGraphWorld, StuckRule,
     Verdict)
-from drake_adaptive.runs.robots import LOG_NAMES
+from drake_adaptive.loop.robots import LOG_NAMES
 from drake_adaptive.worlds.scenario import Scenario
 
 __all__ = ["OUTCOMES", "SimulationResult", "StuckRule", "simulate",

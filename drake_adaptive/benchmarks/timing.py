@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 from drake_adaptive.worlds.scenario import Scenario
-from drake_adaptive.runs.simulate import simulate
+from drake_adaptive.loop.simulate import simulate
 
 
 @dataclasses.dataclass
@@ -206,7 +206,7 @@ def large_world(count: int, kind: str, side: float, t_max: float, *,
     """``count`` circles (radius 0.1-0.5 m) or turned boxes (0.2-1 m a
     side) uniformly over a ``side`` square, none within 1.5 m of the start
     or the goal (across the middle, at most 30 m apart)."""
-    from drake_adaptive.worlds.geometry import Box, Circle
+    from drake_adaptive.geometry.obstacles import Box, Circle
     rng = np.random.default_rng(seed)
     span = min(30.0, 0.8 * side)
     start = np.array([(side - span) / 2.0, side / 2.0])
@@ -239,8 +239,8 @@ def measure_large_world(name: str) -> dict:
     without the stuck rule (so a run lasts, unless it ends on the goal or a
     collision), its cost per tick; the peak resident memory before the
     world was touched and after."""
-    from drake_adaptive.runs.diagram import build_diagram
-    from drake_adaptive.runs.simulate import StuckRule
+    from drake_adaptive.loop.diagram import build_diagram
+    from drake_adaptive.loop.simulate import StuckRule
     from drake_adaptive.systems._kernels import warm_up
     from drake_adaptive.worlds.random_worlds import write_scenario
     from drake_adaptive.worlds.scenario import ScenarioError, load_scenario
@@ -284,7 +284,7 @@ def bench_large_world(name: str, repeats: int = 3) -> dict:
     runs = []
     for _ in range(repeats):
         done = subprocess.run(
-            [sys.executable, "-m", "drake_adaptive.runs.bench", name],
+            [sys.executable, "-m", "drake_adaptive.benchmarks.timing", name],
             capture_output=True, text=True)
         if done.returncode:
             raise RuntimeError(f"bench of {name!r} failed: "

@@ -1,7 +1,7 @@
 """One row per benchmark run and the summary every benchmark reports.
 
 BARN, random worlds, the paper worlds, crossings and the navground peer all
-report rows with the same columns, so that :mod:`drake_adaptive.runs.compare`
+report rows with the same columns, so that :mod:`drake_adaptive.benchmarks.compare`
 can put them in one table. Counting rules, chosen here:
 
 - ``success`` is ``reached`` over the runs whose world is *reachable*

@@ -6,7 +6,7 @@ import operator
 
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_adaptive.runs.robots import add_adaptive_robot, connect_loop
+from drake_adaptive.loop.robots import add_adaptive_robot, connect_loop
 from drake_adaptive.worlds.scenario import Scenario
 
 __all__ = ["build_diagram", "check_start_index", "connect_loop"]

@@ -33,7 +33,7 @@ from pydrake.systems.framework import EventStatus
 
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import wrap_angle
-from drake_adaptive.worlds.geometry import ObstacleField
+from drake_adaptive.geometry.obstacles import ObstacleField
 
 OUTCOMES = ("reached", "missed", "collision", "stuck", "timeout", "fault")
 """Every outcome a run can have; see the module docstring."""

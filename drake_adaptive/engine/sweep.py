@@ -36,7 +36,7 @@ import typing
 
 import yaml
 
-from drake_adaptive.runs.tasks import (
+from drake_adaptive.engine.tasks import (
     BarnWorld, MemoryWorld, RandomWorld, ROW_FIELDS, Task, apply_overrides,
     planner_names)
 from drake_adaptive.worlds.random_worlds import WorldOptions
@@ -59,7 +59,7 @@ class SweepSpecError(ValueError):
 class Spec:
     path: str
     worlds: list
-    """Objects of :mod:`drake_adaptive.runs.tasks` (a world each)."""
+    """Objects of :mod:`drake_adaptive.engine.tasks` (a world each)."""
     grid: dict
     fixed: dict
     planners: list
@@ -400,9 +400,9 @@ def run_sweep(spec: Spec, out: str, *, workers=None, scheduler=None,
               progress=None, on_result=None):
     """Runs every run of ``spec`` not yet in ``out/runs.csv``; returns
     ``(skipped, report)``. Raises ``BatchInterrupted`` like
-    :func:`~drake_adaptive.runs.batch.run_batch`, with every finished row
+    :func:`~drake_adaptive.engine.batch.run_batch`, with every finished row
     already in the table."""
-    from drake_adaptive.runs.batch import run_batch
+    from drake_adaptive.engine.batch import run_batch
     os.makedirs(out, exist_ok=True)
     table = os.path.join(out, TABLE)
     names = columns(spec)

@@ -1,7 +1,7 @@
 """The planner and parameter choices the benchmarks (BARN, compare,
 crossing) share. Their runs go on the batch engine
-(:func:`~drake_adaptive.runs.batch.run_batch`, as
-:class:`~drake_adaptive.runs.tasks.CallTask`)."""
+(:func:`~drake_adaptive.engine.batch.run_batch`, as
+:class:`~drake_adaptive.engine.tasks.CallTask`)."""
 
 import typing
 

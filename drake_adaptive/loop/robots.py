@@ -15,7 +15,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from drake_adaptive.systems.controller import PIController
 from drake_adaptive.systems.noise import NoiseParams, NoisyRanges, OdometryDrift
-from drake_adaptive.worlds.geometry import Obstacle
+from drake_adaptive.geometry.obstacles import Obstacle
 from drake_adaptive.params import (
     ControllerParams, PlannerParams, RobotParams, SonarParams, at_rate,
     raise_problems, rate_problems)

@@ -1,5 +1,5 @@
-"""The batch engine: runs many :class:`~drake_adaptive.runs.tasks.Task` (or
-:class:`~drake_adaptive.runs.tasks.CallTask`: the ``barn`` benchmark's) on
+"""The batch engine: runs many :class:`~drake_adaptive.engine.tasks.Task` (or
+:class:`~drake_adaptive.engine.tasks.CallTask`: the ``barn`` benchmark's) on
 ``dask.distributed`` and streams their rows back as they finish.
 
 - Without a scheduler, :func:`run_batch` starts a ``LocalCluster`` of
@@ -10,7 +10,7 @@
   ``dask scheduler`` and ``dask worker`` (docs/batches.md); the project must
   be installed on every worker.
 - On a worker, each run happens in a child process of that worker
-  (:mod:`drake_adaptive.runs._child`): in the worker's own process the
+  (:mod:`drake_adaptive.engine._child`): in the worker's own process the
   event loop's wake-ups cost a simulation about twice its CPU time.
 
 Tasks are submitted lazily, in dask tasks of a few runs each
@@ -40,9 +40,9 @@ import threading
 import time
 import typing
 
-from drake_adaptive.runs._child import run_chunk_in_child
-from drake_adaptive.runs.simulate import OUTCOMES
-from drake_adaptive.runs.tasks import ERROR, RandomWorld, Task, run_task
+from drake_adaptive.engine._child import run_chunk_in_child
+from drake_adaptive.loop.simulate import OUTCOMES
+from drake_adaptive.engine.tasks import ERROR, RandomWorld, Task, run_task
 from drake_adaptive.worlds.random_worlds import WorldOptions
 
 ALL_OUTCOMES = tuple(OUTCOMES) + (ERROR,)
@@ -107,14 +107,14 @@ class BatchReport:
 
 
 def _worker_setup():
-    """On a worker: starts its first child process (runs/_child.py), and
+    """On a worker: starts its first child process (engine/_child.py), and
     checks that the project imports (else a clear error now, not one
     ``error`` row per task)."""
-    from drake_adaptive.runs._child import start_child
+    from drake_adaptive.engine._child import start_child
     start_child()
-    import drake_adaptive.runs.simulate  # noqa: F401
-    import drake_adaptive
-    return os.path.dirname(drake_adaptive.__file__)
+    import drake_adaptive.loop.simulate as loop_simulate
+    # The package's folder: two levels above loop/simulate.py.
+    return os.path.dirname(os.path.dirname(loop_simulate.__file__))
 
 
 def _auto_progress(progress) -> bool:
@@ -369,7 +369,7 @@ def _rows_of(future) -> list:
 
 
 def _error_row(task, e: BaseException) -> dict:
-    from drake_adaptive.runs.tasks import (
+    from drake_adaptive.engine.tasks import (
         ROW_FIELDS, CallTask, describe_error)
     if isinstance(task, CallTask):
         return task.failed(e)
@@ -398,7 +398,7 @@ def _local_cluster(workers, options):
                   # A Ctrl-C at the terminal reaches the workers too (one
                   # process group): they ignore it and the client stops
                   # them, so it ends with one summary, not a traceback each.
-                  preload=["drake_adaptive.runs._worker_preload"])
+                  preload=["drake_adaptive.engine._worker_preload"])
     kwargs.update(options)
     return LocalCluster(**kwargs)
 

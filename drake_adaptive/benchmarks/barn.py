@@ -7,11 +7,9 @@ import os
 import time
 import typing
 
-import numpy as np
-
-from drake_adaptive.runs.summary import (
-    BenchmarkRun, error_run, summarize, thin_path)
-from drake_adaptive.runs.suites import apply_overrides, set_planner
+from drake_adaptive.benchmarks.summary import (
+    BenchmarkRun, error_run, thin_path)
+from drake_adaptive.benchmarks.suites import apply_overrides, set_planner
 
 
 def run_barn_world(folder: str, index: int, planner: str = "paper",
@@ -20,7 +18,7 @@ def run_barn_world(folder: str, index: int, planner: str = "paper",
                    check_reachability: bool = True) -> BenchmarkRun:
     """Simulates BARN world ``index`` of ``folder``; never raises (a run
     that does is an ``error`` row)."""
-    from drake_adaptive.runs.simulate import simulate
+    from drake_adaptive.loop.simulate import simulate
     from drake_adaptive.worlds.barn import (
         barn_world_name, load_barn_scenario, reference_path_length)
     from drake_adaptive.worlds.reachability import reachability
@@ -61,7 +59,7 @@ def barn_failure(folder, index, planner, *args, error) -> BenchmarkRun:
     """The ``error`` row of a world whose run never ended (its worker
     died): the arguments of :func:`run_barn_world` (or the peer's), and
     the exception the engine saw."""
-    from drake_adaptive.runs.tasks import describe_error
+    from drake_adaptive.engine.tasks import describe_error
     from drake_adaptive.worlds.barn import barn_world_name
     return BenchmarkRun(suite="barn", world=barn_world_name(index),
                         planner=planner, outcome="error",
@@ -75,8 +73,8 @@ def barn_tasks(folder: str, indices: typing.Sequence[int], *,
     simulation (reference length, reachability and its shortest way) are
     computed in the task itself, on the worker, beside the run: they cost
     as much as a short run, and so spread over the workers with it."""
-    from drake_adaptive.runs.peers import is_peer, run_barn_peer
-    from drake_adaptive.runs.tasks import CallTask
+    from drake_adaptive.benchmarks.peers import is_peer, run_barn_peer
+    from drake_adaptive.engine.tasks import CallTask
     function = run_barn_peer if is_peer(planner) else run_barn_world
     folder = os.path.abspath(os.fspath(folder))
     return [CallTask(function=function,
@@ -100,88 +98,15 @@ def run_barn(folder: str, indices: typing.Sequence[int], *,
              on_result: typing.Callable[[BenchmarkRun], None] = None
              ) -> list[BenchmarkRun]:
     """Runs every world of ``indices`` with ``planner`` (a planner kind, or
-    a navground peer of :mod:`~drake_adaptive.runs.peers`) on the batch
-    engine (:func:`~drake_adaptive.runs.batch.run_batch`: ``workers``
+    a navground peer of :mod:`~drake_adaptive.benchmarks.peers`) on the batch
+    engine (:func:`~drake_adaptive.engine.batch.run_batch`: ``workers``
     local processes, 1 in this process, or the cluster at ``scheduler``);
     ``on_result`` sees each row as it ends. Returns the rows in index
     order. Ctrl-C or SIGTERM raises the engine's ``BatchInterrupted``,
     whose ``report.rows`` are the rows that finished."""
-    from drake_adaptive.runs.batch import run_batch
+    from drake_adaptive.engine.batch import run_batch
     tasks = barn_tasks(folder, indices, planner=planner,
                        body_radius=body_radius, overrides=overrides)
     report = run_batch(tasks, workers=workers, scheduler=scheduler,
                        progress=progress, on_result=on_result)
     return by_index(report.rows)
-
-
-def plot_barn(runs: typing.Sequence[BenchmarkRun], folder: str, *,
-              title: str = ""):
-    """The summary figure: per world, the path ratio of each run that
-    reached and the outcome of each that did not (left); the driven paths
-    of up to six runs that did not reach, over their worlds (right)."""
-    import matplotlib.pyplot as plt
-    from matplotlib.ticker import MaxNLocator
-    from drake_adaptive.viz.plotting import draw_obstacles
-    from drake_adaptive.worlds.barn import GOAL, START, load_barn_scenario
-    colors = {"reached": "tab:green", "stuck": "tab:orange",
-              "timeout": "tab:purple", "collision": "tab:red",
-              "missed": "tab:brown", "fault": "black", "error": "black"}
-    failures = [r for r in runs if r.outcome != "reached" and r.path][:6]
-    columns = len(failures)
-    figure = plt.figure(figsize=(6.0 + 2.0 * columns, 5.5))
-    grid = figure.add_gridspec(1, 1 + columns,
-                               width_ratios=[3.0] + [1.0] * columns)
-    ax = figure.add_subplot(grid[0, 0])
-    summary = summarize(runs)
-    indices = [int(r.world.split("_")[1]) for r in runs]
-    top = max([r.path_ratio for r in runs if r.outcome == "reached"
-               and math.isfinite(r.path_ratio)] + [1.5]) + 0.3
-    for k, run in zip(indices, runs):
-        if run.outcome == "reached":
-            ax.plot(k, run.path_ratio, "o", color=colors["reached"], ms=4)
-        else:
-            ax.plot(k, top, "v", color=colors.get(run.outcome, "black"),
-                    ms=6)
-        if run.reachable is False:
-            ax.plot(k, top + 0.12, "x", color="gray", ms=5)
-    for outcome, color in colors.items():
-        count = summary.get(outcome, summary["reached"] if outcome ==
-                            "reached" else 0)
-        if count:
-            ax.plot([], [], "o" if outcome == "reached" else "v",
-                    color=color, label=f"{outcome} ({count})")
-    ax.axhline(1.0, color="gray", lw=0.8, ls=":")
-    ax.axhline(top - 0.15, color="gray", lw=0.5)
-    ax.text(0.01, top + 0.04, "not reached (x: unreachable)",
-            transform=ax.get_yaxis_transform(), fontsize=8, color="gray")
-    ax.set_xlabel("BARN world")
-    # World indices are whole numbers: no tick at world 0.5.
-    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-    ax.set_ylabel("path length / reference length (reached)")
-    low = min([r.path_ratio for r in runs if r.outcome == "reached"
-               and math.isfinite(r.path_ratio)] + [1.0])
-    ax.set_ylim(min(0.8, low - 0.05), top + 0.3)
-    success = summary["success"]
-    ax.set_title(title or (
-        f"{runs[0].planner if runs else ''}: "
-        f"{summary['reached']}/{summary['reachable']} reachable worlds "
-        f"reached ({'-' if success is None else f'{success:.0%}'})"))
-    ax.legend(loc="upper right", fontsize=8)
-    for column, run in enumerate(failures):
-        axw = figure.add_subplot(grid[0, 1 + column])
-        index = int(run.world.split("_")[1])
-        scenario = load_barn_scenario(folder, index)
-        draw_obstacles(axw, scenario.obstacles)
-        path = np.asarray(run.path)
-        axw.plot(path[:, 0], path[:, 1], color=colors.get(
-            run.outcome, "black"), lw=1.2)
-        axw.plot(*START[:2], "ks", ms=4)
-        axw.plot(*GOAL, "k*", ms=8)
-        axw.set_aspect("equal")
-        axw.set_xlim(-5.0, 0.5)
-        axw.set_ylim(-0.5, 13.5)
-        axw.set_xticks([])
-        axw.set_yticks([])
-        axw.set_title(f"{run.world}\n{run.outcome}", fontsize=9)
-    figure.tight_layout()
-    return figure

@@ -282,7 +282,7 @@ def run_task(task: Task) -> dict:
     the exception as its reason. A :class:`CallTask` returns its own row."""
     if isinstance(task, CallTask):
         return task.run()
-    from drake_adaptive.runs.simulate import simulate
+    from drake_adaptive.loop.simulate import simulate
     began = time.perf_counter()
     row = dict.fromkeys(ROW_FIELDS)
     row.update(run_id=task.run_id, world=task.world.world_id,

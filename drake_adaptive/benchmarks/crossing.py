@@ -2,7 +2,7 @@
 antipode, sensing one another through SceneGraph.
 
 Every robot is the paper's (or the chosen planner's) closed loop added with
-:func:`~drake_adaptive.runs.robots.add_adaptive_robot` and a shared
+:func:`~drake_adaptive.loop.robots.add_adaptive_robot` and a shared
 ``scene_graph``: its :class:`SceneGraphSonarRing` senses every other
 robot's body, nothing else (the world is empty). A crossing is judged by
 the multi-robot judge (``simulate_robots``): two bodies that overlap are a
@@ -27,7 +27,7 @@ import math
 import time
 import typing
 
-from drake_adaptive.runs.summary import BenchmarkRun
+from drake_adaptive.benchmarks.summary import BenchmarkRun
 
 RADIUS = 2.0
 T_MAX = 600.0
@@ -85,7 +85,7 @@ def build_crossing(crossing: Crossing, *, planner: str = "paper",
     and planner parameters from ``scenario``, default the paper's).
     Returns (diagram, robots)."""
     from pydrake.systems.framework import DiagramBuilder
-    from drake_adaptive.runs.robots import add_adaptive_robot
+    from drake_adaptive.loop.robots import add_adaptive_robot
     from drake_adaptive.worlds.multibody import add_scenario_world
     from drake_adaptive.worlds.scenario import Scenario
     scenario = scenario or Scenario()
@@ -116,12 +116,12 @@ def run_crossing(robots: int, rotation: int, rotations: int,
     """Simulates one crossing; one row per robot (``world`` the crossing's
     name and the robot's). Never raises: a crossing that does is one
     ``error`` row per robot."""
-    from drake_adaptive.runs.summary import error_run, thin_path
+    from drake_adaptive.benchmarks.summary import error_run, thin_path
     crossing = Crossing(robots=robots, rotation=rotation,
                         rotations=rotations)
     began = time.perf_counter()
     try:
-        from drake_adaptive.runs.simulate import simulate_robots
+        from drake_adaptive.loop.simulate import simulate_robots
         from drake_adaptive.worlds.scenario import Scenario
         scenario = Scenario()
         diagram, added = build_crossing(crossing, planner=planner,
