@@ -10,7 +10,7 @@ import pytest
 
 from drake_adaptive import Scenario, SonarParams, SonarRing
 from drake_adaptive.systems._kernels import cast_body_rays
-from drake_adaptive.worlds import geometry
+from drake_adaptive.geometry import obstacles as geometry
 from drake_adaptive.geometry.obstacles import (
     Box, Circle, NearbyObstacles, ObstacleField, Polygon)
 

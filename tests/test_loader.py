@@ -255,7 +255,7 @@ def _polygons(seed):
 def test_polygon_problem_by_blocks_is_the_old_answer(seed, monkeypatch):
     """Same message (so the same first pair) as one edge at a time, with
     blocks of several rows and of one row."""
-    from drake_adaptive.worlds import geometry
+    from drake_adaptive.geometry import obstacles as geometry
     answers = set()
     for vertices in _polygons(seed):
         expected = _old_polygon_problem(vertices)
