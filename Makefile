@@ -37,9 +37,11 @@ $(NOTEBOOK_STAMP): $(STAMP)
 	touch $(NOTEBOOK_STAMP)
 
 # JupyterLab on the tour; it prints the URL to open (add --no-browser
-# through JUPYTER_ARGS on a machine without a display).
+# through JUPYTER_ARGS on a machine without a display). JupyterLab refuses
+# to start as root (a container's usual user) without --allow-root.
+ALLOW_ROOT := $(if $(filter 0,$(shell id -u)),--allow-root)
 notebook: $(NOTEBOOK_STAMP)
-	$(BIN)/jupyter lab $(JUPYTER_ARGS) notebooks/tour.ipynb
+	$(BIN)/jupyter lab $(ALLOW_ROOT) $(JUPYTER_ARGS) notebooks/tour.ipynb
 
 bench: $(STAMP)
 	$(BIN)/drake-adaptive bench

@@ -1,6 +1,7 @@
 """The tour notebook runs top to bottom, and is committed without outputs."""
 
 import os
+import shutil
 
 import nbformat
 import pytest
@@ -48,3 +49,23 @@ def test_quick_flag_is_read_by_the_notebook():
     # The flag the test sets must be the one the notebook reads.
     text = (ROOT / "notebooks" / "tour.ipynb").read_text()
     assert 'os.environ.get(\\"DRAKE_ADAPTIVE_QUICK\\") == \\"1\\"' in text
+
+
+def test_notebook_writes_to_the_clones_out_folder(tmp_path, monkeypatch):
+    # Jupyter runs a notebook in its own folder; the README says its files
+    # go to out/ at the clone's top, beside make run's figures.
+    from nbclient import NotebookClient
+    monkeypatch.delenv("DRAKE_ADAPTIVE_OUT", raising=False)
+    clone = tmp_path / "clone"
+    (clone / "notebooks").mkdir(parents=True)
+    source = ROOT / "notebooks" / "tour.ipynb"
+    shutil.copy(source, clone / "notebooks" / "tour.ipynb")
+    notebook = nbformat.read(source, as_version=4)
+    setup = next(cell for cell in notebook.cells if "OUT =" in cell.source)
+    notebook.cells = [setup, nbformat.v4.new_code_cell("print(OUT.resolve())")]
+    NotebookClient(notebook, timeout=120, kernel_name="python3", resources={
+        "metadata": {"path": str(clone / "notebooks")}}).execute()
+    printed = notebook.cells[-1].outputs[0]["text"].strip()
+    assert printed == str((clone / "out").resolve())
+    assert (clone / "out").is_dir()
+    assert not (clone / "notebooks" / "out").exists()
