@@ -4,8 +4,9 @@ import math
 
 import numpy as np
 
+from conftest import SCENARIOS
 from drake_adaptive.benchmarks.timing import (
-    LARGE_CASES, drake_floor, floor_diagram, large_world)
+    LARGE_CASES, BenchRow, drake_floor, floor_diagram, large_world)
 from drake_adaptive.geometry.obstacles import ObstacleField
 from drake_adaptive.worlds.validation import validate_scenario
 
@@ -34,3 +35,17 @@ def test_large_worlds_are_what_they_say():
         points = np.array([scenario.starts[0][:2], scenario.goal])
         assert (field.signed_distances(points) > 0.5).all()
         validate_scenario(scenario)
+
+
+def test_bench_names_starts_as_the_figures_do(capsys):
+    # `bench` prints S1, S2, ... as the table and the figures; start_index
+    # stays 0-based in the JSON.
+    from drake_adaptive.cli import main
+    path = str(SCENARIOS / "fig8_u_shapes.yaml")
+    assert main(["bench", path, "--repeats", "1"]) == 0
+    lines = [line for line in capsys.readouterr().out.splitlines()
+             if line.startswith("fig8_u_shapes")]
+    assert [line.split()[1] for line in lines] == ["S1", "S2"]
+    row = BenchRow(scenario="x", start_index=1, outcome="reached", ticks=10,
+                   sim_time=1.0, wall_times=[0.01])
+    assert row.summary()["start_index"] == 1 and " S2 " in row.line()

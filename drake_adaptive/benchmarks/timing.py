@@ -50,6 +50,14 @@ class BenchRow:
                 "real_time_factor": round(self.real_time_factor, 1),
                 "repeats": len(self.wall_times)}
 
+    def line(self) -> str:
+        """The row as ``bench`` prints it; the start is named S1, S2, ... as
+        everywhere a person reads it (the JSON keeps ``start_index``)."""
+        return (f"{self.scenario:22s} S{self.start_index + 1:<3d} "
+                f"{self.outcome:9s} {self.ticks:6d} ticks  "
+                f"{self.us_per_tick:7.1f} us/tick  "
+                f"{self.real_time_factor:7.0f}x real time")
+
 
 def bench_start(scenario: Scenario, start_index: int,
                 repeats: int = 3) -> BenchRow:

@@ -78,9 +78,7 @@ def cmd_bench(args) -> int:
             if args.json:
                 print(json.dumps(row.summary()), flush=True)
             else:
-                print(f"{row.scenario:22s} start {k}  {row.outcome:9s} "
-                      f"{row.ticks:6d} ticks  {row.us_per_tick:7.1f} us/tick"
-                      f"  {row.real_time_factor:7.0f}x real time", flush=True)
+                print(row.line(), flush=True)
     floors.append(drake_floor(repeats=args.repeats))
     import statistics
     floor = statistics.median(floors)
