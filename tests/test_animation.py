@@ -174,3 +174,20 @@ def test_html_has_a_legend_and_a_time_and_mode_readout(html):
     for words in ("motion tracking", "obstacle avoidance", "self-rotation",
                   "sonar echo", "S1 (3, 1)"):
         assert words in text
+
+
+def test_animate_does_not_log_meshcats_server(tmp_path, capfd, caplog):
+    # The replay goes to a file: Meshcat's "listening for connections at
+    # http://..." would send the reader to a server that is about to close.
+    from drake_adaptive.cli import main
+    caplog.set_level("INFO", logger="drake")
+    out = tmp_path / "run.html"
+    assert main(["animate", str(SCENARIOS / "fig7_four_squares.yaml"),
+                 "-o", str(out), "--t-max", "5", "--quiet"]) == 0
+    printed = capfd.readouterr()
+    assert "listening" not in printed.out + printed.err
+    assert not [r for r in caplog.records if "listening" in r.getMessage()]
+    assert out.stat().st_size > 1_000_000
+    # The logger is as it was: a Meshcat made afterwards still says where.
+    Meshcat(port=0)
+    assert any("listening" in r.getMessage() for r in caplog.records)
