@@ -171,3 +171,15 @@ def test_the_headless_notebook_command_works_after_make_run():
         env=dict(os.environ, PATH=bin_dir + os.pathsep + os.environ["PATH"]),
         capture_output=True, text=True)
     assert answer.returncode == 0, answer.stderr
+
+
+def test_compare_help_lists_its_suites(capsys):
+    from drake_adaptive.benchmarks.compare import SUITES
+    from drake_adaptive.cli import main
+    with pytest.raises(SystemExit) as exit_:
+        main(["compare", "-h"])
+    assert exit_.value.code == 0
+    suites = capsys.readouterr().out.split("--suites SUITES", 1)[1]
+    suites = " ".join(suites.split("\n  --", 1)[0].split())
+    for suite in SUITES:
+        assert f"{suite} (" in suites, suites

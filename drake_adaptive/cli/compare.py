@@ -275,8 +275,12 @@ def register(sub) -> None:
     p.add_argument("--planners", default="all",
                    help="comma-separated planner names, or 'all' (default: "
                    "every planner and, where installed, navground's)")
-    p.add_argument("--suites", default="paper,random,barn,crossing",
-                   help="comma-separated suites (default all four)")
+    from drake_adaptive.benchmarks.compare import SUITES
+    p.add_argument("--suites", default=",".join(SUITES),
+                   help="comma-separated suites, of: paper (the four paper "
+                   "worlds), random (--random N worlds), barn (the --barn "
+                   "folder), crossing (--robots on a circle) "
+                   f"(default {','.join(SUITES)})")
     p.add_argument("--random", type=INDEX, default=1000, metavar="N",
                    help="random worlds, seeds 0..N-1 (default 1000)")
     p.add_argument("--barn", default=None, metavar="DIR",
