@@ -176,10 +176,8 @@ def test_the_headless_notebook_command_works_after_make_run():
 def test_compare_help_lists_its_suites(capsys):
     from drake_adaptive.benchmarks.compare import SUITES
     from drake_adaptive.cli import main
-    with pytest.raises(SystemExit) as exit_:
-        main(["compare", "-h"])
-    assert exit_.value.code == 0
-    suites = capsys.readouterr().out.split("--suites SUITES", 1)[1]
+    assert main(["compare", "-h"]) == 0
+    suites = capsys.readouterr().out.split("\n  --suites SUITES", 1)[1]
     suites = " ".join(suites.split("\n  --", 1)[0].split())
     for suite in SUITES:
         assert f"{suite} (" in suites, suites
