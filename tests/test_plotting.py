@@ -224,7 +224,8 @@ def test_time_series_has_the_five_panels(fig9):
     # min_clearance is marked, named and equals the result's.
     texts = [t.get_text() for t in figure.axes[1].texts]
     assert f"min_clearance {number(results[0].min_clearance, 3)} m" in texts
-    assert any("not bounded by d_s" in t for t in texts)
+    notes = [t.get_text() for t in figure.texts]
+    assert any("not bounded by d_s" in t for t in notes)
     plt.close(figure)
 
 
@@ -248,3 +249,105 @@ def test_cli_plot_refuses_bad_output(tmp_path):
     assert run.returncode == 2
     assert len(run.stderr.strip().splitlines()) == 1
     assert "figure.jpg" in run.stderr
+
+
+@pytest.fixture(scope="module")
+def fig7():
+    scenario = load_scenario(SCENARIOS / "fig7_four_squares.yaml")
+    return scenario, [simulate(scenario, k) for k in range(3)]
+
+
+def _legend_texts(figure):
+    return [t.get_text() for t in figure.axes[1].get_legend().get_texts()]
+
+
+def test_the_legend_names_only_the_starts_drawn(fig8):
+    scenario, results = fig8
+    alone = plot_trajectories(scenario, results[1:])
+    texts = _legend_texts(alone)
+    assert not [t for t in texts if "S1" in t], texts
+    assert "start S2" in texts and "path from S2" in texts
+    assert any(t.startswith("S2 a: switch of S2's run") for t in texts)
+    both = plot_trajectories(scenario, results)
+    texts = _legend_texts(both)
+    assert "start S1, S2" in texts
+    assert any(t.startswith("S1 a: switch of S1's run") for t in texts)
+    for figure in (alone, both):
+        plt.close(figure)
+
+
+def _extent(text, renderer):
+    patch = text.get_bbox_patch()
+    return (patch or text).get_window_extent(renderer)
+
+
+def _points_inside(extent, points, margin=1.0):
+    x0, y0, x1, y1 = (extent.x0 + margin, extent.y0 + margin,
+                      extent.x1 - margin, extent.y1 - margin)
+    return int(np.sum((points[:, 0] > x0) & (points[:, 0] < x1)
+                      & (points[:, 1] > y0) & (points[:, 1] < y1)))
+
+
+def _gap(a, b) -> float:
+    """Pixels between two boxes (0 when they touch or overlap)."""
+    return float(np.hypot(max(a.x0 - b.x1, b.x0 - a.x1, 0.0),
+                          max(a.y0 - b.y1, b.y0 - a.y1, 0.0)))
+
+
+CLEAR_PX = 4.0
+"""A label's box keeps this many pixels (at matplotlib's 100 dpi, about
+0.04 m in a 6 m world) from every other label and every point of every
+path."""
+
+
+@pytest.fixture(scope="module")
+def fig10():
+    scenario = load_scenario(SCENARIOS / "fig10_mixed_shapes.yaml")
+    return scenario, [simulate(scenario, 0)]
+
+
+@pytest.mark.parametrize("world", ["fig7", "fig8", "fig9", "fig10"])
+def test_labels_are_clear_of_each_other_and_of_the_paths(world, request):
+    # Fig. 7's switches crowd at (3.6-4, 2.2-2.8): three runs pass there.
+    scenario, results = request.getfixturevalue(world)
+    figure = plot_trajectories(scenario, results)
+    ax = figure.axes[0]
+    figure.canvas.draw()
+    renderer = figure.canvas.get_renderer()
+    names = {f"S{k + 1}" for k in range(len(results))}
+    labels = [t for t in ax.texts if t.get_text() in names
+              or t.get_text()[:2] in names and len(t.get_text()) > 2]
+    assert len(labels) >= len(results) + 1
+    boxes = [_extent(t, renderer) for t in labels]
+    for i, a in enumerate(boxes):
+        for j, b in enumerate(boxes[:i]):
+            assert _gap(a, b) >= CLEAR_PX, (labels[i].get_text(),
+                                            labels[j].get_text())
+    path = np.vstack([np.vstack(c.get_segments()) for c in ax.collections
+                      if isinstance(c, LineCollection)
+                      and (c.get_gid() or "").startswith("path-")])
+    path = ax.transData.transform(path)
+    for text, box in zip(labels, boxes):
+        assert _points_inside(box, path, margin=-CLEAR_PX) == 0, (
+            text.get_text())
+    plt.close(figure)
+
+
+@pytest.mark.parametrize("world", ["fig7", "fig8", "fig9"])
+def test_the_clearance_notes_are_clear_of_the_curve(world, request):
+    scenario, results = request.getfixturevalue(world)
+    for result in results:
+        figure = plot_time_series(scenario, result)
+        figure.canvas.draw()
+        renderer = figure.canvas.get_renderer()
+        ax = figure.axes[1]
+        curve = ax.lines[0]
+        assert len(curve.get_xdata()) == len(result.times)
+        points = ax.transData.transform(curve.get_xydata())
+        for text in ax.texts + figure.texts:
+            box = _extent(text, renderer)
+            assert _points_inside(box, points) == 0, text.get_text()
+            if text in figure.texts:  # a figure note: outside every panel
+                assert not any(box.overlaps(a.get_window_extent(renderer))
+                               for a in figure.axes), text.get_text()
+        plt.close(figure)

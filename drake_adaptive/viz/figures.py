@@ -166,28 +166,113 @@ def _workspace(scenario, results):
     return [low[0], low[1], high[0], high[1]]
 
 
-def _label_spot(point_, field, paths, taken, bounds, *, distance=0.42):
-    """Where to put a label near ``point_``: of 24 directions the one whose
-    spot is farthest from obstacles, every path, the other labels and the
-    edge of the axes."""
-    best, best_score = None, -math.inf
-    u0, v0, u1, v1 = bounds
-    for k in range(24):
-        a = 2.0 * math.pi * k / 24.0
-        spot = np.array([point_[0] + distance * math.cos(a),
-                         point_[1] + distance * math.sin(a)])
-        score = min(0.6, field.signed_distance(spot)) if not (
-            field.empty) else 0.6
-        score = min(score, spot[0] - u0 - 0.15, u1 - spot[0] - 0.15,
-                    spot[1] - v0 - 0.1, v1 - spot[1] - 0.1)
-        for path in paths:
-            score = min(score, float(np.min(np.hypot(
-                path[:, 0] - spot[0], path[:, 1] - spot[1]))))
-        for other in taken:
-            score = min(score, 0.5 * float(np.hypot(*(other - spot))))
-        if score > best_score:
-            best, best_score = spot, score
-    return best
+class _LabelPlacer:
+    """Places the labels of a trajectory figure, each as a box of its
+    rendered size in metres, clear of the paths, the obstacles, the robots
+    drawn, the markers, the edge of the axes and the labels already placed.
+
+    Of 24 directions at growing distances from the point it labels, a label
+    takes the nearest spot whose box keeps ``CLEAR`` metres from all of
+    them, and no leader line crosses another; where none does (a crowded
+    corner), the spot with the most clearance. Scoring a point per label
+    (the first version) let boxes of a crowded corner (Fig. 7 around
+    (3.6-4, 2.2-2.8)) overlap each other and the paths."""
+
+    CLEAR = 0.06
+    DIRECTIONS = 24
+
+    def __init__(self, ax, field, paths, disks, markers, bounds):
+        self._ax = ax
+        self._field = field
+        self._paths = np.vstack(paths) if paths else np.zeros((0, 2))
+        self._disks = list(disks)  # (center, radius)
+        self._markers = [np.asarray(m, dtype=float) for m in markers]
+        self._bounds = bounds
+        self._boxes = []    # (center, half sizes)
+        self._leaders = []  # (from, to)
+        ax.apply_aspect()
+        to_display = ax.transData.transform
+        self._px_per_m = abs(to_display((1.0, 0.0))[0]
+                             - to_display((0.0, 0.0))[0])
+
+    def size(self, artist) -> np.ndarray:
+        """The half width and half height (m) of ``artist`` as drawn."""
+        renderer = self._ax.figure.canvas.get_renderer()
+        patch = getattr(artist, "get_bbox_patch", lambda: None)()
+        if patch is not None:
+            artist.update_bbox_position_size(renderer)
+            extent = patch.get_window_extent(renderer)
+        else:
+            extent = artist.get_window_extent(renderer)
+        return 0.5 * np.array([extent.width, extent.height]) / self._px_per_m
+
+    def _gap(self, center, half) -> float:
+        """Clearance (m) of the box from everything already on the axes."""
+        low, high = center - half, center + half
+        gaps = [low[0] - self._bounds[0], self._bounds[2] - high[0],
+                low[1] - self._bounds[1], self._bounds[3] - high[1]]
+
+        def to_box(points):
+            points = np.atleast_2d(points)
+            d = np.maximum(np.abs(points - center) - half, 0.0)
+            return np.hypot(d[:, 0], d[:, 1])
+        if len(self._paths):
+            gaps.append(float(to_box(self._paths).min()))
+        for c, r in self._disks:
+            gaps.append(float(to_box(c)[0]) - r)
+        for m in self._markers:
+            gaps.append(float(to_box(m)[0]) - 0.08)
+        for c, h in self._boxes:
+            d = np.maximum(np.abs(c - center) - (h + half), 0.0)
+            gaps.append(float(np.hypot(*d)))
+        if not self._field.empty:
+            corners = np.array([[sx, sy] for sx in (-1, 0, 1)
+                                for sy in (-1, 0, 1)]) * half + center
+            gaps.append(float(self._field.signed_distances(corners).min()))
+        return min(gaps)
+
+    def _crosses(self, a, b) -> bool:
+        """Whether the leader from ``a`` to ``b`` crosses another leader or
+        passes over a marker (a start, the object)."""
+        ab = b - a
+        for m in self._markers:
+            s = np.clip(np.dot(m - a, ab) / max(np.dot(ab, ab), 1e-12),
+                        0.0, 1.0)
+            if np.hypot(*(a + s * ab - m)) < 0.1 and np.hypot(*(a - m)) > 0.1:
+                return True
+
+        def side(p, q, r):
+            return np.sign((q[0] - p[0]) * (r[1] - p[1])
+                           - (q[1] - p[1]) * (r[0] - p[0]))
+        for c, d in self._leaders:
+            if (side(a, b, c) * side(a, b, d) < 0
+                    and side(c, d, a) * side(c, d, b) < 0):
+                return True
+        return False
+
+    def place(self, point_, half, *, distances=(0.35, 0.5, 0.65, 0.8, 1.0,
+                                                 1.25, 1.5), leader=True):
+        """The centre of the box of half sizes ``half`` labelling
+        ``point_``; the box is then taken."""
+        point_ = np.asarray(point_, dtype=float)
+        best, best_gap = None, -math.inf
+        for distance in distances:
+            for k in range(self.DIRECTIONS):
+                a = 2.0 * math.pi * k / self.DIRECTIONS
+                spot = point_ + distance * np.array([math.cos(a),
+                                                     math.sin(a)])
+                gap = self._gap(spot, half)
+                if leader and self._crosses(point_, spot):
+                    gap -= 1.0
+                if gap > best_gap:
+                    best, best_gap = spot, gap
+            # The nearest ring with a clear spot wins; in it, the clearest.
+            if best_gap >= self.CLEAR:
+                break
+        self._boxes.append((best, np.asarray(half)))
+        if leader:
+            self._leaders.append((point_, best))
+        return best
 
 
 # The paper's captions ("Numerical simulations of adaptive path-planning
@@ -298,34 +383,35 @@ def plot_trajectories(scenario, results, *, min_phase: float = MIN_PHASE,
         drawn.append(here)
         draw_robot(ax, result.poses[k], result.ranges[k],
                    robot=scenario.robot, sonar=scenario.sonar, alpha=0.9)
-    paths = [r.poses[:, :2] for r in results]
-    start_labels = []
-    for result in results:
-        u, v = result.start[:2]
-        ax.plot(u, v, marker="s", markersize=7, color="black", zorder=8)
-        spot = _label_spot((u, v), field, paths, start_labels, bounds,
-                           distance=0.38)
-        start_labels.append(spot)
-        ax.annotate(start_label(result.start_index), (u, v), xytext=spot,
-                    ha="center", va="center", fontsize=10,
-                    fontweight="bold", zorder=9)
-    ax.plot(*scenario.goal, marker="*", markersize=17, color="#ffd60a",
-            markeredgecolor="black", zorder=8)
-    taken = [np.asarray(r.start[:2]) + 0.0 for r in results] + start_labels
-    for p in points:
-        where = by_start[p.start_index].poses[p.sample, :2]
-        spot = _label_spot(where, field, paths, taken, bounds, distance=0.5)
-        taken.append(spot)
-        ax.annotate(p.label, where, xytext=spot, ha="center", va="center",
-                    fontsize=9.5, fontweight="bold", zorder=10,
-                    bbox=dict(boxstyle="round,pad=0.22", facecolor="white",
-                              edgecolor="black", linewidth=0.8),
-                    arrowprops=dict(arrowstyle="-", linewidth=0.8,
-                                    shrinkA=0, shrinkB=2))
     u0, v0, u1, v1 = bounds
     ax.set_xlim(u0, u1)
     ax.set_ylim(v0, v1)
     ax.set_aspect("equal")
+    # Labels go last, sized as drawn, clear of everything else.
+    placer = _LabelPlacer(
+        ax, field, [r.poses[:, :2] for r in results],
+        [(d, scenario.robot.body_radius) for d in drawn],
+        [r.start[:2] for r in results] + [scenario.goal], bounds)
+    for result in results:
+        u, v = result.start[:2]
+        ax.plot(u, v, marker="s", markersize=7, color="black", zorder=8)
+        text = ax.annotate(start_label(result.start_index), (u, v),
+                           xytext=(u, v), ha="center", va="center",
+                           fontsize=10, fontweight="bold", zorder=9)
+        text.xyann = tuple(placer.place((u, v), placer.size(text),
+                                        leader=False))
+    ax.plot(*scenario.goal, marker="*", markersize=17, color="#ffd60a",
+            markeredgecolor="black", zorder=8)
+    for p in points:
+        where = by_start[p.start_index].poses[p.sample, :2]
+        text = ax.annotate(
+            p.label, where, xytext=where, ha="center", va="center",
+            fontsize=9.5, fontweight="bold", zorder=10,
+            bbox=dict(boxstyle="round,pad=0.22", facecolor="white",
+                      edgecolor="black", linewidth=0.8),
+            arrowprops=dict(arrowstyle="-", linewidth=0.8, shrinkA=0,
+                            shrinkB=2))
+        text.xyann = tuple(placer.place(where, placer.size(text)))
     ax.set_xlabel("u (m)")
     ax.set_ylabel("v (m)")
     ax.grid(True, color="#e0e0e0", linewidth=0.6, zorder=0)
@@ -341,16 +427,22 @@ def plot_trajectories(scenario, results, *, min_phase: float = MIN_PHASE,
                marker="o", markersize=4,
                label="self-rotation (dots: in place)"),
     ]
-    if len(results) > 1:
+    # The legend names only the starts drawn: a figure of S2 alone is
+    # dashed (S2's style everywhere), and says so.
+    if len(results) > 1 or (results and start_style(
+            results[0].start_index)["linestyle"] != "solid"):
         handles += [Line2D([], [], color="#555555",
                            **start_style(r.start_index),
                            label=f"path from {start_label(r.start_index)}")
                     for r in results]
+    drawn_starts = [start_label(r.start_index) for r in results]
+    starts_text = ", ".join(drawn_starts[:3]) + (
+        ", …" if len(drawn_starts) > 3 else "")
     handles += [
         patches.Patch(facecolor=OBSTACLE_FACE, edgecolor=OBSTACLE_EDGE,
                       label="obstacle"),
         Line2D([], [], color="black", marker="s", lw=0, markersize=7,
-               label="start S1, S2, …"),
+               label=f"start {starts_text}"),
         Line2D([], [], color="#ffd60a", markeredgecolor="black", marker="*",
                lw=0, markersize=14, label=f"object {point(scenario.goal)}"),
         Line2D([], [], color="black", marker="o", markerfacecolor="white",
@@ -361,10 +453,15 @@ def plot_trajectories(scenario, results, *, min_phase: float = MIN_PHASE,
         Line2D([], [], color=NO_ECHO_COLOR, lw=0.8, linestyle=(0, (2, 2)),
                label=f"sonar, no echo (d_e = "
                f"{number(scenario.sonar.max_range)} m)"),
-        patches.Patch(facecolor="white", edgecolor="black",
-                      label=f"S1 a: switch of S1's run (phases ≥ "
-                      f"{number(min_phase)} s)"),
     ]
+    if points:
+        # The example is a switch on the figure, of a start drawn.
+        first = points[0]
+        handles.append(patches.Patch(
+            facecolor="white", edgecolor="black",
+            label=f"{first.label}: switch of "
+            f"{start_label(first.start_index)}'s run (phases ≥ "
+            f"{number(min_phase)} s)"))
     legend = side.legend(handles=handles, loc="upper left", fontsize=8.5,
                          frameon=False, borderaxespad=0.0, handlelength=2.6)
     fig.canvas.draw()  # the legend's height decides where the text goes
@@ -410,7 +507,7 @@ def plot_time_series(scenario, result, *, min_phase: float = MIN_PHASE,
     fig = fig or plt.figure(figsize=(10.5, 10.5))
     axes = fig.subplots(5, 1, sharex=True, gridspec_kw=dict(
         height_ratios=[0.9, 0.8, 0.8, 0.9, 1.1], hspace=0.14))
-    fig.subplots_adjust(left=0.1, right=0.88, top=0.92, bottom=0.05)
+    fig.subplots_adjust(left=0.1, right=0.88, top=0.92, bottom=0.075)
     t = result.times
     goal = np.asarray(scenario.goal)
     d_ro = np.hypot(result.poses[:, 0] - goal[0],
@@ -438,27 +535,35 @@ def plot_time_series(scenario, result, *, min_phase: float = MIN_PHASE,
         k = int(np.argmin(clearance))
         ax.plot(t[k], clearance[k], marker="o", color="#c1121f",
                 markersize=5, zorder=5)
+        # The note goes under the minimum, where no part of the curve can
+        # be; towards the middle of the axis, so that it stays inside.
+        right = t[k] > 0.5 * (t[0] + t[-1])
         ax.annotate(f"min_clearance {number(clearance[k], 3)} m",
-                    (t[k], clearance[k]), xytext=(6, -12),
+                    (t[k], clearance[k]), xytext=(-6 if right else 6, -5),
                     textcoords="offset points", fontsize=8,
+                    ha="right" if right else "left", va="top",
                     color="#c1121f", bbox=dict(facecolor="white",
                                                edgecolor="none", alpha=0.8,
                                                pad=1.0))
         ax.axhline(d_s, color="#666666", linestyle="--", linewidth=0.8)
         ax.text(1.005, d_s, f"d_s = {number(d_s)}", fontsize=8,
                 va="center", transform=ax.get_yaxis_transform())
-        top = min(float(np.nanmax(clearance[np.isfinite(clearance)])), 1.0)
-        ax.set_ylim(min(0.0, float(clearance.min())) - 0.02,
-                    max(top, d_s) + 0.1)
+        top = max(min(float(np.nanmax(clearance[np.isfinite(clearance)])),
+                      1.0), d_s) + 0.1
+        low = float(clearance[k])
+        # Room under the minimum for its note: a fifth of the panel.
+        bottom = min(min(0.0, low) - 0.02, (low - 0.2 * top) / 0.8)
+        ax.set_ylim(bottom, top)
     else:
         ax.text(0.5, 0.5, "no obstacles", transform=ax.transAxes,
                 ha="center", va="center", color="#666666")
     ax.set_ylabel("clearance (m)")
-    ax.text(0.995, 0.95, "body disk to nearest obstacle (true geometry); "
-            "not bounded by d_s,\nwhich the planner keeps along its sonar "
-            "beams", transform=ax.transAxes, fontsize=7.5, color="#444444",
-            va="top", ha="right", bbox=dict(facecolor="white",
-                                            edgecolor="none", alpha=0.85))
+    # What clearance means, as a footnote of the figure: inside the panel
+    # it sat on the curve wherever the robot was far from obstacles.
+    fig.text(0.1, 0.008, "clearance: body disk to nearest obstacle (true "
+             "geometry); not bounded by d_s, which the planner keeps along "
+             "its sonar beams", fontsize=7.5, color="#444444", va="bottom",
+             ha="left")
 
     ax = axes[2]
     rows = [Mode.MOTION_TRACKING, Mode.OBSTACLE_AVOIDANCE,
