@@ -138,3 +138,41 @@ def test_a_table_of_another_spec_is_refused(tmp_path, capsys):
     spec = _write(tmp_path, SPEC)
     assert main(["sweep", str(spec), "--out", str(out)]) == 2
     assert "written by a sweep with other columns" in capsys.readouterr().err
+
+
+def _row(d_s, outcome, path, time, clearance, planner="paper"):
+    # As read_table gives them: strings, empty for "no obstacles".
+    return {"run_id": f"{d_s}{outcome}{path}", "world": "w", "start": "0",
+            "planner": planner, "seed": "0", "planner.d_s": d_s,
+            "outcome": outcome, "goal_miss": "0.04", "sim_time": time,
+            "path_length": path, "min_clearance": clearance,
+            "wall_time": "0.1", "reason": ""}
+
+
+def test_sweep_summary_shows_clearance_path_and_time_to_arrive():
+    from drake_adaptive.viz.sweep import plot_sweep_summary
+    rows = [_row("0.15", "reached", "4.0", "100.0", "0.10"),
+            _row("0.15", "reached", "6.0", "140.0", "0.30"),
+            # A timeout's path and time say nothing of arriving: not drawn.
+            _row("0.15", "timeout", "90.0", "1500.0", "-0.05"),
+            _row("0.25", "reached", "5.0", "120.0", ""),
+            _row("0.25", "stuck", "70.0", "400.0", "0.20")]
+    figure = plot_sweep_summary(rows, "planner.d_s")
+    axes = {ax.get_ylabel(): ax for ax in figure.axes if ax.get_ylabel()}
+    assert set(axes) == {"success rate (reached / runs)", "min clearance (m)",
+                         "share of runs", "path length (m)",
+                         "time to arrive (s)"}
+
+    def medians(label):
+        line = next(l for l in axes[label].lines if l.get_marker() == "o")
+        return list(line.get_ydata())
+    assert medians("success rate (reached / runs)") == [2 / 3, 1 / 2]
+    assert medians("path length (m)") == [5.0, 5.0]
+    assert medians("time to arrive (s)") == [120.0, 120.0]
+    # Clearance counts every run with obstacles, the timeout's collision too.
+    assert medians("min clearance (m)") == [0.10, 0.20]
+    worst = next(l for l in axes["min clearance (m)"].lines
+                 if l.get_marker() == "v")
+    assert list(worst.get_ydata()) == [-0.05, 0.20]
+    import matplotlib.pyplot as plt
+    plt.close(figure)

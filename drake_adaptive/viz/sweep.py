@@ -1,17 +1,33 @@
-"""Summary figures of a sweep table (``runs.csv``): for each swept
-parameter, the success rate (share of runs ``reached``) against the value,
-one line per planner, and the share of every outcome at each value, one
-bar per planner; rates are over all the other parameters, worlds and
-seeds at that value."""
+"""Summary figures of a sweep table (``runs.csv``), one per swept
+parameter, with the value on every x axis and one line per planner:
+
+- the success rate (share of runs ``reached``), each point with its n;
+- the share of every outcome, one stacked bar per planner;
+- ``min_clearance`` (m): median over the runs with obstacles, a bar from
+  the 25th to the 75th percentile, and the worst run dotted;
+- path length (m) and time to arrive (``sim_time``, s) of the runs that
+  reached: median and the 25-75 % bar. Only reached runs: a run that
+  timed out or stuck says nothing of how long arriving takes, and pooling
+  it would mix a planner's speed with its failures.
+
+Rates and statistics pool every other parameter, world and seed at that
+value."""
 
 import collections
+import math
 import os
 import re
+import statistics
 
 OUTCOME_COLOURS = {
     "reached": "#2ca02c", "missed": "#bcbd22", "stuck": "#ff7f0e",
     "timeout": "#9467bd", "collision": "#d62728", "fault": "#8c564b",
     "error": "#7f7f7f"}
+
+
+PLANNER_COLOURS = ("#1f77b4", "#000000", "#e377c2", "#17becf", "#6a3d9a")
+"""Planner lines: none of the outcome colours, so that a planner is not
+read as an outcome."""
 
 
 def _value_key(text):
@@ -25,70 +41,44 @@ def _safe(name):
     return re.sub(r"[^A-Za-z0-9_.-]", "_", name)
 
 
+def _number(text) -> float:
+    """A table cell as a float; NaN for an empty cell (no obstacles)."""
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def _spread(samples):
+    """(25th percentile, median, 75th percentile, minimum) of ``samples``;
+    NaNs where there are none."""
+    samples = [s for s in samples if math.isfinite(s)]
+    if not samples:
+        return (math.nan,) * 4
+    q1, median, q3 = statistics.quantiles(samples, n=4, method="inclusive"
+                                          ) if len(samples) > 1 else (
+        samples[0],) * 3
+    return q1, median, q3, min(samples)
+
+
+METRICS = (
+    ("min_clearance", "min clearance (m)", "all runs with obstacles", False),
+    ("path_length", "path length (m)", "reached runs", True),
+    ("sim_time", "time to arrive (s)", "reached runs", True),
+)
+"""The table columns drawn against each value: (column, axis label,
+which runs, whether only reached runs count)."""
+
+
 def write_sweep_figures(rows, parameters, folder) -> list:
     """Writes one PNG per swept parameter (``summary.png`` when nothing is
     swept) into ``folder``; returns their paths."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    planners = sorted({r["planner"] for r in rows})
-    outcomes = [o for o in OUTCOME_COLOURS if any(
-        r["outcome"] == o for r in rows)]
-    outcomes += sorted({r["outcome"] for r in rows} - set(outcomes))
     paths = []
     for parameter in parameters or [None]:
-        values = sorted({r[parameter] for r in rows} if parameter else {""},
-                        key=_value_key)
-        counts = collections.defaultdict(collections.Counter)
-        for r in rows:
-            counts[(r["planner"], r[parameter] if parameter else "")][
-                r["outcome"]] += 1
-        fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2),
-                                          constrained_layout=True)
-        x = range(len(values))
-        for planner in planners:
-            totals = [sum(counts[(planner, v)].values()) for v in values]
-            rates = [counts[(planner, v)]["reached"] / t if t else float(
-                "nan") for v, t in zip(values, totals)]
-            left.plot(x, rates, marker="o", label=planner)
-            for xi, rate, total in zip(x, rates, totals):
-                left.annotate(f"n={total}", (xi, rate), fontsize=7,
-                              textcoords="offset points", xytext=(0, 6),
-                              ha="center")
-        left.set_ylim(-0.05, 1.1)
-        left.set_ylabel("success rate (reached / runs)")
-        left.set_title("success rate" + (f" ({planners[0]})"
-                                         if len(planners) == 1 else ""))
-        width = 0.8 / max(1, len(planners))
-        for j, planner in enumerate(planners):
-            bottom = [0.0] * len(values)
-            for outcome in outcomes:
-                share = []
-                for v in values:
-                    total = sum(counts[(planner, v)].values())
-                    share.append(counts[(planner, v)][outcome] / total
-                                 if total else 0.0)
-                positions = [xi - 0.4 + width * (j + 0.5) for xi in x]
-                right.bar(positions, share, width * 0.95, bottom=bottom,
-                          color=OUTCOME_COLOURS.get(outcome, "#17becf"),
-                          label=outcome if j == 0 else None,
-                          edgecolor="white", linewidth=0.5)
-                bottom = [b + s for b, s in zip(bottom, share)]
-        right.set_ylim(0, 1.0)
-        right.set_ylabel("share of runs")
-        right.set_title("outcomes" + (f" (bars: {', '.join(planners)})"
-                                      if len(planners) > 1 else ""))
-        right.legend(loc="center left", bbox_to_anchor=(1.0, 0.5),
-                     fontsize=8)
-        if len(planners) > 1:
-            left.legend(fontsize=8)
-        for ax in (left, right):
-            ax.set_xticks(list(x))
-            ax.set_xticklabels(values)
-            ax.set_xlabel(parameter or "all runs")
-            ax.grid(axis="y", alpha=0.3)
-        fig.suptitle(f"{len(rows)} runs" + (
-            f", by {parameter}" if parameter else ""))
+        fig = plot_sweep_summary(rows, parameter)
         name = f"summary_{_safe(parameter)}.png" if parameter else \
             "summary.png"
         path = os.path.join(folder, name)
@@ -96,3 +86,118 @@ def write_sweep_figures(rows, parameters, folder) -> list:
         plt.close(fig)
         paths.append(path)
     return paths
+
+
+def plot_sweep_summary(rows, parameter=None):
+    """The summary figure of ``rows`` (table rows as read) against
+    ``parameter`` (a swept column; None: all runs pooled). Its panels, in
+    reading order: success rate, min clearance, outcomes; path length,
+    time to arrive, the keys. Returns the figure."""
+    import matplotlib.pyplot as plt
+    planners = sorted({r["planner"] for r in rows})
+    outcomes = [o for o in OUTCOME_COLOURS if any(
+        r["outcome"] == o for r in rows)]
+    outcomes += sorted({r["outcome"] for r in rows} - set(outcomes))
+    colours = {p: PLANNER_COLOURS[k % len(PLANNER_COLOURS)]
+               for k, p in enumerate(planners)}
+    values = sorted({r[parameter] for r in rows} if parameter else {""},
+                    key=_value_key)
+    counts = collections.defaultdict(collections.Counter)
+    groups = collections.defaultdict(list)
+    for r in rows:
+        key = (r["planner"], r[parameter] if parameter else "")
+        counts[key][r["outcome"]] += 1
+        groups[key].append(r)
+    fig, grid = plt.subplots(2, 3, figsize=(14, 7.6),
+                             constrained_layout=True)
+    rate_ax, clearance_ax, outcome_ax = grid[0]
+    path_ax, time_ax, note_ax = grid[1]
+    x = list(range(len(values)))
+    # Planners side by side within a value, so bars do not hide
+    # each other.
+    width = 0.8 / max(1, len(planners))
+
+    def offset(j):
+        return [xi - 0.4 + width * (j + 0.5) for xi in x]
+
+    for j, planner in enumerate(planners):
+        totals = [sum(counts[(planner, v)].values()) for v in values]
+        rates = [counts[(planner, v)]["reached"] / t if t else float(
+            "nan") for v, t in zip(values, totals)]
+        rate_ax.plot(x, rates, marker="o", label=planner,
+                     color=colours[planner])
+        for xi, rate, total in zip(x, rates, totals):
+            # Stacked per planner: two planners' points often meet.
+            rate_ax.annotate(f"n={total}", (xi, rate), fontsize=7,
+                             textcoords="offset points",
+                             xytext=(0, 6 + 9 * j), ha="center",
+                             color=colours[planner])
+        for (column, label, _, reached_only), ax in zip(
+                METRICS, (clearance_ax, path_ax, time_ax)):
+            stats = [_spread(_number(r[column]) for r in groups[
+                (planner, v)] if not reached_only
+                or r["outcome"] == "reached") for v in values]
+            q1, median, q3, worst = zip(*stats)
+            xs = offset(j) if len(planners) > 1 else x
+            # Bars, not a band: a band has no width at one value.
+            ax.errorbar(xs, median, yerr=[
+                [m - a for m, a in zip(median, q1)],
+                [b - m for m, b in zip(median, q3)]], marker="o",
+                capsize=3, color=colours[planner], label=planner)
+            if column == "min_clearance":
+                ax.plot(xs, worst, linestyle=":", marker="v",
+                        markersize=4, color=colours[planner])
+    rate_ax.set_ylim(-0.05, 1.1 + 0.05 * len(planners))
+    rate_ax.set_ylabel("success rate (reached / runs)")
+    rate_ax.set_title("success rate" + (f" ({planners[0]})"
+                                        if len(planners) == 1 else ""))
+    for (column, label, which, _), ax in zip(
+            METRICS, (clearance_ax, path_ax, time_ax)):
+        ax.set_ylabel(label)
+        ax.set_title(f"{label.split(' (')[0]}: median, bars 25–75 %; "
+                     f"{which}" + ("; dotted: worst run"
+                                   if column == "min_clearance" else ""),
+                     fontsize=9)
+    clearance_ax.axhline(0.0, color="#d62728", linewidth=0.8)
+    for j, planner in enumerate(planners):
+        bottom = [0.0] * len(values)
+        for outcome in outcomes:
+            share = []
+            for v in values:
+                total = sum(counts[(planner, v)].values())
+                share.append(counts[(planner, v)][outcome] / total
+                             if total else 0.0)
+            outcome_ax.bar(offset(j), share, width * 0.95,
+                           bottom=bottom,
+                           color=OUTCOME_COLOURS.get(outcome, "#17becf"),
+                           label=outcome if j == 0 else None,
+                           edgecolor="white", linewidth=0.5)
+            bottom = [b + s for b, s in zip(bottom, share)]
+    outcome_ax.set_ylim(0, 1.0)
+    outcome_ax.set_ylabel("share of runs")
+    outcome_ax.set_title("outcomes" + (
+        f" (bars: {', '.join(planners)})" if len(planners) > 1 else ""))
+    # The sixth panel holds the keys: outcomes and planners.
+    note_ax.axis("off")
+    keys = note_ax.legend(*outcome_ax.get_legend_handles_labels(),
+                          title="outcome", loc="upper left", fontsize=8,
+                          frameon=False)
+    if len(planners) > 1:
+        note_ax.add_artist(keys)
+        note_ax.legend(*rate_ax.get_legend_handles_labels(),
+                       title="planner", loc="upper right", fontsize=8,
+                       frameon=False)
+    note_ax.text(0.0, 0.0, "Each value pools every other parameter, "
+                 "world and seed.\nClearance: body disk to nearest "
+                 "obstacle, true geometry\n(below 0: a collision). Path "
+                 "and time: reached runs only.", fontsize=8,
+                 color="#444444", transform=note_ax.transAxes,
+                 va="bottom")
+    for ax in (rate_ax, clearance_ax, outcome_ax, path_ax, time_ax):
+        ax.set_xticks(x)
+        ax.set_xticklabels(values)
+        ax.set_xlabel(parameter or "all runs")
+        ax.grid(axis="y", alpha=0.3)
+    fig.suptitle(f"{len(rows)} runs" + (
+        f", by {parameter}" if parameter else ""))
+    return fig
