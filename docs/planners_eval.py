@@ -1,4 +1,4 @@
-"""The planners' measurements (docs/planners.md): one planner on one set of
+"""The planners' measurements (docs/planners.md, docs/notes/): one planner on one set of
 worlds, in a small process pool.
 
     .venv/bin/python docs/planners_eval.py SET PLANNER [--idx A:B:C]

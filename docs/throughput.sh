@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The throughput measurement of docs/batches.md ("A longer batch"): one
+# The throughput measurement of docs/notes/2026-12-14-batch-throughput.md
+# ("A longer batch"), summed up in docs/batches.md ("Throughput"): one
 # process, two plain processes side by side (no dask: the machine's own
 # ceiling), and the dask engine with 2 workers, on the same 600 random
 # worlds. Run it on an otherwise idle machine, from the repository root.
