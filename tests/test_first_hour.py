@@ -77,6 +77,9 @@ def _bash(script: str, cwd, env) -> subprocess.CompletedProcess:
                           cwd=cwd, env=env, capture_output=True, text=True)
 
 
+@pytest.mark.skipif(sys.prefix == sys.base_prefix,
+                    reason="the block activates .venv: run in a venv "
+                    "(make test makes one)")
 def test_the_first_hour_block_runs_as_written_after_make_run(tmp_path):
     block, = _blocks(_section("## The first hour"))[:1]
     assert "drake-adaptive" in block
