@@ -3,7 +3,8 @@ Simulator monitor would, without a Simulator."""
 
 import numpy as np
 
-from drake_adaptive.loop.judge import Judge, JudgedRobot, ObstacleWorld
+from drake_adaptive.loop.judge import (
+    Judge, JudgeCriteria, JudgedRobot, ObstacleWorld)
 
 
 class _Log:
@@ -25,37 +26,25 @@ class _Sink:
         return self._log
 
 
-class _GoalPort:
-    def __init__(self, goal):
-        self._goal = np.asarray(goal, float)
-
-    def Eval(self, context):
-        return self._goal
-
-
-class _Planner:
-    def __init__(self, goal):
-        self._port = _GoalPort(goal)
-
-    def get_goal_input_port(self):
-        return self._port
-
-    def GetMyContextFromRoot(self, root_context):
-        return None
-
-
 class Feed:
-    """One robot's log, revealed ``count`` samples at a time."""
+    """One robot's log, revealed ``count`` samples at a time. ``goal``: one
+    [u, v] for every sample, or one per sample; ``criteria`` (default:
+    ``radius`` and ``goal_tolerance``) the judge's."""
 
     def __init__(self, times, poses, modes, goal, *, radius=0.2,
-                 goal_tolerance=0.05, name="", period=0.1):
+                 goal_tolerance=0.05, name="", period=0.1, criteria=None):
         self.times = np.asarray(times, float)
         self.count = 0
+        goals = np.asarray(goal, float)
+        if goals.ndim == 1:
+            goals = np.tile(goals, (len(self.times), 1))
         self.robot = JudgedRobot(
             name=name, pose_log=_Sink(_Log(self, np.asarray(poses, float).T)),
             mode_log=_Sink(_Log(self, np.asarray(modes, float)[None, :])),
-            planner=_Planner(goal), radius=radius,
-            goal_tolerance=goal_tolerance, period=period)
+            goal_log=_Sink(_Log(self, goals.T)),
+            criteria=criteria or JudgeCriteria(
+                body_radius=radius, goal_tolerance=goal_tolerance),
+            period=period)
 
 
 def judge_in_batches(feeds, boundaries, *, obstacles=(), stuck=None,

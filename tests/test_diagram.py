@@ -92,9 +92,10 @@ def test_a_named_robot_gets_prefixed_parts_noise_and_logs():
     names = {s.get_name() for s in diagram.GetSystems()}
     assert names == {f"r_{part}" for part in (
         "plant", "sonar", "planner", "controller", "goal", "odometry",
-        "range_noise", "pose_log", "mode_log", "ranges_log", "wheel_log")}
+        "range_noise", "pose_log", "mode_log", "ranges_log", "wheel_log",
+        "goal_log")}
     assert set(robot.logs) == {"pose_log", "mode_log", "ranges_log",
-                               "wheel_log"}
+                               "wheel_log", "goal_log"}
     # The planner and controller read the odometry, the sonar the truth.
     odometry = diagram.GetSubsystemByName("r_odometry")
     context = diagram.CreateDefaultContext()

@@ -45,9 +45,9 @@ def build_diagram(scenario: Scenario, start_index: int = 0, *,
 
     Subsystems are named ``plant``, ``sonar``, ``planner``, ``controller``
     and ``goal`` (a constant source feeding the planner's ``goal`` port);
-    with ``log`` also ``pose_log``, ``mode_log``, ``ranges_log`` and
-    ``wheel_log`` (VectorLogSinks sampled every planner period). The
-    diagram exports the ``pose``, ``mode``, ``ranges``, ``reference`` and
+    with ``log`` also ``pose_log``, ``mode_log``, ``ranges_log``,
+    ``wheel_log`` and ``goal_log`` (VectorLogSinks sampled every planner
+    period). The diagram exports the ``pose``, ``mode``, ``ranges``, ``reference`` and
     ``wheel_velocities`` signals as output ports of the same names.
 
     When ``scenario.noise`` turns it on, ``odometry`` (an

@@ -1,27 +1,40 @@
 """The judge: how each robot's run ends, decided on the truth.
 
 The judge is a Simulator monitor outside every robot. It reads the logged
-*true* poses (the plant's, never the odometry's estimate) and the planner's
-modes, and decides, per robot, the first of:
+*true* poses (the plant's, never the odometry's estimate), the planner's
+modes and the goal the planner was given, and decides, per robot, the first
+of:
 
-- ``collision``: the body disk overlaps the world's true geometry (a
-  scenario's obstacles, or a SceneGraph's proximity geometry) or another
-  robot's body disk;
-- ``reached``: the planner says GOAL_REACHED and the true robot is within
-  ``goal_tolerance`` of the object;
+- ``collision``: the body disk, swept along the motion between two samples
+  (:func:`swept_points`), overlaps the world's true geometry (a scenario's
+  obstacles, or a SceneGraph's proximity geometry as planar footprints,
+  :func:`scene_graph_footprints`) or another robot's swept body disk;
+- ``reached``: the robot arrived by the criteria's success rule (default:
+  the planner says GOAL_REACHED) and the true robot is within the
+  criteria's ``goal_tolerance`` of the goal *at that sample*;
 - ``missed``: the planner says GOAL_REACHED but the true robot is farther
-  (odometry drift): the reason gives the true miss;
+  (odometry drift, or a planner tolerance wider than the judge's): the
+  reason gives the true miss;
 - ``stuck``: one of the :class:`StuckRule` rules.
+
+What ``reached`` means is the :class:`JudgeCriteria`'s, handed to the judge
+by the suite that runs it, never a parameter of the planner under test.
 
 A run that no rule decides ends ``timeout`` at ``t_max``, or ``fault`` when
 any system of the diagram stops the run (``EventStatus.ReachedTermination``):
 the reason names that system and gives its message. Ties at one tick go to
 the earlier kind in the order collision, reached/missed, stuck.
 
+Beside its own outcome the judge keeps, per robot, BARN's success rule
+(``barn_time``: the first sample within ``barn_goal_radius`` of the goal,
+before any collision) and the smallest swept clearance.
+
 To keep the per-tick cost near zero the judge reads the logs every
 ``check_period`` seconds of simulated time and judges all new samples at
-once; the first deciding sample gives the outcome's exact time and place
-(the run is simulated at most ``check_period`` past it and cut back).
+once; the first deciding sample gives the outcome's time and place (the run
+is simulated at most ``check_period`` past it and cut back). The same rules
+judge arrays that did not come from a Simulator (navground's runs,
+:meth:`Judge.judge_samples`).
 """
 
 import dataclasses
@@ -31,14 +44,69 @@ import typing
 import numpy as np
 from pydrake.systems.framework import EventStatus
 
+from drake_adaptive.geometry.obstacles import Circle, ObstacleField, Polygon
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import wrap_angle
-from drake_adaptive.geometry.obstacles import ObstacleField
+from drake_adaptive.systems.robot_geometry import BODY_HEIGHT
 
 OUTCOMES = ("reached", "missed", "collision", "stuck", "timeout", "fault")
 """Every outcome a run can have; see the module docstring."""
 
 DECIDED_BY_JUDGE = ("reached", "missed", "collision", "stuck")
+
+SUCCESS_RULES = ("declared", "arrived")
+"""``declared``: the planner says GOAL_REACHED and the true robot is within
+the tolerance then (a robot must know it arrived); ``arrived``: the first
+sample within the tolerance, whatever the planner says."""
+
+GOAL_TOLERANCE = 0.05
+"""The judge's default goal tolerance (m). Its value is the paper
+planner's default ``goal_tolerance`` (about a dozen motion steps d_n), but
+it is the judge's own number: ``--set planner.goal_tolerance=10`` changes
+when a planner stops, not what ``reached`` means."""
+
+
+@dataclasses.dataclass(frozen=True)
+class JudgeCriteria:
+    """What the judge calls arriving and touching; owned by the suite (or
+    caller) that runs the robot, never by the planner under test."""
+
+    goal_tolerance: float = GOAL_TOLERANCE
+    """``reached`` is within this (m) of the goal, at the sample where the
+    success rule says the robot arrived."""
+    body_radius: float = 0.2
+    """The body disk (m) collisions are judged with: the robot's own."""
+    body_height: float = BODY_HEIGHT
+    """The body's height (m) above the floor: SceneGraph geometry counts
+    when it overlaps [0, body_height] in height."""
+    success: str = "declared"
+    """One of :data:`SUCCESS_RULES`."""
+    barn_goal_radius: float = 1.0
+    """BARN's success: within this (m) of the goal, no collision before."""
+    barn_time_limit: float = 100.0
+    """BARN's time limit (s): arriving later is a BARN failure."""
+    max_substep: float = 0.01
+    """The swept check's step (m of travel): between two samples the body
+    is checked at least every this far along the arc driven."""
+
+    def __post_init__(self):
+        for name in ("goal_tolerance", "body_radius", "body_height",
+                     "barn_goal_radius", "barn_time_limit", "max_substep"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value)
+                    and value > 0.0):
+                raise ValueError(f"JudgeCriteria.{name} must be positive "
+                                 f"and finite, got {value!r}")
+        if self.success not in SUCCESS_RULES:
+            raise ValueError(f"JudgeCriteria.success must be one of "
+                             f"{', '.join(SUCCESS_RULES)}, got "
+                             f"{self.success!r}")
+
+    @classmethod
+    def for_robot(cls, robot, **changes) -> "JudgeCriteria":
+        """The default criteria for a robot of ``RobotParams`` ``robot``:
+        its body radius, the judge's own tolerance."""
+        return cls(body_radius=float(robot.body_radius), **changes)
 
 
 @dataclasses.dataclass
@@ -84,6 +152,60 @@ def where(t, point) -> str:
     return f"at t = {t:.1f} s, (u, v) = ({point[0]:.3f}, {point[1]:.3f})"
 
 
+# --- The motion between two samples --------------------------------------
+
+def _sinc(x):
+    """sin(x)/x, 1 at 0."""
+    return np.sinc(np.asarray(x) / math.pi)
+
+
+def arc_lengths(poses: np.ndarray) -> np.ndarray:
+    """Length (m) of the arc from each pose [u, v, θ] of ``poses`` to the
+    next: the constant-(v, ω) arc of eq. (2) through both (chord / sinc of
+    half the turn; see :func:`swept_points`)."""
+    chord = np.hypot(np.diff(poses[:, 0]), np.diff(poses[:, 1]))
+    turn = _wrapped(np.diff(poses[:, 2]))
+    return chord / np.maximum(_sinc(0.5 * turn), 1e-6)
+
+
+def _wrapped(angle):
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def substep_counts(poses: np.ndarray, max_substep: float) -> np.ndarray:
+    """Sub-steps of each interval between consecutive ``poses`` so that
+    none is longer than ``max_substep`` (m) of travel (at least 1)."""
+    lengths = arc_lengths(poses)
+    return np.maximum(1, np.ceil(lengths / max_substep - 1e-9)).astype(int)
+
+
+def swept_points(poses: np.ndarray, counts: np.ndarray):
+    """Points along the motion between consecutive ``poses`` (n + 1 of
+    them): interval k (from pose k to k + 1) in ``counts[k]`` equal steps
+    of its arc, its end included, its start not. Returns (points [M, 2],
+    interval [M], fraction s in (0, 1] [M]).
+
+    The motion is the plant's: eq. (2) with the wheel speeds held over the
+    period is an arc of constant curvature (``systems/plant.py``,
+    ``integrate_arc``). In complex numbers, from z0 heading θ0 with turn τ
+    over the period, the point at fraction s is z0 + L s sinc(sτ/2)
+    e^{i(θ0 + sτ/2)} (L the arc length, signed by the direction of
+    travel); written through the chord Δz = z(1) - z0 this is
+    z0 + Δz · s sinc(sτ/2)/sinc(τ/2) · e^{i(s-1)τ/2}, which needs only the
+    two logged poses, passes through both even where the motion was not
+    an exact arc (a peer's own kinematics), and is exact where it was."""
+    counts = np.asarray(counts, dtype=int)
+    interval = np.repeat(np.arange(len(counts)), counts)
+    first = np.cumsum(counts) - counts
+    s = (np.arange(len(interval)) - first[interval] + 1) / counts[interval]
+    z = poses[:, 0] + 1j * poses[:, 1]
+    dz = np.diff(z)[interval]
+    tau = _wrapped(np.diff(poses[:, 2]))[interval]
+    shape = s * _sinc(0.5 * s * tau) / np.maximum(_sinc(0.5 * tau), 1e-6)
+    points = z[:-1][interval] + dz * shape * np.exp(0.5j * (s - 1.0) * tau)
+    return np.column_stack((points.real, points.imag)), interval, s
+
+
 # --- The true geometry of a world ---------------------------------------
 
 class ObstacleWorld:
@@ -101,41 +223,121 @@ class ObstacleWorld:
         return self._field.signed_distances(points)
 
 
+def scene_graph_footprints(query, *, excluded=(), low: float = 0.0,
+                           high: float = BODY_HEIGHT) -> list:
+    """The planar footprint of every proximity geometry of a SceneGraph
+    ``query`` (QueryObject) that overlaps the height band [low, high] (the
+    robot body's), except the ``excluded`` GeometryIds: a vertical cylinder
+    is its circle, a sphere the circle of its widest slice in the band, and
+    every other shape (boxes, convex prisms, meshes, capsules, tilted
+    cylinders) the convex hull of its vertices projected on the floor
+    (exact for vertical prisms, which is every world here builds; a
+    superset of the slice otherwise). A half space whose normal is +z at
+    or below the floor is the floor and is left out.
+
+    This is the one place the SceneGraph world's collision geometry is
+    read (a robot that is itself SceneGraph geometry adds its ids to
+    ``excluded``)."""
+    import shapely
+    from pydrake.geometry import (
+        Box, Capsule, Convex, Cylinder, Ellipsoid, HalfSpace, Mesh, Role,
+        Sphere)
+    inspector = query.inspector()
+    excluded = set(excluded)
+    out = []
+    for geometry in inspector.GetAllGeometryIds(Role.kProximity):
+        if geometry in excluded:
+            continue
+        shape = inspector.GetShape(geometry)
+        pose = query.GetPoseInWorld(geometry)
+        rotation = pose.rotation().matrix()
+        origin = pose.translation()
+        if isinstance(shape, HalfSpace):
+            if rotation[2, 2] > 1.0 - 1e-9 and origin[2] <= low:
+                continue
+            raise ValueError(f"SceneGraph geometry "
+                             f"{inspector.GetName(geometry)!r}: a half space "
+                             "other than the floor cannot be judged")
+        if isinstance(shape, Sphere):
+            r, z = shape.radius(), origin[2]
+            gap = max(low - z, z - high, 0.0)
+            if gap < r:
+                out.append(Circle(center=[float(origin[0]),
+                                          float(origin[1])],
+                                  radius=float(math.sqrt(r * r - gap * gap))))
+            continue
+        if isinstance(shape, Cylinder) and rotation[2, 2] > 1.0 - 1e-9:
+            half = 0.5 * shape.length()
+            if origin[2] - half < high and origin[2] + half > low:
+                out.append(Circle(center=[float(origin[0]),
+                                          float(origin[1])],
+                                  radius=float(shape.radius())))
+            continue
+        if isinstance(shape, Box):
+            x, y, z = 0.5 * shape.width(), 0.5 * shape.depth(), \
+                0.5 * shape.height()
+            local = np.array([[sx * x, sy * y, sz * z] for sx in (-1, 1)
+                              for sy in (-1, 1) for sz in (-1, 1)])
+        elif isinstance(shape, (Convex, Mesh)):
+            local = np.asarray(shape.GetConvexHull().vertices(), float)
+        elif isinstance(shape, Cylinder):
+            angles = np.linspace(0.0, 2.0 * math.pi, 32, endpoint=False)
+            ring = np.column_stack((shape.radius() * np.cos(angles),
+                                    shape.radius() * np.sin(angles)))
+            half = 0.5 * shape.length()
+            local = np.vstack([np.column_stack((ring, np.full(32, h)))
+                               for h in (-half, half)])
+        elif isinstance(shape, (Capsule, Ellipsoid)):
+            if isinstance(shape, Capsule):
+                r = shape.radius()
+                extent = (r, r, 0.5 * shape.length() + r)
+            else:
+                extent = (shape.a(), shape.b(), shape.c())
+            # Its bounding box: a superset, as the docstring says.
+            local = np.array([[sx * extent[0], sy * extent[1],
+                               sz * extent[2]] for sx in (-1, 1)
+                              for sy in (-1, 1) for sz in (-1, 1)])
+        else:
+            raise ValueError(f"SceneGraph geometry "
+                             f"{inspector.GetName(geometry)!r}: shape "
+                             f"{type(shape).__name__} cannot be judged")
+        world = local @ rotation.T + origin
+        if world[:, 2].min() >= high or world[:, 2].max() <= low:
+            continue
+        hull = shapely.MultiPoint(world[:, :2]).convex_hull
+        if hull.geom_type != "Polygon":
+            continue  # A sliver of no area: nothing to touch.
+        vertices = [[float(u), float(v)] for u, v in
+                    list(hull.exterior.coords)[:-1]]
+        out.append(Polygon(vertices=vertices))
+    return out
+
+
 class SceneGraphWorld:
     """The proximity geometry registered with a SceneGraph (e.g. by
     ``add_scenario_world`` or ``add_sdf_world``), less the robots' own
-    bodies, probed with ``QueryObject.ComputeSignedDistanceToPoint`` at the
-    body disk's centre, at ``height`` (default: the sonar plane).
+    bodies: each geometry that overlaps the body's height band is judged
+    by its planar footprint (:func:`scene_graph_footprints`), analytically,
+    against the body disk wherever it is.
 
-    Choices: the world is taken to be static, so it is queried at the time
-    of the check, not of the sample; geometry farther than ``reach`` (m)
-    reads as inf. Inside a prism the distance is to its nearest face, so a
-    penetration is at most the height of the probe above the floor (0.15 m):
-    the sign, which decides a collision, is always right."""
+    Choice: the world is taken to be static, so its footprints are read
+    once, at the first check (geometry that moves later is judged where it
+    was then)."""
 
-    def __init__(self, scene_graph, *, excluded=(), height: float = None,
-                 reach: float = 2.0):
-        if height is None:
-            from drake_adaptive.systems.scenegraph_sonar import SONAR_HEIGHT
-            height = SONAR_HEIGHT
+    def __init__(self, scene_graph, *, excluded=(), height: float = None):
         self._scene_graph = scene_graph
         self._excluded = set(excluded)
-        self._height = float(height)
-        self._reach = float(reach)
+        self._height = BODY_HEIGHT if height is None else float(height)
+        self._world = None
 
     def signed_distances(self, points: np.ndarray, root_context
                          ) -> np.ndarray:
-        query = self._scene_graph.get_query_output_port().Eval(
-            self._scene_graph.GetMyContextFromRoot(root_context))
-        out = np.full(len(points), math.inf)
-        probe = np.array([0.0, 0.0, self._height])
-        for k, (u, v) in enumerate(points):
-            probe[0], probe[1] = u, v
-            for hit in query.ComputeSignedDistanceToPoint(probe,
-                                                          self._reach):
-                if hit.id_G not in self._excluded and hit.distance < out[k]:
-                    out[k] = hit.distance
-        return out
+        if self._world is None:
+            query = self._scene_graph.get_query_output_port().Eval(
+                self._scene_graph.GetMyContextFromRoot(root_context))
+            self._world = ObstacleWorld(scene_graph_footprints(
+                query, excluded=self._excluded, high=self._height))
+        return self._world.signed_distances(points, root_context)
 
 
 # --- One robot -----------------------------------------------------------
@@ -149,11 +351,10 @@ class JudgedRobot:
     """VectorLogSink of the true pose [u, v, θ]."""
     mode_log: object
     """VectorLogSink of the planner's mode."""
-    planner: object
-    """The planner system: its ``goal`` input is the object (read at each
-    check, so a goal that moves is judged against where it is now)."""
-    radius: float
-    goal_tolerance: float
+    goal_log: object
+    """VectorLogSink of the goal [u_o, v_o] the planner is given: a goal
+    that moves is judged against where it was at each sample."""
+    criteria: JudgeCriteria
     period: float
     """The logs' sample period (s), the planner's."""
 
@@ -165,14 +366,24 @@ class Verdict:
     outcome: typing.Optional[str] = None
     reason: str = ""
     end_time: typing.Optional[float] = None
+    min_clearance: float = math.inf
+    """Smallest gap (m) between the swept body and the world or another
+    robot, up to the deciding sample; negative after a collision."""
+    barn_time: typing.Optional[float] = None
+    """BARN's arrival: the first sample within ``barn_goal_radius`` of the
+    goal with no collision before it (None: never)."""
+    barn_success: bool = False
+    """BARN's success rule: ``barn_time`` within ``barn_time_limit``."""
 
 
 class _RobotJudge:
     """The rules applied to one robot's samples, in order, batch by
-    batch; keeps the stuck rules' memory between batches."""
+    batch; keeps the stuck rules' memory and the last sample (where the
+    next batch's first motion starts) between batches."""
 
     def __init__(self, robot: JudgedRobot, stuck: StuckRule):
         self.robot = robot
+        self.criteria = robot.criteria
         self._stuck = stuck
         self._best = math.inf
         self._best_time = 0.0
@@ -182,30 +393,39 @@ class _RobotJudge:
         self._last_theta = None
         self._heading_cells = max(1, int(2.0 * math.pi / math.radians(
             stuck.loop_heading_deg)))
+        self.last = None
+        """(time, pose) of the last sample judged, or None."""
         self.verdict = Verdict()
 
-    def judge(self, times, poses, modes, goal, clearance, contacts):
-        """The first deciding sample of this batch as (k, outcome, reason),
-        or None. ``clearance[k]``: body disk to world (m); ``contacts``:
-        (gap array, other robot's name) per other robot."""
+    def motion(self, times, poses):
+        """(times, poses) with the previous batch's last sample in front
+        (the first sample doubled at the start): interval k ends at
+        sample k of this batch."""
+        if self.last is None:
+            t0, p0 = times[0], poses[0]
+        else:
+            t0, p0 = self.last
+        return (np.concatenate(([t0], times)),
+                np.vstack((np.asarray(p0, float)[None, :], poses)))
+
+    def judge(self, times, poses, modes, goals, hits, clearances):
+        """Decides on this batch: ``hits`` are candidate collisions
+        (k, reason) found by the swept check; ``clearances`` (interval,
+        gap) arrays of every swept gap. Sets the verdict when a rule
+        decides."""
         points = poses[:, :2]
-        decisions = []
-        hits = np.flatnonzero(clearance < 0.0)
-        if len(hits):
-            k = int(hits[0])
-            decisions.append((k, "collision", "robot body hit an obstacle "
-                              + where(times[k], points[k])))
-        for gaps, other in contacts:
-            hits = np.flatnonzero(gaps < 0.0)
-            if len(hits):
-                k = int(hits[0])
-                decisions.append((k, "collision", f"robot body hit robot "
-                                  f"{other!r} " + where(times[k], points[k])))
-        distances = np.hypot(points[:, 0] - goal[0], points[:, 1] - goal[1])
-        arrived = np.flatnonzero(modes == _GOAL_REACHED)
+        decisions = list(hits)
+        distances = np.hypot(points[:, 0] - goals[:, 0],
+                             points[:, 1] - goals[:, 1])
+        criteria = self.criteria
+        if criteria.success == "declared":
+            arrived = np.flatnonzero(modes == _GOAL_REACHED)
+        else:
+            arrived = np.flatnonzero(distances <= criteria.goal_tolerance
+                                     + 1e-9)
         if len(arrived):
             k = int(arrived[0])
-            tolerance = self.robot.goal_tolerance
+            tolerance = criteria.goal_tolerance
             if distances[k] <= tolerance + 1e-9:
                 decisions.append((k, "reached", "object reached " + where(
                     times[k], points[k]) + f", true distance to it "
@@ -214,17 +434,35 @@ class _RobotJudge:
                 decisions.append((k, "missed", (
                     "the planner believes it reached the object "
                     + where(times[k], points[k]) + f", but the true robot "
-                    f"is {distances[k]:.3f} m from it (goal_tolerance "
-                    f"{tolerance:g} m)")))
+                    f"is {distances[k]:.3f} m from it (the judge's goal "
+                    f"tolerance {tolerance:g} m)")))
         stuck = self._stuck_decision(times, points, poses[:, 2], modes,
                                      distances)
         if stuck is not None:
             decisions.append(stuck)
-        if not decisions:
-            return None
         # min() keeps the first of equal ticks: collision, then
         # reached/missed, then stuck.
-        return min(decisions, key=lambda d: d[0])
+        decision = min(decisions, key=lambda d: d[0]) if decisions else None
+        last = len(times) - 1 if decision is None else decision[0]
+        for interval, gaps in clearances:
+            upto = gaps[interval <= last]
+            if len(upto):
+                self.verdict.min_clearance = min(
+                    self.verdict.min_clearance, float(upto.min()))
+        if self.verdict.barn_time is None:
+            near = np.flatnonzero(distances[:last + 1]
+                                  <= criteria.barn_goal_radius)
+            if len(near) and not (decision is not None
+                                  and decision[1] == "collision"
+                                  and near[0] == last):
+                t = float(times[int(near[0])])
+                self.verdict.barn_time = t
+                self.verdict.barn_success = t <= criteria.barn_time_limit \
+                    + 1e-9
+        if decision is not None:
+            k, outcome, reason = decision
+            self.verdict.outcome, self.verdict.reason = outcome, reason
+            self.verdict.end_time = float(times[k])
 
     def _stuck_decision(self, times, points, thetas, modes, distances):
         for k, (t, d_ro, theta, mode) in enumerate(zip(
@@ -301,9 +539,27 @@ class _RobotJudge:
 
 # --- The monitor ---------------------------------------------------------
 
+def _first_contact(gaps, points, interval, s, times, text):
+    """The collision decision of the first swept point with a negative
+    gap, or None: at the sample that ends its interval, the reason giving
+    the point and time of first contact."""
+    inside = np.flatnonzero(gaps < 0.0)
+    if not len(inside):
+        return None
+    m = int(inside[0])
+    k = int(interval[m])
+    t = times[k] + s[m] * (times[k + 1] - times[k])
+    reason = f"{text} {where(t, points[m])}"
+    if s[m] < 1.0:
+        reason += (f" (swept between the samples at t = {times[k]:.1f} and "
+                   f"{times[k + 1]:.1f} s)")
+    return (k, "collision", reason)
+
+
 class Judge:
     """Simulator monitor judging every robot of one diagram (see the
-    module docstring); stops the run once every robot is decided.
+    module docstring); stops the run once every robot is decided, naming
+    ``stop_system``.
 
     ``robots`` must share one sample period (so their logs line up sample
     for sample, which robot–robot contact needs); ``world`` is an
@@ -332,7 +588,7 @@ class Judge:
         self._judged = 0
         # The monitor's stop needs a system to name; the run's own outcome
         # comes from the verdicts, never from it.
-        self._stop_system = stop_system or robots[0].planner
+        self._stop_system = stop_system
         self.message = "judge: every robot's run is decided"
 
     @property
@@ -360,35 +616,71 @@ class Judge:
         for j in self._judges:
             pose_log = j.robot.pose_log.FindLog(root_context)
             mode_log = j.robot.mode_log.FindLog(root_context)
+            goal_log = j.robot.goal_log.FindLog(root_context)
             logs.append((pose_log.sample_times()[start:],
                          pose_log.data()[:, start:].T,
-                         mode_log.data()[0, start:]))
-        count = min(len(times) for times, _, _ in logs)
+                         mode_log.data()[0, start:],
+                         goal_log.data()[:, start:].T))
+        count = min(min(len(part) for part in log) for log in logs)
         if count == 0:
             return self.decided
         self._judged += count
-        for j, (times, poses, modes) in zip(self._judges, logs):
+        return self.judge_samples(
+            [tuple(part[:count] for part in log) for log in logs],
+            root_context)
+
+    def judge_samples(self, batches, root_context=None) -> bool:
+        """Judges one batch of new samples per robot: ``batches[k]`` is
+        (times [n], poses [n, 3], modes [n], goals [n, 2]) of robot k, the
+        same n and times for all. True once every robot is decided."""
+        motions = [j.motion(times, poses)
+                   for j, (times, poses, _, _) in zip(self._judges, batches)]
+        counts = [substep_counts(poses, j.criteria.max_substep)
+                  for j, (_, poses) in zip(self._judges, motions)]
+        for k, j in enumerate(self._judges):
             if j.verdict.outcome is not None:
                 continue
-            times, poses, modes = times[:count], poses[:count], modes[:count]
-            clearance = self._world.signed_distances(
-                poses[:, :2], root_context) - j.robot.radius
-            contacts = [(self.gaps(j, other, poses, logs[n][1][:count]),
-                         other.robot.name)
-                        for n, other in enumerate(self._judges)
-                        if other is not j]
-            goal = j.robot.planner.get_goal_input_port().Eval(
-                j.robot.planner.GetMyContextFromRoot(root_context))
-            decision = j.judge(times, poses, modes, goal, clearance,
-                               contacts)
-            if decision is not None:
-                k, outcome, reason = decision
-                j.verdict = Verdict(outcome, reason, float(times[k]))
+            times, poses, modes, goals = batches[k]
+            hits, clearances = [], []
+            world = self._swept_world_contact(j, motions[k], counts[k],
+                                              root_context)
+            clearances.append(world[1])
+            if world[0] is not None:
+                hits.append(world[0])
+            for n, other in enumerate(self._judges):
+                if n == k:
+                    continue
+                hit, gaps = self._swept_robot_contact(
+                    j, other, motions[k], motions[n],
+                    np.maximum(counts[k], counts[n]))
+                clearances.append(gaps)
+                if hit is not None:
+                    hits.append(hit)
+            j.judge(times, poses, modes, goals, hits, clearances)
+        for j, (times, poses, _, _) in zip(self._judges, batches):
+            j.last = (float(times[-1]), np.array(poses[-1], float))
         return self.decided
 
+    def _swept_world_contact(self, judge, motion, counts, root_context):
+        """The swept body of ``judge``'s robot against the world: (first
+        collision or None, (interval, gap) of every swept point)."""
+        times, poses = motion
+        points, interval, s = swept_points(poses, counts)
+        gaps = self._world.signed_distances(points, root_context) - \
+            judge.criteria.body_radius
+        return (_first_contact(gaps, points, interval, s, times,
+                               "robot body hit an obstacle"),
+                (interval, gaps))
+
     @staticmethod
-    def gaps(judge, other, poses, other_poses) -> np.ndarray:
-        """Gap (m) between two body disks, sample by sample; < 0 overlap."""
-        return (np.hypot(poses[:, 0] - other_poses[:, 0],
-                         poses[:, 1] - other_poses[:, 1])
-                - judge.robot.radius - other.robot.radius)
+    def _swept_robot_contact(judge, other, motion, other_motion, counts):
+        """Two swept body disks, moved together sub-step by sub-step."""
+        times, poses = motion
+        points, interval, s = swept_points(poses, counts)
+        others, _, _ = swept_points(other_motion[1], counts)
+        gaps = (np.hypot(points[:, 0] - others[:, 0],
+                         points[:, 1] - others[:, 1])
+                - judge.criteria.body_radius - other.criteria.body_radius)
+        return (_first_contact(gaps, points, interval, s, times,
+                               f"robot body hit robot {other.robot.name!r}"),
+                (interval, gaps))

@@ -11,7 +11,8 @@ import dataclasses
 import typing
 
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from pydrake.systems.primitives import (
+    ConstantVectorSource, LogVectorOutput, PassThrough)
 
 from drake_adaptive.systems.controller import PIController
 from drake_adaptive.systems.noise import NoiseParams, NoisyRanges, OdometryDrift
@@ -26,7 +27,7 @@ from drake_adaptive.systems.robot_geometry import RobotBodyGeometry
 from drake_adaptive.systems.scenegraph_sonar import SceneGraphSonarRing
 from drake_adaptive.systems.sonar import SonarRing
 
-LOG_NAMES = ("pose_log", "mode_log", "ranges_log", "wheel_log")
+LOG_NAMES = ("pose_log", "mode_log", "ranges_log", "wheel_log", "goal_log")
 """The VectorLogSinks a robot added with ``log=True`` gets (each prefixed
 ``<name>_`` when the robot has a name)."""
 
@@ -56,22 +57,23 @@ class AdaptiveRobot:
     wheel_velocities: object
     """OutputPort: the applied [v_r, v_l] (m/s)."""
     goal: typing.Optional[object]
-    """InputPort: the planner's ``goal`` [u_o, v_o] (m), for the caller to
-    connect; None when a fixed ``goal`` was given (then it is fed by a
-    ConstantVectorSource named ``<name>_goal``)."""
+    """InputPort: the goal [u_o, v_o] (m) of the planner, for the caller to
+    connect (the input of a PassThrough named ``<name>_goal`` that feeds
+    the planner's ``goal``); None when a fixed ``goal`` was given (then it
+    is fed by a ConstantVectorSource named ``<name>_goal``)."""
     robot_params: RobotParams = None
     planner_params: PlannerParams = None
-    """The parameters the robot was built with (the judge reads the body
-    radius and ``goal_tolerance`` here)."""
+    """The parameters the robot was built with (the judge's default
+    criteria read the body radius here)."""
     scene_graph: object = None
     """The SceneGraph the body was registered with, or None."""
     obstacles: tuple = ()
     """The obstacles of the analytic sonar (empty with ``scene_graph``)."""
     logs: typing.Optional[dict] = None
     """With ``log=True``: ``{"pose_log": sink, "mode_log": ..., "ranges_log":
-    ..., "wheel_log": ...}`` (VectorLogSinks sampled every planner period,
-    the true pose and ranges); None otherwise. :func:`simulate_robots`
-    needs them."""
+    ..., "wheel_log": ..., "goal_log": ...}`` (VectorLogSinks sampled
+    every planner period, the true pose and ranges); None otherwise.
+    :func:`simulate_robots` needs them."""
 
 
 def _prefixed(name: str, part: str) -> str:
@@ -161,9 +163,10 @@ def add_adaptive_robot(
     :class:`NoisyRanges` between the sonar and the planner. The returned
     ``pose`` and ``ranges`` (and the logs) stay the true ones.
 
-    With ``log`` four VectorLogSinks sample the true pose, the mode, the
-    true ranges and the applied wheel speeds every planner period (see
-    ``AdaptiveRobot.logs``); :func:`simulate_robots` judges from them.
+    With ``log`` five VectorLogSinks sample the true pose, the mode, the
+    true ranges, the applied wheel speeds and the goal every planner
+    period (see ``AdaptiveRobot.logs``); :func:`simulate_robots` judges
+    from them.
     """
     if not isinstance(name, str):
         raise ValueError(f"name must be a str, got {name!r}")
@@ -204,12 +207,18 @@ def add_adaptive_robot(
                                                 sonar=sonar))
     pi = builder.AddNamedSystem(_prefixed(name, "controller"), PIController(
         controller=controller, robot=robot, planner=planner))
-    goal_input = brain.get_goal_input_port()
+    # The goal passes through a named system, so that it can be logged
+    # (the judge reads it at every sample: a goal may move).
     if goal is not None:
         source = builder.AddNamedSystem(
             _prefixed(name, "goal"), ConstantVectorSource(list(goal)))
-        builder.Connect(source.get_output_port(), goal_input)
         goal_input = None
+    else:
+        source = builder.AddNamedSystem(_prefixed(name, "goal"),
+                                        PassThrough(2))
+        goal_input = source.get_input_port()
+    goal_output = source.get_output_port()
+    builder.Connect(goal_output, brain.get_goal_input_port())
 
     pose = plant.get_pose_output_port()
     true_ranges = ring.get_ranges_output_port()
@@ -237,7 +246,8 @@ def add_adaptive_robot(
     if log:
         logs = {}
         for log_name, port in zip(LOG_NAMES, (
-                pose, brain.get_mode_output_port(), true_ranges, wheels)):
+                pose, brain.get_mode_output_port(), true_ranges, wheels,
+                goal_output)):
             sink = LogVectorOutput(port, builder, publish_period=planner.dt)
             sink.set_name(_prefixed(name, log_name))
             logs[log_name] = sink

@@ -14,13 +14,13 @@ from pydrake.systems.analysis import Simulator, SimulatorStatus
 from drake_adaptive.loop.diagram import (
     build_diagram, check_scenario_input, check_start_index)
 from drake_adaptive.loop.judge import (
-    OUTCOMES, JudgedRobot, Judge, ObstacleWorld, SceneGraphWorld, StuckRule,
-    Verdict)
+    OUTCOMES, JudgeCriteria, JudgedRobot, Judge, ObstacleWorld,
+    SceneGraphWorld, StuckRule, Verdict)
 from drake_adaptive.loop.robots import LOG_NAMES
 from drake_adaptive.worlds.scenario import Scenario
 
-__all__ = ["OUTCOMES", "SimulationResult", "StuckRule", "simulate",
-           "simulate_robots"]
+__all__ = ["OUTCOMES", "JudgeCriteria", "SimulationResult", "StuckRule",
+           "simulate", "simulate_robots"]
 
 
 @dataclasses.dataclass
@@ -48,11 +48,13 @@ class SimulationResult:
     """Planner periods simulated."""
     path_length: float
     min_clearance: float
-    """Smallest distance (m) between the robot's body disk and any obstacle
-    (or other robot) over the run, judged on the true geometry; negative
-    after a collision, inf with nothing near."""
+    """Smallest distance (m) between the robot's body disk, swept along
+    its motion, and any obstacle (or other robot) over the run, judged on
+    the true geometry; negative after a collision, inf with nothing
+    near."""
     goal_miss: float
-    """True distance (m) from the robot to the object at the end."""
+    """True distance (m) from the robot to the object (as it is at the
+    end) at the end."""
     wall_time: float
     end_pose: list[float]
     times: np.ndarray
@@ -62,6 +64,21 @@ class SimulationResult:
     wheel_velocities: np.ndarray
     robot: str = ""
     """The robot's name in a diagram of several (``simulate_robots``)."""
+    barn_time: typing.Optional[float] = None
+    """BARN's arrival (s): the first sample within the criteria's
+    ``barn_goal_radius`` of the goal, no collision before (None: never)."""
+    barn_success: bool = False
+    """BARN's success rule: arrived by ``barn_time`` within its time
+    limit."""
+    criteria: JudgeCriteria = None
+    """The criteria the run was judged by."""
+
+    @property
+    def mean_dv(self) -> float:
+        """Wheel smoothness (m/s per tick): the mean |Δv| from one logged
+        sample to the next over both applied wheel speeds; nan for a run
+        of one sample."""
+        return mean_dv(self.wheel_velocities)
 
     def summary(self) -> dict:
         """The scalar fields, as plain Python values (JSON-ready)."""
@@ -78,10 +95,23 @@ class SimulationResult:
             "goal_miss": finite_or_none(self.goal_miss),
             "wall_time": round(self.wall_time, 6),
             "end_pose": [round(x, 6) for x in self.end_pose],
+            "barn_time": None if self.barn_time is None else round(
+                self.barn_time, 6),
+            "barn_success": self.barn_success,
+            "mean_dv": finite_or_none(self.mean_dv),
         }
         if self.robot:
             row["robot"] = self.robot
         return row
+
+
+def mean_dv(wheel_velocities) -> float:
+    """Mean |Δv| (m/s per tick) between consecutive rows [v_r, v_l] of
+    ``wheel_velocities``, over both wheels; nan with fewer than two."""
+    wheels = np.asarray(wheel_velocities, dtype=float)
+    if len(wheels) < 2:
+        return math.nan
+    return float(np.abs(np.diff(wheels, axis=0)).mean())
 
 
 def _check_t_max(t_max) -> float:
@@ -130,22 +160,16 @@ def _advance(diagram, judge: Judge, t_max: float):
 
 
 def _result(*, name, start_index, robot: JudgedRobot, logs, verdict: Verdict,
-            world, context, goal, wall_time, other_poses=(), robot_name=""
-            ) -> SimulationResult:
+            context, wall_time, robot_name="") -> SimulationResult:
     """One robot's result, its logs cut back to the deciding sample (the
     judge's batches run past it)."""
-    pose_log, mode_log, ranges_log, wheel_log = (
+    pose_log, mode_log, ranges_log, wheel_log, goal_log = (
         sink.FindLog(context) for sink in logs)
     times = pose_log.sample_times()
     keep = times <= verdict.end_time + 1e-9
     poses = pose_log.data().T[keep]
     steps = np.diff(poses[:, :2], axis=0)
-    clearance = world.signed_distances(poses[:, :2], context) - robot.radius
-    for others, radius in other_poses:
-        n = min(len(poses), len(others))
-        clearance = np.concatenate((clearance, np.hypot(
-            poses[:n, 0] - others[:n, 0], poses[:n, 1] - others[:n, 1])
-            - robot.radius - radius))
+    goal = goal_log.data().T[keep][-1]
     end = poses[-1]
     return SimulationResult(
         scenario=name, start_index=start_index,
@@ -154,24 +178,30 @@ def _result(*, name, start_index, robot: JudgedRobot, logs, verdict: Verdict,
         sim_time=verdict.end_time,
         ticks=int(round(verdict.end_time / robot.period)),
         path_length=float(np.hypot(steps[:, 0], steps[:, 1]).sum()),
-        min_clearance=float(clearance.min()) if len(clearance) else math.inf,
+        min_clearance=float(verdict.min_clearance),
         goal_miss=float(math.hypot(end[0] - goal[0], end[1] - goal[1])),
         wall_time=wall_time, end_pose=[float(x) for x in end],
         times=times[keep].copy(), poses=poses,
         modes=mode_log.data()[0][keep].astype(int),
         ranges=ranges_log.data().T[keep],
-        wheel_velocities=wheel_log.data().T[keep], robot=robot_name)
+        wheel_velocities=wheel_log.data().T[keep], robot=robot_name,
+        barn_time=verdict.barn_time, barn_success=verdict.barn_success,
+        criteria=robot.criteria)
 
 
 def simulate(scenario: Scenario, start_index: int = 0, *,
              t_max: float = None, stuck: StuckRule = None,
-             diagram=None) -> SimulationResult:
+             diagram=None, criteria: JudgeCriteria = None
+             ) -> SimulationResult:
     """Simulates one start of ``scenario`` until the object is reached (or
     missed), the robot collides, it stops making progress, a system stops
     the run, or ``t_max`` (default: the scenario's) passes.
 
     ``diagram`` may be given pre-built (from :func:`build_diagram` for the
-    same scenario and start). The scenario is checked as a file would be,
+    same scenario and start). ``criteria`` (default
+    ``JudgeCriteria.for_robot(scenario.robot)``: the robot's body, the
+    judge's own goal tolerance, never the planner's) say what the judge
+    calls reached and touching. The scenario is checked as a file would be,
     ``start_index`` must name a start and ``t_max`` be positive and finite
     (ValueError naming the argument otherwise)."""
     check_scenario_input(scenario)
@@ -185,24 +215,22 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
                          "built by build_diagram(..., log=True)")
     sinks = [diagram.GetSubsystemByName(name) for name in LOG_NAMES]
     robot = JudgedRobot(
-        name="", pose_log=sinks[0], mode_log=sinks[1],
-        planner=diagram.GetSubsystemByName("planner"),
-        radius=scenario.robot.body_radius,
-        goal_tolerance=scenario.planner.goal_tolerance,
+        name="", pose_log=sinks[0], mode_log=sinks[1], goal_log=sinks[4],
+        criteria=criteria or JudgeCriteria.for_robot(scenario.robot),
         period=scenario.planner.dt)
     world = ObstacleWorld(scenario.obstacles)
     judge = Judge([robot], world=world, stuck=stuck,
                   stop_system=diagram.GetSubsystemByName("plant"))
     context, wall_time = _advance(diagram, judge, t_max)
     return _result(name=scenario.name, start_index=start_index, robot=robot,
-                   logs=sinks, verdict=judge.verdicts[0], world=world,
-                   context=context, goal=list(scenario.goal),
+                   logs=sinks, verdict=judge.verdicts[0], context=context,
                    wall_time=wall_time)
 
 
 def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
                     obstacles=None, stuck: StuckRule = None,
-                    check_period: float = 5.0) -> list[SimulationResult]:
+                    check_period: float = 5.0, criteria=None
+                    ) -> list[SimulationResult]:
     """Simulates a diagram holding several robots and judges each one.
 
     Build the diagram yourself: add each robot with
@@ -231,9 +259,11 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
     when given; else, when the robots were added with a ``scene_graph``,
     its proximity geometry except the robots' bodies (SDFormat worlds
     included); else the obstacles the robots' analytic sonars were given.
-    Every robot must run at one planner period. ``goal_miss`` and
-    reached/missed use each planner's ``goal`` input as it stands at the
-    checks."""
+    Every robot must run at one planner period. ``criteria``: one
+    :class:`JudgeCriteria` for every robot, one per robot, or None (each
+    robot's ``JudgeCriteria.for_robot``). reached/missed use each robot's
+    goal as it was logged at each sample; ``goal_miss`` the goal at the
+    end."""
     t_max = _check_t_max(t_max)
     robots = list(robots)
     if not robots:
@@ -248,6 +278,12 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
         if not diagram.HasSubsystemNamed(r.plant.get_name()):
             raise ValueError(f"robots: robot {r.name!r} is not in the "
                              "diagram")
+    if criteria is None or isinstance(criteria, JudgeCriteria):
+        criteria = [criteria or JudgeCriteria.for_robot(r.robot_params)
+                    for r in robots]
+    elif len(criteria) != len(robots):
+        raise ValueError(f"criteria: one per robot ({len(robots)}), got "
+                         f"{len(criteria)}")
     scene_graphs = {id(r.scene_graph): r.scene_graph for r in robots
                     if r.scene_graph is not None}
     if obstacles is not None:
@@ -257,8 +293,9 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
             raise ValueError("robots: all robots must share one SceneGraph")
         bodies = [i for r in robots if r.body is not None
                   for i in r.body.body_geometry_ids()]
-        world = SceneGraphWorld(next(iter(scene_graphs.values())),
-                                excluded=bodies)
+        world = SceneGraphWorld(
+            next(iter(scene_graphs.values())), excluded=bodies,
+            height=max(c.body_height for c in criteria))
     else:
         seen = {}
         for r in robots:
@@ -267,23 +304,14 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
         world = ObstacleWorld(list(seen.values()))
     judged = [JudgedRobot(
         name=r.name, pose_log=r.logs["pose_log"], mode_log=r.logs["mode_log"],
-        planner=r.planner, radius=r.robot_params.body_radius,
-        goal_tolerance=r.planner_params.goal_tolerance,
-        period=r.planner_params.dt) for r in robots]
+        goal_log=r.logs["goal_log"], criteria=c, period=r.planner_params.dt)
+        for r, c in zip(robots, criteria)]
     judge = Judge(judged, world=world, stuck=stuck,
                   check_period=check_period, stop_system=robots[0].plant)
     context, wall_time = _advance(diagram, judge, t_max)
-    poses = [r.logs["pose_log"].FindLog(context).data().T for r in robots]
-    results = []
-    for k, (r, j, verdict) in enumerate(zip(robots, judged,
-                                            judge.verdicts)):
-        goal = r.planner.get_goal_input_port().Eval(
-            r.planner.GetMyContextFromRoot(context))
-        others = [(poses[n], judged[n].radius) for n in range(len(robots))
-                  if n != k]
-        results.append(_result(
-            name=diagram.get_name(), start_index=k, robot=j,
-            logs=[r.logs[name] for name in LOG_NAMES],
-            verdict=verdict, world=world, context=context, goal=list(goal),
-            wall_time=wall_time, other_poses=others, robot_name=r.name))
-    return results
+    return [_result(name=diagram.get_name(), start_index=k, robot=j,
+                    logs=[r.logs[name] for name in LOG_NAMES],
+                    verdict=verdict, context=context, wall_time=wall_time,
+                    robot_name=r.name)
+            for k, (r, j, verdict) in enumerate(zip(robots, judged,
+                                                    judge.verdicts))]
