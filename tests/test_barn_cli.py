@@ -69,8 +69,11 @@ def test_body_radius_reaches_the_scenario(tmp_path, capsys):
 
 def test_summary_counts_over_reachable():
     def run(outcome, reachable, ratio=1.2):
+        # Decided by both grids (a world leaves the denominator only when
+        # proved unreachable; see test_judge_criteria for undecided ones).
         return BenchmarkRun(suite="t", world="w", planner="p",
                             outcome=outcome, reachable=reachable,
+                            reachability_certain=True,
                             path_length=ratio * 10.0, reference_length=10.0,
                             sim_time=100.0)
     runs = [run("reached", True), run("reached", True, 1.4),

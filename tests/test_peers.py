@@ -3,13 +3,15 @@ outcome columns."""
 
 import math
 import os
+import re
 
 import pytest
 
 pytest.importorskip("navground.sim")
 
 from drake_adaptive.benchmarks.peers import (  # noqa: E402
-    _Track, run_barn_peer, run_peer_crossing, simulate_peers)
+    run_barn_peer, run_peer_crossing, simulate_peers)
+from drake_adaptive.loop.judge import StuckRule  # noqa: E402
 from drake_adaptive.geometry.obstacles import Box  # noqa: E402
 from drake_adaptive.worlds.scenario import Scenario  # noqa: E402
 
@@ -33,23 +35,47 @@ def test_wall_edges_are_obstacles():
                         starts=[[0.0, 0.0, math.pi / 2]],
                         obstacles=[Box(center=[0.0, 1.5],
                                        size=[1.0, 0.2])], t_max=120.0)
-    (track,) = simulate_peers("navground-hl", scenario,
-                              [(scenario.starts[0], scenario.goal)])
-    assert track.outcome in ("reached", "collision")
-    assert track.min_clearance > -0.02
-    assert max(abs(p[0]) for p in track.points) > 0.5
-    assert not any(abs(u) < 0.5 and 1.4 < v < 1.6 for u, v in track.points)
+    (result,) = simulate_peers("navground-hl", scenario,
+                               [(scenario.starts[0], scenario.goal)])
+    assert result.outcome in ("reached", "collision")
+    assert result.min_clearance > -0.02
+    points = result.poses[:, :2]
+    assert max(abs(p[0]) for p in points) > 0.5
+    assert not any(abs(u) < 0.5 and 1.4 < v < 1.6 for u, v in points)
 
 
-def test_track_judges_overlap_and_stall():
-    track = _Track([10.0, 0.0], 0.05)
-    track.record(0.1, [0.0, 0.0], 0.3)
-    track.record(0.2, [0.1, 0.0], -0.001)
-    assert track.outcome == "collision" and track.time == 0.2
-    stalled = _Track([10.0, 0.0], 0.05)
-    for k in range(700):
-        stalled.record(0.1 * k, [0.0, 0.0], 1.0)
-    assert stalled.outcome == "stuck"
+def test_the_peer_is_judged_by_our_judge():
+    """One judge for both (issue 19): a peer driven into a wall it cannot
+    see is a collision of the swept body, reason and all; a peer boxed in
+    is stuck by our StuckRule (its loop rule: standing still for
+    ``loop_after``), not by a rule of its own."""
+    wall = Box(center=[0.0, 1.0], size=[3.0, 0.1])
+    scenario = Scenario(name="blind", goal=[0.0, 3.0],
+                        starts=[[0.0, 0.0, math.pi / 2]], t_max=60.0)
+    # The agent senses no obstacle; the judge's world has the wall.
+    (result,) = simulate_peers("navground-hl", scenario,
+                               [(scenario.starts[0], scenario.goal)],
+                               world_obstacles=[wall])
+    assert result.outcome == "collision", result.reason
+    assert result.reason.startswith("robot body hit an obstacle at t = ")
+    # First contact of the swept disk (its edge at the wall's face, v =
+    # 0.95 - 0.2): within a 1 cm sub-step, not at the next 4 cm sample.
+    v = float(re.search(r", (-?[0-9.]+)\) \(swept", result.reason)[1])
+    assert 0.745 <= v <= 0.76
+    assert result.min_clearance < 0.0
+    ring = [Box(center=[0.0, 0.6], size=[1.6, 0.1]),
+            Box(center=[0.0, -0.6], size=[1.6, 0.1]),
+            Box(center=[0.75, 0.0], size=[0.1, 1.3]),
+            Box(center=[-0.75, 0.0], size=[0.1, 1.3])]
+    boxed = Scenario(name="boxed", goal=[0.0, 3.0],
+                     starts=[[0.0, 0.0, math.pi / 2]], obstacles=ring,
+                     t_max=300.0)
+    (result,) = simulate_peers("navground-hl", boxed,
+                               [(boxed.starts[0], boxed.goal)],
+                               stuck=StuckRule(loop_after=20.0))
+    assert result.outcome == "stuck", result.reason
+    assert "going round a loop" in result.reason
+    assert result.sim_time < 40.0
 
 
 def test_crossing_rows():

@@ -2,14 +2,14 @@
 judged like every other run here, with the dataset's reference path and the
 world's reachability for the robot body."""
 
-import math
 import os
 import time
 import typing
 
 from drake_adaptive.benchmarks.summary import (
-    BenchmarkRun, error_run, thin_path)
-from drake_adaptive.benchmarks.suites import apply_overrides, set_planner
+    BenchmarkRun, error_run, from_result)
+from drake_adaptive.benchmarks.suites import (
+    apply_overrides, set_planner, suite_criteria)
 
 
 def run_barn_world(folder: str, index: int, planner: str = "paper",
@@ -30,18 +30,11 @@ def run_barn_world(folder: str, index: int, planner: str = "paper",
         apply_overrides(scenario, overrides)
         reference = reference_path_length(folder, index)
         reach = reachability(scenario) if check_reachability else None
-        result = simulate(scenario)
-        return BenchmarkRun(
-            suite="barn", world=world, planner=planner,
-            outcome=result.outcome, reason=result.reason,
-            sim_time=result.sim_time, path_length=result.path_length,
-            reference_length=reference,
-            shortest_length=math.nan if reach is None else reach.path_length,
-            min_clearance=result.min_clearance,
-            reachable=None if reach is None else reach.reachable,
-            reachability_certain=None if reach is None else reach.certain,
-            wall_time=time.perf_counter() - began,
-            path=thin_path(result.poses[:, :2]))
+        result = simulate(scenario, criteria=suite_criteria(scenario))
+        return from_result(result, suite="barn", world=world,
+                           planner=planner, v_max=scenario.robot.v_max,
+                           reference_length=reference, began=began,
+                           reach=reach)
     # pydrake raises a failed internal check as SystemExit: record it too.
     except (Exception, SystemExit) as e:  # noqa: BLE001 -- an error row
         return error_run("barn", world, planner, e, began)

@@ -34,8 +34,9 @@ SUITES = ("paper", "random", "barn", "crossing")
 
 def _scenario_run(scenario, start_index, planner, suite, world):
     """One start of ``scenario`` with ``planner`` (ours or a peer)."""
-    from drake_adaptive.benchmarks.summary import error_run, thin_path
+    from drake_adaptive.benchmarks.summary import error_run, from_result
     from drake_adaptive.benchmarks.peers import is_peer, run_peer_scenario
+    from drake_adaptive.benchmarks.suites import suite_criteria
     from drake_adaptive.loop.simulate import simulate
     from drake_adaptive.worlds.reachability import reachability
     began = time.perf_counter()
@@ -45,20 +46,14 @@ def _scenario_run(scenario, start_index, planner, suite, world):
             return run_peer_scenario(
                 scenario, planner, suite=suite, world=world,
                 reference_length=reach.path_length, start_index=start_index,
-                reachable=reach.reachable, certain=reach.certain,
-                shortest_length=reach.path_length)
+                reach=reach)
         set_planner(scenario, planner)
-        result = simulate(scenario, start_index)
-        return BenchmarkRun(
-            suite=suite, world=world, planner=planner,
-            outcome=result.outcome, reason=result.reason,
-            sim_time=result.sim_time, path_length=result.path_length,
-            reference_length=reach.path_length,
-            shortest_length=reach.path_length,
-            min_clearance=result.min_clearance, reachable=reach.reachable,
-            reachability_certain=reach.certain,
-            wall_time=time.perf_counter() - began,
-            path=thin_path(result.poses[:, :2]))
+        result = simulate(scenario, start_index,
+                          criteria=suite_criteria(scenario))
+        return from_result(result, suite=suite, world=world,
+                           planner=planner, v_max=scenario.robot.v_max,
+                           reference_length=reach.path_length, began=began,
+                           reach=reach)
     except (Exception, SystemExit) as e:  # noqa: BLE001 -- an error row
         return error_run(suite, world, planner, e, began)
 

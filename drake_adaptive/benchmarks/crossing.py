@@ -18,7 +18,7 @@ Choices (not fixed by the issue):
   world turned by a symmetry of the ring (and the robots meet the paper's
   sonar gaps at different angles). Robots start facing the centre.
 - t_max 600 s: the straight way at the paper's 0.04 m/s takes 100 s.
-- Reference length: the straight 2R less the goal tolerance.
+- Reference length: the straight 2R less the judge's goal tolerance.
 """
 
 import dataclasses
@@ -116,7 +116,8 @@ def run_crossing(robots: int, rotation: int, rotations: int,
     """Simulates one crossing; one row per robot (``world`` the crossing's
     name and the robot's). Never raises: a crossing that does is one
     ``error`` row per robot."""
-    from drake_adaptive.benchmarks.summary import error_run, thin_path
+    from drake_adaptive.benchmarks.summary import error_run, from_result
+    from drake_adaptive.benchmarks.suites import suite_criteria
     crossing = Crossing(robots=robots, rotation=rotation,
                         rotations=rotations)
     began = time.perf_counter()
@@ -126,20 +127,16 @@ def run_crossing(robots: int, rotation: int, rotations: int,
         scenario = Scenario()
         diagram, added = build_crossing(crossing, planner=planner,
                                         scenario=scenario)
-        results = simulate_robots(diagram, added, t_max=T_MAX)
-        reference = 2.0 * crossing.radius - scenario.planner.goal_tolerance
-        rows = []
-        for robot, result in zip(added, results):
-            rows.append(BenchmarkRun(
-                suite="crossing", world=f"{crossing.name}/{robot.name}",
-                planner=planner, outcome=result.outcome,
-                reason=result.reason, sim_time=result.sim_time,
-                path_length=result.path_length, reference_length=reference,
-                min_clearance=result.min_clearance, reachable=True,
-                reachability_certain=True,
-                wall_time=time.perf_counter() - began,
-                path=thin_path(result.poses[:, :2])))
-        return rows
+        criteria = suite_criteria(scenario)
+        results = simulate_robots(diagram, added, t_max=T_MAX,
+                                  criteria=criteria)
+        reference = 2.0 * crossing.radius - criteria.goal_tolerance
+        return [from_result(result, suite="crossing",
+                            world=f"{crossing.name}/{robot.name}",
+                            planner=planner, v_max=scenario.robot.v_max,
+                            reference_length=reference, began=began,
+                            reachable=True, certain=True)
+                for robot, result in zip(added, results)]
     except (Exception, SystemExit) as e:  # noqa: BLE001 -- error rows
         return [error_run("crossing", f"{crossing.name}/r{k}", planner, e,
                           began) for k in range(robots)]

@@ -6,9 +6,13 @@ What is the same: the body (a disk of the scenario's ``body_radius``,
 0.2 m), the wheel speed bound (``v_max`` 0.4 m/s; navground's two-wheel
 differential drive with the paper's axle 2b = 0.334 m), the control period
 (the planner's Δt = 0.1 s), start, goal and goal tolerance, the obstacles,
-t_max, and the judge's geometry (collisions are a body overlap on the true
-obstacles, checked at every step, here as in
-:mod:`~drake_adaptive.loop.simulate`).
+t_max, and the judge: every peer run is judged by
+:class:`~drake_adaptive.loop.judge.Judge` itself, with the suite's
+:class:`~drake_adaptive.loop.judge.JudgeCriteria` — the swept collision
+check, the success rule (navground's task done counts as the planner's
+GOAL_REACHED, and the true distance must be within the judge's
+tolerance), the same :class:`~drake_adaptive.loop.judge.StuckRule` and
+BARN's rule.
 
 What differs, and matters when reading the numbers:
 
@@ -20,10 +24,11 @@ What differs, and matters when reading the numbers:
 - **Speed.** navground drives at its optimal speed, 0.4 m/s; the paper's
   planner steps d_n per Δt, 0.04 m/s. Times to arrive differ tenfold for
   that reason alone.
-- **Stuck.** navground has no planner memory to loop in; a run is
-  ``stuck`` when its best distance to the goal has not improved by 1 cm in
-  ``STUCK_WINDOW`` s (the paper's judge uses 400 s at a tenth the speed),
-  and ``timeout`` at t_max.
+- **Stuck.** The judge's rules, as for our planners: an agent that
+  stands still (or comes back to a pose) for 60 s without coming 1 cm
+  closer is stuck by the loop rule, one that wanders for 400 s without
+  progress by the no-progress rule (the peer has no self-rotation mode,
+  so the spin rule never applies to it).
 - navground would resolve contacts itself (push overlapping bodies
   apart, so that the overlap never shows in the sampled poses); that is
   switched off (``World.ignore_collisions``), so a body that overlaps an
@@ -38,6 +43,7 @@ import typing
 import numpy as np
 
 from drake_adaptive.benchmarks.summary import BenchmarkRun
+from drake_adaptive.mode import Mode
 
 BEHAVIORS = {"navground-hl": "HL", "navground-orca": "ORCA",
              "navground-hrvo": "HRVO"}
@@ -45,12 +51,6 @@ BEHAVIORS = {"navground-hl": "HL", "navground-orca": "ORCA",
 
 SENSING_RANGE = 1.0
 """m: the range of navground's exact obstacle sensing."""
-
-STUCK_WINDOW = 60.0
-"""s without 1 cm of progress towards the goal: 24 m of driving at
-0.4 m/s."""
-
-PROGRESS = 0.01
 
 SAFETY_MARGIN = 0.02
 """m kept between the body and obstacles by the behaviour
@@ -126,112 +126,134 @@ def _agent(behavior: str, scenario, start, goal):
     return agent
 
 
-class _Track:
-    """One agent's judge: the same outcome names as ours."""
-
-    def __init__(self, goal, tolerance):
-        self.goal, self.tolerance = goal, tolerance
-        self.points = []
-        self.best, self.best_time = math.inf, 0.0
-        self.outcome, self.reason, self.time = None, "", math.nan
-        self.min_clearance = math.inf
-
-    def record(self, t, point, clearance):
-        if self.outcome is not None:
-            return
-        self.points.append(point)
-        self.min_clearance = min(self.min_clearance, clearance)
-        where = f"at t = {t:.1f} s, (u, v) = ({point[0]:.3f}, " \
-            f"{point[1]:.3f})"
-        d = math.dist(point, self.goal)
-        if clearance < 0.0:
-            self.outcome = "collision"
-            self.reason = "robot body hit an obstacle " + where
-        elif d <= self.tolerance:
-            self.outcome, self.reason = "reached", "object reached " + where
-        elif d < self.best - PROGRESS:
-            self.best, self.best_time = d, t
-        elif t - self.best_time > STUCK_WINDOW:
-            self.outcome = "stuck"
-            self.reason = (f"no progress towards the object for "
-                           f"{STUCK_WINDOW:g} s {where}; closest was "
-                           f"{self.best:.3f} m")
-        if self.outcome is not None:
-            self.time = t
+def _wheel_speeds(agent) -> list[float]:
+    """The two wheel speeds (m/s) of the agent's last command."""
+    from navground import core
+    command = agent.last_cmd
+    if command.frame != core.Frame.relative:
+        command = command.relative(agent.pose)
+    return [float(x) for x in agent.kinematics.wheel_speeds(command)]
 
 
-def simulate_peers(behavior: str, scenario, pairs, *, t_max: float = None
-                   ) -> list[_Track]:
+class _Logs:
+    """One agent's samples, as the judge reads ours (pose, mode, goal and
+    applied wheel speeds at each control step, the start at t = 0)."""
+
+    def __init__(self, start, goal):
+        self.times = [0.0]
+        self.poses = [[float(x) for x in start[:3]]]
+        self.modes = [int(Mode.MOTION_TRACKING)]
+        self.goal = [float(x) for x in goal]
+        self.wheels = [[0.0, 0.0]]
+
+    def add(self, t, agent):
+        self.times.append(float(t))
+        self.poses.append([float(agent.position[0]),
+                           float(agent.position[1]),
+                           float(agent.orientation)])
+        # navground's task is done once within its tolerance: that is the
+        # peer saying it arrived, as our planners' GOAL_REACHED.
+        self.modes.append(int(Mode.GOAL_REACHED if agent.task.done()
+                              else Mode.MOTION_TRACKING))
+        self.wheels.append(_wheel_speeds(agent))
+
+    def batch(self, start):
+        """Samples from index ``start`` on, as :meth:`Judge.judge_samples`
+        takes them."""
+        n = len(self.times) - start
+        return (np.asarray(self.times[start:]),
+                np.asarray(self.poses[start:]),
+                np.asarray(self.modes[start:]),
+                np.tile(self.goal, (n, 1)))
+
+
+def simulate_peers(behavior: str, scenario, pairs, *, t_max: float = None,
+                   criteria=None, stuck=None, world_obstacles=None) -> list:
     """Runs one navground agent per (start, goal) in ``pairs`` in the
-    scenario's world until each is decided or t_max; a decided agent stops
-    (an agent whose task is done stands still at its goal, an obstacle to
-    the others)."""
-    from drake_adaptive.geometry.obstacles import ObstacleField
+    scenario's world until each is decided or t_max, and judges each with
+    our judge (:class:`~drake_adaptive.loop.judge.Judge`: the same swept
+    collision check, success rule, stuck rules and ``criteria``, default
+    :func:`~drake_adaptive.benchmarks.suites.suite_criteria`), sample by
+    sample. Returns one
+    :class:`~drake_adaptive.loop.simulate.SimulationResult` per agent (no
+    ranges: the peer has no sonars). An agent whose task is done stands
+    still at its goal, an obstacle to the others. ``world_obstacles``:
+    the judge's true world when it is not the one the agents sense (the
+    scenario's obstacles)."""
+    from drake_adaptive.benchmarks.suites import suite_criteria
+    from drake_adaptive.loop.judge import (
+        Judge, JudgedRobot, ObstacleWorld)
+    from drake_adaptive.loop.simulate import SimulationResult
+    began = time.perf_counter()
     t_max = scenario.t_max if t_max is None else t_max
+    criteria = criteria or suite_criteria(scenario)
     world = _world(scenario.obstacles)
     agents = [_agent(behavior, scenario, s, g) for s, g in pairs]
     for agent in agents:
         world.add_agent(agent)
-    field = ObstacleField(scenario.obstacles)
-    radius = scenario.robot.body_radius
-    tracks = [_Track(list(g), scenario.planner.goal_tolerance)
-              for _, g in pairs]
     dt = scenario.planner.dt
-    steps = int(math.ceil(t_max / dt))
+    logs = [_Logs(s, g) for s, g in pairs]
+    judged = [JudgedRobot(name=f"r{k}", pose_log=None, mode_log=None,
+                          goal_log=None, criteria=criteria, period=dt)
+              for k in range(len(pairs))]
+    judge = Judge(judged, world=ObstacleWorld(
+        scenario.obstacles if world_obstacles is None else world_obstacles),
+        stuck=stuck)
+    judge.judge_samples([log.batch(0) for log in logs])
+    steps = int(math.ceil(t_max / dt - 1e-9))
     for _ in range(steps):
-        world.update(dt)
-        t = world.time
-        points = np.array([a.position for a in agents], dtype=float)
-        clear = (field.signed_distances(points) - radius) if not \
-            field.empty else np.full(len(agents), np.inf)
-        for k in range(len(agents)):
-            for n in range(len(agents)):
-                if n != k:
-                    gap = math.dist(points[k], points[n]) - 2.0 * radius
-                    clear[k] = min(clear[k], gap)
-        for track, c, point in zip(tracks, clear, points):
-            track.record(t, point.tolist(), float(c))
-        if all(track.outcome is not None for track in tracks):
+        if judge.decided:
             break
-    for track in tracks:
-        if track.outcome is None:
-            track.outcome, track.time = "timeout", world.time
-            track.reason = f"t_max = {t_max:g} s passed"
-    return tracks
-
-
-def _row(track, *, suite, world, planner, start, reference, began,
-         reachable=None, certain=None, shortest=math.nan):
-    from drake_adaptive.benchmarks.summary import thin_path
-    # The track records up to (and with) its deciding sample only.
-    keep = np.array([start[:2]] + track.points, dtype=float)
-    steps = np.diff(keep, axis=0)
-    clearance = track.min_clearance
-    return BenchmarkRun(
-        suite=suite, world=world, planner=planner, outcome=track.outcome,
-        reason=track.reason, sim_time=track.time,
-        path_length=float(np.hypot(steps[:, 0], steps[:, 1]).sum()),
-        reference_length=reference, shortest_length=shortest,
-        min_clearance=clearance,
-        reachable=reachable, reachability_certain=certain,
-        wall_time=time.perf_counter() - began, path=thin_path(keep))
+        world.update(dt)
+        for log, agent in zip(logs, agents):
+            log.add(world.time, agent)
+        judge.judge_samples([log.batch(len(log.times) - 1) for log in logs])
+    wall_time = time.perf_counter() - began
+    results = []
+    for k, (log, verdict, (start, goal)) in enumerate(zip(
+            logs, judge.verdicts, pairs)):
+        if verdict.outcome is None:
+            verdict.outcome, verdict.end_time = "timeout", log.times[-1]
+            verdict.reason = f"t_max = {t_max:g} s passed"
+        times = np.asarray(log.times)
+        keep = times <= verdict.end_time + 1e-9
+        poses = np.asarray(log.poses)[keep]
+        steps_ = np.diff(poses[:, :2], axis=0)
+        end = poses[-1]
+        results.append(SimulationResult(
+            scenario=scenario.name, start_index=k,
+            start=[float(x) for x in start], goal=list(log.goal),
+            outcome=verdict.outcome, reason=verdict.reason,
+            sim_time=verdict.end_time,
+            ticks=int(round(verdict.end_time / dt)),
+            path_length=float(np.hypot(steps_[:, 0], steps_[:, 1]).sum()),
+            min_clearance=float(verdict.min_clearance),
+            goal_miss=float(math.dist(end[:2], log.goal)),
+            wall_time=wall_time, end_pose=[float(x) for x in end],
+            times=times[keep], poses=poses,
+            modes=np.asarray(log.modes)[keep],
+            ranges=np.zeros((int(keep.sum()), 0)),
+            wheel_velocities=np.asarray(log.wheels)[keep],
+            robot=f"r{k}", barn_time=verdict.barn_time,
+            barn_success=verdict.barn_success, criteria=criteria))
+    return results
 
 
 def run_peer_scenario(scenario, behavior: str, *, suite: str, world: str,
                       reference_length: float, start_index: int = 0,
-                      reachable=None, certain=None,
-                      shortest_length: float = math.nan) -> BenchmarkRun:
-    """One navground run of a start of ``scenario``; never raises."""
-    from drake_adaptive.benchmarks.summary import error_run
+                      reach=None) -> BenchmarkRun:
+    """One navground run of a start of ``scenario`` (``reach``: its
+    Reachability, or None); never raises."""
+    from drake_adaptive.benchmarks.summary import error_run, from_result
     began = time.perf_counter()
     try:
         start = scenario.starts[start_index]
-        (track,) = simulate_peers(behavior, scenario,
-                                  [(start, scenario.goal)])
-        return _row(track, suite=suite, world=world, planner=behavior,
-                    start=start, reference=reference_length, began=began,
-                    reachable=reachable, certain=certain,
-                    shortest=shortest_length)
+        (result,) = simulate_peers(behavior, scenario,
+                                   [(start, scenario.goal)])
+        return from_result(result, suite=suite, world=world,
+                           planner=behavior, v_max=scenario.robot.v_max,
+                           reference_length=reference_length, began=began,
+                           reach=reach)
     except (Exception, SystemExit) as e:  # noqa: BLE001 -- an error row
         return error_run(suite, world, behavior, e, began)
 
@@ -255,10 +277,7 @@ def run_barn_peer(folder: str, index: int, behavior: str,
         return run_peer_scenario(
             scenario, behavior, suite="barn", world=world,
             reference_length=reference_path_length(folder, index),
-            reachable=None if reach is None else reach.reachable,
-            certain=None if reach is None else reach.certain,
-            shortest_length=math.nan if reach is None else
-            reach.path_length)
+            reach=reach)
     except (Exception, SystemExit) as e:  # noqa: BLE001 -- an error row
         return error_run("barn", world, behavior, e, began)
 
@@ -267,8 +286,9 @@ def run_peer_crossing(robots: int, rotation: int, rotations: int,
                       behavior: str) -> list[BenchmarkRun]:
     """:func:`~drake_adaptive.benchmarks.crossing.run_crossing` for the peer:
     navground agents sense one another as exact moving disks."""
-    from drake_adaptive.benchmarks.summary import error_run
+    from drake_adaptive.benchmarks.summary import error_run, from_result
     from drake_adaptive.benchmarks.crossing import T_MAX, Crossing
+    from drake_adaptive.benchmarks.suites import suite_criteria
     from drake_adaptive.worlds.scenario import Scenario
     crossing = Crossing(robots=robots, rotation=rotation,
                         rotations=rotations)
@@ -276,15 +296,16 @@ def run_peer_crossing(robots: int, rotation: int, rotations: int,
     try:
         scenario = Scenario(name=crossing.name, t_max=T_MAX)
         pairs = crossing.starts_and_goals()
-        tracks = simulate_peers(behavior, scenario, pairs)
-        reference = 2.0 * crossing.radius - scenario.planner.goal_tolerance
-        rows = []
-        for k, ((start, _), track) in enumerate(zip(pairs, tracks)):
-            rows.append(_row(
-                track, suite="crossing", world=f"{crossing.name}/r{k}",
-                planner=behavior, start=start, reference=reference,
-                began=began, reachable=True, certain=True))
-        return rows
+        criteria = suite_criteria(scenario)
+        results = simulate_peers(behavior, scenario, pairs,
+                                 criteria=criteria)
+        reference = 2.0 * crossing.radius - criteria.goal_tolerance
+        return [from_result(result, suite="crossing",
+                            world=f"{crossing.name}/r{k}", planner=behavior,
+                            v_max=scenario.robot.v_max,
+                            reference_length=reference, began=began,
+                            reachable=True, certain=True)
+                for k, result in enumerate(results)]
     except (Exception, SystemExit) as e:  # noqa: BLE001 -- error rows
         return [error_run("crossing", f"{crossing.name}/r{k}", behavior, e,
                           began) for k in range(robots)]

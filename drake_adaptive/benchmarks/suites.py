@@ -66,3 +66,14 @@ def apply_overrides(scenario, overrides: typing.Sequence[str]) -> None:
             raise ValueError(f"--set {item!r}: {name} takes a "
                              f"{type(old).__name__}")
         setattr(target, parts[-1], new)
+
+
+def suite_criteria(scenario, **changes):
+    """The judge's criteria for a benchmark run of ``scenario``
+    (:class:`~drake_adaptive.loop.judge.JudgeCriteria`): the robot's body
+    and the judge's own goal tolerance and BARN rule. Every suite (BARN,
+    random, paper, crossing, and the navground peer's runs) is judged by
+    these, so that no planner parameter (``--set planner.…``) changes what
+    a benchmark calls reached."""
+    from drake_adaptive.loop.judge import JudgeCriteria
+    return JudgeCriteria.for_robot(scenario.robot, **changes)

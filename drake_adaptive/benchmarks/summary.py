@@ -4,16 +4,27 @@ BARN, random worlds, the paper worlds, crossings and the navground peer all
 report rows with the same columns, so that :mod:`drake_adaptive.benchmarks.compare`
 can put them in one table. Counting rules, chosen here:
 
-- ``success`` is ``reached`` over the runs whose world is *reachable*
-  (:mod:`drake_adaptive.worlds.reachability`, the conservative grid); a run
-  in an unreachable world is left out of that rate, and one that ends
-  ``stuck`` or ``timeout`` there is counted as ``right_refusals`` (it did not
-  pretend to arrive and did not hit anything).
+- ``success`` is ``reached`` over the runs of the *denominator*: every
+  run except those in a world *proved* unreachable for the body
+  (:mod:`drake_adaptive.worlds.reachability`: ``reachable`` False and
+  ``reachability_certain`` True). A world whose reachability is undecided
+  (not computed, or the two grids disagree) stays in, and a run there that
+  did not reach counts as a failure. A run in a proved-unreachable world
+  that ends ``stuck`` or ``timeout`` is counted as ``right_refusals`` (it
+  did not pretend to arrive and did not hit anything).
+- ``barn_success``: BARN's own rule (within 1 m of the goal, no collision
+  before, within its 100 s; :class:`~drake_adaptive.loop.judge.JudgeCriteria`)
+  over the same denominator. ``mean_barn_score`` and
+  ``mean_barn_score_2ms``: the challenge's score (:func:`barn_score`) at
+  the robot's own v_max and at the challenge's 2 m/s, averaged over the
+  denominator (a failure scores 0).
 - collisions, stuck, timeouts, missed, faults and errors are counted over
   all runs.
 - ``mean_path_ratio`` (path length over the suite's reference),
   ``mean_shortest_ratio`` (over the grid's shortest way for the body) and
   ``mean_time_to_arrive`` are over the runs that reached.
+- ``mean_dv``: wheel smoothness, the mean |Δv| (m/s per tick) of the
+  applied wheel speeds over both wheels, averaged over the runs.
 """
 
 import dataclasses
@@ -28,6 +39,24 @@ import numpy as np
 
 PATH_STEP = 0.05
 """Spacing (m) of the thinned path kept for figures."""
+
+BARN_SPEED = 2.0
+"""m/s: the speed the BARN challenge's optimal time is taken at."""
+
+
+def barn_score(success, time: float, reference_length: float,
+               speed: float) -> float:
+    """The BARN challenge's score of one run: 1_success · T_opt /
+    clip(T, 2 T_opt, 8 T_opt), T_opt = ``reference_length`` / ``speed``
+    (the dataset's path at that speed) and T the run's ``time`` to BARN's
+    arrival (s). 0 for a failure; nan when T_opt is unknown or success
+    was not judged (None)."""
+    if success is None or not (reference_length > 0.0 and speed > 0.0):
+        return math.nan
+    if not success:
+        return 0.0
+    optimal = reference_length / speed
+    return optimal / min(max(time, 2.0 * optimal), 8.0 * optimal)
 
 
 @dataclasses.dataclass
@@ -56,6 +85,17 @@ class BenchmarkRun:
     """None: not decided (counted as reachable)."""
     reachability_certain: typing.Optional[bool] = None
     wall_time: float = math.nan
+    barn_success: typing.Optional[bool] = None
+    """BARN's own success rule (JudgeCriteria: within 1 m of the goal, no
+    collision before, within 100 s); None: not judged (an older row)."""
+    barn_time: float = math.nan
+    """BARN's time to arrive (s, within 1 m); nan if it never did."""
+    v_max: float = math.nan
+    """The robot's wheel speed bound (m/s): BARN's score at its own
+    speed."""
+    mean_dv: float = math.nan
+    """Wheel smoothness: mean |Δv| (m/s per tick) over both applied wheel
+    speeds (:func:`~drake_adaptive.loop.simulate.mean_dv`)."""
     path: list = dataclasses.field(default_factory=list)
     """The driven path, thinned ([u, v] pairs), for figures."""
 
@@ -73,6 +113,24 @@ class BenchmarkRun:
             return math.nan
         return self.path_length / self.shortest_length
 
+    @property
+    def barn_score(self) -> float:
+        """BARN's score with T_opt at the robot's own v_max."""
+        return barn_score(self.barn_success, self.barn_time,
+                          self.reference_length, self.v_max)
+
+    @property
+    def barn_score_2ms(self) -> float:
+        """BARN's score with T_opt at the challenge's 2 m/s."""
+        return barn_score(self.barn_success, self.barn_time,
+                          self.reference_length, BARN_SPEED)
+
+    @property
+    def decided_unreachable(self) -> bool:
+        """The world is proved unreachable for the body: the one reason a
+        run leaves the success denominator."""
+        return self.reachable is False and self.reachability_certain is True
+
     def row(self) -> dict:
         """The scalar columns, JSON-ready (nan and inf as None)."""
         out = {}
@@ -80,8 +138,9 @@ class BenchmarkRun:
             if field.name == "path":
                 continue
             out[field.name] = _plain(getattr(self, field.name))
-        out["path_ratio"] = _plain(self.path_ratio)
-        out["shortest_ratio"] = _plain(self.shortest_ratio)
+        for name in ("path_ratio", "shortest_ratio", "barn_score",
+                     "barn_score_2ms"):
+            out[name] = _plain(getattr(self, name))
         return out
 
 
@@ -92,8 +151,8 @@ def from_row(row: dict, path=()) -> BenchmarkRun:
     for key, value in row.items():
         if key not in names or key == "path":
             continue
-        if value is None and key not in ("reachable",
-                                         "reachability_certain"):
+        if value is None and key not in ("reachable", "reachability_certain",
+                                         "barn_success"):
             value = math.nan
         values[key] = value
     return BenchmarkRun(path=list(path), **values)
@@ -108,33 +167,41 @@ def _plain(value):
 COUNTED = ("collision", "stuck", "timeout", "missed", "fault", "error")
 
 
+def _mean(values):
+    values = [v for v in values if math.isfinite(v)]
+    return statistics.fmean(values) if values else None
+
+
 def summarize(runs: typing.Sequence[BenchmarkRun]) -> dict:
     """The summary columns over ``runs`` (see the module docstring)."""
-    reachable = [r for r in runs if r.reachable is not False]
-    reached = [r for r in reachable if r.outcome == "reached"]
+    counted = [r for r in runs if not r.decided_unreachable]
+    reached = [r for r in counted if r.outcome == "reached"]
     arrived = [r for r in runs if r.outcome == "reached"]
-    ratios = [r.path_ratio for r in arrived if math.isfinite(r.path_ratio)]
-    shortest = [r.shortest_ratio for r in arrived
-                if math.isfinite(r.shortest_ratio)]
-    times = [r.sim_time for r in arrived if math.isfinite(r.sim_time)]
+    judged_barn = [r for r in counted if r.barn_success is not None]
     summary = {
         "runs": len(runs),
-        "reachable": len(reachable),
+        "reachable": len(counted),
         "reached": len(arrived),
-        "success": (len(reached) / len(reachable)) if reachable else None,
+        "success": (len(reached) / len(counted)) if counted else None,
+        "barn_success": (sum(bool(r.barn_success) for r in judged_barn)
+                         / len(judged_barn)) if judged_barn else None,
     }
     for outcome in COUNTED:
         summary[outcome] = sum(r.outcome == outcome for r in runs)
     summary["right_refusals"] = sum(
-        r.reachable is False and r.outcome in ("stuck", "timeout")
+        r.decided_unreachable and r.outcome in ("stuck", "timeout")
         for r in runs)
     summary["uncertain_reachability"] = sum(
-        r.reachability_certain is False for r in runs)
-    summary["mean_path_ratio"] = statistics.fmean(ratios) if ratios else None
-    summary["mean_shortest_ratio"] = statistics.fmean(shortest) if \
-        shortest else None
-    summary["mean_time_to_arrive"] = statistics.fmean(times) if times \
-        else None
+        r.reachable is None or r.reachability_certain is False
+        for r in runs)
+    summary["mean_path_ratio"] = _mean(r.path_ratio for r in arrived)
+    summary["mean_shortest_ratio"] = _mean(r.shortest_ratio
+                                           for r in arrived)
+    summary["mean_time_to_arrive"] = _mean(r.sim_time for r in arrived)
+    summary["mean_barn_score"] = _mean(r.barn_score for r in counted)
+    summary["mean_barn_score_2ms"] = _mean(r.barn_score_2ms
+                                           for r in counted)
+    summary["mean_dv"] = _mean(r.mean_dv for r in runs)
     return summary
 
 
@@ -145,7 +212,11 @@ SUMMARY_COLUMNS = (
     ("missed", "missed", "{}"), ("fault", "faults", "{}"),
     ("error", "errors", "{}"), ("mean_path_ratio", "path ratio", "{:.2f}"),
     ("mean_shortest_ratio", "path/shortest", "{:.2f}"),
-    ("mean_time_to_arrive", "time to arrive (s)", "{:.0f}"))
+    ("mean_time_to_arrive", "time to arrive (s)", "{:.1f}"),
+    ("barn_success", "BARN success (1 m)", "{:.1%}"),
+    ("mean_barn_score", "BARN score (v_max)", "{:.3f}"),
+    ("mean_barn_score_2ms", "BARN score (2 m/s)", "{:.3f}"),
+    ("mean_dv", "mean_dv (m/s/tick)", "{:.4f}"))
 
 
 def format_cell(value, fmt: str) -> str:
@@ -188,3 +259,26 @@ def error_run(suite, world, planner, error, began) -> BenchmarkRun:
         reason=(f"{type(error).__name__}: {error} "
                 f"({os.path.basename(last.filename)}:{last.lineno})"),
         wall_time=time.perf_counter() - began)
+
+
+def from_result(result, *, suite: str, world: str, planner: str,
+                v_max: float, reference_length: float, began: float,
+                reach=None, reachable=None, certain=None) -> BenchmarkRun:
+    """The row of a :class:`~drake_adaptive.loop.simulate.SimulationResult`
+    (ours or a peer's): ``reach`` a :class:`Reachability` (or None, then
+    ``reachable``/``certain`` as given), ``began`` the run's
+    ``time.perf_counter()`` at its start."""
+    if reach is not None:
+        reachable, certain = reach.reachable, reach.certain
+    return BenchmarkRun(
+        suite=suite, world=world, planner=planner, outcome=result.outcome,
+        reason=result.reason, sim_time=result.sim_time,
+        path_length=result.path_length, reference_length=reference_length,
+        shortest_length=math.nan if reach is None else reach.path_length,
+        min_clearance=result.min_clearance, reachable=reachable,
+        reachability_certain=certain,
+        wall_time=time.perf_counter() - began,
+        barn_success=bool(result.barn_success),
+        barn_time=math.nan if result.barn_time is None else result.barn_time,
+        v_max=float(v_max), mean_dv=result.mean_dv,
+        path=thin_path(result.poses[:, :2]))
