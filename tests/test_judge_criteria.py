@@ -134,6 +134,26 @@ def test_a_fast_robot_crossing_a_thin_wall_between_two_samples_collides():
     assert verdict.min_clearance < 0.0
 
 
+def test_two_fast_robots_passing_through_each_other_between_samples():
+    """At 5 m/s each, head-on with 0.35 m between their lines: at every
+    sample the disks are apart, but between t = 0.2 and 0.3 s they pass
+    through each other. Both swept disks are moved together sub-step by
+    sub-step: a collision for both, at the sample ending that interval."""
+    times = np.arange(0, 8) * 0.1
+    k = np.arange(8)
+    a = np.column_stack((0.5 * k, np.zeros(8), np.zeros(8)))
+    b = np.column_stack((2.25 - 0.5 * k, np.full(8, 0.35),
+                         np.full(8, math.pi)))
+    gaps = np.hypot(*(a[:, :2] - b[:, :2]).T) - 0.4
+    assert (gaps > 0.0).all()
+    feeds = [Feed(times, a, np.zeros(8), (9.0, 0.0), name="a"),
+             Feed(times, b, np.zeros(8), (-9.0, 0.35), name="b")]
+    va, vb = judge_in_batches(feeds, [2]).verdicts
+    assert va.outcome == vb.outcome == "collision"
+    assert "hit robot 'b'" in va.reason and "hit robot 'a'" in vb.reason
+    assert va.end_time == vb.end_time == pytest.approx(0.3)
+
+
 def _blind_fast_robot(obstacles):
     """A robot whose sonars see nothing, at 5 m/s (v_max 5, d_n 0.5),
     straight at (6, 0), judged in ``obstacles``."""

@@ -53,9 +53,16 @@ def _table(runs) -> str:
                       number(r.path_ratio, "{:.2f}") if r.outcome ==
                       "reached" else "-",
                       number(r.min_clearance, "{:.3f}"),
-                      {None: "-", True: "yes", False: "no"}[r.reachable]))
+                      {None: "-", True: "yes", False: "no"}[r.reachable],
+                      {None: "-", True: "yes", False: "no"}[r.barn_success],
+                      number(r.barn_time, "{:.1f}"),
+                      number(r.barn_score, "{:.3f}"),
+                      number(r.barn_score_2ms, "{:.3f}"),
+                      number(r.mean_dv, "{:.4f}")))
     return text_table(("world", "outcome", "time_s", "path_m", "ref_m",
-                       "ratio", "min_clear_m", "reachable"), lines)
+                       "ratio", "min_clear_m", "reachable", "barn_ok",
+                       "barn_time_s", "barn_score", "barn_score_2ms",
+                       "mean_dv"), lines)
 
 
 def cmd_barn(args) -> int:
@@ -160,8 +167,12 @@ def register(sub) -> None:
         "paths DIR/path_files/path_K.npy) from the challenge's start to its "
         "goal and reports, per world, the outcome, time, path length, the "
         "dataset's reference length and their ratio, the minimum clearance "
-        "and whether the goal is reachable for the robot body; then the "
-        "summary (success over reachable worlds). The runs go on local worker "
+        "(of the swept body), whether the goal is reachable for the robot "
+        "body, BARN's own success (within 1 m of the goal, no collision, "
+        "within 100 s) and time, BARN's score at the robot's v_max and at "
+        "2 m/s, and the wheel smoothness mean_dv (mean |dv| per tick, m/s); "
+        "then the summary (success over the worlds not proved "
+        "unreachable). The runs go on local worker "
         "processes or a Dask cluster (--scheduler). Exit status 1 if any "
         "run collided or raised, 2 on bad input (e.g. a missing world), 130 "
         "after Ctrl-C and 143 after SIGTERM (what finished is summarised).")

@@ -262,9 +262,10 @@ def with_planner(scenario: Scenario, kind: str) -> Scenario:
 
 ROW_FIELDS = ("run_id", "world", "start", "planner", "seed", "outcome",
               "goal_miss", "sim_time", "path_length", "min_clearance",
-              "wall_time", "reason")
+              "mean_dv", "wall_time", "reason")
 """The columns of every row, before the overridden parameters (one column
-each, named by the dotted field)."""
+each, named by the dotted field). ``mean_dv``: wheel smoothness, the mean
+|Δv| of the applied wheel speeds per tick (m/s)."""
 
 
 def _goal_miss(result, scenario) -> float:
@@ -295,7 +296,8 @@ def run_task(task: Task) -> dict:
         row.update(outcome=result.outcome, reason=result.reason,
                    goal_miss=_goal_miss(result, scenario),
                    sim_time=result.sim_time, path_length=result.path_length,
-                   min_clearance=result.min_clearance)
+                   min_clearance=result.min_clearance,
+                   mean_dv=result.mean_dv)
     # pydrake raises a failed internal check as SystemExit, which is not an
     # Exception: catch it too, so the run is recorded, not the worker lost.
     except (Exception, SystemExit) as e:  # noqa: BLE001 -- recorded.

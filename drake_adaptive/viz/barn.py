@@ -15,16 +15,20 @@ from drake_adaptive.worlds.barn import GOAL, START, load_barn_scenario
 def plot_barn(runs: typing.Sequence[BenchmarkRun], folder: str, *,
               title: str = ""):
     """The summary figure: per world, the path ratio of each run that
-    reached and the outcome of each that did not (left); the driven paths
-    of up to six runs that did not reach, over their worlds (right)."""
+    reached and the outcome of each that did not (top left); per world,
+    the time to arrive and BARN's time (within 1 m) against BARN's 100 s,
+    with BARN's success and scores in the title (bottom left); the driven
+    paths of up to six runs that did not reach, over their worlds
+    (right)."""
     colors = {"reached": "tab:green", "stuck": "tab:orange",
               "timeout": "tab:purple", "collision": "tab:red",
               "missed": "tab:brown", "fault": "black", "error": "black"}
     failures = [r for r in runs if r.outcome != "reached" and r.path][:6]
     columns = len(failures)
-    figure = plt.figure(figsize=(6.0 + 2.0 * columns, 5.5))
-    grid = figure.add_gridspec(1, 1 + columns,
-                               width_ratios=[3.0] + [1.0] * columns)
+    figure = plt.figure(figsize=(6.0 + 2.0 * columns, 8.5))
+    grid = figure.add_gridspec(2, 1 + columns,
+                               width_ratios=[3.0] + [1.0] * columns,
+                               height_ratios=[1.6, 1.0])
     ax = figure.add_subplot(grid[0, 0])
     summary = summarize(runs)
     indices = [int(r.world.split("_")[1]) for r in runs]
@@ -48,7 +52,6 @@ def plot_barn(runs: typing.Sequence[BenchmarkRun], folder: str, *,
     ax.axhline(top - 0.15, color="gray", lw=0.5)
     ax.text(0.01, top + 0.04, "not reached (x: unreachable)",
             transform=ax.get_yaxis_transform(), fontsize=8, color="gray")
-    ax.set_xlabel("BARN world")
     # World indices are whole numbers: no tick at world 0.5.
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel("path length / reference length (reached)")
@@ -58,11 +61,14 @@ def plot_barn(runs: typing.Sequence[BenchmarkRun], folder: str, *,
     success = summary["success"]
     ax.set_title(title or (
         f"{runs[0].planner if runs else ''}: "
-        f"{summary['reached']}/{summary['reachable']} reachable worlds "
+        f"{summary['reached']}/{summary['reachable']} worlds (not proved "
+        f"unreachable) "
         f"reached ({'-' if success is None else f'{success:.0%}'})"))
     ax.legend(loc="upper right", fontsize=8)
+    _plot_times(figure.add_subplot(grid[1, 0], sharex=ax), runs, indices,
+                summary)
     for column, run in enumerate(failures):
-        axw = figure.add_subplot(grid[0, 1 + column])
+        axw = figure.add_subplot(grid[:, 1 + column])
         index = int(run.world.split("_")[1])
         scenario = load_barn_scenario(folder, index)
         draw_obstacles(axw, scenario.obstacles)
@@ -79,3 +85,44 @@ def plot_barn(runs: typing.Sequence[BenchmarkRun], folder: str, *,
         axw.set_title(f"{run.world}\n{run.outcome}", fontsize=9)
     figure.tight_layout()
     return figure
+
+
+BARN_TIME_LIMIT = 100.0
+"""s: BARN's time limit, drawn for reference (the judge's criteria hold
+the one that counts)."""
+
+
+def _plot_times(ax, runs, indices, summary):
+    """Time to arrive (reached) and BARN's time (within 1 m) per world."""
+    def cell(value, fmt):
+        return "-" if value is None else fmt.format(value)
+    drawn = set()
+    for k, run in zip(indices, runs):
+        if run.outcome == "reached" and math.isfinite(run.sim_time):
+            ax.plot(k, run.sim_time, "o", color="tab:green", ms=4)
+            drawn.add("reached")
+        if math.isfinite(run.barn_time):
+            ax.plot(k, run.barn_time, "+", ms=7,
+                    color="tab:blue" if run.barn_success else "tab:red")
+            drawn.add("barn" if run.barn_success else "late")
+    ax.axhline(BARN_TIME_LIMIT, color="gray", lw=0.8, ls="--")
+    for key, marker, color, label in (
+            ("reached", "o", "tab:green", "time to arrive (reached)"),
+            ("barn", "+", "tab:blue", "BARN: first within 1 m, by 100 s"),
+            ("late", "+", "tab:red", "BARN: first within 1 m, past 100 s")):
+        if key in drawn:
+            ax.plot([], [], marker, color=color, ms=6, ls="", label=label)
+    ax.plot([], [], ls="--", color="gray", label="BARN's 100 s")
+    ax.set_ylim(0.0, 1.15 * max([BARN_TIME_LIMIT] + [
+        t for r in runs for t in (r.sim_time, r.barn_time)
+        if math.isfinite(t) and (r.outcome == "reached" or t == r.barn_time)
+    ]))
+    ax.set_xlabel("BARN world")
+    ax.set_ylabel("time (s)")
+    ax.set_title(
+        f"BARN success {cell(summary.get('barn_success'), '{:.0%}')}; "
+        f"BARN score {cell(summary.get('mean_barn_score'), '{:.3f}')} at "
+        f"v_max, {cell(summary.get('mean_barn_score_2ms'), '{:.3f}')} at "
+        f"2 m/s\nmean_dv {cell(summary.get('mean_dv'), '{:.4f}')} m/s "
+        "per tick (wheel smoothness)", fontsize=9)
+    ax.legend(loc="upper right", fontsize=7)
