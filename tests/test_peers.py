@@ -85,3 +85,17 @@ def test_crossing_rows():
     assert all(r.outcome in ("reached", "collision", "stuck", "timeout")
                for r in rows)
     assert all(math.isfinite(r.min_clearance) for r in rows)
+
+
+def test_the_peers_own_tolerance_cannot_make_it_reached():
+    """The peer stops when its task's tolerance (ours: the planner's
+    goal_tolerance) says so; whether that is ``reached`` is the judge's
+    criteria: 1 m short is ``missed``, as for our planners."""
+    scenario = Scenario(name="open", goal=[0.0, 3.0],
+                        starts=[[0.0, 0.0, math.pi / 2]], t_max=60.0)
+    scenario.planner.goal_tolerance = 1.0
+    (result,) = simulate_peers("navground-hl", scenario,
+                               [(scenario.starts[0], scenario.goal)])
+    assert result.outcome == "missed", result.reason
+    assert result.goal_miss == pytest.approx(1.0, abs=0.05)
+    assert result.barn_success  # within BARN's 1 m, no collision
