@@ -167,6 +167,11 @@ class _Logs:
                 np.tile(self.goal, (n, 1)))
 
 
+CHECK_STEPS = 50
+"""Samples per judge batch: 5 s at the 0.1 s control period, the monitor's
+``check_period`` for our runs."""
+
+
 def simulate_peers(behavior: str, scenario, pairs, *, t_max: float = None,
                    criteria=None, stuck=None, world_obstacles=None) -> list:
     """Runs one navground agent per (start, goal) in ``pairs`` in the
@@ -199,15 +204,20 @@ def simulate_peers(behavior: str, scenario, pairs, *, t_max: float = None,
     judge = Judge(judged, world=ObstacleWorld(
         scenario.obstacles if world_obstacles is None else world_obstacles),
         stuck=stuck)
-    judge.judge_samples([log.batch(0) for log in logs])
+    # Judged in batches of CHECK_STEPS samples, as the Simulator monitor
+    # judges ours: the deciding sample is the same for any batch size
+    # (tests/test_judge.py), and the run is cut back to it.
+    seen = 0
     steps = int(math.ceil(t_max / dt - 1e-9))
-    for _ in range(steps):
-        if judge.decided:
-            break
-        world.update(dt)
-        for log, agent in zip(logs, agents):
-            log.add(world.time, agent)
-        judge.judge_samples([log.batch(len(log.times) - 1) for log in logs])
+    for step in range(steps + 1):
+        if step:
+            world.update(dt)
+            for log, agent in zip(logs, agents):
+                log.add(world.time, agent)
+        if step % CHECK_STEPS == 0 or step == steps:
+            if judge.judge_samples([log.batch(seen) for log in logs]):
+                break
+            seen = len(logs[0].times)
     wall_time = time.perf_counter() - began
     results = []
     for k, (log, verdict, (start, goal)) in enumerate(zip(
