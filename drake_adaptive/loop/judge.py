@@ -344,7 +344,9 @@ class SceneGraphWorld:
 
 @dataclasses.dataclass
 class JudgedRobot:
-    """What the judge needs of one robot in a diagram."""
+    """What the judge needs of one robot in a diagram (the three logs may
+    be None for a robot whose samples are handed to
+    :meth:`Judge.judge_samples` directly)."""
 
     name: str
     pose_log: object

@@ -53,8 +53,8 @@ class SimulationResult:
     the true geometry; negative after a collision, inf with nothing
     near."""
     goal_miss: float
-    """True distance (m) from the robot to the object (as it is at the
-    end) at the end."""
+    """True distance (m) from the robot to the goal, both as logged at the
+    last sample kept."""
     wall_time: float
     end_pose: list[float]
     times: np.ndarray
