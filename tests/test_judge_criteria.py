@@ -215,6 +215,29 @@ def test_scene_graph_geometry_is_judged_by_its_footprint_in_height():
     assert distances[3] > 1.5          # under the hanging box: free
 
 
+def test_a_low_box_the_sonars_cannot_see_is_hit_at_its_footprint():
+    """A box 0.1 m tall in a SceneGraph world, under the sonar plane
+    (0.15 m): the robot drives into it. The collision is the first sample
+    whose body disk overlaps the box's footprint (a point probe at 0.15 m
+    found it only about 1 cm deep)."""
+    from drake_adaptive.geometry.obstacles import ObstacleField
+    from drake_adaptive.worlds.multibody import add_scenario_world
+    box = Box(center=[1.0, 0.0], size=[0.2, 1.0])
+    scenario = Scenario(name="low", goal=[2.0, 0.0],
+                        starts=[[0.0, 0.0, 0.0]], obstacles=[box])
+    builder = DiagramBuilder()
+    _, scene_graph = add_scenario_world(builder, scenario, height=0.1)
+    robot = add_adaptive_robot(builder, name="r", start=[0.0, 0.0, 0.0],
+                               goal=[2.0, 0.0], scene_graph=scene_graph,
+                               log=True)
+    [result] = simulate_robots(builder.Build(), [robot], t_max=100.0)
+    assert result.outcome == "collision", result.reason
+    footprint = ObstacleField([box]).signed_distances(
+        result.poses[:, :2]) - 0.2
+    assert (footprint[:-1] >= 0.0).all() and footprint[-1] < 0.0
+    assert footprint[-1] > -0.005
+
+
 # --- Item 7: a goal that moves ---------------------------------------------
 
 def test_a_gliding_goal_is_judged_where_it_was_at_each_sample():
