@@ -277,7 +277,10 @@ class PlannerParams(_Checked):
     least this much (m) below its value where the present avoidance began
     (not in the paper; 0.1 m = l of eq. 8). Without it a robot whose way to
     the object grazes an obstacle switches between the two modes at every
-    step; with it, it first follows the obstacle until it has gained l."""
+    step; with it, it first follows the obstacle until it has gained l.
+    The baselines' leave rules gain the same margin: Bug2's leave point
+    this much nearer than its hit point, TangentBug's d_reach this much
+    below d_followed."""
 
     max_turn_deg: float = 170.0
     """Bound on the turn |θ_f - θ| that eq. (9) may ask for in one step. A

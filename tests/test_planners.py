@@ -129,7 +129,7 @@ def test_free_space_run_reaches_the_goal(kind):
 
 @pytest.mark.parametrize("kind", NAMES)
 def test_bad_pose_stops_the_run(kind):
-    from drake_adaptive.planners.paper import BAD_INPUT_PREFIX
+    from drake_adaptive.planners._base import BAD_INPUT_PREFIX
     planner, simulator, context = _standalone(kind)
     planner.get_pose_input_port().FixValue(context, [np.nan, 0.0, 0.0])
     planner.get_ranges_input_port().FixValue(context, [0.65] * 8)

@@ -1,10 +1,12 @@
-"""Planners by name: every one a LeafSystem with the ports and contract of
-:class:`~drake_adaptive.planners.paper.AdaptivePathPlanner` (inputs
-``pose`` (3), ``ranges`` (8), ``goal`` (2); outputs ``reference`` (2),
-``mode`` (1, a :class:`~drake_adaptive.mode.Mode` value); a periodic
-unrestricted update every ``params.dt``), so that any one drops into the
-same diagrams. ``make_planner(kind, params=..., sonar=...)`` builds one;
-``planner_names()`` lists them; ``"paper"`` is the default everywhere.
+"""Planners by name: every one a
+:class:`~drake_adaptive.planners._base.SonarPlanner`, with its ports and
+contract (inputs ``pose`` (3), ``ranges`` (8), ``goal`` (2); outputs
+``reference`` (2), ``mode`` (1, a :class:`~drake_adaptive.mode.Mode`
+value); a periodic unrestricted update every ``params.dt``), so that any
+one drops into the same diagrams. ``make_planner(kind, params=...,
+sonar=...)`` builds one; ``planner_names()`` lists them, the one list of
+planners (the benchmarks and the batch engine take theirs from it);
+``"paper"`` is the default everywhere.
 
 Modules are imported when a planner is made, so that importing this
 registry (as ``worlds/scenario.py`` validation does) stays cheap.

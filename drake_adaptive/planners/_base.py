@@ -1,11 +1,14 @@
-"""What every planner of the registry shares: the ports and contract of
-:class:`~drake_adaptive.planners.paper.AdaptivePathPlanner`.
+"""The shell every planner of the registry shares: its ports, its
+parameters, its memory in the Context and the part of each period that
+does not depend on the planner (reading the inputs, the goal-reached
+latch).
 
 A planner here is a function of its ports only: the pose estimate, the
 eight sonar ranges and the object position. It never sees the obstacle map.
-Its per-run memory lives in the Context as one abstract state value, an
-immutable object that each update replaces (never mutates), so that a
-context cloned for another run or thread shares nothing that changes.
+Its per-run memory lives in the Context as one abstract state value that
+each update replaces (the value a step was given is never changed), so
+that a context cloned for another run or thread shares nothing that
+changes.
 """
 
 import math
@@ -17,7 +20,28 @@ from drake_adaptive.mode import Mode
 from drake_adaptive.params import (
     PlannerParams, SonarParams, frozen_copy, raise_problems,
     safety_distance_problems, sonar_count_problems)
-from drake_adaptive.planners.paper import BAD_INPUT_PREFIX
+
+BAD_INPUT_PREFIX = "planner: "
+"""Starts the message with which a planner stops a run on an input it
+cannot use (a pose or goal that is not finite)."""
+
+
+def distance_to_object(pose, goal) -> float:
+    """d_ro, eq. (3)."""
+    return math.hypot(pose[0] - goal[0], pose[1] - goal[1])
+
+
+def clean_ranges(ranges, max_range: float) -> list[float]:
+    """Sonar readings as the rules expect them, each in [0, d_e].
+
+    **Choice (bad readings).** A reading that is NaN tells nothing: it counts
+    as no echo (d_e), as a sonar that hears nothing reports. A negative one
+    (-inf included) is clamped to 0, an echo at the body edge: the obstacle
+    is as near as can be. One beyond d_e (+inf included) is clamped to d_e,
+    no echo. The rules downstream then see only readings a sonar can give,
+    and every output stays finite."""
+    return [max_range if r != r else min(max(r, 0.0), max_range)
+            for r in map(float, ranges)]
 
 
 class SonarPlanner(LeafSystem):
@@ -34,24 +58,47 @@ class SonarPlanner(LeafSystem):
         - reference
         - mode
 
-    Ports, units and the update are those of ``AdaptivePathPlanner``:
-    ``pose`` [u, v, θ], ``ranges`` [d_s1 .. d_s8] from the body edge in the
-    paper's order (d_e = no echo), ``goal`` [u_o, v_o]; ``reference``
-    [u_d, v_d] and ``mode`` (a :class:`Mode` value). One periodic
-    unrestricted update every ``params.dt``. A pose or goal that is not
-    finite ends the run with ``EventStatus.ReachedTermination`` and a
-    message starting with ``BAD_INPUT_PREFIX``, as the paper's planner does.
+    - ``pose`` [u, v, θ] (m, m, rad): the robot's estimate of its own pose
+      (odometry), world frame, θ CCW.
+    - ``ranges`` [d_s1 .. d_s8] (m): sonar readings from the body edge in
+      the paper's order, each in [0, d_e]; d_e means no echo. Readings
+      outside are clamped into [0, d_e] and NaN counts as no echo (see
+      :func:`clean_ranges`) before the planner's step sees them.
+    - ``goal`` [u_o, v_o] (m): the object position.
+    - ``reference`` [u_d, v_d] (m): the next desired position; the present
+      position during a turn in place and once the goal is reached.
+    - ``mode`` [m]: the integer value of :class:`Mode` for this period.
 
-    A subclass gives :meth:`initial_memory` and :meth:`step`.
+    A subclass gives :meth:`initial_memory` and :meth:`step`; the base
+    does the rest of each period:
 
-    The contract of ``AdaptivePathPlanner`` holds for every subclass: the
-    parameters are checked (``ValueError`` naming the field) and copied at
-    construction, and ``params``/``sonar`` hand out copies; the step is
-    also a forced unrestricted update (``ExecuteForcedEvents`` steps the
-    planner alone); and when ``goal`` moves farther than
-    ``params.goal_change_tolerance`` from the goal the memory was built
-    for, the planner starts afresh from :meth:`initial_memory` (hit points,
-    latches and running minima of the old goal say nothing of the new).
+    - One periodic unrestricted update every ``params.dt`` (so that systems
+      updating at the same instant with discrete updates, such as the
+      controller, already see this period's reference), reading the inputs
+      as they stand at that instant. The same update is declared as a
+      forced unrestricted update, so a test can step the planner alone:
+      fix its inputs, then ``planner.ExecuteForcedEvents(context)`` (or
+      ``CalcForcedUnrestrictedUpdate(context, state)`` to compute the step
+      without applying it).
+    - A ``pose`` or ``goal`` that is not finite stops the run (the update
+      returns ``EventStatus.ReachedTermination`` with a message starting
+      with ``BAD_INPUT_PREFIX``), the state, and so the outputs, left as
+      they were.
+    - **The goal-reached latch.** Once d_ro (eq. 3) is within
+      ``params.goal_tolerance``, the mode is ``GOAL_REACHED`` and the
+      reference the present position, from then on, without a step: the
+      robot stands, whatever its sonars see.
+    - **Choice (a moving goal).** The state holds the goal the memory was
+      built for. When ``goal`` moves farther than
+      ``params.goal_change_tolerance`` from it, the planner starts afresh
+      from :meth:`initial_memory`, the latch released: hit points, running
+      minima and latches of the old goal say nothing of the new (the
+      paper's running minimum would block situation 1 for ever, and the
+      latch would keep the robot standing). Smaller moves keep the memory,
+      while every step heads for the goal as it is.
+
+    The parameters are checked (``ValueError`` naming the field) and copied
+    at construction; ``params`` and ``sonar`` hand out copies.
     """
 
     def __init__(self, *, params: PlannerParams = None,
@@ -60,6 +107,8 @@ class SonarPlanner(LeafSystem):
         params = frozen_copy(params or PlannerParams())
         sonar = frozen_copy(sonar or SonarParams())
         name = type(self).__name__
+        # The rules name the sensors (eq. 7's s1..s4 / s5..s8, the turn
+        # areas, "the direct front"): they are defined for eight.
         raise_problems(sonar_count_problems(sonar),
                        f"{name} needs the paper's eight sonars")
         raise_problems(params.problems() + sonar.problems()
@@ -114,32 +163,49 @@ class SonarPlanner(LeafSystem):
         raise NotImplementedError
 
     def step(self, memory, pose, ranges, goal):
-        """One period: returns (new memory, Mode, (u_d, v_d))."""
+        """One period before the goal is reached: returns (new memory,
+        Mode, (u_d, v_d)). ``ranges`` are cleaned (:func:`clean_ranges`)."""
         raise NotImplementedError
 
     def memory(self, context):
         """The planner's memory as stored in ``context``."""
         return context.get_abstract_state(self._memory_state).get_value()
 
+    def memory_goal(self, context) -> tuple[float, float]:
+        """The goal the memory in ``context`` was built for (NaN before the
+        first step)."""
+        return tuple(context.get_discrete_state(
+            self._memory_goal_state).get_value().tolist())
+
     def _update(self, context, state):
         pose = self._pose_input.Eval(context).tolist()
         goal = self._goal_input.Eval(context).tolist()
         if not all(map(math.isfinite, pose + goal)):
+            # No rule can place a reference from an unknown pose (or
+            # towards an unknown object). The state (last reference and
+            # mode) is kept, so the outputs stay finite, and the run stops
+            # with the reason; ``simulate`` reports it as outcome "fault".
             port = "pose" if not all(map(math.isfinite, pose)) else "goal"
             values = pose if port == "pose" else goal
             return EventStatus.ReachedTermination(
                 self, f"{BAD_INPUT_PREFIX}{port} input is not finite: "
                 f"{values}")
         memory = self.memory(context)
-        built_for = context.get_discrete_state(
-            self._memory_goal_state).get_value()
+        built_for = self.memory_goal(context)
+        reached = context.get_discrete_state(
+            self._mode_state).get_value()[0] == Mode.GOAL_REACHED
         if not (math.hypot(goal[0] - built_for[0], goal[1] - built_for[1])
                 <= self._params.goal_change_tolerance):
             # First step (NaN) or a moved goal: start afresh for it.
-            memory = self.initial_memory()
-            built_for = goal
-        memory, mode, reference = self.step(
-            memory, pose, self._ranges_input.Eval(context).tolist(), goal)
+            memory, built_for, reached = self.initial_memory(), goal, False
+        if reached or (distance_to_object(pose, goal)
+                       <= self._params.goal_tolerance):
+            mode, reference = Mode.GOAL_REACHED, (pose[0], pose[1])
+        else:
+            memory, mode, reference = self.step(
+                memory, pose, clean_ranges(
+                    self._ranges_input.Eval(context).tolist(),
+                    self._sonar.max_range), goal)
         discrete = state.get_mutable_discrete_state()
         discrete.set_value(self._memory_goal_state, list(built_for))
         discrete.set_value(self._reference_state, reference)

@@ -6,10 +6,10 @@ import dataclasses
 import math
 
 from drake_adaptive.mode import Mode
-from drake_adaptive.planners._base import SonarPlanner
+from drake_adaptive.planners._base import SonarPlanner, distance_to_object
 from drake_adaptive.planners._follow import follow
 from drake_adaptive.planners.paper import (
-    LEFT_TURN, clean_ranges, distance_to_object, object_angle, step_towards)
+    LEFT_TURN, object_angle, step_towards)
 
 TO_GOAL, FOLLOW, HALTED = "to_goal", "follow", "halted"
 
@@ -17,10 +17,17 @@ M_LINE_TOLERANCE = 0.02
 """A pose within this (m) of the m-line is on it: five motion steps d_n,
 so a crossing at an angle is never stepped over."""
 
+TOUR_BEGUN = 0.5
+"""Once the robot has followed the obstacle farther than this (m) from the
+hit point, its tour of the obstacle has begun: only then may it leave at
+the m-line, and only then does a return to the hit point close the tour.
+It must exceed ``HIT_RETURN`` (else the first steps after the hit would
+close a tour) by more than the follower's sway about the boundary.
+(``extended``'s ``HIT_DEPARTED``, 1.0 m, is another rule: how far a
+robot must follow before its hit point is worth remembering.)"""
 HIT_RETURN = 0.15
-"""Back within this (m) of the hit point, after having gone farther than
-``HIT_DEPARTED``, is a full tour of the obstacle: the goal is unreachable."""
-HIT_DEPARTED = 0.5
+"""Back within this (m) of the hit point after ``TOUR_BEGUN`` is a full
+tour of the obstacle: the goal is unreachable."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -32,7 +39,6 @@ class Bug2Memory:
     d_hit: float = math.inf
     departed: bool = False
     rotation: object = None
-    reached: bool = False
 
 
 def blocked(ranges, *, params, sonar) -> bool:
@@ -53,17 +59,15 @@ class Bug2Planner(SonarPlanner):
     .. pydrake_system::
 
         name: Bug2Planner
-        input_ports:
-        - pose
-        - ranges
-        - goal
-        output_ports:
-        - reference
-        - mode
+        input_ports: [pose, ranges, goal]
+        output_ports: [reference, mode]
 
-    Ports and update as ``AdaptivePathPlanner``. The start of the m-line is
-    the first pose the planner sees. Following uses the paper's eq. (9)
-    follower (see ``planners/_follow.py``).
+    Ports, update and goal latch as ``SonarPlanner``. The start of the
+    m-line is the first pose the planner sees. Following uses the paper's
+    eq. (9) follower (see ``planners/_follow.py``). The leave point must be
+    ``params.leave_margin`` nearer the goal than the hit point (Bug2's
+    "closer than the hit point", with the paper planner's margin, so that
+    the follower's sway about the m-line near the hit is no leave).
 
     What the eight-sonar ring costs it: Bug2 is complete for a point robot
     with contact sensing; here the hit is at d_s from the body, the sonars
@@ -81,14 +85,10 @@ class Bug2Planner(SonarPlanner):
 
     def step(self, memory, pose, ranges, goal):
         p, s = self._params, self._sonar
-        ranges = clean_ranges(ranges, s.max_range)
         here = (pose[0], pose[1])
         if memory.start is None:
             memory = dataclasses.replace(memory, start=here)
         d_ro = distance_to_object(pose, goal)
-        if memory.reached or d_ro <= p.goal_tolerance:
-            return (dataclasses.replace(memory, reached=True),
-                    Mode.GOAL_REACHED, here)
         if memory.phase == HALTED:
             return memory, Mode.MOTION_TRACKING, here
         to_goal = step_towards(pose, object_angle(pose, goal), p.d_n)
@@ -100,12 +100,12 @@ class Bug2Planner(SonarPlanner):
                 rotation=None)
         # Following the boundary.
         from_hit = math.dist(here, memory.hit)
-        departed = memory.departed or from_hit > HIT_DEPARTED
+        departed = memory.departed or from_hit > TOUR_BEGUN
         if memory.departed and from_hit < HIT_RETURN:
             return (dataclasses.replace(memory, phase=HALTED),
                     Mode.MOTION_TRACKING, here)
         if (departed and self._on_m_line(here, memory.start, goal)
-                and d_ro < memory.d_hit - p.l
+                and d_ro < memory.d_hit - p.leave_margin
                 and not blocked(ranges, params=p, sonar=s)):
             return (dataclasses.replace(memory, phase=TO_GOAL),
                     Mode.MOTION_TRACKING, to_goal)
@@ -121,8 +121,7 @@ class Bug2Planner(SonarPlanner):
     @staticmethod
     def _on_m_line(here, start, goal) -> bool:
         du, dv = goal[0] - start[0], goal[1] - start[1]
+        # start != goal: a step runs only while the goal is not reached.
         length = math.hypot(du, dv)
-        if length == 0.0:
-            return True
         offset = (du * (here[1] - start[1]) - dv * (here[0] - start[0]))
         return abs(offset) / length <= M_LINE_TOLERANCE

@@ -1,7 +1,9 @@
 """The adaptive path planner of Wai & Liu, section III, as a Drake system.
 
-Every rule of the paper is a small function here, cited by equation, and
-:func:`plan_step` strings them together as the main flow chart (Fig. 2) does.
+Every rule of the paper is a small function here, cited by equation (eq. 3,
+d_ro, and the goal-reached latch are the shell's, in ``_base.py``, as every
+planner shares them), and :func:`plan_step` strings them together as the main
+flow chart (Fig. 2) does.
 The figures of the flow charts are lost; the choices made where the text is
 silent are marked **Choice** below and in ``docs/design.md``.
 
@@ -59,23 +61,16 @@ direction: the robot returns to motion tracking.
 import dataclasses
 import math
 
-from pydrake.systems.framework import EventStatus, LeafSystem
-
 from drake_adaptive.mode import Mode
-from drake_adaptive.params import (
-    PlannerParams, SonarParams, frozen_copy, raise_problems,
-    safety_distance_problems, sonar_count_problems, wrap_angle)
+from drake_adaptive.params import PlannerParams, SonarParams, wrap_angle
+from drake_adaptive.planners._base import (
+    SonarPlanner, clean_ranges, distance_to_object)
 from drake_adaptive.systems.beams import body_beam_angle
 
 LEFT_TURN = 0
 """t_r = 0: the obstacle is on the right; the robot turns left (eq. 7)."""
 RIGHT_TURN = 1
 """t_r = 1: the obstacle is on the left; the robot turns right (eq. 7)."""
-
-
-def distance_to_object(pose, goal) -> float:
-    """d_ro, eq. (3)."""
-    return math.hypot(pose[0] - goal[0], pose[1] - goal[1])
 
 
 def object_angle(pose, goal) -> float:
@@ -234,35 +229,6 @@ class PlannerMemory:
     """d_ro when the present obstacle avoidance began (from tracking)."""
 
 
-def memory_for_new_goal(memory: PlannerMemory) -> PlannerMemory:
-    """The memory with which the planner starts afresh when its goal moves:
-    everything it learnt about the old goal (running minimum d_min, d_hit,
-    t_r, self-rotation progress, the goal-reached latch) forgotten; only the
-    last heading is kept."""
-    return PlannerMemory(last_theta=memory.last_theta)
-
-
-def goal_moved(goal, anchor, tolerance: float) -> bool:
-    """Whether ``goal`` lies farther than ``tolerance`` from ``anchor``, the
-    goal the present memory was built for; always when ``anchor`` is NaN
-    (no goal yet, before the first step)."""
-    return not math.hypot(goal[0] - anchor[0],
-                          goal[1] - anchor[1]) <= tolerance
-
-
-def clean_ranges(ranges, max_range: float) -> list[float]:
-    """Sonar readings as the rules expect them, each in [0, d_e].
-
-    **Choice (bad readings).** A reading that is NaN tells nothing: it counts
-    as no echo (d_e), as a sonar that hears nothing reports. A negative one
-    (-inf included) is clamped to 0, an echo at the body edge: the obstacle
-    is as near as can be. One beyond d_e (+inf included) is clamped to d_e,
-    no echo. The rules downstream then see only readings a sonar can give,
-    and every output stays finite."""
-    return [max_range if r != r else min(max(r, 0.0), max_range)
-            for r in map(float, ranges)]
-
-
 def beyond_object_dropped(ranges, d_ro: float, max_range: float
                           ) -> list[float]:
     """The readings with every echo farther than the object read as no echo.
@@ -360,169 +326,28 @@ def plan_step(memory: PlannerMemory, pose, ranges, goal, *,
     return avoid(memory.t_r)
 
 
-_MODES = tuple(Mode)
-
-BAD_INPUT_PREFIX = "planner: "
-"""Starts the message with which the planner stops a run on an input it
-cannot use (a pose or goal that is not finite)."""
-
-
-class AdaptivePathPlanner(LeafSystem):
+class AdaptivePathPlanner(SonarPlanner):
     """The adaptive path-planning scheme of Wai & Liu (section III).
 
     .. pydrake_system::
 
         name: AdaptivePathPlanner
-        input_ports:
-        - pose
-        - ranges
-        - goal
-        output_ports:
-        - reference
-        - mode
+        input_ports: [pose, ranges, goal]
+        output_ports: [reference, mode]
 
-    - ``pose`` [u, v, θ] (m, m, rad): the robot's estimate of its own pose
-      (odometry), world frame, θ CCW.
-    - ``ranges`` [d_s1 .. d_s8] (m): sonar readings in the paper's order,
-      each in [0, d_e]; d_e means no echo. Readings outside are clamped
-      into [0, d_e] and NaN counts as no echo (see :func:`clean_ranges`).
-    - ``goal`` [u_o, v_o] (m): the object position.
-    - ``reference`` [u_d, v_d] (m): the next desired position, d_n from the
-      robot (eqs. 5 and 10); the present position during self-rotation and
-      once the goal is reached.
-    - ``mode`` [m]: the integer value of :class:`Mode` for this period.
-
-    The planner updates once per ``params.dt`` with an unrestricted update
-    (so that systems updating at the same instant with discrete updates, such
-    as the controller, already see this period's reference), reading its
-    inputs as they stand at that instant. Its state holds the reference, the
-    mode, t_r, the running minimum of d_ro, and the self-rotation progress.
-    It never sees the obstacle map: only its ports. A ``pose`` or ``goal``
-    that is not finite stops the run (the update returns
-    ``EventStatus.ReachedTermination``) with the state, and so the
-    outputs, left as they were.
-
-    The same step is declared as a forced unrestricted update, so a test
-    can step the planner alone: fix its inputs, then
-    ``planner.ExecuteForcedEvents(context)`` (or
-    ``CalcForcedUnrestrictedUpdate(context, state)`` to compute the step
-    without applying it).
-
-    **Choice (a moving goal).** The state also holds the goal the memory
-    was built for. When ``goal`` moves farther than
-    ``params.goal_change_tolerance`` from it, the planner starts afresh for
-    the new goal (:func:`memory_for_new_goal`): the old goal's running
-    minimum would otherwise block situation 1 for ever, and the
-    goal-reached latch would keep the robot standing. Smaller moves keep
-    the memory, while every step heads for the goal as it is.
-
-    The parameters are checked (``ValueError`` naming the field) and copied
-    at construction; ``params`` and ``sonar`` hand out copies.
+    Ports, update, goal-reached latch and moving goal as
+    :class:`~drake_adaptive.planners._base.SonarPlanner`. Each period is
+    one pass of the main flow chart (:func:`plan_step`): the reference is
+    d_n from the robot (eqs. 5 and 10), the present position during
+    self-rotation. The memory (:class:`PlannerMemory`) holds the mode, t_r,
+    the running minimum of d_ro, d_ro at the hit and the self-rotation
+    progress.
     """
 
-    def __init__(self, *, params: PlannerParams = None,
-                 sonar: SonarParams = None):
-        super().__init__()
-        params = frozen_copy(params or PlannerParams())
-        sonar = frozen_copy(sonar or SonarParams())
-        # The rules name the sensors (eq. 7's s1..s4 / s5..s8, the turn
-        # areas, "the direct front"): they are defined for eight.
-        raise_problems(sonar_count_problems(sonar),
-                       "AdaptivePathPlanner needs the paper's eight sonars")
-        raise_problems(params.problems() + sonar.problems()
-                       + safety_distance_problems(params, sonar),
-                       "AdaptivePathPlanner")
-        self._params, self._sonar = params, sonar
-        self._goal_change_tolerance = params.goal_change_tolerance
-        count = len(sonar.angles_deg)
-        self._pose_input = self.DeclareVectorInputPort("pose", 3)
-        self._ranges_input = self.DeclareVectorInputPort("ranges", count)
-        self._goal_input = self.DeclareVectorInputPort("goal", 2)
-        self._reference_state = self.DeclareDiscreteState(2)
-        self._mode_state = self.DeclareDiscreteState(
-            [float(Mode.MOTION_TRACKING)])
-        default = PlannerMemory()
-        # PlannerMemory's numbers, then the goal they were built for (NaN
-        # until the first step).
-        self._memory_state = self.DeclareDiscreteState(
-            [default.t_r, default.d_min, default.rotated, default.last_theta,
-             default.d_hit, math.nan, math.nan])
-        self._reference_output = self.DeclareStateOutputPort(
-            "reference", self._reference_state)
-        self._mode_output = self.DeclareStateOutputPort(
-            "mode", self._mode_state)
-        self.DeclarePeriodicUnrestrictedUpdateEvent(
-            period_sec=params.dt, offset_sec=0.0, update=self._update)
-        self.DeclareForcedUnrestrictedUpdateEvent(self._update)
+    def initial_memory(self) -> PlannerMemory:
+        return PlannerMemory()
 
-    @property
-    def params(self) -> PlannerParams:
-        """A copy of the planner's parameters."""
-        return frozen_copy(self._params)
-
-    @property
-    def sonar(self) -> SonarParams:
-        """A copy of the sonar parameters the planner reads ranges with."""
-        return frozen_copy(self._sonar)
-
-    def get_pose_input_port(self):
-        return self._pose_input
-
-    def get_ranges_input_port(self):
-        return self._ranges_input
-
-    def get_goal_input_port(self):
-        return self._goal_input
-
-    def get_reference_output_port(self):
-        return self._reference_output
-
-    def get_mode_output_port(self):
-        return self._mode_output
-
-    def memory(self, context) -> PlannerMemory:
-        """The planner's memory as stored in this system's ``context``."""
-        return self._memory_and_goal(context)[0]
-
-    def memory_goal(self, context) -> tuple[float, float]:
-        """The goal the memory in ``context`` was built for (NaN before the
-        first step)."""
-        return self._memory_and_goal(context)[1]
-
-    def _memory_and_goal(self, context):
-        mode = context.get_discrete_state(self._mode_state).get_value()[0]
-        t_r, d_min, rotated, last_theta, d_hit, u_o, v_o = (
-            context.get_discrete_state(self._memory_state).get_value()
-            .tolist())
-        return PlannerMemory(mode=_MODES[int(mode)], t_r=int(t_r),
-                             d_min=d_min, rotated=rotated,
-                             last_theta=last_theta, d_hit=d_hit), (u_o, v_o)
-
-    def _update(self, context, state):
-        pose = self._pose_input.Eval(context).tolist()
-        goal = self._goal_input.Eval(context).tolist()
-        if not all(map(math.isfinite, pose + goal)):
-            # No rule can place a reference from an unknown pose (or
-            # towards an unknown object). The state (last reference and
-            # mode) is kept, so the outputs stay finite, and the run stops
-            # with the reason; ``simulate`` reports it as outcome "fault".
-            port = "pose" if not all(map(math.isfinite, pose)) else "goal"
-            values = pose if port == "pose" else goal
-            return EventStatus.ReachedTermination(
-                self, f"{BAD_INPUT_PREFIX}{port} input is not finite: "
-                f"{values}")
-        memory, anchor = self._memory_and_goal(context)
-        if goal_moved(goal, anchor, self._goal_change_tolerance):
-            if anchor[0] == anchor[0]:  # not NaN: a goal was set before
-                memory = memory_for_new_goal(memory)
-            anchor = goal
-        memory, reference = plan_step(
-            memory, pose, self._ranges_input.Eval(context).tolist(), goal,
-            params=self._params, sonar=self._sonar)
-        discrete = state.get_mutable_discrete_state()
-        discrete.set_value(self._reference_state, reference)
-        discrete.set_value(self._mode_state, (float(memory.mode),))
-        discrete.set_value(self._memory_state, (
-            memory.t_r, memory.d_min, memory.rotated, memory.last_theta,
-            memory.d_hit, anchor[0], anchor[1]))
-        return EventStatus.Succeeded()
+    def step(self, memory, pose, ranges, goal):
+        memory, reference = plan_step(memory, pose, ranges, goal,
+                                      params=self._params, sonar=self._sonar)
+        return memory, memory.mode, reference

@@ -7,11 +7,11 @@ import math
 
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import wrap_angle
-from drake_adaptive.planners._base import SonarPlanner
+from drake_adaptive.planners._base import SonarPlanner, distance_to_object
 from drake_adaptive.planners._follow import beam_covering, follow, turn_side
 from drake_adaptive.planners.bug2 import blocked
 from drake_adaptive.planners.paper import (
-    clean_ranges, distance_to_object, object_angle, step_towards)
+    object_angle, step_towards)
 from drake_adaptive.systems.beams import echo_points, world_beam_angles
 
 TO_GOAL, FOLLOW = "to_goal", "follow"
@@ -23,9 +23,6 @@ least value: the local minimum of the paper. A tolerance is needed because
 the eight discrete endpoints make the heuristic jump as cones open and
 close."""
 
-LEAVE_MARGIN = 0.1
-"""d_reach must be below d_followed by this much (m) to leave."""
-
 
 @dataclasses.dataclass(frozen=True)
 class TangentBugMemory:
@@ -35,7 +32,6 @@ class TangentBugMemory:
     t_r: int = 1
     side: float = 1.0
     rotation: object = None
-    reached: bool = False
 
 
 def free_way(pose, ranges, goal, sonar):
@@ -63,15 +59,10 @@ class TangentBugPlanner(SonarPlanner):
     .. pydrake_system::
 
         name: TangentBugPlanner
-        input_ports:
-        - pose
-        - ranges
-        - goal
-        output_ports:
-        - reference
-        - mode
+        input_ports: [pose, ranges, goal]
+        output_ports: [reference, mode]
 
-    Ports and update as ``AdaptivePathPlanner``.
+    Ports, update and goal latch as ``SonarPlanner``.
 
     - *Local tangent graph.* The range function is sampled by eight cones.
       The endpoints O_i are the points at d_e along every cone with no echo
@@ -83,7 +74,7 @@ class TangentBugPlanner(SonarPlanner):
       direction of the endpoint last chosen, with the paper's follower.
       d_followed is the least distance to the goal of any echo point seen
       while following; the robot leaves when the goal's cone is free and
-      d_reach < d_followed - ``LEAVE_MARGIN``.
+      d_reach < d_followed - ``params.leave_margin``.
 
     What the eight-sonar ring costs it: the original assumes a continuous
     range function over 360°; eight 30° cones over ±105° give eight
@@ -98,12 +89,7 @@ class TangentBugPlanner(SonarPlanner):
 
     def step(self, memory, pose, ranges, goal):
         p, s = self._params, self._sonar
-        ranges = clean_ranges(ranges, s.max_range)
-        here = (pose[0], pose[1])
         d_ro = distance_to_object(pose, goal)
-        if memory.reached or d_ro <= p.goal_tolerance:
-            return (dataclasses.replace(memory, reached=True),
-                    Mode.GOAL_REACHED, here)
         theta_o = object_angle(pose, goal)
         free, d_reach = free_way(pose, ranges, goal, s)
         if memory.phase == TO_GOAL:
@@ -120,7 +106,7 @@ class TangentBugPlanner(SonarPlanner):
         # Boundary following.
         d_followed = min(memory.d_followed, self._nearest_echo(
             pose, ranges, goal))
-        if free and d_reach < d_followed - LEAVE_MARGIN and not blocked(
+        if free and d_reach < d_followed - p.leave_margin and not blocked(
                 ranges, params=p, sonar=s):
             return (dataclasses.replace(memory, phase=TO_GOAL,
                                         h_min=math.inf, d_followed=math.inf),

@@ -12,7 +12,7 @@ from drake_adaptive.mode import Mode
 from drake_adaptive.params import wrap_angle
 from drake_adaptive.planners._base import SonarPlanner
 from drake_adaptive.planners.paper import (
-    clean_ranges, distance_to_object, object_angle, step_towards)
+    object_angle, step_towards)
 from drake_adaptive.systems.beams import world_beam_angles
 
 CELL = 0.05
@@ -44,7 +44,6 @@ class VFHMemory:
     grid: object = None
     """(GRID, GRID) uint8 certainty values; replaced, never written, once
     stored (copy on write), so that contexts never share a changing array."""
-    reached: bool = False
 
 
 class VFHPlanner(SonarPlanner):
@@ -55,15 +54,10 @@ class VFHPlanner(SonarPlanner):
     .. pydrake_system::
 
         name: VFHPlanner
-        input_ports:
-        - pose
-        - ranges
-        - goal
-        output_ports:
-        - reference
-        - mode
+        input_ports: [pose, ranges, goal]
+        output_ports: [reference, mode]
 
-    Ports and update as ``AdaptivePathPlanner``.
+    Ports, update and goal latch as ``SonarPlanner``.
 
     - Certainty grid: per sonar with an echo, the cell on the beam's centre
       line at the reading (plus the mount radius) gains ``INCREMENT``, the
@@ -90,13 +84,8 @@ class VFHPlanner(SonarPlanner):
         return VFHMemory()
 
     def step(self, memory, pose, ranges, goal):
-        p, s = self._params, self._sonar
-        ranges = clean_ranges(ranges, s.max_range)
+        p = self._params
         here = (pose[0], pose[1])
-        d_ro = distance_to_object(pose, goal)
-        if memory.reached or d_ro <= p.goal_tolerance:
-            return (dataclasses.replace(memory, reached=True),
-                    Mode.GOAL_REACHED, here)
         if memory.grid is None:
             memory = VFHMemory(
                 origin=(here[0] - GRID * CELL / 2, here[1] - GRID * CELL / 2),
@@ -104,7 +93,7 @@ class VFHPlanner(SonarPlanner):
         grid = self._updated_grid(memory, pose, ranges)
         memory = dataclasses.replace(memory, grid=grid)
         theta_o = object_angle(pose, goal)
-        heading = self._steer(memory, pose, theta_o, d_ro)
+        heading = self._steer(memory, pose, theta_o)
         if heading is None:
             # Every sector blocked: turn in place (left, say) to look.
             return memory, Mode.SELF_ROTATION_CCW, here
@@ -141,8 +130,7 @@ class VFHPlanner(SonarPlanner):
                     grid[i, j] = min(CAP, grid[i, j] + INCREMENT)
         return grid.astype(np.uint8)
 
-    def _steer(self, memory, pose, theta_o, d_ro):
-        p = self._params
+    def _steer(self, memory, pose, theta_o):
         n = int(round(360.0 / SECTOR_DEG))
         w = int(math.ceil(WINDOW / CELL))
         ci, cj = self._cell(memory, pose[0], pose[1])
