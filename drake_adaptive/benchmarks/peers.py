@@ -38,6 +38,7 @@ import typing
 import numpy as np
 
 from drake_adaptive.benchmarks.summary import BenchmarkRun
+from drake_adaptive.planners import planner_names
 
 BEHAVIORS = {"navground-hl": "HL", "navground-orca": "ORCA",
              "navground-hrvo": "HRVO"}
@@ -70,9 +71,9 @@ def available() -> bool:
 
 
 def benchmark_planners() -> list[str]:
-    """The planner kinds and, where navground is installed, its peers."""
-    from drake_adaptive.benchmarks.suites import planner_kinds
-    return planner_kinds() + (list(BEHAVIORS) if available() else [])
+    """The planner kinds (:func:`~drake_adaptive.planners.planner_names`)
+    and, where navground is installed, its peers."""
+    return planner_names() + (list(BEHAVIORS) if available() else [])
 
 
 def is_peer(planner: str) -> bool:

@@ -5,20 +5,12 @@ crossing) share. Their runs go on the batch engine
 
 import typing
 
-
-def planner_kinds() -> list[str]:
-    """The planner names known to this installation (the registry's, or
-    just ``paper`` where there is no registry)."""
-    try:
-        from drake_adaptive.planners import planner_names
-    except ImportError:
-        return ["paper"]
-    return list(planner_names())
+from drake_adaptive.planners import planner_names
 
 
 def set_planner(scenario, kind: str) -> None:
     """Selects planner ``kind`` for ``scenario`` (its ``planner_kind``)."""
-    kinds = planner_kinds()
+    kinds = planner_names()
     if kind not in kinds:
         raise ValueError(f"unknown planner {kind!r}; known: "
                          f"{', '.join(kinds)}")

@@ -140,7 +140,7 @@ def options_from(args):
 def cmd_random(args) -> int:
     from drake_adaptive.engine.batch import (
         BatchError, BatchInterrupted, random_tasks, run_batch)
-    from drake_adaptive.engine.tasks import planner_names
+    from drake_adaptive.planners import planner_names
     from drake_adaptive.worlds.random_worlds import noisy, random_world
     if args.count < 1:
         raise BadInput(f"--count {args.count}: must be at least 1")

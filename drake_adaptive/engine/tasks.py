@@ -30,6 +30,7 @@ import time
 import traceback
 import typing
 
+from drake_adaptive.planners import planner_names
 from drake_adaptive.worlds.random_worlds import WorldOptions, noisy, random_world
 from drake_adaptive.worlds.scenario import Scenario
 
@@ -238,16 +239,6 @@ def _coerce(current, value, full):
     if kind in (list, str, bool) and isinstance(value, kind):
         return value
     raise TypeError(f"{full}: expected a {kind.__name__}, got {value!r}")
-
-
-def planner_names() -> tuple:
-    """The planner kinds this installation knows: the planners registry's
-    once it exists, else only the paper's."""
-    try:
-        from drake_adaptive.planners import planner_names as names
-    except ImportError:
-        return ("paper",)
-    return tuple(names())
 
 
 def with_planner(scenario: Scenario, kind: str) -> Scenario:
