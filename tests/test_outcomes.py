@@ -17,6 +17,7 @@ from drake_adaptive import (
     StuckRule, add_adaptive_robot, add_scenario_world, add_sdf_world,
     build_diagram, load_scenario, simulate, simulate_robots, write_sdf)
 from drake_adaptive.loop import robots as robots_module
+from drake_adaptive.planners._base import SonarPlanner
 from drake_adaptive.worlds.validation import ScenarioValidationError
 
 
@@ -315,37 +316,16 @@ def test_every_outcome_is_documented_in_the_judge():
         assert f"``{outcome}``" in judge.__doc__, outcome
 
 
-class _SpinningPlanner(LeafSystem):
+class _SpinningPlanner(SonarPlanner):
     """A planner that turns on the spot for ever (the paper's own planner
     leaves self-rotation after one full turn, planners/paper.py, so the
     spin rule guards planners chosen by name)."""
 
-    def __init__(self):
-        super().__init__()
-        self._pose_input = self.DeclareVectorInputPort("pose", 3)
-        self._ranges_input = self.DeclareVectorInputPort("ranges", 8)
-        self._goal_input = self.DeclareVectorInputPort("goal", 2)
-        self._reference_output = self.DeclareVectorOutputPort(
-            "reference", 2, lambda context, out: out.SetFromVector(
-                self._pose_input.Eval(context)[:2]))
-        self._mode_output = self.DeclareVectorOutputPort(
-            "mode", 1, lambda context, out: out.SetFromVector(
-                [float(Mode.SELF_ROTATION_CCW)]))
+    def initial_memory(self):
+        return None
 
-    def get_pose_input_port(self):
-        return self._pose_input
-
-    def get_ranges_input_port(self):
-        return self._ranges_input
-
-    def get_goal_input_port(self):
-        return self._goal_input
-
-    def get_reference_output_port(self):
-        return self._reference_output
-
-    def get_mode_output_port(self):
-        return self._mode_output
+    def step(self, memory, pose, ranges, goal):
+        return memory, Mode.SELF_ROTATION_CCW, (pose[0], pose[1])
 
 
 def test_a_planner_that_spins_for_ever_is_stuck_by_the_spin_rule(

@@ -50,13 +50,8 @@ class SonarPlanner(LeafSystem):
     .. pydrake_system::
 
         name: SonarPlanner
-        input_ports:
-        - pose
-        - ranges
-        - goal
-        output_ports:
-        - reference
-        - mode
+        input_ports: [pose, ranges, goal]
+        output_ports: [reference, mode]
 
     - ``pose`` [u, v, θ] (m, m, rad): the robot's estimate of its own pose
       (odometry), world frame, θ CCW.

@@ -107,15 +107,11 @@ def DifferentialDrivePlant_(T):
             self._state = self.DeclareDiscreteState(
                 np.asarray(self._initial_pose + (0.0, 0.0), dtype=float))
             ticket = {self.discrete_state_ticket(self._state)}
-            if T == float:
-                calc_pose, calc_applied = self._calc_pose, self._calc_applied
-            else:
-                calc_pose = self._calc_pose_generic
-                calc_applied = self._calc_applied_generic
             self._pose_output = self.DeclareVectorOutputPort(
-                "pose", 3, calc_pose, prerequisites_of_calc=ticket)
+                "pose", 3, self._state_rows(POSE),
+                prerequisites_of_calc=ticket)
             self._applied_output = self.DeclareVectorOutputPort(
-                "applied_wheel_velocities", 2, calc_applied,
+                "applied_wheel_velocities", 2, self._state_rows(APPLIED),
                 prerequisites_of_calc=ticket)
             # The float path must stay lean (it runs every control tick of
             # every simulation); the generic one serves the other scalars.
@@ -152,22 +148,16 @@ def DifferentialDrivePlant_(T):
             state[POSE] = np.asarray(pose, dtype=_scalar.dtype(T))
             context.SetDiscreteState(self._state, state)
 
-        def _calc_pose(self, context, output):
-            output.SetFromVector(context.get_discrete_state(
-                self._state).get_value()[POSE])
-
-        def _calc_applied(self, context, output):
-            output.SetFromVector(context.get_discrete_state(
-                self._state).get_value()[APPLIED])
-
-        # Object arrays (AutoDiffXd, Expression) cannot be referenced.
-        def _calc_pose_generic(self, context, output):
-            output.SetFromVector(context.get_discrete_state(
-                self._state).CopyToVector()[POSE])
-
-        def _calc_applied_generic(self, context, output):
-            output.SetFromVector(context.get_discrete_state(
-                self._state).CopyToVector()[APPLIED])
+        def _state_rows(self, rows):
+            """The calc of an output that is the state's ``rows``: read in
+            place for float, copied for AutoDiffXd and Expression (object
+            arrays cannot be referenced)."""
+            state = self._state
+            if T == float:
+                return lambda context, output: output.SetFromVector(
+                    context.get_discrete_state(state).get_value()[rows])
+            return lambda context, output: output.SetFromVector(
+                context.get_discrete_state(state).CopyToVector()[rows])
 
         def _update(self, context, discrete_state):
             v_max = self._v_max
