@@ -44,6 +44,9 @@ def clean_ranges(ranges, max_range: float) -> list[float]:
             for r in map(float, ranges)]
 
 
+_GOAL_REACHED = float(Mode.GOAL_REACHED)
+
+
 class SonarPlanner(LeafSystem):
     """Base of the registry's planners (not registered itself).
 
@@ -186,9 +189,11 @@ class SonarPlanner(LeafSystem):
                 self, f"{BAD_INPUT_PREFIX}{port} input is not finite: "
                 f"{values}")
         memory = self.memory(context)
-        built_for = self.memory_goal(context)
-        reached = context.get_discrete_state(
-            self._mode_state).get_value()[0] == Mode.GOAL_REACHED
+        built_for = context.get_discrete_state(
+            self._memory_goal_state).get_value().tolist()
+        # A float against a float: against the IntEnum it took 5 us.
+        reached = context.get_discrete_state(self._mode_state).GetAtIndex(
+            0) == _GOAL_REACHED
         if not (math.hypot(goal[0] - built_for[0], goal[1] - built_for[1])
                 <= self._params.goal_change_tolerance):
             # First step (NaN) or a moved goal: start afresh for it.
@@ -202,7 +207,7 @@ class SonarPlanner(LeafSystem):
                     self._ranges_input.Eval(context).tolist(),
                     self._sonar.max_range), goal)
         discrete = state.get_mutable_discrete_state()
-        discrete.set_value(self._memory_goal_state, list(built_for))
+        discrete.set_value(self._memory_goal_state, built_for)
         discrete.set_value(self._reference_state, reference)
         discrete.set_value(self._mode_state, (float(mode),))
         state.get_mutable_abstract_state(self._memory_state).set_value(memory)

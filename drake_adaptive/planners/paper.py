@@ -228,6 +228,16 @@ class PlannerMemory:
     d_hit: float = math.inf
     """d_ro when the present obstacle avoidance began (from tracking)."""
 
+    def __deepcopy__(self, memo):
+        # Drake copies the memory (abstract state) twice per step, into the
+        # update's scratch state and back; copy.deepcopy's generic walk took
+        # 18 us each, a third of the paper planner's step. Every field is
+        # an immutable value (a Mode, numbers): copying the fields is a
+        # deep copy (1 us).
+        new = object.__new__(type(self))
+        new.__dict__.update(self.__dict__)
+        return new
+
 
 def beyond_object_dropped(ranges, d_ro: float, max_range: float
                           ) -> list[float]:
@@ -250,10 +260,18 @@ def plan_step(memory: PlannerMemory, pose, ranges, goal, *,
     """One period of the main flow chart (Fig. 2).
 
     Returns the new memory (its ``mode`` is the mode for this period) and
-    the reference position [u_d, v_d]."""
+    the reference position [u_d, v_d]. ``ranges`` may hold any floats
+    (see :func:`clean_ranges`)."""
+    return _flow_chart(memory, pose, clean_ranges(ranges, sonar.max_range),
+                       goal, params=params, sonar=sonar)
+
+
+def _flow_chart(memory: PlannerMemory, pose, ranges, goal, *,
+                params: PlannerParams, sonar: SonarParams
+                ) -> tuple[PlannerMemory, tuple[float, float]]:
+    """:func:`plan_step` for ``ranges`` already in [0, d_e]."""
     u, v, theta = float(pose[0]), float(pose[1]), float(pose[2])
     pose = (u, v, theta)
-    ranges = clean_ranges(ranges, sonar.max_range)
     here = (u, v)
     d_ro = distance_to_object(pose, goal)
     new = PlannerMemory(mode=memory.mode, t_r=memory.t_r,
@@ -348,6 +366,8 @@ class AdaptivePathPlanner(SonarPlanner):
         return PlannerMemory()
 
     def step(self, memory, pose, ranges, goal):
-        memory, reference = plan_step(memory, pose, ranges, goal,
-                                      params=self._params, sonar=self._sonar)
+        # The shell has cleaned the ranges (cleaning again cost 7 us).
+        memory, reference = _flow_chart(memory, pose, ranges, goal,
+                                        params=self._params,
+                                        sonar=self._sonar)
         return memory, memory.mode, reference
