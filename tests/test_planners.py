@@ -256,3 +256,54 @@ def test_a_goal_moved_after_arriving_is_reached_too(kind):
     assert np.hypot(*(poses[first][0, :2] - [1.0, 0.0])) <= 0.05
     assert reached[-1], "the moved goal was not reached"
     assert np.hypot(*(poses[-1, :2] - [1.0, 1.0])) <= 0.05
+
+
+@pytest.mark.parametrize("kind", NAMES)
+def test_goal_reached_latches_until_the_goal_moves(kind):
+    """The shell's latch: once d_ro is within the goal tolerance the mode
+    stays GOAL_REACHED with the reference at the robot, even when the pose
+    then reads farther off and an obstacle is seen ahead; a goal moved
+    farther than goal_change_tolerance releases it."""
+    planner = make_planner(kind)
+    context = planner.CreateDefaultContext()
+    tolerance = planner.params.goal_tolerance
+
+    def step(pose, goal, ranges):
+        planner.get_pose_input_port().FixValue(context, pose)
+        planner.get_goal_input_port().FixValue(context, goal)
+        planner.get_ranges_input_port().FixValue(context, ranges)
+        planner.ExecuteForcedEvents(context)
+        return (Mode(int(planner.get_mode_output_port().Eval(context)[0])),
+                planner.get_reference_output_port().Eval(context).tolist())
+
+    d_e = planner.sonar.max_range
+    clear, wall = [d_e] * 8, [d_e, d_e, d_e, 0.1, 0.1, d_e, d_e, d_e]
+    assert step([0.0, 0.0, 0.0], [2.0, 0.0], clear)[0] == (
+        Mode.MOTION_TRACKING)
+    assert step([2.0 - 0.5 * tolerance, 0.0, 0.0], [2.0, 0.0], clear) == (
+        Mode.GOAL_REACHED, [2.0 - 0.5 * tolerance, 0.0])
+    assert step([1.5, 0.2, 0.0], [2.0, 0.0], wall) == (
+        Mode.GOAL_REACHED, [1.5, 0.2])
+    assert step([1.5, 0.2, 0.0], [2.0, 2.0], clear)[0] != Mode.GOAL_REACHED
+
+
+@pytest.mark.parametrize("kind", NAMES)
+def test_the_step_sees_the_ranges_cleaned(kind):
+    """The shell cleans the readings once for every planner: a step gets
+    NaN as no echo (d_e), negatives as 0, and nothing beyond d_e."""
+    seen = []
+
+    class Recording(planner_class(kind)):
+        def step(self, memory, pose, ranges, goal):
+            seen.append(list(ranges))
+            return super().step(memory, pose, ranges, goal)
+
+    planner = Recording()
+    d_e = planner.sonar.max_range
+    context = planner.CreateDefaultContext()
+    planner.get_pose_input_port().FixValue(context, [0.0, 0.0, 0.0])
+    planner.get_goal_input_port().FixValue(context, [2.0, 0.0])
+    planner.get_ranges_input_port().FixValue(
+        context, [np.nan, -1.0, np.inf, 9.0, -np.inf, 0.3, np.nan, d_e])
+    planner.ExecuteForcedEvents(context)
+    assert seen == [[d_e, 0.0, d_e, d_e, 0.0, 0.3, d_e, d_e]]
