@@ -156,7 +156,8 @@ class RobotParams(_Checked):
     GROUP: typing.ClassVar[str] = "robot"
     RANGES: typing.ClassVar[dict] = {
         "wheel_radius": POSITIVE, "half_axle": POSITIVE,
-        "v_max": POSITIVE, "body_radius": POSITIVE}
+        "v_max": POSITIVE, "body_radius": POSITIVE,
+        "a_max": NON_NEGATIVE}
 
     wheel_radius: float = 0.0925
     """r of eq. (13). The kinematics of eq. (2) work in wheel *linear*
@@ -167,6 +168,14 @@ class RobotParams(_Checked):
 
     v_max: float = 0.4
     """Bound on each wheel's linear speed, eq. (13)."""
+
+    a_max: float = 0.0
+    """Bound on each wheel's linear acceleration (m/s²); 0: none (the
+    paper's robot, whose wheels take any commanded speed at once). With a
+    bound the plant changes each applied wheel speed by at most
+    a_max · Δt per period, as a motor with a torque limit would. Off by
+    default so that the paper's runs stay as they are; an ``extended``
+    robot left at 0 gets ``EXTENDED_A_MAX`` (loop/robots.py)."""
 
     body_radius: float = 0.2
     """Radius of the disk that stands for the robot body in collision checks
@@ -242,7 +251,15 @@ class PlannerParams(_Checked):
         "max_turn_deg": Range(low=0.0, high=180.0, closed_high=False),
         "goal_change_tolerance": NON_NEGATIVE,
         "d_s_min": POSITIVE, "reverse_after": NON_NEGATIVE,
-        "keep_right": NON_NEGATIVE, "forget_after": NON_NEGATIVE}
+        "keep_right": NON_NEGATIVE, "forget_after": NON_NEGATIVE,
+        "hit_radius": POSITIVE, "hit_departed": POSITIVE,
+        "tangent_leave_margin": NON_NEGATIVE, "look_spacing": POSITIVE,
+        "beside_deg": Range(low=0.0, high=90.0, closed_low=True),
+        "goal_side_tie_deg": NON_NEGATIVE,
+        "replan_period": POSITIVE, "map_margin": NON_NEGATIVE,
+        "min_follow": NON_NEGATIVE,
+        "side_deadband_deg": Range(low=0.0, high=90.0, closed_low=True,
+                                   closed_high=False)}
 
     d_n: float = 0.004
     """Motion step of eqs. (5) and (10)."""
@@ -332,7 +349,7 @@ class PlannerParams(_Checked):
     to the object cost this fraction more on the map, so that of two
     nearly equal ways round what is ahead the path keeps it on the left
     (two robots meeting head-on both turn right, as ships do). 0: off.
-    Off by default, measured (``extended.py``, ``FORGET_CHOICE``): 0.05
+    Off by default, measured (docs/planners.md, ``forget_after``): 0.05
     alone took the crossings from 10/15 to 14/15 all arrived (22/25 at 5
     rotations), but beside ``forget_after`` it added nothing there and
     BARN gave 93 against 95 of 100."""
@@ -340,13 +357,74 @@ class PlannerParams(_Checked):
     forget_after: float = 60.0
     """extended, with ``echo_map``: a map cell not seen for this long (s)
     is forgotten, so that the trail of something that moved (another
-    robot) does not stay a wall. 0: never. See ``FORGET_CHOICE`` in
-    ``planners/extended.py`` for the measurements behind 60 s."""
+    robot) does not stay a wall. 0: never. The measurements behind 60 s
+    are in docs/planners.md (``forget_after``)."""
 
     squeeze_guard: bool = False
     """extended, with ``adaptive_d_s``: where an echo beside the robot is
     already nearer than ``d_s_min`` the adaptation gives the paper's d_s
     back, so the robot steers off instead of squeezing on."""
+
+    speed_rule: bool = True
+    """extended: drive at the robot's ``v_max`` where the way is clear and
+    slower where the sonars show less room than it needs to stop
+    (``planners/extended.py``, :func:`stopping_speed`); the paper's d_n is
+    not read. Off: every step is d_n, as the paper's. With it on, a robot
+    whose ``a_max`` is 0 gets ``EXTENDED_A_MAX`` (the planner brakes with
+    it, so the wheels must have it)."""
+
+    # extended's tuned constants. Lengths of the body are in body radii
+    # (``robot.body_radius``, R): each was tuned at R = 0.2 m as the
+    # length in metres noted, and the multiple carries it to another body.
+    # Times are seconds, turned into steps of ``dt``.
+    hit_radius: float = 1.5
+    """extended, ``hit_memory``: within this many R (0.3 m at R = 0.2) of
+    a remembered hit point the robot is back at it."""
+
+    hit_departed: float = 5.0
+    """extended, ``hit_memory``: a hit point is remembered once the robot
+    has followed the obstacle this many R (1 m) from it: a short avoidance
+    that ends near where it began is not a tour of the obstacle, and
+    flipping t_r on it made the robot dither."""
+
+    tangent_leave_margin: float = 0.5
+    """extended, ``tangent_leave``: the TangentBug leave needs d_reach this
+    many R (0.1 m, = l of eq. 8) below d_followed."""
+
+    look_spacing: float = 2.5
+    """extended: distance in R (0.5 m) the robot follows between two turns
+    in place to look towards the object (or the carrot)."""
+
+    beside_deg: float = 25.0
+    """extended, ``adaptive_d_s``: sonars at least this far (°) off the
+    heading (s1-s3, s6-s8) measure the gap beside the robot; the front
+    pair s4, s5 looks at what is ahead."""
+
+    goal_side_tie_deg: float = 45.0
+    """extended, ``goal_side``: free beams on the two sides whose offsets
+    from the object's direction differ by less than this (°) are a tie:
+    eq. (7) decides (measurements: docs/planners.md)."""
+
+    replan_period: float = 1.0
+    """extended, ``echo_map``: time (s) between two path searches on the
+    map when no new echo lies on the path."""
+
+    map_margin: float = 0.0
+    """extended, ``echo_map``: map cells whose centre lies within
+    (1 + this) R of an echo cell are blocked (measurements:
+    docs/planners.md, ``MAP_MARGIN``)."""
+
+    min_follow: float = 1.0
+    """extended, ``echo_map``: an avoidance lasts at least this long (s)
+    before the robot may leave it for the carrot. Without it a robot whose
+    carrot lay just past the end of the obstacle beside it turned in
+    place, right by eq. (9) and left towards the carrot, one step each,
+    for ever (4 of 200 random worlds stuck, e.g. seed 124)."""
+
+    side_deadband_deg: float = 15.0
+    """extended, ``echo_map``: a carrot within this (°) of the obstacle's
+    direction, or of the opposite direction, names no side: t_r stays as
+    it is."""
 
 
 @dataclasses.dataclass
@@ -387,6 +465,14 @@ class ControllerParams(_Checked):
     in obstacle avoidance, where eq. (9)'s θ_f moves with the heading
     itself: mean |Δω| per tick 0.22-0.45 rad/s on the paper runs, against
     0.05-0.12 rad/s with these."""
+
+
+EXTENDED_A_MAX = 1.0
+"""Wheel acceleration bound (m/s²) of an ``extended`` robot with
+``speed_rule`` on whose ``robot.a_max`` is left at 0 (loop/robots.py),
+and the deceleration its stopping rule plans with: a realistic bound for
+a Pioneer-class robot's motors (issue 16), and the braking that lets the
+0.65 m sonar range carry 1 m/s (planners/extended.py)."""
 
 
 def wrap_angle(angle: float) -> float:

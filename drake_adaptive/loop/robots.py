@@ -17,8 +17,8 @@ from drake_adaptive.systems.controller import PIController
 from drake_adaptive.systems.noise import NoiseParams, NoisyRanges, OdometryDrift
 from drake_adaptive.geometry.obstacles import Obstacle
 from drake_adaptive.params import (
-    ControllerParams, PlannerParams, RobotParams, SonarParams, at_rate,
-    raise_problems, rate_problems)
+    EXTENDED_A_MAX, ControllerParams, PlannerParams, RobotParams,
+    SonarParams, at_rate, raise_problems, rate_problems)
 from drake_adaptive.planners import make_planner
 from drake_adaptive.planners.paper import AdaptivePathPlanner
 from drake_adaptive.systems.plant import DifferentialDrivePlant
@@ -78,10 +78,25 @@ def _prefixed(name: str, part: str) -> str:
     return f"{name}_{part}" if name else part
 
 
-def _make_planner(*, kind: str, planner: PlannerParams, sonar: SonarParams):
+def _make_planner(*, kind: str, planner: PlannerParams, sonar: SonarParams,
+                  robot: RobotParams):
     """The one place a robot's planner is constructed: by name, from the
     registry (``drake_adaptive.planners``)."""
-    return make_planner(kind, params=planner, sonar=sonar)
+    return make_planner(kind, params=planner, sonar=sonar, robot=robot)
+
+
+def robot_for(kind: str, robot: RobotParams,
+              planner: PlannerParams) -> RobotParams:
+    """``robot`` as the loop builds it for planner ``kind``.
+
+    **Choice.** ``extended`` with its ``speed_rule`` brakes by a
+    deceleration, so its robot has wheels with an acceleration bound: one
+    whose ``a_max`` is left at 0 gets ``EXTENDED_A_MAX`` (1 m/s²); a
+    given a_max is kept. Every other planner (and extended without the
+    rule) drives the robot as given, so the paper's runs are unchanged."""
+    if kind == "extended" and planner.speed_rule and robot.a_max == 0.0:
+        return dataclasses.replace(robot, a_max=EXTENDED_A_MAX)
+    return robot
 
 
 def connect_loop(builder, *, plant, sonar, planner, controller,
@@ -171,8 +186,8 @@ def add_adaptive_robot(
         # Drake would stop the interpreter at Build() (SystemExit).
         raise ValueError(f"name {name!r}: this builder already has a robot "
                          "of that name; robot names must be unique")
-    robot = robot or RobotParams()
     planner = planner or PlannerParams()
+    robot = robot_for(kind, robot or RobotParams(), planner)
     # One rate: sonar and controller left to their defaults run at
     # planner.dt; given ones must already (connect_loop checks).
     sonar, controller = at_rate(planner.dt, sonar=sonar,
@@ -201,7 +216,7 @@ def add_adaptive_robot(
                         ring.get_query_object_input_port())
     brain = builder.AddNamedSystem(_prefixed(name, "planner"),
                                    _make_planner(kind=kind, planner=planner,
-                                                sonar=sonar))
+                                                sonar=sonar, robot=robot))
     pi = builder.AddNamedSystem(_prefixed(name, "controller"), PIController(
         controller=controller, robot=robot, planner=planner))
     goal_input = brain.get_goal_input_port()

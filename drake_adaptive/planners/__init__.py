@@ -11,8 +11,9 @@ registry (as ``worlds/scenario.py`` validation does) stays cheap.
 """
 
 import importlib
+import inspect
 
-from drake_adaptive.params import PlannerParams, SonarParams
+from drake_adaptive.params import PlannerParams, RobotParams, SonarParams
 
 DEFAULT_PLANNER = "paper"
 
@@ -62,6 +63,13 @@ def planner_class(kind: str):
 
 
 def make_planner(kind: str = DEFAULT_PLANNER, *,
-                 params: PlannerParams = None, sonar: SonarParams = None):
-    """A new planner system of ``kind`` (see :func:`planner_names`)."""
-    return planner_class(kind)(params=params, sonar=sonar)
+                 params: PlannerParams = None, sonar: SonarParams = None,
+                 robot: RobotParams = None):
+    """A new planner system of ``kind`` (see :func:`planner_names`).
+    ``robot`` goes to the planners whose constructor takes it (``extended``
+    paces itself by the robot's v_max, a_max and body); the others do not
+    read it."""
+    cls = planner_class(kind)
+    if robot is not None and "robot" in inspect.signature(cls).parameters:
+        return cls(params=params, sonar=sonar, robot=robot)
+    return cls(params=params, sonar=sonar)

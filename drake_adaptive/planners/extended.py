@@ -20,29 +20,15 @@ from drake_adaptive.planners._base import SonarPlanner
 from drake_adaptive.planners.paper import (
     LEFT_TURN, RIGHT_TURN, PlannerMemory, area_has_echo, avoidance_heading,
     beyond_object_dropped, clean_ranges, distance_to_object, in_the_way, object_angle, plan_step, step_towards)
-from drake_adaptive.params import wrap_angle
+from drake_adaptive.params import (
+    EXTENDED_A_MAX, PlannerParams, RobotParams, SonarParams, frozen_copy,
+    raise_problems, wrap_angle)
 from drake_adaptive.planners._echo_map import (
     EchoMap, Plan, carrot, plan_path)
 from drake_adaptive.planners._follow import beam_covering
 from drake_adaptive.planners.tangent_bug import free_way
 from drake_adaptive.systems.beams import (
     body_beam_angles, echo_points, world_beam_angles)
-
-HIT_RADIUS = 0.3
-"""Within this (m) of a remembered hit point the robot is back at it."""
-HIT_DEPARTED = 1.0
-"""A hit point is remembered once the robot has followed the obstacle this
-far (m) from it: a short avoidance that ends near where it began is not a
-tour of the obstacle, and flipping t_r on it made the robot dither."""
-LEAVE_MARGIN = 0.1
-"""The TangentBug leave needs d_reach this much (m, = l of eq. 8) below
-d_followed."""
-LOOK_SPACING = 0.5
-"""Distance (m) the robot follows between two looks towards the object."""
-BESIDE_DEG = 25.0
-"""Sonars at least this far off the heading (s1-s3, s6-s8) measure the
-gap beside the robot; the front pair s4, s5 looks at what is ahead."""
-
 
 @dataclasses.dataclass(frozen=True)
 class ExtendedMemory:
@@ -51,7 +37,7 @@ class ExtendedMemory:
     stored: plan_step returns a new one)."""
     hits: tuple = ()
     """Remembered hit points (u, v, t_r): toured from at least
-    HIT_DEPARTED."""
+    ``hit_departed``."""
     hit: tuple = None
     """(u, v) where the present avoidance began; None while tracking."""
     departed: bool = False
@@ -67,7 +53,7 @@ class ExtendedMemory:
     (the TangentBug leave test needs a sonar facing the object)."""
     looked_at: tuple = None
     """(u, v) of the last look: the next one waits until the robot has
-    moved ``LOOK_SPACING`` from it."""
+    moved ``look_spacing`` from it."""
     echoes: EchoMap = None
     """``echo_map``: every cell an echo has been seen in (None: off)."""
     plan: Plan = None
@@ -79,6 +65,11 @@ class ExtendedMemory:
     """``echo_map``: steps since the present avoidance began."""
     step: int = 0
     """``echo_map``: steps taken (the map's clock)."""
+    speed: float = 0.0
+    """``speed_rule``: the speed (m/s) the last reference asked for."""
+    last_pose: tuple = None
+    """``speed_rule``: the pose of the last step (the speed the robot
+    drives at is read from the two)."""
 
 
 def gap_safety_distance(ranges, params, sonar) -> float:
@@ -92,7 +83,7 @@ def gap_safety_distance(ranges, params, sonar) -> float:
     there. With an obstacle on one side only, d_s as given."""
     left = right = math.inf
     reach = sonar.mount_radius
-    beside = math.radians(BESIDE_DEG)
+    beside = math.radians(params.beside_deg)
     for angle, r in zip(body_beam_angles(sonar), ranges):
         if r >= sonar.max_range or abs(angle) < beside:
             continue
@@ -112,23 +103,15 @@ def gap_safety_distance(ranges, params, sonar) -> float:
     return min(params.d_s, max(params.d_s_min, 0.5 * (left + right)))
 
 
-GOAL_SIDE_TIE_DEG = 45.0
-"""Free beams on the two sides whose offsets from the object's direction
-differ by less than this are a tie: eq. (7) decides. With 5°
-``goal_side`` reached 33/50 (BARN 0:300:6) and 35/50 (2:300:6, one
-collision, world 140) but left fig7's three starts stuck (S1 orbits the two
-lower squares); with 15° three paper runs looped, with 25° or 35° one; with 45° all 7 paper runs
-reach, 32/50 and 31/50 (against 29 and 32 without goal_side): no gain on
-the check set, so ``goal_side`` is off by default."""
-
-
-def goal_side_turn(pose, ranges, goal, sonar):
+def goal_side_turn(pose, ranges, goal, sonar, *,
+                   tie_deg: float = PlannerParams.goal_side_tie_deg):
     """t_r that goes round by the side of the free gap nearest the object.
 
     A beam without an echo (``ranges`` at d_e) is a free gap; the one whose
     direction is nearest the object's wins, and the robot turns to its
     side (a gap on the left is a left turn, t_r = 0). None when no beam is
-    free or the nearest free beams of the two sides tie."""
+    free or the nearest free beams of the two sides tie (offsets within
+    ``tie_deg``)."""
     bearing = wrap_angle(object_angle(pose, goal) - pose[2])
     best = {LEFT_TURN: math.inf, RIGHT_TURN: math.inf}
     for angle, r in zip(body_beam_angles(sonar), ranges):
@@ -138,64 +121,9 @@ def goal_side_turn(pose, ranges, goal, sonar):
         best[side] = min(best[side], abs(wrap_angle(angle - bearing)))
     left, right = best[LEFT_TURN], best[RIGHT_TURN]
     if math.isinf(min(left, right)) or abs(left - right) < math.radians(
-            GOAL_SIDE_TIE_DEG):
+            tie_deg):
         return None
     return LEFT_TURN if left < right else RIGHT_TURN
-
-
-REPLAN_STEPS = 10
-"""``echo_map``: steps (of dt = 0.1 s) between two path searches on the
-map when no new echo lies on the path: 1 s, 0.4 m of travel."""
-MAP_MARGIN = 0.0
-"""``echo_map``: map cells whose centre lies within the body radius (the
-sonars' mount radius: the ports carry no other) plus this (m) of an echo
-cell are blocked. The soft band beyond (``_echo_map.SOFT_ZONE``) keeps the
-path in the middle of a gap; eq. (8) keeps the body clear. Measured on
-BARN (reached of 50, 0:300:6 / 2:300:6, 0 collisions in all): 0 m gave
-47 / 48, d_s_min = 0.05 m 46 / 44 (it closed passages of 0.55 m, such as
-world 126's, that the adaptive d_s passes); a second search at -CELL when
-the first finds none changed nothing (47 / 48). Measured before the
-corridor test and the least avoidance; docs/planners.md has every row."""
-FORGET_CHOICE = """``forget_after`` (on, 60 s) and ``keep_right`` (off).
-
-**Why forget.** In a crossing two robots that meet side by side each map
-the other's trail as a wall, and each tick's new echoes on the other's
-body extend that wall as fast as both go: the shortest way round is always
-just past the other's front, so each tries to cut in front of the other
-and both drive off together (crossings 2r_0, 3r_0, 4r_0, 5r_0 and 6r_1 of
-``crossing --robots 2:6 --rotations 3`` stuck so). A map that forgets what
-it has not seen again for a while keeps only the trail's last stretch,
-and the way round its tail opens. Occupancy maps of changing worlds decay
-for the same reason (the "clearing" and decay of ROS costmaps).
-
-**Why 60 s** (2.4 m of the paper's travel): long enough that the walls of
-a dead end outlive the robot's way out of it. Measured, reached of 50 BARN
-worlds (0:300:6 / 2:300:6, 0 collisions in all), and crossings all arrived
-(3 rotations; 5 rotations):
-
-| forget_after | keep_right | BARN | crossings |
-|---|---|---|---|
-| never | 0 | 45 / 48 | 10/15 |
-| never | 0.05 | 46 / 47 | 14/15; 22/25 |
-| 30 s | 0.05 | | 15/15 |
-| 30 s | 0 | 45 / 46 | |
-| 60 s | 0.05 | 45 / 48 | 15/15; 25/25 |
-| 120 s | 0.05 | 46 / 48 | 14/15 |
-| **60 s** | **0** | **47 / 48** | **15/15; 25/25** |
-
-Random worlds 0-199 with the last row: 200/200; 0-999: 994/1000 (995
-never forgetting). **Its cost**: seeds 1000-1999, not tuned on, 988/1000
-against 995 (and 1 collision) never forgetting; 8 of the 12 stuck there
-(all going round loops) are reached never forgetting (docs/planners.md)."""
-MIN_FOLLOW_STEPS = 10
-"""``echo_map``: an avoidance lasts at least this many steps (1 s) before
-the robot may leave it for the carrot. Without it a robot whose carrot lay
-just past the end of the obstacle beside it turned in place, right by
-eq. (9) and left towards the carrot, one step each, for ever (4 of 200
-random worlds stuck, e.g. seed 124)."""
-SIDE_DEADBAND_DEG = 15.0
-"""``echo_map``: a carrot within this of the obstacle's direction, or of
-the opposite direction, names no side: t_r stays as it is."""
 
 
 def way_is_clear(pose, ranges, aim, sonar, half_width) -> bool:
@@ -212,7 +140,7 @@ def way_is_clear(pose, ranges, aim, sonar, half_width) -> bool:
     s3-s6 cover see its edges. BARN, reached of 50 (0:300:6 / 2:300:6,
     0 collisions in both): 49 / 50 with the corridor, 47 / 48 with the
     paper's test (the misses looped at gap mouths, e.g. world 114),
-    measured before ``MIN_FOLLOW_STEPS`` (docs/planners.md)."""
+    measured before ``min_follow`` (docs/planners.md)."""
     angle = object_angle(pose, aim)
     ux, uy = math.cos(angle), math.sin(angle)
     length = distance_to_object(pose, aim) + half_width
@@ -229,21 +157,132 @@ def way_is_clear(pose, ranges, aim, sonar, half_width) -> bool:
     return True
 
 
-def path_side(pose, ranges, aim, sonar):
+def path_side(pose, ranges, aim, sonar, *,
+              deadband_deg: float = PlannerParams.side_deadband_deg):
     """t_r that goes round the nearest echo by the side of ``aim`` (the
     carrot): LEFT_TURN when it lies counterclockwise of the echo's
     direction (the obstacle then stays on the right). None without an
-    echo or within ``SIDE_DEADBAND_DEG`` of ahead of or behind it."""
+    echo or within ``deadband_deg`` of ahead of or behind it."""
     near = min(range(len(ranges)), key=lambda i: ranges[i])
     if ranges[near] >= sonar.max_range:
         return None
     x, y = echo_points(pose, ranges, sonar)[near]
     delta = wrap_angle(object_angle(pose, aim)
                        - math.atan2(y - pose[1], x - pose[0]))
-    dead = math.radians(SIDE_DEADBAND_DEG)
+    dead = math.radians(deadband_deg)
     if abs(delta) < dead or abs(delta) > math.pi - dead:
         return None
     return LEFT_TURN if delta > 0.0 else RIGHT_TURN
+
+
+def stopping_speed(room: float, brake: float, latency: float) -> float:
+    """The largest speed (m/s) from which the robot stops within ``room``
+    (m): it drives on at that speed for ``latency`` (s) before the brake
+    (m/s²) acts, so v·latency + v²/(2·brake) = room."""
+    if room <= 0.0:
+        return 0.0
+    return brake * (math.sqrt(latency * latency + 2.0 * room / brake)
+                    - latency)
+
+
+def free_distance(pose, ranges, direction: float, sonar, body: float
+                  ) -> float:
+    """How far (m) a disc of radius ``body`` at ``pose`` can move along the
+    world direction ``direction`` before it touches an echo, and no farther
+    than the ring has seen that way: d_e when no echo is in its path, 0
+    when no cone holds that direction (nothing there was seen)."""
+    if beam_covering(wrap_angle(direction - pose[2]), sonar) is None:
+        return 0.0
+    ux, uy = math.cos(direction), math.sin(direction)
+    half = math.radians(sonar.beam_width_deg) / 2.0
+    free = sonar.max_range
+    for beam, r in zip(world_beam_angles(pose[2], sonar), ranges):
+        if r >= sonar.max_range:
+            continue
+        reach = sonar.mount_radius + r
+        # The echo may lie anywhere on the cone's arc: its edges, centre
+        # and the arc's point nearest ``direction`` (the worst for a body
+        # moving that way) stand for it.
+        nearest = beam + max(-half, min(half, wrap_angle(direction - beam)))
+        for a in (beam - half, beam, beam + half, nearest):
+            fx, fy = reach * math.cos(a), reach * math.sin(a)
+            along, across = fx * ux + fy * uy, abs(fx * uy - fy * ux)
+            if along > 0.0 and across < body:
+                free = min(free, along - math.sqrt(body * body
+                                                   - across * across))
+    return max(0.0, free)
+
+
+TURN_SAMPLE_DEG = 15.0
+"""Spacing (°) of the directions between the heading and the reference's
+that :func:`paced_step` checks (half a cone)."""
+SHARP_TURN_DEG = 30.0
+"""A reference this far (°) off the heading is a sharp turn."""
+TURN_SPEED = 0.15
+"""Speed (m/s) below which a sharp turn may start."""
+MIN_STEP = 1e-3
+"""The shortest reference step (m): a robot paced to a stop still turns
+towards the reference (the controller steers by its bearing, which a
+reference at the robot itself has not)."""
+
+
+def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
+               moving: float,
+               v_max: float, brake: float, dt: float, margin: float,
+               body: float, sonar):
+    """(speed, reference): the step the rules chose, resized to the speed
+    the robot may drive at (``speed_rule``).
+
+    **The stopping rule.** The robot must always be able to stop, short of
+    ``margin`` from the nearest echo in its way, within what its sonars
+    have seen. A reading is one period old when it acts (the sonar samples
+    at t, the planner's reference drives the plant from t + dt), so the
+    robot covers v·dt before it brakes, then v²/(2a):
+
+        v·dt + v²/(2a) ≤ free − margin
+
+    where ``free`` is :func:`free_distance` along the heading and along
+    the reference's direction (the less of the two: a turning robot
+    sweeps both), a the ``brake``. With the defaults (sonar period dt =
+    0.1 s, d_e = 0.65 m, a = 1 m/s², margin d_s_min = 0.05 m) an open way
+    allows 1.0 m/s: the paper robot's v_max = 0.4 m/s needs 0.12 m of the
+    0.65 m seen, and 1 m/s needs all 0.6 m. A direction no cone holds was
+    not seen: the robot turns on the spot (``MIN_STEP``) until a cone
+    holds it. Near the object the rule brakes for it too (room d_ro), so
+    a fast robot does not pass through the goal tolerance.
+
+    The speed rises by at most ``brake``·dt a period (the robot never asks
+    its wheels for more than they give) and never exceeds ``v_max``.
+    Outside tracking and avoidance the robot turns on the spot or stands:
+    speed 0, the reference as the rules gave it."""
+    if mode not in (Mode.MOTION_TRACKING, Mode.OBSTACLE_AVOIDANCE):
+        return 0.0, reference
+    du, dv = reference[0] - pose[0], reference[1] - pose[1]
+    if math.hypot(du, dv) < 1e-12:
+        return 0.0, reference
+    direction = math.atan2(dv, du)
+    turn = wrap_angle(direction - pose[2])
+    # A turning robot sweeps every direction between its heading and the
+    # reference's: the least free distance of them, each TURN_SAMPLE.
+    count = 1 + int(abs(turn) / math.radians(TURN_SAMPLE_DEG))
+    free = min(free_distance(pose, ranges, pose[2] + turn * k / count,
+                             sonar, body) for k in range(count + 1))
+    d_ro = distance_to_object(pose, goal)
+    speed = min(v_max, last_speed + brake * dt,
+                stopping_speed(free - margin, brake, dt),
+                stopping_speed(d_ro, brake, dt))
+    # Slow with turning: the along-track speed the controller gives is
+    # this times cos(turn) already; beyond that, a turn of more than
+    # 90° is made on the spot.
+    speed *= max(0.0, math.cos(turn))
+    if abs(turn) > math.radians(SHARP_TURN_DEG) and moving > TURN_SPEED:
+        # A sharp turn at speed is made after braking straight: wheels
+        # that each brake at a_max turn the robot while it still rolls
+        # forward (the outer wheel slows last), sweeping what the rule
+        # above did not check; braking straight stays within it.
+        return 0.0, step_towards(pose, pose[2], MIN_STEP)
+    return speed, step_towards(pose, direction,
+                               max(MIN_STEP, min(speed * dt, d_ro)))
 
 
 def tangent_view(pose, ranges, goal, params, sonar):
@@ -291,14 +330,15 @@ class ExtendedPlanner(SonarPlanner):
       narrower than body + 2·d_s a wall.
     - ``tangent_leave``: while following, leave for motion tracking when
       the cone holding the object's direction is free, the way is clear
-      (:func:`in_the_way`), and d_reach < d_followed - ``LEAVE_MARGIN``
+      (:func:`in_the_way`), and d_reach < d_followed - the leave margin
+      (``tangent_leave_margin`` R)
       (Kamon, Rivlin & Rimon 1998). The paper's situation 1 asks for d_ro
       below its running minimum over the whole run, which a robot that had
       to back away round an obstacle never meets again.
     - ``tangent_leave`` also looks: when the object's direction lies in no
       sonar cone (the ring sees ±105° only) and a free way there could beat
       d_followed, the robot turns in place towards the object until a cone
-      holds it, at most once every ``LOOK_SPACING`` of following, and then
+      holds it, at most once every ``look_spacing`` R of following, and then
       makes the leave test.
     - ``reverse_after``: once per avoidance, when d_ro has grown
       ``reverse_after`` above its value at the hit, t_r flips and the robot
@@ -307,11 +347,11 @@ class ExtendedPlanner(SonarPlanner):
       (BARN world 0: the paper's planner follows the right wall down and
       round; with this it turns back and reaches the object).
     - ``hit_memory``: a hit point is remembered once the robot has followed
-      the obstacle ``HIT_DEPARTED`` from it; arriving within ``HIT_RADIUS``
+      the obstacle ``hit_departed`` R from it; arriving within ``hit_radius`` R
       of a remembered hit point (following again, or meeting the obstacle
       there again from tracking) flips t_r (Bug-family): the way round
       that side was tried.
-    - ``goal_side`` (off by default, measured, see ``GOAL_SIDE_TIE_DEG``):
+    - ``goal_side`` (off by default, measured, see ``goal_side_tie_deg``):
       at a hit, t_r from :func:`goal_side_turn` instead of eq. (7) when the
       free gaps of the two sides are clearly unequal.
     - ``squeeze_guard`` (off by default, measured, see
@@ -323,16 +363,78 @@ class ExtendedPlanner(SonarPlanner):
       :meth:`_guided_step`). The reactive rules cannot see that the
       boundary they follow leads away: the eight cones see ±105° and
       nothing of where the robot has been.
+    - ``speed_rule``: the rules above choose where to go; how far each
+      step goes is :func:`paced_step` (the robot's ``v_max`` where the way
+      is clear, slower where it could not stop within what the sonars
+      have seen).
+
+    **Any body.** Every length this planner derives from the body is a
+    multiple of ``robot.body_radius`` R: the map's blocked radius
+    (1 + ``map_margin``) R and its soft band and escape zone
+    (``_echo_map``), the corridor of :func:`way_is_clear` (half-width R),
+    the hit radii (``hit_radius``, ``hit_departed``), the leave margin
+    (``tangent_leave_margin``), the look spacing and the body the stopping
+    rule sweeps. The multiples reproduce the lengths tuned at R = 0.2 m.
+    The safety distances d_s and d_s_min are not: they are clearances
+    from the body edge, which sensing and control errors set, not the
+    body's size.
+
+    ``robot`` (keyword-only, default ``RobotParams()``) gives v_max, the
+    body radius and a_max (the deceleration of the stopping rule;
+    ``EXTENDED_A_MAX`` where it is 0).
     """
+
+    def __init__(self, *, params: PlannerParams = None,
+                 sonar: SonarParams = None, robot: RobotParams = None):
+        super().__init__(params=params, sonar=sonar)
+        robot = frozen_copy(robot or RobotParams())
+        raise_problems(robot.problems(), type(self).__name__)
+        self._robot = robot
+        p = self._params
+        body = self._body = float(robot.body_radius)
+        self._hit_radius = p.hit_radius * body
+        self._hit_departed = p.hit_departed * body
+        self._leave_margin = p.tangent_leave_margin * body
+        self._look_spacing = p.look_spacing * body
+        self._map_margin = p.map_margin * body
+        self._replan_steps = max(1, round(p.replan_period / p.dt))
+        self._min_follow_steps = round(p.min_follow / p.dt)
+        self._brake = float(robot.a_max) or EXTENDED_A_MAX
+        # The rules below place each reference d_n ahead; with the speed
+        # rule that is the longest step (v_max · dt), and paced_step
+        # shortens it.
+        self._rules = dataclasses.replace(
+            p, d_n=robot.v_max * p.dt) if p.speed_rule else p
+
+    @property
+    def robot(self) -> RobotParams:
+        """A copy of the robot parameters the planner paces itself by."""
+        return frozen_copy(self._robot)
 
     def initial_memory(self):
         return ExtendedMemory()
 
     def step(self, memory, pose, ranges, goal):
-        if not self._params.echo_map:
-            return self._reactive_step(memory, pose, ranges, goal,
-                                       self._params)
-        return self._guided_step(memory, pose, ranges, goal)
+        p = self._rules
+        if not p.echo_map:
+            memory, mode, reference = self._reactive_step(
+                memory, pose, ranges, goal, p)
+        else:
+            memory, mode, reference = self._guided_step(
+                memory, pose, ranges, goal)
+        if not p.speed_rule:
+            return memory, mode, reference
+        last = memory.last_pose
+        moving = 0.0 if last is None else math.hypot(
+            pose[0] - last[0], pose[1] - last[1]) / p.dt
+        speed, reference = paced_step(
+            pose, clean_ranges(ranges, self._sonar.max_range), goal, mode,
+            reference, last_speed=memory.speed, moving=moving,
+            v_max=self._robot.v_max,
+            brake=self._brake, dt=p.dt, margin=p.d_s_min, body=self._body,
+            sonar=self._sonar)
+        return dataclasses.replace(memory, speed=speed, last_pose=(
+            float(pose[0]), float(pose[1]))), mode, reference
 
     def _step_params(self, ranges, p):
         """``p`` with this step's d_s (``adaptive_d_s``)."""
@@ -347,7 +449,7 @@ class ExtendedPlanner(SonarPlanner):
 
         The map takes every echo (also those beyond the object: the map is
         of obstacles, not of this object's way). A path is searched again
-        every ``REPLAN_STEPS`` and at once when a new echo cell lies on the
+        every ``replan_period`` and at once when a new echo cell lies on the
         present one. With no path, the reactive step as the switches say.
         With one, its carrot replaces the object where the reactive rules
         choose a direction, and the TangentBug leave, the turn back and the
@@ -366,21 +468,21 @@ class ExtendedPlanner(SonarPlanner):
 
         Eq. (8)-(9) with the safety distance (adaptive or not) stay the
         reactive layer that keeps the body clear."""
-        p, s = self._params, self._sonar
+        p, s = self._rules, self._sonar
         ranges = clean_ranges(ranges, s.max_range)
         step = memory.step + 1
         echoes, new = (memory.echoes or EchoMap()).with_echoes(
             pose, ranges, s, step)
         plan = memory.plan
-        age = REPLAN_STEPS if memory.plan_age is None else (
-            memory.plan_age + 1)
-        if age >= REPLAN_STEPS and p.forget_after > 0.0:
+        replan = self._replan_steps
+        age = replan if memory.plan_age is None else (memory.plan_age + 1)
+        if age >= replan and p.forget_after > 0.0:
             echoes = echoes.forgetting(
                 step - round(p.forget_after / p.dt))
-        if age >= REPLAN_STEPS or (plan is not None and plan.blocked_by(new)):
+        if age >= replan or (plan is not None and plan.blocked_by(new)):
             plan, age = plan_path(echoes, pose, goal,
-                                  body_radius=s.mount_radius,
-                                  margin=MAP_MARGIN,
+                                  body_radius=self._body,
+                                  margin=self._map_margin,
                                   keep_right=p.keep_right), 0
         memory = dataclasses.replace(memory, echoes=echoes, plan=plan,
                                      plan_age=age, step=step)
@@ -405,7 +507,7 @@ class ExtendedPlanner(SonarPlanner):
         # either. Without the second part the robot, turning towards a
         # carrot, grazed a cylinder at its side (s8 read 0.01 m; BARN 188
         # and 266 with the blocked radius at the body radius).
-        clear = way_is_clear(pose, dropped, aim, s, s.mount_radius) and (
+        clear = way_is_clear(pose, dropped, aim, s, self._body) and (
             min(dropped) >= p.d_s_min)
         paper = memory.paper
 
@@ -418,7 +520,7 @@ class ExtendedPlanner(SonarPlanner):
                 step_towards(pose, object_angle(pose, aim), params.d_n))
 
         entering = before == Mode.MOTION_TRACKING
-        if clear and (entering or memory.followed >= MIN_FOLLOW_STEPS):
+        if clear and (entering or memory.followed >= self._min_follow_steps):
             return track()
         if mode == Mode.MOTION_TRACKING:
             # The paper tracks past an echo beside it (r_s = 1), or leaves
@@ -436,14 +538,14 @@ class ExtendedPlanner(SonarPlanner):
         if not entering:
             # The carrot outside every cone (behind, as often when the
             # path turns back): turn in place until a cone holds it, then
-            # the leave test above; at most once per LOOK_SPACING of
+            # the leave test above; at most once per look_spacing of
             # following. A disc turning in place sweeps nothing.
             bearing = wrap_angle(object_angle(pose, aim) - pose[2])
             here = (float(pose[0]), float(pose[1]))
             if beam_covering(bearing, s) is None:
                 if looking or looked_at is None or math.hypot(
                         here[0] - looked_at[0],
-                        here[1] - looked_at[1]) > LOOK_SPACING:
+                        here[1] - looked_at[1]) > self._look_spacing:
                     return (dataclasses.replace(
                         memory, paper=paper, looking=True, looked_at=here),
                         Mode.SELF_ROTATION_CCW if bearing > 0.0
@@ -453,7 +555,8 @@ class ExtendedPlanner(SonarPlanner):
         memory = dataclasses.replace(memory, looking=looking,
                                      looked_at=looked_at)
         if mode == Mode.OBSTACLE_AVOIDANCE and (entering or age == 0):
-            side = path_side(pose, dropped, aim, s)
+            side = path_side(pose, dropped, aim, s,
+                             deadband_deg=p.side_deadband_deg)
             if side is not None and side != paper.t_r:
                 paper.t_r = side
                 reference = step_towards(pose, avoidance_heading(
@@ -476,7 +579,8 @@ class ExtendedPlanner(SonarPlanner):
                 mode == Mode.OBSTACLE_AVOIDANCE):
             dropped = beyond_object_dropped(
                 ranges, distance_to_object(pose, goal), s.max_range)
-            t_r = goal_side_turn(pose, dropped, goal, s)
+            t_r = goal_side_turn(pose, dropped, goal, s,
+                                 tie_deg=p.goal_side_tie_deg)
             if t_r is not None and t_r != paper.t_r and area_has_echo(
                     dropped, t_r, s.max_range):
                 paper.t_r = t_r
@@ -497,7 +601,7 @@ class ExtendedPlanner(SonarPlanner):
                 hit, departed = here, False
             flip = None
             for k, (u, v, t_r) in enumerate(hits):
-                if math.hypot(here[0] - u, here[1] - v) < HIT_RADIUS and (
+                if math.hypot(here[0] - u, here[1] - v) < self._hit_radius and (
                         entering or departed):
                     flip = k
                     break
@@ -511,7 +615,7 @@ class ExtendedPlanner(SonarPlanner):
                         pose[2], dropped, paper.t_r, params=params, sonar=s),
                         params.d_n)
             elif hit is not None and not departed and math.hypot(
-                    here[0] - hit[0], here[1] - hit[1]) > HIT_DEPARTED:
+                    here[0] - hit[0], here[1] - hit[1]) > self._hit_departed:
                 departed = True
                 hits = hits + ((hit[0], hit[1], paper.t_r),)
         d_hit, turned_back = memory.d_hit, memory.reversed
@@ -542,10 +646,10 @@ class ExtendedPlanner(SonarPlanner):
                 # The object's direction is outside every cone. Worth a
                 # look only if a free way there could beat d_followed.
                 promising = (d_ro - s.mount_radius - s.max_range
-                             < d_followed - LEAVE_MARGIN)
+                             < d_followed - self._leave_margin)
                 if looking or (promising and (looked_at is None or math.hypot(
                         here[0] - looked_at[0], here[1] - looked_at[1])
-                        > LOOK_SPACING)):
+                        > self._look_spacing)):
                     bearing = wrap_angle(object_angle(pose, goal) - pose[2])
                     turn = (Mode.SELF_ROTATION_CCW if bearing > 0.0
                             else Mode.SELF_ROTATION_CW)
@@ -560,7 +664,7 @@ class ExtendedPlanner(SonarPlanner):
                 # (no echo of s3..s6): without it, 18 of 50 BARN worlds
                 # (every 6th even one) ended in a collision just after a
                 # leave, against none with it.
-                if seen and d_reach < d_followed - LEAVE_MARGIN and not (
+                if seen and d_reach < d_followed - self._leave_margin and not (
                         in_the_way(dropped, params=params, sonar=s)):
                     paper.mode = Mode.MOTION_TRACKING
                     return (dataclasses.replace(

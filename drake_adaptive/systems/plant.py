@@ -55,12 +55,14 @@ def DifferentialDrivePlant_(T):
 
         - ``wheel_velocities`` [v_r, v_l] (m/s): commanded linear speeds of
           the right and left wheel, held over each period. Each is clipped
-          to ±v_max, as a motor would saturate.
+          to ±v_max, as a motor would saturate, and with
+          ``robot.a_max`` > 0 moved at most a_max · period from the speed
+          applied over the last period (a torque-limited motor).
         - ``pose`` [u, v, θ] (m, m, rad): point P in the world frame, θ CCW
           from the u axis and not wrapped (it counts whole turns).
-        - ``applied_wheel_velocities`` [v_r, v_l] (m/s): the clipped speeds
-          the robot drove with over the last period (what encoders would
-          read).
+        - ``applied_wheel_velocities`` [v_r, v_l] (m/s): the clipped (and
+          rate-limited) speeds the robot drove with over the last period
+          (what encoders would read).
 
         The state is one discrete vector [u, v, θ, v_r, v_l] (one group,
         so that ``pydrake.systems.primitives.Linearize`` accepts the plant;
@@ -77,7 +79,7 @@ def DifferentialDrivePlant_(T):
         the same update with ``pydrake.math`` functions. The clip to ±v_max
         is ``min``/``max``: under AutoDiffXd its derivative is that of the
         active branch (0 for a clipped wheel), under Expression it stays a
-        symbolic ``min``/``max``. The arc of eq. (2) is written as its chord
+        symbolic ``min``/``max``; so is the acceleration limit. The arc of eq. (2) is written as its chord
         (length v·Δt·sinc(ωΔt/2) along θ + ωΔt/2), which is smooth through
         ω = 0 so that derivatives at straight-line motion are exact.
         """
@@ -100,6 +102,9 @@ def DifferentialDrivePlant_(T):
             self._robot = robot
             self._v_max = float(robot.v_max)
             self._half_axle = float(robot.half_axle)
+            # Largest change of a wheel's speed in one period; inf: none.
+            self._dv_max = (float(robot.a_max) * float(period)
+                            if robot.a_max > 0.0 else math.inf)
             self._period = float(period)
             self._initial_pose = tuple(float(x) for x in initial_pose)
             self._wheel_input = self.DeclareVectorInputPort(
@@ -174,8 +179,15 @@ def DifferentialDrivePlant_(T):
             v_r, v_l = self._wheel_input.Eval(context).tolist()
             v_r = min(max(v_r, -v_max), v_max)
             v_l = min(max(v_l, -v_max), v_max)
-            u, v, theta = context.get_discrete_state(
-                self._state).get_value()[POSE].tolist()
+            state = context.get_discrete_state(self._state).get_value()
+            u, v, theta = state[POSE].tolist()
+            dv = self._dv_max
+            if dv < math.inf:
+                # The speeds applied last period are within ±v_max, so
+                # the limited ones are too.
+                last_r, last_l = state[APPLIED].tolist()
+                v_r = min(max(v_r, last_r - dv), last_r + dv)
+                v_l = min(max(v_l, last_l - dv), last_l + dv)
             discrete_state.set_value(self._state, integrate_arc(
                 (u, v, theta), v_r, v_l, self._half_axle, self._period)
                 + (v_r, v_l))
@@ -186,8 +198,13 @@ def DifferentialDrivePlant_(T):
             v_r, v_l = self._wheel_input.Eval(context)
             v_r = m.min(m.max(v_r, -v_max), v_max)
             v_l = m.min(m.max(v_l, -v_max), v_max)
-            u, v, theta = context.get_discrete_state(
-                self._state).CopyToVector()[POSE]
+            state = context.get_discrete_state(self._state).CopyToVector()
+            u, v, theta = state[POSE]
+            dv = self._dv_max
+            if dv < math.inf:
+                last_r, last_l = state[APPLIED]
+                v_r = m.min(m.max(v_r, last_r - dv), last_r + dv)
+                v_l = m.min(m.max(v_l, last_l - dv), last_l + dv)
             dt = self._period
             turn = (v_r - v_l) / (2.0 * self._half_axle) * dt
             chord = 0.5 * (v_r + v_l) * dt * m.sinc(0.5 * turn)
