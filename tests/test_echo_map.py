@@ -15,7 +15,7 @@ from drake_adaptive.params import PlannerParams, SonarParams
 from drake_adaptive.planners._echo_map import (
     CARROT_REACH, CELL, LOOKAHEAD, EchoMap, _block, carrot, plan_path)
 from drake_adaptive.planners.extended import (
-    MIN_FOLLOW_STEPS, ExtendedMemory, ExtendedPlanner, path_side,
+    ExtendedMemory, ExtendedPlanner, path_side,
     way_is_clear)
 from drake_adaptive.planners.paper import LEFT_TURN, RIGHT_TURN, in_the_way
 from drake_adaptive.systems.beams import echo_points
@@ -210,13 +210,15 @@ def test_an_avoidance_is_not_left_for_the_carrot_within_a_second():
                                    front, goal)
     assert mode == Mode.OBSTACLE_AVOIDANCE
     # The way ahead is clear at once: still following, until
-    # MIN_FOLLOW_STEPS steps have passed.
+    # min_follow (1 s of dt = 0.1 s: 10 steps) has passed.
+    steps = round(PlannerParams().min_follow / PlannerParams().dt)
+    assert steps == 10
     modes = []
-    for _ in range(MIN_FOLLOW_STEPS + 1):
+    for _ in range(steps + 1):
         memory, mode, _ = planner.step(memory, [0.0, 0.0, 0.0], [D_E] * 8,
                                        goal)
         modes.append(mode)
-    assert Mode.MOTION_TRACKING not in modes[:MIN_FOLLOW_STEPS - 1]
+    assert Mode.MOTION_TRACKING not in modes[:steps - 1]
     assert modes[-1] == Mode.MOTION_TRACKING
 
 

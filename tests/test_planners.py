@@ -10,7 +10,7 @@ from pydrake.systems.analysis import Simulator
 
 import drake_adaptive as da
 from drake_adaptive.mode import Mode
-from drake_adaptive.params import PlannerParams, SonarParams
+from drake_adaptive.params import EXTENDED_A_MAX, PlannerParams, SonarParams
 from drake_adaptive.planners import (
     make_planner, planner_class, planner_description, planner_names)
 from drake_adaptive.worlds.validation import (
@@ -43,9 +43,11 @@ def test_ports_names_sizes_and_docstring(kind):
     assert planner.get_reference_output_port().get_name() == "reference"
     doc = planner_class(kind).__doc__
     assert ".. pydrake_system::" in doc
-    # Keyword-only constructor taking nothing but the parameters: no map.
+    # Keyword-only constructor taking nothing but the parameters (the
+    # robot's too, for a planner that paces itself by it): no map.
     parameters = inspect.signature(planner_class(kind)).parameters
-    assert set(parameters) == {"params", "sonar"}
+    assert {"params", "sonar"} <= set(parameters) <= {
+        "params", "sonar", "robot"}
     assert all(q.kind == q.KEYWORD_ONLY for q in parameters.values())
     with pytest.raises(ValueError, match="eight sonars"):
         make_planner(kind, sonar=SonarParams(angles_deg=[-90.0, 0.0, 90.0]))
@@ -147,7 +149,7 @@ def test_extended_with_every_switch_off_is_the_paper(paper_scenario_path):
                                   scenario.planner, hit_memory=False,
                                   tangent_leave=False, adaptive_d_s=False,
                                   goal_side=False, reverse_after=0.0,
-                                  echo_map=False))
+                                  echo_map=False, speed_rule=False))
     extended = da.simulate(off, 2)
     assert paper.outcome == extended.outcome == "reached"
     np.testing.assert_array_equal(paper.poses, extended.poses)
@@ -209,8 +211,13 @@ def test_forced_events_step_the_planner_alone(kind):
     planner.ExecuteForcedEvents(context)
     after = planner.get_reference_output_port().Eval(context)
     assert not np.allclose(before, after)
-    # Free space, object ahead: one step d_n towards it.
-    np.testing.assert_allclose(after, [PlannerParams().d_n, 0.0], atol=1e-9)
+    # Free space, object ahead: one step d_n towards it; extended, from
+    # rest, the speed one period of braking acceleration gives (a·dt, its
+    # speed rule), for one period.
+    dt = PlannerParams().dt
+    step = EXTENDED_A_MAX * dt * dt if kind == "extended" else (
+        PlannerParams().d_n)
+    np.testing.assert_allclose(after, [step, 0.0], atol=1e-9)
     assert planner.get_mode_output_port().Eval(context)[0] == (
         Mode.MOTION_TRACKING)
 

@@ -34,8 +34,9 @@ from drake_adaptive.systems.beams import (
 CELL = 0.05
 """Side (m) of a map cell: a third of a BARN cylinder's 0.15 m diameter, a
 quarter of the paper's body radius."""
-SOFT_ZONE = 0.15
-"""Beyond the blocked radius, cells this much (m) farther from an echo
+SOFT_ZONE = 0.75
+"""Beyond the blocked radius, cells this many body radii (0.15 m at the
+paper's 0.2 m) farther from an echo
 still cost more to cross (up to ``SOFT_WEIGHT`` times a free cell, falling
 linearly to 1): the path keeps to the middle of a gap instead of grazing
 the blocked band, where eq. (8) would push the robot off it."""
@@ -44,8 +45,8 @@ PAD = 1.0
 """The searched grid is the box round the robot, the object and every
 echo cell, widened by this (m): room to plan round the outside of what
 has been seen."""
-ESCAPE = 0.3
-"""Blocked cells within this (m) of the robot (or the object) may be
+ESCAPE = 1.5
+"""Blocked cells within this many body radii (0.3 m at 0.2 m) of the robot (or the object) may be
 crossed at ``ESCAPE_COST`` per cell: a robot pressed against an obstacle
 closer than the blocked radius (or an object beside a wall) still has a
 path out; a path that needs a blocked cell farther than this is no path."""
@@ -443,7 +444,8 @@ def plan_path(echo_map: EchoMap, start, goal, *, body_radius: float,
     the robot's left.
     """
     blocked = body_radius + margin
-    soft = blocked + SOFT_ZONE
+    # The soft band and the escape zone are lengths of the body (any body).
+    soft = blocked + SOFT_ZONE * body_radius
     cells = echo_map.array()
     si, sj = math.floor(start[0] / CELL), math.floor(start[1] / CELL)
     gi, gj = math.floor(goal[0] / CELL), math.floor(goal[1] / CELL)
@@ -457,7 +459,7 @@ def plan_path(echo_map: EchoMap, start, goal, *, body_radius: float,
     nx, ny = int(hi_i) + pad + 1 - i0, int(hi_j) + pad + 1 - j0
     clearance = _clearance_grid(cells, i0, j0, nx, ny, soft)
     cost = _cell_costs(clearance, blocked, soft, si - i0, sj - j0, gi - i0,
-                       gj - j0, int(math.ceil(ESCAPE / CELL)), SOFT_WEIGHT,
+                       gj - j0, int(math.ceil(ESCAPE * body_radius / CELL - 1e-9)), SOFT_WEIGHT,
                        ESCAPE_COST, float(keep_right))
     found = _astar(cost, si - i0, sj - j0, gi - i0, gj - j0)
     if len(found) == 0:
