@@ -220,6 +220,10 @@ SHARP_TURN_DEG = 30.0
 """A reference this far (°) off the heading is a sharp turn."""
 TURN_SPEED = 0.15
 """Speed (m/s) below which a sharp turn may start."""
+SPIN_BEARING_DEG = 45.0
+"""The largest bearing (°) of a reference: a turn beyond it is made with
+the reference at this bearing (cos 45° still moves the robot at 0.7 of
+the asked speed, which is 0 for a turn past 90°)."""
 MIN_STEP = 1e-3
 """The shortest reference step (m): a robot paced to a stop still turns
 towards the reference (the controller steers by its bearing, which a
@@ -268,8 +272,11 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
     free = min(free_distance(pose, ranges, pose[2] + turn * k / count,
                              sonar, body) for k in range(count + 1))
     d_ro = distance_to_object(pose, goal)
+    # What lies just beyond d_e now may be seen a period's travel inside
+    # it next: the room keeps that travel too.
+    reserve = max(last_speed, moving) * dt
     speed = min(v_max, last_speed + brake * dt,
-                stopping_speed(free - margin, brake, dt),
+                stopping_speed(free - margin - reserve, brake, dt),
                 stopping_speed(d_ro, brake, dt))
     # Slow with turning: the along-track speed the controller gives is
     # this times cos(turn) already; beyond that, a turn of more than
@@ -281,6 +288,13 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
         # forward (the outer wheel slows last), sweeping what the rule
         # above did not check; braking straight stays within it.
         return 0.0, step_towards(pose, pose[2], MIN_STEP)
+    if abs(turn) > math.radians(SPIN_BEARING_DEG):
+        # The controller turns at a rate of the reference's bearing: a
+        # bounded bearing keeps a turn on the spot to a few degrees a
+        # period, so that the sonars see where the body turns to before
+        # it gets there (unbounded, a 1 m/s robot spun 24° a period).
+        direction = pose[2] + math.copysign(
+            math.radians(SPIN_BEARING_DEG), turn)
     return speed, step_towards(pose, direction,
                                max(MIN_STEP, min(speed * dt, d_ro)))
 

@@ -55,9 +55,14 @@ def DifferentialDrivePlant_(T):
 
         - ``wheel_velocities`` [v_r, v_l] (m/s): commanded linear speeds of
           the right and left wheel, held over each period. Each is clipped
-          to ±v_max, as a motor would saturate, and with
-          ``robot.a_max`` > 0 moved at most a_max · period from the speed
-          applied over the last period (a torque-limited motor).
+          to ±v_max, as a motor would saturate. With ``robot.a_max`` > 0
+          the drive ramps both wheels from the speeds applied over the
+          last period towards the command by one factor, so that neither
+          changes by more than a_max · period (**choice**: a common factor,
+          as the controller's ``saturate`` keeps the path's curvature; two
+          wheels ramped each on its own turned a robot told to spin while
+          it still rolled forward, the outer wheel slowing last). The
+          applied speeds stay within ±v_max: both ends of the ramp are.
         - ``pose`` [u, v, θ] (m, m, rad): point P in the world frame, θ CCW
           from the u axis and not wrapped (it counts whole turns).
         - ``applied_wheel_velocities`` [v_r, v_l] (m/s): the clipped (and
@@ -183,11 +188,10 @@ def DifferentialDrivePlant_(T):
             u, v, theta = state[POSE].tolist()
             dv = self._dv_max
             if dv < math.inf:
-                # The speeds applied last period are within ±v_max, so
-                # the limited ones are too.
                 last_r, last_l = state[APPLIED].tolist()
-                v_r = min(max(v_r, last_r - dv), last_r + dv)
-                v_l = min(max(v_l, last_l - dv), last_l + dv)
+                d_r, d_l = v_r - last_r, v_l - last_l
+                scale = dv / max(abs(d_r), abs(d_l), dv)
+                v_r, v_l = last_r + scale * d_r, last_l + scale * d_l
             discrete_state.set_value(self._state, integrate_arc(
                 (u, v, theta), v_r, v_l, self._half_axle, self._period)
                 + (v_r, v_l))
@@ -203,8 +207,9 @@ def DifferentialDrivePlant_(T):
             dv = self._dv_max
             if dv < math.inf:
                 last_r, last_l = state[APPLIED]
-                v_r = m.min(m.max(v_r, last_r - dv), last_r + dv)
-                v_l = m.min(m.max(v_l, last_l - dv), last_l + dv)
+                d_r, d_l = v_r - last_r, v_l - last_l
+                scale = dv / m.max(m.max(m.abs(d_r), m.abs(d_l)), dv)
+                v_r, v_l = last_r + scale * d_r, last_l + scale * d_l
             dt = self._period
             turn = (v_r - v_l) / (2.0 * self._half_axle) * dt
             chord = 0.5 * (v_r + v_l) * dt * m.sinc(0.5 * turn)
