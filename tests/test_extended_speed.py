@@ -57,6 +57,18 @@ def test_a_max_limits_each_wheel_change_per_period_and_is_off_by_default():
     assert applied[:, 0].max() == pytest.approx(0.4)
 
 
+def test_the_drive_keeps_every_bound():
+    plant = DifferentialDrivePlant(robot=RobotParams(a_max=1.0))
+    context = plant.CreateDefaultContext()
+    rng = np.random.default_rng(0)
+    last = np.zeros(2)
+    for _ in range(200):
+        now = _applied_after(plant, context, rng.uniform(-1.0, 1.0, 2), 1)[0]
+        assert np.all(np.abs(now - last) <= 0.1 + 1e-12)
+        assert np.all(np.abs(now) <= 0.4 + 1e-12)
+        last = now
+
+
 @pytest.mark.parametrize("convert", ["ToAutoDiffXd", "ToSymbolic"])
 def test_a_max_survives_scalar_conversion(convert):
     plant = DifferentialDrivePlant(robot=RobotParams(a_max=1.0))

@@ -224,10 +224,12 @@ SPIN_BEARING_DEG = 45.0
 """The largest bearing (°) of a reference: a turn beyond it is made with
 the reference at this bearing (cos 45° still moves the robot at 0.7 of
 the asked speed, which is 0 for a turn past 90°)."""
-MIN_STEP = 1e-3
+MIN_STEP = 1e-6
 """The shortest reference step (m): a robot paced to a stop still turns
 towards the reference (the controller steers by its bearing, which a
-reference at the robot itself has not)."""
+reference at the robot itself has not), and creeps at kp_distance times
+this (10 µm/s). At 1 mm it crept 1 cm/s into the wall it had stopped
+for while it turned."""
 
 
 def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
