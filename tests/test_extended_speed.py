@@ -133,14 +133,15 @@ def test_paced_step_ramps_to_v_max_and_brakes_for_what_is_ahead():
     assert speed == pytest.approx(0.1) and ref[0] == pytest.approx(0.01)
     speed, ref = _pace(FREE, last_speed=0.4)
     assert speed == pytest.approx(0.4) and ref == pytest.approx((0.04, 0.0))
-    # What d_e allows, less the period's travel held in reserve.
+    # What half of d_e less d_s_min allows (the echo may come as fast),
+    # less the period's travel held in reserve.
     speed, _ = _pace(FREE, last_speed=2.0, v_max=5.0)
-    assert speed == pytest.approx(stopping_speed(0.6 - 0.2, 1.0, 0.1))
+    assert speed == pytest.approx(stopping_speed(0.3 - 0.2, 1.0, 0.1))
     ahead = [D_E] * 3 + [0.2, 0.2] + [D_E] * 3
     speed, _ = _pace(ahead, last_speed=1.0, v_max=1.0)
     room = free_distance((0.0, 0.0, 0.0), ahead, 0.0, SonarParams(), 0.2)
-    assert speed == pytest.approx(stopping_speed(room - 0.05 - 0.1, 1.0,
-                                                 0.1))
+    assert speed == pytest.approx(stopping_speed(
+        0.5 * (room - 0.05) - 0.1, 1.0, 0.1))
     assert speed < 0.5
     # Near the object it brakes for it, and never steps past it.
     speed, ref = _pace(FREE, last_speed=0.4, goal=(0.02, 0.0))
@@ -168,9 +169,9 @@ def test_cruise_speed_is_the_robots_v_max():
             memory, mode, ref = planner.step(memory, pose, FREE, [50.0, 0.0])
             assert mode == Mode.MOTION_TRACKING
             pose = [ref[0], 0.0, 0.0]
-        # 0.4 m/s, or at 1 m/s the speed that stops within d_e less
-        # d_s_min and a period's travel: v·dt + v²/2a = 0.6 - v·dt.
-        cruise = min(v_max, 1.0 * (-0.2 + math.sqrt(0.04 + 1.2)))
+        # 0.4 m/s, or at 1 m/s the speed that stops within half of d_e
+        # less d_s_min, less a period's travel: v·dt + v²/2a = 0.3 - v·dt.
+        cruise = min(v_max, 1.0 * (-0.2 + math.sqrt(0.04 + 0.6)))
         assert memory.speed == pytest.approx(cruise, abs=1e-3)
     # Off, the paper's d_n.
     off = ExtendedPlanner(params=PlannerParams(**OFF, speed_rule=False),

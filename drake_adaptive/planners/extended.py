@@ -277,8 +277,13 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
     # What lies just beyond d_e now may be seen a period's travel inside
     # it next: the room keeps that travel too.
     reserve = max(last_speed, moving) * dt
+    # An echo may be another robot coming as fast, braking by this same
+    # rule: the gap closes from both ends, so each stops within half of
+    # it (without the half, 4 of the 15 crossings ended in a contact
+    # between two robots meeting at the centre).
+    room = 0.5 * (free - margin) - reserve
     speed = min(v_max, last_speed + brake * dt,
-                stopping_speed(free - margin - reserve, brake, dt),
+                stopping_speed(room, brake, dt),
                 stopping_speed(d_ro, brake, dt))
     # Slow with turning: the speed asked is cos(turn) of the rule's (and
     # the controller's along-track error takes cos(turn) again), 0 past
