@@ -5,9 +5,11 @@ unchanged, with four reactive additions around it, each behind its own
 switch in :class:`~drake_adaptive.params.PlannerParams` (``adaptive_d_s``,
 ``tangent_leave``, ``reverse_after``, ``hit_memory``) so that its effect is
 measured alone, two more that were measured and are off by default
-(``goal_side``, ``squeeze_guard``), and a map of where echoes were seen
+(``goal_side``, ``squeeze_guard``), a map of where echoes were seen
 that steers the reactive rules by a path (``echo_map``,
-:mod:`~drake_adaptive.planners._echo_map`).
+:mod:`~drake_adaptive.planners._echo_map`), and a speed rule that paces
+every step by the robot's v_max, a_max and body (``speed_rule``,
+:func:`paced_step`).
 The measurements that justify each are in the notes beside its code and in
 the planners' report (``docs/planners.md``).
 """
@@ -343,8 +345,9 @@ class ExtendedPlanner(SonarPlanner):
         - reference
         - mode
 
-    Ports and update as ``AdaptivePathPlanner``; with every switch off it
-    computes exactly what the paper's planner does (tested). Unlike the
+    Ports and update as ``AdaptivePathPlanner``; with every switch off
+    (``speed_rule`` too) it computes exactly what the paper's planner does
+    (tested). Unlike the
     paper's planner it does not restart its memory when the ``goal`` input
     moves (the benchmarks' goals are fixed).
 
