@@ -280,3 +280,12 @@ def test_extended_reaches_at_a_faster_common_rate(paper_scenario_path,
     result = da.simulate(fast, 0, t_max=200.0)
     assert result.outcome == "reached", result.reason
     assert result.min_clearance > 0.01
+
+
+def test_extendeds_constants_are_checked_parameters():
+    with pytest.raises(ValueError, match="planner.hit_radius"):
+        ExtendedPlanner(params=PlannerParams(hit_radius=-1.0))
+    with pytest.raises(ValueError, match="robot.a_max"):
+        ExtendedPlanner(robot=RobotParams(a_max=-1.0))
+    with pytest.raises(ValueError, match="robot.a_max"):
+        DifferentialDrivePlant(robot=RobotParams(a_max=-1.0))
