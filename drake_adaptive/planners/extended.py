@@ -247,17 +247,24 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
     at t, the planner's reference drives the plant from t + dt), so the
     robot covers v·dt before it brakes, then v²/(2a):
 
-        v·dt + v²/(2a) ≤ free − margin
+        v·dt + v²/(2a) ≤ (free − margin)/2 − v_last·dt
 
-    where ``free`` is :func:`free_distance` along the heading and along
-    the reference's direction (the less of the two: a turning robot
-    sweeps both), a the ``brake``. With the defaults (sonar period dt =
-    0.1 s, d_e = 0.65 m, a = 1 m/s², margin d_s_min = 0.05 m) an open way
-    allows 1.0 m/s: the paper robot's v_max = 0.4 m/s needs 0.12 m of the
-    0.65 m seen, and 1 m/s needs all 0.6 m. A direction no cone holds was
-    not seen: the robot turns on the spot (``MIN_STEP``) until a cone
-    holds it. Near the object the rule brakes for it too (room d_ro), so
-    a fast robot does not pass through the goal tolerance.
+    where ``free`` is :func:`free_distance` along the heading and every
+    direction up to the reference's (a turning robot sweeps them), a the
+    ``brake``. The half: the echo may be another robot coming as fast and
+    braking by the same rule, so the gap closes from both ends. v_last·dt:
+    what lies just beyond d_e now may be seen that much inside it next
+    period. With the defaults (sonar period dt = 0.1 s, d_e = 0.65 m,
+    a = 1 m/s², margin d_s_min = 0.05 m) an open way allows 0.6 m/s: the
+    paper robot's v_max = 0.4 m/s needs 0.37 m of the 0.65 m seen free
+    (0.04 m of latency, 0.08 m of braking, 0.04 m of reserve, doubled, and
+    the margin); a robot with v_max = 1 m/s cruises at 0.6 m/s. A
+    direction no cone holds was not seen: the robot turns on the spot
+    (``MIN_STEP``) until a cone holds it. Near the object the rule brakes
+    for it too (room d_ro), so a fast robot does not pass through the goal
+    tolerance. The speed is cos(turn) of that (0 past 90°); a sharp turn
+    (``SHARP_TURN_DEG``) starts only below ``TURN_SPEED``, and the
+    reference's bearing is bounded to ``SPIN_BEARING_DEG``.
 
     The speed rises by at most ``brake``·dt a period (the robot never asks
     its wheels for more than they give) and never exceeds ``v_max``.
