@@ -1,9 +1,9 @@
 """Drives the robot through a world loaded from a file, sensing it through
 SceneGraph, and shows the run in Meshcat.
 
-The world is an SDFormat file (default: the paper's Fig. 10 world,
-``worlds/fig10_mixed_shapes.sdf``, written by ``drake_adaptive.worlds.multibody.
-write_sdf``) or a scenario YAML (``--scenario``). The robot is added with
+The world is an SDFormat file (default: the paper's Fig. 10 world
+shipped with the package, ``sdf_world_path("fig10_mixed_shapes")``, written
+by ``drake_adaptive.worlds.multibody.write_sdf``) or a scenario YAML (``--scenario``). The robot is added with
 ``add_adaptive_robot``, so its sonar is a SceneGraphSonarRing.
 
     .venv/bin/python diagrams/sdf_world.py                # Meshcat, live
@@ -26,10 +26,9 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from drake_adaptive import (
     Mode, add_adaptive_robot, add_scenario_world, add_sdf_world,
-    load_scenario)
+    load_scenario, sdf_world_path)
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-DEFAULT_SDF = os.path.join(HERE, "worlds", "fig10_mixed_shapes.sdf")
+DEFAULT_SDF = sdf_world_path("fig10_mixed_shapes")
 DEFAULT_START = (0.5, 0.5, math.pi / 4)
 DEFAULT_GOAL = (5.0, 5.0)
 

@@ -2,8 +2,9 @@
 
 The four systems of the closed loop, their parameters, scenario loading,
 and the builder and simulator for the paper's experiments; for embedding
-in other diagrams, the SceneGraph sonar, worlds as MultibodyPlant geometry
-and a helper that adds whole robots (see docs/embedding.md).
+in other diagrams, the SceneGraph sonar, worlds as MultibodyPlant geometry,
+a shipped MultibodyPlant robot model and a helper that adds whole robots,
+kinematic or in a MultibodyPlant (see docs/embedding.md).
 """
 
 from drake_adaptive.systems.controller import PIController, PIController_
@@ -29,7 +30,12 @@ from drake_adaptive.loop.simulate import (
 from drake_adaptive.systems.scenegraph_sonar import SceneGraphSonarRing
 from drake_adaptive.systems.sonar import SonarRing
 from drake_adaptive.worlds.multibody import (
-    add_obstacles, add_scenario_world, add_sdf_world, write_sdf)
+    SDF_WORLDS, add_floor, add_obstacles, add_robot_model, add_scenario_world,
+    add_sdf_world, robot_model_path, sdf_world_path, write_sdf)
+from drake_adaptive.planners import make_planner, planner_names
+from drake_adaptive.params import WheelDriveParams
+from drake_adaptive.systems.multibody_drive import WheelSpeedDrive
+from drake_adaptive.systems.multibody_pose import PlanarBodyPose
 
 __all__ = [
     "AdaptivePathPlanner", "AdaptiveRobot", "Box", "Circle",
@@ -43,4 +49,8 @@ __all__ = [
     "add_sdf_world", "build_diagram", "linearize_tracking_loop",
     "load_scenario", "paper_scenario_paths", "paper_scenarios", "simulate",
     "simulate_robots", "validate_scenario", "write_sdf",
+    # MultibodyPlant robots (docs/embedding.md) and the planner registry.
+    "PlanarBodyPose", "SDF_WORLDS", "WheelDriveParams", "WheelSpeedDrive",
+    "add_floor", "add_robot_model", "make_planner", "planner_names",
+    "robot_model_path", "sdf_world_path",
 ]

@@ -527,3 +527,21 @@ def parameter_problems(*, robot: RobotParams = None,
     problems += rate_problems(loop_periods(
         planner=planner, sonar=sonar, controller=controller))
     return problems
+
+
+@dataclasses.dataclass
+class WheelDriveParams(_Checked):
+    """How a MultibodyPlant robot's wheels follow the controller's speeds
+    (``systems/multibody_drive.py``; not in the paper, whose robot is the
+    kinematics of eq. (2))."""
+
+    GROUP: typing.ClassVar[str] = "wheel_drive"
+    RANGES: typing.ClassVar[dict] = {"damping": POSITIVE}
+
+    damping: float = 5.0
+    """d (N·m·s/rad) of each wheel actuator's PD controller, run with
+    p = 0 so that it is a velocity loop, τ = d (ω_d − ω), clipped by the
+    actuator's effort limit. The plant's discrete solver applies it
+    implicitly, so it stays stable at any d; at 5 the shipped 10 kg robot
+    follows a step in wheel speed within about 0.1 s (one planner
+    period)."""

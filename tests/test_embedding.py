@@ -131,7 +131,7 @@ def test_sdf_world_is_the_scenario_world():
     queries = []
     keep = []
     for add in (lambda b: da.add_sdf_world(
-            b, ROOT / "diagrams" / "worlds" / "fig10_mixed_shapes.sdf"),
+            b, da.sdf_world_path("fig10_mixed_shapes")),
             lambda b: da.add_scenario_world(b, scenario)):
         builder = DiagramBuilder()
         _, scene_graph = add(builder)

@@ -84,14 +84,15 @@ def _output_path(path, suffixes, what):
         raise BadInput(f"-o {path}: no such folder {folder}")
 
 
-def _simulate_jobs(jobs, t_max, quiet, each=None):
+def _simulate_jobs(jobs, t_max, quiet, each=None, **options):
     """Simulates (scenario, start) jobs in order with a progress line per
-    run on stderr; ``each(result)`` is called as each run ends."""
+    run on stderr; ``each(result)`` is called as each run ends.
+    ``options`` go to ``simulate`` (robot, simulator_config, meshcat)."""
     from drake_adaptive.loop.simulate import simulate
     results = []
     for n, (scenario, k) in enumerate(jobs, 1):
         began = time.perf_counter()
-        results.append(simulate(scenario, k, t_max=t_max))
+        results.append(simulate(scenario, k, t_max=t_max, **options))
         if each is not None:
             each(results[-1])
         if not quiet:

@@ -1,10 +1,12 @@
 """``simulate`` and ``bench``: the paper's runs, one by one."""
 
 import json
+import sys
 
 from drake_adaptive.cli._common import (
-    COUNT, POSITIVE, _load, _simulate_jobs, _starts, _writable_folder,
-    paper_scenario_paths)
+    COUNT, NON_NEGATIVE, POSITIVE, _load, _simulate_jobs, _starts,
+    _writable_folder, paper_scenario_paths)
+from drake_adaptive.loop.diagram import ROBOTS
 from drake_adaptive.planners import planner_names
 
 _COLUMNS = (
@@ -51,7 +53,8 @@ def cmd_simulate(args) -> int:
         if args.json:
             print(json.dumps(result.summary(), allow_nan=False), flush=True)
 
-    results = _simulate_jobs(jobs, args.t_max, args.quiet, report)
+    results = _simulate_jobs(jobs, args.t_max, args.quiet, report,
+                             **_run_options(args))
     rows = [result.summary() for result in results]
     if not args.json:
         print(_table(rows))
@@ -61,6 +64,23 @@ def cmd_simulate(args) -> int:
                                plan=figure_plan, force=args.force,
                                progress=not args.quiet)
     return 0 if all(r["outcome"] == "reached" for r in rows) else 1
+
+
+def _run_options(args) -> dict:
+    """``simulate``'s robot, live view and real-time rate, from the
+    command line."""
+    from pydrake.systems.analysis import SimulatorConfig
+    options = {"robot": args.robot}
+    if args.meshcat:
+        from pydrake.geometry import Meshcat
+        meshcat = Meshcat()
+        # The URL on stderr, so that --json stays one object per line.
+        print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr, flush=True)
+        options["meshcat"] = meshcat
+    if args.realtime_rate is not None:
+        options["simulator_config"] = SimulatorConfig(
+            target_realtime_rate=args.realtime_rate)
+    return options
 
 
 def cmd_bench(args) -> int:
@@ -153,6 +173,18 @@ def register(sub) -> None:
     p.add_argument("--planner", choices=planner_names(), default=None,
                    help="planner kind (default: the scenario's "
                    "planner_kind, paper); see 'drake-adaptive planners'")
+    p.add_argument("--robot", choices=ROBOTS, default="kinematic",
+                   help="kinematic: eq. (2) integrated exactly (default); "
+                   "multibody: the shipped SDFormat robot rolling on its "
+                   "wheels in a MultibodyPlant (1 ms steps, ~40x slower)")
+    p.add_argument("--meshcat", action="store_true",
+                   help="show each run live in Meshcat while it simulates "
+                   "(the URL is printed on stderr; 'animate' writes a "
+                   "replay)")
+    p.add_argument("--realtime-rate", type=NON_NEGATIVE, default=None,
+                   metavar="R", help="simulate at most R times real time "
+                   "(e.g. 1 to watch with --meshcat; default: as fast as "
+                   "possible)")
     p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser("bench", help="time the paper suite against Drake's "

@@ -1,15 +1,42 @@
 """The closed loop of the paper for one start of a scenario, as one Drake
 diagram: :func:`add_adaptive_robot` with the scenario's parameters, noise
-and loggers, and the robot's signals exported."""
+and loggers, and the robot's signals exported. The robot is the kinematic
+plant of eq. (2), or the shipped SDFormat robot in a MultibodyPlant."""
 
 import operator
 
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_adaptive.loop.robots import add_adaptive_robot, connect_loop
+from drake_adaptive.worlds.multibody import (
+    add_floor, add_robot_model, add_scenario_world)
 from drake_adaptive.worlds.scenario import Scenario
 
-__all__ = ["build_diagram", "check_start_index", "connect_loop"]
+__all__ = ["ROBOTS", "build_diagram", "check_start_index", "connect_loop"]
+
+ROBOTS = ("kinematic", "multibody")
+"""The robots :func:`build_diagram` can drive: ``kinematic``, eq. (2)
+integrated exactly (:class:`DifferentialDrivePlant`); ``multibody``, the
+shipped SDFormat robot (``robot_model_path()``) rolling on its wheels in a
+MultibodyPlant with contact."""
+
+MULTIBODY_TIME_STEP = 1e-3
+"""The MultibodyPlant's step (s) for ``robot="multibody"``: contact of
+rigid wheels on the floor, 100 steps per planner period."""
+
+
+def _multibody_world(builder, scenario: Scenario):
+    """The scenario's obstacles, the floor and the shipped robot in one
+    discrete MultibodyPlant (named ``plant``, finalized)."""
+    plant, scene_graph = AddMultibodyPlantSceneGraph(
+        builder, time_step=MULTIBODY_TIME_STEP)
+    add_scenario_world(builder, scenario, plant=plant,
+                       scene_graph=scene_graph)
+    add_floor(plant)
+    add_robot_model(plant, name="robot")
+    plant.Finalize()
+    return plant, scene_graph
 
 
 def check_start_index(scenario: Scenario, start_index) -> int:
@@ -40,8 +67,19 @@ def check_scenario_input(scenario: Scenario) -> None:
 
 
 def build_diagram(scenario: Scenario, start_index: int = 0, *,
-                  log: bool = True):
+                  log: bool = True, robot: str = "kinematic",
+                  meshcat=None):
     """The closed loop of the paper for one start of ``scenario``.
+
+    ``robot`` is one of :data:`ROBOTS`. With ``"multibody"`` the
+    subsystem ``plant`` is a MultibodyPlant (with ``scene_graph``) holding
+    the obstacles, the floor and the shipped robot, and the robot's pose
+    and wheels go through ``planar_pose`` and ``drive``; the sonar stays
+    the analytic :class:`SonarRing` over the scenario's obstacles, so that
+    only the physics differs from the kinematic robot. With ``meshcat`` (a
+    ``pydrake.geometry.Meshcat``) a MeshcatVisualizer shows the run live;
+    the kinematic robot is then registered with a SceneGraph world too
+    (its sonar still the analytic one).
 
     Subsystems are named ``plant``, ``sonar``, ``planner``, ``controller``
     and ``goal`` (a constant source feeding the planner's ``goal`` port);
@@ -62,13 +100,31 @@ def build_diagram(scenario: Scenario, start_index: int = 0, *,
     """
     check_scenario_input(scenario)
     start_index = check_start_index(scenario, start_index)
+    if robot not in ROBOTS:
+        raise ValueError(f"robot must be one of {', '.join(ROBOTS)}, got "
+                         f"{robot!r}")
     builder = DiagramBuilder()
+    plant = scene_graph = None
+    if robot == "multibody":
+        plant, scene_graph = _multibody_world(builder, scenario)
+    elif meshcat is not None:
+        # Only to be seen: "plant" is the kinematic robot's name here.
+        world, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
+        world.set_name("world")
+        add_scenario_world(builder, scenario, plant=world,
+                           scene_graph=scene_graph, finalize=True)
+    # The shipped model's r and b are the scenario's defaults;
+    # add_adaptive_robot refuses a scenario whose robot differs from it.
     robot = add_adaptive_robot(
         builder, name="", start=scenario.starts[start_index],
         goal=scenario.goal, obstacles=scenario.obstacles,
         robot=scenario.robot, sonar=scenario.sonar,
         planner=scenario.planner, controller=scenario.controller,
-        noise=scenario.noise, log=log, kind=scenario.planner_kind)
+        noise=scenario.noise, log=log, kind=scenario.planner_kind,
+        plant=plant, scene_graph=scene_graph)
+    if meshcat is not None:
+        from pydrake.geometry import MeshcatVisualizer
+        MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
     builder.ExportOutput(robot.pose, "pose")
     builder.ExportOutput(robot.mode, "mode")
     builder.ExportOutput(robot.ranges, "ranges")
@@ -77,3 +133,4 @@ def build_diagram(scenario: Scenario, start_index: int = 0, *,
     diagram = builder.Build()
     diagram.set_name(scenario.name or "adaptive_path_planning")
     return diagram
+

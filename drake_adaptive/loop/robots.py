@@ -4,7 +4,9 @@ of them can share one diagram. :func:`build_diagram` is this plus a name.
 
 This is the one place where a robot is wired: ``build_diagram`` (one robot,
 bare subsystem names) and multi-robot diagrams (``<name>_`` prefixes) both
-call :func:`add_adaptive_robot`.
+call :func:`add_adaptive_robot`. The robot is the kinematic
+:class:`DifferentialDrivePlant`, or one that lives in a caller's
+MultibodyPlant (``plant=``, see :mod:`drake_adaptive.loop.multibody_robot`).
 """
 
 import dataclasses
@@ -16,9 +18,12 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 from drake_adaptive.systems.controller import PIController
 from drake_adaptive.systems.noise import NoiseParams, NoisyRanges, OdometryDrift
 from drake_adaptive.geometry.obstacles import Obstacle
+from drake_adaptive.loop.multibody_robot import (
+    add_multibody_drive, excluded_geometry_ids, read_wheel_base,
+    robot_params_for)
 from drake_adaptive.params import (
-    ControllerParams, PlannerParams, RobotParams, SonarParams, at_rate,
-    raise_problems, rate_problems)
+    ControllerParams, PlannerParams, RobotParams, SonarParams,
+    WheelDriveParams, at_rate, raise_problems, rate_problems)
 from drake_adaptive.planners import make_planner
 from drake_adaptive.planners.paper import AdaptivePathPlanner
 from drake_adaptive.systems.plant import DifferentialDrivePlant
@@ -38,7 +43,8 @@ class AdaptiveRobot:
     the caller connects or logs them in the same builder."""
 
     name: str
-    plant: DifferentialDrivePlant
+    plant: object
+    """The DifferentialDrivePlant, or the caller's MultibodyPlant."""
     sonar: typing.Union[SonarRing, SceneGraphSonarRing]
     planner: AdaptivePathPlanner
     controller: PIController
@@ -71,7 +77,33 @@ class AdaptiveRobot:
     """With ``log=True``: ``{"pose_log": sink, "mode_log": ..., "ranges_log":
     ..., "wheel_log": ...}`` (VectorLogSinks sampled every planner period,
     the true pose and ranges); None otherwise. :func:`simulate_robots`
-    needs them."""
+    needs them (:meth:`add_logs` adds them to a robot you assembled)."""
+    own_geometries: tuple = ()
+    """GeometryIds that are this robot, or that it stands on: its sonar
+    does not sense them and :func:`simulate_robots` does not judge them as
+    obstacles (the kinematic body; a MultibodyPlant robot's model instance
+    and the floor, see ``excluded_geometry_ids``)."""
+    model_instance: object = None
+    """A MultibodyPlant robot's ModelInstanceIndex, else None."""
+    planar_pose: object = None
+    """A MultibodyPlant robot's :class:`PlanarBodyPose`, else None."""
+    drive: object = None
+    """A MultibodyPlant robot's :class:`WheelSpeedDrive`, else None."""
+
+    def add_logs(self, builder) -> dict:
+        """Adds the four VectorLogSinks :func:`simulate_robots` reads (true
+        pose, mode, true ranges, applied wheel speeds, sampled every planner
+        period, named ``<name>_pose_log`` ...) to ``builder``, sets
+        :attr:`logs` and returns it. For a robot assembled from your own
+        systems; ``add_adaptive_robot(..., log=True)`` calls it."""
+        period = (self.planner_params or PlannerParams()).dt
+        self.logs = {}
+        for log_name, port in zip(LOG_NAMES, (
+                self.pose, self.mode, self.ranges, self.wheel_velocities)):
+            sink = LogVectorOutput(port, builder, publish_period=period)
+            sink.set_name(_prefixed(self.name, log_name))
+            self.logs[log_name] = sink
+        return self.logs
 
 
 def _prefixed(name: str, part: str) -> str:
@@ -132,7 +164,10 @@ def add_adaptive_robot(
         robot: RobotParams = None, sonar: SonarParams = None,
         planner: PlannerParams = None, controller: ControllerParams = None,
         noise: NoiseParams = None, log: bool = False,
-        color=(0.2, 0.4, 0.8, 1.0), kind: str = "paper") -> AdaptiveRobot:
+        color=(0.2, 0.4, 0.8, 1.0), kind: str = "paper", plant=None,
+        model_instance=None, chassis: str = None, wheel_joints=None,
+        wheel_radius: float = None, drive: WheelDriveParams = None
+        ) -> AdaptiveRobot:
     """Adds a robot that starts at ``start`` [u, v, θ] and plans towards
     ``goal`` [u_o, v_o] (or towards whatever the caller connects to the
     returned ``goal`` input, when ``goal`` is None).
@@ -164,39 +199,88 @@ def add_adaptive_robot(
     With ``log`` four VectorLogSinks sample the true pose, the mode, the
     true ranges and the applied wheel speeds every planner period (see
     ``AdaptiveRobot.logs``); :func:`simulate_robots` judges from them.
+
+    With ``plant`` (a finalized, discrete MultibodyPlant holding the robot)
+    no kinematic plant is added: the loop closes through ``plant``. The
+    robot is read from it (:func:`read_wheel_base`): the free body
+    ``chassis`` (default ``"chassis"``), the revolute ``wheel_joints``
+    (right, left; default ``("right_wheel_joint", "left_wheel_joint")``),
+    each with an actuator, looked up in ``model_instance`` (default: the
+    chassis'); P is the joints' midpoint, b half their distance, r
+    ``wheel_radius`` or the wheel's collision cylinder's. ``robot`` may be
+    None (the model's r and b, the default body radius) or must agree with
+    the model. A :class:`PlanarBodyPose` (``<name>_planar_pose``) feeds the
+    pose from the chassis; a :class:`WheelSpeedDrive` (``<name>_drive``)
+    holds the wheel speeds over each planner period and drives the wheel
+    actuators' PD velocity loops (``drive``); the chassis' default pose is
+    set to ``start``. The robot's own geometry and the floor are excluded
+    from its SceneGraph sonar and from the judge
+    (``AdaptiveRobot.own_geometries``). ``obstacles`` given with a
+    ``scene_graph`` (either robot) make the sonar the analytic
+    :class:`SonarRing` over them, the SceneGraph serving only to show and
+    to hold the robot.
     """
     if not isinstance(name, str):
         raise ValueError(f"name must be a str, got {name!r}")
-    if builder.HasSubsystemNamed(_prefixed(name, "plant")):
+    taken = [part for part in ("planner",) + (("plant",) if plant is None
+                                              else ())
+             if builder.HasSubsystemNamed(_prefixed(name, part))]
+    if taken:
         # Drake would stop the interpreter at Build() (SystemExit).
-        raise ValueError(f"name {name!r}: this builder already has a robot "
-                         "of that name; robot names must be unique")
-    robot = robot or RobotParams()
+        raise ValueError(
+            f"name {name!r}: this builder already has a system named "
+            f"{_prefixed(name, taken[-1])!r} (another robot of that name, "
+            "or a MultibodyPlant named 'plant'); give the robot a unique "
+            "name")
     planner = planner or PlannerParams()
     # One rate: sonar and controller left to their defaults run at
     # planner.dt; given ones must already (connect_loop checks).
     sonar, controller = at_rate(planner.dt, sonar=sonar,
                                 controller=controller)
     noise = noise or NoiseParams()
-    plant = builder.AddNamedSystem(_prefixed(name, "plant"),
-                                   DifferentialDrivePlant(
-        robot=robot, period=planner.dt, initial_pose=start))
     body = None
-    if scene_graph is None:
+    pose_system = wheel_drive = None
+    own = ()
+    if plant is None:
+        robot = robot or RobotParams()
+        driven = plant = builder.AddNamedSystem(
+            _prefixed(name, "plant"), DifferentialDrivePlant(
+                robot=robot, period=planner.dt, initial_pose=start))
+        wheels = plant.get_applied_wheel_velocities_output_port()
+        if scene_graph is not None:
+            source = name or "robot"
+            body = builder.AddNamedSystem(_prefixed(name, "body"),
+                                          RobotBodyGeometry(
+                scene_graph, name=source, robot=robot, color=color))
+            builder.Connect(plant.get_pose_output_port(),
+                            body.get_pose_input_port())
+            builder.Connect(body.get_geometry_pose_output_port(),
+                            scene_graph.get_source_pose_port(
+                                body.source_id()))
+            own = tuple(body.body_geometry_ids())
+    else:
+        base = read_wheel_base(
+            plant, scene_graph=scene_graph, model_instance=model_instance,
+            chassis=chassis, wheel_joints=wheel_joints,
+            wheel_radius=wheel_radius)
+        model_instance = base.chassis.model_instance()
+        robot = robot_params_for(base, robot)
+        robot.validate()
+        pose_system, wheel_drive = add_multibody_drive(
+            builder, plant=plant, base=base, model_instance=model_instance,
+            start=start, robot=robot, period=planner.dt, drive=drive,
+            names=(_prefixed(name, "planar_pose"), _prefixed(name, "drive")))
+        driven = _DrivenThrough(pose_system, wheel_drive)
+        wheels = wheel_drive.get_applied_wheel_velocities_output_port()
+        own = tuple(excluded_geometry_ids(plant, scene_graph,
+                                          model_instance))
+    if scene_graph is None or obstacles:
         ring = builder.AddNamedSystem(_prefixed(name, "sonar"), SonarRing(
             obstacles=obstacles, sonar=sonar))
     else:
-        source = name or "robot"
-        body = builder.AddNamedSystem(_prefixed(name, "body"),
-                                      RobotBodyGeometry(
-            scene_graph, name=source, robot=robot, color=color))
-        builder.Connect(plant.get_pose_output_port(),
-                        body.get_pose_input_port())
-        builder.Connect(body.get_geometry_pose_output_port(),
-                        scene_graph.get_source_pose_port(body.source_id()))
         ring = builder.AddNamedSystem(_prefixed(name, "sonar"),
                                       SceneGraphSonarRing(
-            sonar=sonar, excluded_geometries=body.body_geometry_ids()))
+            sonar=sonar, excluded_geometries=own))
         builder.Connect(scene_graph.get_query_output_port(),
                         ring.get_query_object_input_port())
     brain = builder.AddNamedSystem(_prefixed(name, "planner"),
@@ -211,7 +295,7 @@ def add_adaptive_robot(
         builder.Connect(source.get_output_port(), goal_input)
         goal_input = None
 
-    pose = plant.get_pose_output_port()
+    pose = driven.get_pose_output_port()
     true_ranges = ring.get_ranges_output_port()
     # With noise on, the planner and the controller see the odometry's pose
     # and the noisy ranges; the sonar and the logs see the true pose.
@@ -229,23 +313,33 @@ def add_adaptive_robot(
                 count=len(sonar.angles_deg), period=sonar.period))
         builder.Connect(ranges, range_noise.get_input_port())
         ranges = range_noise.get_output_port()
-    connect_loop(builder, plant=plant, sonar=ring, planner=brain,
+    connect_loop(builder, plant=driven, sonar=ring, planner=brain,
                  controller=pi, estimate=estimate, ranges=ranges)
 
-    wheels = plant.get_applied_wheel_velocities_output_port()
-    logs = None
-    if log:
-        logs = {}
-        for log_name, port in zip(LOG_NAMES, (
-                pose, brain.get_mode_output_port(), true_ranges, wheels)):
-            sink = LogVectorOutput(port, builder, publish_period=planner.dt)
-            sink.set_name(_prefixed(name, log_name))
-            logs[log_name] = sink
-    return AdaptiveRobot(
+    result = AdaptiveRobot(
         name=name, plant=plant, sonar=ring, planner=brain, controller=pi,
         body=body, pose=pose, mode=brain.get_mode_output_port(),
         reference=brain.get_reference_output_port(), ranges=true_ranges,
         wheel_velocities=wheels, goal=goal_input, robot_params=robot,
         planner_params=planner, scene_graph=scene_graph,
-        obstacles=tuple(obstacles) if scene_graph is None else (),
-        logs=logs)
+        obstacles=tuple(obstacles) if isinstance(ring, SonarRing) else (),
+        own_geometries=own, model_instance=model_instance,
+        planar_pose=pose_system, drive=wheel_drive)
+    if log:
+        result.add_logs(builder)
+    return result
+
+
+class _DrivenThrough:
+    """A MultibodyPlant robot's two ends as :func:`connect_loop` sees a
+    plant: the pose out of :class:`PlanarBodyPose`, the wheel speeds into
+    :class:`WheelSpeedDrive`."""
+
+    def __init__(self, pose_system, drive):
+        self._pose, self._drive = pose_system, drive
+
+    def get_pose_output_port(self):
+        return self._pose.get_pose_output_port()
+
+    def get_wheel_velocities_input_port(self):
+        return self._drive.get_wheel_velocities_input_port()

@@ -9,7 +9,8 @@ import time
 import typing
 
 import numpy as np
-from pydrake.systems.analysis import Simulator, SimulatorStatus
+from pydrake.systems.analysis import (
+    ApplySimulatorConfig, Simulator, SimulatorConfig, SimulatorStatus)
 
 from drake_adaptive.loop.diagram import (
     build_diagram, check_scenario_input, check_start_index)
@@ -94,10 +95,18 @@ def _check_t_max(t_max) -> float:
     return value
 
 
-def _advance(diagram, judge: Judge, t_max: float):
+def _advance(diagram, judge: Judge, t_max: float,
+             config: SimulatorConfig = None):
     """Runs ``diagram`` to ``t_max`` under ``judge``; fills every verdict
-    (``fault`` when a system stopped the run, else ``timeout``)."""
+    (``fault`` when a system stopped the run, else ``timeout``).
+    ``config`` (Drake's SimulatorConfig: integrator, accuracy, real-time
+    rate, ...) is applied first when given."""
     simulator = Simulator(diagram)
+    if config is not None:
+        if not isinstance(config, SimulatorConfig):
+            raise ValueError(f"simulator_config must be a pydrake "
+                             f"SimulatorConfig, got {type(config).__name__}")
+        ApplySimulatorConfig(config, simulator)
     simulator.set_monitor(judge)
     began = time.perf_counter()
     try:
@@ -165,19 +174,25 @@ def _result(*, name, start_index, robot: JudgedRobot, logs, verdict: Verdict,
 
 def simulate(scenario: Scenario, start_index: int = 0, *,
              t_max: float = None, stuck: StuckRule = None,
-             diagram=None) -> SimulationResult:
+             diagram=None, robot: str = "kinematic",
+             simulator_config: SimulatorConfig = None, meshcat=None
+             ) -> SimulationResult:
     """Simulates one start of ``scenario`` until the object is reached (or
     missed), the robot collides, it stops making progress, a system stops
     the run, or ``t_max`` (default: the scenario's) passes.
 
     ``diagram`` may be given pre-built (from :func:`build_diagram` for the
-    same scenario and start). The scenario is checked as a file would be,
+    same scenario and start); else it is built for ``robot`` (one of
+    ``ROBOTS``: ``"kinematic"`` or ``"multibody"``), shown live in
+    ``meshcat`` when given. ``simulator_config`` (a pydrake
+    ``SimulatorConfig``) is applied to the Simulator. The scenario is checked as a file would be,
     ``start_index`` must name a start and ``t_max`` be positive and finite
     (ValueError naming the argument otherwise)."""
     check_scenario_input(scenario)
     start_index = check_start_index(scenario, start_index)
     t_max = _check_t_max(scenario.t_max if t_max is None else t_max)
-    diagram = diagram or build_diagram(scenario, start_index)
+    diagram = diagram or build_diagram(scenario, start_index, robot=robot,
+                                       meshcat=meshcat)
     missing = [name for name in LOG_NAMES + ("plant", "planner")
                if not diagram.HasSubsystemNamed(name)]
     if missing:
@@ -193,7 +208,7 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     world = ObstacleWorld(scenario.obstacles)
     judge = Judge([robot], world=world, stuck=stuck,
                   stop_system=diagram.GetSubsystemByName("plant"))
-    context, wall_time = _advance(diagram, judge, t_max)
+    context, wall_time = _advance(diagram, judge, t_max, simulator_config)
     return _result(name=scenario.name, start_index=start_index, robot=robot,
                    logs=sinks, verdict=judge.verdicts[0], world=world,
                    context=context, goal=list(scenario.goal),
@@ -202,7 +217,9 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
 
 def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
                     obstacles=None, stuck: StuckRule = None,
-                    check_period: float = 5.0) -> list[SimulationResult]:
+                    check_period: float = 5.0,
+                    simulator_config: SimulatorConfig = None
+                    ) -> list[SimulationResult]:
     """Simulates a diagram holding several robots and judges each one.
 
     Build the diagram yourself: add each robot with
@@ -233,7 +250,8 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
     included); else the obstacles the robots' analytic sonars were given.
     Every robot must run at one planner period. ``goal_miss`` and
     reached/missed use each planner's ``goal`` input as it stands at the
-    checks."""
+    checks. ``simulator_config`` (a pydrake ``SimulatorConfig``) is
+    applied to the Simulator."""
     t_max = _check_t_max(t_max)
     robots = list(robots)
     if not robots:
@@ -255,10 +273,12 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
     elif scene_graphs:
         if len(scene_graphs) > 1:
             raise ValueError("robots: all robots must share one SceneGraph")
-        bodies = [i for r in robots if r.body is not None
-                  for i in r.body.body_geometry_ids()]
+        # Each robot's own geometry (and a MultibodyPlant robot's floor):
+        # AdaptiveRobot.own_geometries, from loop/multibody_robot.py's
+        # excluded_geometry_ids for a MultibodyPlant robot.
+        own = [i for r in robots for i in r.own_geometries]
         world = SceneGraphWorld(next(iter(scene_graphs.values())),
-                                excluded=bodies)
+                                excluded=own)
     else:
         seen = {}
         for r in robots:
@@ -272,7 +292,7 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
         period=r.planner_params.dt) for r in robots]
     judge = Judge(judged, world=world, stuck=stuck,
                   check_period=check_period, stop_system=robots[0].plant)
-    context, wall_time = _advance(diagram, judge, t_max)
+    context, wall_time = _advance(diagram, judge, t_max, simulator_config)
     poses = [r.logs["pose_log"].FindLog(context).data().T for r in robots]
     results = []
     for k, (r, j, verdict) in enumerate(zip(robots, judged,

@@ -121,6 +121,13 @@ class SonarPlanner(LeafSystem):
         """The planner's memory as stored in ``context``."""
         return context.get_abstract_state(self._memory_state).get_value()
 
+    def memory_goal(self, context) -> tuple[float, float]:
+        """The goal the memory in ``context`` was built for (NaN before the
+        first step), as ``AdaptivePathPlanner.memory_goal``."""
+        u_o, v_o = context.get_discrete_state(
+            self._memory_goal_state).get_value().tolist()
+        return (u_o, v_o)
+
     def _update(self, context, state):
         pose = self._pose_input.Eval(context).tolist()
         goal = self._goal_input.Eval(context).tolist()

@@ -17,6 +17,8 @@ parallel to it and would only slow the sphere tracing down.
 """
 
 import dataclasses
+import importlib.resources
+import logging
 import math
 import os
 import typing
@@ -24,7 +26,7 @@ import typing
 import numpy as np
 from pydrake.common import MemoryFile
 from pydrake.geometry import (
-    Box as BoxShape, Convex, Cylinder, InMemoryMesh, Shape)
+    Box as BoxShape, Convex, Cylinder, HalfSpace, InMemoryMesh, Shape)
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import (
@@ -178,28 +180,134 @@ def add_obstacles(plant: MultibodyPlant, obstacles: typing.Sequence[Obstacle],
     return ids
 
 
+def _world_plant(builder, *, plant, scene_graph, time_step):
+    """The caller's (plant, scene_graph), or a new pair named ``plant`` and
+    ``scene_graph`` (Drake's names, which ``AddDefaultVisualization``
+    looks for)."""
+    if (plant is None) != (scene_graph is None):
+        raise ValueError("plant, scene_graph: give both (as "
+                         "AddMultibodyPlantSceneGraph returns them) or "
+                         "neither")
+    if plant is not None:
+        if plant.is_finalized():
+            raise ValueError("plant: already finalized; add the world "
+                             "first and call plant.Finalize() after")
+        return plant, scene_graph
+    return AddMultibodyPlantSceneGraph(builder, time_step=float(time_step))
+
+
 def add_scenario_world(builder, scenario: Scenario, *,
-                       height: float = OBSTACLE_HEIGHT):
-    """A finalized MultibodyPlant (continuous, nothing but the world body)
-    and its SceneGraph in ``builder``, holding ``scenario``'s obstacles.
-    Returns (plant, scene_graph)."""
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
-    plant.set_name("world_plant")
+                       height: float = OBSTACLE_HEIGHT, plant=None,
+                       scene_graph=None, time_step: float = 0.0,
+                       finalize: bool = None):
+    """``scenario``'s obstacles welded to the world body of a
+    MultibodyPlant in ``builder``. Returns (plant, scene_graph).
+
+    Without ``plant`` a new plant and SceneGraph are added (named ``plant``
+    and ``scene_graph``), at ``time_step`` (s; 0: continuous, as nothing
+    moves in a bare world) and finalized unless ``finalize=False``. With
+    the caller's ``plant`` and ``scene_graph`` (not yet finalized) the
+    obstacles go into them, and ``Finalize()`` is left to the caller
+    (unless ``finalize=True``): so that a robot can be added to the same
+    plant."""
+    finalize = plant is None if finalize is None else finalize
+    plant, scene_graph = _world_plant(builder, plant=plant,
+                                      scene_graph=scene_graph,
+                                      time_step=time_step)
     add_obstacles(plant, scenario.obstacles, height=height)
-    plant.Finalize()
+    if finalize:
+        plant.Finalize()
     return plant, scene_graph
 
 
-def add_sdf_world(builder, path: typing.Union[str, os.PathLike]):
-    """A finalized MultibodyPlant and its SceneGraph in ``builder`` with the
-    models of the SDFormat (or URDF, MJCF) file at ``path``; their
-    collision geometry is what a SceneGraphSonarRing senses. Returns
-    (plant, scene_graph)."""
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
-    plant.set_name("world_plant")
+def add_sdf_world(builder, path: typing.Union[str, os.PathLike], *,
+                  plant=None, scene_graph=None, time_step: float = 0.0,
+                  finalize: bool = None):
+    """The models of the SDFormat (or URDF, MJCF) file at ``path`` in a
+    MultibodyPlant in ``builder``; their collision geometry is what a
+    SceneGraphSonarRing senses. Returns (plant, scene_graph). ``plant``,
+    ``scene_graph``, ``time_step`` and ``finalize`` as in
+    :func:`add_scenario_world`. (Drake's Parser reads no Gazebo ``.world``
+    file: ``worlds/gazebo.py`` reads BARN's.)"""
+    finalize = plant is None if finalize is None else finalize
+    plant, scene_graph = _world_plant(builder, plant=plant,
+                                      scene_graph=scene_graph,
+                                      time_step=time_step)
     Parser(plant).AddModels(os.fspath(path))
-    plant.Finalize()
+    if finalize:
+        plant.Finalize()
     return plant, scene_graph
+
+
+def add_floor(plant, *, friction: float = 1.0):
+    """Welds the floor z = 0 (a ``HalfSpace``, collision and visual) to
+    ``plant``'s world body, for a MultibodyPlant robot's wheels to roll on.
+    Call before ``Finalize()``. Returns its collision GeometryId. The
+    sonar and the judge of a MultibodyPlant robot skip it (see
+    ``loop/multibody_robot.excluded_geometry_ids``)."""
+    body = plant.world_body()
+    # Drake warns, at every context of a plant with a HalfSpace, that
+    # deformable bodies cannot touch it. There are none here: the one
+    # message is silenced (for good: the contexts come later, anywhere).
+    drake_logger = logging.getLogger("drake")
+    if not any(isinstance(f, _QuietHalfSpaceWarning)
+               for f in drake_logger.filters):
+        drake_logger.addFilter(_QuietHalfSpaceWarning())
+    floor = plant.RegisterCollisionGeometry(
+        body, RigidTransform(), HalfSpace(), "floor",
+        CoulombFriction(friction, friction))
+    plant.RegisterVisualGeometry(body, RigidTransform([0.0, 0.0, -0.005]),
+                                 BoxShape(40.0, 40.0, 0.01), "floor_visual",
+                                 np.array([0.92, 0.92, 0.9, 1.0]))
+    return floor
+
+
+class _QuietHalfSpaceWarning(logging.Filter):
+    """Drops Drake's "half spaces ... deformable contact" warning only."""
+
+    def filter(self, record):
+        return "half spaces are not currently supported" not in (
+            record.getMessage())
+
+
+def _data_path(*parts) -> str:
+    return os.fspath(importlib.resources.files("drake_adaptive").joinpath(
+        *parts))
+
+
+def robot_model_path() -> str:
+    """The shipped SDFormat differential-drive robot
+    (``drake_adaptive/models/diff_drive_robot.sdf``): chassis at the axle
+    midpoint, revolute ``right_wheel_joint``/``left_wheel_joint`` with
+    actuators, r = 0.0925 m, b = 0.167 m, two casters, body radius 0.2 m
+    (eq. (13)'s robot)."""
+    return _data_path("models", "diff_drive_robot.sdf")
+
+
+SDF_WORLDS = ("fig10_mixed_shapes",)
+"""The SDFormat worlds shipped with the package (written by
+:func:`write_sdf` from the paper scenarios of the same names)."""
+
+
+def sdf_world_path(name: str = "fig10_mixed_shapes") -> str:
+    """The path of the shipped SDFormat world ``name`` (see
+    :data:`SDF_WORLDS`), for :func:`add_sdf_world`."""
+    if name not in SDF_WORLDS:
+        raise ValueError(f"unknown SDF world {name!r}; shipped: "
+                         f"{', '.join(SDF_WORLDS)}")
+    return _data_path("worlds", "sdf", f"{name}.sdf")
+
+
+def add_robot_model(plant, *, name: str = "robot"):
+    """Adds the shipped robot (:func:`robot_model_path`) to ``plant`` as a
+    model instance named ``name``; returns its ModelInstanceIndex. Call
+    before ``Finalize()``."""
+    parser = Parser(plant)
+    parser.SetAutoRenaming(True)
+    (instance,) = parser.AddModels(robot_model_path())
+    if name:
+        plant.RenameModelInstance(instance, name)
+    return instance
 
 
 def write_sdf(obstacles: typing.Sequence[Obstacle],

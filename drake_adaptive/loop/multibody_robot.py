@@ -1,0 +1,198 @@
+"""A differential-drive robot that lives in a MultibodyPlant, read from
+the plant: its chassis and wheel joints, the paper's point P and heading,
+the wheel radius r and half-axle b, the sign that drives each wheel
+forward, and the geometry its sonar and judge must not count. Then the
+two systems that close the paper's loop through the plant
+(:class:`PlanarBodyPose`, :class:`WheelSpeedDrive`), wired to it.
+
+Used by :func:`~drake_adaptive.loop.robots.add_adaptive_robot` with
+``plant=``.
+"""
+
+import dataclasses
+import math
+import typing
+
+import numpy as np
+from pydrake.geometry import Cylinder, HalfSpace, Sphere
+from pydrake.math import RigidTransform, RollPitchYaw
+
+from drake_adaptive.params import RobotParams, WheelDriveParams
+from drake_adaptive.systems.multibody_drive import WheelSpeedDrive
+from drake_adaptive.systems.multibody_pose import PlanarBodyPose
+
+DEFAULT_JOINTS = ("right_wheel_joint", "left_wheel_joint")
+"""The wheel joints' names looked for when none are given (the shipped
+model's, ``drake_adaptive/models/diff_drive_robot.sdf``)."""
+DEFAULT_CHASSIS = "chassis"
+
+
+@dataclasses.dataclass
+class WheelBase:
+    """What the model says of its differential drive, in the chassis
+    frame C, at the plant's default positions."""
+
+    chassis: object
+    """The chassis Body (a floating base body)."""
+    right_joint: object
+    left_joint: object
+    offset: tuple
+    """P = the midpoint of the two wheel joints, [x, y] in C (m)."""
+    heading_offset: float
+    """Angle (rad) from C's x axis to the forward direction, the axle
+    (right to left wheel) turned by −90°."""
+    half_axle: float
+    """b (m): half the distance between the wheel joints, in the floor
+    plane."""
+    wheel_radius: float
+    """r (m): given, or the radius of the wheel's collision cylinder or
+    sphere."""
+    signs: tuple
+    """+1 or −1 per wheel: the sign of the joint rate that drives the
+    robot forward (from the joint axis)."""
+
+
+def _named(plant, kind, name, model_instance):
+    getter = plant.GetBodyByName if kind == "body" else plant.GetJointByName
+    try:
+        if model_instance is None:
+            return getter(name)
+        return getter(name, model_instance)
+    except RuntimeError as e:
+        raise ValueError(f"plant: no {kind} named {name!r}"
+                         + ("" if model_instance is None else
+                            " in the robot's model instance")
+                         + f" ({str(e).splitlines()[0]})") from None
+
+
+def _wheel_radius(plant, scene_graph, body) -> typing.Optional[float]:
+    """The radius of ``body``'s one round collision shape, else None."""
+    if scene_graph is None:
+        return None
+    inspector = scene_graph.model_inspector()
+    radii = {round(shape.radius(), 12) for shape in (
+        inspector.GetShape(g) for g in plant.GetCollisionGeometriesForBody(
+            body)) if isinstance(shape, (Cylinder, Sphere))}
+    return radii.pop() if len(radii) == 1 else None
+
+
+def read_wheel_base(plant, *, scene_graph=None, model_instance=None,
+                    chassis: str = None, wheel_joints=None,
+                    wheel_radius: float = None) -> WheelBase:
+    """The robot's :class:`WheelBase`, read from a finalized ``plant``
+    (``ValueError`` naming what is missing or wrong)."""
+    if not plant.is_finalized():
+        raise ValueError("plant: call plant.Finalize() before adding the "
+                         "robot (its ports exist only then)")
+    body = _named(plant, "body", chassis or DEFAULT_CHASSIS, model_instance)
+    if not body.is_floating_base_body():
+        raise ValueError(f"plant: the chassis {body.name()!r} must be a "
+                         "free (floating base) body: the robot drives on "
+                         "its wheels' contact with the floor")
+    right, left = (_named(plant, "joint", name, model_instance)
+                   for name in (wheel_joints or DEFAULT_JOINTS))
+    context = plant.CreateDefaultContext()
+    frame = body.body_frame()
+    points, signs = [], []
+    for joint in (right, left):
+        if joint.type_name() != "revolute":
+            raise ValueError(f"plant: wheel joint {joint.name()!r} is "
+                             f"{joint.type_name()}, not revolute")
+        X_CJ = plant.CalcRelativeTransform(context, frame,
+                                           joint.frame_on_parent())
+        points.append(X_CJ.translation())
+        signs.append(X_CJ.rotation().multiply(joint.revolute_axis()))
+    axle = points[1] - points[0]
+    track = math.hypot(axle[0], axle[1])
+    if track <= 1e-6:
+        raise ValueError("plant: the two wheel joints are at one place")
+    forward = np.array([axle[1], -axle[0], 0.0]) / track
+    # A wheel spinning at ω about its axis a rolls its centre at
+    # ω r (a × z): forward when that points along ``forward``.
+    signs = tuple(1.0 if np.dot(np.cross(a, [0.0, 0.0, 1.0]), forward) > 0
+                  else -1.0 for a in signs)
+    if wheel_radius is None:
+        wheel_radius = _wheel_radius(plant, scene_graph, right.child_body())
+        if wheel_radius is None:
+            raise ValueError("wheel_radius: give it; the right wheel has no "
+                             "single collision cylinder or sphere to read "
+                             "it from")
+    middle = 0.5 * (points[0] + points[1])
+    return WheelBase(chassis=body, right_joint=right, left_joint=left,
+                     offset=(float(middle[0]), float(middle[1])),
+                     heading_offset=math.atan2(forward[1], forward[0]),
+                     half_axle=0.5 * track, wheel_radius=float(wheel_radius),
+                     signs=signs)
+
+
+def robot_params_for(base: WheelBase, robot: RobotParams = None
+                     ) -> RobotParams:
+    """``robot`` with the model's r and b (the planner and controller must
+    use the model's geometry); a given ``robot`` whose r or b differ from
+    the model's by more than 1 mm is refused."""
+    if robot is None:
+        return RobotParams(wheel_radius=base.wheel_radius,
+                           half_axle=base.half_axle)
+    for name, model in (("wheel_radius", base.wheel_radius),
+                        ("half_axle", base.half_axle)):
+        if abs(getattr(robot, name) - model) > 1e-3:
+            raise ValueError(
+                f"robot.{name}: {getattr(robot, name):g} m, but the "
+                f"model's is {model:.4g} m; leave robot=None or match it")
+    return robot
+
+
+def excluded_geometry_ids(plant, scene_graph, model_instance) -> list:
+    """What the robot's sonar and its judge do not count as obstacles: the
+    collision geometry of every body of its ``model_instance`` (the
+    robot's own), and the floor it drives on — every ``HalfSpace``
+    registered on the world body (its rays run parallel to it, and the
+    judge's probe at z = 0.15 m would read it as 0.15 m away)."""
+    ids = [g for b in plant.GetBodyIndices(model_instance)
+           for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))]
+    if scene_graph is not None:
+        inspector = scene_graph.model_inspector()
+        ids += [g for g in plant.GetCollisionGeometriesForBody(
+            plant.world_body()) if isinstance(inspector.GetShape(g),
+                                              HalfSpace)]
+    return ids
+
+
+def place(plant, base: WheelBase, start) -> None:
+    """Sets the chassis' default pose so that P stands at ``start`` [u, v,
+    θ], keeping the model's default height, roll and pitch."""
+    X = plant.GetDefaultFloatingBaseBodyPose(base.chassis)
+    rpy = RollPitchYaw(X.rotation())
+    yaw = float(start[2]) - base.heading_offset
+    c, s = math.cos(yaw), math.sin(yaw)
+    x, y = base.offset
+    plant.SetDefaultFloatingBaseBodyPose(base.chassis, RigidTransform(
+        RollPitchYaw(rpy.roll_angle(), rpy.pitch_angle(), yaw),
+        [float(start[0]) - (c * x - s * y), float(start[1]) - (s * x + c * y),
+         X.translation()[2]]))
+
+
+def add_multibody_drive(builder, *, plant, base: WheelBase, model_instance,
+                        start, robot: RobotParams, period: float,
+                        drive: WheelDriveParams = None,
+                        names=("planar_pose", "drive")):
+    """Adds :class:`PlanarBodyPose` and :class:`WheelSpeedDrive` for the
+    robot, wired to ``plant``, and places the robot at ``start``. Returns
+    (pose system, drive system)."""
+    place(plant, base, start)
+    pose = builder.AddNamedSystem(names[0], PlanarBodyPose(
+        body_index=base.chassis.index(), offset=base.offset,
+        heading_offset=base.heading_offset, period=period,
+        initial_theta=float(start[2])))
+    wheels = builder.AddNamedSystem(names[1], WheelSpeedDrive(
+        plant=plant, model_instance=model_instance,
+        right_joint=base.right_joint, left_joint=base.left_joint,
+        wheel_radius=base.wheel_radius, v_max=robot.v_max, period=period,
+        signs=base.signs, drive=drive))
+    builder.Connect(plant.get_body_poses_output_port(),
+                    pose.get_body_poses_input_port())
+    builder.Connect(plant.get_state_output_port(),
+                    wheels.get_state_input_port())
+    builder.Connect(wheels.get_desired_state_output_port(),
+                    plant.get_desired_state_input_port(model_instance))
+    return pose, wheels

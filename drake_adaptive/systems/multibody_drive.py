@@ -1,0 +1,135 @@
+"""Wheel-speed commands for a MultibodyPlant robot's wheel actuators."""
+
+import numpy as np
+from pydrake.multibody.tree import PdControllerGains
+from pydrake.systems.framework import LeafSystem
+
+from drake_adaptive.params import (
+    POSITIVE, WheelDriveParams, frozen_copy, number_problem, raise_problems)
+
+
+class WheelSpeedDrive(LeafSystem):
+    """Holds the controller's wheel speeds over each planner period and
+    hands them to the wheel actuators' PD controllers (p = 0: a velocity
+    loop) as desired joint rates.
+
+    .. pydrake_system::
+
+        name: WheelSpeedDrive
+        input_ports:
+        - wheel_velocities
+        - state
+        output_ports:
+        - desired_state
+        - applied_wheel_velocities
+
+    - ``wheel_velocities`` [v_r, v_l] (m/s): the controller's linear wheel
+      speeds, each clipped to ±``v_max`` (as ``DifferentialDrivePlant``
+      clips them).
+    - ``state``: the plant's ``state`` output [q; v] (for the encoders).
+    - ``desired_state``: for the plant's ``desired_state`` input of the
+      robot's model instance: [q_d; v_d] of its PD-controlled actuators, in
+      actuator order; the wheels' v_d = ±v/r (the sign that drives the
+      robot forward), every q_d and the other actuators' v_d zero.
+    - ``applied_wheel_velocities`` [v_r, v_l] (m/s): the wheels' measured
+      rates times r, signed as the commands (what encoders would read).
+
+    **Choice (the hold).** The commands are sampled once per ``period``
+    (the planner's) into state, which is also the output: a zero-order
+    hold built in. Without it the controller's output — direct feedthrough
+    from a pose that moves every plant step (1 ms) — would be re-evaluated
+    at every step, and the robot, re-steered 100 times per planner step
+    towards a reference meant for the whole period, crawls (measured: 0.49
+    m short of the goal at 220 s, at 5× the wall time). Being state, the
+    output costs no Python call per plant step either.
+
+    **Choice (the velocity loop).** The plant's own PD actuation
+    (``PdControllerGains(p=0, d=drive.damping)``, set here on the two wheel
+    actuators) rather than a torque law in Python: the discrete solver
+    treats it implicitly, so any damping is stable at the plant's step and
+    the plant step runs no Python. It needs a discrete plant
+    (``time_step`` > 0).
+    """
+
+    def __init__(self, *, plant, model_instance, right_joint, left_joint,
+                 wheel_radius: float, v_max: float, period: float,
+                 signs=(1.0, 1.0), drive: WheelDriveParams = None):
+        super().__init__()
+        drive = frozen_copy(drive or WheelDriveParams())
+        problems = drive.problems()
+        for name, value in (("wheel_radius", wheel_radius),
+                            ("v_max", v_max), ("period", period)):
+            message = number_problem(value, POSITIVE)
+            if message:
+                problems.append((name, message))
+        raise_problems(problems, "WheelSpeedDrive")
+        if plant.time_step() <= 0.0:
+            raise ValueError("WheelSpeedDrive: the plant must be discrete "
+                             "(time_step > 0): the wheels' PD actuation is "
+                             "a discrete-solver feature")
+        actuators = [plant.get_joint_actuator(i)
+                     for i in plant.GetJointActuatorIndices(model_instance)]
+        slots = []
+        for joint in (right_joint, left_joint):
+            found = [k for k, a in enumerate(actuators)
+                     if a.joint().index() == joint.index()]
+            if not found:
+                raise ValueError(
+                    f"WheelSpeedDrive: joint {joint.name()!r} has no "
+                    "actuator in the robot's model instance (give it one, "
+                    "e.g. a non-zero <effort> limit in SDFormat)")
+            slots.append(found[0])
+            actuators[found[0]].set_controller_gains(
+                PdControllerGains(p=0.0, d=float(drive.damping)))
+        self._count = len(actuators)
+        self._slots = slots
+        self._rates = [joint.velocity_start() + plant.num_positions()
+                       for joint in (right_joint, left_joint)]
+        self._signs = [float(signs[0]), float(signs[1])]
+        self._radius = float(wheel_radius)
+        self._v_max = float(v_max)
+        self._drive = drive
+        self._command_input = self.DeclareVectorInputPort(
+            "wheel_velocities", 2)
+        self._state_input = self.DeclareVectorInputPort(
+            "state", plant.num_multibody_states())
+        self._desired = self.DeclareDiscreteState(2 * self._count)
+        self._desired_output = self.DeclareStateOutputPort(
+            "desired_state", self._desired)
+        self._applied_output = self.DeclareVectorOutputPort(
+            "applied_wheel_velocities", 2, self._calc_applied,
+            prerequisites_of_calc={
+                self.input_port_ticket(self._state_input.get_index())})
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=float(period), offset_sec=0.0, update=self._sample)
+
+    @property
+    def drive(self) -> WheelDriveParams:
+        """A copy of the drive's parameters."""
+        return frozen_copy(self._drive)
+
+    def get_wheel_velocities_input_port(self):
+        return self._command_input
+
+    def get_state_input_port(self):
+        return self._state_input
+
+    def get_desired_state_output_port(self):
+        return self._desired_output
+
+    def get_applied_wheel_velocities_output_port(self):
+        return self._applied_output
+
+    def _sample(self, context, discrete_state):
+        desired = np.zeros(2 * self._count)
+        v_max = self._v_max
+        for slot, sign, v in zip(self._slots, self._signs,
+                                 self._command_input.Eval(context).tolist()):
+            desired[self._count + slot] = sign * min(max(v, -v_max),
+                                                     v_max) / self._radius
+        discrete_state.set_value(self._desired, desired)
+
+    def _calc_applied(self, context, output):
+        x = self._state_input.Eval(context)
+        output.SetFromVector([sign * x[k] * self._radius
+                              for k, sign in zip(self._rates, self._signs)])
