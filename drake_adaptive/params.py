@@ -538,7 +538,7 @@ class WheelDriveParams(_Checked):
     GROUP: typing.ClassVar[str] = "wheel_drive"
     RANGES: typing.ClassVar[dict] = {"damping": POSITIVE}
 
-    damping: float = 5.0
+    damping: float = 50.0
     """d (N·m·s/rad) of each wheel actuator's PD controller, run with
     p = 0 so that it is a velocity loop, τ = d (ω_d − ω), clipped by the
     actuator's effort limit. The plant's discrete solver applies it

@@ -4,6 +4,8 @@ or a MultibodyPlant world, only the package's public names."""
 import importlib.util
 import math
 import pathlib
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -151,13 +153,30 @@ def test_sdf_world_is_the_scenario_world():
     assert echoes > 100
 
 
-def test_the_documented_example_runs_to_the_goal(monkeypatch):
-    """docs/embedding.md's first example, as printed."""
+def embedding_examples() -> list[str]:
+    """Every ```python block of docs/embedding.md, as printed."""
     text = (ROOT / "docs" / "embedding.md").read_text()
-    blocks = [b.split("```", 1)[0] for b in text.split("```python\n")[1:]]
-    # The first self-contained example (later blocks continue it).
-    code = next(b for b in blocks if b.startswith("import drake_adaptive"))
-    monkeypatch.chdir(ROOT)
+    return [b.split("```", 1)[0] for b in text.split("```python\n")[1:]]
+
+
+@pytest.mark.parametrize("index", range(len(embedding_examples())))
+def test_every_documented_example_runs_standalone_outside_the_clone(
+        index, tmp_path):
+    """Each block alone, in a fresh interpreter, in a folder that is not
+    the clone: what a user copying it after ``pip install`` gets (the
+    package is found as installed, its data files from the package)."""
+    code = embedding_examples()[index]
+    done = subprocess.run([sys.executable, "-c", code], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, (
+        f"docs/embedding.md example {index + 1}:\n{code}\n{done.stderr}")
+
+
+def test_the_documented_example_runs_to_the_goal(monkeypatch, tmp_path):
+    """docs/embedding.md's first example, as printed."""
+    code = next(b for b in embedding_examples()
+                if b.startswith("import drake_adaptive"))
+    monkeypatch.chdir(tmp_path)
     namespace = {}
     exec(compile(code, "embedding.md", "exec"), namespace)
     planner, diagram = namespace["planner"], namespace["diagram"]

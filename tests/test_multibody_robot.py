@@ -1,0 +1,233 @@
+"""MultibodyPlant robots: a user's own SDFormat robot driven by
+``add_adaptive_robot(plant=...)`` and judged without counting itself; the
+shipped model read right; the hold at the planner's period; the
+multibody robot of ``build_diagram`` next to the kinematic one. Runs are
+kept to a few simulated seconds (the paper runs are docs/multibody.md's)."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.systems.framework import DiagramBuilder
+
+import drake_adaptive as da
+from drake_adaptive.loop import multibody_robot
+
+# A user's robot, unlike the shipped one: the chassis is called "base" and
+# its frame is 5 cm behind the axle; sphere wheels of r = 6 cm, b = 12 cm;
+# one rear caster; the right wheel's joint axis points right, so that a
+# positive rate drives that wheel backwards.
+USER_ROBOT = """<?xml version="1.0"?>
+<sdf version="1.9">
+  <model name="my_robot">
+    <link name="base">
+      <pose>0 0 0.061 0 0 0</pose>
+      <inertial><pose>-0.03 0 0.05 0 0 0</pose><mass>4.0</mass>
+        <inertia><ixx>0.03</ixx><iyy>0.04</iyy><izz>0.05</izz>
+          <ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia></inertial>
+      <collision name="shell"><pose>-0.03 0 0.09 0 0 0</pose>
+        <geometry><box><size>0.3 0.2 0.12</size></box></geometry>
+      </collision>
+      <collision name="caster"><pose>-0.15 0 -0.031 0 0 0</pose>
+        <geometry><sphere><radius>0.03</radius></sphere></geometry>
+        <surface><friction><ode><mu>0.01</mu><mu2>0.01</mu2></ode>
+        </friction></surface>
+      </collision>
+    </link>
+    <link name="wheel_r">
+      <pose>0.05 -0.12 0.061 0 0 0</pose>
+      <inertial><mass>0.3</mass><inertia><ixx>4.3e-4</ixx><iyy>4.3e-4</iyy>
+        <izz>4.3e-4</izz><ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia>
+      </inertial>
+      <collision name="tyre">
+        <geometry><sphere><radius>0.06</radius></sphere></geometry>
+      </collision>
+    </link>
+    <link name="wheel_l">
+      <pose>0.05 0.12 0.061 0 0 0</pose>
+      <inertial><mass>0.3</mass><inertia><ixx>4.3e-4</ixx><iyy>4.3e-4</iyy>
+        <izz>4.3e-4</izz><ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia>
+      </inertial>
+      <collision name="tyre">
+        <geometry><sphere><radius>0.06</radius></sphere></geometry>
+      </collision>
+    </link>
+    <joint name="right" type="revolute"><parent>base</parent>
+      <child>wheel_r</child>
+      <axis><xyz>0 -1 0</xyz><limit><effort>5</effort></limit></axis>
+    </joint>
+    <joint name="left" type="revolute"><parent>base</parent>
+      <child>wheel_l</child>
+      <axis><xyz>0 1 0</xyz><limit><effort>5</effort></limit></axis>
+    </joint>
+  </model>
+</sdf>
+"""
+
+# One box beside the way, out of sonar range (0.65 m) from the path but
+# not out of the judge's reach, so that the world is not empty to it.
+WORLD = da.Scenario(name="beside", goal=[0.8, 0.0], starts=[[0.0, 0.0, 0.0]],
+                    obstacles=[da.Box(center=[0.5, 1.0], size=[0.3, 0.3])],
+                    t_max=60.0)
+
+
+def test_users_own_robot_is_driven_by_one_call_and_not_judged_as_itself():
+    # The user's glue, as docs/embedding.md shows it: 8 lines.
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=1e-3)
+    da.add_scenario_world(builder, WORLD, plant=plant, scene_graph=scene_graph)
+    da.add_floor(plant)
+    Parser(plant).AddModelsFromString(USER_ROBOT, "sdf")
+    plant.Finalize()
+    robot = da.add_adaptive_robot(
+        builder, name="mine", start=[0.0, 0.0, 0.0], goal=[0.8, 0.0],
+        plant=plant, scene_graph=scene_graph, chassis="base",
+        wheel_joints=("right", "left"), log=True)
+    (result,) = da.simulate_robots(builder.Build(), [robot], t_max=40.0)
+
+    assert robot.robot_params.wheel_radius == pytest.approx(0.06)
+    assert robot.robot_params.half_axle == pytest.approx(0.12)
+    assert isinstance(robot.sonar, da.SceneGraphSonarRing)
+    assert result.outcome == "reached", result.reason
+    # Its own shell (which crosses the sonar plane) was not an echo, nor
+    # the floor: nothing but the box is within range at the start.
+    assert np.all(result.ranges[0] == da.SonarParams().max_range)
+    # The box counts (finite clearance), the robot itself does not.
+    assert 0.6 < result.min_clearance < 0.7
+    assert math.dist(result.end_pose[:2], [0.8, 0.0]) <= 0.05
+
+
+def test_the_shipped_model_is_read_as_eq_13s_robot():
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=1e-3)
+    da.add_robot_model(plant, name="robot")
+    plant.Finalize()
+    base = multibody_robot.read_wheel_base(plant, scene_graph=scene_graph)
+    robot = da.RobotParams()
+    assert base.wheel_radius == pytest.approx(robot.wheel_radius)
+    assert base.half_axle == pytest.approx(robot.half_axle)
+    assert base.offset == pytest.approx((0.0, 0.0))
+    assert base.heading_offset == pytest.approx(0.0)
+    assert base.signs == (1.0, 1.0)
+
+
+def test_the_user_robots_wheel_signs_and_point_p_are_read():
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=1e-3)
+    Parser(plant).AddModelsFromString(USER_ROBOT, "sdf")
+    plant.Finalize()
+    base = multibody_robot.read_wheel_base(
+        plant, scene_graph=scene_graph, chassis="base",
+        wheel_joints=("right", "left"))
+    assert base.signs == (-1.0, 1.0)
+    assert base.offset == pytest.approx((0.05, 0.0))
+    assert base.wheel_radius == pytest.approx(0.06)
+
+
+@pytest.mark.parametrize("problem, kwargs, match", [
+    ("unfinalized", {}, "Finalize"),
+    ("no such joint", {"wheel_joints": ("a", "b")}, "no joint named 'a'"),
+    ("wrong r", {"robot": da.RobotParams(wheel_radius=0.2)},
+     "robot.wheel_radius"),
+])
+def test_a_robot_that_cannot_be_read_is_a_value_error(problem, kwargs, match):
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=1e-3)
+    da.add_robot_model(plant)
+    if problem != "unfinalized":
+        plant.Finalize()
+    with pytest.raises(ValueError, match=match):
+        da.add_adaptive_robot(builder, name="r", start=[0, 0, 0],
+                              goal=[1, 0], plant=plant,
+                              scene_graph=scene_graph, **kwargs)
+
+
+def test_a_continuous_plant_is_refused_by_the_drive():
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
+    da.add_robot_model(plant)
+    plant.Finalize()
+    with pytest.raises(ValueError, match="discrete"):
+        da.add_adaptive_robot(builder, name="r", start=[0, 0, 0],
+                              goal=[1, 0], plant=plant,
+                              scene_graph=scene_graph)
+
+
+def test_multibody_robot_drives_at_the_papers_speed_like_the_kinematic_one():
+    """The first 12 s of fig. 7 S2 (1 s straight at the object, then
+    along the first box): the robot on its wheels drives the paper's
+    0.04 m/s, travels as far as the kinematic robot and ends within 3 cm
+    of it. Catches a missing hold (the robot crawls) and a wrong wheel
+    sign (it turns or backs away)."""
+    scenario = da.paper_scenarios()[0]
+    kinematic, multibody = (da.simulate(scenario, 1, t_max=12.0, robot=kind)
+                            for kind in ("kinematic", "multibody"))
+    assert multibody.outcome == "timeout"
+    assert multibody.path_length == pytest.approx(kinematic.path_length,
+                                                  rel=0.05)
+    assert math.dist(multibody.end_pose[:2], kinematic.end_pose[:2]) < 0.03
+    # The encoders while tracking straight (mode 0): both wheels at the
+    # speed law's kp_distance * d_n = 0.04 m/s.
+    assert list(multibody.modes[:10]) == [0] * 10
+    np.testing.assert_allclose(multibody.wheel_velocities[5:10],
+                               np.full((5, 2), 0.04), atol=0.002)
+
+
+def test_multibody_diagram_names_let_drake_visualizers_find_the_plant():
+    """AddDefaultVisualization looks for a MultibodyPlant named "plant"."""
+    from pydrake.geometry import Meshcat
+    from pydrake.multibody.plant import MultibodyPlant
+    from pydrake.visualization import AddDefaultVisualization
+    scenario = da.paper_scenarios()[0]
+    diagram = da.build_diagram(scenario, 0, robot="multibody")
+    assert isinstance(diagram.GetSubsystemByName("plant"), MultibodyPlant)
+    builder = DiagramBuilder()
+    _, scene_graph = da.add_scenario_world(builder, scenario)
+    da.add_adaptive_robot(builder, name="robot", start=scenario.starts[0],
+                          goal=scenario.goal, scene_graph=scene_graph)
+    AddDefaultVisualization(builder, meshcat=Meshcat())
+    builder.Build()
+
+
+def test_simulate_robots_takes_a_simulator_config():
+    """Drake's SimulatorConfig reaches the Simulator: a real-time rate
+    holds a 2 s run to at least 2 s / 10 of wall time (unthrottled it
+    takes a few hundredths)."""
+    from pydrake.systems.analysis import SimulatorConfig
+    scenario = da.paper_scenarios()[0]
+    result = da.simulate(scenario, 0, t_max=2.0, simulator_config=(
+        SimulatorConfig(target_realtime_rate=10.0)))
+    assert result.wall_time >= 0.19
+    with pytest.raises(ValueError, match="SimulatorConfig"):
+        da.simulate(scenario, 0, t_max=2.0, simulator_config={"rate": 1})
+
+
+@pytest.mark.parametrize("kind", da.planner_names())
+def test_every_planner_tells_the_goal_its_memory_belongs_to(kind):
+    planner = da.make_planner(kind)
+    context = planner.CreateDefaultContext()
+    assert all(math.isnan(x) for x in planner.memory_goal(context))
+    planner.get_pose_input_port().FixValue(context, [1.0, 1.0, 0.0])
+    planner.get_ranges_input_port().FixValue(context, [0.65] * 8)
+    planner.get_goal_input_port().FixValue(context, [1.0, 3.0])
+    planner.ExecuteForcedEvents(context)
+    assert planner.memory_goal(context) == (1.0, 3.0)
+    assert planner.memory(context) is not None
+
+
+def test_simulate_cli_drives_the_multibody_robot_live_in_meshcat(capsys):
+    """``simulate --robot multibody --meshcat`` for 3 s of one start (the
+    full paper runs are docs/multibody.md's measurement)."""
+    from drake_adaptive.cli import main
+    path = da.paper_scenario_paths()[0]
+    for robot in ("multibody", "kinematic"):
+        code = main(["simulate", str(path), "--start", "2", "--robot", robot,
+                     "--meshcat", "--t-max", "3", "--json", "--quiet"])
+        out, err = capsys.readouterr()
+        assert code == 1  # a timeout is not "reached"
+        assert "Meshcat: http://" in err
+        row = __import__("json").loads(out.splitlines()[0])
+        assert row["outcome"] == "timeout"
+        assert 0.08 < row["path_length"] < 0.13  # 3 s at 0.04 m/s
