@@ -184,3 +184,45 @@ def test_the_documented_example_runs_to_the_goal(monkeypatch, tmp_path):
                                 planner, 200.0)
     assert planner.get_mode_output_port().Eval(
         planner.GetMyContextFromRoot(context))[0] == da.Mode.GOAL_REACHED
+
+
+def test_a_robot_assembled_from_your_own_systems_gets_its_logs_and_a_judge():
+    """An AdaptiveRobot filled in by hand (the systems wired as the first
+    documented example wires them): ``add_logs`` adds what
+    ``simulate_robots`` reads."""
+    scenario = da.paper_scenarios()[0]
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(da.DifferentialDrivePlant(
+        initial_pose=scenario.starts[1]))
+    sonar = builder.AddSystem(da.SonarRing(obstacles=scenario.obstacles))
+    planner = builder.AddSystem(da.AdaptivePathPlanner())
+    controller = builder.AddSystem(da.PIController())
+    goal = builder.AddSystem(ConstantVectorSource(scenario.goal))
+    da.loop.robots.connect_loop(builder, plant=plant, sonar=sonar,
+                                planner=planner, controller=controller)
+    builder.Connect(goal.get_output_port(), planner.get_goal_input_port())
+    robot = da.AdaptiveRobot(
+        name="mine", plant=plant, sonar=sonar, planner=planner,
+        controller=controller, body=None, pose=plant.get_pose_output_port(),
+        mode=planner.get_mode_output_port(),
+        reference=planner.get_reference_output_port(),
+        ranges=sonar.get_ranges_output_port(),
+        wheel_velocities=plant.get_applied_wheel_velocities_output_port(),
+        goal=None, robot_params=da.RobotParams(),
+        planner_params=da.PlannerParams(),
+        obstacles=tuple(scenario.obstacles))
+    logs = robot.add_logs(builder)
+    assert sorted(logs) == sorted(["pose_log", "mode_log", "ranges_log",
+                                   "wheel_log"])
+    (result,) = da.simulate_robots(builder.Build(), [robot],
+                                   t_max=scenario.t_max)
+    assert result.outcome == "reached", result.reason
+    assert result.min_clearance > 0.0
+
+
+def test_a_multibody_run_is_shown_live_in_meshcat():
+    meshcat = Meshcat()
+    result = da.simulate(da.paper_scenarios()[0], 1, t_max=1.0,
+                         robot="multibody", meshcat=meshcat)
+    assert result.outcome == "timeout"
+    assert meshcat.HasPath("/drake/visualizer/robot/chassis")

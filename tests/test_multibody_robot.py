@@ -231,3 +231,37 @@ def test_simulate_cli_drives_the_multibody_robot_live_in_meshcat(capsys):
         row = __import__("json").loads(out.splitlines()[0])
         assert row["outcome"] == "timeout"
         assert 0.08 < row["path_length"] < 0.13  # 3 s at 0.04 m/s
+
+
+def test_worlds_compose_into_the_callers_plant():
+    """The SDF world goes into the caller's plant, unfinalized, so that a
+    robot can join it; the caller finalizes."""
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=1e-3)
+    da.add_sdf_world(builder, da.sdf_world_path("fig10_mixed_shapes"),
+                     plant=plant, scene_graph=scene_graph)
+    assert not plant.is_finalized()
+    da.add_floor(plant)
+    instance = da.add_robot_model(plant, name="robot")
+    plant.Finalize()
+    robot = da.add_adaptive_robot(builder, name="r", start=[0.5, 0.5, 0.785],
+                                  goal=[5.0, 5.0], plant=plant,
+                                  scene_graph=scene_graph)
+    assert robot.model_instance == instance
+    builder.Build()
+    with pytest.raises(ValueError, match="already finalized"):
+        da.add_scenario_world(builder, WORLD, plant=plant,
+                              scene_graph=scene_graph)
+    with pytest.raises(ValueError, match="give both"):
+        da.add_scenario_world(DiagramBuilder(), WORLD, plant=plant)
+
+
+def test_an_unnamed_kinematic_robot_beside_a_world_plant_is_a_value_error():
+    """The world's plant is "plant" (Drake's name): a robot named "" would
+    take the same name, which Drake refuses only at Build() by ending the
+    interpreter."""
+    builder = DiagramBuilder()
+    _, scene_graph = da.add_scenario_world(builder, WORLD)
+    with pytest.raises(ValueError, match="MultibodyPlant named 'plant'"):
+        da.add_adaptive_robot(builder, name="", start=[0, 0, 0], goal=[1, 0],
+                              scene_graph=scene_graph)
