@@ -14,7 +14,6 @@ by ``drake_adaptive.worlds.multibody.write_sdf``) or a scenario YAML (``--scenar
 import argparse
 import dataclasses
 import math
-import os
 import sys
 
 import numpy as np

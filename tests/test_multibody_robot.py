@@ -265,3 +265,17 @@ def test_an_unnamed_kinematic_robot_beside_a_world_plant_is_a_value_error():
     with pytest.raises(ValueError, match="MultibodyPlant named 'plant'"):
         da.add_adaptive_robot(builder, name="", start=[0, 0, 0], goal=[1, 0],
                               scene_graph=scene_graph)
+
+
+def test_planar_pose_counts_whole_turns_and_offsets_p():
+    """θ is not wrapped (the judge's spin rule reads whole turns), and P is
+    the chassis point ``offset``, turned with the chassis."""
+    from pydrake.math import RigidTransform, RollPitchYaw
+    pose = da.PlanarBodyPose(body_index=1, offset=(0.05, 0.0),
+                             heading_offset=0.0, period=0.1)
+    # Two and a half turns so far; the chassis' yaw reads -π + 0.1.
+    X = RigidTransform(RollPitchYaw(0.0, 0.0, -math.pi + 0.1), [1.0, 2.0, 0.1])
+    u, v, theta = pose.planar_pose(X, last_theta=5.0 * math.pi - 0.05)
+    assert theta == pytest.approx(5.0 * math.pi + 0.1)
+    assert (u, v) == pytest.approx((1.0 + 0.05 * math.cos(theta),
+                                    2.0 + 0.05 * math.sin(theta)))

@@ -49,7 +49,8 @@ class AdaptiveRobot:
     planner: AdaptivePathPlanner
     controller: PIController
     body: typing.Optional[RobotBodyGeometry]
-    """The body registered with SceneGraph; None with the analytic sonar."""
+    """The kinematic body registered with SceneGraph (a RobotBodyGeometry);
+    None without a ``scene_graph`` and for a MultibodyPlant robot."""
 
     pose: object
     """OutputPort: the true [u, v, θ] (m, m, rad) of the plant."""
