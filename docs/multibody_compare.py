@@ -21,6 +21,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
 import drake_adaptive as da  # noqa: E402
 from drake_adaptive.viz.figures import draw_obstacles  # noqa: E402
@@ -82,16 +83,29 @@ def draw(runs, path: str, planner: str) -> None:
     plt.close(fig)
 
 
+def path_gap(poses, reference) -> float:
+    """The farthest (m) any point of ``poses`` lies from the path
+    ``reference`` (both sampled every 4 mm of travel or less, so the
+    distance to the nearest sample is the distance to the path within
+    2 mm)."""
+    d = np.hypot(poses[:, None, 0] - reference[None, :, 0],
+                 poses[:, None, 1] - reference[None, :, 1])
+    return float(d.min(axis=1).max())
+
+
 def table(runs) -> str:
     lines = ["| run | robot | outcome | time (s) | path (m) | "
-             "clearance (m) | goal miss (m) |",
-             "|---|---|---|---|---|---|---|"]
+             "clearance (m) | goal miss (m) | farthest from the kinematic "
+             "path (m) |",
+             "|---|---|---|---|---|---|---|---|"]
     for (name, k, robot), r in runs.items():
         clearance = (f"{r.min_clearance:.3f}"
                      if math.isfinite(r.min_clearance) else "-")
+        gap = ("-" if robot == "kinematic" else
+               f"{path_gap(r.poses, runs[name, k, 'kinematic'].poses):.3f}")
         lines.append(f"| {name} S{k + 1} | {robot} | {r.outcome} | "
                      f"{r.sim_time:.1f} | {r.path_length:.2f} | {clearance} "
-                     f"| {r.goal_miss:.3f} |")
+                     f"| {r.goal_miss:.3f} | {gap} |")
     return "\n".join(lines)
 
 

@@ -176,7 +176,8 @@ def register(sub) -> None:
     p.add_argument("--robot", choices=ROBOTS, default="kinematic",
                    help="kinematic: eq. (2) integrated exactly (default); "
                    "multibody: the shipped SDFormat robot rolling on its "
-                   "wheels in a MultibodyPlant (1 ms steps, ~40x slower)")
+                   "wheels in a MultibodyPlant (1 ms steps: a paper run "
+                   "takes a minute or two, not a second or two)")
     p.add_argument("--meshcat", action="store_true",
                    help="show each run live in Meshcat while it simulates "
                    "(the URL is printed on stderr; 'animate' writes a "
