@@ -210,10 +210,11 @@ def test_a_robot_assembled_from_your_own_systems_gets_its_logs_and_a_judge():
         wheel_velocities=plant.get_applied_wheel_velocities_output_port(),
         goal=None, robot_params=da.RobotParams(),
         planner_params=da.PlannerParams(),
-        obstacles=tuple(scenario.obstacles))
+        obstacles=tuple(scenario.obstacles),
+        goal_signal=goal.get_output_port())
     logs = robot.add_logs(builder)
     assert sorted(logs) == sorted(["pose_log", "mode_log", "ranges_log",
-                                   "wheel_log"])
+                                   "wheel_log", "goal_log"])
     (result,) = da.simulate_robots(builder.Build(), [robot],
                                    t_max=scenario.t_max)
     assert result.outcome == "reached", result.reason

@@ -5,20 +5,12 @@ crossing) share. Their runs go on the batch engine
 
 import typing
 
-
-def planner_kinds() -> list[str]:
-    """The planner names known to this installation (the registry's, or
-    just ``paper`` where there is no registry)."""
-    try:
-        from drake_adaptive.planners import planner_names
-    except ImportError:
-        return ["paper"]
-    return list(planner_names())
+from drake_adaptive.planners import planner_names
 
 
 def set_planner(scenario, kind: str) -> None:
     """Selects planner ``kind`` for ``scenario`` (its ``planner_kind``)."""
-    kinds = planner_kinds()
+    kinds = planner_names()
     if kind not in kinds:
         raise ValueError(f"unknown planner {kind!r}; known: "
                          f"{', '.join(kinds)}")
@@ -66,3 +58,14 @@ def apply_overrides(scenario, overrides: typing.Sequence[str]) -> None:
             raise ValueError(f"--set {item!r}: {name} takes a "
                              f"{type(old).__name__}")
         setattr(target, parts[-1], new)
+
+
+def suite_criteria(scenario, **changes):
+    """The judge's criteria for a benchmark run of ``scenario``
+    (:class:`~drake_adaptive.loop.judge.JudgeCriteria`): the robot's body
+    and the judge's own goal tolerance and BARN rule. Every suite (BARN,
+    random, paper, crossing, and the navground peer's runs) is judged by
+    these, so that no planner parameter (``--set planner.…``) changes what
+    a benchmark calls reached."""
+    from drake_adaptive.loop.judge import JudgeCriteria
+    return JudgeCriteria.for_robot(scenario.robot, **changes)

@@ -30,6 +30,7 @@ import time
 import traceback
 import typing
 
+from drake_adaptive.planners import planner_names
 from drake_adaptive.worlds.random_worlds import WorldOptions, noisy, random_world
 from drake_adaptive.worlds.scenario import Scenario
 
@@ -240,16 +241,6 @@ def _coerce(current, value, full):
     raise TypeError(f"{full}: expected a {kind.__name__}, got {value!r}")
 
 
-def planner_names() -> tuple:
-    """The planner kinds this installation knows: the planners registry's
-    once it exists, else only the paper's."""
-    try:
-        from drake_adaptive.planners import planner_names as names
-    except ImportError:
-        return ("paper",)
-    return tuple(names())
-
-
 def with_planner(scenario: Scenario, kind: str) -> Scenario:
     """``scenario`` set to planner ``kind`` (the ``planner_kind`` field)."""
     if kind not in planner_names():
@@ -262,9 +253,10 @@ def with_planner(scenario: Scenario, kind: str) -> Scenario:
 
 ROW_FIELDS = ("run_id", "world", "start", "planner", "seed", "outcome",
               "goal_miss", "sim_time", "path_length", "min_clearance",
-              "wall_time", "reason")
+              "mean_dv", "wall_time", "reason")
 """The columns of every row, before the overridden parameters (one column
-each, named by the dotted field)."""
+each, named by the dotted field). ``mean_dv``: wheel smoothness, the mean
+|Δv| of the applied wheel speeds per tick (m/s)."""
 
 
 def _goal_miss(result, scenario) -> float:
@@ -295,7 +287,8 @@ def run_task(task: Task) -> dict:
         row.update(outcome=result.outcome, reason=result.reason,
                    goal_miss=_goal_miss(result, scenario),
                    sim_time=result.sim_time, path_length=result.path_length,
-                   min_clearance=result.min_clearance)
+                   min_clearance=result.min_clearance,
+                   mean_dv=result.mean_dv)
     # pydrake raises a failed internal check as SystemExit, which is not an
     # Exception: catch it too, so the run is recorded, not the worker lost.
     except (Exception, SystemExit) as e:  # noqa: BLE001 -- recorded.

@@ -13,7 +13,8 @@ import dataclasses
 import typing
 
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from pydrake.systems.primitives import (
+    ConstantVectorSource, LogVectorOutput, PassThrough)
 
 from drake_adaptive.systems.controller import PIController
 from drake_adaptive.systems.noise import NoiseParams, NoisyRanges, OdometryDrift
@@ -31,7 +32,7 @@ from drake_adaptive.systems.robot_geometry import RobotBodyGeometry
 from drake_adaptive.systems.scenegraph_sonar import SceneGraphSonarRing
 from drake_adaptive.systems.sonar import SonarRing
 
-LOG_NAMES = ("pose_log", "mode_log", "ranges_log", "wheel_log")
+LOG_NAMES = ("pose_log", "mode_log", "ranges_log", "wheel_log", "goal_log")
 """The VectorLogSinks a robot added with ``log=True`` gets (each prefixed
 ``<name>_`` when the robot has a name)."""
 
@@ -63,22 +64,24 @@ class AdaptiveRobot:
     wheel_velocities: object
     """OutputPort: the applied [v_r, v_l] (m/s)."""
     goal: typing.Optional[object]
-    """InputPort: the planner's ``goal`` [u_o, v_o] (m), for the caller to
-    connect; None when a fixed ``goal`` was given (then it is fed by a
-    ConstantVectorSource named ``<name>_goal``)."""
+    """InputPort: the goal [u_o, v_o] (m) of the planner, for the caller to
+    connect (the input of a PassThrough named ``<name>_goal`` that feeds
+    the planner's ``goal``); None when a fixed ``goal`` was given (then it
+    is fed by a ConstantVectorSource named ``<name>_goal``)."""
     robot_params: RobotParams = None
     planner_params: PlannerParams = None
-    """The parameters the robot was built with (the judge reads the body
-    radius and ``goal_tolerance`` here)."""
+    """The parameters the robot was built with (the judge's default
+    criteria read the body radius here)."""
     scene_graph: object = None
     """The SceneGraph the body was registered with, or None."""
     obstacles: tuple = ()
     """The obstacles of the analytic sonar (empty with ``scene_graph``)."""
     logs: typing.Optional[dict] = None
     """With ``log=True``: ``{"pose_log": sink, "mode_log": ..., "ranges_log":
-    ..., "wheel_log": ...}`` (VectorLogSinks sampled every planner period,
-    the true pose and ranges); None otherwise. :func:`simulate_robots`
-    needs them (:meth:`add_logs` adds them to a robot you assembled)."""
+    ..., "wheel_log": ..., "goal_log": ...}`` (VectorLogSinks sampled
+    every planner period, the true pose and ranges); None otherwise.
+    :func:`simulate_robots` needs them (:meth:`add_logs` adds them to a
+    robot you assembled)."""
     own_geometries: tuple = ()
     """GeometryIds that are this robot, or that it stands on: its sonar
     does not sense them and :func:`simulate_robots` does not judge them as
@@ -90,17 +93,25 @@ class AdaptiveRobot:
     """A MultibodyPlant robot's :class:`PlanarBodyPose`, else None."""
     drive: object = None
     """A MultibodyPlant robot's :class:`WheelSpeedDrive`, else None."""
+    goal_signal: object = None
+    """OutputPort: the goal [u_o, v_o] (m) the planner reads (logged as
+    ``goal_log``)."""
 
     def add_logs(self, builder) -> dict:
-        """Adds the four VectorLogSinks :func:`simulate_robots` reads (true
-        pose, mode, true ranges, applied wheel speeds, sampled every planner
-        period, named ``<name>_pose_log`` ...) to ``builder``, sets
-        :attr:`logs` and returns it. For a robot assembled from your own
-        systems; ``add_adaptive_robot(..., log=True)`` calls it."""
+        """Adds the five VectorLogSinks :func:`simulate_robots` reads (true
+        pose, mode, true ranges, applied wheel speeds and goal, sampled
+        every planner period, named ``<name>_pose_log`` ...) to
+        ``builder``, sets :attr:`logs` and returns it. For a robot
+        assembled from your own systems (give it ``goal_signal``);
+        ``add_adaptive_robot(..., log=True)`` calls it."""
+        if self.goal_signal is None:
+            raise ValueError("goal_signal: give the OutputPort that feeds "
+                             "the planner's goal input; the judge logs it")
         period = (self.planner_params or PlannerParams()).dt
         self.logs = {}
         for log_name, port in zip(LOG_NAMES, (
-                self.pose, self.mode, self.ranges, self.wheel_velocities)):
+                self.pose, self.mode, self.ranges, self.wheel_velocities,
+                self.goal_signal)):
             sink = LogVectorOutput(port, builder, publish_period=period)
             sink.set_name(_prefixed(self.name, log_name))
             self.logs[log_name] = sink
@@ -197,9 +208,10 @@ def add_adaptive_robot(
     :class:`NoisyRanges` between the sonar and the planner. The returned
     ``pose`` and ``ranges`` (and the logs) stay the true ones.
 
-    With ``log`` four VectorLogSinks sample the true pose, the mode, the
-    true ranges and the applied wheel speeds every planner period (see
-    ``AdaptiveRobot.logs``); :func:`simulate_robots` judges from them.
+    With ``log`` five VectorLogSinks sample the true pose, the mode, the
+    true ranges, the applied wheel speeds and the goal every planner
+    period (see ``AdaptiveRobot.logs``); :func:`simulate_robots` judges
+    from them.
 
     With ``plant`` (a finalized, discrete MultibodyPlant holding the robot)
     no kinematic plant is added: the loop closes through ``plant``. The
@@ -289,12 +301,18 @@ def add_adaptive_robot(
                                                 sonar=sonar))
     pi = builder.AddNamedSystem(_prefixed(name, "controller"), PIController(
         controller=controller, robot=robot, planner=planner))
-    goal_input = brain.get_goal_input_port()
+    # The goal passes through a named system, so that it can be logged
+    # (the judge reads it at every sample: a goal may move).
     if goal is not None:
         source = builder.AddNamedSystem(
             _prefixed(name, "goal"), ConstantVectorSource(list(goal)))
-        builder.Connect(source.get_output_port(), goal_input)
         goal_input = None
+    else:
+        source = builder.AddNamedSystem(_prefixed(name, "goal"),
+                                        PassThrough(2))
+        goal_input = source.get_input_port()
+    goal_output = source.get_output_port()
+    builder.Connect(goal_output, brain.get_goal_input_port())
 
     pose = driven.get_pose_output_port()
     true_ranges = ring.get_ranges_output_port()
@@ -325,7 +343,7 @@ def add_adaptive_robot(
         planner_params=planner, scene_graph=scene_graph,
         obstacles=tuple(obstacles) if isinstance(ring, SonarRing) else (),
         own_geometries=own, model_instance=model_instance,
-        planar_pose=pose_system, drive=wheel_drive)
+        planar_pose=pose_system, drive=wheel_drive, goal_signal=goal_output)
     if log:
         result.add_logs(builder)
     return result
