@@ -4,6 +4,8 @@ or a MultibodyPlant world, only the package's public names."""
 import importlib.util
 import math
 import pathlib
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -131,7 +133,7 @@ def test_sdf_world_is_the_scenario_world():
     queries = []
     keep = []
     for add in (lambda b: da.add_sdf_world(
-            b, ROOT / "diagrams" / "worlds" / "fig10_mixed_shapes.sdf"),
+            b, da.sdf_world_path("fig10_mixed_shapes")),
             lambda b: da.add_scenario_world(b, scenario)):
         builder = DiagramBuilder()
         _, scene_graph = add(builder)
@@ -151,13 +153,30 @@ def test_sdf_world_is_the_scenario_world():
     assert echoes > 100
 
 
-def test_the_documented_example_runs_to_the_goal(monkeypatch):
-    """docs/embedding.md's first example, as printed."""
+def embedding_examples() -> list[str]:
+    """Every ```python block of docs/embedding.md, as printed."""
     text = (ROOT / "docs" / "embedding.md").read_text()
-    blocks = [b.split("```", 1)[0] for b in text.split("```python\n")[1:]]
-    # The first self-contained example (later blocks continue it).
-    code = next(b for b in blocks if b.startswith("import drake_adaptive"))
-    monkeypatch.chdir(ROOT)
+    return [b.split("```", 1)[0] for b in text.split("```python\n")[1:]]
+
+
+@pytest.mark.parametrize("index", range(len(embedding_examples())))
+def test_every_documented_example_runs_standalone_outside_the_clone(
+        index, tmp_path):
+    """Each block alone, in a fresh interpreter, in a folder that is not
+    the clone: what a user copying it after ``pip install`` gets (the
+    package is found as installed, its data files from the package)."""
+    code = embedding_examples()[index]
+    done = subprocess.run([sys.executable, "-c", code], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, (
+        f"docs/embedding.md example {index + 1}:\n{code}\n{done.stderr}")
+
+
+def test_the_documented_example_runs_to_the_goal(monkeypatch, tmp_path):
+    """docs/embedding.md's first example, as printed."""
+    code = next(b for b in embedding_examples()
+                if b.startswith("import drake_adaptive"))
+    monkeypatch.chdir(tmp_path)
     namespace = {}
     exec(compile(code, "embedding.md", "exec"), namespace)
     planner, diagram = namespace["planner"], namespace["diagram"]
@@ -165,3 +184,46 @@ def test_the_documented_example_runs_to_the_goal(monkeypatch):
                                 planner, 200.0)
     assert planner.get_mode_output_port().Eval(
         planner.GetMyContextFromRoot(context))[0] == da.Mode.GOAL_REACHED
+
+
+def test_a_robot_assembled_from_your_own_systems_gets_its_logs_and_a_judge():
+    """An AdaptiveRobot filled in by hand (the systems wired as the first
+    documented example wires them): ``add_logs`` adds what
+    ``simulate_robots`` reads."""
+    scenario = da.paper_scenarios()[0]
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(da.DifferentialDrivePlant(
+        initial_pose=scenario.starts[1]))
+    sonar = builder.AddSystem(da.SonarRing(obstacles=scenario.obstacles))
+    planner = builder.AddSystem(da.AdaptivePathPlanner())
+    controller = builder.AddSystem(da.PIController())
+    goal = builder.AddSystem(ConstantVectorSource(scenario.goal))
+    da.loop.robots.connect_loop(builder, plant=plant, sonar=sonar,
+                                planner=planner, controller=controller)
+    builder.Connect(goal.get_output_port(), planner.get_goal_input_port())
+    robot = da.AdaptiveRobot(
+        name="mine", plant=plant, sonar=sonar, planner=planner,
+        controller=controller, body=None, pose=plant.get_pose_output_port(),
+        mode=planner.get_mode_output_port(),
+        reference=planner.get_reference_output_port(),
+        ranges=sonar.get_ranges_output_port(),
+        wheel_velocities=plant.get_applied_wheel_velocities_output_port(),
+        goal=None, robot_params=da.RobotParams(),
+        planner_params=da.PlannerParams(),
+        obstacles=tuple(scenario.obstacles),
+        goal_signal=goal.get_output_port())
+    logs = robot.add_logs(builder)
+    assert sorted(logs) == sorted(["pose_log", "mode_log", "ranges_log",
+                                   "wheel_log", "goal_log"])
+    (result,) = da.simulate_robots(builder.Build(), [robot],
+                                   t_max=scenario.t_max)
+    assert result.outcome == "reached", result.reason
+    assert result.min_clearance > 0.0
+
+
+def test_a_multibody_run_is_shown_live_in_meshcat():
+    meshcat = Meshcat()
+    result = da.simulate(da.paper_scenarios()[0], 1, t_max=1.0,
+                         robot="multibody", meshcat=meshcat)
+    assert result.outcome == "timeout"
+    assert meshcat.HasPath("/drake/visualizer/robot/chassis")

@@ -9,7 +9,8 @@ import time
 import typing
 
 import numpy as np
-from pydrake.systems.analysis import Simulator, SimulatorStatus
+from pydrake.systems.analysis import (
+    ApplySimulatorConfig, Simulator, SimulatorConfig, SimulatorStatus)
 
 from drake_adaptive.loop.diagram import (
     build_diagram, check_scenario_input, check_start_index)
@@ -124,10 +125,18 @@ def _check_t_max(t_max) -> float:
     return value
 
 
-def _advance(diagram, judge: Judge, t_max: float):
+def _advance(diagram, judge: Judge, t_max: float,
+             config: SimulatorConfig = None):
     """Runs ``diagram`` to ``t_max`` under ``judge``; fills every verdict
-    (``fault`` when a system stopped the run, else ``timeout``)."""
+    (``fault`` when a system stopped the run, else ``timeout``).
+    ``config`` (Drake's SimulatorConfig: integrator, accuracy, real-time
+    rate, ...) is applied first when given."""
     simulator = Simulator(diagram)
+    if config is not None:
+        if not isinstance(config, SimulatorConfig):
+            raise ValueError(f"simulator_config must be a pydrake "
+                             f"SimulatorConfig, got {type(config).__name__}")
+        ApplySimulatorConfig(config, simulator)
     simulator.set_monitor(judge)
     began = time.perf_counter()
     try:
@@ -191,14 +200,19 @@ def _result(*, name, start_index, robot: JudgedRobot, logs, verdict: Verdict,
 
 def simulate(scenario: Scenario, start_index: int = 0, *,
              t_max: float = None, stuck: StuckRule = None,
-             diagram=None, criteria: JudgeCriteria = None
+             diagram=None, criteria: JudgeCriteria = None,
+             robot: str = "kinematic",
+             simulator_config: SimulatorConfig = None, meshcat=None
              ) -> SimulationResult:
     """Simulates one start of ``scenario`` until the object is reached (or
     missed), the robot collides, it stops making progress, a system stops
     the run, or ``t_max`` (default: the scenario's) passes.
 
     ``diagram`` may be given pre-built (from :func:`build_diagram` for the
-    same scenario and start). ``criteria`` (default
+    same scenario and start); else it is built for ``robot`` (one of
+    ``ROBOTS``: ``"kinematic"`` or ``"multibody"``), shown live in
+    ``meshcat`` when given. ``simulator_config`` (a pydrake
+    ``SimulatorConfig``) is applied to the Simulator. ``criteria`` (default
     ``JudgeCriteria.for_robot(scenario.robot)``: the robot's body, the
     judge's own goal tolerance, never the planner's) say what the judge
     calls reached and touching. The scenario is checked as a file would be,
@@ -207,7 +221,8 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     check_scenario_input(scenario)
     start_index = check_start_index(scenario, start_index)
     t_max = _check_t_max(scenario.t_max if t_max is None else t_max)
-    diagram = diagram or build_diagram(scenario, start_index)
+    diagram = diagram or build_diagram(scenario, start_index, robot=robot,
+                                       meshcat=meshcat)
     missing = [name for name in LOG_NAMES + ("plant", "planner")
                if not diagram.HasSubsystemNamed(name)]
     if missing:
@@ -221,7 +236,7 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     world = ObstacleWorld(scenario.obstacles)
     judge = Judge([robot], world=world, stuck=stuck,
                   stop_system=diagram.GetSubsystemByName("plant"))
-    context, wall_time = _advance(diagram, judge, t_max)
+    context, wall_time = _advance(diagram, judge, t_max, simulator_config)
     return _result(name=scenario.name, start_index=start_index, robot=robot,
                    logs=sinks, verdict=judge.verdicts[0], context=context,
                    wall_time=wall_time)
@@ -229,7 +244,8 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
 
 def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
                     obstacles=None, stuck: StuckRule = None,
-                    check_period: float = 5.0, criteria=None
+                    check_period: float = 5.0, criteria=None,
+                    simulator_config: SimulatorConfig = None
                     ) -> list[SimulationResult]:
     """Simulates a diagram holding several robots and judges each one.
 
@@ -263,7 +279,8 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
     :class:`JudgeCriteria` for every robot, one per robot, or None (each
     robot's ``JudgeCriteria.for_robot``). reached/missed use each robot's
     goal as it was logged at each sample; ``goal_miss`` the goal at the
-    end."""
+    end. ``simulator_config`` (a pydrake ``SimulatorConfig``) is applied
+    to the Simulator."""
     t_max = _check_t_max(t_max)
     robots = list(robots)
     if not robots:
@@ -291,10 +308,12 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
     elif scene_graphs:
         if len(scene_graphs) > 1:
             raise ValueError("robots: all robots must share one SceneGraph")
-        bodies = [i for r in robots if r.body is not None
-                  for i in r.body.body_geometry_ids()]
+        # Each robot's own geometry (and a MultibodyPlant robot's floor):
+        # AdaptiveRobot.own_geometries, from loop/multibody_robot.py's
+        # excluded_geometry_ids for a MultibodyPlant robot.
+        own = [i for r in robots for i in r.own_geometries]
         world = SceneGraphWorld(
-            next(iter(scene_graphs.values())), excluded=bodies,
+            next(iter(scene_graphs.values())), excluded=own,
             height=max(c.body_height for c in criteria))
     else:
         seen = {}
@@ -308,7 +327,7 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
         for r, c in zip(robots, criteria)]
     judge = Judge(judged, world=world, stuck=stuck,
                   check_period=check_period, stop_system=robots[0].plant)
-    context, wall_time = _advance(diagram, judge, t_max)
+    context, wall_time = _advance(diagram, judge, t_max, simulator_config)
     return [_result(name=diagram.get_name(), start_index=k, robot=j,
                     logs=[r.logs[name] for name in LOG_NAMES],
                     verdict=verdict, context=context, wall_time=wall_time,
