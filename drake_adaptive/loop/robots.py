@@ -261,7 +261,6 @@ def add_adaptive_robot(
             "or a MultibodyPlant named 'plant'); give the robot a unique "
             "name")
     planner = planner or PlannerParams()
-    robot = robot_for(kind, robot or RobotParams(), planner)
     # One rate: sonar and controller left to their defaults run at
     # planner.dt; given ones must already (connect_loop checks).
     sonar, controller = at_rate(planner.dt, sonar=sonar,
@@ -271,7 +270,7 @@ def add_adaptive_robot(
     pose_system = wheel_drive = None
     own = ()
     if plant is None:
-        robot = robot or RobotParams()
+        robot = robot_for(kind, robot or RobotParams(), planner)
         driven = plant = builder.AddNamedSystem(
             _prefixed(name, "plant"), DifferentialDrivePlant(
                 robot=robot, period=planner.dt, initial_pose=start))
@@ -293,7 +292,7 @@ def add_adaptive_robot(
             chassis=chassis, wheel_joints=wheel_joints,
             wheel_radius=wheel_radius)
         model_instance = base.chassis.model_instance()
-        robot = robot_params_for(base, robot)
+        robot = robot_for(kind, robot_params_for(base, robot), planner)
         robot.validate()
         pose_system, wheel_drive = add_multibody_drive(
             builder, plant=plant, base=base, model_instance=model_instance,
