@@ -88,6 +88,12 @@ def _simulate_jobs(jobs, t_max, quiet, each=None):
     """Simulates (scenario, start) jobs in order with a progress line per
     run on stderr; ``each(result)`` is called as each run ends."""
     from drake_adaptive.loop.simulate import simulate
+    from drake_adaptive.worlds.validation import tick_problem
+    for scenario, _ in jobs:
+        problem = tick_problem(scenario.t_max if t_max is None else t_max,
+                               scenario.planner.dt)
+        if problem:
+            raise BadInput(f"{scenario.name}: t_max: {problem}")
     results = []
     for n, (scenario, k) in enumerate(jobs, 1):
         began = time.perf_counter()

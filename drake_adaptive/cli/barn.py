@@ -15,10 +15,17 @@ from drake_adaptive.cli._common import (
     POSITIVE, BadInput, _progress, _writable_folder, add_engine_options)
 
 
-def parse_worlds(text: str) -> list[int]:
+MAX_WORLDS = 100_000
+"""Most world indices in one ``--worlds`` (BARN has 300). A range is
+measured (``len(range(...))``, no list) before any index is made, so
+``0:1000000000000`` is refused at once."""
+
+
+def parse_worlds(text: str, option: str = "--worlds",
+                 limit: int = MAX_WORLDS) -> list[int]:
     """``0,2,4`` or ``START:STOP[:STEP]`` (Python's range, STOP excluded),
-    or a comma-separated mix of both."""
-    indices = []
+    or a comma-separated mix of both; at most ``limit`` indices."""
+    ranges = []
     for item in text.split(","):
         item = item.strip()
         try:
@@ -27,16 +34,21 @@ def parse_worlds(text: str) -> list[int]:
                 if len(parts) not in (2, 3) or (len(parts) == 3
                                                 and parts[2] < 1):
                     raise ValueError
-                indices += list(range(*parts))
+                ranges.append(range(*parts))
             else:
-                indices.append(int(item))
+                k = int(item)
+                ranges.append(range(k, k + 1))
         except ValueError:
-            raise BadInput(f"--worlds {text!r}: expected K,K,... or "
+            raise BadInput(f"{option} {text!r}: expected K,K,... or "
                            "START:STOP[:STEP], e.g. 0:300:2") from None
-    if not indices or min(indices) < 0:
-        raise BadInput(f"--worlds {text!r}: no world indices (or a "
+    total = sum(len(r) for r in ranges)
+    if total > limit:
+        raise BadInput(f"{option} {text!r}: {total:,} indices, more than "
+                       f"the {limit:,} one batch may have")
+    if not total or min(r[0] for r in ranges if len(r)) < 0:
+        raise BadInput(f"{option} {text!r}: no world indices (or a "
                        "negative one)")
-    return list(dict.fromkeys(indices))
+    return list(dict.fromkeys(k for r in ranges for k in r))
 
 
 def _table(runs) -> str:

@@ -29,20 +29,41 @@ def _planners(text):
     return names
 
 
+MAX_ROBOTS = 24
+"""Most robots in one crossing. The ring is 2 m in radius (12.6 m round)
+and a body 0.4 m across: 24 leave 0.12 m between neighbours at the start;
+more do not fit (and 1000 ran on past 120 s, issue 18)."""
+
+MAX_ROTATIONS = 100
+"""Most rotations of the ring per robot count."""
+
+MAX_RANDOM = 100_000
+"""Most random worlds in one ``compare`` (its rows are kept in memory;
+the ``random`` command streams, and has no such bound)."""
+
+
 def _counts(text, option):
     from drake_adaptive.cli.barn import parse_worlds
     try:
         if ":" in text and text.count(":") == 1:
             a, b = (int(x) for x in text.split(":"))
-            values = list(range(a, b + 1))  # 2:6 is 2..6, as the issue says
+            values = range(a, b + 1)  # 2:6 is 2..6, as the issue says
         else:
-            values = parse_worlds(text)
+            values = parse_worlds(text, option, limit=MAX_ROBOTS)
     except (ValueError, BadInput):
         raise BadInput(f"{option} {text!r}: expected N, N,N or A:B") \
             from None
-    if not values or min(values) < 1:
+    if not len(values) or min(values) < 1:
         raise BadInput(f"{option} {text!r}: at least one robot")
-    return values
+    if max(values) > MAX_ROBOTS:
+        raise BadInput(f"{option} {text!r}: at most {MAX_ROBOTS} robots "
+                       "fit on the crossing's ring")
+    return list(values)
+
+
+def _check_rotations(rotations):
+    if rotations > MAX_ROTATIONS:
+        raise BadInput(f"--rotations {rotations}: at most {MAX_ROTATIONS}")
 
 
 def _run(tasks, args, on_result):
@@ -84,6 +105,7 @@ def cmd_crossing(args) -> int:
     from drake_adaptive.benchmarks.crossing import run_crossing
     from drake_adaptive.benchmarks.peers import is_peer, run_peer_crossing
     counts = _counts(args.robots, "--robots")
+    _check_rotations(args.rotations)
     planners = _planners(args.planner)
     tasks = [call_task("crossing", (run_peer_crossing if is_peer(p)
                                     else run_crossing),
@@ -167,6 +189,11 @@ def cmd_compare(args) -> int:
         SUITES, Plan, comparison_table, write_comparison)
     from drake_adaptive.benchmarks.summary import summary_line
     planners = _planners(args.planners)
+    _check_rotations(args.rotations)
+    if args.random > MAX_RANDOM:
+        raise BadInput(f"--random {args.random}: at most {MAX_RANDOM:,} "
+                       "worlds in one comparison (use the random command "
+                       "for more)")
     suites = [s.strip() for s in args.suites.split(",") if s.strip()]
     if not suites or any(s not in SUITES for s in suites):
         raise BadInput(f"--suites {args.suites}: choose from "

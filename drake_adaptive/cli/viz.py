@@ -127,6 +127,14 @@ def cmd_animate(args) -> int:
     if not args.speed > 0.0:
         raise BadInput(f"--speed {args.speed}: must be positive")
     scenario = _load(args.scenario)
+    from drake_adaptive.viz.animation import MAX_FRAMES, frame_count
+    t_max = args.t_max if args.t_max is not None else scenario.t_max
+    frames = frame_count(t_max, args.speed)
+    if not frames <= MAX_FRAMES:
+        raise BadInput(f"--speed {args.speed:g}: a run of up to {t_max:g} s "
+                       f"would be {frames:.3g} frames, more than the "
+                       f"{MAX_FRAMES:,} a replay may have (--speed >= "
+                       f"{t_max * 30.0 / (MAX_FRAMES - 1):.3g})")
     start = _starts(scenario, args.start, args.scenario)[0] if (
         args.start is not None) else 0
     (result,) = _simulate_starts(scenario, [start], args.t_max, args.quiet)

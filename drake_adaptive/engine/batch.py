@@ -34,6 +34,7 @@ import itertools
 import logging
 import multiprocessing
 import os
+import re
 import signal
 import sys
 import threading
@@ -271,12 +272,16 @@ def _run_on_dask(tasks, record, report, *, workers, scheduler,
             cluster.scale(workers)
             wanted = workers
         else:
+            check_scheduler(scheduler)
             try:
                 client = Client(scheduler, set_as_default=False,
-                                timeout=min(start_timeout, 30.0))
-            except (OSError, TimeoutError) as e:
+                                timeout=CONNECT_TIMEOUT)
+            except Exception as e:  # noqa: BLE001 -- any: no cluster.
                 raise BatchError(f"--scheduler {scheduler}: cannot connect "
-                                 f"({e})") from None
+                                 f"within {CONNECT_TIMEOUT:g} s ("
+                                 f"{type(e).__name__}: "
+                                 f"{' '.join(str(e).split())[:200]})"
+                                 ) from None
             stack.callback(_close, client)
             wanted = 1
         where = scheduler or "the local cluster"
@@ -341,6 +346,58 @@ def _run_on_dask(tasks, record, report, *, workers, scheduler,
                         "unfinished")
 
 
+CONNECT_TIMEOUT = 5.0
+"""Seconds to reach a ``--scheduler`` and read its handshake (a scheduler
+on a private network answers in milliseconds)."""
+
+_ADDRESS = re.compile(r"tcp://(\[[0-9a-fA-F:.]+\]|[A-Za-z0-9.\-]+):(\d{1,5})")
+
+
+def check_scheduler(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
+    """Raises :class:`BatchError` (one line) unless ``address`` is
+    ``tcp://HOST:PORT`` and a Dask scheduler answers there within
+    ``timeout`` seconds. Dask's TCP comm has the listening side write its
+    handshake (a msgpack mapping with ``pickle-protocol``) as soon as it
+    accepts, before reading anything, so a peer that is not Dask (an HTTP
+    server waits for a request) is told apart by reading: silence, or
+    other bytes, within the timeout. Dask's scheduler has no
+    authentication: run it on a private network (docs/batches.md)."""
+    import socket
+    where = f"--scheduler {address!r}"
+    match = _ADDRESS.fullmatch(address or "")
+    if match is None:
+        raise BatchError(f"{where}: expected tcp://HOST:PORT (e.g. "
+                         "tcp://10.0.0.5:8786)")
+    host, port = match.group(1).strip("[]"), int(match.group(2))
+    if not 0 < port < 65536:
+        raise BatchError(f"{where}: port {port} is not in 1..65535")
+    deadline = time.monotonic() + timeout
+    try:
+        sock = socket.create_connection((host, port), timeout=timeout)
+    except OSError as e:
+        raise BatchError(f"{where}: cannot connect within {timeout:g} s "
+                         f"({e.strerror or type(e).__name__})") from None
+    data = b""
+    with sock:
+        try:
+            while len(data) < 4096 and b"pickle-protocol" not in data:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    break
+                sock.settimeout(left)
+                chunk = sock.recv(4096)
+                if not chunk:
+                    break
+                data += chunk
+        except OSError:  # a timeout or a reset: no handshake either way
+            pass
+    if data is None or b"pickle-protocol" not in data:
+        heard = ("nothing" if not data else f"{len(data)} bytes that are "
+                 "not Dask's handshake")
+        raise BatchError(f"{where}: not a Dask scheduler (heard {heard} "
+                         f"within {timeout:g} s)")
+
+
 MAX_CHUNK = 8
 """Runs per dask task at most. Dask's own work per task (client,
 scheduler and worker messages) took ~40 % of a core beside two workers
@@ -394,7 +451,13 @@ with it. For a cluster of your own, set
 def _local_cluster(workers, options):
     from distributed import LocalCluster
     kwargs = dict(n_workers=0, threads_per_worker=1, processes=True,
-                  dashboard_address=None, silence_logs=logging.CRITICAL,
+                  # No dashboard (none was asked for): the scheduler's
+                  # HTTP routes on a free loopback port, so neither a
+                  # "Port 8787 is already in use" warning nor a page on
+                  # every interface.
+                  dashboard_address="127.0.0.1:0",
+                  scheduler_kwargs={"dashboard": False},
+                  silence_logs=logging.CRITICAL,
                   # A Ctrl-C at the terminal reaches the workers too (one
                   # process group): they ignore it and the client stops
                   # them, so it ends with one summary, not a traceback each.

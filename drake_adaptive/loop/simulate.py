@@ -177,6 +177,9 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     check_scenario_input(scenario)
     start_index = check_start_index(scenario, start_index)
     t_max = _check_t_max(scenario.t_max if t_max is None else t_max)
+    from drake_adaptive.worlds.validation import tick_problem
+    if tick_problem(t_max, scenario.planner.dt):
+        raise ValueError(f"t_max: {tick_problem(t_max, scenario.planner.dt)}")
     diagram = diagram or build_diagram(scenario, start_index)
     missing = [name for name in LOG_NAMES + ("plant", "planner")
                if not diagram.HasSubsystemNamed(name)]

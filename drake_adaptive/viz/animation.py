@@ -223,6 +223,19 @@ def draw_path(meshcat: Meshcat, result, *, prefix: str = ROOT,
     return shown
 
 
+MAX_FRAMES = 100_000
+"""Most frames in one replay (each is a transform and a few properties in
+the HTML): 1500 s at the default 10x and 30 frames/s is 4,500. Without it
+``--speed 1e-300`` never ended (issue 18)."""
+
+
+def frame_count(duration: float, speed: float,
+                frames_per_second: float = 30.0) -> float:
+    """Frames of a replay of ``duration`` simulated seconds at ``speed``."""
+    frames = duration / speed * frames_per_second
+    return math.ceil(frames) + 1 if math.isfinite(frames) else math.inf
+
+
 def _pose_transform(pose) -> RigidTransform:
     return RigidTransform(RotationMatrix.MakeZRotation(float(pose[2])),
                           [float(pose[0]), float(pose[1]), 0.0])
@@ -257,7 +270,11 @@ def replay(meshcat: Meshcat, scenario, result, *, speed: float = 10.0,
     animation.set_loop_mode(MeshcatAnimation.LoopMode.kLoopRepeat)
     times, poses, ranges = result.times, result.poses, result.ranges
     duration = float(times[-1])
-    frames = int(math.ceil(duration / speed * frames_per_second)) + 1
+    frames = frame_count(duration, speed, frames_per_second)
+    if not frames <= MAX_FRAMES:
+        raise ValueError(f"speed {speed:g}: {frames:.3g} frames, more than "
+                         f"the {MAX_FRAMES:,} a replay may have")
+    frames = int(frames)
     robot = f"{prefix}/robot"
     shown_bins = [None] * ranges.shape[1]
     kinds = [phase_kind(m) for m in result.modes]

@@ -53,6 +53,13 @@ T_MAX = 1500.0
 WORKSPACE = [-5.0, -0.5, 0.5, 13.5]
 """Figure bounds: the field with its walls, the start and the goal."""
 
+MAX_PATH_BYTES = 1024 * 1024
+"""A reference path file is at most 1 MiB (BARN's are 1-2 KB: some 100
+cells of two integers)."""
+
+MAX_CELL = 1000
+"""Largest grid index a reference path may hold."""
+
 PathLike = typing.Union[str, os.PathLike]
 
 
@@ -98,15 +105,27 @@ def reference_points(folder: PathLike, index: int) -> np.ndarray:
     """The reference path in world metres, start -> cells -> goal, as the
     challenge's ``run.py`` builds it: a cell (row, column) is at
     u = row·2R - R - 30·2R, v = column·2R + R + 5."""
+    import io
+    from drake_adaptive.worlds.files import FileRefused, read_bounded
     path = path_file(folder, index)
     try:
-        cells = np.load(path, allow_pickle=False)
-    except (OSError, ValueError) as e:
-        raise ValueError(f"{path}: cannot read the reference path: {e}") \
-            from None
-    if cells.ndim != 2 or cells.shape[1] != 2 or not len(cells):
+        data = read_bounded(path, MAX_PATH_BYTES, "a reference path file")
+        cells = np.load(io.BytesIO(data), allow_pickle=False)
+    except FileRefused as e:
+        raise ValueError(str(e)) from None
+    except (OSError, ValueError, EOFError) as e:
+        raise ValueError(f"{path}: cannot read the reference path: "
+                         f"{' '.join(str(e).split())}") from None
+    if not isinstance(cells, np.ndarray) or cells.ndim != 2 or \
+            cells.shape[1] != 2 or not len(cells):
         raise ValueError(f"{path}: expected an (n, 2) array of grid cells, "
-                         f"got shape {cells.shape}")
+                         f"got shape {getattr(cells, 'shape', None)}")
+    if cells.dtype.kind not in "iuf" or not np.isfinite(cells).all():
+        raise ValueError(f"{path}: expected finite numbers (grid cells), "
+                         f"got {cells.dtype} with NaN or inf")
+    if np.abs(cells).max() > MAX_CELL:
+        raise ValueError(f"{path}: a grid cell beyond ±{MAX_CELL} (BARN's "
+                         "grid is 30 × 66 cells)")
     r = CELL_RADIUS
     u = cells[:, 0] * 2.0 * r - r - 30.0 * 2.0 * r
     v = cells[:, 1] * 2.0 * r + r + 5.0

@@ -26,6 +26,11 @@ geometry other than cylinder, box and plane (mesh, sphere, heightmap, …),
 non-static models (they may move), ``<include>`` (a model from a database
 this reader cannot fetch), ``<actor>``, poses relative to a named frame,
 malformed numbers.
+
+Bounds (issue 18): the file is read by :func:`~drake_adaptive.worlds.files.
+read_bounded`, at most :data:`MAX_WORLD_BYTES`; a document type declaration
+(``<!DOCTYPE``, where entities would expand) is refused before parsing;
+models nest at most :data:`MAX_MODEL_DEPTH` deep.
 """
 
 import math
@@ -36,6 +41,15 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from drake_adaptive.geometry.obstacles import Box, Circle, Obstacle
+from drake_adaptive.worlds.files import FileRefused, read_bounded
+
+MAX_WORLD_BYTES = 8 * 1024 * 1024
+"""A world file is at most 8 MiB: BARN's largest is 773 KB (world_250).
+Parsing costs about 23 bytes of memory per byte of file (a 100 MB world
+took 2.3 GB), so the cap keeps a world under 200 MB."""
+
+MAX_MODEL_DEPTH = 16
+"""Deepest nesting of ``<model>`` in ``<model>`` (BARN's: 1)."""
 
 _VERTICAL_TOLERANCE = 1e-6
 """|1 - |R_zz|| above which a collision's axis counts as tipped."""
@@ -134,7 +148,9 @@ def _collision(path, collision: ET.Element, parent: np.ndarray,
 
 
 def _model(path, model: ET.Element, parent: np.ndarray, where: str,
-           out: list) -> None:
+           out: list, depth: int = 1) -> None:
+    if depth > MAX_MODEL_DEPTH:
+        _fail(path, "model", f"models nested deeper than {MAX_MODEL_DEPTH}")
     where = f"{where}/model[@name='{model.get('name', '')}']"
     static = model.find("static")
     is_static = static is not None and (static.text or "").strip().lower() in (
@@ -155,7 +171,7 @@ def _model(path, model: ET.Element, parent: np.ndarray, where: str,
         if model.find(tag) is not None:
             _fail(path, f"{where}/{tag}", "not supported")
     for nested in model.findall("model"):
-        _model(path, nested, transform, where, out)
+        _model(path, nested, transform, where, out, depth + 1)
 
 
 def read_world(path: typing.Union[str, os.PathLike]) -> list[Obstacle]:
@@ -165,11 +181,16 @@ def read_world(path: typing.Union[str, os.PathLike]) -> list[Obstacle]:
     on anything it cannot read; see the module docstring."""
     path = os.fspath(path)
     try:
-        root = ET.parse(path).getroot()
+        data = read_bounded(path, MAX_WORLD_BYTES, "a world file")
+    except FileRefused as e:
+        raise ValueError(str(e)) from None
+    if b"<!DOCTYPE" in data or b"<!ENTITY" in data:
+        raise ValueError(f"{path}: holds a document type declaration "
+                         "(<!DOCTYPE or <!ENTITY>); a world file has none")
+    try:
+        root = ET.fromstring(data)
     except ET.ParseError as e:
         raise ValueError(f"{path}: not well-formed XML: {e}") from None
-    except OSError as e:
-        raise ValueError(f"{path}: cannot read: {e.strerror}") from None
     if root.tag != "sdf":
         _fail(path, root.tag, "the root element must be <sdf>")
     worlds = root.findall("world")

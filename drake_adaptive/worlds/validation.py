@@ -81,6 +81,11 @@ set the load time; the load is now linear in the file (see
 :mod:`~drake_adaptive.worlds.scenario`) and the worst file measured in
 ``docs/robustness.md``."""
 
+MAX_TICKS = 1_000_000
+"""Most planner periods in one run, ``t_max / planner.dt``: the paper's
+runs take 15,000 (1500 s at 0.1 s), a BARN run at 0.02 s 75,000. Without
+it ``planner.dt: 1e-9`` asked for 3×10^10 ticks (issue 18)."""
+
 MAX_STARTS = 1000
 """Starts per scenario."""
 
@@ -469,6 +474,9 @@ def check_scenario(scenario, source: str = "<python>", *,
             return problems
     c = _ValueChecker(source)
     c.number("t_max", scenario.t_max, _POSITIVE)
+    ticks = tick_problem(scenario.t_max, scenario.planner.dt)
+    if ticks:
+        c.add("t_max", ticks)
     from drake_adaptive.planners import planner_names
     if scenario.planner_kind not in planner_names():
         c.add("planner_kind", f"unknown planner {scenario.planner_kind!r}; "
@@ -495,6 +503,22 @@ def check_scenario(scenario, source: str = "<python>", *,
     if _finite(scenario.robot.body_radius):
         _check_free(scenario, obstacles, c, goal_ok, starts_ok)
     return c.problems
+
+
+def tick_problem(t_max, dt) -> str:
+    """Why ``t_max / dt`` planner ticks are too many (:data:`MAX_TICKS`),
+    or ``""``; values that are not positive numbers are other checks'."""
+    try:
+        t_max, dt = float(t_max), float(dt)
+    except (TypeError, ValueError, OverflowError):
+        return ""
+    if not (t_max > 0.0 and dt > 0.0 and math.isfinite(t_max)):
+        return ""
+    ticks = t_max / dt
+    if ticks > MAX_TICKS:
+        return (f"{t_max:g} s at planner.dt = {dt:g} s is {ticks:.3g} "
+                f"ticks, more than the {MAX_TICKS:,} a run may have")
+    return ""
 
 
 def scenario_warnings(scenario, source: str = "<python>") -> list[Problem]:

@@ -28,12 +28,10 @@ circles (issue 10's world, 0.9 MB) in 0.8-1.2 s of CPU
 (``docs/robustness.md``, ``docs/broadphase.md``).
 """
 
-import os
-import stat
-
 import yaml
 
 from drake_adaptive.worlds.errors import Problem
+from drake_adaptive.worlds.files import FileRefused, read_bounded
 
 MAX_FILE_BYTES = 4 * 1024 * 1024
 """A scenario file is at most 4 MiB. The paper's largest is 3 KB, a
@@ -73,56 +71,14 @@ class _Refusal(Exception):
         self.field, self.message = field, message
 
 
-def _special_kind(mode) -> str:
-    for test, name in ((stat.S_ISFIFO, "a FIFO (named pipe)"),
-                       (stat.S_ISCHR, "a character device"),
-                       (stat.S_ISBLK, "a block device"),
-                       (stat.S_ISSOCK, "a socket"),
-                       (stat.S_ISDIR, "a directory")):
-        if test(mode):
-            return name
-    return "not a regular file"
-
-
 def read_text(path: str):
-    """The file's text, or ``(None, [problem])``."""
+    """The file's text, or ``(None, [problem])`` (:func:`~drake_adaptive.
+    worlds.files.read_bounded`: a regular file of at most
+    :data:`MAX_FILE_BYTES`)."""
     try:
-        info = os.stat(path)
-    except FileNotFoundError:
-        return None, [Problem(path, "", "no such file")]
-    except OSError as e:
-        return None, [Problem(path, "", f"cannot be read: {e.strerror}")]
-    if stat.S_ISDIR(info.st_mode):
-        return None, [Problem(path, "", "is a directory, not a scenario "
-                              "file")]
-    if not stat.S_ISREG(info.st_mode):
-        return None, [Problem(path, "", f"is {_special_kind(info.st_mode)}, "
-                              "not a regular file; refused unread")]
-    try:
-        # O_NONBLOCK: should the path have become a FIFO since stat(), the
-        # open returns at once and fstat below refuses it.
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-    except OSError as e:
-        return None, [Problem(path, "", f"cannot be read: {e.strerror}")]
-    try:
-        info = os.fstat(fd)
-        if not stat.S_ISREG(info.st_mode):
-            return None, [Problem(path, "", f"is "
-                                  f"{_special_kind(info.st_mode)}, not a "
-                                  "regular file; refused unread")]
-        if info.st_size > MAX_FILE_BYTES:
-            return None, [Problem(path, "", f"is {info.st_size:,} bytes, "
-                                  f"more than the {MAX_FILE_BYTES:,} a "
-                                  "scenario file may have")]
-        data = os.read(fd, MAX_FILE_BYTES + 1)
-    except OSError as e:
-        return None, [Problem(path, "", f"cannot be read: {e.strerror}")]
-    finally:
-        os.close(fd)
-    if len(data) > MAX_FILE_BYTES:  # It grew after fstat.
-        return None, [Problem(path, "", f"is more than the "
-                              f"{MAX_FILE_BYTES:,} bytes a scenario file "
-                              "may have")]
+        data = read_bounded(path, MAX_FILE_BYTES, "a scenario file")
+    except FileRefused as e:
+        return None, [Problem(path, "", str(e).split(": ", 1)[1])]
     try:
         return data.decode("utf-8"), []
     except UnicodeDecodeError:
