@@ -36,7 +36,7 @@ def test_unknown_planner_and_bad_set(capsys):
     assert main(["barn", DATA, "--worlds", "0", "--planner", "nope"]) == 2
     assert main(["barn", DATA, "--worlds", "0", "--set", "planner.x=1"]) == 2
     err = capsys.readouterr().err
-    assert "unknown" in err and "no field 'planner.x'" in err
+    assert "unknown" in err and "planner.x: no such scenario field" in err
 
 
 def test_one_world_json_and_figure(tmp_path, capsys):
@@ -59,12 +59,15 @@ def test_one_world_json_and_figure(tmp_path, capsys):
 
 def test_body_radius_reaches_the_scenario(tmp_path, capsys):
     # A body too large for the field: the world cannot be loaded for it,
-    # which is an error row (exit 1), not a crash.
+    # which is an error row and bad input (exit 2, issue 18), not a crash.
     code = main(["barn", DATA, "--worlds", "0", "--workers", "1", "--json",
                  "--quiet", "--body-radius", "2.5"])
-    row = json.loads(capsys.readouterr().out.splitlines()[0])
-    assert code == 1 and row["outcome"] == "error"
+    captured = capsys.readouterr()
+    row = json.loads(captured.out.splitlines()[0])
+    assert code == 2 and row["outcome"] == "error"
     assert "body_radius" in row["reason"]
+    assert captured.err.splitlines() == [captured.err.strip()]
+    assert "bad input in 1 of 1 worlds: barn_0" in captured.err
 
 
 def test_summary_counts_over_reachable():
@@ -84,8 +87,10 @@ def test_summary_counts_over_reachable():
 
 
 def test_overrides():
-    scenario = Scenario()
-    apply_overrides(scenario, ["planner.d_s=0.12", "sonar.rays_per_beam=5"])
+    original = Scenario()
+    scenario = apply_overrides(original, ["planner.d_s=0.12",
+                                          "sonar.rays_per_beam=5"])
+    assert original == Scenario()  # a copy: the one parser never mutates
     assert scenario.planner.d_s == 0.12
     assert scenario.sonar.rays_per_beam == 5
     for bad in ("planner.d_s", "planner.d_s=abc", "nope.x=1"):

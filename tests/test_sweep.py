@@ -69,7 +69,7 @@ def test_a_bad_spec_is_one_line_per_problem_exit_2(tmp_path, capsys,
 
 
 def test_spec_refuses_duplicate_keys_and_non_mappings(tmp_path):
-    with pytest.raises(SweepSpecError, match="given twice"):
+    with pytest.raises(SweepSpecError, match="duplicate key"):
         load_spec(_write(tmp_path, "grid: {}\ngrid: {}\n"))
     with pytest.raises(SweepSpecError, match="expected a mapping"):
         load_spec(_write(tmp_path, "- 1\n"))
@@ -87,7 +87,7 @@ def test_every_combination_is_one_run_with_stable_ids(tmp_path):
 
 
 def test_interrupted_sweep_resumes_with_only_the_missing_runs(tmp_path):
-    pandas = pytest.importorskip("pandas")
+    import pandas  # In the test extra: this test must run, never skip.
     spec = _write(tmp_path, SPEC)
     out = tmp_path / "out"
     proc = subprocess.Popen(

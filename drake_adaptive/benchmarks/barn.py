@@ -12,24 +12,44 @@ from drake_adaptive.benchmarks.summary import (
 from drake_adaptive.benchmarks.suites import apply_overrides, set_planner
 
 
+BAD_INPUT = "bad input: "
+"""The reason of an ``error`` row whose world or path file could not be
+read (the batch then ends with exit status 2, cli/barn.py)."""
+
+
+def load_barn_inputs(folder, index, body_radius, overrides):
+    """(scenario with ``overrides``, reference length) of world ``index``;
+    a file that cannot be used raises ``ValueError`` starting with
+    :data:`BAD_INPUT`."""
+    from drake_adaptive.worlds.barn import (
+        load_barn_scenario, reference_path_length)
+    try:
+        scenario = load_barn_scenario(folder, index, body_radius=body_radius)
+        return (apply_overrides(scenario, overrides),
+                reference_path_length(folder, index))
+    except ValueError as e:
+        raise ValueError(BAD_INPUT + " ".join(str(e).split())) from None
+
+
 def run_barn_world(folder: str, index: int, planner: str = "paper",
                    body_radius: float = None,
                    overrides: typing.Sequence[str] = (),
-                   check_reachability: bool = True) -> BenchmarkRun:
+                   check_reachability: bool = True,
+                   reach: dict = None) -> BenchmarkRun:
     """Simulates BARN world ``index`` of ``folder``; never raises (a run
-    that does is an ``error`` row)."""
+    that does is an ``error`` row). ``reach``: the world's reachability
+    for this body, known already (:mod:`~drake_adaptive.benchmarks.
+    reach_cache`), not computed again."""
+    from drake_adaptive.benchmarks.reach_cache import reach_of
     from drake_adaptive.loop.simulate import simulate
-    from drake_adaptive.worlds.barn import (
-        barn_world_name, load_barn_scenario, reference_path_length)
-    from drake_adaptive.worlds.reachability import reachability
+    from drake_adaptive.worlds.barn import barn_world_name
     began = time.perf_counter()
     world = barn_world_name(index)
     try:
-        scenario = load_barn_scenario(folder, index, body_radius=body_radius)
+        scenario, reference = load_barn_inputs(folder, index, body_radius,
+                                               overrides)
         set_planner(scenario, planner)
-        apply_overrides(scenario, overrides)
-        reference = reference_path_length(folder, index)
-        reach = reachability(scenario) if check_reachability else None
+        reach = reach_of(scenario, reach, check_reachability)
         result = simulate(scenario)
         return BenchmarkRun(
             suite="barn", world=world, planner=planner,
@@ -44,7 +64,18 @@ def run_barn_world(folder: str, index: int, planner: str = "paper",
             path=thin_path(result.poses[:, :2]))
     # pydrake raises a failed internal check as SystemExit: record it too.
     except (Exception, SystemExit) as e:  # noqa: BLE001 -- an error row
-        return error_run("barn", world, planner, e, began)
+        return barn_error_run(world, planner, e, began)
+
+
+def barn_error_run(world, planner, e, began) -> BenchmarkRun:
+    """The ``error`` row of a world whose run raised: its reason is the
+    one line of :func:`load_barn_inputs` for a file that cannot be used
+    (bad input), else the exception and where it was raised."""
+    if isinstance(e, ValueError) and str(e).startswith(BAD_INPUT):
+        return BenchmarkRun(suite="barn", world=world, planner=planner,
+                            outcome="error", reason=str(e),
+                            wall_time=time.perf_counter() - began)
+    return error_run("barn", world, planner, e, began)
 
 
 def missing_worlds(folder: str, indices: typing.Sequence[int]) -> list[int]:
@@ -68,18 +99,21 @@ def barn_failure(folder, index, planner, *args, error) -> BenchmarkRun:
 
 def barn_tasks(folder: str, indices: typing.Sequence[int], *,
                planner: str = "paper", body_radius: float = None,
-               overrides: typing.Sequence[str] = ()) -> list:
+               overrides: typing.Sequence[str] = (),
+               reach: dict = None) -> list:
     """One batch-engine task per world. The per-world extras that are not
     simulation (reference length, reachability and its shortest way) are
     computed in the task itself, on the worker, beside the run: they cost
-    as much as a short run, and so spread over the workers with it."""
+    as much as a short run, and so spread over the workers with it;
+    ``reach`` maps an index to its reachability known already (not
+    computed again)."""
     from drake_adaptive.benchmarks.peers import is_peer, run_barn_peer
     from drake_adaptive.engine.tasks import CallTask
     function = run_barn_peer if is_peer(planner) else run_barn_world
     folder = os.path.abspath(os.fspath(folder))
     return [CallTask(function=function,
                      args=(folder, int(k), planner, body_radius,
-                           tuple(overrides)),
+                           tuple(overrides), True, (reach or {}).get(int(k))),
                      name=f"barn:{folder}:{int(k)}:{planner}:{body_radius}:"
                      f"{list(overrides)}",
                      failure=barn_failure)
@@ -95,8 +129,8 @@ def run_barn(folder: str, indices: typing.Sequence[int], *,
              planner: str = "paper", body_radius: float = None,
              overrides: typing.Sequence[str] = (), workers: int = None,
              scheduler: str = None, progress: bool = False,
-             on_result: typing.Callable[[BenchmarkRun], None] = None
-             ) -> list[BenchmarkRun]:
+             on_result: typing.Callable[[BenchmarkRun], None] = None,
+             reach: dict = None) -> list[BenchmarkRun]:
     """Runs every world of ``indices`` with ``planner`` (a planner kind, or
     a navground peer of :mod:`~drake_adaptive.benchmarks.peers`) on the batch
     engine (:func:`~drake_adaptive.engine.batch.run_batch`: ``workers``
@@ -106,7 +140,8 @@ def run_barn(folder: str, indices: typing.Sequence[int], *,
     whose ``report.rows`` are the rows that finished."""
     from drake_adaptive.engine.batch import run_batch
     tasks = barn_tasks(folder, indices, planner=planner,
-                       body_radius=body_radius, overrides=overrides)
+                       body_radius=body_radius, overrides=overrides,
+                       reach=reach)
     report = run_batch(tasks, workers=workers, scheduler=scheduler,
                        progress=progress, on_result=on_result)
     return by_index(report.rows)

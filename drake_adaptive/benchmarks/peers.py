@@ -239,28 +239,29 @@ def run_peer_scenario(scenario, behavior: str, *, suite: str, world: str,
 def run_barn_peer(folder: str, index: int, behavior: str,
                   body_radius: float = None,
                   overrides: typing.Sequence[str] = (),
-                  check_reachability: bool = True) -> BenchmarkRun:
+                  check_reachability: bool = True,
+                  reach: dict = None) -> BenchmarkRun:
     """:func:`~drake_adaptive.benchmarks.barn.run_barn_world` for the peer."""
+    from drake_adaptive.benchmarks.barn import load_barn_inputs
+    from drake_adaptive.benchmarks.reach_cache import reach_of
     from drake_adaptive.benchmarks.summary import error_run
-    from drake_adaptive.benchmarks.suites import apply_overrides
-    from drake_adaptive.worlds.barn import (
-        barn_world_name, load_barn_scenario, reference_path_length)
-    from drake_adaptive.worlds.reachability import reachability
+    from drake_adaptive.worlds.barn import barn_world_name
     began = time.perf_counter()
     world = barn_world_name(index)
     try:
-        scenario = load_barn_scenario(folder, index, body_radius=body_radius)
-        apply_overrides(scenario, overrides)
-        reach = reachability(scenario) if check_reachability else None
+        scenario, reference = load_barn_inputs(folder, index, body_radius,
+                                               overrides)
+        reach = reach_of(scenario, reach, check_reachability)
         return run_peer_scenario(
             scenario, behavior, suite="barn", world=world,
-            reference_length=reference_path_length(folder, index),
+            reference_length=reference,
             reachable=None if reach is None else reach.reachable,
             certain=None if reach is None else reach.certain,
             shortest_length=math.nan if reach is None else
             reach.path_length)
     except (Exception, SystemExit) as e:  # noqa: BLE001 -- an error row
-        return error_run("barn", world, behavior, e, began)
+        from drake_adaptive.benchmarks.barn import barn_error_run
+        return barn_error_run(world, behavior, e, began)
 
 
 def run_peer_crossing(robots: int, rotation: int, rotations: int,

@@ -29,40 +29,10 @@ def set_planner(scenario, kind: str) -> None:
                          "planner_kind scenario key")
 
 
-def _parse_value(text: str):
-    lowered = text.strip().lower()
-    if lowered in ("true", "false"):
-        return lowered == "true"
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return text
-
-
-def apply_overrides(scenario, overrides: typing.Sequence[str]) -> None:
-    """Applies ``field.sub=value`` settings (e.g. ``planner.d_s=0.12``) to
-    ``scenario``; raises ``ValueError`` naming an unknown field."""
-    for item in overrides:
-        name, sep, value = item.partition("=")
-        if not sep or not name:
-            raise ValueError(f"--set {item!r}: expected FIELD=VALUE, e.g. "
-                             "planner.d_s=0.12")
-        target = scenario
-        parts = name.split(".")
-        for part in parts[:-1]:
-            if not hasattr(target, part):
-                raise ValueError(f"--set {item!r}: no field {name!r}")
-            target = getattr(target, part)
-        if not hasattr(target, parts[-1]) or parts[-1].startswith("_"):
-            raise ValueError(f"--set {item!r}: no field {name!r}")
-        old = getattr(target, parts[-1])
-        new = _parse_value(value)
-        if isinstance(old, float) and isinstance(new, int) and not \
-                isinstance(new, bool):
-            new = float(new)
-        if type(new) is not type(old):
-            raise ValueError(f"--set {item!r}: {name} takes a "
-                             f"{type(old).__name__}")
-        setattr(target, parts[-1], new)
+def apply_overrides(scenario, overrides: typing.Sequence[str]):
+    """A copy of ``scenario`` with the ``field.sub=value`` settings (e.g.
+    ``planner.d_s=0.12``) applied: the one parser,
+    :func:`drake_adaptive.worlds.overrides.apply_overrides` (a
+    ``ValueError``, one line, naming a bad setting)."""
+    from drake_adaptive.worlds.overrides import apply_overrides as apply
+    return apply(scenario, overrides)

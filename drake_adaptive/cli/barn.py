@@ -2,9 +2,13 @@
 batch engine (local processes or a Dask cluster).
 
 Exit status: 0 when no run collided or raised, 1 when any did, 2 for bad
-input (or a cluster that cannot run the batch), 130 after Ctrl-C and 143
-after SIGTERM (the table and summary of the worlds that finished are
-printed first; ``--out`` files are not written for a batch cut short).
+input (or a cluster that cannot run the batch; a world or path file that
+cannot be read: the other worlds' rows are written and a last line names
+the bad ones), 130 after Ctrl-C and 143 after SIGTERM (the table and
+summary of the worlds that finished are printed first; with ``--out``
+every finished world is already in ``barn_<planner>.rows.jsonl`` and a
+rerun runs only the rest; the final ``.json`` and ``.png`` are written
+when the batch ends).
 """
 
 import json
@@ -73,9 +77,9 @@ def _table(runs) -> str:
 def cmd_barn(args) -> int:
     from drake_adaptive.cli.batch import INTERRUPT_STATUS, cap_workers
     from drake_adaptive.benchmarks.barn import (
-        by_index, missing_worlds, run_barn)
-    from drake_adaptive.viz.barn import plot_barn
+        BAD_INPUT, by_index, missing_worlds, run_barn)
     from drake_adaptive.engine.batch import BatchError, BatchInterrupted
+    from drake_adaptive.engine.tables import TableError
     from drake_adaptive.benchmarks.summary import summarize, summary_line
     from drake_adaptive.benchmarks.peers import benchmark_planners
     from drake_adaptive.benchmarks.suites import apply_overrides
@@ -98,13 +102,17 @@ def cmd_barn(args) -> int:
         apply_overrides(Scenario(), args.set)
     except ValueError as e:
         raise BadInput(str(e)) from None
-    if args.out:
-        _writable_folder(args.out, "--out")
     workers = cap_workers(args.workers, len(indices), args.scheduler,
                           args.quiet)
     bar = (not args.quiet) and sys.stderr.isatty()
+    try:
+        out = _Out(args, folder, indices) if args.out else None
+    except TableError as e:
+        raise BadInput(str(e)) from None
 
     def progress(run):
+        if out is not None:
+            out.finished(run)
         if args.json:
             print(json.dumps(run.row(), allow_nan=False), flush=True)
         if not args.quiet:
@@ -118,15 +126,23 @@ def cmd_barn(args) -> int:
                 _progress(line)
 
     interrupted = None
+    todo = out.todo if out is not None else indices
     try:
-        runs = run_barn(folder, indices, planner=args.planner,
+        runs = run_barn(folder, todo, planner=args.planner,
                         body_radius=args.body_radius, overrides=args.set,
                         workers=workers, scheduler=args.scheduler,
-                        progress=bar, on_result=progress)
+                        progress=bar, on_result=progress,
+                        reach=out.reach if out is not None else None
+                        ) if todo else []
     except BatchInterrupted as e:
         runs, interrupted = by_index(e.report.rows), e
     except BatchError as e:
         raise BadInput(str(e)) from None
+    finally:
+        if out is not None:
+            out.close()
+    if out is not None:
+        runs = by_index(out.earlier + runs)
     summary = summarize(runs)
     if args.json:
         print(json.dumps({"summary": summary, "planner": args.planner,
@@ -142,26 +158,106 @@ def cmd_barn(args) -> int:
         if summary["right_refusals"]:
             print(f"stuck or timed out in unreachable worlds (the right "
                   f"answer): {summary['right_refusals']}")
+        if out is not None and out.earlier:
+            print(f"{len(out.earlier)} of these from an earlier session "
+                  f"({out.rows.path})")
         if interrupted:
             print(f"interrupted ({interrupted.report.interrupted}) after "
                   f"{len(runs)} of {len(indices)} worlds")
     if interrupted:
         return INTERRUPT_STATUS[interrupted.signum]
     if args.out:
+        try:
+            out.write_final(runs, summary)
+        except TableError as e:
+            raise BadInput(str(e)) from None
+    bad = [r for r in runs if r.outcome == "error"
+           and r.reason.startswith(BAD_INPUT)]
+    if bad:
+        # Rows of the good worlds are written; the batch says it was
+        # given bad input (exit 2), one line naming the worlds.
+        names = ", ".join(r.world for r in bad[:10]) + (
+            f" and {len(bad) - 10} more" if len(bad) > 10 else "")
+        print(f"drake-adaptive: error: bad input in {len(bad)} of "
+              f"{len(runs)} worlds: {names} (first: "
+              f"{bad[0].reason[len(BAD_INPUT):]})", file=sys.stderr)
+        return 2
+    return 0 if summary["collision"] == 0 and summary["error"] == 0 else 1
+
+
+class _Out:
+    """``--out DIR``: the rows file (resume), the reachability cache and
+    the final files, checked before anything runs."""
+
+    def __init__(self, args, folder, indices):
+        from drake_adaptive.benchmarks.barn_out import BarnRows
+        from drake_adaptive.benchmarks.reach_cache import (
+            ReachCache, barn_key, file_hash)
+        from drake_adaptive.engine.tables import TableError, refuse_link
+        from drake_adaptive.worlds.barn import barn_world_name, world_path
+        _writable_folder(args.out, "--out")
+        self.args = args
+        self.stem = os.path.join(args.out, f"barn_{args.planner}")
+        for path in (self.stem + ".json", self.stem + ".png"):
+            refuse_link(path)
+            if os.path.lexists(path) and not args.force:
+                raise TableError(
+                    f"--out {args.out}: {os.path.basename(path)} exists (a "
+                    "finished batch); add --force to replace it, or choose "
+                    "another folder")
+        self.cache = ReachCache(args.out)
+        self.rows = BarnRows(args.out, args.planner, args.set,
+                             args.body_radius)
+        if self.rows.repaired() and not args.quiet:
+            _progress(f"note: {self.rows.path}: its last line was cut "
+                      "short (a batch stopped while writing it); removed, "
+                      "that world runs again")
+        self.hashes = {k: file_hash(world_path(folder, k)) for k in indices}
+        self.keys = {k: barn_key(folder, k, args.body_radius, args.set,
+                                 self.hashes[k]) for k in indices}
+        self.earlier, self.todo = [], []
+        for k in indices:
+            stored = self.rows.finished.get(barn_world_name(k))
+            if stored is not None and stored[0] == self.hashes[k]:
+                self.earlier.append(stored[1])
+            else:
+                self.todo.append(k)
+        self.reach = {k: self.cache.get(self.keys[k]) for k in self.todo
+                      if self.cache.get(self.keys[k]) is not None}
+        self.by_name = {barn_world_name(k): k for k in indices}
+
+    def finished(self, run):
+        k = self.by_name.get(run.world)
+        if k is None:
+            return
+        self.rows.write(run, self.hashes[k])
+        self.cache.add(self.keys[k], run)
+
+    def close(self):
+        self.rows.close()
+        self.cache.save()
+
+    def write_final(self, runs, summary):
         import matplotlib
         matplotlib.use("Agg")
-        stem = os.path.join(args.out, f"barn_{args.planner}")
-        with open(stem + ".json", "w") as f:
-            json.dump({"summary": summary, "planner": args.planner,
-                       "set": list(args.set),
-                       "runs": [r.row() for r in runs],
-                       "paths": {r.world: r.path for r in runs}}, f,
-                      allow_nan=False)
-        figure = plot_barn(runs, folder)
-        figure.savefig(stem + ".png", dpi=120)
+        from drake_adaptive.engine.tables import write_new
+        from drake_adaptive.viz.barn import plot_barn
+        args = self.args
+        data = json.dumps({"summary": summary, "planner": args.planner,
+                           "set": list(args.set),
+                           "runs": [r.row() for r in runs],
+                           "paths": {r.world: r.path for r in runs}},
+                          allow_nan=False).encode()
+        write_new(self.stem + ".json", data, force=args.force,
+                  option="--out")
+        figure = plot_barn(runs, args.folder)
+        import io
+        buffer = io.BytesIO()
+        figure.savefig(buffer, format="png", dpi=120)
+        write_new(self.stem + ".png", buffer.getvalue(), force=args.force,
+                  option="--out")
         if not args.quiet:
-            _progress(f"wrote {stem}.json and {stem}.png")
-    return 0 if summary["collision"] == 0 and summary["error"] == 0 else 1
+            _progress(f"wrote {self.stem}.json and {self.stem}.png")
 
 
 def register(sub) -> None:
@@ -194,8 +290,14 @@ def register(sub) -> None:
                    "planner.d_s=0.12 (repeatable)")
     add_engine_options(p)
     p.add_argument("--out", metavar="DIR", default=None,
-                   help="write barn_<planner>.json (every row) and "
-                   "barn_<planner>.png (summary figure) in DIR")
+                   help="write each world's row as it finishes "
+                   "(barn_<planner>.rows.jsonl: a rerun resumes), the "
+                   "worlds' reachability (reachability.json, reused by the "
+                   "next batch), and at the end barn_<planner>.json (every "
+                   "row) and barn_<planner>.png (summary figure) in DIR")
+    p.add_argument("--force", action="store_true",
+                   help="replace barn_<planner>.json and .png of an "
+                   "earlier finished batch in --out")
     p.add_argument("--json", action="store_true",
                    help="one JSON line per world, then the summary")
     p.add_argument("--quiet", action="store_true", help="no progress lines")

@@ -19,7 +19,9 @@ from drake_adaptive.cli.batch import INTERRUPT_STATUS, cap_workers
 def cmd_sweep(args) -> int:
     from drake_adaptive.engine.batch import BatchError, BatchInterrupted
     from drake_adaptive.engine.sweep import (
-        TABLE, SweepSpecError, load_spec, read_table, run_sweep)
+        TABLE, SweepSpecError, load_spec, run_sweep)
+    from drake_adaptive.engine.tables import TableError, refuse_link
+    from drake_adaptive.viz.sweep import figure_names
     try:
         spec = load_spec(args.spec)
     except SweepSpecError as e:
@@ -27,28 +29,39 @@ def cmd_sweep(args) -> int:
     if args.workers is not None and args.workers < 1:
         raise BadInput(f"--workers {args.workers}: must be at least 1")
     _writable_folder(args.out, "--out")
+    table = os.path.join(args.out, TABLE)
+    figures = [os.path.join(args.out, n) for n in figure_names(
+        spec.parameters)]
+    try:
+        for path in figures:
+            refuse_link(path, "figure")
+    except TableError as e:
+        raise BadInput(str(e)) from None
+    if not os.path.lexists(table) and not args.force:
+        # A folder without this sweep's table: figures there are someone
+        # else's, not to be replaced.
+        clash = [p for p in figures if os.path.lexists(p)]
+        if clash:
+            raise BadInput(f"--out {args.out}: holds {os.path.basename(clash[0])}"
+                           f" but no {TABLE}: not this sweep's; add --force "
+                           "to replace it, or choose another folder")
     workers = cap_workers(args.workers, spec.count(), args.scheduler,
                           args.quiet)
     status = None
     try:
-        skipped, report = run_sweep(
+        skipped, report, mine = run_sweep(
             spec, args.out, workers=workers, scheduler=args.scheduler,
             progress=(not args.quiet) and sys.stderr.isatty(),
-            on_result=None if args.quiet else _line)
+            on_result=None if args.quiet else _line,
+            note=None if args.quiet else _note)
     except BatchInterrupted as e:
-        skipped, report = None, e.report
+        skipped, report, mine = None, e.report, getattr(e, "rows", [])
         status = INTERRUPT_STATUS[e.signum]
-    except BatchError as e:
+    except (BatchError, SweepSpecError, TableError) as e:
         raise BadInput(str(e)) from None
-    except SweepSpecError as e:
-        raise BadInput(str(e)) from None
-    table = os.path.join(args.out, TABLE)
-    rows = read_table(table)
-    ids = {t.run_id for t in spec.tasks()}
-    mine = [r for r in rows if r["run_id"] in ids]
     counts = collections.Counter(r["outcome"] for r in mine)
     from drake_adaptive.viz.sweep import write_sweep_figures
-    figures = write_sweep_figures(mine, spec.parameters, args.out)
+    written = write_sweep_figures(mine, spec.parameters, args.out)
     head = f"sweep {args.spec}: {len(mine)} of {spec.count()} runs in {table}"
     if skipped:
         head += f" ({skipped} from an earlier session)"
@@ -57,10 +70,14 @@ def cmd_sweep(args) -> int:
                  " runs this session")
     print(head)
     print("  ".join(f"{o} {n}" for o, n in sorted(counts.items())))
-    print("figures: " + " ".join(figures))
+    print("figures: " + " ".join(written))
     if status is not None:
         return status
     return 0 if counts.get("reached", 0) == len(mine) else 1
+
+
+def _note(text):
+    print(f"note: {text}", file=sys.stderr, flush=True)
 
 
 def _line(row):
@@ -85,5 +102,8 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, metavar="DIR",
                    help="folder of the table (runs.csv) and figures")
     add_engine_options(p)
+    p.add_argument("--force", action="store_true",
+                   help="replace summary figures found in an --out that "
+                   "holds no runs.csv")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=cmd_sweep)

@@ -29,6 +29,7 @@ retry it); delete its row to run it again.
 import csv
 import dataclasses
 import glob
+import io
 import itertools
 import json
 import os
@@ -39,11 +40,21 @@ import yaml
 from drake_adaptive.engine.tasks import (
     BarnWorld, MemoryWorld, RandomWorld, ROW_FIELDS, Task, apply_overrides,
     planner_names)
+from drake_adaptive.engine.tables import AppendLock, TableError
 from drake_adaptive.worlds.random_worlds import WorldOptions
 
 TABLE = "runs.csv"
 MAX_SPEC_BYTES = 1 << 20
-MAX_RUNS = 10_000_000
+MAX_RUNS = 1_000_000
+"""Most runs in one sweep (the product of worlds, grid values, planners
+and seeds): some days of a 100-core cluster at a second a run."""
+
+MAX_GRID_VALUES = 1000
+"""Most grid values in all (each is tried on the first world while the
+spec is read, a scenario check each)."""
+
+MAX_PROBLEMS = 20
+"""Most problem lines a spec error prints (then a count of the rest)."""
 
 
 class SweepSpecError(ValueError):
@@ -52,7 +63,11 @@ class SweepSpecError(ValueError):
 
     def __init__(self, problems):
         self.problems = list(problems)
-        super().__init__("\n".join(self.problems))
+        shown = self.problems[:MAX_PROBLEMS]
+        if len(self.problems) > MAX_PROBLEMS:
+            shown.append(f"... and {len(self.problems) - MAX_PROBLEMS:,} "
+                         "more problems")
+        super().__init__("\n".join(shown))
 
 
 @dataclasses.dataclass
@@ -87,24 +102,6 @@ class Spec:
             yield Task(world, overrides, planner, seed)
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """Safe YAML that refuses a key given twice (the last would win)."""
-
-
-def _no_duplicates(loader, node, deep=False):
-    keys = set()
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        if key in keys:
-            raise yaml.constructor.ConstructorError(
-                None, None, f"key {key!r} given twice", key_node.start_mark)
-        keys.add(key)
-    return loader.construct_mapping(node, deep)
-
-
-_UniqueKeyLoader.add_constructor(
-    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _no_duplicates)
-
 _TOP = ("worlds", "grid", "set", "planners", "seeds")
 _WORLDS = ("files", "random", "barn")
 _RANDOM = ("seeds", "size", "max_obstacles", "min_obstacles", "t_max",
@@ -121,19 +118,25 @@ def load_spec(path) -> Spec:
     def bad(field, message):
         problems.append(f"{path}: {field + ': ' if field else ''}{message}")
 
+    # The scenario reader's bounds (worlds/yaml_file.py): a regular file
+    # of at most MAX_SPEC_BYTES, nesting and alias expansion counted, text
+    # keys given once.
+    from drake_adaptive.worlds import yaml_file
+    from drake_adaptive.worlds.files import FileRefused, read_bounded
     try:
-        if not os.path.isfile(path):
-            raise SweepSpecError([f"{path}: not a regular file"])
-        if os.path.getsize(path) > MAX_SPEC_BYTES:
-            raise SweepSpecError([f"{path}: larger than {MAX_SPEC_BYTES} "
-                                  "bytes; a spec is a few lines"])
-        with open(path, encoding="utf-8") as f:
-            raw = yaml.load(f, Loader=_UniqueKeyLoader)
-    except OSError as e:
-        raise SweepSpecError([f"{path}: {e.strerror}"]) from None
-    except (yaml.YAMLError, UnicodeDecodeError, RecursionError) as e:
-        detail = " ".join(str(e).split())
-        raise SweepSpecError([f"{path}: not valid YAML ({detail})"]) from None
+        text = read_bounded(path, MAX_SPEC_BYTES, "a sweep spec").decode(
+            "utf-8")
+    except FileRefused as e:
+        raise SweepSpecError([str(e)]) from None
+    except UnicodeDecodeError:
+        raise SweepSpecError([f"{path}: not a YAML file (not UTF-8 text)"]
+                             ) from None
+    raw, read_problems = yaml_file.parse(text, path)
+    if read_problems:
+        raise SweepSpecError([str(p) for p in read_problems])
+    odd = _odd_value(raw)
+    if odd:
+        raise SweepSpecError([f"{path}: {odd}"])
     if not isinstance(raw, dict):
         raise SweepSpecError([f"{path}: expected a mapping with keys "
                               f"{', '.join(_TOP)}"])
@@ -177,15 +180,40 @@ def load_spec(path) -> Spec:
                                      and 0 <= seed <= 2**32 - 1):
             bad(f"seeds[{i}]", f"expected an integer in 0..{2**32 - 1}, "
                 f"got {seed!r}")
-    if worlds:
-        _check_values(worlds[0], grid, fixed, bad)
     spec = Spec(path=path, worlds=worlds, grid=grid, fixed=dict(fixed),
                 planners=planners, seeds=seeds)
-    if not problems and spec.count() > MAX_RUNS:
-        bad("", f"{spec.count()} runs; at most {MAX_RUNS} in one sweep")
+    # Counted before any value is tried on a world: each try builds and
+    # checks a scenario.
+    values = sum(len(v) for v in grid.values())
+    if values > MAX_GRID_VALUES:
+        bad("grid", f"{values:,} values, more than the {MAX_GRID_VALUES:,} "
+            "a sweep's grid may have")
+    elif spec.count() > MAX_RUNS:
+        bad("", f"{spec.count():,} runs; at most {MAX_RUNS:,} in one sweep")
+    elif worlds:
+        _check_values(worlds[0], grid, fixed, bad)
     if problems:
         raise SweepSpecError(problems)
     return spec
+
+
+def _odd_value(data, field="") -> str:
+    """Why ``data`` holds something other than text, numbers, booleans,
+    null, lists and mappings (a date, bytes: YAML's other scalars), or
+    ``""``. Iterative: the reader has bounded the size already."""
+    stack = [(data, field)]
+    while stack:
+        value, where = stack.pop()
+        if isinstance(value, dict):
+            stack += [(v, f"{where}.{k}" if where else str(k))
+                      for k, v in value.items()]
+        elif isinstance(value, list):
+            stack += [(v, f"{where}[{i}]") for i, v in enumerate(value)]
+        elif value is not None and not isinstance(
+                value, (str, int, float, bool)):
+            return (f"{where}: a {type(value).__name__} value; a spec holds "
+                    "numbers, text, true/false, lists and mappings")
+    return ""
 
 
 def _unknown(raw, known, prefix, bad):
@@ -195,12 +223,16 @@ def _unknown(raw, known, prefix, bad):
                 f"{', '.join(known)})")
 
 
+def _integer(value) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
 def _index_list(value, field, bad):
     """A list of non-negative integers, or ``{first: F, count: N}``."""
     if isinstance(value, dict) and set(value) == {"first", "count"}:
         first, count = value["first"], value["count"]
-        if (isinstance(first, int) and isinstance(count, int)
-                and first >= 0 and 1 <= count <= MAX_RUNS):
+        if (_integer(first) and _integer(count) and 0 <= first < 2**63
+                and 1 <= count <= MAX_RUNS):
             return list(range(first, first + count))
     elif isinstance(value, list) and value and all(
             isinstance(v, int) and not isinstance(v, bool) and v >= 0
@@ -241,7 +273,9 @@ def _worlds(raw, base, bad):
                 for line in str(e).splitlines():
                     bad(f"worlds.files[{i}]", line)
                 continue
-            name = os.path.relpath(p, base)
+            # The run id keys on the file's content too: an edited file
+            # does not keep the rows of its old version (issue 19).
+            name = f"{os.path.relpath(p, base)}#{_content_hash(p)}"
             label = os.path.splitext(os.path.basename(p))[0]
             worlds += [MemoryWorld(scenario, k, name=name, label=label)
                        for k in range(len(scenario.starts))]
@@ -250,6 +284,12 @@ def _worlds(raw, base, bad):
     if "barn" in raw:
         worlds += _barn_worlds(raw["barn"], base, bad)
     return worlds
+
+
+def _content_hash(path) -> str:
+    import hashlib
+    with open(path, "rb") as f:  # Read once already, within the cap.
+        return hashlib.sha256(f.read()).hexdigest()[:16]
 
 
 def _random_worlds(raw, bad):
@@ -344,48 +384,52 @@ def columns(spec: Spec) -> list:
     return head + spec.parameters + list(ROW_FIELDS[5:])
 
 
-def done_run_ids(path, expected_columns) -> set:
-    """The run ids already in the table at ``path`` (empty if none). A
-    table of other columns (another spec's) is refused; a last line cut
-    short by a crash is dropped (rewritten on the next append)."""
-    if not os.path.exists(path):
-        return set()
-    with open(path, newline="", encoding="utf-8") as f:
-        text = f.read()
-    if text and not text.endswith("\n"):
-        text = text[:text.rfind("\n") + 1]
-        with open(path, "w", newline="", encoding="utf-8") as f:
-            f.write(text)
-    reader = csv.reader(text.splitlines())
-    header = next(reader, None)
-    if header is None:
-        return set()
+def _csv_line(values) -> str:
+    buffer = io.StringIO()
+    csv.writer(buffer, lineterminator="\n").writerow(values)
+    return buffer.getvalue()
+
+
+def table_rows(lines, path, expected_columns) -> list[dict]:
+    """The rows of a table's ``(line number, text)`` lines
+    (:meth:`~drake_adaptive.engine.tables.AppendLock.read`), checked: a
+    header of other columns (another spec's table), a row of the wrong
+    width, a quote left open or a run id given twice is a
+    :class:`~drake_adaptive.engine.tables.TableError` naming the line."""
+    if not lines:
+        return []
+    text = "".join(line + "\n" for _, line in lines)
+    numbers = [n for n, _ in lines]
+    reader = csv.reader(io.StringIO(text, newline=""))
+    try:
+        header = next(reader)
+        records = list(reader)
+    except csv.Error as e:
+        raise TableError(f"{path}: line {numbers[min(reader.line_num, len(numbers)) - 1]}: "
+                         f"not CSV ({e}); the table is left as it was: "
+                         "fix or delete that line") from None
+    if reader.line_num != len(lines):  # A quoted newline joined lines.
+        raise TableError(f"{path}: a quoted field spans lines; the table "
+                         "is left as it was: fix or delete those lines")
     if header != expected_columns:
-        raise SweepSpecError([
+        raise TableError(
             f"{path}: written by a sweep with other columns "
-            f"({', '.join(header)}); use another --out for this spec"])
-    return {row[0] for row in reader if len(row) == len(header)}
-
-
-class TableWriter:
-    """Appends one row per run and flushes it, so an interrupted sweep
-    loses at most the runs in flight."""
-
-    def __init__(self, path, names):
-        new = not os.path.exists(path) or os.path.getsize(path) == 0
-        self._file = open(path, "a", newline="", encoding="utf-8")
-        self._writer = csv.DictWriter(self._file, fieldnames=names,
-                                      extrasaction="ignore")
-        if new:
-            self._writer.writeheader()
-            self._file.flush()
-
-    def write(self, row):
-        self._writer.writerow({k: _cell(v) for k, v in row.items()})
-        self._file.flush()
-
-    def close(self):
-        self._file.close()
+            f"({', '.join(header)[:200]}); use another --out for this spec")
+    rows, seen = [], {}
+    for number, record in zip(numbers[1:], records):
+        if len(record) != len(header):
+            raise TableError(
+                f"{path}: line {number}: {len(record)} fields, expected "
+                f"{len(header)}; the table is left as it was: fix or "
+                "delete that line")
+        if record[0] in seen:
+            raise TableError(
+                f"{path}: line {number}: run {record[0]} is also on line "
+                f"{seen[record[0]]}; the table is left as it was: delete "
+                "one of them")
+        seen[record[0]] = number
+        rows.append(dict(zip(header, record)))
+    return rows
 
 
 def _cell(value):
@@ -397,35 +441,57 @@ def _cell(value):
 
 
 def run_sweep(spec: Spec, out: str, *, workers=None, scheduler=None,
-              progress=None, on_result=None):
+              progress=None, on_result=None, note=None):
     """Runs every run of ``spec`` not yet in ``out/runs.csv``; returns
-    ``(skipped, report)``. Raises ``BatchInterrupted`` like
-    :func:`~drake_adaptive.engine.batch.run_batch`, with every finished row
-    already in the table."""
+    ``(skipped, report, rows)`` where ``rows`` are the table's rows of this
+    spec at the end. The table is locked for the whole sweep
+    (:class:`~drake_adaptive.engine.tables.AppendLock`: a second sweep on
+    ``out`` raises ``TableError``) and read back checked
+    (:func:`table_rows`). ``note(text)`` hears of a repaired table. Raises ``BatchInterrupted``
+    like :func:`~drake_adaptive.engine.batch.run_batch`, with every
+    finished row already in the table."""
     from drake_adaptive.engine.batch import run_batch
     os.makedirs(out, exist_ok=True)
     table = os.path.join(out, TABLE)
     names = columns(spec)
-    done = done_run_ids(table, names)
-    todo = (t for t in spec.tasks() if t.run_id not in done)
-    remaining = spec.count() - len(done & {t.run_id for t in spec.tasks()})
-    writer = TableWriter(table, names)
-
-    def each(row):
-        writer.write(row)
-        if on_result is not None:
-            on_result(row)
-
+    lock = AppendLock(table)
     try:
-        report = run_batch(todo, workers=workers if remaining else 1,
-                           scheduler=scheduler, progress=progress,
-                           on_result=each, total=remaining, keep_rows=False)
+        lines = lock.read()
+        if lock.repaired and note is not None:
+            note(f"{table}: its last line was cut short ({lock.repaired} "
+                 "bytes, a run stopped while writing it); removed, that run "
+                 "runs again")
+        rows = table_rows(lines, table, names)
+        done = {r["run_id"] for r in rows}
+        if not lines:
+            lock.write(_csv_line(names))
+        ids = [t.run_id for t in spec.tasks()]
+        wanted = set(ids)
+        remaining = sum(1 for i in ids if i not in done)
+        todo = (t for t in spec.tasks() if t.run_id not in done)
+        mine = [r for r in rows if r["run_id"] in wanted]
+
+        def each(row):
+            lock.write(_csv_line([_cell(row.get(n)) for n in names]))
+            mine.append({n: str(_cell(row.get(n))) for n in names})
+            if on_result is not None:
+                on_result(row)
+
+        try:
+            report = run_batch(todo, workers=workers if remaining else 1,
+                               scheduler=scheduler, progress=progress,
+                               on_result=each, total=remaining,
+                               keep_rows=False)
+        except KeyboardInterrupt as e:
+            e.rows = mine
+            raise
     finally:
-        writer.close()
-    return spec.count() - remaining, report
+        lock.close()
+    return spec.count() - remaining, report, mine
 
 
 def read_table(path) -> list:
-    """The table's rows as dicts of strings."""
+    """The table's rows as dicts of strings (for reading results; a batch
+    reads its table through :func:`run_sweep`'s lock and checks)."""
     with open(path, newline="", encoding="utf-8") as f:
         return list(csv.DictReader(f))

@@ -30,6 +30,8 @@ import time
 import traceback
 import typing
 
+from drake_adaptive.worlds.overrides import (  # noqa: F401 -- re-exported
+    _field_types, apply_overrides)
 from drake_adaptive.worlds.random_worlds import WorldOptions, noisy, random_world
 from drake_adaptive.worlds.scenario import Scenario
 
@@ -189,55 +191,6 @@ class CallTask:
 
     def failed(self, error: BaseException):
         return self.failure(*self.args, error=error)
-
-
-def _field_types(cls) -> dict:
-    return {f.name: f for f in dataclasses.fields(cls)}
-
-
-def apply_overrides(scenario: Scenario, overrides) -> Scenario:
-    """A copy of ``scenario`` with each dotted field set (the original is
-    not changed). Raises ``KeyError`` naming a field that does not exist
-    and ``TypeError`` for a value of the wrong kind; value ranges are left
-    to ``validate_scenario``."""
-    for name, value in overrides:
-        scenario = _replace(scenario, name.split("."), value, name)
-    return scenario
-
-
-def _replace(obj, parts, value, full):
-    fields = _field_types(type(obj))
-    head = parts[0]
-    if head not in fields:
-        raise KeyError(f"{full}: no such scenario field")
-    current = getattr(obj, head)
-    if len(parts) > 1:
-        if not dataclasses.is_dataclass(current):
-            raise KeyError(f"{full}: {head} has no fields")
-        new = _replace(current, parts[1:], value, full)
-    else:
-        if dataclasses.is_dataclass(current):
-            raise TypeError(f"{full}: is a group of fields; name one of "
-                            f"{', '.join(_field_types(type(current)))}")
-        new = _coerce(current, value, full)
-    return dataclasses.replace(obj, **{head: new})
-
-
-def _coerce(current, value, full):
-    """``value`` as the type of the field it replaces (YAML reads 1 as an
-    int where a float is meant)."""
-    kind = type(current)
-    if isinstance(value, bool) and kind is not bool:
-        raise TypeError(f"{full}: expected a {kind.__name__}, got {value!r}")
-    if kind is float and isinstance(value, (int, float)):
-        return float(value)
-    if kind is int and isinstance(value, int):
-        return value
-    if kind is int and isinstance(value, float) and value.is_integer():
-        return int(value)
-    if kind in (list, str, bool) and isinstance(value, kind):
-        return value
-    raise TypeError(f"{full}: expected a {kind.__name__}, got {value!r}")
 
 
 def planner_names() -> tuple:

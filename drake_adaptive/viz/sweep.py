@@ -25,6 +25,12 @@ def _safe(name):
     return re.sub(r"[^A-Za-z0-9_.-]", "_", name)
 
 
+def figure_names(parameters) -> list:
+    """The file names :func:`write_sweep_figures` writes."""
+    return [f"summary_{_safe(p)}.png" for p in parameters] or [
+        "summary.png"]
+
+
 def write_sweep_figures(rows, parameters, folder) -> list:
     """Writes one PNG per swept parameter (``summary.png`` when nothing is
     swept) into ``folder``; returns their paths."""
@@ -92,6 +98,9 @@ def write_sweep_figures(rows, parameters, folder) -> list:
         name = f"summary_{_safe(parameter)}.png" if parameter else \
             "summary.png"
         path = os.path.join(folder, name)
+        if os.path.islink(path):
+            raise ValueError(f"{path}: is a symbolic link; figures are not "
+                             "written through links")
         fig.savefig(path, dpi=110)
         plt.close(fig)
         paths.append(path)
