@@ -12,7 +12,7 @@ import time
 import pytest
 
 from drake_adaptive.cli import main
-from drake_adaptive.worlds import validation, yaml_file
+from drake_adaptive.worlds import files, validation, yaml_file
 from drake_adaptive.geometry.obstacles import Circle, Polygon
 from drake_adaptive.worlds.random_worlds import (
     RandomWorldError, WorldOptions, random_world)
@@ -191,7 +191,7 @@ def test_a_fifo_swapped_in_after_stat_is_refused(tmp_path, monkeypatch):
     os.mkfifo(fifo)
     real_stat = os.stat
     regular = real_stat(_write(tmp_path, GOOD, "good.yaml"))
-    monkeypatch.setattr(yaml_file.os, "stat", lambda p: regular if str(
+    monkeypatch.setattr(files.os, "stat", lambda p: regular if str(
         p) == str(fifo) else real_stat(p))
     text, problems = yaml_file.read_text(str(fifo))
     assert text is None and "is a FIFO" in str(problems[0])

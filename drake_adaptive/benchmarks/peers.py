@@ -242,7 +242,7 @@ def run_barn_peer(folder: str, index: int, behavior: str,
                   check_reachability: bool = True,
                   reach: dict = None) -> BenchmarkRun:
     """:func:`~drake_adaptive.benchmarks.barn.run_barn_world` for the peer."""
-    from drake_adaptive.benchmarks.barn import load_barn_inputs
+    from drake_adaptive.benchmarks.barn_inputs import load_barn_inputs
     from drake_adaptive.benchmarks.reach_cache import reach_of
     from drake_adaptive.benchmarks.summary import error_run
     from drake_adaptive.worlds.barn import barn_world_name
@@ -260,7 +260,7 @@ def run_barn_peer(folder: str, index: int, behavior: str,
             shortest_length=math.nan if reach is None else
             reach.path_length)
     except (Exception, SystemExit) as e:  # noqa: BLE001 -- an error row
-        from drake_adaptive.benchmarks.barn import barn_error_run
+        from drake_adaptive.benchmarks.barn_inputs import barn_error_run
         return barn_error_run(world, behavior, e, began)
 
 

@@ -18,8 +18,18 @@ from drake_adaptive.cli._common import (  # noqa: F401 -- re-exported
 COMMAND_MODULES = (runs, batch, sweep, viz, barn, compare, planners)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with a short complaint: one usage line and the error line
+    (the full usage of a subcommand ran to five lines before the one that
+    matters, issue 18); ``-h`` still prints the whole usage."""
+
+    def error(self, message):
+        self.exit(2, f"usage: {self.prog} ... (see {self.prog} -h)\n"
+                  f"{self.prog}: error: {message}\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="drake-adaptive",
         description="The Wai & Liu adaptive path planner as Drake systems.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -52,6 +62,16 @@ def main(argv=None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 141
+    except OSError as e:
+        # E.g. stdout or an output file on a full disk: one line, not a
+        # traceback (exit 2, as for any input the command cannot use).
+        where = e.filename or "output"
+        try:
+            print(f"drake-adaptive: error: {where}: "
+                  f"{e.strerror or type(e).__name__}", file=sys.stderr)
+        except OSError:
+            pass
+        return 2
 
 
 if __name__ == "__main__":

@@ -134,39 +134,19 @@ def cmd_crossing(args) -> int:
 
 
 def _reused_barn(paths, worlds):
-    """The rows of earlier ``barn --out`` files, for the worlds asked."""
-    from drake_adaptive.benchmarks.summary import from_row
-    rows = []
-    for path in paths:
-        try:
-            with open(path) as f:
-                saved = json.load(f)
-            runs = saved["runs"]
-        except (OSError, ValueError, KeyError, TypeError) as e:
-            raise BadInput(f"--barn-results {path}: not a barn --out JSON "
-                           f"file ({e})") from None
-        if saved.get("set"):
-            raise BadInput(f"--barn-results {path}: run with --set "
-                           f"{' '.join(saved['set'])}, not the defaults")
-        found = {int(r["world"].split("_")[1]): r for r in runs}
-        missing = [k for k in worlds if k not in found]
-        if missing:
-            raise BadInput(f"--barn-results {path}: lacks worlds "
-                           f"{', '.join(map(str, missing[:10]))}")
-        rows += [from_row(found[k]) for k in worlds]
-    return rows
+    from drake_adaptive.benchmarks.reuse import ReuseError, reused_barn
+    try:
+        return reused_barn(paths, worlds)
+    except ReuseError as e:
+        raise BadInput(str(e)) from None
 
 
 def _saved_comparison(path):
-    """(rows, note) of an earlier ``compare`` run's comparison.json."""
-    from drake_adaptive.benchmarks.summary import from_row
+    from drake_adaptive.benchmarks.reuse import ReuseError, saved_comparison
     try:
-        with open(path) as f:
-            saved = json.load(f)
-        return [from_row(r) for r in saved["rows"]], saved.get("note", "")
-    except (OSError, ValueError, KeyError, TypeError) as e:
-        raise BadInput(f"--reuse {path}: not a compare comparison.json "
-                       f"file ({e})") from None
+        return saved_comparison(path)
+    except ReuseError as e:
+        raise BadInput(str(e)) from None
 
 
 def _reuse_note(path, note, pairs):
@@ -227,6 +207,19 @@ def cmd_compare(args) -> int:
             reused += taken
             earlier.append((path, note, sorted({(r.suite, r.planner)
                                                 for r in taken})))
+    from drake_adaptive.engine.tables import TableError, refuse_link
+    outputs = [os.path.join(args.out, f"comparison.{x}")
+               for x in ("md", "json", "png")]
+    try:
+        for path in outputs:
+            refuse_link(path)
+    except TableError as e:
+        raise BadInput(str(e)) from None
+    clash = [p for p in outputs if os.path.lexists(p)]
+    if clash and not args.force:
+        raise BadInput(f"--out {args.out}: {os.path.basename(clash[0])} "
+                       "exists; add --force to replace the comparison "
+                       "there, or choose another folder")
     tasks = plan.tasks()
     total = len(tasks)
     began = time.perf_counter()
@@ -296,9 +289,11 @@ def register(sub) -> None:
         "worlds, a BARN folder and the crossings, and writes the summary "
         "table (comparison.md), every row (comparison.json) and a figure "
         "(comparison.png) in --out.")
-    p.add_argument("--out", default=os.path.join("docs", "comparison"),
-                   metavar="DIR", help="output folder (default "
-                   "docs/comparison)")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output folder (no default: e.g. docs/comparison "
+                   "in a checkout, with --force to replace what is there)")
+    p.add_argument("--force", action="store_true",
+                   help="replace comparison.md, .json and .png in --out")
     p.add_argument("--planners", default="all",
                    help="comma-separated planner names, or 'all' (default: "
                    "every planner and, where installed, navground's)")

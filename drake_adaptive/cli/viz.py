@@ -138,9 +138,17 @@ def cmd_animate(args) -> int:
     start = _starts(scenario, args.start, args.scenario)[0] if (
         args.start is not None) else 0
     (result,) = _simulate_starts(scenario, [start], args.t_max, args.quiet)
+    from pydrake.common import set_log_level
     from drake_adaptive.viz.animation import write_html
-    write_html(scenario, result, args.output, speed=args.speed,
-               progress=not args.quiet)
+    # Meshcat logs "INFO ... listening on http://localhost:7000" as it
+    # starts; the command writes a file and serves nothing, so the line is
+    # noise (issue 18/19).
+    old = set_log_level("warn")
+    try:
+        write_html(scenario, result, args.output, speed=args.speed,
+                   progress=not args.quiet)
+    finally:
+        set_log_level(old)
     print(args.output)
     return 0
 

@@ -35,7 +35,6 @@ import json
 import os
 import typing
 
-import yaml
 
 from drake_adaptive.engine.tasks import (
     BarnWorld, MemoryWorld, RandomWorld, ROW_FIELDS, Task, apply_overrides,

@@ -126,6 +126,35 @@ def _loop_periods(*, plant, sonar, planner, controller) -> dict:
     return periods
 
 
+def check_robot_arguments(*, builder, scene_graph, obstacles, robot,
+                          sonar, planner, controller, noise) -> None:
+    """Raises ``TypeError`` naming the first argument of
+    :func:`add_adaptive_robot` that is of the wrong type (a wrong type
+    used to surface as an ``AttributeError`` about an internal name)."""
+    from pydrake.geometry import SceneGraph
+
+    def wrong(argument, expected, value):
+        raise TypeError(f"add_adaptive_robot: {argument} must be "
+                        f"{expected}, got {type(value).__name__}")
+    if not isinstance(builder, DiagramBuilder):
+        wrong("builder", "a pydrake DiagramBuilder", builder)
+    if scene_graph is not None and not isinstance(scene_graph, SceneGraph):
+        wrong("scene_graph", "a pydrake SceneGraph (or None)", scene_graph)
+    if isinstance(obstacles, (str, bytes)) or not hasattr(
+            obstacles, "__iter__"):
+        wrong("obstacles", "a sequence of Circle, Box or Polygon", obstacles)
+    for k, obstacle in enumerate(obstacles):
+        if not isinstance(obstacle, typing.get_args(Obstacle) or Obstacle):
+            wrong(f"obstacles[{k}]", "a Circle, Box or Polygon", obstacle)
+    for argument, value, kind in (
+            ("robot", robot, RobotParams), ("sonar", sonar, SonarParams),
+            ("planner", planner, PlannerParams),
+            ("controller", controller, ControllerParams),
+            ("noise", noise, NoiseParams)):
+        if value is not None and not isinstance(value, kind):
+            wrong(argument, f"a {kind.__name__} (or None)", value)
+
+
 def add_adaptive_robot(
         builder: DiagramBuilder, *, name: str, start, goal=None,
         scene_graph=None, obstacles: typing.Sequence[Obstacle] = (),
@@ -167,6 +196,10 @@ def add_adaptive_robot(
     """
     if not isinstance(name, str):
         raise ValueError(f"name must be a str, got {name!r}")
+    check_robot_arguments(builder=builder, scene_graph=scene_graph,
+                          obstacles=obstacles, robot=robot, sonar=sonar,
+                          planner=planner, controller=controller,
+                          noise=noise)
     if builder.HasSubsystemNamed(_prefixed(name, "plant")):
         # Drake would stop the interpreter at Build() (SystemExit).
         raise ValueError(f"name {name!r}: this builder already has a robot "

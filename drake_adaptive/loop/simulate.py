@@ -16,7 +16,7 @@ from drake_adaptive.loop.diagram import (
 from drake_adaptive.loop.judge import (
     OUTCOMES, JudgedRobot, Judge, ObstacleWorld, SceneGraphWorld, StuckRule,
     Verdict)
-from drake_adaptive.loop.robots import LOG_NAMES
+from drake_adaptive.loop.robots import LOG_NAMES, AdaptiveRobot
 from drake_adaptive.worlds.scenario import Scenario
 
 __all__ = ["OUTCOMES", "SimulationResult", "StuckRule", "simulate",
@@ -244,7 +244,11 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
     names = [r.name for r in robots]
     if len(set(names)) != len(names):
         raise ValueError(f"robots: names must be unique, got {names}")
-    for r in robots:
+    for k, r in enumerate(robots):
+        if not isinstance(r, AdaptiveRobot):
+            raise TypeError(f"simulate_robots: robots[{k}] must be an "
+                            "AdaptiveRobot (from add_adaptive_robot), got "
+                            f"{type(r).__name__}")
         if r.logs is None:
             raise ValueError(f"robots: robot {r.name!r} has no logs: add it "
                              "with add_adaptive_robot(..., log=True)")
