@@ -51,11 +51,13 @@ def run_barn_world(folder: str, index: int, planner: str = "paper",
 
 
 def missing_worlds(folder: str, indices: typing.Sequence[int]) -> list[int]:
-    """The indices whose world or path file is not in ``folder``."""
+    """The indices whose world or path file is not in ``folder`` (one that
+    is there but not a regular file is the run's bad input, named by the
+    reader)."""
     from drake_adaptive.worlds.barn import path_file, world_path
     return [k for k in indices if not (
-        os.path.isfile(world_path(folder, k))
-        and os.path.isfile(path_file(folder, k)))]
+        os.path.lexists(world_path(folder, k))
+        and os.path.lexists(path_file(folder, k)))]
 
 
 def barn_failure(folder, index, planner, *args, error) -> BenchmarkRun:

@@ -244,7 +244,6 @@ def run_barn_peer(folder: str, index: int, behavior: str,
     """:func:`~drake_adaptive.benchmarks.barn.run_barn_world` for the peer."""
     from drake_adaptive.benchmarks.barn_inputs import load_barn_inputs
     from drake_adaptive.benchmarks.reach_cache import reach_of
-    from drake_adaptive.benchmarks.summary import error_run
     from drake_adaptive.worlds.barn import barn_world_name
     began = time.perf_counter()
     world = barn_world_name(index)

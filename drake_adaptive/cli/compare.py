@@ -53,9 +53,12 @@ def _counts(text, option):
     except (ValueError, BadInput):
         raise BadInput(f"{option} {text!r}: expected N, N,N or A:B") \
             from None
-    if not len(values) or min(values) < 1:
+    # min and max of a range would walk it: a sorted list or a range,
+    # its ends are its bounds.
+    values = sorted(values) if isinstance(values, list) else values
+    if not len(values) or values[0] < 1:
         raise BadInput(f"{option} {text!r}: at least one robot")
-    if max(values) > MAX_ROBOTS:
+    if values[-1] > MAX_ROBOTS:
         raise BadInput(f"{option} {text!r}: at most {MAX_ROBOTS} robots "
                        "fit on the crossing's ring")
     return list(values)

@@ -241,14 +241,15 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
     robots = list(robots)
     if not robots:
         raise ValueError("robots: give at least one AdaptiveRobot")
-    names = [r.name for r in robots]
-    if len(set(names)) != len(names):
-        raise ValueError(f"robots: names must be unique, got {names}")
     for k, r in enumerate(robots):
         if not isinstance(r, AdaptiveRobot):
             raise TypeError(f"simulate_robots: robots[{k}] must be an "
                             "AdaptiveRobot (from add_adaptive_robot), got "
                             f"{type(r).__name__}")
+    names = [r.name for r in robots]
+    if len(set(names)) != len(names):
+        raise ValueError(f"robots: names must be unique, got {names}")
+    for r in robots:
         if r.logs is None:
             raise ValueError(f"robots: robot {r.name!r} has no logs: add it "
                              "with add_adaptive_robot(..., log=True)")

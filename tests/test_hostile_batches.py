@@ -1,0 +1,571 @@
+"""Hostile input to the batch commands (issue 18): barn, crossing, compare,
+sweep, random and animate. Each case runs the command in a child process
+under a 1 GB address-space limit and a 30 s timeout, and must give one
+line on stderr (argparse: its usage line and the error line), exit status
+2, no traceback, and leave every file it was given as it was."""
+
+import http.server
+import json
+import os
+import resource
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+CLI = [sys.executable, "-m", "drake_adaptive.cli"]
+DATA = os.path.join(os.path.dirname(__file__), "data", "barn")
+MEMORY = 1 << 30
+TIMEOUT = 30.0
+
+
+def _limits():
+    resource.setrlimit(resource.RLIMIT_AS, (MEMORY, MEMORY))
+
+
+def _run(args, *, cwd=None, timeout=TIMEOUT, stdout=subprocess.PIPE):
+    began = time.monotonic()
+    proc = subprocess.run(CLI + [str(a) for a in args], cwd=cwd,
+                          stdout=stdout, stderr=subprocess.PIPE, text=True,
+                          preexec_fn=_limits, timeout=timeout)
+    return proc, time.monotonic() - began
+
+
+def _one_line(args, words, **kwargs):
+    """Runs ``args``; asserts exit 2 and one error line holding ``words``
+    (after at most argparse's one usage line). Returns the process."""
+    proc, took = _run(args, **kwargs)
+    err = proc.stderr.splitlines()
+    out = proc.stdout or ""
+    assert "Traceback" not in proc.stderr + out, proc.stderr[-2000:]
+    assert proc.returncode == 2, (proc.returncode, proc.stderr[-2000:])
+    errors = [line for line in err if not line.startswith("usage:")]
+    assert len(errors) == 1 and len(err) <= 2, err[:5]
+    assert words in errors[0], errors[0]
+    assert took < TIMEOUT
+    return proc
+
+
+def _snapshot(folder):
+    """Every file under ``folder`` with its bytes (links as their target)."""
+    found = {}
+    for root, _, names in os.walk(folder):
+        for name in names:
+            path = os.path.join(root, name)
+            found[path] = (os.readlink(path) if os.path.islink(path)
+                           else open(path, "rb").read())
+    return found
+
+
+def _barn_copy(tmp_path, indices=(0, 2, 4), name="barn"):
+    """A BARN folder with the vendored worlds (0, 2, 4) under ``indices``
+    (cycling through the three)."""
+    folder = tmp_path / name
+    (folder / "path_files").mkdir(parents=True)
+    for n, k in enumerate(indices):
+        source = (0, 2, 4)[n % 3]
+        shutil.copy(os.path.join(DATA, f"world_{source}.world"),
+                    folder / f"world_{k}.world")
+        shutil.copy(os.path.join(DATA, "path_files", f"path_{source}.npy"),
+                    folder / "path_files" / f"path_{k}.npy")
+    return folder
+
+
+# --- 1. Counts and ranges: refused before anything is allocated ----------
+
+@pytest.mark.parametrize("args, words", [
+    (["barn", DATA, "--worlds", "0:1000000000000"],
+     "1,000,000,000,000 indices, more than the 100,000"),
+    (["barn", DATA, "--worlds", "0:30000000"], "30,000,000 indices"),
+    (["crossing", "--robots", "0:1000000000"], "at least one robot"),
+    (["crossing", "--robots", "2:1000000000"], "at most 24 robots"),
+    (["crossing", "--robots", "1000"], "at most 24 robots"),
+    (["crossing", "--rotations", "1000000000"], "--rotations 1000000000"),
+    (["compare", "--out", "{tmp}/c", "--suites", "random", "--random",
+      "1000000000000"], "at most 100,000 worlds"),
+], ids=["barn-1e12", "barn-3e7", "crossing-1e9", "crossing-2..1e9",
+        "crossing-1000", "rotations-1e9", "compare-random-1e12"])
+def test_counts_are_bounded_before_allocation(tmp_path, args, words):
+    args = [a.replace("{tmp}", str(tmp_path)) for a in args]
+    _one_line(args, words)
+
+
+def _spec(tmp_path, text, name="spec.yaml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+RANDOM_WORLD = "worlds:\n  random: {seeds: [1]}\n"
+
+
+@pytest.mark.parametrize("text, words", [
+    ("worlds:\n  random: {seeds: {first: 0, count: 10000000}}\n"
+     "grid: {planner.d_s: [" + ", ".join(
+         f"{0.1 + k * 1e-4:.4f}" for k in range(100)) + "]}\n",
+     "worlds.random.seeds"),
+    (RANDOM_WORLD + "seeds: [" + ", ".join(map(str, range(2000)))
+     + "]\ngrid: {planner.d_s: [" + ", ".join(
+         f"{0.1 + k * 1e-4:.4f}" for k in range(600)) + "]}\n",
+     "1,200,000 runs; at most 1,000,000"),
+    (RANDOM_WORLD + "grid: {planner.d_s: [" + ", ".join(
+        f"{0.1 + k * 1e-5:.5f}" for k in range(1001)) + "]}\n",
+     "1,001 values, more than the 1,000"),
+    # 367 bytes of aliases that expand to 10^8 values.
+    ("a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n" + "".join(
+        f"{c}: &{c} [*{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, "
+        f"*{p}]\n" for p, c in zip("abcdefg", "bcdefgh"))
+     + RANDOM_WORLD + "seeds: *h\n", "aliases are expanded"),
+    (RANDOM_WORLD + "seeds: " + "[" * 500 + "]" * 500 + "\n",
+     "nested deeper than 16"),
+    (RANDOM_WORLD + "grid: {planner.d_s: [2026-12-18]}\n", "a date value"),
+    (RANDOM_WORLD + "grid: {planner.d_s: [!!binary aGk=]}\n",
+     "a bytes value"),
+    (RANDOM_WORLD + "grid:\n  ? [1, 2]\n  : [1]\n", "is not text"),
+    (RANDOM_WORLD + "set: {1: 2}\n", "the key 1 is not text"),
+    ("worlds:\n  random: {seeds: {first: true, count: 2}}\n",
+     "worlds.random.seeds"),
+], ids=["seeds-1e7", "product-1.2e6", "grid-1001", "alias-chain",
+        "nesting-500", "date", "bytes", "list-key", "integer-set-key",
+        "first-true"])
+def test_hostile_sweep_specs(tmp_path, text, words):
+    spec = _spec(tmp_path, text)
+    proc = _one_line(["sweep", spec, "--out", tmp_path / "o"], words)
+    assert len(proc.stderr) < 2000
+
+
+def test_ticks_and_frames_are_bounded(tmp_path):
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text("goal: [3.0, 5.0]\nstarts: [[3.0, 1.0, 1.57]]\n"
+                        "planner: {dt: 1.0e-9}\n")
+    # The plant's and sonar's periods follow planner.dt (the one-rate
+    # rule), so the one line is the tick bound's.
+    proc, _ = _run(["simulate", scenario, "--quiet"])
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert "ticks, more than the 1,000,000" in proc.stderr
+    good = tmp_path / "g.yaml"
+    good.write_text("goal: [3.0, 5.0]\nstarts: [[3.0, 1.0, 1.57]]\n")
+    _one_line(["simulate", good, "--quiet", "--t-max", "1e9"],
+              "ticks, more than the 1,000,000")
+    _one_line(["animate", good, "-o", tmp_path / "a.html", "--speed",
+               "1e-300"], "more than the 100,000 a replay may have")
+    assert not (tmp_path / "a.html").exists()
+
+
+# --- 2. Files a batch reads: caps, non-regular files, shapes -------------
+
+def test_a_huge_world_file_is_bad_input_and_the_others_run(tmp_path):
+    folder = _barn_copy(tmp_path, indices=(0, 1))
+    with open(folder / "world_1.world", "r+b") as f:
+        f.truncate(100 * 1024 * 1024)  # sparse: 100 MB, none written
+    proc, took = _run(["barn", folder, "--worlds", "0,1", "--workers", "1",
+                       "--json", "--quiet", "--set", "t_max=5"])
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.stderr.splitlines() == [proc.stderr.strip()]
+    assert "bad input in 1 of 2 worlds: barn_1" in proc.stderr
+    assert "more than the 8,388,608 a world file may have" in proc.stderr
+    rows = [json.loads(x) for x in proc.stdout.splitlines()[:-1]]
+    assert {r["world"]: r["outcome"] != "error" for r in rows} == {
+        "barn_0": True, "barn_1": False}
+
+
+@pytest.mark.parametrize("damage, words", [
+    (lambda p: np.save(p, np.full((5, 2), np.nan)), "NaN or inf"),
+    (lambda p: np.save(p, np.array([[1, 2]], dtype=object),
+                       allow_pickle=True), "cannot read the reference"),
+    (lambda p: open(p, "wb").write(b"\x93NUMPY garbage"), "cannot read"),
+    (lambda p: np.save(p, np.ones((3, 3))), "an (n, 2) array"),
+    (lambda p: (os.unlink(p), os.mkfifo(p)), "a FIFO"),
+], ids=["nan", "pickled", "garbage", "shape", "fifo"])
+def test_a_bad_reference_path_is_bad_input(tmp_path, damage, words):
+    folder = _barn_copy(tmp_path, indices=(0,))
+    damage(str(folder / "path_files" / "path_0.npy"))
+    proc, _ = _run(["barn", folder, "--worlds", "0", "--workers", "1",
+                    "--quiet", "--set", "t_max=5"])
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.stderr.splitlines() == [proc.stderr.strip()]
+    assert "bad input in 1 of 1 worlds: barn_0" in proc.stderr
+    assert words in proc.stderr
+
+
+def _compare_random(tmp_path, *extra, out="o"):
+    return ["compare", "--out", tmp_path / out, "--suites", "random",
+            "--random", "1", "--planners", "paper", "--workers", "1",
+            "--quiet", *extra]
+
+
+def _comparison(tmp_path, rows, name="old.json", **extra):
+    path = tmp_path / name
+    path.write_text(json.dumps({"note": "n", "rows": rows} | extra))
+    return path
+
+
+ROW = {"suite": "random", "world": "seed_0", "planner": "paper",
+       "outcome": "reached", "reason": "", "sim_time": 10.0,
+       "path_length": 1.0, "reference_length": 1.0,
+       "shortest_length": 1.0, "min_clearance": 0.1, "reachable": True,
+       "reachability_certain": True, "wall_time": 1.0}
+
+
+@pytest.mark.parametrize("make, words", [
+    (lambda t: "/dev/zero", "a character device"),
+    (lambda t: (os.mkfifo(t / "fifo"), t / "fifo")[1], "a FIFO"),
+    (lambda t: t, "is a directory"),
+    (lambda t: _comparison(t, {"a": 1}), "rows: expected a list"),
+    (lambda t: _comparison(t, [ROW | {"outcome": ["reached"]}]),
+     "rows[0]: outcome: expected text"),
+    (lambda t: _comparison(t, [ROW | {"sim_time": "ten"}]),
+     "rows[0]: sim_time: expected a finite number"),
+    (lambda t: _comparison(t, [ROW | {"suite": {"x": 1}}]),
+     "rows[0]: suite: expected text"),
+    (lambda t: (t / "big.json").write_text(
+        '{"rows": [{"path_length": 1' + "0" * 400 + "}]}") and t / "big.json",
+     "rows[0]"),
+    (lambda t: (t / "inf.json").write_text(
+        '{"rows": [{"path_length": 1e400}]}') and t / "inf.json", "rows[0]"),
+    (lambda t: (t / "deep.json").write_text(
+        "[" * 100_000 + "]" * 100_000) and t / "deep.json",
+     "nested deeper than 32"),
+    (lambda t: _comparison(t, [ROW | {"sim_time": 1.7e308}] * 2),
+     None),
+], ids=["dev-zero", "fifo", "directory", "rows-not-a-list", "outcome-list",
+        "sim-time-text", "unhashable-suite", "1e400-digits", "1e400",
+        "deep-nesting", "huge-sums"])
+def test_hostile_reuse_files(tmp_path, make, words):
+    path = make(tmp_path)
+    if words is None:  # Valid, if silly, numbers: used, no traceback.
+        proc, _ = _run(_compare_random(tmp_path, "--reuse", path))
+        assert "Traceback" not in proc.stderr and proc.returncode == 0
+        return
+    _one_line(_compare_random(tmp_path, "--reuse", path), words)
+    assert not (tmp_path / "o" / "comparison.md").exists()
+
+
+@pytest.mark.parametrize("runs, words", [
+    ([{"world": "barn0"}], "runs[0]: suite: expected text"),
+    ([ROW | {"suite": "barn", "world": "barn"}], "is not barn_K"),
+    ([ROW | {"suite": "barn", "world": 12}], "world: expected text"),
+    ([ROW | {"suite": "barn", "world": "barn_0", "sim_time": "slow"}],
+     "sim_time: expected a finite number"),
+    ("nope", "runs: expected a list"),
+], ids=["no-underscore", "no-index", "numeric-name", "text-time",
+        "runs-not-list"])
+def test_hostile_barn_results(tmp_path, runs, words):
+    path = tmp_path / "barn_paper.json"
+    path.write_text(json.dumps({"runs": runs, "set": []}))
+    _one_line(["compare", "--out", tmp_path / "o", "--suites", "barn",
+               "--barn", DATA, "--barn-worlds", "0", "--planners", "paper",
+               "--barn-results", path, "--quiet"], words)
+
+
+# --- 3. Nothing replaced without --force; no writing through links -------
+
+def test_barn_out_does_not_replace_a_finished_batch(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "barn_paper.json").write_text("mine")
+    before = _snapshot(out)
+    _one_line(["barn", DATA, "--worlds", "0", "--out", out, "--quiet"],
+              "barn_paper.json exists (a finished batch); add --force")
+    assert _snapshot(out) == before
+
+
+def test_compare_needs_out_and_does_not_replace(tmp_path):
+    # No default folder: run from anywhere, it writes nowhere unasked.
+    proc = _one_line(["compare", "--suites", "random", "--random", "1"],
+                     "the following arguments are required: --out",
+                     cwd=tmp_path)
+    assert os.listdir(tmp_path) == []
+    assert proc.stderr.startswith("usage:")
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "comparison.md").write_text("mine")
+    before = _snapshot(out)
+    _one_line(_compare_random(tmp_path, out="out"),
+              "comparison.md exists; add --force")
+    assert _snapshot(out) == before
+
+
+def test_sweep_does_not_replace_a_users_figure_or_write_through_links(
+        tmp_path):
+    spec = _spec(tmp_path, RANDOM_WORLD + "set: {t_max: 5.0}\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "summary.png").write_text("my figure")
+    before = _snapshot(out)
+    _one_line(["sweep", spec, "--out", out, "--quiet"],
+              "holds summary.png but no runs.csv")
+    assert _snapshot(out) == before
+    os.unlink(out / "summary.png")
+    target = tmp_path / "elsewhere.csv"
+    target.write_text("precious\n")
+    os.symlink(target, out / "runs.csv")
+    _one_line(["sweep", spec, "--out", out, "--quiet"],
+              "is a symbolic link")
+    assert target.read_text() == "precious\n"
+    os.unlink(out / "runs.csv")
+    os.symlink(target, out / "summary.png")
+    _one_line(["sweep", spec, "--out", out, "--quiet"],
+              "is a symbolic link")
+    assert target.read_text() == "precious\n"
+
+
+# --- 4. One writer per table; damaged rows named, never run twice --------
+
+SLOW_SPEC = """\
+worlds:
+  random: {seeds: {first: 10000, count: 6}, size: 4.0, max_obstacles: 5}
+set: {t_max: 100.0}
+"""
+
+
+def test_two_sweeps_on_one_out_never_duplicate_a_row(tmp_path):
+    from drake_adaptive.engine.sweep import read_table
+    spec = _spec(tmp_path, SLOW_SPEC)
+    out = tmp_path / "out"
+    first = subprocess.Popen(
+        CLI + ["sweep", str(spec), "--out", str(out), "--workers", "1"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        preexec_fn=_limits)
+    try:
+        # The first holds the lock once it reports its first run; stopped
+        # there (SIGSTOP), it is surely still running when the second
+        # starts.
+        assert first.stderr.readline().startswith("  random_")
+        first.send_signal(signal.SIGSTOP)
+        try:
+            _one_line(["sweep", spec, "--out", out, "--workers", "1"],
+                      "another batch is writing this table")
+        finally:
+            first.send_signal(signal.SIGCONT)
+        first.communicate(timeout=120)
+    finally:
+        if first.poll() is None:
+            first.kill()
+            first.wait()
+    rows = read_table(out / "runs.csv")
+    ids = [r["run_id"] for r in rows]
+    assert len(ids) == 6 and len(set(ids)) == 6
+
+
+def _finished_table(tmp_path):
+    spec = _spec(tmp_path, "worlds:\n  random: {seeds: [10001, 10003, "
+                 "10004], size: 4.0, max_obstacles: 5}\nset: {t_max: 5.0}\n")
+    out = tmp_path / "out"
+    proc, _ = _run(["sweep", spec, "--out", out, "--workers", "1",
+                    "--quiet"], timeout=120)
+    assert proc.returncode in (0, 1), proc.stderr
+    return spec, out
+
+
+def test_damaged_sweep_rows_are_named_by_line_and_kept(tmp_path):
+    spec, out = _finished_table(tmp_path)
+    table = out / "runs.csv"
+    lines = table.read_text().splitlines(keepends=True)
+    assert len(lines) == 4
+    for damaged, words in (
+            (lines[:2] + ["abc,def\n"] + lines[2:], "line 3: 2 fields"),
+            (lines + [lines[2]], "line 5: run "),
+            ):
+        table.write_text("".join(damaged))
+        before = table.read_bytes()
+        _one_line(["sweep", spec, "--out", out, "--quiet"], words)
+        assert table.read_bytes() == before
+    table.write_bytes("".join(lines[:2]).encode() + b"\xff\xfe,x\n"
+                      + "".join(lines[2:]).encode())
+    before = table.read_bytes()
+    _one_line(["sweep", spec, "--out", out, "--quiet"],
+              "line 3: not UTF-8 text")
+    assert table.read_bytes() == before
+    os.unlink(table)
+    os.mkdir(table)
+    _one_line(["sweep", spec, "--out", out, "--quiet"], "is a directory")
+
+
+def test_a_cut_short_last_row_is_repaired_and_said(tmp_path):
+    from drake_adaptive.engine.sweep import read_table
+    spec, out = _finished_table(tmp_path)
+    table = out / "runs.csv"
+    text = table.read_text()
+    table.write_text(text[:-20])  # the last row cut mid-line
+    proc, _ = _run(["sweep", spec, "--out", out, "--workers", "1"],
+                   timeout=120)
+    assert proc.returncode in (0, 1) and "Traceback" not in proc.stderr
+    assert "its last line was cut short" in proc.stderr
+    rows = read_table(table)
+    assert len(rows) == 3 and len({r["run_id"] for r in rows}) == 3
+
+
+def test_an_edited_scenario_file_does_not_keep_its_rows(tmp_path):
+    from drake_adaptive.engine.sweep import load_spec
+    world = tmp_path / "w.yaml"
+    world.write_text("goal: [3.0, 5.0]\nstarts: [[3.0, 1.0, 1.57]]\n")
+    spec = _spec(tmp_path, "worlds: {files: [w.yaml]}\n")
+    first = [t.run_id for t in load_spec(spec).tasks()]
+    assert first == [t.run_id for t in load_spec(spec).tasks()]
+    world.write_text("goal: [3.0, 4.0]\nstarts: [[3.0, 1.0, 1.57]]\n")
+    assert [t.run_id for t in load_spec(spec).tasks()] != first
+
+
+def test_interrupted_barn_out_keeps_finished_worlds_and_resumes(tmp_path):
+    folder = _barn_copy(tmp_path, indices=range(6))
+    out = tmp_path / "out"
+    args = CLI + ["barn", str(folder), "--worlds", "0:6", "--workers", "1",
+                  "--set", "t_max=5", "--out", str(out)]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True,
+                            start_new_session=True, preexec_fn=_limits)
+    try:
+        for _ in range(2):  # two worlds finished (a line each)
+            assert proc.stderr.readline().startswith("  barn_")
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130 and "Traceback" not in err
+    rows_file = out / "barn_paper.rows.jsonl"
+    kept = rows_file.read_text().splitlines()[1:]
+    finished = {json.loads(x)["row"]["world"] for x in kept}
+    assert 2 <= len(finished) < 6
+    assert not (out / "barn_paper.json").exists()
+    assert (out / "reachability.json").exists()
+
+    again, _ = _run(args[len(CLI):], timeout=120)
+    assert again.returncode in (0, 1), again.stderr
+    ran = {line.split(":")[0].strip() for line in again.stderr.splitlines()
+           if line.startswith("  barn_")}
+    # Only the rest ran; every world is in the rows, once.
+    assert ran == {f"barn_{k}" for k in range(6)} - finished
+    worlds = [json.loads(x)["row"]["world"]
+              for x in rows_file.read_text().splitlines()[1:]]
+    assert sorted(worlds) == sorted(f"barn_{k}" for k in range(6))
+    assert f"{len(finished)} of these from an earlier session" in again.stdout
+    saved = json.loads((out / "barn_paper.json").read_text())
+    assert len(saved["runs"]) == 6
+    # Its reachability kept for the next batch: one entry per world file
+    # (three distinct files here) for this body.
+    cache = json.loads((out / "reachability.json").read_text())["entries"]
+    assert len(cache) == 3
+
+
+def test_damaged_barn_rows_are_named_by_line(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    header = json.dumps({"format": "drake-adaptive barn rows 1",
+                         "planner": "paper", "set": [], "body_radius": None})
+    rows = out / "barn_paper.rows.jsonl"
+    for body, words in (
+            (header + "\n{not json\n", "line 2: not JSON"),
+            (header + "\n" + json.dumps({"row": ROW | {"outcome": [1]},
+                                         "path": [], "world_hash": ""})
+             + "\n", "line 2: outcome: expected text"),
+            ('{"format": "other"}\n', "written by a barn run of other "
+             "settings")):
+        rows.write_text(body)
+        _one_line(["barn", DATA, "--worlds", "0", "--out", out, "--quiet"],
+                  words)
+        assert rows.read_text() == body
+
+
+# --- 5. --scheduler ------------------------------------------------------
+
+@pytest.fixture
+def http_server():
+    """A plain HTTP server on loopback that stops itself after 60 s."""
+    server = http.server.HTTPServer(("127.0.0.1", 0),
+                                    http.server.BaseHTTPRequestHandler)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    timer = threading.Timer(60.0, server.shutdown)
+    timer.start()
+    yield f"tcp://127.0.0.1:{server.server_address[1]}"
+    timer.cancel()
+    server.shutdown()
+    server.server_close()
+
+
+@pytest.mark.parametrize("address, words", [
+    ("garbage", "expected tcp://HOST:PORT"),
+    ("", "expected tcp://HOST:PORT"),
+    ("inproc://x", "expected tcp://HOST:PORT"),
+    ("tcp://127.0.0.1:1", "cannot connect within 5 s"),
+    ("tcp://127.0.0.1:99999", "port 99999 is not in 1..65535"),
+])
+def test_bad_scheduler_addresses_are_one_line(address, words):
+    began = time.monotonic()
+    _one_line(["random", "-n", "2", "--scheduler", address, "--quiet"],
+              words)
+    assert time.monotonic() - began < 15.0
+
+
+def test_a_peer_that_is_not_dask_is_recognised(http_server):
+    began = time.monotonic()
+    _one_line(["random", "-n", "2", "--scheduler", http_server, "--quiet"],
+              "not a Dask scheduler (heard nothing within 5 s)")
+    assert time.monotonic() - began < 15.0
+
+
+def test_docs_say_the_scheduler_has_no_authentication():
+    text = open(os.path.join(os.path.dirname(__file__), "..", "docs",
+                             "batches.md")).read()
+    assert "no authentication" in text
+
+
+# --- 6. Noise and output errors ------------------------------------------
+
+def test_a_local_cluster_prints_no_dashboard_warning(tmp_path):
+    proc, _ = _run(["random", "-n", "2", "--workers", "2", "--size", "4",
+                    "--max-obstacles", "2", "--t-max", "5", "--quiet"],
+                   timeout=120)
+    assert proc.returncode in (0, 1), proc.stderr
+    assert "8787" not in proc.stderr and "dashboard" not in proc.stderr
+
+
+def test_stdout_on_a_full_disk_is_one_line():
+    with open("/dev/full", "w") as full:
+        proc, _ = _run(["planners"], stdout=full)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.stderr.splitlines() == [
+        "drake-adaptive: error: output: No space left on device"]
+
+
+# --- 7. The Python API names the wrong argument --------------------------
+
+def test_add_adaptive_robot_names_the_wrong_argument():
+    from pydrake.systems.framework import DiagramBuilder
+    from drake_adaptive.loop.robots import add_adaptive_robot
+    from drake_adaptive.params import PlannerParams
+    start = [0.0, 0.0, 0.0]
+    cases = [
+        (dict(builder="a builder"), "builder must be a pydrake"),
+        (dict(obstacles=[1.0]), "obstacles[0] must be a Circle"),
+        (dict(obstacles="walls"), "obstacles must be a sequence"),
+        (dict(planner={"dt": 0.1}), "planner must be a PlannerParams"),
+        (dict(robot=PlannerParams()), "robot must be a RobotParams"),
+        (dict(scene_graph="sg"), "scene_graph must be a pydrake SceneGraph"),
+        (dict(sonar=3), "sonar must be a SonarParams"),
+        (dict(controller=[]), "controller must be a ControllerParams"),
+        (dict(noise=0.1), "noise must be a NoiseParams"),
+    ]
+    for kwargs, words in cases:
+        builder = kwargs.pop("builder", DiagramBuilder())
+        with pytest.raises(TypeError) as info:
+            add_adaptive_robot(builder, name="r", start=start, **kwargs)
+        assert words in str(info.value), (kwargs, str(info.value))
+
+
+def test_simulate_robots_names_a_robot_that_is_not_one():
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource
+    from drake_adaptive.loop.simulate import simulate_robots
+    builder = DiagramBuilder()
+    builder.AddSystem(ConstantVectorSource([0.0]))
+    with pytest.raises(TypeError, match=r"robots\[0\] must be an "
+                       "AdaptiveRobot"):
+        simulate_robots(builder.Build(), ["r0"], t_max=1.0)
