@@ -213,3 +213,31 @@ def test_sigterm_keeps_failures_prints_summary_exits_143(tmp_path):
         ["-n", "500", "--seed", "10000", "--workers", "1", *SMALL_ARGS],
         2, folder, signal.SIGTERM, group=False)
     _check_interrupted(status, out, err, folder, 143, "SIGTERM")
+
+
+def _quick_row(k):
+    return {"run_id": str(k), "world": f"w{k}", "outcome": "reached"}
+
+
+def test_an_interrupt_inside_a_rows_recording_waits_for_it_whole():
+    """Deterministic (issue 19): Ctrl-C arrives in the middle of the
+    recording of a row (after its save, before its progress line): the
+    row is recorded whole, then the batch stops. Without ``_signals_held``
+    the interrupt cuts the recording in two, every time."""
+    from drake_adaptive.engine.batch import BatchInterrupted, run_batch
+    from drake_adaptive.engine.tasks import CallTask
+    tasks = [CallTask(function=_quick_row, args=(k,), name=f"q{k}",
+                      failure=lambda *a, error: None) for k in range(3)]
+    steps = []
+
+    def each(row):
+        steps.append(("saved", row["world"]))
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.05)  # the handler runs here, at the latest
+        steps.append(("printed", row["world"]))
+
+    with pytest.raises(BatchInterrupted) as info:
+        run_batch(tasks, workers=1, progress=False, on_result=each)
+    assert steps == [("saved", "w0"), ("printed", "w0")]
+    assert info.value.report.done == 1
+    assert info.value.report.interrupted == "SIGINT"
