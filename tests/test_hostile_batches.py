@@ -569,3 +569,45 @@ def test_simulate_robots_names_a_robot_that_is_not_one():
     with pytest.raises(TypeError, match=r"robots\[0\] must be an "
                        "AdaptiveRobot"):
         simulate_robots(builder.Build(), ["r0"], t_max=1.0)
+
+
+def test_the_reachability_cache_is_read_and_keyed_by_content(tmp_path):
+    """A world's reachability comes from --out/reachability.json when its
+    key (world file hash, body radius, goal tolerance) is there: a
+    planted entry (unreachable) shows in the row; after the world file
+    changes, the entry no longer applies."""
+    from drake_adaptive.benchmarks.reach_cache import barn_key
+    folder = _barn_copy(tmp_path, indices=(0,))
+    out = tmp_path / "out"
+    out.mkdir()
+    key = barn_key(str(folder), 0, None, ["t_max=5"])
+    (out / "reachability.json").write_text(json.dumps({"entries": {key: {
+        "reachable": False, "certain": True, "shortest_length": None}}}))
+    args = ["barn", folder, "--worlds", "0", "--workers", "1", "--json",
+            "--quiet", "--set", "t_max=5", "--out", out]
+    proc, _ = _run(args, timeout=60)
+    row = json.loads(proc.stdout.splitlines()[0])
+    assert row["reachable"] is False and row["shortest_length"] is None
+    # Another file (world 2's obstacles): another key, computed afresh.
+    shutil.copy(os.path.join(DATA, "world_2.world"), folder / "world_0.world")
+    shutil.rmtree(out)
+    out.mkdir()
+    (out / "reachability.json").write_text(json.dumps({"entries": {key: {
+        "reachable": False, "certain": True, "shortest_length": None}}}))
+    proc, _ = _run(args, timeout=60)
+    row = json.loads(proc.stdout.splitlines()[0])
+    assert row["reachable"] is True and row["shortest_length"] > 5.0
+    cache = json.loads((out / "reachability.json").read_text())["entries"]
+    assert len(cache) == 2
+
+
+def test_a_damaged_reachability_cache_is_one_line(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    for body, words in (("{", "not JSON"),
+                        ('{"entries": {"k": {"reachable": 1}}}',
+                         "entry 'k': expected reachable")):
+        (out / "reachability.json").write_text(body)
+        _one_line(["barn", DATA, "--worlds", "0", "--out", out, "--quiet"],
+                  words)
+        assert (out / "reachability.json").read_text() == body
