@@ -111,6 +111,9 @@ class Plan:
     robot_counts: list[int] = dataclasses.field(
         default_factory=lambda: [2, 3, 4, 5, 6])
     rotations: int = 3
+    barn_reach: dict = dataclasses.field(default_factory=dict)
+    """BARN index -> its reachability known already
+    (:mod:`~drake_adaptive.benchmarks.reach_cache`), handed to the runs."""
     done: set = dataclasses.field(default_factory=set)
     """(suite, planner) pairs whose rows come from elsewhere (not run
     again)."""
@@ -186,7 +189,9 @@ class Plan:
                 function = run_barn_peer if is_peer(planner) else \
                     run_barn_world
                 folder = os.path.abspath(self.barn_folder)
-                out += [call_task("barn", function, (folder, k, planner),
+                out += [call_task("barn", function, (folder, k, planner)
+                                  + ((None, (), True, self.barn_reach[k])
+                                     if k in self.barn_reach else ()),
                                   planner)
                         for k in self.barn_worlds]
             if "crossing" in self.suites and (
@@ -198,6 +203,29 @@ class Plan:
                         for n in self.robot_counts
                         for k in range(self.rotations)]
         return out
+
+
+def barn_reachability(folder: str, index: int) -> BenchmarkRun:
+    """A row holding only BARN world ``index``'s reachability for the
+    default body (computed once for every planner of a comparison); never
+    raises (``error`` with the reason)."""
+    from drake_adaptive.benchmarks.barn_inputs import (
+        barn_error_run, load_barn_inputs)
+    from drake_adaptive.benchmarks.reach_cache import reach_of
+    from drake_adaptive.worlds.barn import barn_world_name
+    began = time.perf_counter()
+    world = barn_world_name(index)
+    try:
+        scenario, _ = load_barn_inputs(folder, index, None, ())
+        reach = reach_of(scenario, None)
+        return BenchmarkRun(
+            suite="barn-reachability", world=world, planner="-",
+            outcome="decided", reachable=reach.reachable,
+            reachability_certain=reach.certain,
+            shortest_length=reach.path_length,
+            wall_time=time.perf_counter() - began)
+    except (Exception, SystemExit) as e:  # noqa: BLE001 -- an error row
+        return barn_error_run(world, "-", e, began)
 
 
 def call_task(suite: str, function: typing.Callable, args: tuple,

@@ -223,6 +223,10 @@ def cmd_compare(args) -> int:
         raise BadInput(f"--out {args.out}: {os.path.basename(clash[0])} "
                        "exists; add --force to replace the comparison "
                        "there, or choose another folder")
+    try:
+        cache, keys = _barn_reach(plan, args)
+    except TableError as e:
+        raise BadInput(str(e)) from None
     tasks = plan.tasks()
     total = len(tasks)
     began = time.perf_counter()
@@ -236,6 +240,11 @@ def cmd_compare(args) -> int:
                       f"{time.perf_counter() - began:.0f} s")
 
     ran, status = _run(tasks, args, progress)
+    if cache is not None:
+        for row in ran:
+            if row.suite == "barn" and row.world in keys:
+                cache.add(keys[row.world], row)
+        cache.save()
     rows = reused + ran
     if status is not None:
         for s in comparison_table(rows):
@@ -265,6 +274,43 @@ def cmd_compare(args) -> int:
     if not args.quiet:
         _progress("wrote " + ", ".join(paths.values()))
     return 0
+
+
+def _barn_reach(plan, args):
+    """(cache, {world name: key}) of the comparison's BARN worlds, and
+    ``plan.barn_reach`` filled: a world's reachability is a property of the
+    world and the body, not of the planner, so it is computed once per
+    batch (a first batch of reachability tasks on the engine, when more
+    than one planner runs BARN) and kept in ``--out/reachability.json``
+    for the next (issue 16, item 10). (None, {}) without the barn suite."""
+    from drake_adaptive.benchmarks.compare import barn_reachability, call_task
+    from drake_adaptive.benchmarks.reach_cache import ReachCache, barn_key
+    from drake_adaptive.worlds.barn import barn_world_name
+    running = [p for p in plan.planners if ("barn", p) not in plan.done]
+    if "barn" not in plan.suites or not running or not plan.barn_worlds:
+        return None, {}
+    folder = os.path.abspath(plan.barn_folder)
+    cache = ReachCache(args.out)
+    keys = {k: barn_key(folder, k, None, ()) for k in plan.barn_worlds}
+    unknown = [k for k in plan.barn_worlds if cache.get(keys[k]) is None
+               and keys[k]]
+    if unknown and len(running) > 1:
+        if not args.quiet:
+            _progress(f"reachability of {len(unknown)} BARN worlds (once "
+                      f"for the {len(running)} planners)")
+        tasks = [call_task("barn-reachability", barn_reachability,
+                           (folder, k), "-") for k in unknown]
+        rows, status = _run(tasks, args, None)
+        if status is not None:
+            raise KeyboardInterrupt
+        by_name = {barn_world_name(k): k for k in unknown}
+        for row in rows:
+            if row.outcome == "decided":
+                cache.add(keys[by_name[row.world]], row)
+        cache.save()
+    plan.barn_reach = {k: cache.get(keys[k]) for k in plan.barn_worlds
+                       if cache.get(keys[k]) is not None}
+    return cache, {barn_world_name(k): keys[k] for k in plan.barn_worlds}
 
 
 def register(sub) -> None:
