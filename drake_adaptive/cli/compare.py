@@ -273,6 +273,18 @@ def cmd_compare(args) -> int:
         print(f"{s['suite']:9s} {s['planner']:15s} {summary_line(s)}")
     if not args.quiet:
         _progress("wrote " + ", ".join(paths.values()))
+    from drake_adaptive.benchmarks.barn_inputs import BAD_INPUT
+    bad = sorted({r.world for r in ran if r.outcome == "error"
+                  and r.reason.startswith(BAD_INPUT)})
+    if bad:
+        # The rows are written; the batch was given bad input (exit 2).
+        first = next(r.reason for r in ran if r.world == bad[0]
+                     and r.reason.startswith(BAD_INPUT))
+        print(f"drake-adaptive: error: bad input in {len(bad)} worlds: "
+              f"{', '.join(bad[:10])}"
+              + (f" and {len(bad) - 10} more" if len(bad) > 10 else "")
+              + f" (first: {first[len(BAD_INPUT):]})", file=sys.stderr)
+        return 2
     return 0
 
 
