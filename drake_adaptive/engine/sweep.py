@@ -55,6 +55,13 @@ spec is read, a scenario check each)."""
 MAX_PROBLEMS = 20
 """Most problem lines a spec error prints (then a count of the rest)."""
 
+MAX_FILES = 1000
+"""Most scenario files one ``worlds.files`` entry may match (each is read
+and held while the spec is read, up to 4 MiB)."""
+
+MAX_FILES_BYTES = 64 * 1024 * 1024
+"""Most bytes of scenario files in one sweep (all are held in memory)."""
+
 
 class SweepSpecError(ValueError):
     """A spec that cannot be used; ``problems`` holds one line each
@@ -256,6 +263,7 @@ def _worlds(raw, base, bad):
         bad("worlds.files", "expected a list of paths or globs")
         files = []
     from drake_adaptive.worlds.scenario import ScenarioError, load_scenario
+    total_bytes = [0]
     for i, pattern in enumerate(files):
         if not isinstance(pattern, str):
             bad(f"worlds.files[{i}]", "expected a path or glob")
@@ -265,7 +273,16 @@ def _worlds(raw, base, bad):
             [full] if os.path.exists(full) else [])
         if not paths:
             bad(f"worlds.files[{i}]", f"no file matches {pattern!r}")
+        if len(paths) > MAX_FILES:
+            bad(f"worlds.files[{i}]", f"{pattern!r} matches {len(paths):,} "
+                f"files, more than the {MAX_FILES:,} a sweep may read")
+            continue
         for p in paths:
+            total_bytes[0] += os.path.getsize(p) if os.path.isfile(p) else 0
+            if total_bytes[0] > MAX_FILES_BYTES:
+                bad(f"worlds.files[{i}]", f"the scenario files come to more "
+                    f"than the {MAX_FILES_BYTES:,} bytes a sweep may read")
+                return worlds
             try:
                 scenario = load_scenario(p)
             except ScenarioError as e:
@@ -287,8 +304,10 @@ def _worlds(raw, base, bad):
 
 def _content_hash(path) -> str:
     import hashlib
-    with open(path, "rb") as f:  # Read once already, within the cap.
-        return hashlib.sha256(f.read()).hexdigest()[:16]
+    from drake_adaptive.worlds.files import read_bounded
+    from drake_adaptive.worlds.yaml_file import MAX_FILE_BYTES
+    data = read_bounded(path, MAX_FILE_BYTES, "a scenario file")
+    return hashlib.sha256(data).hexdigest()[:16]
 
 
 def _random_worlds(raw, bad):
