@@ -3,7 +3,9 @@ crossing) share. Their runs go on the batch engine
 (:func:`~drake_adaptive.engine.batch.run_batch`, as
 :class:`~drake_adaptive.engine.tasks.CallTask`)."""
 
-import typing
+# The one overrides parser (typed, on a copy, ``--set`` strings or
+# (field, value) pairs), re-exported for the benchmarks.
+from drake_adaptive.worlds.overrides import apply_overrides  # noqa: F401
 
 
 def planner_kinds() -> list[str]:
@@ -27,12 +29,3 @@ def set_planner(scenario, kind: str) -> None:
     elif kind != "paper":
         raise ValueError(f"planner {kind!r}: this installation has no "
                          "planner_kind scenario key")
-
-
-def apply_overrides(scenario, overrides: typing.Sequence[str]):
-    """A copy of ``scenario`` with the ``field.sub=value`` settings (e.g.
-    ``planner.d_s=0.12``) applied: the one parser,
-    :func:`drake_adaptive.worlds.overrides.apply_overrides` (a
-    ``ValueError``, one line, naming a bad setting)."""
-    from drake_adaptive.worlds.overrides import apply_overrides as apply
-    return apply(scenario, overrides)

@@ -138,20 +138,9 @@ def cmd_animate(args) -> int:
     start = _starts(scenario, args.start, args.scenario)[0] if (
         args.start is not None) else 0
     (result,) = _simulate_starts(scenario, [start], args.t_max, args.quiet)
-    import logging
     from drake_adaptive.viz.animation import write_html
-    # Meshcat logs "INFO ... listening on http://localhost:7000" as it
-    # starts; the command writes a file and serves nothing, so the line is
-    # noise (issue 18/19). pydrake routes Drake's log to the Python logger
-    # "drake" and passes its level on to the C++ side.
-    drake_log = logging.getLogger("drake")
-    old = drake_log.level
-    drake_log.setLevel(logging.WARNING)
-    try:
-        write_html(scenario, result, args.output, speed=args.speed,
-                   progress=not args.quiet)
-    finally:
-        drake_log.setLevel(old)
+    write_html(scenario, result, args.output, speed=args.speed,
+               progress=not args.quiet)
     print(args.output)
     return 0
 
