@@ -60,8 +60,8 @@ def _number(x) -> bool:
 _TEXT = ("suite", "world", "planner", "outcome", "reason")
 _NUMBERS = ("sim_time", "path_length", "reference_length",
             "shortest_length", "min_clearance", "wall_time", "path_ratio",
-            "shortest_ratio")
-_FLAGS = ("reachable", "reachability_certain")
+            "shortest_ratio", "barn_time", "v_max", "mean_dv")
+_FLAGS = ("reachable", "reachability_certain", "barn_success")
 
 
 def row_problem(row) -> str:

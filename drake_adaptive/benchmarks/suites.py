@@ -29,3 +29,14 @@ def set_planner(scenario, kind: str) -> None:
     elif kind != "paper":
         raise ValueError(f"planner {kind!r}: this installation has no "
                          "planner_kind scenario key")
+
+
+def suite_criteria(scenario, **changes):
+    """The judge's criteria for a benchmark run of ``scenario``
+    (:class:`~drake_adaptive.loop.judge.JudgeCriteria`): the robot's body
+    and the judge's own goal tolerance and BARN rule. Every suite (BARN,
+    random, paper, crossing, and the navground peer's runs) is judged by
+    these, so that no planner parameter (``--set planner.…``) changes what
+    a benchmark calls reached."""
+    from drake_adaptive.loop.judge import JudgeCriteria
+    return JudgeCriteria.for_robot(scenario.robot, **changes)
