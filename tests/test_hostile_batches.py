@@ -232,16 +232,12 @@ ROW = {"suite": "random", "world": "seed_0", "planner": "paper",
         "[" * 100_000 + "]" * 100_000) and t / "deep.json",
      "nested deeper than 32"),
     (lambda t: _comparison(t, [ROW | {"sim_time": 1.7e308}] * 2),
-     None),
+     "rows[0]: sim_time: 1.7e+308 is beyond ±1e+09"),
 ], ids=["dev-zero", "fifo", "directory", "rows-not-a-list", "outcome-list",
         "sim-time-text", "unhashable-suite", "1e400-digits", "1e400",
         "deep-nesting", "huge-sums"])
 def test_hostile_reuse_files(tmp_path, make, words):
     path = make(tmp_path)
-    if words is None:  # Valid, if silly, numbers: used, no traceback.
-        proc, _ = _run(_compare_random(tmp_path, "--reuse", path))
-        assert "Traceback" not in proc.stderr and proc.returncode == 0
-        return
     _one_line(_compare_random(tmp_path, "--reuse", path), words)
     assert not (tmp_path / "o" / "comparison.md").exists()
 

@@ -22,6 +22,12 @@ from drake_adaptive.engine.tables import AppendLock, TableError
 
 FORMAT = "drake-adaptive barn rows 1"
 
+MAX_VALUE = 1e9
+"""Largest magnitude of a number in a stored row: 1.7e308 times, summed
+for a mean, overflowed to inf and broke the figures' axes; a run's time is
+at most t_max (1e6 ticks), its lengths and clearances within the 1e7 m of
+a world."""
+
 
 def rows_path(folder, planner) -> str:
     return os.path.join(folder, f"barn_{planner}.rows.jsonl")
@@ -81,6 +87,9 @@ def row_problem(row) -> str:
         if value is not None and not _number(value):
             return f"{key}: expected a finite number or null, got " \
                 f"{_shown(value)}"
+        if value is not None and abs(value) > MAX_VALUE:
+            return (f"{key}: {value:g} is beyond ±{MAX_VALUE:g} (no run's "
+                    "time, length or clearance is)")
     for key in _FLAGS:
         if row.get(key) not in (None, True, False):
             return f"{key}: expected true, false or null, got " \

@@ -17,7 +17,7 @@ import json
 import math
 import re
 
-from drake_adaptive.benchmarks.barn_out import row_problem
+from drake_adaptive.benchmarks.barn_out import MAX_VALUE, row_problem
 from drake_adaptive.worlds.files import FileRefused, read_bounded
 
 MAX_ROWS_BYTES = 32 * 1024 * 1024
@@ -104,6 +104,10 @@ def _problem(row) -> str:
         # 1e400 parses as inf; an integer of 400 digits is no float.
         if isinstance(value, float) and not math.isfinite(value):
             return f"{key}: not a finite number"
+        if isinstance(value, (int, float)) and not isinstance(value, bool) \
+                and abs(value) > MAX_VALUE:
+            return (f"{key}: {value:g} is beyond ±{MAX_VALUE:g} (no run's "
+                    "time, length or clearance is)")
         if isinstance(value, int) and not isinstance(value, bool) and \
                 abs(value) > 2 ** 63:
             return f"{key}: an integer out of range"
