@@ -139,6 +139,23 @@ def test_hostile_sweep_specs(tmp_path, text, words):
     assert len(proc.stderr) < 2000
 
 
+def test_bad_input_inside_a_sweep_is_rows_and_exit_2(tmp_path):
+    from drake_adaptive.engine.sweep import read_table
+    folder = _barn_copy(tmp_path, indices=(0, 1))
+    (folder / "world_1.world").write_text("<sdf><world>")  # not XML
+    spec = _spec(tmp_path, f"worlds:\n  barn: {{folder: {folder}, "
+                 "indices: [0, 1]}\nset: {t_max: 5.0}\n")
+    out = tmp_path / "out"
+    proc, _ = _run(["sweep", spec, "--out", out, "--workers", "1",
+                    "--quiet"], timeout=60)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.stderr.splitlines() == [proc.stderr.strip()]
+    assert "bad input in 1 worlds: barn_1" in proc.stderr
+    assert "not well-formed XML" in proc.stderr
+    rows = read_table(out / "runs.csv")
+    assert sorted(r["world"] for r in rows) == ["barn_0", "barn_1"]
+
+
 def test_ticks_and_frames_are_bounded(tmp_path):
     scenario = tmp_path / "s.yaml"
     scenario.write_text("goal: [3.0, 5.0]\nstarts: [[3.0, 1.0, 1.57]]\n"
@@ -516,9 +533,22 @@ def test_docs_say_the_scheduler_has_no_authentication():
 # --- 6. Noise and output errors ------------------------------------------
 
 def test_a_local_cluster_prints_no_dashboard_warning(tmp_path):
-    proc, _ = _run(["random", "-n", "2", "--workers", "2", "--size", "4",
-                    "--max-obstacles", "2", "--t-max", "5", "--quiet"],
-                   timeout=120)
+    import socket
+    # Dask's default HTTP port held (as another cluster on the machine
+    # would): a cluster that still asked for it would warn "Port 8787 is
+    # already in use".
+    holder = socket.socket()
+    try:
+        holder.bind(("127.0.0.1", 8787))
+        holder.listen(1)
+    except OSError:
+        pass  # held by someone already: the same condition
+    try:
+        proc, _ = _run(["random", "-n", "2", "--workers", "2", "--size",
+                        "4", "--max-obstacles", "2", "--t-max", "5",
+                        "--quiet"], timeout=120)
+    finally:
+        holder.close()
     assert proc.returncode in (0, 1), proc.stderr
     assert "8787" not in proc.stderr and "dashboard" not in proc.stderr
 

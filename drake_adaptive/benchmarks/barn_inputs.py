@@ -7,11 +7,9 @@ import time
 
 from drake_adaptive.benchmarks.summary import BenchmarkRun, error_run
 from drake_adaptive.benchmarks.suites import apply_overrides
-
-
-BAD_INPUT = "bad input: "
-"""The reason of an ``error`` row whose world or path file could not be
-read (the batch then ends with exit status 2, cli/barn.py)."""
+# The reason's prefix of a row whose world or path file could not be read
+# (the batch then ends with exit status 2): the engine's, one for all.
+from drake_adaptive.engine.tasks import BAD_INPUT
 
 
 def load_barn_inputs(folder, index, body_radius, overrides):

@@ -38,6 +38,11 @@ from drake_adaptive.worlds.scenario import Scenario
 ERROR = "error"
 """Outcome of a run that raised instead of ending (a bug, never expected)."""
 
+BAD_INPUT = "bad input: "
+"""The reason of an ``error`` row whose world could not be read or built
+(a file that cannot be used, an override that does not fit it): the batch
+commands end with exit status 2 and a line naming those worlds."""
+
 
 @dataclasses.dataclass(frozen=True)
 class FileWorld:
@@ -243,7 +248,14 @@ def run_task(task: Task) -> dict:
                start=task.world.start, planner=task.planner, seed=task.seed,
                **dict(task.overrides))
     try:
-        scenario = task.scenario()
+        try:
+            scenario = task.scenario()
+        except ValueError as e:
+            # The world (a file read on the worker: a BARN world or path)
+            # or an override cannot be used: bad input, not a bug.
+            row.update(outcome=ERROR, reason=BAD_INPUT + " ".join(
+                str(e).split()), wall_time=time.perf_counter() - began)
+            return row
         row["seed"] = scenario.noise.seed
         result = simulate(scenario, task.world.start)
         row.update(outcome=result.outcome, reason=result.reason,
