@@ -425,6 +425,18 @@ def test_an_edited_scenario_file_does_not_keep_its_rows(tmp_path):
     assert [t.run_id for t in load_spec(spec).tasks()] != first
 
 
+def test_an_edited_barn_world_does_not_keep_its_sweep_rows(tmp_path):
+    from drake_adaptive.engine.sweep import load_spec
+    folder = _barn_copy(tmp_path, indices=(0, 1))
+    spec = _spec(tmp_path, f"worlds:\n  barn: {{folder: {folder}, "
+                 "indices: [0, 1]}\n")
+    first = [t.run_id for t in load_spec(spec).tasks()]
+    assert first == [t.run_id for t in load_spec(spec).tasks()]
+    shutil.copy(os.path.join(DATA, "world_4.world"), folder / "world_1.world")
+    again = [t.run_id for t in load_spec(spec).tasks()]
+    assert again[0] == first[0] and again[1] != first[1]
+
+
 def test_interrupted_barn_out_keeps_finished_worlds_and_resumes(tmp_path):
     folder = _barn_copy(tmp_path, indices=range(6))
     out = tmp_path / "out"

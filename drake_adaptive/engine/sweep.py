@@ -369,7 +369,28 @@ def _barn_worlds(raw, base, bad):
             radius, (int, float)) or not radius > 0):
         bad("worlds.barn.body_radius", f"expected a positive number, got "
             f"{radius!r}")
-    return [BarnWorld(folder, i, radius) for i in indices]
+    return [BarnWorld(folder, i, radius, digest=_barn_hash(folder, i))
+            for i in indices]
+
+
+def _barn_hash(folder, index) -> str:
+    """SHA-256 (16 hex digits) of BARN world ``index``'s world and path
+    files, each read within its cap; "" when one cannot be read (its runs
+    are then bad input, reported as they fail)."""
+    import hashlib
+    from drake_adaptive.worlds.barn import (
+        MAX_PATH_BYTES, path_file, world_path)
+    from drake_adaptive.worlds.files import FileRefused, read_bounded
+    from drake_adaptive.worlds.gazebo import MAX_WORLD_BYTES
+    digest = hashlib.sha256()
+    try:
+        digest.update(read_bounded(world_path(folder, index),
+                                   MAX_WORLD_BYTES, "a world file"))
+        digest.update(read_bounded(path_file(folder, index),
+                                   MAX_PATH_BYTES, "a reference path file"))
+    except FileRefused:
+        return ""
+    return digest.hexdigest()[:16]
 
 
 def _check_values(world, grid, fixed, bad):

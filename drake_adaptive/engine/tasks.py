@@ -90,6 +90,9 @@ class BarnWorld:
     index: int
     body_radius: typing.Optional[float] = None
     start: int = 0
+    digest: str = ""
+    """A hash of the world and path files' bytes, if known (a sweep's):
+    part of the key, so an edited world does not keep its old rows."""
 
     @property
     def world_id(self) -> str:
@@ -97,7 +100,8 @@ class BarnWorld:
         return barn_world_name(self.index)
 
     def key(self) -> str:
-        return f"barn:{self.folder}:{self.index}:{self.body_radius}"
+        return (f"barn:{self.folder}:{self.index}:{self.body_radius}"
+                + (f"#{self.digest}" if self.digest else ""))
 
     def scenario(self) -> Scenario:
         # Written in parallel by the BARN work; imported only when needed.
