@@ -3,7 +3,9 @@ crossing) share. Their runs go on the batch engine
 (:func:`~drake_adaptive.engine.batch.run_batch`, as
 :class:`~drake_adaptive.engine.tasks.CallTask`)."""
 
-import typing
+# The one overrides parser (typed, on a copy, ``--set`` strings or
+# (field, value) pairs), re-exported for the benchmarks.
+from drake_adaptive.worlds.overrides import apply_overrides  # noqa: F401
 
 from drake_adaptive.planners import planner_names
 
@@ -19,45 +21,6 @@ def set_planner(scenario, kind: str) -> None:
     elif kind != "paper":
         raise ValueError(f"planner {kind!r}: this installation has no "
                          "planner_kind scenario key")
-
-
-def _parse_value(text: str):
-    lowered = text.strip().lower()
-    if lowered in ("true", "false"):
-        return lowered == "true"
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return text
-
-
-def apply_overrides(scenario, overrides: typing.Sequence[str]) -> None:
-    """Applies ``field.sub=value`` settings (e.g. ``planner.d_s=0.12``) to
-    ``scenario``; raises ``ValueError`` naming an unknown field."""
-    for item in overrides:
-        name, sep, value = item.partition("=")
-        if not sep or not name:
-            raise ValueError(f"--set {item!r}: expected FIELD=VALUE, e.g. "
-                             "planner.d_s=0.12")
-        target = scenario
-        parts = name.split(".")
-        for part in parts[:-1]:
-            if not hasattr(target, part):
-                raise ValueError(f"--set {item!r}: no field {name!r}")
-            target = getattr(target, part)
-        if not hasattr(target, parts[-1]) or parts[-1].startswith("_"):
-            raise ValueError(f"--set {item!r}: no field {name!r}")
-        old = getattr(target, parts[-1])
-        new = _parse_value(value)
-        if isinstance(old, float) and isinstance(new, int) and not \
-                isinstance(new, bool):
-            new = float(new)
-        if type(new) is not type(old):
-            raise ValueError(f"--set {item!r}: {name} takes a "
-                             f"{type(old).__name__}")
-        setattr(target, parts[-1], new)
 
 
 def suite_criteria(scenario, **changes):

@@ -29,20 +29,44 @@ def _planners(text):
     return names
 
 
+MAX_ROBOTS = 24
+"""Most robots in one crossing. The ring is 2 m in radius (12.6 m round)
+and a body 0.4 m across: 24 leave 0.12 m between neighbours at the start;
+more do not fit (and 1000 ran on past 120 s, issue 18)."""
+
+MAX_ROTATIONS = 100
+"""Most rotations of the ring per robot count."""
+
+MAX_RANDOM = 100_000
+"""Most random worlds in one ``compare`` (its rows are kept in memory;
+the ``random`` command streams, and has no such bound)."""
+
+
 def _counts(text, option):
     from drake_adaptive.cli.barn import parse_worlds
     try:
         if ":" in text and text.count(":") == 1:
             a, b = (int(x) for x in text.split(":"))
-            values = list(range(a, b + 1))  # 2:6 is 2..6, as the issue says
+            values = range(a, b + 1)  # 2:6 is 2..6, as the issue says
         else:
-            values = parse_worlds(text)
+            values = parse_worlds(text, option, limit=MAX_ROBOTS)
     except (ValueError, BadInput):
         raise BadInput(f"{option} {text!r}: expected N, N,N or A:B") \
             from None
-    if not values or min(values) < 1:
+    # min and max of a range would walk it: a sorted list or a range,
+    # its ends are its bounds.
+    values = sorted(values) if isinstance(values, list) else values
+    if not len(values) or values[0] < 1:
         raise BadInput(f"{option} {text!r}: at least one robot")
-    return values
+    if values[-1] > MAX_ROBOTS:
+        raise BadInput(f"{option} {text!r}: at most {MAX_ROBOTS} robots "
+                       "fit on the crossing's ring")
+    return list(values)
+
+
+def _check_rotations(rotations):
+    if rotations > MAX_ROTATIONS:
+        raise BadInput(f"--rotations {rotations}: at most {MAX_ROTATIONS}")
 
 
 def _run(tasks, args, on_result):
@@ -84,6 +108,7 @@ def cmd_crossing(args) -> int:
     from drake_adaptive.benchmarks.crossing import run_crossing
     from drake_adaptive.benchmarks.peers import is_peer, run_peer_crossing
     counts = _counts(args.robots, "--robots")
+    _check_rotations(args.rotations)
     planners = _planners(args.planner)
     tasks = [call_task("crossing", (run_peer_crossing if is_peer(p)
                                     else run_crossing),
@@ -112,39 +137,19 @@ def cmd_crossing(args) -> int:
 
 
 def _reused_barn(paths, worlds):
-    """The rows of earlier ``barn --out`` files, for the worlds asked."""
-    from drake_adaptive.benchmarks.summary import from_row
-    rows = []
-    for path in paths:
-        try:
-            with open(path) as f:
-                saved = json.load(f)
-            runs = saved["runs"]
-        except (OSError, ValueError, KeyError, TypeError) as e:
-            raise BadInput(f"--barn-results {path}: not a barn --out JSON "
-                           f"file ({e})") from None
-        if saved.get("set"):
-            raise BadInput(f"--barn-results {path}: run with --set "
-                           f"{' '.join(saved['set'])}, not the defaults")
-        found = {int(r["world"].split("_")[1]): r for r in runs}
-        missing = [k for k in worlds if k not in found]
-        if missing:
-            raise BadInput(f"--barn-results {path}: lacks worlds "
-                           f"{', '.join(map(str, missing[:10]))}")
-        rows += [from_row(found[k]) for k in worlds]
-    return rows
+    from drake_adaptive.benchmarks.reuse import ReuseError, reused_barn
+    try:
+        return reused_barn(paths, worlds)
+    except ReuseError as e:
+        raise BadInput(str(e)) from None
 
 
 def _saved_comparison(path):
-    """(rows, note) of an earlier ``compare`` run's comparison.json."""
-    from drake_adaptive.benchmarks.summary import from_row
+    from drake_adaptive.benchmarks.reuse import ReuseError, saved_comparison
     try:
-        with open(path) as f:
-            saved = json.load(f)
-        return [from_row(r) for r in saved["rows"]], saved.get("note", "")
-    except (OSError, ValueError, KeyError, TypeError) as e:
-        raise BadInput(f"--reuse {path}: not a compare comparison.json "
-                       f"file ({e})") from None
+        return saved_comparison(path)
+    except ReuseError as e:
+        raise BadInput(str(e)) from None
 
 
 def _reuse_note(path, note, pairs):
@@ -167,6 +172,11 @@ def cmd_compare(args) -> int:
         SUITES, Plan, comparison_table, write_comparison)
     from drake_adaptive.benchmarks.summary import summary_line
     planners = _planners(args.planners)
+    _check_rotations(args.rotations)
+    if args.random > MAX_RANDOM:
+        raise BadInput(f"--random {args.random}: at most {MAX_RANDOM:,} "
+                       "worlds in one comparison (use the random command "
+                       "for more)")
     suites = [s.strip() for s in args.suites.split(",") if s.strip()]
     if not suites or any(s not in SUITES for s in suites):
         raise BadInput(f"--suites {args.suites}: choose from "
@@ -200,6 +210,23 @@ def cmd_compare(args) -> int:
             reused += taken
             earlier.append((path, note, sorted({(r.suite, r.planner)
                                                 for r in taken})))
+    from drake_adaptive.engine.tables import TableError, refuse_link
+    outputs = [os.path.join(args.out, f"comparison.{x}")
+               for x in ("md", "json", "png")]
+    try:
+        for path in outputs:
+            refuse_link(path)
+    except TableError as e:
+        raise BadInput(str(e)) from None
+    clash = [p for p in outputs if os.path.lexists(p)]
+    if clash and not args.force:
+        raise BadInput(f"--out {args.out}: {os.path.basename(clash[0])} "
+                       "exists; add --force to replace the comparison "
+                       "there, or choose another folder")
+    try:
+        cache, keys = _barn_reach(plan, args)
+    except TableError as e:
+        raise BadInput(str(e)) from None
     tasks = plan.tasks()
     total = len(tasks)
     began = time.perf_counter()
@@ -213,6 +240,11 @@ def cmd_compare(args) -> int:
                       f"{time.perf_counter() - began:.0f} s")
 
     ran, status = _run(tasks, args, progress)
+    if cache is not None:
+        for row in ran:
+            if row.suite == "barn" and row.world in keys:
+                cache.add(keys[row.world], row)
+        cache.save()
     rows = reused + ran
     if status is not None:
         for s in comparison_table(rows):
@@ -241,7 +273,56 @@ def cmd_compare(args) -> int:
         print(f"{s['suite']:9s} {s['planner']:15s} {summary_line(s)}")
     if not args.quiet:
         _progress("wrote " + ", ".join(paths.values()))
+    from drake_adaptive.benchmarks.barn_inputs import BAD_INPUT
+    bad = sorted({r.world for r in ran if r.outcome == "error"
+                  and r.reason.startswith(BAD_INPUT)})
+    if bad:
+        # The rows are written; the batch was given bad input (exit 2).
+        first = next(r.reason for r in ran if r.world == bad[0]
+                     and r.reason.startswith(BAD_INPUT))
+        print(f"drake-adaptive: error: bad input in {len(bad)} worlds: "
+              f"{', '.join(bad[:10])}"
+              + (f" and {len(bad) - 10} more" if len(bad) > 10 else "")
+              + f" (first: {first[len(BAD_INPUT):]})", file=sys.stderr)
+        return 2
     return 0
+
+
+def _barn_reach(plan, args):
+    """(cache, {world name: key}) of the comparison's BARN worlds, and
+    ``plan.barn_reach`` filled: a world's reachability is a property of the
+    world and the body, not of the planner, so it is computed once per
+    batch (a first batch of reachability tasks on the engine, when more
+    than one planner runs BARN) and kept in ``--out/reachability.json``
+    for the next (issue 16, item 10). (None, {}) without the barn suite."""
+    from drake_adaptive.benchmarks.compare import barn_reachability, call_task
+    from drake_adaptive.benchmarks.reach_cache import ReachCache, barn_key
+    from drake_adaptive.worlds.barn import barn_world_name
+    running = [p for p in plan.planners if ("barn", p) not in plan.done]
+    if "barn" not in plan.suites or not running or not plan.barn_worlds:
+        return None, {}
+    folder = os.path.abspath(plan.barn_folder)
+    cache = ReachCache(args.out)
+    keys = {k: barn_key(folder, k, None, ()) for k in plan.barn_worlds}
+    unknown = [k for k in plan.barn_worlds if cache.get(keys[k]) is None
+               and keys[k]]
+    if unknown and len(running) > 1:
+        if not args.quiet:
+            _progress(f"reachability of {len(unknown)} BARN worlds (once "
+                      f"for the {len(running)} planners)")
+        tasks = [call_task("barn-reachability", barn_reachability,
+                           (folder, k), "-") for k in unknown]
+        rows, status = _run(tasks, args, None)
+        if status is not None:
+            raise KeyboardInterrupt
+        by_name = {barn_world_name(k): k for k in unknown}
+        for row in rows:
+            if row.outcome == "decided":
+                cache.add(keys[by_name[row.world]], row)
+        cache.save()
+    plan.barn_reach = {k: cache.get(keys[k]) for k in plan.barn_worlds
+                       if cache.get(keys[k]) is not None}
+    return cache, {barn_world_name(k): keys[k] for k in plan.barn_worlds}
 
 
 def register(sub) -> None:
@@ -269,9 +350,11 @@ def register(sub) -> None:
         "worlds, a BARN folder and the crossings, and writes the summary "
         "table (comparison.md), every row (comparison.json) and a figure "
         "(comparison.png) in --out.")
-    p.add_argument("--out", default=os.path.join("docs", "comparison"),
-                   metavar="DIR", help="output folder (default "
-                   "docs/comparison)")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output folder (no default: e.g. docs/comparison "
+                   "in a checkout, with --force to replace what is there)")
+    p.add_argument("--force", action="store_true",
+                   help="replace comparison.md, .json and .png in --out")
     p.add_argument("--planners", default="all",
                    help="comma-separated planner names, or 'all' (default: "
                    "every planner and, where installed, navground's)")

@@ -31,11 +31,18 @@ import traceback
 import typing
 
 from drake_adaptive.planners import planner_names
+from drake_adaptive.worlds.overrides import (  # noqa: F401 -- re-exported
+    _field_types, apply_overrides)
 from drake_adaptive.worlds.random_worlds import WorldOptions, noisy, random_world
 from drake_adaptive.worlds.scenario import Scenario
 
 ERROR = "error"
 """Outcome of a run that raised instead of ending (a bug, never expected)."""
+
+BAD_INPUT = "bad input: "
+"""The reason of an ``error`` row whose world could not be read or built
+(a file that cannot be used, an override that does not fit it): the batch
+commands end with exit status 2 and a line naming those worlds."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -84,6 +91,9 @@ class BarnWorld:
     index: int
     body_radius: typing.Optional[float] = None
     start: int = 0
+    digest: str = ""
+    """A hash of the world and path files' bytes, if known (a sweep's):
+    part of the key, so an edited world does not keep its old rows."""
 
     @property
     def world_id(self) -> str:
@@ -91,7 +101,8 @@ class BarnWorld:
         return barn_world_name(self.index)
 
     def key(self) -> str:
-        return f"barn:{self.folder}:{self.index}:{self.body_radius}"
+        return (f"barn:{self.folder}:{self.index}:{self.body_radius}"
+                + (f"#{self.digest}" if self.digest else ""))
 
     def scenario(self) -> Scenario:
         # Written in parallel by the BARN work; imported only when needed.
@@ -192,53 +203,6 @@ class CallTask:
         return self.failure(*self.args, error=error)
 
 
-def _field_types(cls) -> dict:
-    return {f.name: f for f in dataclasses.fields(cls)}
-
-
-def apply_overrides(scenario: Scenario, overrides) -> Scenario:
-    """A copy of ``scenario`` with each dotted field set (the original is
-    not changed). Raises ``KeyError`` naming a field that does not exist
-    and ``TypeError`` for a value of the wrong kind; value ranges are left
-    to ``validate_scenario``."""
-    for name, value in overrides:
-        scenario = _replace(scenario, name.split("."), value, name)
-    return scenario
-
-
-def _replace(obj, parts, value, full):
-    fields = _field_types(type(obj))
-    head = parts[0]
-    if head not in fields:
-        raise KeyError(f"{full}: no such scenario field")
-    current = getattr(obj, head)
-    if len(parts) > 1:
-        if not dataclasses.is_dataclass(current):
-            raise KeyError(f"{full}: {head} has no fields")
-        new = _replace(current, parts[1:], value, full)
-    else:
-        if dataclasses.is_dataclass(current):
-            raise TypeError(f"{full}: is a group of fields; name one of "
-                            f"{', '.join(_field_types(type(current)))}")
-        new = _coerce(current, value, full)
-    return dataclasses.replace(obj, **{head: new})
-
-
-def _coerce(current, value, full):
-    """``value`` as the type of the field it replaces (YAML reads 1 as an
-    int where a float is meant)."""
-    kind = type(current)
-    if isinstance(value, bool) and kind is not bool:
-        raise TypeError(f"{full}: expected a {kind.__name__}, got {value!r}")
-    if kind is float and isinstance(value, (int, float)):
-        return float(value)
-    if kind is int and isinstance(value, int):
-        return value
-    if kind is int and isinstance(value, float) and value.is_integer():
-        return int(value)
-    if kind in (list, str, bool) and isinstance(value, kind):
-        return value
-    raise TypeError(f"{full}: expected a {kind.__name__}, got {value!r}")
 
 
 def with_planner(scenario: Scenario, kind: str) -> Scenario:
@@ -281,7 +245,14 @@ def run_task(task: Task) -> dict:
                start=task.world.start, planner=task.planner, seed=task.seed,
                **dict(task.overrides))
     try:
-        scenario = task.scenario()
+        try:
+            scenario = task.scenario()
+        except ValueError as e:
+            # The world (a file read on the worker: a BARN world or path)
+            # or an override cannot be used: bad input, not a bug.
+            row.update(outcome=ERROR, reason=BAD_INPUT + " ".join(
+                str(e).split()), wall_time=time.perf_counter() - began)
+            return row
         row["seed"] = scenario.noise.seed
         result = simulate(scenario, task.world.start)
         row.update(outcome=result.outcome, reason=result.reason,

@@ -17,7 +17,7 @@ from drake_adaptive.loop.diagram import (
 from drake_adaptive.loop.judge import (
     OUTCOMES, JudgeCriteria, JudgedRobot, Judge, ObstacleWorld,
     SceneGraphWorld, StuckRule, Verdict)
-from drake_adaptive.loop.robots import LOG_NAMES
+from drake_adaptive.loop.robots import LOG_NAMES, AdaptiveRobot
 from drake_adaptive.worlds.scenario import Scenario
 
 __all__ = ["OUTCOMES", "JudgeCriteria", "SimulationResult", "StuckRule",
@@ -221,6 +221,9 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     check_scenario_input(scenario)
     start_index = check_start_index(scenario, start_index)
     t_max = _check_t_max(scenario.t_max if t_max is None else t_max)
+    from drake_adaptive.worlds.validation import tick_problem
+    if tick_problem(t_max, scenario.planner.dt):
+        raise ValueError(f"t_max: {tick_problem(t_max, scenario.planner.dt)}")
     diagram = diagram or build_diagram(scenario, start_index, robot=robot,
                                        meshcat=meshcat)
     missing = [name for name in LOG_NAMES + ("plant", "planner")
@@ -285,6 +288,11 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
     robots = list(robots)
     if not robots:
         raise ValueError("robots: give at least one AdaptiveRobot")
+    for k, r in enumerate(robots):
+        if not isinstance(r, AdaptiveRobot):
+            raise TypeError(f"simulate_robots: robots[{k}] must be an "
+                            "AdaptiveRobot (from add_adaptive_robot), got "
+                            f"{type(r).__name__}")
     names = [r.name for r in robots]
     if len(set(names)) != len(names):
         raise ValueError(f"robots: names must be unique, got {names}")
