@@ -152,5 +152,5 @@ def test_not_xml(tmp_path):
     path.write_text("<sdf><world>")
     with pytest.raises(ValueError, match="bad.world: not well-formed"):
         read_world(path)
-    with pytest.raises(ValueError, match="cannot read"):
+    with pytest.raises(ValueError, match="missing.world: no such file"):
         read_world(tmp_path / "missing.world")
