@@ -6,7 +6,7 @@ import sys, json, os
 import numpy as np
 import drake_adaptive as da
 from drake_adaptive.worlds.barn import load_barn_scenario
-from drake_adaptive.benchmarks.suites import apply_overrides
+from drake_adaptive.worlds.overrides import apply_overrides
 
 def parse(spec):
     a = [int(x) for x in spec.split(":")]

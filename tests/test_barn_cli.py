@@ -9,7 +9,7 @@ from drake_adaptive.cli import main
 from drake_adaptive.cli.barn import parse_worlds
 from drake_adaptive.cli._common import BadInput
 from drake_adaptive.benchmarks.summary import BenchmarkRun, summarize
-from drake_adaptive.benchmarks.suites import apply_overrides
+from drake_adaptive.worlds.overrides import apply_overrides
 from drake_adaptive.worlds.scenario import Scenario
 
 DATA = os.path.join(os.path.dirname(__file__), "data", "barn")

@@ -8,9 +8,10 @@ import typing
 
 from drake_adaptive.benchmarks.summary import (
     BenchmarkRun, from_result)
-from drake_adaptive.benchmarks.barn_inputs import (  # noqa: F401
-    BAD_INPUT, barn_error_run, load_barn_inputs)
-from drake_adaptive.benchmarks.suites import set_planner, suite_criteria
+from drake_adaptive.benchmarks.barn_inputs import (
+    barn_error_run, load_barn_inputs)
+from drake_adaptive.benchmarks.suites import suite_criteria
+from drake_adaptive.engine.tasks import with_planner
 
 
 def run_barn_world(folder: str, index: int, planner: str = "paper",
@@ -30,7 +31,7 @@ def run_barn_world(folder: str, index: int, planner: str = "paper",
     try:
         scenario, reference = load_barn_inputs(folder, index, body_radius,
                                                overrides)
-        set_planner(scenario, planner)
+        scenario = with_planner(scenario, planner)
         reach = reach_of(scenario, reach, check_reachability)
         result = simulate(scenario, criteria=suite_criteria(scenario))
         return from_result(result, suite="barn", world=world,

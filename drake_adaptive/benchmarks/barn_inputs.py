@@ -6,7 +6,7 @@ peer's (:mod:`~drake_adaptive.benchmarks.peers`)."""
 import time
 
 from drake_adaptive.benchmarks.summary import BenchmarkRun, error_run
-from drake_adaptive.benchmarks.suites import apply_overrides
+from drake_adaptive.worlds.overrides import apply_overrides
 # The reason's prefix of a row whose world or path file could not be read
 # (the batch then ends with exit status 2): the engine's, one for all.
 from drake_adaptive.engine.tasks import BAD_INPUT

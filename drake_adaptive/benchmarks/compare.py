@@ -26,7 +26,7 @@ import typing
 
 from drake_adaptive.benchmarks.summary import (
     SUMMARY_COLUMNS, BenchmarkRun, format_cell, summarize)
-from drake_adaptive.benchmarks.suites import set_planner
+from drake_adaptive.engine.tasks import with_planner
 from drake_adaptive.worlds.paper_scenarios import paper_scenario_paths
 
 SUITES = ("paper", "random", "barn", "crossing")
@@ -47,7 +47,7 @@ def _scenario_run(scenario, start_index, planner, suite, world):
                 scenario, planner, suite=suite, world=world,
                 reference_length=reach.path_length, start_index=start_index,
                 reach=reach)
-        set_planner(scenario, planner)
+        scenario = with_planner(scenario, planner)
         result = simulate(scenario, start_index,
                           criteria=suite_criteria(scenario))
         return from_result(result, suite=suite, world=world,

@@ -70,7 +70,7 @@ def barn_key(folder, index, body_radius, overrides, digest=None) -> str:
     """The cache key of BARN world ``index`` for this body and ``--set``
     (``digest``: the world file's :func:`file_hash`, if known); "" when
     the world cannot be read (it is not cached)."""
-    from drake_adaptive.benchmarks.suites import apply_overrides
+    from drake_adaptive.worlds.overrides import apply_overrides
     from drake_adaptive.worlds.barn import world_path
     from drake_adaptive.worlds.scenario import Scenario
     if digest is None:

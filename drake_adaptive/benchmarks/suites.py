@@ -1,26 +1,8 @@
-"""The planner and parameter choices the benchmarks (BARN, compare,
-crossing) share. Their runs go on the batch engine
-(:func:`~drake_adaptive.engine.batch.run_batch`, as
-:class:`~drake_adaptive.engine.tasks.CallTask`)."""
+"""The judge's criteria the benchmarks (BARN, compare, crossing) share.
 
-# The one overrides parser (typed, on a copy, ``--set`` strings or
-# (field, value) pairs), re-exported for the benchmarks.
-from drake_adaptive.worlds.overrides import apply_overrides  # noqa: F401
-
-from drake_adaptive.planners import planner_names
-
-
-def set_planner(scenario, kind: str) -> None:
-    """Selects planner ``kind`` for ``scenario`` (its ``planner_kind``)."""
-    kinds = planner_names()
-    if kind not in kinds:
-        raise ValueError(f"unknown planner {kind!r}; known: "
-                         f"{', '.join(kinds)}")
-    if hasattr(scenario, "planner_kind"):
-        scenario.planner_kind = kind
-    elif kind != "paper":
-        raise ValueError(f"planner {kind!r}: this installation has no "
-                         "planner_kind scenario key")
+Their overrides go through :mod:`drake_adaptive.worlds.overrides`, their
+runs on the batch engine (:func:`~drake_adaptive.engine.batch.run_batch`,
+as :class:`~drake_adaptive.engine.tasks.CallTask`)."""
 
 
 def suite_criteria(scenario, **changes):

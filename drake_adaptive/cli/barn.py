@@ -84,12 +84,13 @@ def _table(runs) -> str:
 def cmd_barn(args) -> int:
     from drake_adaptive.cli.batch import INTERRUPT_STATUS, cap_workers
     from drake_adaptive.benchmarks.barn import (
-        BAD_INPUT, by_index, missing_worlds, run_barn)
+        by_index, missing_worlds, run_barn)
+    from drake_adaptive.engine.tasks import BAD_INPUT
     from drake_adaptive.engine.batch import BatchError, BatchInterrupted
     from drake_adaptive.engine.tables import TableError
     from drake_adaptive.benchmarks.summary import summarize, summary_line
     from drake_adaptive.benchmarks.peers import benchmark_planners
-    from drake_adaptive.benchmarks.suites import apply_overrides
+    from drake_adaptive.worlds.overrides import apply_overrides
     from drake_adaptive.worlds.scenario import Scenario
     folder = args.folder
     if not os.path.isdir(folder):

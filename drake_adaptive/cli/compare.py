@@ -273,7 +273,7 @@ def cmd_compare(args) -> int:
         print(f"{s['suite']:9s} {s['planner']:15s} {summary_line(s)}")
     if not args.quiet:
         _progress("wrote " + ", ".join(paths.values()))
-    from drake_adaptive.benchmarks.barn_inputs import BAD_INPUT
+    from drake_adaptive.engine.tasks import BAD_INPUT
     bad = sorted({r.world for r in ran if r.outcome == "error"
                   and r.reason.startswith(BAD_INPUT)})
     if bad:

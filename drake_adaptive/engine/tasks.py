@@ -31,8 +31,7 @@ import traceback
 import typing
 
 from drake_adaptive.planners import planner_names
-from drake_adaptive.worlds.overrides import (  # noqa: F401 -- re-exported
-    _field_types, apply_overrides)
+from drake_adaptive.worlds.overrides import apply_overrides
 from drake_adaptive.worlds.random_worlds import WorldOptions, noisy, random_world
 from drake_adaptive.worlds.scenario import Scenario
 
@@ -210,9 +209,7 @@ def with_planner(scenario: Scenario, kind: str) -> Scenario:
     if kind not in planner_names():
         raise ValueError(f"planner {kind!r}: unknown (known: "
                          f"{', '.join(planner_names())})")
-    if "planner_kind" in _field_types(Scenario):
-        return dataclasses.replace(scenario, planner_kind=kind)
-    return scenario  # Before the registry: the paper's planner is the one.
+    return dataclasses.replace(scenario, planner_kind=kind)
 
 
 ROW_FIELDS = ("run_id", "world", "start", "planner", "seed", "outcome",
