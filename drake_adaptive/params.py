@@ -436,7 +436,7 @@ class ControllerParams(_Checked):
 
     GROUP: typing.ClassVar[str] = "controller"
     RANGES: typing.ClassVar[dict] = {
-        "period": POSITIVE, "kp_distance": POSITIVE,
+        "period": POSITIVE, "kp_distance": NON_NEGATIVE,
         "ki_distance": NON_NEGATIVE, "kp_heading": POSITIVE,
         "ki_heading": NON_NEGATIVE}
 
@@ -444,11 +444,18 @@ class ControllerParams(_Checked):
     """Update period of the controller's integrator (s); the paper's Δt.
     It must equal ``PlannerParams.dt`` (see :func:`rate_problems`)."""
 
-    kp_distance: float = 10.0
-    """Forward speed per metre of reference ahead of the robot (1/s). 1/Δt
-    covers the planner's step d_n in one period: the forward speed is
-    kp_distance · e_x, and with e_x = d_n that is 10 · 0.004 = 0.04 m/s,
-    which equals d_n/Δt only because kp_distance = 1/Δt."""
+    kp_distance: float = 0.0
+    """Forward speed per metre of reference ahead of the robot (1/s); 0 (the
+    default): 1/``period`` (:meth:`distance_gain`). 1/Δt covers the
+    planner's step d_n in one period: the forward speed is kp · e_x, and
+    with e_x = d_n that is d_n/Δt, the speed the planner planned (the
+    paper's 10 · 0.004 = 0.04 m/s at Δt = 0.1 s). A fixed 10 at a lowered
+    period drove at a half (0.05 s) or a fifth (0.02 s) of it."""
+
+    def distance_gain(self) -> float:
+        """The gain the controller applies: ``kp_distance``, or 1/period
+        where it is 0 (exactly 10.0 at the paper's 0.1 s)."""
+        return self.kp_distance or 1.0 / self.period
 
     ki_distance: float = 0.0
     """Integral gain on the along-track error (1/s²). Zero by default: the

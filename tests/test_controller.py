@@ -81,7 +81,7 @@ def test_saturation_keeps_the_curvature():
     assert max(abs(v_r), abs(v_l)) == pytest.approx(ROBOT.v_max)
     # Unsaturated ratio: v ± bω with v = kp_d·0.3√2·cos45°, ω = kp_h·π/4.
     gains = ControllerParams()
-    speed = gains.kp_distance * 0.3
+    speed = gains.distance_gain() * 0.3
     omega = gains.kp_heading * math.pi / 4
     assert v_r / v_l == pytest.approx((speed + ROBOT.half_axle * omega)
                                       / (speed - ROBOT.half_axle * omega))

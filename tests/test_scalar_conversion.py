@@ -74,8 +74,8 @@ def analytic_jacobian(*, D, s0, T, b, g: ControllerParams):
     de_x = np.array([-1.0, 0, 0, 0, 0, 0, 0]), np.array([1.0, 0])
     da = np.array([0, -1.0 / D, -1.0, 0, 0, 0, 0]), np.array([0, 1.0 / D])
     e1, e2 = np.eye(7)[5], np.eye(7)[6]
-    ds = (g.kp_distance * de_x[0] + g.ki_distance * e1,
-          g.kp_distance * de_x[1])
+    ds = (g.distance_gain() * de_x[0] + g.ki_distance * e1,
+          g.distance_gain() * de_x[1])
     dw = (g.kp_heading * da[0] + g.ki_heading * e2, g.kp_heading * da[1])
     A, B = np.zeros((7, 7)), np.zeros((7, 2))
     rows = {
@@ -100,7 +100,7 @@ def test_closed_loop_linearization_matches_analytic_jacobian(ki_distance):
     A_ad, B_ad, x_next = linearize_tracking_loop(
         pose=(0.0, 0.0, 0.0), reference=(D, 0.0), integrals=(0.001, 0.0),
         controller=g)
-    s0 = g.kp_distance * D + g.ki_distance * 0.001
+    s0 = g.distance_gain() * D + g.ki_distance * 0.001
     assert s0 < RobotParams().v_max  # the unsaturated branch
     A, B = analytic_jacobian(D=D, s0=s0, T=0.1, b=RobotParams().half_axle,
                              g=g)
@@ -200,8 +200,8 @@ def test_linearize_works_on_the_plant_and_on_the_controller_alone():
                                atol=1e-12)
     # Wheels: v ± bω with v = kp e_x, ω = kh α + kih ∫α.
     np.testing.assert_allclose(
-        pi_model.D(), [[g.kp_distance, b * g.kp_heading / 0.004],
-                       [g.kp_distance, -b * g.kp_heading / 0.004]],
+        pi_model.D(), [[g.distance_gain(), b * g.kp_heading / 0.004],
+                       [g.distance_gain(), -b * g.kp_heading / 0.004]],
         atol=1e-9)
 
 

@@ -21,6 +21,7 @@ from drake_adaptive.params import (
     EXTENDED_A_MAX, ControllerParams, PlannerParams, RobotParams,
     SonarParams, at_rate, raise_problems, rate_problems)
 from drake_adaptive.planners import make_planner
+from drake_adaptive.planners.extended import rotation_speed
 from drake_adaptive.planners.paper import AdaptivePathPlanner
 from drake_adaptive.systems.plant import DifferentialDrivePlant
 from drake_adaptive.systems.robot_geometry import RobotBodyGeometry
@@ -99,6 +100,25 @@ def robot_for(kind: str, robot: RobotParams,
     if kind == "extended" and planner.speed_rule and robot.a_max == 0.0:
         return dataclasses.replace(robot, a_max=EXTENDED_A_MAX)
     return robot
+
+
+def controller_planner(kind: str, planner: PlannerParams, *,
+                       robot: RobotParams, sonar: SonarParams
+                       ) -> PlannerParams:
+    """``planner`` as the controller of a ``kind`` robot reads it (the
+    controller takes its self-rotation speed v_c from it).
+
+    **Choice.** ``extended`` with its ``speed_rule`` turns on the spot at
+    the speed its robot allows (:func:`~drake_adaptive.planners.extended.
+    rotation_speed`: stop within half a cone of where the turn ends), not
+    at the paper's v_c; every other planner keeps ``planner.v_c``, so the
+    paper's runs are unchanged. ``robot`` is the robot as
+    :func:`robot_for` builds it (its a_max is the brake)."""
+    if kind == "extended" and planner.speed_rule:
+        return dataclasses.replace(planner, v_c=rotation_speed(
+            robot=robot, sonar=sonar, dt=planner.dt,
+            brake=robot.a_max or EXTENDED_A_MAX))
+    return planner
 
 
 def connect_loop(builder, *, plant, sonar, planner, controller,
@@ -221,7 +241,8 @@ def add_adaptive_robot(
                                    _make_planner(kind=kind, planner=planner,
                                                 sonar=sonar, robot=robot))
     pi = builder.AddNamedSystem(_prefixed(name, "controller"), PIController(
-        controller=controller, robot=robot, planner=planner))
+        controller=controller, robot=robot, planner=controller_planner(
+            kind, planner, robot=robot, sonar=sonar)))
     # The goal passes through a named system, so that it can be logged
     # (the judge reads it at every sample: a goal may move).
     if goal is not None:

@@ -187,6 +187,28 @@ def stopping_speed(room: float, brake: float, latency: float) -> float:
                     - latency)
 
 
+def rotation_speed(*, robot: RobotParams, sonar: SonarParams, dt: float,
+                   brake: float) -> float:
+    """The wheel speed v_c (m/s) of extended's turns on the spot
+    (eqs. 11-12 at this v_c in place of the paper's 0.04 m/s).
+
+    **The turning rule.** A turn on the spot ends on a reading: the paper's
+    when the followed side's cone holds an echo again (section III-C),
+    the look's when a cone holds the object or the carrot. That reading
+    is a period old when the planner ends the turn, and the wheels then
+    brake at ``brake``, so the heading runs on by (v_c·dt + v_c²/(2a))/b
+    (b the half axle: each wheel's arc over b). The turn must stop with
+    the thing it turned to still in the cone that saw it: within half a
+    cone, b·(beam_width/2) of wheel arc, so v_c is
+    :func:`stopping_speed` of that room, and at most v_max. A disc
+    turning about its centre sweeps nothing, so no other room is needed.
+    With the defaults (b = 0.167 m, 30° cones, dt = 0.1 s, a = 1 m/s²):
+    room 0.044 m, v_c = 0.21 m/s (1.27 rad/s, 7.3° a period), against
+    the paper's 0.04 m/s (0.24 rad/s). At dt = 0.05 s: 0.25 m/s."""
+    room = robot.half_axle * math.radians(sonar.beam_width_deg) / 2.0
+    return min(robot.v_max, stopping_speed(room, brake, dt))
+
+
 def free_distance(pose, ranges, direction: float, sonar, body: float
                   ) -> float:
     """How far (m) a disc of radius ``body`` at ``pose`` can move along the

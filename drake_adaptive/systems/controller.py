@@ -60,7 +60,8 @@ def PIController_(T):
         - ``wheel_velocities`` [v_r, v_l] (m/s), each within ±v_max.
 
         In motion tracking and obstacle avoidance the forward speed is
-        ``kp_distance`` · e_x + ``ki_distance`` · ∫e_x, where e_x is how far
+        kp · e_x (kp = ``controller.distance_gain()``: 1/period unless
+        ``kp_distance`` is set) + ``ki_distance`` · ∫e_x, where e_x is how far
         the reference lies ahead along the heading (never negative: the
         sonars only see forward, so the robot does not back up), and the
         turn rate is ``kp_heading`` · α + ``ki_heading`` · ∫α, α being the
@@ -189,7 +190,7 @@ def PIController_(T):
                 return 0.0, 0.0, False, 0.0, 0.0
             g = self._gains
             e_x, alpha = tracking_errors(pose, reference)
-            speed = max(0.0, g.kp_distance * max(e_x, 0.0)
+            speed = max(0.0, g.distance_gain() * max(e_x, 0.0)
                         + g.ki_distance * integrals[0])
             omega = g.kp_heading * alpha + g.ki_heading * integrals[1]
             b = self._robot.half_axle
@@ -214,7 +215,7 @@ def PIController_(T):
                 c, s = m.cos(pose[2]), m.sin(pose[2])
                 e_x = du * c + dv * s
                 alpha = m.atan2(dv * c - du * s, e_x)
-            speed = m.max(0.0, g.kp_distance * m.max(e_x, 0.0)
+            speed = m.max(0.0, g.distance_gain() * m.max(e_x, 0.0)
                           + g.ki_distance * integrals[0])
             omega = g.kp_heading * alpha + g.ki_heading * integrals[1]
             b, v_max = self._robot.half_axle, self._robot.v_max
