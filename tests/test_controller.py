@@ -145,3 +145,21 @@ def test_controller_saturates_before_the_plant_along_a_paper_run():
     # The run saturates (else this shows nothing), within the limit.
     assert probe.peak == pytest.approx(v_max, abs=1e-9)
     assert probe.peak <= v_max * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("period", [0.1, 0.05, 0.02])
+def test_the_distance_gain_follows_the_period(period):
+    """A reference one planned step ahead (v·Δt) drives at v at any common
+    period: kp = 1/Δt unless kp_distance is set (a fixed 10 drove at a half
+    or a fifth of it at 0.05 s or 0.02 s)."""
+    gains = ControllerParams(period=period)
+    c = PIController(controller=gains,
+                     planner=PlannerParams(dt=period))
+    v_r, v_l, saturated = c.command(Mode.MOTION_TRACKING, (0.0, 0.0, 0.0),
+                                    (0.3 * period, 0.0), (0.0, 0.0))
+    assert not saturated
+    assert (v_r, v_l) == pytest.approx((0.3, 0.3))
+    # The paper's value, bit for bit, at the paper's period; a set gain wins.
+    assert ControllerParams().distance_gain() == 10.0
+    assert ControllerParams(period=period,
+                            kp_distance=4.0).distance_gain() == 4.0

@@ -164,8 +164,10 @@ def test_with_no_path_on_the_map_the_planner_falls_back():
 
 def test_barn_world_2_is_reached_with_the_echo_map_only():
     """Vendored BARN world 2: the reactive additions alone follow the
-    cylinders round and stop ``stuck`` (6.9 m from the object); with the
-    echo map the robot reaches it by a path shorter than the reference."""
+    cylinders round (at the paper's turn speed they stopped ``stuck``,
+    6.9 m from the object; turning on the spot at ``rotation_speed`` they
+    arrive by a 21.3 m way); with the echo map the robot reaches it by a
+    path shorter than the reference (10.3 m)."""
     scenario = load_barn_scenario(DATA, 2)
     scenario.planner_kind = "extended"
     on = da.simulate(scenario, 0)
@@ -173,7 +175,8 @@ def test_barn_world_2_is_reached_with_the_echo_map_only():
     assert on.min_clearance > 0.0
     scenario.planner.echo_map = False
     off = da.simulate(scenario, 0)
-    assert off.outcome != "reached"
+    assert off.outcome != "reached" or (
+        off.path_length > 1.5 * on.path_length), off.path_length
     assert on.path_length < off.path_length
 
 

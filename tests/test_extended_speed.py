@@ -15,10 +15,10 @@ import drake_adaptive as da
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import (
     EXTENDED_A_MAX, PlannerParams, RobotParams, SonarParams)
-from drake_adaptive.loop.robots import robot_for
+from drake_adaptive.loop.robots import controller_planner, robot_for
 from drake_adaptive.planners.extended import (
     ExtendedMemory, ExtendedPlanner, free_distance, paced_step,
-    stopping_speed)
+    rotation_speed, stopping_speed)
 from drake_adaptive.systems.plant import (
     APPLIED, DifferentialDrivePlant, DifferentialDrivePlant_)
 
@@ -275,8 +275,7 @@ def test_extended_reaches_at_a_faster_common_rate(paper_scenario_path,
         scenario, planner_kind="extended",
         planner=dataclasses.replace(scenario.planner, dt=period),
         sonar=dataclasses.replace(scenario.sonar, period=period),
-        controller=dataclasses.replace(scenario.controller, period=period,
-                                       kp_distance=1.0 / period))
+        controller=dataclasses.replace(scenario.controller, period=period))
     result = da.simulate(fast, 0, t_max=200.0)
     assert result.outcome == "reached", result.reason
     assert result.min_clearance > 0.01
@@ -289,3 +288,64 @@ def test_extendeds_constants_are_checked_parameters():
         ExtendedPlanner(robot=RobotParams(a_max=-1.0))
     with pytest.raises(ValueError, match="robot.a_max"):
         DifferentialDrivePlant(robot=RobotParams(a_max=-1.0))
+
+
+# --- Turning on the spot ---------------------------------------------------
+
+def _run_on_after_a_spin(v_c, *, dt=0.1, a_max=1.0):
+    """Heading change (rad) of a plant spinning at v_c from the tick the
+    stopping reading is taken: one more period at v_c (the planner acts on
+    it a period later), then a stop command until the wheels stand."""
+    robot = RobotParams(a_max=a_max)
+    plant = DifferentialDrivePlant(robot=robot, period=dt)
+    context = plant.CreateDefaultContext()
+
+    def tick(command):
+        plant.get_wheel_velocities_input_port().FixValue(context, command)
+        update = plant.EvalUniquePeriodicDiscreteUpdate(context)
+        context.SetDiscreteState(update.get_vector(0).CopyToVector())
+        return context.get_discrete_state_vector().CopyToVector()
+
+    for _ in range(20):  # up to speed
+        state = tick([v_c, -v_c])
+    start = state[2]
+    state = tick([v_c, -v_c])
+    for _ in range(20):
+        state = tick([0.0, 0.0])
+    assert np.allclose(state[APPLIED], 0.0)
+    return abs(state[2] - start)
+
+
+def test_a_turn_on_the_spot_stops_within_half_a_cone():
+    sonar, robot = SonarParams(), RobotParams()
+    v_c = rotation_speed(robot=robot, sonar=sonar, dt=0.1, brake=1.0)
+    half_cone = math.radians(sonar.beam_width_deg) / 2.0
+    room = robot.half_axle * half_cone
+    assert v_c * 0.1 + v_c * v_c / 2.0 == pytest.approx(room)
+    assert v_c == pytest.approx(0.212, abs=1e-3)  # 5x the paper's 0.04
+    assert _run_on_after_a_spin(v_c) <= half_cone
+    # The wheel limit caps it: a slow robot turns at its v_max.
+    assert rotation_speed(robot=RobotParams(v_max=0.1), sonar=sonar,
+                          dt=0.1, brake=1.0) == 0.1
+    # Spinning at the wheel limit instead runs on past the cone.
+    assert _run_on_after_a_spin(robot.v_max) > half_cone
+
+
+def test_only_an_extended_controller_turns_at_the_robots_rotation_speed(
+        paper_scenario_path):
+    scenario = da.load_scenario(paper_scenario_path("fig7_four_squares"))
+    expected = rotation_speed(
+        robot=robot_for("extended", scenario.robot, scenario.planner),
+        sonar=scenario.sonar, dt=scenario.planner.dt, brake=EXTENDED_A_MAX)
+    for kind, v_c in (("paper", scenario.planner.v_c),
+                      ("extended", expected)):
+        diagram = da.build_diagram(dataclasses.replace(
+            scenario, planner_kind=kind))
+        controller = diagram.GetSubsystemByName("controller")
+        v_r, v_l, _ = controller.command(Mode.SELF_ROTATION_CCW,
+                                         (0.0, 0.0, 0.0), (0.0, 0.0),
+                                         (0.0, 0.0))
+        assert (v_r, v_l) == (v_c, -v_c), kind
+    assert controller_planner("extended", dataclasses.replace(
+        scenario.planner, speed_rule=False), robot=scenario.robot,
+        sonar=scenario.sonar).v_c == scenario.planner.v_c
