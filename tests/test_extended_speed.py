@@ -19,6 +19,7 @@ from drake_adaptive.loop.robots import controller_planner, robot_for
 from drake_adaptive.planners.extended import (
     ExtendedMemory, ExtendedPlanner, free_distance, paced_step,
     rotation_speed, stopping_speed)
+from drake_adaptive.systems.controller import tracking_errors
 from drake_adaptive.systems.plant import (
     APPLIED, DifferentialDrivePlant, DifferentialDrivePlant_)
 
@@ -149,6 +150,20 @@ def test_paced_step_ramps_to_v_max_and_brakes_for_what_is_ahead():
     # Self-rotation is not paced.
     assert _pace(FREE, mode=Mode.SELF_ROTATION_CW, reference=(0.0, 0.0)) == (
         (0.0, (0.0, 0.0)))
+
+
+def test_the_controller_drives_a_turning_step_at_the_speed_asked():
+    """The controller's forward speed is kp·e_x (kp = 1/dt), e_x the
+    step's part along the heading: a step off the heading is lengthened
+    by 1/cos of its bearing, so that the speed is cos(turn) of the rule's
+    once, not twice."""
+    turn = math.radians(20.0)
+    reference = (math.cos(turn), math.sin(turn))
+    speed, ref = _pace(FREE, last_speed=0.4, moving=0.4, reference=reference)
+    assert speed == pytest.approx(0.4 * math.cos(turn))
+    e_x, alpha = tracking_errors((0.0, 0.0, 0.0), ref)
+    assert alpha == pytest.approx(turn)
+    assert e_x / 0.1 == pytest.approx(speed)
 
 
 def test_a_sharp_turn_at_speed_waits_for_braking_straight():

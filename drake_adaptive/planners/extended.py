@@ -316,11 +316,12 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
     speed = min(v_max, last_speed + brake * dt,
                 stopping_speed(room, brake, dt),
                 stopping_speed(d_ro, brake, dt))
-    # Slow with turning: the speed asked is cos(turn) of the rule's (and
-    # the controller's along-track error takes cos(turn) again), 0 past
-    # 90°. Measured (BARN 0:300:4): without this factor v_max 1.0 gave
-    # 66/75 and 9 collisions, with it 73/75 and 2; at 0.4 it costs 4 %
-    # of the time to arrive (40.0 against 38.3 s, 75/75 both).
+    # Slow with turning: the speed asked is cos(turn) of the rule's, 0
+    # past 90° (the step below is lengthened so that the controller's
+    # along-track error does not take cos again). Measured (BARN 0:300:4,
+    # with cos taken twice): without this factor v_max 1.0 gave 66/75 and
+    # 9 collisions, with it 73/75 and 2; at 0.4 it costs 4 % of the time
+    # to arrive (40.0 against 38.3 s, 75/75 both).
     speed *= max(0.0, math.cos(turn))
     if abs(turn) > math.radians(SHARP_TURN_DEG) and moving > TURN_SPEED:
         # A sharp turn at speed is made after braking straight: a robot
@@ -335,8 +336,15 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
         # it gets there (unbounded, a 1 m/s robot spun 24° a period).
         direction = pose[2] + math.copysign(
             math.radians(SPIN_BEARING_DEG), turn)
-    return speed, step_towards(pose, direction,
-                               max(MIN_STEP, min(speed * dt, d_ro)))
+    # The controller drives at kp·e_x, the along-heading part of the
+    # step (cos of its bearing): the step is lengthened by 1/cos, so that
+    # the robot drives at the speed asked (cos(turn) of the rule's once,
+    # not twice). BARN 0:300:4: v_max 1.0 75/75, 0 collisions, 34.1 s,
+    # mean speed 0.394 m/s (twice: 74/75, 36.4 s, 0.382); v_max 0.4
+    # 75/75, 38.0 s (twice: 74/75, 37.95 s).
+    along = math.cos(wrap_angle(direction - pose[2]))
+    return speed, step_towards(pose, direction, max(MIN_STEP, min(
+        speed * dt / along, d_ro)))
 
 
 def tangent_view(pose, ranges, goal, params, sonar):
