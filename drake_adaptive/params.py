@@ -271,7 +271,10 @@ class PlannerParams(_Checked):
     """Δt, the planner's update period."""
 
     v_c: float = 0.04
-    """Constant wheel speed of self-rotation, eqs. (11)-(12)."""
+    """Constant wheel speed of self-rotation, eqs. (11)-(12). Not read
+    for ``extended`` with ``speed_rule``: its controller turns at
+    ``planners.extended.rotation_speed`` of the robot
+    (``loop/robots.py``, ``controller_planner``)."""
 
     d_s: float = 0.25
     """Safety distance of eq. (8), measured from the body edge (not in the
