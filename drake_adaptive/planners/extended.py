@@ -187,6 +187,28 @@ def stopping_speed(room: float, brake: float, latency: float) -> float:
                     - latency)
 
 
+def rotation_speed(*, robot: RobotParams, sonar: SonarParams, dt: float,
+                   brake: float) -> float:
+    """The wheel speed v_c (m/s) of extended's turns on the spot
+    (eqs. 11-12 at this v_c in place of the paper's 0.04 m/s).
+
+    **The turning rule.** A turn on the spot ends on a reading: the paper's
+    when the followed side's cone holds an echo again (section III-C),
+    the look's when a cone holds the object or the carrot. That reading
+    is a period old when the planner ends the turn, and the wheels then
+    brake at ``brake``, so the heading runs on by (v_c·dt + v_c²/(2a))/b
+    (b the half axle: each wheel's arc over b). The turn must stop with
+    the thing it turned to still in the cone that saw it: within half a
+    cone, b·(beam_width/2) of wheel arc, so v_c is
+    :func:`stopping_speed` of that room, and at most v_max. A disc
+    turning about its centre sweeps nothing, so no other room is needed.
+    With the defaults (b = 0.167 m, 30° cones, dt = 0.1 s, a = 1 m/s²):
+    room 0.044 m, v_c = 0.21 m/s (1.27 rad/s, 7.3° a period), against
+    the paper's 0.04 m/s (0.24 rad/s). At dt = 0.05 s: 0.25 m/s."""
+    room = robot.half_axle * math.radians(sonar.beam_width_deg) / 2.0
+    return min(robot.v_max, stopping_speed(room, brake, dt))
+
+
 def free_distance(pose, ranges, direction: float, sonar, body: float
                   ) -> float:
     """How far (m) a disc of radius ``body`` at ``pose`` can move along the
@@ -294,11 +316,12 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
     speed = min(v_max, last_speed + brake * dt,
                 stopping_speed(room, brake, dt),
                 stopping_speed(d_ro, brake, dt))
-    # Slow with turning: the speed asked is cos(turn) of the rule's (and
-    # the controller's along-track error takes cos(turn) again), 0 past
-    # 90°. Measured (BARN 0:300:4): without this factor v_max 1.0 gave
-    # 66/75 and 9 collisions, with it 73/75 and 2; at 0.4 it costs 4 %
-    # of the time to arrive (40.0 against 38.3 s, 75/75 both).
+    # Slow with turning: the speed asked is cos(turn) of the rule's, 0
+    # past 90° (the step below is lengthened so that the controller's
+    # along-track error does not take cos again). Measured (BARN 0:300:4,
+    # with cos taken twice): without this factor v_max 1.0 gave 66/75 and
+    # 9 collisions, with it 73/75 and 2; at 0.4 it costs 4 % of the time
+    # to arrive (40.0 against 38.3 s, 75/75 both).
     speed *= max(0.0, math.cos(turn))
     if abs(turn) > math.radians(SHARP_TURN_DEG) and moving > TURN_SPEED:
         # A sharp turn at speed is made after braking straight: a robot
@@ -313,8 +336,15 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
         # it gets there (unbounded, a 1 m/s robot spun 24° a period).
         direction = pose[2] + math.copysign(
             math.radians(SPIN_BEARING_DEG), turn)
-    return speed, step_towards(pose, direction,
-                               max(MIN_STEP, min(speed * dt, d_ro)))
+    # The controller drives at kp·e_x, the along-heading part of the
+    # step (cos of its bearing): the step is lengthened by 1/cos, so that
+    # the robot drives at the speed asked (cos(turn) of the rule's once,
+    # not twice). BARN 0:300:4: v_max 1.0 75/75, 0 collisions, 34.1 s,
+    # mean speed 0.394 m/s (twice: 74/75, 36.4 s, 0.382); v_max 0.4
+    # 75/75, 38.0 s (twice: 74/75, 37.95 s).
+    along = math.cos(wrap_angle(direction - pose[2]))
+    return speed, step_towards(pose, direction, max(MIN_STEP, min(
+        speed * dt / along, d_ro)))
 
 
 def tangent_view(pose, ranges, goal, params, sonar):
