@@ -131,12 +131,14 @@ def test_add_adaptive_robot_runs_everything_at_the_planner_period():
     pose = robot.pose.Eval(robot.plant.GetMyContextFromRoot(context))
     reference = robot.reference.Eval(
         robot.planner.GetMyContextFromRoot(context))
-    # The plant drove at 0.04 m/s for two 0.05 s periods; the planner
-    # stepped at 0.05 s (before the plant's update there, so from the pose
-    # 0.002): its reference is d_n ahead of that. At 0.1 s for all, the
-    # pose and the reference would both be 0.004.
-    assert pose[0] == pytest.approx(0.004, abs=1e-12)
-    assert reference[0] == pytest.approx(0.002 + 0.004, abs=1e-12)
+    # The controller's distance gain is 1/period (ControllerParams
+    # .distance_gain): the plant covers the step d_n each 0.05 s period,
+    # two of them by 0.07 s. The planner stepped at 0.05 s (before the
+    # plant's update there, so from the pose 0.004): its reference is d_n
+    # ahead of that. At 0.1 s for all, the pose after one period would be
+    # 0.004 and the reference 0.008 at the second tick only.
+    assert pose[0] == pytest.approx(0.008, abs=1e-12)
+    assert reference[0] == pytest.approx(0.004 + 0.004, abs=1e-12)
 
 
 def test_different_periods_are_refused_naming_the_fields():
