@@ -590,12 +590,27 @@ def test_add_adaptive_robot_names_the_wrong_argument():
         (dict(sonar=3), "sonar must be a SonarParams"),
         (dict(controller=[]), "controller must be a ControllerParams"),
         (dict(noise=0.1), "noise must be a NoiseParams"),
+        (dict(plant="x"), "plant must be a pydrake MultibodyPlant"),
+        (dict(drive={"damping": 5}), "drive must be a WheelDriveParams"),
     ]
     for kwargs, words in cases:
         builder = kwargs.pop("builder", DiagramBuilder())
         with pytest.raises(TypeError) as info:
             add_adaptive_robot(builder, name="r", start=start, **kwargs)
         assert words in str(info.value), (kwargs, str(info.value))
+
+
+def test_a_generator_of_obstacles_reaches_the_sonar_whole():
+    """The argument check reads the obstacles once; a generator is not
+    used up before the sonar and the judge get it."""
+    from pydrake.systems.framework import DiagramBuilder
+    from drake_adaptive.geometry.obstacles import Circle
+    from drake_adaptive.loop.robots import add_adaptive_robot
+    robot = add_adaptive_robot(
+        DiagramBuilder(), name="r", start=[0.0, 0.0, 0.0],
+        obstacles=(c for c in [Circle(center=(1.0, 0.0), radius=0.2)]))
+    assert len(robot.obstacles) == 1
+    assert robot.sonar.measure((0.0, 0.0, 0.0)).min() < 0.65
 
 
 def test_simulate_robots_names_a_robot_that_is_not_one():

@@ -206,11 +206,13 @@ def _loop_periods(*, plant, sonar, planner, controller) -> dict:
 
 
 def check_robot_arguments(*, builder, scene_graph, obstacles, robot,
-                          sonar, planner, controller, noise) -> None:
+                          sonar, planner, controller, noise, plant=None,
+                          drive=None) -> None:
     """Raises ``TypeError`` naming the first argument of
     :func:`add_adaptive_robot` that is of the wrong type (a wrong type
     used to surface as an ``AttributeError`` about an internal name)."""
     from pydrake.geometry import SceneGraph
+    from pydrake.multibody.plant import MultibodyPlant
 
     def wrong(argument, expected, value):
         raise TypeError(f"add_adaptive_robot: {argument} must be "
@@ -219,6 +221,8 @@ def check_robot_arguments(*, builder, scene_graph, obstacles, robot,
         wrong("builder", "a pydrake DiagramBuilder", builder)
     if scene_graph is not None and not isinstance(scene_graph, SceneGraph):
         wrong("scene_graph", "a pydrake SceneGraph (or None)", scene_graph)
+    if plant is not None and not isinstance(plant, MultibodyPlant):
+        wrong("plant", "a pydrake MultibodyPlant (or None)", plant)
     if isinstance(obstacles, (str, bytes)) or not hasattr(
             obstacles, "__iter__"):
         wrong("obstacles", "a sequence of Circle, Box or Polygon", obstacles)
@@ -229,7 +233,8 @@ def check_robot_arguments(*, builder, scene_graph, obstacles, robot,
             ("robot", robot, RobotParams), ("sonar", sonar, SonarParams),
             ("planner", planner, PlannerParams),
             ("controller", controller, ControllerParams),
-            ("noise", noise, NoiseParams)):
+            ("noise", noise, NoiseParams),
+            ("drive", drive, WheelDriveParams)):
         if value is not None and not isinstance(value, kind):
             wrong(argument, f"a {kind.__name__} (or None)", value)
 
@@ -299,10 +304,15 @@ def add_adaptive_robot(
     """
     if not isinstance(name, str):
         raise ValueError(f"name must be a str, got {name!r}")
+    if hasattr(obstacles, "__iter__") and not isinstance(obstacles,
+                                                         (str, bytes)):
+        # Read once: a generator would be used up by the check below and
+        # leave the sonar and the judge no obstacles.
+        obstacles = tuple(obstacles)
     check_robot_arguments(builder=builder, scene_graph=scene_graph,
                           obstacles=obstacles, robot=robot, sonar=sonar,
                           planner=planner, controller=controller,
-                          noise=noise)
+                          noise=noise, plant=plant, drive=drive)
     taken = [part for part in ("planner",) + (("plant",) if plant is None
                                               else ())
              if builder.HasSubsystemNamed(_prefixed(name, part))]
