@@ -175,7 +175,10 @@ class RobotParams(_Checked):
     bound the plant changes each applied wheel speed by at most
     a_max · Δt per period, as a motor with a torque limit would. Off by
     default so that the paper's runs stay as they are; an ``extended``
-    robot left at 0 gets ``EXTENDED_A_MAX`` (loop/robots.py)."""
+    robot left at 0 gets ``EXTENDED_A_MAX`` (loop/robots.py). The bound
+    is the kinematic plant's: a MultibodyPlant robot's wheels follow their
+    PD drive (``WheelDriveParams``), and there the planner's own ramp
+    (``extended`` never asks for more than a_max) is the only limit."""
 
     body_radius: float = 0.2
     """Radius of the disk that stands for the robot body in collision checks

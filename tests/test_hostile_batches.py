@@ -174,6 +174,26 @@ def test_ticks_and_frames_are_bounded(tmp_path):
     assert not (tmp_path / "a.html").exists()
 
 
+def test_simulate_robots_bounds_its_ticks_as_simulate_does():
+    from pydrake.systems.framework import DiagramBuilder
+    from drake_adaptive.loop.robots import add_adaptive_robot
+    from drake_adaptive.loop.simulate import simulate_robots
+    builder = DiagramBuilder()
+    robot = add_adaptive_robot(builder, name="r", start=[0.0, 0.0, 0.0],
+                               goal=[1.0, 0.0], log=True)
+    with pytest.raises(ValueError, match="ticks, more than the 1,000,000"):
+        simulate_robots(builder.Build(), [robot], t_max=1e12)
+
+
+def test_a_scenario_the_multibody_robot_cannot_run_is_one_line(tmp_path):
+    """Wheels other than the shipped model's: bad input, not a traceback."""
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text("goal: [3.0, 5.0]\nstarts: [[3.0, 1.0, 1.57]]\n"
+                        "robot: {half_axle: 0.19}\n")
+    _one_line(["simulate", scenario, "--robot", "multibody", "--quiet",
+               "--t-max", "1"], "the model's is 0.167 m")
+
+
 # --- 2. Files a batch reads: caps, non-regular files, shapes -------------
 
 def test_a_huge_world_file_is_bad_input_and_the_others_run(tmp_path):

@@ -179,8 +179,8 @@ def simulate_peers(behavior: str, scenario, pairs, *, t_max: float = None,
     scenario's world until each is decided or t_max, and judges each with
     our judge (:class:`~drake_adaptive.loop.judge.Judge`: the same swept
     collision check, success rule, stuck rules and ``criteria``, default
-    :func:`~drake_adaptive.benchmarks.suites.suite_criteria`), sample by
-    sample. Returns one
+    :func:`~drake_adaptive.benchmarks.suites.suite_criteria`), in
+    batches of ``CHECK_STEPS`` samples, as the monitor judges ours. Returns one
     :class:`~drake_adaptive.loop.simulate.SimulationResult` per agent (no
     ranges: the peer has no sonars). An agent whose task is done stands
     still at its goal, an obstacle to the others. ``world_obstacles``:

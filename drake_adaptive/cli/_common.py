@@ -98,7 +98,12 @@ def _simulate_jobs(jobs, t_max, quiet, each=None, **options):
     results = []
     for n, (scenario, k) in enumerate(jobs, 1):
         began = time.perf_counter()
-        results.append(simulate(scenario, k, t_max=t_max, **options))
+        try:
+            results.append(simulate(scenario, k, t_max=t_max, **options))
+        except ValueError as e:
+            # A scenario the chosen robot cannot run (e.g. wheels other
+            # than the shipped multibody model's): one line, exit 2.
+            raise BadInput(f"{scenario.name}: {e}") from None
         if each is not None:
             each(results[-1])
         if not quiet:

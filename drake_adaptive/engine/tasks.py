@@ -202,8 +202,6 @@ class CallTask:
         return self.failure(*self.args, error=error)
 
 
-
-
 def with_planner(scenario: Scenario, kind: str) -> Scenario:
     """``scenario`` set to planner ``kind`` (the ``planner_kind`` field)."""
     if kind not in planner_names():

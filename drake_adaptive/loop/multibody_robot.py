@@ -139,7 +139,8 @@ def robot_params_for(base: WheelBase, robot: RobotParams = None
             raise ValueError(
                 f"robot.{name}: {getattr(robot, name):g} m, but the "
                 f"model's is {model:.4g} m; leave robot=None or match it")
-    return robot
+    return dataclasses.replace(robot, wheel_radius=base.wheel_radius,
+                               half_axle=base.half_axle)
 
 
 def excluded_geometry_ids(plant, scene_graph, model_instance) -> list:

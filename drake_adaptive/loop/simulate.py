@@ -18,6 +18,7 @@ from drake_adaptive.loop.judge import (
     OUTCOMES, JudgeCriteria, JudgedRobot, Judge, ObstacleWorld,
     SceneGraphWorld, StuckRule, Verdict)
 from drake_adaptive.loop.robots import LOG_NAMES, AdaptiveRobot
+from drake_adaptive.params import PlannerParams
 from drake_adaptive.worlds.scenario import Scenario
 
 __all__ = ["OUTCOMES", "JudgeCriteria", "SimulationResult", "StuckRule",
@@ -303,6 +304,11 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
         if not diagram.HasSubsystemNamed(r.plant.get_name()):
             raise ValueError(f"robots: robot {r.name!r} is not in the "
                              "diagram")
+    from drake_adaptive.worlds.validation import tick_problem
+    problem = tick_problem(t_max, (robots[0].planner_params
+                                   or PlannerParams()).dt)
+    if problem:  # The bound simulate() has: no run of 10^10 ticks.
+        raise ValueError(f"t_max: {problem}")
     if criteria is None or isinstance(criteria, JudgeCriteria):
         criteria = [criteria or JudgeCriteria.for_robot(r.robot_params)
                     for r in robots]
