@@ -251,9 +251,9 @@ the asked speed, which is 0 for a turn past 90°)."""
 MIN_STEP = 1e-6
 """The shortest reference step (m): a robot paced to a stop still turns
 towards the reference (the controller steers by its bearing, which a
-reference at the robot itself has not), and creeps at the controller's distance gain
-times this (10 µm/s at Δt = 0.1 s). At 1 mm it crept 1 cm/s into the wall it had stopped
-for while it turned."""
+reference at the robot itself has not), and creeps at the controller's
+distance gain times this (10 µm/s at Δt = 0.1 s). At 1 mm it crept
+1 cm/s into the wall it had stopped for while it turned."""
 
 
 def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
