@@ -128,3 +128,25 @@ def add_engine_options(parser) -> None:
                         default=None,
                         help="run on an existing Dask cluster (dask "
                         "scheduler + dask worker; see docs/batches.md)")
+
+
+def report_bad_input(rows, *, of: int = None) -> bool:
+    """For a batch whose rows are written: prints one line naming the
+    worlds whose runs were given bad input (an ``error`` row whose reason
+    starts with ``BAD_INPUT``; ``rows`` are (world, outcome, reason)) and
+    returns True, the batch's exit 2; False when there were none. ``of``:
+    the batch's world count, said in the line."""
+    from drake_adaptive.engine.tasks import BAD_INPUT
+    first = {}
+    for world, outcome, reason in rows:
+        if outcome == "error" and reason.startswith(BAD_INPUT):
+            first.setdefault(world, reason[len(BAD_INPUT):])
+    if not first:
+        return False
+    bad = list(first)  # In the batch's order.
+    names = ", ".join(bad[:10]) + (f" and {len(bad) - 10} more"
+                                   if len(bad) > 10 else "")
+    count = f"{len(bad)}" + (f" of {of}" if of is not None else "")
+    print(f"drake-adaptive: error: bad input in {count} worlds: {names} "
+          f"(first: {first[bad[0]][:300]})", file=sys.stderr)
+    return True

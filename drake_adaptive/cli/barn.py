@@ -16,7 +16,8 @@ import os
 import sys
 
 from drake_adaptive.cli._common import (
-    POSITIVE, BadInput, _progress, _writable_folder, add_engine_options)
+    POSITIVE, BadInput, _progress, _writable_folder, add_engine_options,
+    report_bad_input)
 
 
 MAX_WORLDS = 100_000
@@ -85,7 +86,6 @@ def cmd_barn(args) -> int:
     from drake_adaptive.cli.batch import INTERRUPT_STATUS, cap_workers
     from drake_adaptive.benchmarks.barn import (
         by_index, missing_worlds, run_barn)
-    from drake_adaptive.engine.tasks import BAD_INPUT
     from drake_adaptive.engine.batch import BatchError, BatchInterrupted
     from drake_adaptive.engine.tables import TableError
     from drake_adaptive.benchmarks.summary import summarize, summary_line
@@ -179,16 +179,10 @@ def cmd_barn(args) -> int:
             out.write_final(runs, summary)
         except TableError as e:
             raise BadInput(str(e)) from None
-    bad = [r for r in runs if r.outcome == "error"
-           and r.reason.startswith(BAD_INPUT)]
-    if bad:
-        # Rows of the good worlds are written; the batch says it was
-        # given bad input (exit 2), one line naming the worlds.
-        names = ", ".join(r.world for r in bad[:10]) + (
-            f" and {len(bad) - 10} more" if len(bad) > 10 else "")
-        print(f"drake-adaptive: error: bad input in {len(bad)} of "
-              f"{len(runs)} worlds: {names} (first: "
-              f"{bad[0].reason[len(BAD_INPUT):]})", file=sys.stderr)
+    # Rows of the good worlds are written; a batch given bad input says
+    # so (exit 2), one line naming the worlds.
+    if report_bad_input(((r.world, r.outcome, r.reason) for r in runs),
+                        of=len(runs)):
         return 2
     return 0 if summary["collision"] == 0 and summary["error"] == 0 else 1
 

@@ -14,7 +14,7 @@ import time
 
 from drake_adaptive.cli._common import (  # noqa: I100
     add_engine_options,
-    COUNT, INDEX, BadInput, _progress, _writable_folder)
+    COUNT, INDEX, BadInput, _progress, _writable_folder, report_bad_input)
 
 
 def _planners(text):
@@ -273,17 +273,8 @@ def cmd_compare(args) -> int:
         print(f"{s['suite']:9s} {s['planner']:15s} {summary_line(s)}")
     if not args.quiet:
         _progress("wrote " + ", ".join(paths.values()))
-    from drake_adaptive.engine.tasks import BAD_INPUT
-    bad = sorted({r.world for r in ran if r.outcome == "error"
-                  and r.reason.startswith(BAD_INPUT)})
-    if bad:
-        # The rows are written; the batch was given bad input (exit 2).
-        first = next(r.reason for r in ran if r.world == bad[0]
-                     and r.reason.startswith(BAD_INPUT))
-        print(f"drake-adaptive: error: bad input in {len(bad)} worlds: "
-              f"{', '.join(bad[:10])}"
-              + (f" and {len(bad) - 10} more" if len(bad) > 10 else "")
-              + f" (first: {first[len(BAD_INPUT):]})", file=sys.stderr)
+    # The rows are written; a batch given bad input says so (exit 2).
+    if report_bad_input((r.world, r.outcome, r.reason) for r in ran):
         return 2
     return 0
 

@@ -12,7 +12,7 @@ import os
 import sys
 
 from drake_adaptive.cli._common import (
-    BadInput, _writable_folder, add_engine_options)
+    BadInput, _writable_folder, add_engine_options, report_bad_input)
 from drake_adaptive.cli.batch import INTERRUPT_STATUS, cap_workers
 
 
@@ -73,17 +73,9 @@ def cmd_sweep(args) -> int:
     print("figures: " + " ".join(written))
     if status is not None:
         return status
-    from drake_adaptive.engine.tasks import BAD_INPUT
-    bad = sorted({r["world"] for r in mine if r["outcome"] == "error"
-                  and r["reason"].startswith(BAD_INPUT)})
-    if bad:
-        # Every row is in the table; the sweep was given bad input.
-        first = next(r["reason"] for r in mine if r["world"] == bad[0]
-                     and r["reason"].startswith(BAD_INPUT))
-        print(f"drake-adaptive: error: bad input in {len(bad)} worlds: "
-              f"{', '.join(bad[:10])}"
-              + (f" and {len(bad) - 10} more" if len(bad) > 10 else "")
-              + f" (first: {first[len(BAD_INPUT):][:300]})", file=sys.stderr)
+    # Every row is in the table; a sweep given bad input says so (exit 2).
+    if report_bad_input((r["world"], r["outcome"], r["reason"])
+                        for r in mine):
         return 2
     return 0 if counts.get("reached", 0) == len(mine) else 1
 
