@@ -3,13 +3,11 @@ judged like every other run here, with the dataset's reference path and the
 world's reachability for the robot body."""
 
 import os
-import time
 import typing
 
 from drake_adaptive.benchmarks.summary import (
     BenchmarkRun, from_result)
-from drake_adaptive.benchmarks.barn_inputs import (
-    barn_error_run, load_barn_inputs)
+from drake_adaptive.benchmarks.barn_inputs import barn_run
 from drake_adaptive.benchmarks.suites import suite_criteria
 from drake_adaptive.engine.tasks import with_planner
 
@@ -23,24 +21,18 @@ def run_barn_world(folder: str, index: int, planner: str = "paper",
     that does is an ``error`` row). ``reach``: the world's reachability
     for this body, known already (:mod:`~drake_adaptive.benchmarks.
     reach_cache`), not computed again."""
-    from drake_adaptive.benchmarks.reach_cache import reach_of
     from drake_adaptive.loop.simulate import simulate
-    from drake_adaptive.worlds.barn import barn_world_name
-    began = time.perf_counter()
-    world = barn_world_name(index)
-    try:
-        scenario, reference = load_barn_inputs(folder, index, body_radius,
-                                               overrides)
+
+    def run(scenario, *, world, reference, reach, began):
         scenario = with_planner(scenario, planner)
-        reach = reach_of(scenario, reach, check_reachability)
         result = simulate(scenario, criteria=suite_criteria(scenario))
         return from_result(result, suite="barn", world=world,
                            planner=planner, v_max=scenario.robot.v_max,
                            reference_length=reference, began=began,
                            reach=reach)
-    # pydrake raises a failed internal check as SystemExit: record it too.
-    except (Exception, SystemExit) as e:  # noqa: BLE001 -- an error row
-        return barn_error_run(world, planner, e, began)
+    return barn_run(folder, index, planner, run, body_radius=body_radius,
+                    overrides=overrides,
+                    check_reachability=check_reachability, reach=reach)
 
 
 def missing_worlds(folder: str, indices: typing.Sequence[int]) -> list[int]:

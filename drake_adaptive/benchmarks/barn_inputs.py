@@ -4,6 +4,7 @@ planners' runs (:mod:`~drake_adaptive.benchmarks.barn`) and the navground
 peer's (:mod:`~drake_adaptive.benchmarks.peers`)."""
 
 import time
+import typing
 
 from drake_adaptive.benchmarks.summary import BenchmarkRun, error_run
 from drake_adaptive.worlds.overrides import apply_overrides
@@ -35,3 +36,27 @@ def barn_error_run(world, planner, e, began) -> BenchmarkRun:
                             outcome="error", reason=str(e),
                             wall_time=time.perf_counter() - began)
     return error_run("barn", world, planner, e, began)
+
+
+def barn_run(folder, index: int, planner: str, run: typing.Callable, *,
+             body_radius: float = None, overrides: typing.Sequence = (),
+             check_reachability: bool = True,
+             reach: dict = None) -> BenchmarkRun:
+    """The row of BARN world ``index``, for our planners and the peer
+    alike: its inputs read (:func:`load_barn_inputs`), its reachability
+    for the body decided (or ``reach``, known already), then
+    ``run(scenario, world=, reference=, reach=, began=)`` gives the row;
+    a run that raises is an ``error`` row (:func:`barn_error_run`)."""
+    from drake_adaptive.benchmarks.reach_cache import reach_of
+    from drake_adaptive.worlds.barn import barn_world_name
+    began = time.perf_counter()
+    world = barn_world_name(index)
+    try:
+        scenario, reference = load_barn_inputs(folder, index, body_radius,
+                                               overrides)
+        reach = reach_of(scenario, reach, check_reachability)
+        return run(scenario, world=world, reference=reference, reach=reach,
+                   began=began)
+    # pydrake raises a failed internal check as SystemExit: record it too.
+    except (Exception, SystemExit) as e:  # noqa: BLE001 -- an error row
+        return barn_error_run(world, planner, e, began)

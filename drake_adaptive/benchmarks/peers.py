@@ -275,21 +275,15 @@ def run_barn_peer(folder: str, index: int, behavior: str,
                   check_reachability: bool = True,
                   reach: dict = None) -> BenchmarkRun:
     """:func:`~drake_adaptive.benchmarks.barn.run_barn_world` for the peer."""
-    from drake_adaptive.benchmarks.barn_inputs import load_barn_inputs
-    from drake_adaptive.benchmarks.reach_cache import reach_of
-    from drake_adaptive.worlds.barn import barn_world_name
-    began = time.perf_counter()
-    world = barn_world_name(index)
-    try:
-        scenario, reference = load_barn_inputs(folder, index, body_radius,
-                                               overrides)
-        reach = reach_of(scenario, reach, check_reachability)
+    from drake_adaptive.benchmarks.barn_inputs import barn_run
+
+    def run(scenario, *, world, reference, reach, began):
         return run_peer_scenario(
             scenario, behavior, suite="barn", world=world,
             reference_length=reference, reach=reach)
-    except (Exception, SystemExit) as e:  # noqa: BLE001 -- an error row
-        from drake_adaptive.benchmarks.barn_inputs import barn_error_run
-        return barn_error_run(world, behavior, e, began)
+    return barn_run(folder, index, behavior, run, body_radius=body_radius,
+                    overrides=overrides,
+                    check_reachability=check_reachability, reach=reach)
 
 
 def run_peer_crossing(robots: int, rotation: int, rotations: int,
