@@ -95,7 +95,7 @@ def _flat(result):
 
 
 @dataclasses.dataclass
-class Plan:
+class ComparisonPlan:
     """What one comparison covers."""
 
     planners: list[str]

@@ -169,7 +169,7 @@ def cmd_compare(args) -> int:
     from drake_adaptive.cli.barn import parse_worlds
     from drake_adaptive.benchmarks.barn import missing_worlds
     from drake_adaptive.benchmarks.compare import (
-        SUITES, Plan, comparison_table, write_comparison)
+        SUITES, ComparisonPlan, comparison_table, write_comparison)
     from drake_adaptive.benchmarks.summary import summary_line
     planners = _planners(args.planners)
     _check_rotations(args.rotations)
@@ -194,11 +194,12 @@ def cmd_compare(args) -> int:
                            f"{', '.join(map(str, missing[:10]))}")
     _writable_folder(args.out, "--out")
     reused = _reused_barn(args.barn_results, worlds)
-    plan = Plan(planners=planners, suites=suites, random_count=args.random,
-                barn_folder=args.barn, barn_worlds=worlds,
-                done={("barn", r.planner) for r in reused},
-                robot_counts=_counts(args.robots, "--robots"),
-                rotations=args.rotations)
+    plan = ComparisonPlan(planners=planners, suites=suites,
+                          random_count=args.random, barn_folder=args.barn,
+                          barn_worlds=worlds,
+                          done={("barn", r.planner) for r in reused},
+                          robot_counts=_counts(args.robots, "--robots"),
+                          rotations=args.rotations)
     earlier = []
     for path in args.reuse:
         rows, note = _saved_comparison(path)
