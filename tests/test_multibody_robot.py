@@ -202,6 +202,15 @@ def test_simulate_robots_takes_a_simulator_config():
     assert result.wall_time >= 0.19
     with pytest.raises(ValueError, match="SimulatorConfig"):
         da.simulate(scenario, 0, t_max=2.0, simulator_config={"rate": 1})
+    # simulate_robots too (its own path to the Simulator).
+    from pydrake.systems.framework import DiagramBuilder
+    builder = DiagramBuilder()
+    robot = da.add_adaptive_robot(builder, name="r", start=[0.0, 0.0, 0.0],
+                                  goal=[3.0, 0.0], log=True)
+    (result,) = da.simulate_robots(builder.Build(), [robot], t_max=2.0,
+                                   simulator_config=SimulatorConfig(
+                                       target_realtime_rate=10.0))
+    assert result.wall_time >= 0.19
 
 
 @pytest.mark.parametrize("kind", da.planner_names())
