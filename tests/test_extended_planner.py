@@ -137,3 +137,34 @@ def test_goal_side_picks_the_free_gap_nearest_the_object():
 
     assert t_r_at_hit(False) == RIGHT_TURN  # eq. (7): the heavier left
     assert t_r_at_hit(True) == LEFT_TURN
+
+
+def test_a_step_never_changes_the_memory_it_was_given(paper_scenario_path,
+                                                      monkeypatch):
+    """``ExtendedMemory`` is frozen, and so is what it holds in practice:
+    every step returns new memory, and the paper's ``PlannerMemory`` inside
+    the memory it was handed (Drake's stored state) keeps its values. Seen
+    failing with ``prev.mode = mode`` added after ``plan_step`` in
+    ``_reactive_step`` (the stored memory written in place)."""
+    import drake_adaptive as da
+
+    given = []
+    step = ExtendedPlanner.step
+
+    def checked_step(self, memory, pose, ranges, goal):
+        before = dict(vars(memory.paper))
+        result = step(self, memory, pose, ranges, goal)
+        given.append((memory, before))
+        return result
+
+    monkeypatch.setattr(ExtendedPlanner, "step", checked_step)
+    scenario = dataclasses.replace(
+        da.load_scenario(paper_scenario_path("fig7_four_squares")),
+        planner_kind="extended")
+    result = da.simulate(scenario, 0, t_max=200.0)
+    assert result.outcome == "reached", result.reason
+    modes = {before["mode"] for _, before in given}
+    assert Mode.OBSTACLE_AVOIDANCE in modes, "the run never avoided"
+    changed = [k for k, (memory, before) in enumerate(given)
+               if vars(memory.paper) != before]
+    assert not changed, f"steps {changed[:5]} changed their input memory"

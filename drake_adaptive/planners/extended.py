@@ -36,7 +36,7 @@ from drake_adaptive.systems.beams import (
 class ExtendedMemory:
     paper: PlannerMemory = dataclasses.field(default_factory=PlannerMemory)
     """The paper's memory, as plan_step keeps it (never mutated once
-    stored: plan_step returns a new one)."""
+    stored: a step replaces it, never assigns into it)."""
     hits: tuple = ()
     """Remembered hit points (u, v, t_r): toured from at least
     ``hit_departed``."""
@@ -575,9 +575,9 @@ class ExtendedPlanner(SonarPlanner):
         paper = memory.paper
 
         def track():
-            paper.mode = Mode.MOTION_TRACKING
             return (dataclasses.replace(
-                memory, paper=paper, hit=None, departed=False, followed=0,
+                memory, paper=dataclasses.replace(
+                    paper, mode=Mode.MOTION_TRACKING), hit=None, departed=False, followed=0,
                 d_followed=math.inf, looking=False, looked_at=None,
                 d_hit=math.inf, reversed=False), Mode.MOTION_TRACKING,
                 step_towards(pose, object_angle(pose, aim), params.d_n))
@@ -589,9 +589,11 @@ class ExtendedPlanner(SonarPlanner):
             # The paper tracks past an echo beside it (r_s = 1), or leaves
             # by its own rule; the carrot may lie on that side, or the
             # avoidance is too young to end: follow by eq. (9) instead.
-            mode = paper.mode = Mode.OBSTACLE_AVOIDANCE
+            mode = Mode.OBSTACLE_AVOIDANCE
+            paper = dataclasses.replace(paper, mode=mode)
             if entering:
-                paper.d_hit = distance_to_object(pose, goal)
+                paper = dataclasses.replace(
+                    paper, d_hit=distance_to_object(pose, goal))
             reference = step_towards(pose, avoidance_heading(
                 pose[2], dropped, paper.t_r, params=params, sonar=s),
                 params.d_n)
@@ -621,7 +623,7 @@ class ExtendedPlanner(SonarPlanner):
             side = path_side(pose, dropped, aim, s,
                              deadband_deg=p.side_deadband_deg)
             if side is not None and side != paper.t_r:
-                paper.t_r = side
+                paper = dataclasses.replace(paper, t_r=side)
                 reference = step_towards(pose, avoidance_heading(
                     pose[2], dropped, side, params=params, sonar=s),
                     params.d_n)
@@ -646,7 +648,7 @@ class ExtendedPlanner(SonarPlanner):
                                  tie_deg=p.goal_side_tie_deg)
             if t_r is not None and t_r != paper.t_r and area_has_echo(
                     dropped, t_r, s.max_range):
-                paper.t_r = t_r
+                paper = dataclasses.replace(paper, t_r=t_r)
                 reference = step_towards(pose, avoidance_heading(
                     pose[2], dropped, t_r, params=params, sonar=s),
                     params.d_n)
@@ -670,7 +672,7 @@ class ExtendedPlanner(SonarPlanner):
                     break
             if flip is not None:
                 u, v, t_r = hits[flip]
-                paper.t_r = 1 - t_r
+                paper = dataclasses.replace(paper, t_r=1 - t_r)
                 hits = hits[:flip] + ((u, v, paper.t_r),) + hits[flip + 1:]
                 hit, departed = here, False
                 if mode == Mode.OBSTACLE_AVOIDANCE:
@@ -689,7 +691,7 @@ class ExtendedPlanner(SonarPlanner):
             # Bounded search along the boundary: the way round this side
             # leads away from the object; try the other side, once.
             turned_back = True
-            paper.t_r = 1 - paper.t_r
+            paper = dataclasses.replace(paper, t_r=1 - paper.t_r)
             hit, departed = None, False
             if mode == Mode.OBSTACLE_AVOIDANCE:
                 reference = step_towards(pose, avoidance_heading(
@@ -729,9 +731,9 @@ class ExtendedPlanner(SonarPlanner):
                 # leave, against none with it.
                 if seen and d_reach < d_followed - self._leave_margin and not (
                         in_the_way(dropped, params=params, sonar=s)):
-                    paper.mode = Mode.MOTION_TRACKING
                     return (dataclasses.replace(
-                        memory, paper=paper, hits=hits, hit=None,
+                        memory, paper=dataclasses.replace(
+                            paper, mode=Mode.MOTION_TRACKING), hits=hits, hit=None,
                         departed=False, d_followed=math.inf, looking=False,
                         looked_at=None, d_hit=math.inf, reversed=False),
                         Mode.MOTION_TRACKING,
