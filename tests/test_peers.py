@@ -99,3 +99,30 @@ def test_the_peers_own_tolerance_cannot_make_it_reached():
     assert result.outcome == "missed", result.reason
     assert result.goal_miss == pytest.approx(1.0, abs=0.05)
     assert result.barn_success  # within BARN's 1 m, no collision
+
+
+def test_the_peers_wall_time_counts_what_ours_counts(monkeypatch):
+    """A peer's row times the world's reading and its reachability too, as
+    our planners' rows do (barn_inputs.barn_run), so that the two wall
+    times compare: 0.3 s spent reading the world must be in it."""
+    import time
+    from drake_adaptive.benchmarks import barn_inputs
+    from drake_adaptive.benchmarks.compare import run_random_seed
+    from drake_adaptive.worlds import reachability
+    read, decide = barn_inputs.load_barn_inputs, reachability.reachability
+
+    def slow_read(*args):
+        time.sleep(0.3)
+        return read(*args)
+
+    def slow_decide(*args, **kwargs):
+        time.sleep(0.3)
+        return decide(*args, **kwargs)
+    monkeypatch.setattr(barn_inputs, "load_barn_inputs", slow_read)
+    monkeypatch.setattr(reachability, "reachability", slow_decide)
+    run = run_barn_peer(DATA, 2, "navground-hl", check_reachability=False)
+    assert run.outcome == "reached", run.reason
+    assert run.wall_time >= 0.3
+    run = run_random_seed(0, "navground-hl")
+    assert run.outcome != "error", run.reason
+    assert run.wall_time >= 0.3

@@ -46,7 +46,7 @@ def _scenario_run(scenario, start_index, planner, suite, world):
             return run_peer_scenario(
                 scenario, planner, suite=suite, world=world,
                 reference_length=reach.path_length, start_index=start_index,
-                reach=reach)
+                reach=reach, began=began)
         scenario = with_planner(scenario, planner)
         result = simulate(scenario, start_index,
                           criteria=suite_criteria(scenario))

@@ -252,11 +252,16 @@ def simulate_peers(behavior: str, scenario, pairs, *, t_max: float = None,
 
 def run_peer_scenario(scenario, behavior: str, *, suite: str, world: str,
                       reference_length: float, start_index: int = 0,
-                      reach=None) -> BenchmarkRun:
+                      reach=None, began: float = None) -> BenchmarkRun:
     """One navground run of a start of ``scenario`` (``reach``: its
-    Reachability, or None); never raises."""
+    Reachability, or None); never raises. ``began``: the
+    ``time.perf_counter()`` at which the caller began this run (before it
+    read the world and its reachability), so that the row's ``wall_time``
+    counts what our planners' rows count (world reading, reachability,
+    building, simulation, judging: :func:`~drake_adaptive.benchmarks.
+    barn_inputs.barn_run`); default now."""
     from drake_adaptive.benchmarks.summary import error_run, from_result
-    began = time.perf_counter()
+    began = time.perf_counter() if began is None else began
     try:
         start = scenario.starts[start_index]
         (result,) = simulate_peers(behavior, scenario,
@@ -280,7 +285,7 @@ def run_barn_peer(folder: str, index: int, behavior: str,
     def run(scenario, *, world, reference, reach, began):
         return run_peer_scenario(
             scenario, behavior, suite="barn", world=world,
-            reference_length=reference, reach=reach)
+            reference_length=reference, reach=reach, began=began)
     return barn_run(folder, index, behavior, run, body_radius=body_radius,
                     overrides=overrides,
                     check_reachability=check_reachability, reach=reach)
