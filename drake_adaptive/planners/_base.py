@@ -47,6 +47,29 @@ def clean_ranges(ranges, max_range: float) -> list[float]:
 _GOAL_REACHED = float(Mode.GOAL_REACHED)
 
 
+class _Held:
+    """A planner's memory as the Context holds it: copied as itself.
+
+    Drake copies an abstract state value twice per step (into the update's
+    scratch state and back), and a Python value by ``copy.deepcopy``: for
+    extended's memory, a walk of some 30 objects, 40 µs a step (6 % of a
+    BARN run). The memory is immutable by this module's contract (a step
+    returns a new one and never changes the one it was given), so a copy
+    may be the same object: a context cloned for another run still shares
+    nothing that changes."""
+
+    __slots__ = ("memory",)
+
+    def __init__(self, memory):
+        self.memory = memory
+
+    def __deepcopy__(self, memo):
+        return self
+
+    def __copy__(self):
+        return self
+
+
 class SonarPlanner(LeafSystem):
     """Base of the registry's planners (not registered itself).
 
@@ -119,7 +142,7 @@ class SonarPlanner(LeafSystem):
         self._mode_state = self.DeclareDiscreteState(
             [float(Mode.MOTION_TRACKING)])
         self._memory_state = self.DeclareAbstractState(
-            AbstractValue.Make(self.initial_memory()))
+            AbstractValue.Make(_Held(self.initial_memory())))
         # The goal the memory was built for (NaN before the first step).
         self._memory_goal_state = self.DeclareDiscreteState(
             [math.nan, math.nan])
@@ -167,7 +190,8 @@ class SonarPlanner(LeafSystem):
 
     def memory(self, context):
         """The planner's memory as stored in ``context``."""
-        return context.get_abstract_state(self._memory_state).get_value()
+        return context.get_abstract_state(
+            self._memory_state).get_value().memory
 
     def memory_goal(self, context) -> tuple[float, float]:
         """The goal the memory in ``context`` was built for (NaN before the
@@ -210,5 +234,6 @@ class SonarPlanner(LeafSystem):
         discrete.set_value(self._memory_goal_state, built_for)
         discrete.set_value(self._reference_state, reference)
         discrete.set_value(self._mode_state, (float(mode),))
-        state.get_mutable_abstract_state(self._memory_state).set_value(memory)
+        state.get_mutable_abstract_state(self._memory_state).set_value(
+            _Held(memory))
         return EventStatus.Succeeded()

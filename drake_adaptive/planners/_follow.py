@@ -63,7 +63,9 @@ def beam_covering(bearing: float, sonar):
     falls between cones or behind the ring."""
     half = math.radians(max(sonar.beam_width_deg, 1e-9)) / 2.0
     best, gap = None, math.inf
-    for i, angle in enumerate(body_beam_angles(sonar)):
+    # Python floats, not NumPy scalars (the same values): every planner
+    # step asks this several times.
+    for i, angle in enumerate(body_beam_angles(sonar).tolist()):
         off = abs(wrap_angle(bearing - angle))
         if off <= half + 1e-9 and off < gap:
             best, gap = i, off

@@ -30,7 +30,7 @@ from drake_adaptive.planners._echo_map import (
 from drake_adaptive.planners._follow import beam_covering
 from drake_adaptive.planners.tangent_bug import free_way
 from drake_adaptive.systems.beams import (
-    body_beam_angles, echo_points, world_beam_angles)
+    body_beam_angles, echo_points)
 
 @dataclasses.dataclass(frozen=True)
 class ExtendedMemory:
@@ -86,7 +86,9 @@ def gap_safety_distance(ranges, params, sonar) -> float:
     left = right = math.inf
     reach = sonar.mount_radius
     beside = math.radians(params.beside_deg)
-    for angle, r in zip(body_beam_angles(sonar), ranges):
+    # Python floats, not the array's NumPy scalars (the same values):
+    # this runs every step, where each NumPy scalar operation costs more.
+    for angle, r in zip(body_beam_angles(sonar).tolist(), ranges):
         if r >= sonar.max_range or abs(angle) < beside:
             continue
         y = (reach + r) * math.sin(angle)
@@ -116,7 +118,7 @@ def goal_side_turn(pose, ranges, goal, sonar, *,
     ``tie_deg``)."""
     bearing = wrap_angle(object_angle(pose, goal) - pose[2])
     best = {LEFT_TURN: math.inf, RIGHT_TURN: math.inf}
-    for angle, r in zip(body_beam_angles(sonar), ranges):
+    for angle, r in zip(body_beam_angles(sonar).tolist(), ranges):
         if r < sonar.max_range or angle == 0.0:
             continue
         side = LEFT_TURN if angle > 0.0 else RIGHT_TURN
@@ -147,12 +149,17 @@ def way_is_clear(pose, ranges, aim, sonar, half_width) -> bool:
     ux, uy = math.cos(angle), math.sin(angle)
     length = distance_to_object(pose, aim) + half_width
     half = math.radians(sonar.beam_width_deg) / 2.0
-    for beam, r in zip(world_beam_angles(pose[2], sonar), ranges):
-        if r >= sonar.max_range:
+    theta, max_range, mount = pose[2], sonar.max_range, sonar.mount_radius
+    cos, sin = math.cos, math.sin
+    # world_beam_angles in Python floats (the same values): see
+    # free_distance.
+    for body_angle, r in zip(body_beam_angles(sonar).tolist(), ranges):
+        if r >= max_range:
             continue
-        reach = sonar.mount_radius + r
+        beam = theta + body_angle
+        reach = mount + r
         for a in (beam - half, beam, beam + half):
-            fx, fy = reach * math.cos(a), reach * math.sin(a)
+            fx, fy = reach * cos(a), reach * sin(a)
             along = fx * ux + fy * uy
             if 0.0 < along < length and abs(fx * uy - fy * ux) < half_width:
                 return False
@@ -219,21 +226,27 @@ def free_distance(pose, ranges, direction: float, sonar, body: float
         return 0.0
     ux, uy = math.cos(direction), math.sin(direction)
     half = math.radians(sonar.beam_width_deg) / 2.0
-    free = sonar.max_range
-    for beam, r in zip(world_beam_angles(pose[2], sonar), ranges):
-        if r >= sonar.max_range:
+    free = max_range = sonar.max_range
+    theta, mount = pose[2], sonar.mount_radius
+    cos, sin, sqrt = math.cos, math.sin, math.sqrt
+    # The beams' world directions (world_beam_angles) as Python floats,
+    # not NumPy scalars: the same values, and the speed rule calls this
+    # several times a step (21 µs a call with NumPy's scalars).
+    for body_angle, r in zip(body_beam_angles(sonar).tolist(), ranges):
+        if r >= max_range:
             continue
-        reach = sonar.mount_radius + r
+        beam = theta + body_angle
+        reach = mount + r
         # The echo may lie anywhere on the cone's arc: its edges, centre
         # and the arc's point nearest ``direction`` (the worst for a body
         # moving that way) stand for it.
         nearest = beam + max(-half, min(half, wrap_angle(direction - beam)))
         for a in (beam - half, beam, beam + half, nearest):
-            fx, fy = reach * math.cos(a), reach * math.sin(a)
+            fx, fy = reach * cos(a), reach * sin(a)
             along, across = fx * ux + fy * uy, abs(fx * uy - fy * ux)
             if along > 0.0 and across < body:
-                free = min(free, along - math.sqrt(body * body
-                                                   - across * across))
+                free = min(free, along - sqrt(body * body
+                                              - across * across))
     return max(0.0, free)
 
 

@@ -8,6 +8,7 @@ centre line of beam i points at θ - θ_si, and the sonar sits on that line
 at ``mount_radius`` from the robot's point P.
 """
 
+import functools
 import math
 
 import numpy as np
@@ -21,10 +22,28 @@ def body_beam_angle(angle_deg: float) -> float:
     return -math.radians(angle_deg)
 
 
+@functools.lru_cache(maxsize=64)
+def _beam_angles(angles_deg: tuple) -> tuple:
+    # The planners ask for the beams several times a step (20 µs a step
+    # went to building this array from the degrees): computed once per
+    # ring. The cached array is read-only, so no caller can change
+    # another's.
+    angles = tuple(body_beam_angle(a) for a in angles_deg)
+    array = np.array(angles, dtype=float)
+    array.flags.writeable = False
+    return angles, array
+
+
+def body_beam_angle_list(sonar: SonarParams) -> tuple:
+    """:func:`body_beam_angles` as a tuple of Python floats (the same
+    values): for loops in Python, where a NumPy scalar costs more."""
+    return _beam_angles(tuple(sonar.angles_deg))[0]
+
+
 def body_beam_angles(sonar: SonarParams) -> np.ndarray:
     """The body-frame direction (rad, CCW-positive) of every beam's centre
-    line, in the paper's sensor order."""
-    return np.array([body_beam_angle(a) for a in sonar.angles_deg])
+    line, in the paper's sensor order (read-only)."""
+    return _beam_angles(tuple(sonar.angles_deg))[1]
 
 
 def world_beam_angles(theta: float, sonar: SonarParams) -> np.ndarray:
@@ -36,9 +55,10 @@ def world_beam_angles(theta: float, sonar: SonarParams) -> np.ndarray:
 def mount_points(pose, sonar: SonarParams) -> np.ndarray:
     """(8, 2): the world position of every sonar for ``pose`` [u, v, θ]."""
     angles = world_beam_angles(float(pose[2]), sonar)
-    return np.column_stack((
-        pose[0] + sonar.mount_radius * np.cos(angles),
-        pose[1] + sonar.mount_radius * np.sin(angles)))
+    points = np.empty((len(angles), 2))
+    points[:, 0] = pose[0] + sonar.mount_radius * np.cos(angles)
+    points[:, 1] = pose[1] + sonar.mount_radius * np.sin(angles)
+    return points
 
 
 def echo_points(pose, ranges, sonar: SonarParams) -> np.ndarray:
@@ -46,5 +66,7 @@ def echo_points(pose, ranges, sonar: SonarParams) -> np.ndarray:
     ``ranges`` (a range is measured from the sonar, on the body edge)."""
     angles = world_beam_angles(float(pose[2]), sonar)
     reach = sonar.mount_radius + np.asarray(ranges, dtype=float)
-    return np.column_stack((pose[0] + reach * np.cos(angles),
-                            pose[1] + reach * np.sin(angles)))
+    points = np.empty((len(angles), 2))
+    points[:, 0] = pose[0] + reach * np.cos(angles)
+    points[:, 1] = pose[1] + reach * np.sin(angles)
+    return points
