@@ -99,7 +99,18 @@ def build_diagram(scenario: Scenario, start_index: int = 0, *,
     starts: both raise a ValueError naming the field.
     """
     check_scenario_input(scenario)
-    start_index = check_start_index(scenario, start_index)
+    return assemble_diagram(scenario, check_start_index(scenario,
+                                                        start_index),
+                            log=log, robot=robot, meshcat=meshcat)
+
+
+def assemble_diagram(scenario: Scenario, start_index: int, *,
+                     log: bool = True, robot: str = "kinematic",
+                     meshcat=None):
+    """:func:`build_diagram` for a scenario its caller has just checked
+    (``check_scenario_input``) and a checked ``start_index``:
+    :func:`~drake_adaptive.loop.simulate.simulate` checks both first, and
+    checking a BARN world again cost 10 ms a run (2 % of it)."""
     if robot not in ROBOTS:
         raise ValueError(f"robot must be one of {', '.join(ROBOTS)}, got "
                          f"{robot!r}")

@@ -13,7 +13,7 @@ from pydrake.systems.analysis import (
     ApplySimulatorConfig, Simulator, SimulatorConfig, SimulatorStatus)
 
 from drake_adaptive.loop.diagram import (
-    build_diagram, check_scenario_input, check_start_index)
+    assemble_diagram, check_scenario_input, check_start_index)
 from drake_adaptive.loop.judge import (
     OUTCOMES, JudgeCriteria, JudgedRobot, Judge, ObstacleWorld,
     SceneGraphWorld, StuckRule, Verdict)
@@ -225,8 +225,9 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     from drake_adaptive.worlds.validation import tick_problem
     if tick_problem(t_max, scenario.planner.dt):
         raise ValueError(f"t_max: {tick_problem(t_max, scenario.planner.dt)}")
-    diagram = diagram or build_diagram(scenario, start_index, robot=robot,
-                                       meshcat=meshcat)
+    # Checked above: assembled without checking again.
+    diagram = diagram or assemble_diagram(scenario, start_index,
+                                          robot=robot, meshcat=meshcat)
     missing = [name for name in LOG_NAMES + ("plant", "planner")
                if not diagram.HasSubsystemNamed(name)]
     if missing:

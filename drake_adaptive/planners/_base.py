@@ -40,8 +40,11 @@ def clean_ranges(ranges, max_range: float) -> list[float]:
     is as near as can be. One beyond d_e (+inf included) is clamped to d_e,
     no echo. The rules downstream then see only readings a sonar can give,
     and every output stays finite."""
-    return [max_range if r != r else min(max(r, 0.0), max_range)
-            for r in map(float, ranges)]
+    # min(max(r, 0.0), max_range) written out (the same value, -0.0
+    # included): it runs on every step, twice for extended.
+    return [max_range if r != r else (
+        0.0 if r < 0.0 else (max_range if r > max_range else r))
+        for r in map(float, ranges)]
 
 
 _GOAL_REACHED = float(Mode.GOAL_REACHED)
