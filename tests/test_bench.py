@@ -49,3 +49,20 @@ def test_bench_names_starts_as_the_figures_do(capsys):
     row = BenchRow(scenario="x", start_index=1, outcome="reached", ticks=10,
                    sim_time=1.0, wall_times=[0.01])
     assert row.summary()["start_index"] == 1 and " S2 " in row.line()
+
+
+def test_barn_cost_times_every_planner_on_every_world():
+    import os
+    from drake_adaptive.benchmarks.barn_cost import barn_cost
+    folder = os.path.join(os.path.dirname(__file__), "data", "barn")
+    cost = barn_cost(folder, [2], planners=("paper", "extended"), repeats=1)
+    assert set(cost["planners"]) == {"paper", "extended"}
+    for row in cost["planners"].values():
+        assert row["runs"] == 1 and sum(row["outcomes"].values()) == 1
+        assert "error" not in row["outcomes"], row
+        assert row["median_wall_s"] > 0.0 and row["median_cpu_s"] > 0.0
+    # Each ratio is a median over the last planner's.
+    ratio = cost["ratios"]["paper"]
+    assert set(cost["ratios"]) == {"paper"}
+    assert ratio["wall"] == cost["planners"]["paper"]["median_wall_s"] / \
+        cost["planners"]["extended"]["median_wall_s"]

@@ -85,6 +85,10 @@ def _run_options(args) -> dict:
 
 def cmd_bench(args) -> int:
     from drake_adaptive.benchmarks.timing import bench_start, drake_floor
+    if args.barn:
+        from drake_adaptive.cli.barn import parse_worlds
+        # Refused now, not after the suite's minute.
+        args.barn_worlds = parse_worlds(args.barn_worlds, "--barn-worlds")
     paths = args.scenarios or paper_scenario_paths()
     rows = []
     # Drake's floor first and last, so that a load change during the suite
@@ -121,7 +125,29 @@ def cmd_bench(args) -> int:
                   "the floor")
     if args.large:
         _bench_large(args)
+    if args.barn:
+        _bench_barn(args)
     return 0
+
+
+def _bench_barn(args) -> None:
+    from drake_adaptive.benchmarks.barn_cost import barn_cost
+    from drake_adaptive.benchmarks.peers import available
+    worlds = args.barn_worlds
+    planners = ["extended"] + (["navground-hl"] if available() else [])
+    cost = barn_cost(args.barn, worlds, planners=planners,
+                     repeats=args.repeats)
+    if args.json:
+        print(json.dumps({"barn_cost": cost}), flush=True)
+        return
+    for name, row in cost["planners"].items():
+        print(f"BARN {name:14s} median {row['median_wall_s']:.3f} s wall, "
+              f"{row['median_cpu_s']:.3f} s CPU a run over {row['runs']} "
+              f"runs ({len(worlds)} worlds x {args.repeats})",
+              flush=True)
+    for name, ratio in cost["ratios"].items():
+        print(f"BARN {name} / {planners[-1]}: {ratio['wall']:.2f}x wall, "
+              f"{ratio['cpu']:.2f}x CPU (medians, the same worlds in turn)")
 
 
 def _bench_large(args) -> None:
@@ -195,5 +221,12 @@ def register(sub) -> None:
     p.add_argument("--large", action="store_true",
                    help="also time worlds of 10 to 10,000 obstacles: load, "
                    "build, peak memory, cost per tick (a few minutes)")
+    p.add_argument("--barn", default=None, metavar="DIR",
+                   help="also time BARN runs of DIR: extended against "
+                   "navground HL (where installed), world by world in "
+                   "turn, reachability decided before; median wall and "
+                   "CPU time a run and their ratio (issue 16, item 10)")
+    p.add_argument("--barn-worlds", default="0:300:24",
+                   help="BARN indices for --barn (default 0:300:24)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench)
