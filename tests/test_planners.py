@@ -118,6 +118,34 @@ def test_state_lives_in_the_context(kind):
 
 
 @pytest.mark.parametrize("kind", NAMES)
+def test_a_cloned_context_shares_no_memory_that_changes(kind):
+    """The Context holds the memory without copying it (copies of it are
+    the same object: planners/_base.py), which is safe because a step
+    replaces the memory and never changes the one it was given: stepping
+    a clone leaves the original's memory as it was."""
+    planner = make_planner(kind)
+    d_e = planner.sonar.max_range
+    context = planner.CreateDefaultContext()
+    planner.get_pose_input_port().FixValue(context, [0.0, 0.0, 0.0])
+    planner.get_ranges_input_port().FixValue(
+        context, [d_e, d_e, d_e, 0.3, 0.3, d_e, d_e, d_e])
+    planner.get_goal_input_port().FixValue(context, [3.0, 0.5])
+    planner.ExecuteForcedEvents(context)
+    kept = planner.memory(context)
+    before = {f.name: getattr(kept, f.name)
+              for f in dataclasses.fields(kept)}
+    clone = context.Clone()
+    for k in range(5):
+        planner.get_pose_input_port().FixValue(clone, [0.05 * k, 0.0, 0.1])
+        planner.get_ranges_input_port().FixValue(clone, [0.2 + 0.05 * k] * 8)
+        planner.ExecuteForcedEvents(clone)
+    assert planner.memory(clone) is not kept
+    assert planner.memory(context) is kept
+    assert {f.name: getattr(kept, f.name)
+            for f in dataclasses.fields(kept)} == before
+
+
+@pytest.mark.parametrize("kind", NAMES)
 def test_free_space_run_reaches_the_goal(kind):
     scenario = da.Scenario(name=f"free_{kind}", goal=[2.0, 1.0],
                            starts=[[0.0, 0.0, 0.3]], t_max=200.0,
