@@ -1,7 +1,9 @@
-"""What every subcommand shares: argument types, scenario loading, the
-bad-input exception, progress lines and the outcome table."""
+"""What every subcommand shares: argument types, the options several
+commands take, scenario loading, the bad-input exception and progress
+lines."""
 
 import argparse
+import contextlib
 import math
 import os
 import sys
@@ -36,15 +38,54 @@ COUNT = _number(int, 1, strict=False)
 INDEX = _number(int, 0, strict=False)
 
 
+OPTIONS = {
+    "--quiet": dict(action="store_true", help="no progress lines"),
+    "--json": dict(action="store_true"),
+    "--force": dict(action="store_true"),
+    "--t-max": dict(type=POSITIVE, default=None,
+                    help="override the scenario's t_max (s)"),
+    "--start": dict(type=int, default=None),
+    "--planner": dict(default="paper"),
+    "--robots": dict(default="2:6"),
+    "--rotations": dict(type=COUNT, default=3),
+    "--out": dict(metavar="DIR", required=True),
+    "--output": dict(required=True, metavar="FILE"),
+}
+"""The options several subcommands take, each with one type and default
+(``--start`` is 1-based everywhere, ``--t-max`` always a positive time,
+``--rotations`` the same count for ``crossing`` and ``compare``). A command
+adds its own help where the option means more there (what ``--json``
+prints, what ``--force`` replaces)."""
+
+_FLAGS = {"--output": ("-o", "--output")}
+"""The short flags of shared options."""
+
+
+def add_option(parser, name, **changes) -> None:
+    """Adds the shared option ``name`` of :data:`OPTIONS` to ``parser``;
+    ``changes`` (most often the command's own ``help``) override its
+    settings."""
+    parser.add_argument(*_FLAGS.get(name, (name,)),
+                        **(OPTIONS[name] | changes))
+
+
 class BadInput(Exception):
     """Input the command cannot use: exit status 2, one line on stderr."""
 
 
-def _load(path):
+@contextlib.contextmanager
+def bad_input(*errors):
+    """Turns ``errors`` raised inside the block into :class:`BadInput`
+    (their message, one line and exit status 2; no traceback)."""
     try:
-        return load_scenario(path)
-    except ScenarioError as e:
+        yield
+    except errors as e:
         raise BadInput(str(e)) from None
+
+
+def _load(path):
+    with bad_input(ScenarioError):
+        return load_scenario(path)
 
 
 def _starts(scenario, start, path):
@@ -74,14 +115,19 @@ def _progress(message):
     print(message, file=sys.stderr, flush=True)
 
 
-def _output_path(path, suffixes, what):
-    """Refuses an output path with the wrong suffix or no folder to go in."""
-    if os.path.splitext(path)[1].lower() not in suffixes:
-        raise BadInput(f"-o {path}: {what} must end in "
-                       f"{', '.join(suffixes)}")
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise BadInput(f"-o {path}: no such folder {folder}")
+def _bar(args) -> bool:
+    """Whether a batch draws a progress bar: on a terminal, unless
+    ``--quiet``."""
+    return (not args.quiet) and sys.stderr.isatty()
+
+
+def _line(text, *, bar: bool) -> None:
+    """A progress line on stderr, above the bar when there is one."""
+    if bar:
+        from tqdm import tqdm
+        tqdm.write(text, file=sys.stderr)
+    else:
+        _progress(text)
 
 
 def _simulate_jobs(jobs, t_max, quiet, each=None, **options):
@@ -115,7 +161,6 @@ def _simulate_jobs(jobs, t_max, quiet, each=None, **options):
 
 def _simulate_starts(scenario, starts, t_max, quiet):
     return _simulate_jobs([(scenario, k) for k in starts], t_max, quiet)
-
 
 
 def add_engine_options(parser) -> None:

@@ -13,11 +13,10 @@ when the batch ends).
 
 import json
 import os
-import sys
 
 from drake_adaptive.cli._common import (
-    POSITIVE, BadInput, _progress, _writable_folder, add_engine_options,
-    report_bad_input)
+    POSITIVE, BadInput, _bar, _line, _progress, _writable_folder,
+    add_engine_options, add_option, bad_input, report_bad_input)
 
 
 MAX_WORLDS = 100_000
@@ -106,17 +105,13 @@ def cmd_barn(args) -> int:
     if args.planner not in benchmark_planners():
         raise BadInput(f"--planner {args.planner}: unknown; known: "
                        f"{', '.join(benchmark_planners())}")
-    try:
+    with bad_input(ValueError):
         apply_overrides(Scenario(), args.set)
-    except ValueError as e:
-        raise BadInput(str(e)) from None
     workers = cap_workers(args.workers, len(indices), args.scheduler,
                           args.quiet)
-    bar = (not args.quiet) and sys.stderr.isatty()
-    try:
+    bar = _bar(args)
+    with bad_input(TableError):
         out = _Out(args, folder, indices) if args.out else None
-    except TableError as e:
-        raise BadInput(str(e)) from None
 
     def progress(run):
         if out is not None:
@@ -124,14 +119,9 @@ def cmd_barn(args) -> int:
         if args.json:
             print(json.dumps(run.row(), allow_nan=False), flush=True)
         if not args.quiet:
-            line = (f"  {run.world}: {run.outcome} ({run.wall_time:.1f} s)"
-                    + ("" if run.outcome == "reached"
-                       else f": {run.reason}"))
-            if bar:
-                from tqdm import tqdm
-                tqdm.write(line, file=sys.stderr)
-            else:
-                _progress(line)
+            _line(f"  {run.world}: {run.outcome} ({run.wall_time:.1f} s)"
+                  + ("" if run.outcome == "reached" else f": {run.reason}"),
+                  bar=bar)
 
     interrupted = None
     todo = out.todo if out is not None else indices
@@ -175,10 +165,8 @@ def cmd_barn(args) -> int:
     if interrupted:
         return INTERRUPT_STATUS[interrupted.signum]
     if args.out:
-        try:
+        with bad_input(TableError):
             out.write_final(runs, summary)
-        except TableError as e:
-            raise BadInput(str(e)) from None
     # Rows of the good worlds are written; a batch given bad input says
     # so (exit 2), one line naming the worlds.
     if report_bad_input(((r.world, r.outcome, r.reason) for r in runs),
@@ -283,10 +271,10 @@ def register(sub) -> None:
     p.add_argument("--worlds", default="0:300:2",
                    help="world indices: K,K,... or START:STOP[:STEP] "
                    "(default 0:300:2, the even half)")
-    p.add_argument("--planner", default="paper",
-                   help="planner kind (drake-adaptive planners lists them), "
-                   "or navground-hl / navground-orca / navground-hrvo (the "
-                   "navground peer, with the optional extra 'navground')")
+    add_option(p, "--planner",
+               help="planner kind (drake-adaptive planners lists them), "
+               "or navground-hl / navground-orca / navground-hrvo (the "
+               "navground peer, with the optional extra 'navground')")
     p.add_argument("--body-radius", type=POSITIVE, default=None,
                    metavar="R", help="robot body radius (m; default the "
                    "paper robot's 0.2; 0.335 is a disk round BARN's Jackal)")
@@ -295,16 +283,14 @@ def register(sub) -> None:
                    help="a scenario field for every world, e.g. "
                    "planner.d_s=0.12 (repeatable)")
     add_engine_options(p)
-    p.add_argument("--out", metavar="DIR", default=None,
-                   help="write each world's row as it finishes "
-                   "(barn_<planner>.rows.jsonl: a rerun resumes), the "
-                   "worlds' reachability (reachability.json, reused by the "
-                   "next batch), and at the end barn_<planner>.json (every "
-                   "row) and barn_<planner>.png (summary figure) in DIR")
-    p.add_argument("--force", action="store_true",
-                   help="replace barn_<planner>.json and .png of an "
-                   "earlier finished batch in --out")
-    p.add_argument("--json", action="store_true",
-                   help="one JSON line per world, then the summary")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    add_option(p, "--out", required=False, default=None,
+               help="write each world's row as it finishes "
+               "(barn_<planner>.rows.jsonl: a rerun resumes), the "
+               "worlds' reachability (reachability.json, reused by the "
+               "next batch), and at the end barn_<planner>.json (every "
+               "row) and barn_<planner>.png (summary figure) in DIR")
+    add_option(p, "--force", help="replace barn_<planner>.json and .png of "
+               "an earlier finished batch in --out")
+    add_option(p, "--json", help="one JSON line per world, then the summary")
+    add_option(p, "--quiet")
     p.set_defaults(func=cmd_barn)

@@ -12,12 +12,11 @@ import json
 import os
 import re
 import signal
-import sys
 import time
 
-from drake_adaptive.cli._common import (  # noqa: I100
-    add_engine_options,
-    COUNT, INDEX, POSITIVE, BadInput, _progress, _writable_folder)
+from drake_adaptive.cli._common import (
+    COUNT, INDEX, POSITIVE, BadInput, _bar, _line, _progress,
+    _writable_folder, add_engine_options, add_option)
 
 NOISE_SEED_MAX = 2**32 - 1
 """``noise.seed``'s range (validation.py): ``--noise`` seeds the noise by
@@ -163,7 +162,7 @@ def cmd_random(args) -> int:
         saver.check(args.seed, args.count)
     workers = cap_workers(args.workers, args.count, args.scheduler,
                           args.quiet)
-    bar = (not args.quiet) and sys.stderr.isatty()
+    bar = _bar(args)
     step = max(1, args.count // 20)
     began = time.perf_counter()
     done = [0]
@@ -176,12 +175,8 @@ def cmd_random(args) -> int:
                 saver.save(random_world(seed, options, noise=noisy(
                     seed) if args.noise else None))
             if not args.quiet:
-                line = f"  seed {seed}: {row['outcome']}: {row['reason']}"
-                if bar:
-                    from tqdm import tqdm
-                    tqdm.write(line, file=sys.stderr)
-                else:
-                    _progress(line)
+                _line(f"  seed {seed}: {row['outcome']}: {row['reason']}",
+                      bar=bar)
         if not (args.quiet or bar) and (done[0] % step == 0
                                         or done[0] == args.count):
             _progress(f"[{done[0]}/{args.count}] "
@@ -260,8 +255,7 @@ def register(sub) -> None:
     p.add_argument("--seed", type=INDEX, default=0,
                    help="seed of the first world (default 0)")
     add_engine_options(p)
-    p.add_argument("--planner", default="paper",
-                   help="planner kind (default paper)")
+    add_option(p, "--planner", help="planner kind (default paper)")
     p.add_argument("--noise", action="store_true",
                    help="range noise, missed echoes and odometry drift "
                    "(random_worlds.noisy), seeded by the world's seed "
@@ -269,16 +263,14 @@ def register(sub) -> None:
     p.add_argument("--save-failures", metavar="DIR", default=None,
                    help="write each world that did not reach as a scenario "
                    "file in DIR as soon as it is found")
-    p.add_argument("--force", action="store_true",
-                   help="with --save-failures: replace files of the same "
-                   "seeds left in DIR by an earlier batch")
+    add_option(p, "--force", help="with --save-failures: replace files of "
+               "the same seeds left in DIR by an earlier batch")
     p.add_argument("--size", type=POSITIVE, default=None,
                    help="world side (m, default 6)")
     p.add_argument("--max-obstacles", type=COUNT, default=None,
                    help="most obstacles per world (default 8)")
-    p.add_argument("--t-max", type=POSITIVE, default=None,
-                   help="simulated time per run (s, default 1500)")
-    p.add_argument("--json", action="store_true",
-                   help="one JSON object with the counts and failures")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    add_option(p, "--t-max", help="simulated time per run (s, default 1500)")
+    add_option(p, "--json",
+               help="one JSON object with the counts and failures")
+    add_option(p, "--quiet")
     p.set_defaults(func=cmd_random)

@@ -9,12 +9,11 @@ writes no files for a batch cut short) and the exit status is 130 or 143.
 import datetime
 import json
 import os
-import sys
 import time
 
-from drake_adaptive.cli._common import (  # noqa: I100
-    add_engine_options,
-    COUNT, INDEX, BadInput, _progress, _writable_folder, report_bad_input)
+from drake_adaptive.cli._common import (
+    INDEX, BadInput, _bar, _line, _progress, _writable_folder,
+    add_engine_options, add_option, bad_input, report_bad_input)
 
 
 def _planners(text):
@@ -89,19 +88,6 @@ def _run(tasks, args, on_result):
         raise BadInput(str(e)) from None
 
 
-def _bar(args) -> bool:
-    return (not args.quiet) and sys.stderr.isatty()
-
-
-def _line(args, text):
-    """A progress line, above the bar when there is one."""
-    if _bar(args):
-        from tqdm import tqdm
-        tqdm.write(text, file=sys.stderr)
-    else:
-        _progress(text)
-
-
 def cmd_crossing(args) -> int:
     from drake_adaptive.benchmarks.compare import call_task, comparison_table
     from drake_adaptive.benchmarks.compare import markdown
@@ -121,11 +107,12 @@ def cmd_crossing(args) -> int:
                 print(json.dumps(row.row(), allow_nan=False), flush=True)
         if not args.quiet:
             arrived = sum(r.outcome == "reached" for r in result)
-            _line(args, f"  {result[0].world.split('/')[0]} "
+            _line(f"  {result[0].world.split('/')[0]} "
                   f"{result[0].planner}: {arrived}/{len(result)} "
                   f"arrived; " + ", ".join(
                       f"{r.world.split('/')[-1]} {r.outcome}"
-                      for r in result if r.outcome != "reached"))
+                      for r in result if r.outcome != "reached"),
+                  bar=_bar(args))
 
     rows, status = _run(tasks, args, each)
     table = comparison_table(rows)
@@ -134,22 +121,6 @@ def cmd_crossing(args) -> int:
     else:
         print(markdown(table))
     return 0 if status is None else status
-
-
-def _reused_barn(paths, worlds):
-    from drake_adaptive.benchmarks.reuse import ReuseError, reused_barn
-    try:
-        return reused_barn(paths, worlds)
-    except ReuseError as e:
-        raise BadInput(str(e)) from None
-
-
-def _saved_comparison(path):
-    from drake_adaptive.benchmarks.reuse import ReuseError, saved_comparison
-    try:
-        return saved_comparison(path)
-    except ReuseError as e:
-        raise BadInput(str(e)) from None
 
 
 def _reuse_note(path, note, pairs):
@@ -170,6 +141,8 @@ def cmd_compare(args) -> int:
     from drake_adaptive.benchmarks.barn import missing_worlds
     from drake_adaptive.benchmarks.compare import (
         SUITES, ComparisonPlan, comparison_table, write_comparison)
+    from drake_adaptive.benchmarks.reuse import (
+        ReuseError, reused_barn, saved_comparison)
     from drake_adaptive.benchmarks.summary import summary_line
     planners = _planners(args.planners)
     _check_rotations(args.rotations)
@@ -193,7 +166,8 @@ def cmd_compare(args) -> int:
                            f"worlds missing, K = "
                            f"{', '.join(map(str, missing[:10]))}")
     _writable_folder(args.out, "--out")
-    reused = _reused_barn(args.barn_results, worlds)
+    with bad_input(ReuseError):
+        reused = reused_barn(args.barn_results, worlds)
     plan = ComparisonPlan(planners=planners, suites=suites,
                           random_count=args.random, barn_folder=args.barn,
                           barn_worlds=worlds,
@@ -202,7 +176,8 @@ def cmd_compare(args) -> int:
                           rotations=args.rotations)
     earlier = []
     for path in args.reuse:
-        rows, note = _saved_comparison(path)
+        with bad_input(ReuseError):
+            rows, note = saved_comparison(path)
         taken, problems = plan.reused_rows(rows)
         if problems:
             raise BadInput("; ".join(f"--reuse {path}: {p}"
@@ -214,20 +189,16 @@ def cmd_compare(args) -> int:
     from drake_adaptive.engine.tables import TableError, refuse_link
     outputs = [os.path.join(args.out, f"comparison.{x}")
                for x in ("md", "json", "png")]
-    try:
+    with bad_input(TableError):
         for path in outputs:
             refuse_link(path)
-    except TableError as e:
-        raise BadInput(str(e)) from None
     clash = [p for p in outputs if os.path.lexists(p)]
     if clash and not args.force:
         raise BadInput(f"--out {args.out}: {os.path.basename(clash[0])} "
                        "exists; add --force to replace the comparison "
                        "there, or choose another folder")
-    try:
+    with bad_input(TableError):
         cache, keys = _barn_reach(plan, args)
-    except TableError as e:
-        raise BadInput(str(e)) from None
     tasks = plan.tasks()
     total = len(tasks)
     began = time.perf_counter()
@@ -324,16 +295,15 @@ def register(sub) -> None:
         description="N robots on a 2 m circle drive to their antipodes, "
         "sensing one another through SceneGraph; robot-robot contact is a "
         "collision. Reports arrivals and contacts per planner.")
-    p.add_argument("--robots", default="2:6",
-                   help="robot counts: A:B (A..B), or N,N,... (default 2:6)")
-    p.add_argument("--rotations", type=COUNT, default=3,
-                   help="rotations of the ring per count (default 3)")
-    p.add_argument("--planner", default="paper",
-                   help="planner name(s), comma-separated, or 'all'")
+    add_option(p, "--robots", help="robot counts: A:B (A..B), or N,N,... "
+               "(default 2:6)")
+    add_option(p, "--rotations",
+               help="rotations of the ring per count (default 3)")
+    add_option(p, "--planner",
+               help="planner name(s), comma-separated, or 'all'")
     add_engine_options(p)
-    p.add_argument("--json", action="store_true",
-                   help="one JSON line per robot, then the table")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    add_option(p, "--json", help="one JSON line per robot, then the table")
+    add_option(p, "--quiet")
     p.set_defaults(func=cmd_crossing)
 
     p = sub.add_parser(
@@ -342,11 +312,11 @@ def register(sub) -> None:
         "worlds, a BARN folder and the crossings, and writes the summary "
         "table (comparison.md), every row (comparison.json) and a figure "
         "(comparison.png) in --out.")
-    p.add_argument("--out", required=True, metavar="DIR",
-                   help="output folder (no default: e.g. docs/comparison "
-                   "in a checkout, with --force to replace what is there)")
-    p.add_argument("--force", action="store_true",
-                   help="replace comparison.md, .json and .png in --out")
+    add_option(p, "--out", help="output folder (no default: e.g. "
+               "docs/comparison in a checkout, with --force to replace "
+               "what is there)")
+    add_option(p, "--force",
+               help="replace comparison.md, .json and .png in --out")
     p.add_argument("--planners", default="all",
                    help="comma-separated planner names, or 'all' (default: "
                    "every planner and, where installed, navground's)")
@@ -373,10 +343,9 @@ def register(sub) -> None:
                    "(suite, planner) pair it holds whole for this "
                    "comparison's worlds is taken from it, not run again "
                    "(repeatable; its note goes into comparison.md)")
-    p.add_argument("--robots", default="2:6",
-                   help="crossing robot counts (default 2:6)")
-    p.add_argument("--rotations", type=COUNT, default=3,
-                   help="crossing rotations per count (default 3)")
+    add_option(p, "--robots", help="crossing robot counts (default 2:6)")
+    add_option(p, "--rotations",
+               help="crossing rotations per count (default 3)")
     add_engine_options(p)
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    add_option(p, "--quiet")
     p.set_defaults(func=cmd_compare)

@@ -4,8 +4,8 @@ import json
 import sys
 
 from drake_adaptive.cli._common import (
-    COUNT, NON_NEGATIVE, POSITIVE, _load, _simulate_jobs, _starts,
-    _writable_folder, paper_scenario_paths)
+    COUNT, NON_NEGATIVE, _load, _simulate_jobs, _starts, _writable_folder,
+    add_option, paper_scenario_paths)
 from drake_adaptive.loop.diagram import ROBOTS
 from drake_adaptive.planners import planner_names
 
@@ -156,21 +156,18 @@ def register(sub) -> None:
     p = sub.add_parser("simulate", help="simulate scenario starts")
     p.add_argument("scenarios", nargs="*", metavar="SCENARIO.yaml",
                    help="scenario files (default: the four paper worlds)")
-    p.add_argument("--start", type=int, default=None,
-                   help="simulate only start K: 1 for S1 (as the figures)")
-    p.add_argument("--json", action="store_true",
-                   help="one JSON object per run per line")
-    p.add_argument("--t-max", type=POSITIVE, default=None,
-                   help="override the scenario's t_max (s)")
+    add_option(p, "--start",
+               help="simulate only start K: 1 for S1 (as the figures)")
+    add_option(p, "--json", help="one JSON object per run per line")
+    add_option(p, "--t-max")
     p.add_argument("--plot-dir", default=None,
                    help="also write one trajectory figure per scenario "
                    "and a time series per run here (names made safe)")
-    p.add_argument("--force", action="store_true",
-                   help="replace existing figures in --plot-dir")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
-    p.add_argument("--planner", choices=planner_names(), default=None,
-                   help="planner kind (default: the scenario's "
-                   "planner_kind, paper); see 'drake-adaptive planners'")
+    add_option(p, "--force", help="replace existing figures in --plot-dir")
+    add_option(p, "--quiet")
+    add_option(p, "--planner", choices=planner_names(), default=None,
+               help="planner kind (default: the scenario's planner_kind, "
+               "paper); see 'drake-adaptive planners'")
     p.add_argument("--robot", choices=ROBOTS, default="kinematic",
                    help="kinematic: eq. (2) integrated exactly (default); "
                    "multibody: the shipped SDFormat robot rolling on its "
@@ -195,5 +192,5 @@ def register(sub) -> None:
     p.add_argument("--large", action="store_true",
                    help="also time worlds of 10 to 10,000 obstacles: load, "
                    "build, peak memory, cost per tick (a few minutes)")
-    p.add_argument("--json", action="store_true")
+    add_option(p, "--json")
     p.set_defaults(func=cmd_bench)

@@ -12,7 +12,8 @@ import os
 import sys
 
 from drake_adaptive.cli._common import (
-    BadInput, _writable_folder, add_engine_options, report_bad_input)
+    BadInput, _bar, _writable_folder, add_engine_options, add_option,
+    bad_input, report_bad_input)
 from drake_adaptive.cli.batch import INTERRUPT_STATUS, cap_workers
 
 
@@ -22,21 +23,17 @@ def cmd_sweep(args) -> int:
         TABLE, SweepSpecError, load_spec, run_sweep)
     from drake_adaptive.engine.tables import TableError, refuse_link
     from drake_adaptive.viz.sweep import figure_names
-    try:
+    with bad_input(SweepSpecError):
         spec = load_spec(args.spec)
-    except SweepSpecError as e:
-        raise BadInput(str(e)) from None
     if args.workers is not None and args.workers < 1:
         raise BadInput(f"--workers {args.workers}: must be at least 1")
     _writable_folder(args.out, "--out")
     table = os.path.join(args.out, TABLE)
     figures = [os.path.join(args.out, n) for n in figure_names(
         spec.parameters)]
-    try:
+    with bad_input(TableError):
         for path in figures:
             refuse_link(path, "figure")
-    except TableError as e:
-        raise BadInput(str(e)) from None
     if not os.path.lexists(table) and not args.force:
         # A folder without this sweep's table: figures there are someone
         # else's, not to be replaced.
@@ -51,7 +48,7 @@ def cmd_sweep(args) -> int:
     try:
         skipped, report, mine = run_sweep(
             spec, args.out, workers=workers, scheduler=args.scheduler,
-            progress=(not args.quiet) and sys.stderr.isatty(),
+            progress=_bar(args),
             on_result=None if args.quiet else _line,
             note=None if args.quiet else _note)
     except BatchInterrupted as e:
@@ -103,11 +100,9 @@ def register(sub) -> None:
         "every run reached the object, 1 if any did not, 2 for a bad spec, "
         "130 after Ctrl-C, 143 after SIGTERM.")
     p.add_argument("spec", metavar="SPEC.yaml")
-    p.add_argument("--out", required=True, metavar="DIR",
-                   help="folder of the table (runs.csv) and figures")
+    add_option(p, "--out", help="folder of the table (runs.csv) and figures")
     add_engine_options(p)
-    p.add_argument("--force", action="store_true",
-                   help="replace summary figures found in an --out that "
-                   "holds no runs.csv")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    add_option(p, "--force", help="replace summary figures found in an "
+               "--out that holds no runs.csv")
+    add_option(p, "--quiet")
     p.set_defaults(func=cmd_sweep)

@@ -15,7 +15,7 @@ import tempfile
 
 from drake_adaptive.cli._common import (
     INDEX, NON_NEGATIVE, POSITIVE, BadInput, _load, _simulate_starts,
-    _starts, paper_scenario_paths)
+    _starts, add_option, paper_scenario_paths)
 
 FIGURE_TYPES = (".png", ".svg", ".pdf")
 
@@ -144,6 +144,7 @@ def cmd_animate(args) -> int:
     print(args.output)
     return 0
 
+
 def register(sub) -> None:
     """Adds this module's subcommands to ``sub``."""
     p = sub.add_parser(
@@ -153,18 +154,16 @@ def register(sub) -> None:
         "the switches between sustained phases named S1 a, S1 b, ..., the "
         "robot and its sonar rays at the start and at each switch.")
     p.add_argument("scenario", metavar="SCENARIO.yaml")
-    p.add_argument("-o", "--output", required=True, metavar="FILE",
-                   help="figure file: .png, .svg or .pdf")
-    p.add_argument("--start", type=int, default=None,
-                   help="only start K: 1 for S1 (the figures' numbering)")
+    add_option(p, "--output", help="figure file: .png, .svg or .pdf")
+    add_option(p, "--start",
+               help="only start K: 1 for S1 (the figures' numbering)")
     p.add_argument("--time-series", metavar="FILE", default=None,
                    help="also write the time series of the first run drawn")
     p.add_argument("--min-phase", type=NON_NEGATIVE, default=None,
                    help="shortest phase (s) whose start is lettered "
                    "(default 2)")
-    p.add_argument("--t-max", type=POSITIVE, default=None,
-                   help="override the scenario's t_max (s)")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    add_option(p, "--t-max")
+    add_option(p, "--quiet")
     p.set_defaults(func=cmd_plot)
 
     p = sub.add_parser(
@@ -174,17 +173,14 @@ def register(sub) -> None:
         ".png or .pdf, renders it with Graphviz's dot. Without dot the DOT "
         "is still written and the exit status is 1.")
     p.add_argument("scenario", nargs="?", metavar="SCENARIO.yaml")
-    p.add_argument("-o", "--output", required=True, metavar="FILE",
-                   help=".dot, .svg, .png or .pdf")
-    p.add_argument("--start", type=int, default=None,
-                   help="start K: 1 for S1 (default 1)")
+    add_option(p, "--output", help=".dot, .svg, .png or .pdf")
+    add_option(p, "--start", help="start K: 1 for S1 (default 1)")
     p.add_argument("--no-log", action="store_true",
                    help="leave out the four VectorLogSinks")
     p.add_argument("--max-depth", type=INDEX, default=None,
                    help="depth of nested diagrams to draw")
-    p.add_argument("--force", action="store_true",
-                   help="replace an existing DOT file written beside a "
-                   ".svg/.png/.pdf (kept by default: it was not named)")
+    add_option(p, "--force", help="replace an existing DOT file written "
+               "beside a .svg/.png/.pdf (kept by default: it was not named)")
     p.set_defaults(func=cmd_diagram)
 
     p = sub.add_parser(
@@ -193,12 +189,10 @@ def register(sub) -> None:
         "a self-contained HTML file that plays in a browser with no "
         "server.")
     p.add_argument("scenario", metavar="SCENARIO.yaml")
-    p.add_argument("-o", "--output", required=True, metavar="FILE.html")
-    p.add_argument("--start", type=int, default=None,
-                   help="start K: 1 for S1 (default 1)")
+    add_option(p, "--output", metavar="FILE.html")
+    add_option(p, "--start", help="start K: 1 for S1 (default 1)")
     p.add_argument("--speed", type=POSITIVE, default=10.0,
                    help="playback speed, times real time (default 10)")
-    p.add_argument("--t-max", type=POSITIVE, default=None,
-                   help="override the scenario's t_max (s)")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    add_option(p, "--t-max")
+    add_option(p, "--quiet")
     p.set_defaults(func=cmd_animate)
