@@ -20,13 +20,9 @@ from drake_adaptive.worlds.scenario import load_scenario
 from drake_adaptive.worlds.validation import (
     ScenarioValidationError, validate_scenario)
 
-GOOD = """\
-goal: [3.0, 5.0]
-starts:
-  - [3.0, 1.0, 1.57]
-obstacles:
-  - !Box {center: [3.0, 3.0], size: [1.0, 0.2]}
-"""
+from scenario_files import (
+    ONE_BOX as GOOD, load_problems, simulate_error_lines,
+    write_file as _write)
 
 BIG = "1" + "0" * 400
 
@@ -96,26 +92,14 @@ CASES = [
 ]
 
 
-def _write(tmp_path, text, name="bad.yaml"):
-    path = tmp_path / name
-    path.write_text(text)
-    return path
-
-
 @pytest.mark.parametrize("case_id, text, field, words", CASES,
                          ids=[c[0] for c in CASES])
 def test_hostile_file_is_one_problem_line(tmp_path, case_id, text, field,
                                           words):
     path = _write(tmp_path, text)
     began = time.perf_counter()
-    with pytest.raises(ScenarioValidationError) as info:
-        load_scenario(path)
+    load_problems(path, field, words)
     assert time.perf_counter() - began < 30.0
-    problems = info.value.problems
-    assert any(p.field == field and words in p.message for p in problems), [
-        str(p) for p in problems]
-    assert all(str(p).startswith(f"{path}: ") and "\n" not in str(p)
-               for p in problems)
 
 
 CLI_CASES = [c for c in CASES if c[0] in {
@@ -128,13 +112,8 @@ CLI_CASES = [c for c in CASES if c[0] in {
                          ids=[c[0] for c in CLI_CASES])
 def test_hostile_file_through_the_cli_exits_2(tmp_path, capsys, case_id,
                                               text, field, words):
-    path = _write(tmp_path, text)
-    assert main(["simulate", str(path), "--quiet"]) == 2
-    captured = capsys.readouterr()
-    lines = captured.err.splitlines()
-    assert len(lines) == 1 and lines[0].startswith(
-        f"drake-adaptive: error: {path}: ") and words in lines[0]
-    assert captured.out == ""
+    lines = simulate_error_lines(_write(tmp_path, text), capsys)
+    assert len(lines) == 1 and words in lines[0]
 
 
 def test_duplicate_keys_are_all_reported(tmp_path):

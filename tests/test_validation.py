@@ -11,15 +11,13 @@ import pytest
 from drake_adaptive.geometry.obstacles import Box, Circle, Polygon
 
 from drake_adaptive.cli import main
-from drake_adaptive.worlds.scenario import ScenarioError, load_scenario
+from drake_adaptive.worlds.scenario import load_scenario
 from drake_adaptive.worlds.validation import ScenarioValidationError
 
-GOOD = """\
-goal: [3.0, 5.0]
-starts:
-  - [3.0, 1.0, 1.57]
-obstacles:
-  - !Box {center: [3.0, 3.0], size: [1.0, 0.2]}
+from scenario_files import (
+    ONE_BOX, load_problems, simulate_error_lines, write_file as _write)
+
+GOOD = ONE_BOX + """\
   - !Circle {center: [1.0, 3.0], radius: 0.3}
   - !Polygon {vertices: [[4.5, 2.5], [5.5, 2.5], [5.0, 3.5]]}
 """
@@ -156,15 +154,6 @@ FILE_CASES = [
 ]
 
 
-def _write(tmp_path, text, name="bad.yaml"):
-    path = tmp_path / name
-    if isinstance(text, bytes):
-        path.write_bytes(text)
-    else:
-        path.write_text(text)
-    return path
-
-
 def test_good_file_loads(tmp_path):
     scenario = load_scenario(_write(tmp_path, GOOD))
     assert scenario.name == "bad" and len(scenario.obstacles) == 3
@@ -175,16 +164,7 @@ def test_good_file_loads(tmp_path):
                                                   FILE_CASES])
 def test_problem_names_file_field_and_cause(tmp_path, case_id, text, field,
                                             words):
-    path = _write(tmp_path, text)
-    with pytest.raises(ScenarioValidationError) as info:
-        load_scenario(path)
-    problems = info.value.problems
-    assert isinstance(info.value, ScenarioError)
-    matching = [p for p in problems if p.field == field and words in
-                p.message]
-    assert matching, [str(p) for p in problems]
-    assert all(str(p).startswith(f"{path}: ") for p in problems)
-    assert all("\n" not in str(p) for p in problems)
+    load_problems(_write(tmp_path, text), field, words)
 
 
 def test_every_problem_is_reported_at_once(tmp_path):
@@ -214,14 +194,8 @@ def test_binary_file(tmp_path):
                                                   FILE_CASES])
 def test_cli_exits_2_with_one_line_per_problem(tmp_path, capsys, case_id,
                                                text, field, words):
-    path = _write(tmp_path, text)
-    assert main(["simulate", str(path), "--quiet"]) == 2
-    captured = capsys.readouterr()
-    lines = captured.err.splitlines()
-    assert lines and all(line.startswith(f"drake-adaptive: error: {path}: ")
-                         for line in lines)
+    lines = simulate_error_lines(_write(tmp_path, text), capsys)
     assert any(words in line for line in lines)
-    assert "Traceback" not in captured.err and captured.out == ""
 
 
 def test_cli_entry_point_prints_no_traceback(tmp_path):
