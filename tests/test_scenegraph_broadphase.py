@@ -4,25 +4,11 @@ it, and it does skip queries."""
 import math
 
 import numpy as np
-from pydrake.systems.framework import DiagramBuilder
 
-from drake_adaptive import (
-    Scenario, SceneGraphSonarRing, add_scenario_world, load_scenario)
-from drake_adaptive.systems import scenegraph_sonar
+from drake_adaptive import Scenario, SceneGraphSonarRing, load_scenario
 
 from conftest import PAPER, SCENARIOS
-
-_ALIVE = []
-
-
-def _query(scenario):
-    builder = DiagramBuilder()
-    _, scene_graph = add_scenario_world(builder, scenario)
-    diagram = builder.Build()
-    context = diagram.CreateDefaultContext()
-    _ALIVE.append((diagram, context))
-    return scene_graph.get_query_output_port().Eval(
-        scene_graph.GetMyContextFromRoot(context))
+from scene_query import world_query
 
 
 class _Counting(SceneGraphSonarRing):
@@ -43,7 +29,7 @@ def test_cull_changes_no_reading_and_skips_queries():
     skipped = total = 0
     for name in PAPER:
         scenario = load_scenario(SCENARIOS / f"{name}.yaml")
-        query = _query(scenario)
+        query = world_query(scenario=scenario)
         culled = _Counting(cull=True, sonar=scenario.sonar)
         plain = _Counting(cull=False, sonar=scenario.sonar)
         lo, hi = np.min(scenario.starts, axis=0)[:2] - 1, np.max(
@@ -62,6 +48,6 @@ def test_a_far_obstacle_costs_one_query():
     from drake_adaptive.geometry.obstacles import Circle
     scenario = Scenario(obstacles=[Circle(center=[50.0, 0.0], radius=1.0)])
     ring = _Counting(cull=True)
-    assert (ring.measure(_query(scenario), [0.0, 0.0, 0.0])
+    assert (ring.measure(world_query(scenario=scenario), [0.0, 0.0, 0.0])
             == ring.sonar.max_range).all()
     assert ring.queries == 1

@@ -13,30 +13,14 @@ from pydrake.systems.framework import DiagramBuilder
 
 from drake_adaptive import (
     Box, RobotBodyGeometry, SceneGraphSonarRing, SonarParams, SonarRing,
-    add_scenario_world, load_scenario, simulate)
+    load_scenario, simulate)
 
 from conftest import PAPER, SCENARIOS
+from scene_query import world_query
 
 AGREEMENT = 1e-4
 """Stated agreement (m) with SonarRing on the paper worlds, at the default
 tolerance 1e-5 m (measured worst: 3.7e-5 m, at a disk met obliquely)."""
-
-
-_ALIVE = []
-"""A QueryObject refers to its context; keep diagrams and contexts."""
-
-
-def world_query(obstacles=None, scenario=None):
-    builder = DiagramBuilder()
-    if scenario is None:
-        from drake_adaptive import Scenario
-        scenario = Scenario(obstacles=list(obstacles or []))
-    plant, scene_graph = add_scenario_world(builder, scenario)
-    diagram = builder.Build()
-    context = diagram.CreateDefaultContext()
-    _ALIVE.append((diagram, context))
-    return scene_graph.get_query_output_port().Eval(
-        scene_graph.GetMyContextFromRoot(context))
 
 
 @pytest.mark.parametrize("name", PAPER)
