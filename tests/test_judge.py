@@ -96,12 +96,29 @@ def test_a_graze_of_a_fraction_of_a_millimetre_is_a_collision(
     assert f"({u:.3f}, {v:.3f})" in verdict.reason
 
 
-def test_a_paper_run_is_reached_on_the_truth():
-    verdict = _every_schedule("fig8_start0", 1896)
-    assert verdict.outcome == "reached"
-    assert verdict.reason == (
-        "object reached at t = 189.6 s, (u, v) = (3.030, 5.464), true "
-        "distance to it 0.047 m")
+# (log, the deciding tick, outcome, the verdict's whole reason)
+DECIDED = [
+    # A paper run is reached on the truth.
+    ("fig8_start0", 1896, "reached",
+     "object reached at t = 189.6 s, (u, v) = (3.030, 5.464), true "
+     "distance to it 0.047 m"),
+    # Random world 397: after t = 3.7 s the robot never gets 1 cm closer
+    # than its best, and never comes back to an old pose (no loop): the
+    # no-progress rule decides at the first sample 400 s later.
+    ("no_progress_seed397", 4037, "stuck",
+     "no progress towards the object for 400 s at t = 403.7 s, (u, v) = "
+     "(1.583, 1.603); closest was 1.533 m"),
+]
+
+
+@pytest.mark.parametrize(
+    "name, decisive, outcome, reason", DECIDED,
+    ids=["paper_run_reached", "wandering_stuck_by_no_progress"])
+def test_a_recorded_run_is_decided_at_its_tick_with_its_reason(
+        name, decisive, outcome, reason):
+    verdict = _every_schedule(name, decisive)
+    assert verdict.outcome == outcome
+    assert verdict.reason == reason
 
 
 def test_a_noisy_run_whose_planner_believes_it_arrived_is_missed():
@@ -131,17 +148,6 @@ def test_going_round_a_closed_ring_is_stuck_by_the_loop_rule():
         "going round a loop: back at the pose held at t = 72.0 s (232 s "
         "earlier)")
     assert "at t = 303.5 s, (u, v) = (2.851, 1.745)" in verdict.reason
-
-
-def test_wandering_without_coming_closer_is_stuck_by_no_progress():
-    """Random world 397: after t = 3.7 s the robot never gets 1 cm closer
-    than its best, and never comes back to an old pose (no loop): the
-    no-progress rule decides at the first sample 400 s later."""
-    verdict = _every_schedule("no_progress_seed397", 4037)
-    assert verdict.outcome == "stuck"
-    assert verdict.reason == (
-        "no progress towards the object for 400 s at t = 403.7 s, (u, v) = "
-        "(1.583, 1.603); closest was 1.533 m")
 
 
 def test_a_collision_before_the_planner_stops_wins():
