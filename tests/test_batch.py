@@ -5,8 +5,6 @@ Ctrl-C / SIGTERM."""
 import os
 import re
 import signal
-import subprocess
-import sys
 import time
 
 import pytest
@@ -19,10 +17,11 @@ from drake_adaptive.engine.tasks import (
 from drake_adaptive.worlds.random_worlds import WorldOptions, random_world
 from drake_adaptive.worlds.scenario import load_scenario
 
+from cli_child import cli_child
+
 SMALL = WorldOptions(size=4.0, max_obstacles=5, t_max=100.0)
 SMALL_ARGS = ["--size", "4", "--max-obstacles", "5", "--t-max", "100"]
 """Seeds 10000..10005 of these: 4 reached, 2 timeouts (10001, 10002)."""
-CLI = [sys.executable, "-m", "drake_adaptive.cli"]
 
 
 def test_overrides_set_dotted_fields_on_a_copy():
@@ -157,12 +156,8 @@ def _run_until_failures(args, failures, folder, sig, group):
     """Starts ``random`` in its own session, waits for ``failures`` failure
     lines, sends ``sig`` (to the whole group, as a terminal's Ctrl-C does,
     if ``group``), returns (status, stdout, stderr)."""
-    proc = subprocess.Popen(
-        CLI + ["random", *args, "--save-failures", str(folder)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        start_new_session=True)
     err = []
-    try:
+    with cli_child(["random", *args, "--save-failures", folder]) as proc:
         seen = 0
         while seen < failures:
             line = proc.stderr.readline()
@@ -174,9 +169,6 @@ def _run_until_failures(args, failures, folder, sig, group):
         else:
             proc.send_signal(sig)
         out, rest = proc.communicate(timeout=180)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
     return proc.returncode, out, "".join(err) + rest
 
 
@@ -199,20 +191,20 @@ def _check_interrupted(status, out, err, folder, expected_status, name):
             int(seed), SMALL)
 
 
-def test_ctrl_c_keeps_failures_prints_summary_exits_130(tmp_path):
+# Ctrl-C goes to the whole group, as a terminal sends it (and with two
+# workers, so that the children see it too); SIGTERM to the command alone.
+@pytest.mark.parametrize(
+    "workers, failures, sig, group, expected_status", [
+        ("2", 3, signal.SIGINT, True, 130),
+        ("1", 2, signal.SIGTERM, False, 143)],
+    ids=["ctrl_c_exits_130", "sigterm_exits_143"])
+def test_an_interrupt_keeps_failures_and_prints_the_summary(
+        tmp_path, workers, failures, sig, group, expected_status):
     folder = tmp_path / "D"
     status, out, err = _run_until_failures(
-        ["-n", "500", "--seed", "10000", "--workers", "2", *SMALL_ARGS],
-        3, folder, signal.SIGINT, group=True)
-    _check_interrupted(status, out, err, folder, 130, "SIGINT")
-
-
-def test_sigterm_keeps_failures_prints_summary_exits_143(tmp_path):
-    folder = tmp_path / "D"
-    status, out, err = _run_until_failures(
-        ["-n", "500", "--seed", "10000", "--workers", "1", *SMALL_ARGS],
-        2, folder, signal.SIGTERM, group=False)
-    _check_interrupted(status, out, err, folder, 143, "SIGTERM")
+        ["-n", "500", "--seed", "10000", "--workers", workers, *SMALL_ARGS],
+        failures, folder, sig, group=group)
+    _check_interrupted(status, out, err, folder, expected_status, sig.name)
 
 
 def _quick_row(k):

@@ -44,6 +44,26 @@ def _stop(proc):
             proc.wait()
 
 
+def _start_scheduler(port, log):
+    """A ``dask scheduler`` on 127.0.0.1:``port``, returned once it takes
+    connections; stopped again if it dies or does not within 60 s."""
+    scheduler = _start(["scheduler", "--host", "127.0.0.1", "--port",
+                        str(port), "--no-dashboard"], log)
+    try:
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                socket.create_connection(("127.0.0.1", port), 1).close()
+                return scheduler
+            except OSError:
+                assert scheduler.poll() is None, "dask scheduler died"
+                assert time.monotonic() < deadline, "no scheduler in 60 s"
+                time.sleep(0.2)
+    except BaseException:
+        _stop(scheduler)
+        raise
+
+
 @pytest.fixture
 def cluster(tmp_path):
     if not DASK.exists():
@@ -51,19 +71,9 @@ def cluster(tmp_path):
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
     log = open(tmp_path / "cluster.log", "w")
-    scheduler = _start(["scheduler", "--host", "127.0.0.1", "--port",
-                        str(port), "--no-dashboard"], log)
-    worker = None
+    scheduler = worker = None
     try:
-        deadline = time.monotonic() + 60
-        while True:
-            try:
-                socket.create_connection(("127.0.0.1", port), 1).close()
-                break
-            except OSError:
-                assert scheduler.poll() is None, "dask scheduler died"
-                assert time.monotonic() < deadline, "no scheduler in 60 s"
-                time.sleep(0.2)
+        scheduler = _start_scheduler(port, log)
         worker = _start(["worker", address, "--nworkers", "2", "--nthreads",
                          "1", "--no-dashboard", "--local-directory",
                          str(tmp_path / "work")], log)
@@ -121,24 +131,17 @@ def test_a_cluster_without_workers_is_a_clear_error_in_bounded_time(
     from drake_adaptive.engine.batch import BatchError, random_tasks, run_batch
     port = _free_port()
     log = open(tmp_path / "scheduler.log", "w")
-    scheduler = _start(["scheduler", "--host", "127.0.0.1", "--port",
-                        str(port), "--no-dashboard"], log)
+    scheduler = None
     try:
-        deadline = time.monotonic() + 60
-        while True:
-            try:
-                socket.create_connection(("127.0.0.1", port), 1).close()
-                break
-            except OSError:
-                assert time.monotonic() < deadline
-                time.sleep(0.2)
+        scheduler = _start_scheduler(port, log)
         began = time.monotonic()
         with pytest.raises(BatchError, match="did not start within 2 s"):
             run_batch(random_tasks(0, 2), scheduler=f"tcp://127.0.0.1:{port}",
                       start_timeout=2.0)
         assert time.monotonic() - began < 30
     finally:
-        _stop(scheduler)
+        if scheduler is not None:
+            _stop(scheduler)
         log.close()
     free = _free_port()
     with pytest.raises(BatchError, match="cannot connect"):

@@ -11,14 +11,14 @@ import resource
 import shutil
 import signal
 import subprocess
-import sys
 import threading
 import time
 
 import numpy as np
 import pytest
 
-CLI = [sys.executable, "-m", "drake_adaptive.cli"]
+from cli_child import CLI, cli_child, next_lines
+
 DATA = os.path.join(os.path.dirname(__file__), "data", "barn")
 MEMORY = 1 << 30
 TIMEOUT = 30.0
@@ -361,15 +361,12 @@ def test_two_sweeps_on_one_out_never_duplicate_a_row(tmp_path):
     from drake_adaptive.engine.sweep import read_table
     spec = _spec(tmp_path, SLOW_SPEC)
     out = tmp_path / "out"
-    first = subprocess.Popen(
-        CLI + ["sweep", str(spec), "--out", str(out), "--workers", "1"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        preexec_fn=_limits)
-    try:
+    with cli_child(["sweep", spec, "--out", out, "--workers", "1"],
+                   preexec_fn=_limits) as first:
         # The first holds the lock once it reports its first run; stopped
         # there (SIGSTOP), it is surely still running when the second
         # starts.
-        assert first.stderr.readline().startswith("  random_")
+        next_lines(first, 1, "  random_")
         first.send_signal(signal.SIGSTOP)
         try:
             _one_line(["sweep", spec, "--out", out, "--workers", "1"],
@@ -377,10 +374,6 @@ def test_two_sweeps_on_one_out_never_duplicate_a_row(tmp_path):
         finally:
             first.send_signal(signal.SIGCONT)
         first.communicate(timeout=120)
-    finally:
-        if first.poll() is None:
-            first.kill()
-            first.wait()
     rows = read_table(out / "runs.csv")
     ids = [r["run_id"] for r in rows]
     assert len(ids) == 6 and len(set(ids)) == 6
@@ -460,19 +453,12 @@ def test_an_edited_barn_world_does_not_keep_its_sweep_rows(tmp_path):
 def test_interrupted_barn_out_keeps_finished_worlds_and_resumes(tmp_path):
     folder = _barn_copy(tmp_path, indices=range(6))
     out = tmp_path / "out"
-    args = CLI + ["barn", str(folder), "--worlds", "0:6", "--workers", "1",
-                  "--set", "t_max=5", "--out", str(out)]
-    proc = subprocess.Popen(args, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True,
-                            start_new_session=True, preexec_fn=_limits)
-    try:
-        for _ in range(2):  # two worlds finished (a line each)
-            assert proc.stderr.readline().startswith("  barn_")
+    args = ["barn", folder, "--worlds", "0:6", "--workers", "1",
+            "--set", "t_max=5", "--out", out]
+    with cli_child(args, preexec_fn=_limits) as proc:
+        next_lines(proc, 2, "  barn_")  # two worlds finished, a line each
         os.killpg(proc.pid, signal.SIGINT)
         _, err = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
     assert proc.returncode == 130 and "Traceback" not in err
     rows_file = out / "barn_paper.rows.jsonl"
     kept = rows_file.read_text().splitlines()[1:]
@@ -481,7 +467,7 @@ def test_interrupted_barn_out_keeps_finished_worlds_and_resumes(tmp_path):
     assert not (out / "barn_paper.json").exists()
     assert (out / "reachability.json").exists()
 
-    again, _ = _run(args[len(CLI):], timeout=120)
+    again, _ = _run(args, timeout=120)
     assert again.returncode in (0, 1), again.stderr
     ran = {line.split(":")[0].strip() for line in again.stderr.splitlines()
            if line.startswith("  barn_")}

@@ -3,8 +3,6 @@ run, resume after an interrupt, and the table as pandas reads it."""
 
 import os
 import signal
-import subprocess
-import sys
 import textwrap
 
 import pytest
@@ -13,7 +11,8 @@ from drake_adaptive.cli import main
 from drake_adaptive.engine.sweep import (
     SweepSpecError, load_spec, read_table)
 
-CLI = [sys.executable, "-m", "drake_adaptive.cli"]
+from cli_child import cli_child, next_lines
+
 
 SPEC = """\
 worlds:
@@ -90,18 +89,10 @@ def test_interrupted_sweep_resumes_with_only_the_missing_runs(tmp_path):
     import pandas  # In the test extra: this test must run, never skip.
     spec = _write(tmp_path, SPEC)
     out = tmp_path / "out"
-    proc = subprocess.Popen(
-        CLI + ["sweep", str(spec), "--out", str(out), "--workers", "1"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        start_new_session=True)
-    try:
-        for _ in range(5):  # five runs finished (one line each)
-            assert proc.stderr.readline().startswith("  random_")
+    with cli_child(["sweep", spec, "--out", out, "--workers", "1"]) as proc:
+        next_lines(proc, 5, "  random_")  # five runs finished, a line each
         os.killpg(proc.pid, signal.SIGINT)
         first_out, first_err = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
     assert proc.returncode == 130, first_err
     assert "Traceback" not in first_err
     assert "interrupted (SIGINT)" in first_out
