@@ -141,10 +141,7 @@ def cmd_random(args) -> int:
         BatchError, BatchInterrupted, random_tasks, run_batch)
     from drake_adaptive.planners import planner_names
     from drake_adaptive.worlds.random_worlds import noisy, random_world
-    if args.count < 1:
-        raise BadInput(f"--count {args.count}: must be at least 1")
-    if args.workers is not None and args.workers < 1:
-        raise BadInput(f"--workers {args.workers}: must be at least 1")
+    # --count and --workers are COUNTs: argparse has refused 0 already.
     last = args.seed + args.count - 1
     if args.noise and last > NOISE_SEED_MAX:
         raise BadInput(

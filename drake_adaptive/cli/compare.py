@@ -143,7 +143,6 @@ def cmd_compare(args) -> int:
         SUITES, ComparisonPlan, comparison_table, write_comparison)
     from drake_adaptive.benchmarks.reuse import (
         ReuseError, reused_barn, saved_comparison)
-    from drake_adaptive.benchmarks.summary import summary_line
     planners = _planners(args.planners)
     _check_rotations(args.rotations)
     if args.random > MAX_RANDOM:
@@ -219,8 +218,7 @@ def cmd_compare(args) -> int:
         cache.save()
     rows = reused + ran
     if status is not None:
-        for s in comparison_table(rows):
-            print(f"{s['suite']:9s} {s['planner']:15s} {summary_line(s)}")
+        _print_summaries(comparison_table(rows))
         return status
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime(
         "%Y-%m-%d %H:%M UTC")
@@ -241,14 +239,20 @@ def cmd_compare(args) -> int:
     paths = write_comparison(rows, args.out, note=note)
     table = comparison_table(rows)
     paths["png"] = write_comparison_figure(table, args.out)
-    for s in table:
-        print(f"{s['suite']:9s} {s['planner']:15s} {summary_line(s)}")
+    _print_summaries(table)
     if not args.quiet:
         _progress("wrote " + ", ".join(paths.values()))
     # The rows are written; a batch given bad input says so (exit 2).
     if report_bad_input((r.world, r.outcome, r.reason) for r in ran):
         return 2
     return 0
+
+
+def _print_summaries(table):
+    """One line per (suite, planner) of a comparison table."""
+    from drake_adaptive.benchmarks.summary import summary_line
+    for s in table:
+        print(f"{s['suite']:9s} {s['planner']:15s} {summary_line(s)}")
 
 
 def _barn_reach(plan, args):

@@ -25,8 +25,6 @@ def cmd_sweep(args) -> int:
     from drake_adaptive.viz.sweep import figure_names
     with bad_input(SweepSpecError):
         spec = load_spec(args.spec)
-    if args.workers is not None and args.workers < 1:
-        raise BadInput(f"--workers {args.workers}: must be at least 1")
     _writable_folder(args.out, "--out")
     table = os.path.join(args.out, TABLE)
     figures = [os.path.join(args.out, n) for n in figure_names(
