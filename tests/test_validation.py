@@ -223,6 +223,35 @@ def test_cli_bad_start_index_and_random_arguments(capsys, tmp_path):
     assert "Traceback" not in err
 
 
+# The options several commands share have one type each (cli/_common.py's
+# OPTIONS): every command that takes one refuses a bad value alike.
+SHARED_OPTION_CASES = [
+    (["simulate", "--t-max", "0"], "--t-max: expected a finite number > 0"),
+    (["plot", "x.yaml", "-o", "x.png", "--t-max", "-1"],
+     "--t-max: expected a finite number > 0, got -1"),
+    (["animate", "x.yaml", "-o", "x.html", "--t-max", "nan"],
+     "--t-max: expected a finite number > 0, got nan"),
+    (["random", "--t-max", "0"], "--t-max: expected a finite number > 0"),
+    (["crossing", "--rotations", "0"],
+     "--rotations: expected a finite number >= 1, got 0"),
+    (["compare", "--out", "o", "--rotations", "0"],
+     "--rotations: expected a finite number >= 1, got 0"),
+    (["simulate", "--start", "one"], "--start: invalid int value: 'one'"),
+    (["diagram", "-o", "x.svg", "--start", "1.5"],
+     "--start: invalid int value: '1.5'"),
+]
+
+
+@pytest.mark.parametrize("args, words", SHARED_OPTION_CASES,
+                         ids=[" ".join(a[:1] + a[-2:-1])
+                              for a, _ in SHARED_OPTION_CASES])
+def test_a_shared_option_is_refused_alike_by_every_command(capsys, args,
+                                                           words):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert words in err and "Traceback" not in err
+
+
 def test_paper_scenarios_are_valid():
     from drake_adaptive.cli import paper_scenario_paths
     import drake_adaptive
