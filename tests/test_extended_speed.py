@@ -174,6 +174,47 @@ def test_a_sharp_turn_at_speed_waits_for_braking_straight():
     assert ref[1] > 0.0  # slow: it turns
 
 
+def test_the_sweep_reaches_as_far_as_the_turn_rate_carries_the_heading():
+    """An echo 0.06 m off s8 (straight right) is not in the way ahead, but
+    a robot turning right at 1.5 rad/s while it stops from 0.4 m/s
+    (0.5 s) sweeps 43° right, where it is: it brakes. Turning left, the
+    fan leads away from it: full speed. Caught the mutants: the sweep
+    left out (turning ignored: 0.4 m/s in both) and its sign flipped
+    (the right turn at 0.4 m/s, the left one braked)."""
+    right = [D_E] * 7 + [0.06]
+    kw = dict(last_speed=0.4, moving=0.4, v_max=0.4, brake=1.0, dt=0.1,
+              margin=0.05, body=0.2, sonar=SonarParams())
+    pose, goal = (0.0, 0.0, 0.0), (10.0, 0.0)
+    ahead = (1.0, 0.0)
+    steady, _ = paced_step(pose, right, goal, Mode.MOTION_TRACKING, ahead,
+                           turning=0.0, **kw)
+    assert steady == pytest.approx(0.4)
+    braking, _ = paced_step(pose, right, goal, Mode.MOTION_TRACKING, ahead,
+                            turning=-1.5, **kw)
+    assert braking == 0.0
+    away, _ = paced_step(pose, right, goal, Mode.MOTION_TRACKING, ahead,
+                         turning=1.5, **kw)
+    assert away == pytest.approx(0.4)
+
+
+def test_the_planner_reads_its_turn_rate_from_the_last_pose():
+    """ExtendedPlanner keeps the last heading and passes the measured turn
+    rate on: the same echo and heading, a last pose 8.6° left of this one
+    (turning right at 1.5 rad/s), gives a slower step than a last pose on
+    this heading."""
+    planner = ExtendedPlanner(params=PlannerParams(**OFF))
+    right = [D_E] * 7 + [0.06]
+    pose = [0.0, 0.0, 0.0]
+    speeds = []
+    for last_theta in (0.0, 0.15):
+        memory = ExtendedMemory(speed=0.4, last_pose=(-0.04, 0.0,
+                                                      last_theta))
+        memory, _, _ = planner.step(memory, pose, right, [10.0, 0.0])
+        assert len(memory.last_pose) == 3
+        speeds.append(memory.speed)
+    assert speeds[1] < speeds[0]
+
+
 def test_cruise_speed_is_the_robots_v_max():
     """``--set robot.v_max=1.0`` alone makes a faster robot."""
     for v_max in (0.4, 1.0):

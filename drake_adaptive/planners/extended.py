@@ -70,8 +70,8 @@ class ExtendedMemory:
     speed: float = 0.0
     """``speed_rule``: the speed (m/s) the last reference asked for."""
     last_pose: tuple = None
-    """``speed_rule``: the pose of the last step (the speed the robot
-    drives at is read from the two)."""
+    """``speed_rule``: the pose (u, v, θ) of the last step (the speed and
+    turn rate the robot drives at are read from the two)."""
 
 
 def gap_safety_distance(ranges, params, sonar) -> float:
@@ -257,7 +257,7 @@ distance gain times this (10 µm/s at Δt = 0.1 s). At 1 mm it crept
 
 
 def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
-               moving: float,
+               moving: float, turning: float = 0.0,
                v_max: float, brake: float, dt: float, margin: float,
                body: float, sonar):
     """(speed, reference): the step the rules chose, resized to the speed
@@ -272,8 +272,10 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
         v·dt + v²/(2a) ≤ (free − margin)/2 − v_last·dt
 
     where ``free`` is :func:`free_distance` along the heading and every
-    direction up to the reference's (a turning robot sweeps them), a the
-    ``brake``. The half: the echo may be another robot coming as fast and
+    direction up to the reference's (a turning robot sweeps them) and up
+    to where the present turn rate ``turning`` (rad/s, as driven over the
+    last period) carries the heading while the robot stops,
+    ``turning``·(dt + v_now/a), a the ``brake``. The half: the echo may be another robot coming as fast and
     braking by the same rule, so the gap closes from both ends. v_last·dt:
     what lies just beyond d_e now may be seen that much inside it next
     period. With the defaults (sonar period dt = 0.1 s, d_e = 0.65 m,
@@ -300,9 +302,18 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
     direction = math.atan2(dv, du)
     turn = wrap_angle(direction - pose[2])
     # A turning robot sweeps every direction between its heading and the
-    # reference's: the least free distance of them, each TURN_SAMPLE.
-    count = 1 + int(abs(turn) / math.radians(TURN_SAMPLE_DEG))
-    free = min(free_distance(pose, ranges, pose[2] + turn * k / count,
+    # reference's, and, turning now, those its turn rate carries it
+    # through before it stands (the heading lags the reference: on a
+    # curve it runs past the reference's bearing of the moment); the
+    # least free distance of them, each TURN_SAMPLE. Without the second,
+    # a 1 m/s robot curving right round a cylinder at 15° a period, the
+    # carrot 15-20° right, touched the cylinder beside it (BARN 140, seen
+    # with the turn on the spot put off while moving, not kept).
+    sweep = turning * (dt + moving / brake)
+    low, high = min(0.0, turn, sweep), max(0.0, turn, sweep)
+    count = 1 + int((high - low) / math.radians(TURN_SAMPLE_DEG))
+    free = min(free_distance(pose, ranges,
+                             pose[2] + low + (high - low) * k / count,
                              sonar, body) for k in range(count + 1))
     d_ro = distance_to_object(pose, goal)
     # What lies just beyond d_e now may be seen a period's travel inside
@@ -490,14 +501,17 @@ class ExtendedPlanner(SonarPlanner):
         last = memory.last_pose
         moving = 0.0 if last is None else math.hypot(
             pose[0] - last[0], pose[1] - last[1]) / p.dt
+        turning = 0.0 if last is None else wrap_angle(
+            pose[2] - last[2]) / p.dt
         speed, reference = paced_step(
             pose, clean_ranges(ranges, self._sonar.max_range), goal, mode,
             reference, last_speed=memory.speed, moving=moving,
+            turning=turning,
             v_max=self._robot.v_max,
             brake=self._brake, dt=p.dt, margin=p.d_s_min, body=self._body,
             sonar=self._sonar)
         return dataclasses.replace(memory, speed=speed, last_pose=(
-            float(pose[0]), float(pose[1]))), mode, reference
+            float(pose[0]), float(pose[1]), float(pose[2]))), mode, reference
 
     def _step_params(self, ranges, p):
         """``p`` with this step's d_s (``adaptive_d_s``)."""
