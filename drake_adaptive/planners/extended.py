@@ -275,8 +275,9 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
     direction up to the reference's (a turning robot sweeps them) and up
     to where the present turn rate ``turning`` (rad/s, as driven over the
     last period) carries the heading while the robot stops,
-    ``turning``·(dt + v_now/a), a the ``brake``. The half: the echo may be another robot coming as fast and
-    braking by the same rule, so the gap closes from both ends. v_last·dt:
+    ω·(dt + v_now/a) (at 0.4 m/s and 1 rad/s, 29° past the heading), a
+    the ``brake``. The half: the echo may be another robot coming as fast
+    and braking by the same rule, so the gap closes from both ends. v_last·dt:
     what lies just beyond d_e now may be seen that much inside it next
     period. With the defaults (sonar period dt = 0.1 s, d_e = 0.65 m,
     a = 1 m/s², margin d_s_min = 0.05 m) an open way allows 0.6 m/s: the
