@@ -39,11 +39,14 @@ def watched(pose, ranges, goal, mode, reference, **kw):
         return speed, ref
     m = "track" if mode == Mode.MOTION_TRACKING else "avoid"
     turn = ex.wrap_angle(math.atan2(dv, du) - pose[2])
-    n = 1 + int(abs(turn) / math.radians(ex.TURN_SAMPLE_DEG))
-    free = min(ex.free_distance(pose, ranges, pose[2] + turn * k / n,
+    dt, a = kw["dt"], kw["brake"]
+    sweep = kw.get("turning", 0.0) * (dt + kw["moving"] / a)
+    low, high = min(0.0, turn, sweep), max(0.0, turn, sweep)
+    n = 1 + int((high - low) / math.radians(ex.TURN_SAMPLE_DEG))
+    free = min(ex.free_distance(pose, ranges,
+                                pose[2] + low + (high - low) * k / n,
                                 kw["sonar"], kw["body"])
                for k in range(n + 1))
-    dt, a = kw["dt"], kw["brake"]
     room = 0.5 * (free - kw["margin"]) - max(kw["last_speed"],
                                              kw["moving"]) * dt
     terms = {"v_max": kw["v_max"], "ramp": kw["last_speed"] + a * dt,
