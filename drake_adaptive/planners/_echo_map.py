@@ -27,7 +27,8 @@ import math
 
 import numpy as np
 
-from drake_adaptive.systems._kernels import _compiled
+from drake_adaptive.geometry._compiled import compiled as _compiled
+from drake_adaptive.geometry.grid import distance_to_cells, shortest_path
 from drake_adaptive.systems.beams import (
     echo_points, mount_points, world_beam_angles)
 
@@ -248,28 +249,6 @@ class Plan:
 
 
 @_compiled
-def _clearance_grid(cells, i0, j0, nx, ny, reach):
-    """Distance (m) from every grid cell centre to the nearest echo cell
-    centre, capped at ``reach`` (stamped disc by disc)."""
-    grid = np.full((nx, ny), reach)
-    k = int(math.ceil(reach / CELL))
-    for n in range(cells.shape[0]):
-        ci, cj = cells[n, 0] - i0, cells[n, 1] - j0
-        for di in range(-k, k + 1):
-            i = ci + di
-            if i < 0 or i >= nx:
-                continue
-            for dj in range(-k, k + 1):
-                j = cj + dj
-                if j < 0 or j >= ny:
-                    continue
-                d = math.sqrt(di * di + dj * dj) * CELL
-                if d < grid[i, j]:
-                    grid[i, j] = d
-    return grid
-
-
-@_compiled
 def _cell_costs(clearance, blocked, soft, si, sj, gi, gj, escape_cells,
                 soft_weight, escape_cost, keep_right):
     """Cost of entering each cell: 1 when free, up to ``soft_weight`` in
@@ -293,111 +272,6 @@ def _cell_costs(clearance, blocked, soft, si, sj, gi, gj, escape_cells,
             if (gi - si) * (j - sj) - (gj - sj) * (i - si) > 0:
                 cost[i, j] *= 1.0 + keep_right
     return cost
-
-
-@_compiled
-def _heap_push(keys, vals, size, key, val):
-    k = size
-    keys[k] = key
-    vals[k] = val
-    while k > 0:
-        parent = (k - 1) // 2
-        if keys[parent] <= keys[k]:
-            break
-        keys[parent], keys[k] = keys[k], keys[parent]
-        vals[parent], vals[k] = vals[k], vals[parent]
-        k = parent
-    return size + 1
-
-
-@_compiled
-def _heap_pop(keys, vals, size):
-    val = vals[0]
-    size -= 1
-    keys[0] = keys[size]
-    vals[0] = vals[size]
-    k = 0
-    while True:
-        left = 2 * k + 1
-        if left >= size:
-            break
-        child = left
-        if left + 1 < size and keys[left + 1] < keys[left]:
-            child = left + 1
-        if keys[k] <= keys[child]:
-            break
-        keys[k], keys[child] = keys[child], keys[k]
-        vals[k], vals[child] = vals[child], vals[k]
-        k = child
-    return val, size
-
-
-@_compiled
-def _astar(cost, si, sj, gi, gj):
-    """A* over the 8-connected grid (octile heuristic, admissible since
-    every cell costs at least 1). Returns the cells from start to goal as
-    (m, 2) int64, empty when the goal cannot be reached. A diagonal step
-    needs both cells beside it passable (no corner cutting)."""
-    nx, ny = cost.shape
-    n = nx * ny
-    g = np.full(n, np.inf)
-    parent = np.full(n, -1, np.int64)
-    closed = np.zeros(n, np.bool_)
-    cap = 8 * n + 8
-    keys = np.empty(cap)
-    vals = np.empty(cap, np.int64)
-    start, goal = si * ny + sj, gi * ny + gj
-    root2 = math.sqrt(2.0)
-    g[start] = 0.0
-    size = _heap_push(keys, vals, 0, 0.0, start)
-    found = False
-    while size > 0:
-        u, size = _heap_pop(keys, vals, size)
-        if closed[u]:
-            continue
-        closed[u] = True
-        if u == goal:
-            found = True
-            break
-        ui, uj = u // ny, u % ny
-        for di in range(-1, 2):
-            for dj in range(-1, 2):
-                if di == 0 and dj == 0:
-                    continue
-                vi, vj = ui + di, uj + dj
-                if vi < 0 or vi >= nx or vj < 0 or vj >= ny:
-                    continue
-                c = cost[vi, vj]
-                if not c < np.inf:
-                    continue
-                step = 1.0
-                if di != 0 and dj != 0:
-                    if not (cost[ui + di, uj] < np.inf and
-                            cost[ui, uj + dj] < np.inf):
-                        continue
-                    step = root2
-                v = vi * ny + vj
-                ng = g[u] + step * c
-                if ng < g[v]:
-                    g[v] = ng
-                    parent[v] = u
-                    ai, aj = abs(gi - vi), abs(gj - vj)
-                    h = max(ai, aj) + (root2 - 1.0) * min(ai, aj)
-                    size = _heap_push(keys, vals, size, ng + h, v)
-    if not found:
-        return np.zeros((0, 2), np.int64)
-    count = 1
-    u = goal
-    while u != start:
-        u = parent[u]
-        count += 1
-    out = np.empty((count, 2), np.int64)
-    u = goal
-    for k in range(count - 1, -1, -1):
-        out[k, 0], out[k, 1] = u // ny, u % ny
-        if k > 0:
-            u = parent[u]
-    return out
 
 
 @_compiled
@@ -457,11 +331,13 @@ def plan_path(echo_map: EchoMap, start, goal, *, body_radius: float,
         lo_j, hi_j = min(lo_j, cells[:, 1].min()), max(hi_j, cells[:, 1].max())
     i0, j0 = int(lo_i) - pad, int(lo_j) - pad
     nx, ny = int(hi_i) + pad + 1 - i0, int(hi_j) + pad + 1 - j0
-    clearance = _clearance_grid(cells, i0, j0, nx, ny, soft)
+    clearance = distance_to_cells(cells, i0, j0, nx, ny, soft, CELL)
     cost = _cell_costs(clearance, blocked, soft, si - i0, sj - j0, gi - i0,
                        gj - j0, int(math.ceil(ESCAPE * body_radius / CELL - 1e-9)), SOFT_WEIGHT,
                        ESCAPE_COST, float(keep_right))
-    found = _astar(cost, si - i0, sj - j0, gi - i0, gj - j0)
+    # A* (octile heuristic, no corner cutting): a diagonal step needs both
+    # cells beside it passable, so the body never squeezes between two.
+    found = shortest_path(cost, (si - i0, sj - j0), (gi - i0, gj - j0))
     if len(found) == 0:
         return None
     path = (found + np.array([i0, j0]) + 0.5) * CELL

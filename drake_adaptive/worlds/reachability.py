@@ -38,12 +38,12 @@ true shortest path at this clearance (the 8-connected metric's excess).
 """
 
 import dataclasses
-import heapq
 import math
 
-import numba
 import numpy as np
 
+from drake_adaptive.geometry.grid import (
+    clearance_to_obstacles, connected4, shortest_length)
 from drake_adaptive.geometry.obstacles import ObstacleField
 from drake_adaptive.worlds.scenario import Scenario
 
@@ -74,88 +74,6 @@ class Reachability:
     def certain(self) -> bool:
         """Both grids agree, so the answer is exact."""
         return self.reachable == self.optimistic
-
-
-def clearance_grid(obstacles, bounds, resolution: float, reach: float):
-    """Distance from each cell centre of the grid over ``bounds`` (u0, v0,
-    u1, v1) to the nearest obstacle, exact up to ``reach`` (farther cells
-    read +inf). Returns (clearance[nu, nv], u0, v0)."""
-    u0, v0, u1, v1 = bounds
-    nu = int(math.ceil((u1 - u0) / resolution))
-    nv = int(math.ceil((v1 - v0) / resolution))
-    clearance = np.full((nu, nv), np.inf)
-    for obstacle in obstacles:
-        field = ObstacleField([obstacle])
-        a0, b0, a1, b1 = field.bounds()
-        # Only the cells within reach of the obstacle's box can matter.
-        i0 = max(0, int(math.floor((a0 - reach - u0) / resolution)))
-        j0 = max(0, int(math.floor((b0 - reach - v0) / resolution)))
-        i1 = min(nu, int(math.ceil((a1 + reach - u0) / resolution)) + 1)
-        j1 = min(nv, int(math.ceil((b1 + reach - v0) / resolution)) + 1)
-        if i0 >= i1 or j0 >= j1:
-            continue
-        iu, iv = np.meshgrid(np.arange(i0, i1), np.arange(j0, j1),
-                             indexing="ij")
-        points = np.column_stack((u0 + (iu.ravel() + 0.5) * resolution,
-                                  v0 + (iv.ravel() + 0.5) * resolution))
-        d = field.signed_distances(points).reshape(iu.shape)
-        np.minimum(clearance[i0:i1, j0:j1], d, out=clearance[i0:i1, j0:j1])
-    return clearance, u0, v0
-
-
-@numba.njit(cache=True)
-def _flood4(free, seeds_i, seeds_j):
-    """Cells 4-connected to the seeds through ``free`` cells."""
-    nu, nv = free.shape
-    seen = np.zeros((nu, nv), dtype=np.bool_)
-    stack = []
-    for k in range(len(seeds_i)):
-        i, j = seeds_i[k], seeds_j[k]
-        if free[i, j] and not seen[i, j]:
-            seen[i, j] = True
-            stack.append((i, j))
-    while stack:
-        i, j = stack.pop()
-        for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1)):
-            a, b = i + di, j + dj
-            if 0 <= a < nu and 0 <= b < nv and free[a, b] and not seen[a, b]:
-                seen[a, b] = True
-                stack.append((a, b))
-    return seen
-
-
-@numba.njit(cache=True)
-def _dijkstra8(free, seeds_i, seeds_j, goal):
-    """Shortest 8-connected path length (in cells) from the seeds to any
-    ``goal`` cell through ``free`` cells; inf when there is none."""
-    nu, nv = free.shape
-    dist = np.full((nu, nv), np.inf)
-    heap = [(0.0, 0, 0)]
-    heap.pop()
-    for k in range(len(seeds_i)):
-        i, j = seeds_i[k], seeds_j[k]
-        if free[i, j]:
-            dist[i, j] = 0.0
-            heapq.heappush(heap, (0.0, i, j))
-    diagonal = math.sqrt(2.0)
-    while heap:
-        d, i, j = heapq.heappop(heap)
-        if d > dist[i, j]:
-            continue
-        if goal[i, j]:
-            return d
-        for di in (-1, 0, 1):
-            for dj in (-1, 0, 1):
-                if di == 0 and dj == 0:
-                    continue
-                a, b = i + di, j + dj
-                if not (0 <= a < nu and 0 <= b < nv) or not free[a, b]:
-                    continue
-                step = diagonal if di != 0 and dj != 0 else 1.0
-                if d + step < dist[a, b]:
-                    dist[a, b] = d + step
-                    heapq.heappush(heap, (d + step, a, b))
-    return np.inf
 
 
 def _cells_near(point, radius, u0, v0, shape, resolution):
@@ -209,8 +127,8 @@ def _on_grid(scenario, start_index, resolution, body_radius):
     points = np.asarray(points, dtype=float)
     margin = 2.0 * radius + 4.0 * resolution
     bounds = (*(points.min(axis=0) - margin), *(points.max(axis=0) + margin))
-    clearance, u0, v0 = clearance_grid(scenario.obstacles, bounds,
-                                       resolution, radius + 2.0 * resolution)
+    clearance, u0, v0 = clearance_to_obstacles(
+        scenario.obstacles, bounds, resolution, radius + 2.0 * resolution)
     tolerance = max(scenario.planner.goal_tolerance, resolution)
     # From the cell holding the start: its centre is within h/√2 of it, so
     # the first segment keeps the body clear too.
@@ -220,10 +138,12 @@ def _on_grid(scenario, start_index, resolution, body_radius):
     goal_cells = np.zeros(clearance.shape, dtype=np.bool_)
     goal_cells[gi, gj] = True
     optimistic_free = clearance >= radius - slack
-    optimistic = bool(_flood4(optimistic_free, si, sj)[gi, gj].any())
+    optimistic = bool(connected4(optimistic_free, si, sj)[gi, gj].any())
     conservative_free = clearance >= radius + slack
-    cells = _dijkstra8(conservative_free, si, sj, goal_cells) if optimistic \
-        else np.inf
+    # Corners cut: a diagonal step's segment stays within h/√2 of one of
+    # its two centres, which the conservative clearance already allows.
+    cells = shortest_length(conservative_free, si, sj, goal_cells) \
+        if optimistic else np.inf
     reachable = bool(np.isfinite(cells))
     return Reachability(
         reachable=reachable, optimistic=optimistic, resolution=resolution,
