@@ -15,18 +15,19 @@ a search every second of every run) and the reachability check
   the true distance, which a grid transform misses by up to h/√2).
 
 **Choice (numba kernels, not scipy).** Measured on the 412 echo-map
-searches of extended's runs on BARN worlds 0:4:44 and on BARN world 0's
+searches of extended's runs on BARN worlds 0:48:4 and on BARN world 0's
 reachability grid (1068 × 2768 cells of 5 mm), medians, scipy 1.17.1:
 ``scipy.ndimage.distance_transform_edt`` gives the echo map's clearance
 bit for bit but in 0.237 ms against 0.022 ms for the stamp below (the
 grids are ~16k cells with ~45 echo cells: stamping discs round the few
 marked cells beats a pass over every cell); ``scipy.sparse.csgraph`` has no
-A* (the echo map's search is 0.05 ms because the heuristic stops it early)
+A* (the echo map's search is 0.03-0.05 ms because the heuristic stops it early)
 and on the reachability grid building its graph (9.0 M edges) took 4.8 s
 and its Dijkstra 3.1 s, at 1 GB, against 1.1 s for this kernel. Only the
 flood would be faster in scipy (``ndimage.label`` 0.06 s against 0.29 s),
 a quarter of a second on a check that runs once per world and is cached:
-not worth a dependency. The commands are in docs/grid-search.md.
+not worth a dependency. Commands and numbers:
+docs/notes/2026-12-18-grid-search.md.
 """
 
 import math
@@ -165,6 +166,63 @@ def _heap_pop(keys, vals, size):
     return val, size
 
 
+_FULL = -2
+"""What :func:`_expand` returns when the heap has no room for a cell's 8
+pushes."""
+
+
+@compiled
+def _expand(cost, goal, ti, tj, guided, cut_corners, keep_parents, g,
+            parent, closed, keys, vals, size):
+    """Takes cells off the heap and relaxes their neighbours until a goal
+    cell is taken (returns its flat index), the heap is empty (-1) or it
+    has no room for 8 more pushes (``_FULL``, nothing taken). Returns
+    (that, the heap's size). The arrays stay fixed inside this loop: the
+    heap is grown by the caller, as reassigning them within the loop made
+    the search 20 % slower."""
+    nx, ny = cost.shape
+    while size > 0:
+        if size + 7 > keys.shape[0]:
+            return _FULL, size
+        u, size = _heap_pop(keys, vals, size)
+        if closed[u]:
+            continue
+        closed[u] = True
+        ui, uj = u // ny, u % ny
+        if goal[ui, uj]:
+            return u, size
+        for di in range(-1, 2):
+            for dj in range(-1, 2):
+                if di == 0 and dj == 0:
+                    continue
+                vi, vj = ui + di, uj + dj
+                if vi < 0 or vi >= nx or vj < 0 or vj >= ny:
+                    continue
+                c = cost[vi, vj]
+                if not c < np.inf:
+                    continue
+                step = 1.0
+                if di != 0 and dj != 0:
+                    if not cut_corners and not (
+                            cost[ui + di, uj] < np.inf and
+                            cost[ui, uj + dj] < np.inf):
+                        continue
+                    step = _ROOT2
+                v = vi * ny + vj
+                ng = g[u] + step * c
+                if ng < g[v]:
+                    g[v] = ng
+                    if keep_parents:
+                        parent[v] = u
+                    key = ng
+                    if guided:
+                        ai, aj = abs(ti - vi), abs(tj - vj)
+                        key = ng + (max(ai, aj) +
+                                    (_ROOT2 - 1.0) * min(ai, aj))
+                    size = _heap_push(keys, vals, size, key, v)
+    return -1, size
+
+
 @compiled
 def _search(cost, seeds_i, seeds_j, goal, ti, tj, guided, cut_corners,
             keep_parents):
@@ -199,48 +257,16 @@ def _search(cost, seeds_i, seeds_j, goal, ti, tj, guided, cut_corners,
                 ai, aj = abs(ti - si), abs(tj - sj)
                 h = max(ai, aj) + (_ROOT2 - 1.0) * min(ai, aj)
             size = _heap_push(keys, vals, size, h, s)
-    while size > 0:
-        u, size = _heap_pop(keys, vals, size)
-        if closed[u]:
-            continue
-        closed[u] = True
-        # Room for this cell's 8 pushes, checked once per cell: a check
-        # per push made the search 3x slower (0.10 ms against 0.03 ms).
-        if size + 8 > keys.shape[0]:
-            keys, vals = _grown(keys, vals)
-        ui, uj = u // ny, u % ny
-        if goal[ui, uj]:
-            return g[u], u, parent
-        for di in range(-1, 2):
-            for dj in range(-1, 2):
-                if di == 0 and dj == 0:
-                    continue
-                vi, vj = ui + di, uj + dj
-                if vi < 0 or vi >= nx or vj < 0 or vj >= ny:
-                    continue
-                c = cost[vi, vj]
-                if not c < np.inf:
-                    continue
-                step = 1.0
-                if di != 0 and dj != 0:
-                    if not cut_corners and not (
-                            cost[ui + di, uj] < np.inf and
-                            cost[ui, uj + dj] < np.inf):
-                        continue
-                    step = _ROOT2
-                v = vi * ny + vj
-                ng = g[u] + step * c
-                if ng < g[v]:
-                    g[v] = ng
-                    if keep_parents:
-                        parent[v] = u
-                    key = ng
-                    if guided:
-                        ai, aj = abs(ti - vi), abs(tj - vj)
-                        key = ng + (max(ai, aj) +
-                                    (_ROOT2 - 1.0) * min(ai, aj))
-                    size = _heap_push(keys, vals, size, key, v)
-    return np.inf, -1, parent
+    while True:
+        end, size = _expand(cost, goal, ti, tj, guided, cut_corners,
+                            keep_parents, g, parent, closed, keys, vals,
+                            size)
+        if end != _FULL:
+            break
+        keys, vals = _grown(keys, vals)
+    if end < 0:
+        return np.inf, -1, parent
+    return g[end], end, parent
 
 
 @compiled
@@ -259,6 +285,21 @@ def _walk_back(parent, end, ny):
     return out
 
 
+@compiled
+def _path(cost, si, sj, gi, gj, cut_corners):
+    """:func:`shortest_path` in one compiled call (a dispatch from Python
+    per kernel and the arrays built there cost 6 µs of its 0.05 ms)."""
+    target = np.zeros(cost.shape, np.bool_)
+    target[gi, gj] = True
+    seeds_i = np.full(1, si, np.int64)
+    seeds_j = np.full(1, sj, np.int64)
+    _, end, parent = _search(cost, seeds_i, seeds_j, target, gi, gj, True,
+                             cut_corners, True)
+    if end < 0:
+        return np.zeros((0, 2), np.int64)
+    return _walk_back(parent, end, cost.shape[1])
+
+
 def shortest_path(cost: np.ndarray, start, goal, *,
                   cut_corners: bool = False) -> np.ndarray:
     """The cheapest 8-connected path from cell ``start`` to cell ``goal``
@@ -267,16 +308,8 @@ def shortest_path(cost: np.ndarray, start, goal, *,
     int64, empty when the goal cannot be reached or the start's own cell
     is impassable. Ties between equal keys go as the binary heap takes
     them: deterministic, and the echo map's paths depend on it."""
-    si, sj = int(start[0]), int(start[1])
-    gi, gj = int(goal[0]), int(goal[1])
-    target = np.zeros(cost.shape, np.bool_)
-    target[gi, gj] = True
-    _, end, parent = _search(
-        cost, np.array([si], np.int64), np.array([sj], np.int64), target,
-        gi, gj, True, cut_corners, True)
-    if end < 0:
-        return np.zeros((0, 2), np.int64)
-    return _walk_back(parent, end, cost.shape[1])
+    return _path(cost, int(start[0]), int(start[1]), int(goal[0]),
+                 int(goal[1]), bool(cut_corners))
 
 
 def shortest_length(passable: np.ndarray, seeds_i, seeds_j,
