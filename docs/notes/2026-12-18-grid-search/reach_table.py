@@ -6,7 +6,7 @@ from drake_adaptive.worlds.reachability import reachability
 out = open(sys.argv[1], "w")
 times = []
 for body in (0.2, 0.335):
-    for k in range(0, 300, 4):
+    for k in range(int(sys.argv[2]) if len(sys.argv) > 2 else 0, 300, 4):
         try:
             s = load_barn_scenario("/work/data/BARN", k, body_radius=body)
         except Exception as e:
