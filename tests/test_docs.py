@@ -46,6 +46,10 @@ def test_notes_are_dated_and_listed():
     assert notes
     index = (ROOT / "docs" / "README.md").read_text()
     for note in notes:
+        if note.is_dir():
+            # A note's scripts and tables live in a folder of its name.
+            assert note.with_suffix(".md").is_file(), note.name
+            continue
         assert re.fullmatch(r"\d{4}-\d{2}-\d{2}-[a-z0-9-]+\.md", note.name), (
             note.name)
         assert f"(notes/{note.name})" in index, note.name
