@@ -24,6 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import drake_adaptive as da  # noqa: E402
+from drake_adaptive.loop.rows import SIMULATE_COLUMNS  # noqa: E402
 from drake_adaptive.viz.figures import draw_obstacles  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -128,7 +129,7 @@ def main(argv=None) -> int:
     suffix = "" if args.planner == "paper" else f"_{args.planner}"
     draw(runs, os.path.join(HERE, f"multibody{suffix}.png"), args.planner)
     with open(os.path.join(HERE, f"multibody{suffix}.json"), "w") as f:
-        json.dump([dict(r.summary(), robot=robot)
+        json.dump([dict(r.row().as_dict(SIMULATE_COLUMNS), robot=robot)
                    for (_, _, robot), r in runs.items()], f, indent=1)
     text = table(runs)
     write_table(text, os.path.join(HERE, "multibody.md"),

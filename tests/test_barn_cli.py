@@ -8,7 +8,8 @@ import pytest
 from drake_adaptive.cli import main
 from drake_adaptive.cli.barn import parse_worlds
 from drake_adaptive.cli._common import BadInput
-from drake_adaptive.benchmarks.summary import BenchmarkRun, summarize
+from drake_adaptive.benchmarks.summary import summarize
+from drake_adaptive.loop.rows import RunRow
 from drake_adaptive.worlds.overrides import apply_overrides
 from drake_adaptive.worlds.scenario import Scenario
 
@@ -74,11 +75,10 @@ def test_summary_counts_over_reachable():
     def run(outcome, reachable, ratio=1.2):
         # Decided by both grids (a world leaves the denominator only when
         # proved unreachable; see test_judge_criteria for undecided ones).
-        return BenchmarkRun(suite="t", world="w", planner="p",
-                            outcome=outcome, reachable=reachable,
-                            reachability_certain=True,
-                            path_length=ratio * 10.0, reference_length=10.0,
-                            sim_time=100.0)
+        return RunRow(suite="t", world="w", planner="p",
+                      outcome=outcome, reachable=reachable,
+                      reachability_certain=True, path_length=ratio * 10.0,
+                      reference_length=10.0, sim_time=100.0)
     runs = [run("reached", True), run("reached", True, 1.4),
             run("stuck", True), run("stuck", False), run("timeout", False),
             run("collision", True)]

@@ -6,16 +6,15 @@ import os
 from drake_adaptive.cli import main
 from drake_adaptive.benchmarks.compare import comparison_table, markdown
 from drake_adaptive.benchmarks.crossing import crossing_summary
-from drake_adaptive.benchmarks.summary import BenchmarkRun
+from drake_adaptive.loop.rows import BENCHMARK_COLUMNS, RunRow
 
 DATA = os.path.join(os.path.dirname(__file__), "data", "barn")
 
 
 def _run(suite, world, outcome, planner="paper"):
-    return BenchmarkRun(suite=suite, world=world, planner=planner,
-                        outcome=outcome, reachable=True, path_length=5.0,
-                        reference_length=4.0, shortest_length=4.0,
-                        sim_time=10.0)
+    return RunRow(suite=suite, world=world, planner=planner,
+                  outcome=outcome, reachable=True, path_length=5.0,
+                  reference_length=4.0, shortest_length=4.0, sim_time=10.0)
 
 
 def test_crossing_counts_per_crossing():
@@ -70,7 +69,7 @@ def test_compare_refuses_barn_without_folder(capsys):
 
 def test_compare_reuses_barn_results(tmp_path, capsys):
     saved = tmp_path / "barn_paper.json"
-    row = _run("barn", "barn_4", "stuck").row()
+    row = _run("barn", "barn_4", "stuck").as_dict(BENCHMARK_COLUMNS)
     saved.write_text(json.dumps({"summary": {}, "planner": "paper",
                                  "set": [], "runs": [row]}))
     code = main(["compare", "--out", str(tmp_path / "out"), "--suites",

@@ -15,11 +15,11 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from drake_adaptive import Mode, add_adaptive_robot
 from drake_adaptive.benchmarks.barn import run_barn_world
-from drake_adaptive.benchmarks.summary import (
-    BenchmarkRun, barn_score, summarize)
+from drake_adaptive.benchmarks.summary import summarize
 from drake_adaptive.geometry.obstacles import Box, Circle
 from drake_adaptive.loop.judge import (
     JudgeCriteria, arc_lengths, substep_counts, swept_points)
+from drake_adaptive.loop.rows import RunRow, barn_score
 from drake_adaptive.loop.simulate import mean_dv, simulate, simulate_robots
 from drake_adaptive.params import PlannerParams, RobotParams
 from drake_adaptive.systems.plant import integrate_arc
@@ -267,9 +267,9 @@ def test_a_gliding_goal_is_judged_where_it_was_at_each_sample():
 # --- Item 8: undecided reachability -----------------------------------------
 
 def _run(outcome, reachable, certain, **extra):
-    return BenchmarkRun(suite="barn", world="barn_0", planner="p",
-                        outcome=outcome, reachable=reachable,
-                        reachability_certain=certain, **extra)
+    return RunRow(suite="barn", world="barn_0", planner="p",
+                  outcome=outcome, reachable=reachable,
+                  reachability_certain=certain, **extra)
 
 
 def test_an_undecided_world_stays_in_the_denominator():

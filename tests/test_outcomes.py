@@ -17,6 +17,7 @@ from drake_adaptive import (
     StuckRule, add_adaptive_robot, add_scenario_world, add_sdf_world,
     build_diagram, load_scenario, simulate, simulate_robots, write_sdf)
 from drake_adaptive.loop import robots as robots_module
+from drake_adaptive.loop.rows import SIMULATE_COLUMNS
 from drake_adaptive.planners._base import SonarPlanner
 from drake_adaptive.worlds.validation import ScenarioValidationError
 
@@ -45,7 +46,8 @@ def test_reached_is_the_truth(paper_scenario_path):
     assert miss <= 0.05 + 1e-9
     assert result.modes[-1] == Mode.GOAL_REACHED
     assert (result.modes[:-1] != Mode.GOAL_REACHED).all()
-    assert result.summary()["goal_miss"] == round(miss, 6)
+    row = result.row().as_dict(SIMULATE_COLUMNS)
+    assert row["goal_miss"] == round(miss, 6)
     _where_matches(result)
 
 
@@ -161,7 +163,8 @@ def test_a_stop_requested_by_any_system_is_a_fault_naming_it():
     assert result.reason == ("watchdog stopped the run at t = 7.0 s: "
                              "battery flat")
     assert result.sim_time == pytest.approx(7.0)
-    assert result.robot == "r" and result.summary()["robot"] == "r"
+    assert result.robot == "r"
+    assert result.row().as_dict(SIMULATE_COLUMNS)["robot"] == "r"
 
 
 def test_a_stop_after_the_judge_decided_keeps_the_judges_outcome():

@@ -5,8 +5,8 @@ world's reachability for the robot body."""
 import os
 import typing
 
-from drake_adaptive.benchmarks.summary import (
-    BenchmarkRun, from_result)
+from drake_adaptive.benchmarks.summary import from_result
+from drake_adaptive.loop.rows import RunRow
 from drake_adaptive.benchmarks.barn_inputs import barn_run
 from drake_adaptive.benchmarks.suites import suite_criteria
 from drake_adaptive.engine.tasks import with_planner
@@ -16,7 +16,7 @@ def run_barn_world(folder: str, index: int, planner: str = "paper",
                    body_radius: float = None,
                    overrides: typing.Sequence[str] = (),
                    check_reachability: bool = True,
-                   reach: dict = None) -> BenchmarkRun:
+                   reach: dict = None) -> RunRow:
     """Simulates BARN world ``index`` of ``folder``; never raises (a run
     that does is an ``error`` row). ``reach``: the world's reachability
     for this body, known already (:mod:`~drake_adaptive.benchmarks.
@@ -45,13 +45,13 @@ def missing_worlds(folder: str, indices: typing.Sequence[int]) -> list[int]:
         and os.path.lexists(path_file(folder, k)))]
 
 
-def barn_failure(folder, index, planner, *args, error) -> BenchmarkRun:
+def barn_failure(folder, index, planner, *args, error) -> RunRow:
     """The ``error`` row of a world whose run never ended (its worker
     died): the arguments of :func:`run_barn_world` (or the peer's), and
     the exception the engine saw."""
     from drake_adaptive.engine.tasks import describe_error
     from drake_adaptive.worlds.barn import barn_world_name
-    return BenchmarkRun(suite="barn", world=barn_world_name(index),
+    return RunRow(suite="barn", world=barn_world_name(index),
                         planner=planner, outcome="error",
                         reason=describe_error(error))
 
@@ -79,7 +79,7 @@ def barn_tasks(folder: str, indices: typing.Sequence[int], *,
             for k in indices]
 
 
-def by_index(runs: typing.Iterable[BenchmarkRun]) -> list[BenchmarkRun]:
+def by_index(runs: typing.Iterable[RunRow]) -> list[RunRow]:
     """``runs`` in world-index order (the engine yields them as they end)."""
     return sorted(runs, key=lambda r: int(r.world.split("_")[1]))
 
@@ -88,8 +88,8 @@ def run_barn(folder: str, indices: typing.Sequence[int], *,
              planner: str = "paper", body_radius: float = None,
              overrides: typing.Sequence[str] = (), workers: int = None,
              scheduler: str = None, progress: bool = False,
-             on_result: typing.Callable[[BenchmarkRun], None] = None,
-             reach: dict = None) -> list[BenchmarkRun]:
+             on_result: typing.Callable[[RunRow], None] = None,
+             reach: dict = None) -> list[RunRow]:
     """Runs every world of ``indices`` with ``planner`` (a planner kind, or
     a navground peer of :mod:`~drake_adaptive.benchmarks.peers`) on the batch
     engine (:func:`~drake_adaptive.engine.batch.run_batch`: ``workers``

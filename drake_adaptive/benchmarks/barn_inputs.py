@@ -6,7 +6,8 @@ peer's (:mod:`~drake_adaptive.benchmarks.peers`)."""
 import time
 import typing
 
-from drake_adaptive.benchmarks.summary import BenchmarkRun, error_run
+from drake_adaptive.benchmarks.summary import error_run
+from drake_adaptive.loop.rows import RunRow
 from drake_adaptive.worlds.overrides import apply_overrides
 # The reason's prefix of a row whose world or path file could not be read
 # (the batch then ends with exit status 2): the engine's, one for all.
@@ -27,13 +28,13 @@ def load_barn_inputs(folder, index, body_radius, overrides):
         raise ValueError(BAD_INPUT + " ".join(str(e).split())) from None
 
 
-def barn_error_run(world, planner, e, began) -> BenchmarkRun:
+def barn_error_run(world, planner, e, began) -> RunRow:
     """The ``error`` row of a world whose run raised: its reason is the
     one line of :func:`load_barn_inputs` for a file that cannot be used
     (bad input), else the exception and where it was raised."""
     if isinstance(e, ValueError) and str(e).startswith(BAD_INPUT):
-        return BenchmarkRun(suite="barn", world=world, planner=planner,
-                            outcome="error", reason=str(e),
+        return RunRow.error(str(e), suite="barn", world=world,
+                            planner=planner,
                             wall_time=time.perf_counter() - began)
     return error_run("barn", world, planner, e, began)
 
@@ -41,7 +42,7 @@ def barn_error_run(world, planner, e, began) -> BenchmarkRun:
 def barn_run(folder, index: int, planner: str, run: typing.Callable, *,
              body_radius: float = None, overrides: typing.Sequence = (),
              check_reachability: bool = True,
-             reach: dict = None) -> BenchmarkRun:
+             reach: dict = None) -> RunRow:
     """The row of BARN world ``index``, for our planners and the peer
     alike: its inputs read (:func:`load_barn_inputs`), its reachability
     for the body decided (or ``reach``, known already), then

@@ -3,7 +3,8 @@ to resume (issue 18), like a sweep's table.
 
 ``DIR/barn_<planner>.rows.jsonl``: a first line naming the batch (planner,
 ``--set``, body radius), then one JSON line per finished world: its row
-(:meth:`~drake_adaptive.benchmarks.summary.BenchmarkRun.row`), its thinned
+(:class:`~drake_adaptive.loop.rows.RunRow` in its ``BENCHMARK_COLUMNS``
+view), its thinned
 path and the SHA-256 of its world file. A rerun with the same settings
 runs only the worlds not there (or whose file changed since); one of
 other settings is refused. The file is locked for the whole batch
@@ -17,7 +18,7 @@ import json
 import math
 import os
 
-from drake_adaptive.benchmarks.summary import BenchmarkRun, from_row
+from drake_adaptive.loop.rows import BENCHMARK_COLUMNS, RunRow
 from drake_adaptive.engine.tables import AppendLock, TableError
 
 FORMAT = "drake-adaptive barn rows 1"
@@ -38,7 +39,7 @@ def _header(planner, overrides, body_radius) -> dict:
             "body_radius": body_radius}
 
 
-def _run_of(entry, path, number) -> BenchmarkRun:
+def _run_of(entry, path, number) -> RunRow:
     """The run of one stored line, checked (types of every column)."""
     where = f"{path}: line {number}"
     if not (isinstance(entry, dict) and isinstance(entry.get("row"), dict)
@@ -55,7 +56,7 @@ def _run_of(entry, path, number) -> BenchmarkRun:
     if not all(isinstance(p, list) and len(p) == 2 and all(
             _number(x) for x in p) for p in points):
         raise TableError(f"{where}: path: expected [u, v] pairs")
-    return from_row(entry["row"], points)
+    return RunRow.from_dict(entry["row"], BENCHMARK_COLUMNS, path=points)
 
 
 def _number(x) -> bool:
@@ -71,7 +72,7 @@ _FLAGS = ("reachable", "reachability_certain", "barn_success")
 
 
 def row_problem(row) -> str:
-    """Why ``row`` (a stored BenchmarkRun row) is not one, or ``""``:
+    """Why ``row`` (a stored benchmark row) is not one, or ``""``:
     text columns are text, numbers finite numbers or null, flags
     true/false/null. Columns this version does not know are ignored
     (another version may add some)."""
@@ -150,8 +151,9 @@ class BarnRows:
     def repaired(self) -> int:
         return self.lock.repaired
 
-    def write(self, run: BenchmarkRun, world_hash: str) -> None:
-        self.lock.write(json.dumps({"row": run.row(), "path": run.path,
+    def write(self, run: RunRow, world_hash: str) -> None:
+        self.lock.write(json.dumps({"row": run.as_dict(BENCHMARK_COLUMNS),
+                                    "path": run.path,
                                     "world_hash": world_hash},
                                    allow_nan=False) + "\n")
 

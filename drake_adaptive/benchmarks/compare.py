@@ -25,7 +25,8 @@ import time
 import typing
 
 from drake_adaptive.benchmarks.summary import (
-    SUMMARY_COLUMNS, BenchmarkRun, format_cell, summarize)
+    SUMMARY_COLUMNS, format_cell, summarize)
+from drake_adaptive.loop.rows import BENCHMARK_COLUMNS, RunRow
 from drake_adaptive.engine.tasks import with_planner
 from drake_adaptive.worlds.paper_scenarios import paper_scenario_paths
 
@@ -73,7 +74,7 @@ def random_world_name(seed: int) -> str:
 
 
 def run_paper_start(path: str, start_index: int, planner: str
-                    ) -> BenchmarkRun:
+                    ) -> RunRow:
     from drake_adaptive.benchmarks.summary import error_run
     from drake_adaptive.worlds.scenario import load_scenario
     world = paper_world_name(path, start_index)
@@ -84,7 +85,7 @@ def run_paper_start(path: str, start_index: int, planner: str
     return _scenario_run(scenario, start_index, planner, "paper", world)
 
 
-def run_random_seed(seed: int, planner: str) -> BenchmarkRun:
+def run_random_seed(seed: int, planner: str) -> RunRow:
     from drake_adaptive.worlds.random_worlds import random_world
     return _scenario_run(random_world(seed), 0, planner, "random",
                          random_world_name(seed))
@@ -134,7 +135,7 @@ class ComparisonPlan:
                     for i in range(n)]
         raise ValueError(f"suite {suite!r}: not one of {', '.join(SUITES)}")
 
-    def reused_rows(self, rows) -> tuple[list[BenchmarkRun], list[str]]:
+    def reused_rows(self, rows) -> tuple[list[RunRow], list[str]]:
         """The rows among ``rows`` (of an earlier comparison) that stand
         for whole (suite, planner) pairs of this plan: (those rows, one
         line per pair that ``rows`` holds only in part). Pairs found whole
@@ -200,7 +201,7 @@ class ComparisonPlan:
         return out
 
 
-def barn_reachability(folder: str, index: int) -> BenchmarkRun:
+def barn_reachability(folder: str, index: int) -> RunRow:
     """A row holding only BARN world ``index``'s reachability for the
     default body (computed once for every planner of a comparison); never
     raises (``error`` with the reason)."""
@@ -213,7 +214,7 @@ def barn_reachability(folder: str, index: int) -> BenchmarkRun:
     try:
         scenario, _ = load_barn_inputs(folder, index, None, ())
         reach = reach_of(scenario, None)
-        return BenchmarkRun(
+        return RunRow(
             suite="barn-reachability", world=world, planner="-",
             outcome="decided", reachable=reach.reachable,
             reachability_certain=reach.certain,
@@ -237,13 +238,13 @@ def call_task(suite: str, function: typing.Callable, args: tuple,
 
 def _failed(suite, name, planner, *args, error):
     from drake_adaptive.engine.tasks import describe_error
-    return BenchmarkRun(suite=suite, world=name, planner=planner,
+    return RunRow(suite=suite, world=name, planner=planner,
                         outcome="error", reason=describe_error(error))
 
 
 def run_tasks(tasks: typing.Sequence, *, workers: int = None,
               scheduler: str = None, progress: bool = False,
-              on_result: typing.Callable = None) -> list[BenchmarkRun]:
+              on_result: typing.Callable = None) -> list[RunRow]:
     """Runs ``tasks`` (of :func:`call_task`) on the batch engine
     (:func:`~drake_adaptive.engine.batch.run_batch`); ``on_result`` sees the
     rows of each task (a list) as it ends. Returns every row, in the order
@@ -256,12 +257,12 @@ def run_tasks(tasks: typing.Sequence, *, workers: int = None,
     return rows_of(report)
 
 
-def rows_of(report) -> list[BenchmarkRun]:
+def rows_of(report) -> list[RunRow]:
     """The rows of a batch report of :func:`call_task` tasks, flat."""
     return [row for result in report.rows for row in _flat(result)]
 
 
-def comparison_table(rows: typing.Sequence[BenchmarkRun]) -> list[dict]:
+def comparison_table(rows: typing.Sequence[RunRow]) -> list[dict]:
     """One summary per (suite, planner), suites in :data:`SUITES` order."""
     from drake_adaptive.benchmarks.crossing import crossing_summary
     groups = {}
@@ -308,7 +309,8 @@ def write_comparison(rows, out: str, *, note: str = "") -> dict:
         f.write(markdown(table, note=note))
     with open(paths["json"], "w") as f:
         json.dump({"note": note, "table": table,
-                   "rows": [r.row() for r in rows]}, f, indent=1,
+                   "rows": [r.as_dict(BENCHMARK_COLUMNS) for r in rows]},
+                  f, indent=1,
                   allow_nan=False)
     return paths
 

@@ -27,7 +27,7 @@ import math
 import time
 import typing
 
-from drake_adaptive.benchmarks.summary import BenchmarkRun
+from drake_adaptive.loop.rows import RunRow
 
 RADIUS = 2.0
 T_MAX = 600.0
@@ -112,7 +112,7 @@ def build_crossing(crossing: Crossing, *, planner: str = "paper",
 
 
 def run_crossing(robots: int, rotation: int, rotations: int,
-                 planner: str = "paper") -> list[BenchmarkRun]:
+                 planner: str = "paper") -> list[RunRow]:
     """Simulates one crossing; one row per robot (``world`` the crossing's
     name and the robot's). Never raises: a crossing that does is one
     ``error`` row per robot."""
@@ -142,7 +142,7 @@ def run_crossing(robots: int, rotation: int, rotations: int,
                           began) for k in range(robots)]
 
 
-def crossing_summary(rows: typing.Sequence[BenchmarkRun]) -> dict:
+def crossing_summary(rows: typing.Sequence[RunRow]) -> dict:
     """Per crossing: all robots arrived? any contact? Counted over the
     crossings in ``rows``."""
     by_crossing = {}

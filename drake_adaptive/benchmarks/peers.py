@@ -42,7 +42,7 @@ import typing
 
 import numpy as np
 
-from drake_adaptive.benchmarks.summary import BenchmarkRun
+from drake_adaptive.loop.rows import RunRow
 from drake_adaptive.mode import Mode
 from drake_adaptive.planners import planner_names
 
@@ -252,7 +252,7 @@ def simulate_peers(behavior: str, scenario, pairs, *, t_max: float = None,
 
 def run_peer_scenario(scenario, behavior: str, *, suite: str, world: str,
                       reference_length: float, start_index: int = 0,
-                      reach=None) -> BenchmarkRun:
+                      reach=None) -> RunRow:
     """One navground run of a start of ``scenario`` (``reach``: its
     Reachability, or None); never raises."""
     from drake_adaptive.benchmarks.summary import error_run, from_result
@@ -273,7 +273,7 @@ def run_barn_peer(folder: str, index: int, behavior: str,
                   body_radius: float = None,
                   overrides: typing.Sequence[str] = (),
                   check_reachability: bool = True,
-                  reach: dict = None) -> BenchmarkRun:
+                  reach: dict = None) -> RunRow:
     """:func:`~drake_adaptive.benchmarks.barn.run_barn_world` for the peer."""
     from drake_adaptive.benchmarks.barn_inputs import barn_run
 
@@ -287,7 +287,7 @@ def run_barn_peer(folder: str, index: int, behavior: str,
 
 
 def run_peer_crossing(robots: int, rotation: int, rotations: int,
-                      behavior: str) -> list[BenchmarkRun]:
+                      behavior: str) -> list[RunRow]:
     """:func:`~drake_adaptive.benchmarks.crossing.run_crossing` for the peer:
     navground agents sense one another as exact moving disks."""
     from drake_adaptive.benchmarks.summary import error_run, from_result

@@ -118,7 +118,7 @@ class ReachCache:
         return self.entries.get(key) if key else None
 
     def add(self, key, run) -> None:
-        """Keeps the reachability of a finished ``run`` (a BenchmarkRun)
+        """Keeps the reachability of a finished ``run`` (a RunRow)
         under ``key``, unless unknown or the run did not decide it."""
         if not key or key in self.entries or run.reachable is None or \
                 run.reachability_certain is None:

@@ -83,7 +83,7 @@ def load_json(path, option: str, what: str):
 
 
 def _checked_rows(rows, path, option, where):
-    from drake_adaptive.benchmarks.summary import from_row
+    from drake_adaptive.loop.rows import BENCHMARK_COLUMNS, RunRow
     if not isinstance(rows, list):
         raise ReuseError(f"{option} {path}: {where}: expected a list of "
                          "rows")
@@ -92,7 +92,7 @@ def _checked_rows(rows, path, option, where):
         problem = _problem(row)
         if problem:
             raise ReuseError(f"{option} {path}: {where}[{k}]: {problem}")
-        out.append(from_row(row))
+        out.append(RunRow.from_dict(row, BENCHMARK_COLUMNS))
     return out
 
 
@@ -123,12 +123,7 @@ def saved_comparison(path):
     note = saved.get("note", "")
     if not isinstance(note, str):
         raise ReuseError(f"--reuse {path}: note: expected text")
-    rows = _checked_rows(saved["rows"], path, "--reuse", "rows")
-    for k, row in enumerate(rows):
-        if not (math.isfinite(row.sim_time) or math.isnan(row.sim_time)):
-            raise ReuseError(f"--reuse {path}: rows[{k}]: sim_time: not "
-                             "finite")
-    return rows, note
+    return _checked_rows(saved["rows"], path, "--reuse", "rows"), note
 
 
 def reused_barn(paths, worlds):

@@ -89,6 +89,7 @@ def cmd_barn(args) -> int:
     from drake_adaptive.engine.batch import BatchError, BatchInterrupted
     from drake_adaptive.engine.tables import TableError
     from drake_adaptive.benchmarks.summary import summarize, summary_line
+    from drake_adaptive.loop.rows import BENCHMARK_COLUMNS
     from drake_adaptive.benchmarks.peers import benchmark_planners
     from drake_adaptive.worlds.overrides import apply_overrides
     from drake_adaptive.worlds.scenario import Scenario
@@ -122,7 +123,8 @@ def cmd_barn(args) -> int:
         if out is not None:
             out.finished(run)
         if args.json:
-            print(json.dumps(run.row(), allow_nan=False), flush=True)
+            print(json.dumps(run.as_dict(BENCHMARK_COLUMNS), allow_nan=False),
+                  flush=True)
         if not args.quiet:
             line = (f"  {run.world}: {run.outcome} ({run.wall_time:.1f} s)"
                     + ("" if run.outcome == "reached"
@@ -243,11 +245,12 @@ class _Out:
         import matplotlib
         matplotlib.use("Agg")
         from drake_adaptive.engine.tables import write_new
+        from drake_adaptive.loop.rows import BENCHMARK_COLUMNS
         from drake_adaptive.viz.barn import plot_barn
         args = self.args
         data = json.dumps({"summary": summary, "planner": args.planner,
                            "set": list(args.set),
-                           "runs": [r.row() for r in runs],
+                           "runs": [r.as_dict(BENCHMARK_COLUMNS) for r in runs],
                            "paths": {r.world: r.path for r in runs}},
                           allow_nan=False).encode()
         write_new(self.stem + ".json", data, force=args.force,

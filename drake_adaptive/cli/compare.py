@@ -107,6 +107,7 @@ def cmd_crossing(args) -> int:
     from drake_adaptive.benchmarks.compare import markdown
     from drake_adaptive.benchmarks.crossing import run_crossing
     from drake_adaptive.benchmarks.peers import is_peer, run_peer_crossing
+    from drake_adaptive.loop.rows import BENCHMARK_COLUMNS
     counts = _counts(args.robots, "--robots")
     _check_rotations(args.rotations)
     planners = _planners(args.planner)
@@ -118,7 +119,8 @@ def cmd_crossing(args) -> int:
     def each(result):
         if args.json:
             for row in result:
-                print(json.dumps(row.row(), allow_nan=False), flush=True)
+                print(json.dumps(row.as_dict(BENCHMARK_COLUMNS),
+                                 allow_nan=False), flush=True)
         if not args.quiet:
             arrived = sum(r.outcome == "reached" for r in result)
             _line(args, f"  {result[0].world.split('/')[0]} "

@@ -20,7 +20,8 @@ _COLUMNS = (
     ("ticks", lambda r: str(r["ticks"])),
     ("wall_s", lambda r: f"{r['wall_time']:.2f}"),
 )
-"""The simulate table: one row per run, from ``SimulationResult.summary``.
+"""The simulate table: one row per run, from its ``simulate --json`` view
+(:data:`~drake_adaptive.loop.rows.SIMULATE_COLUMNS`).
 ``goal_miss_m`` is the true distance to the object at the end."""
 
 
@@ -49,13 +50,16 @@ def cmd_simulate(args) -> int:
         _writable_folder(args.plot_dir, "--plot-dir")
         from drake_adaptive.cli.viz import plan_plot_dir
         figure_plan = plan_plot_dir(jobs, args.plot_dir, force=args.force)
+    from drake_adaptive.loop.rows import SIMULATE_COLUMNS
+
     def report(result):
         if args.json:
-            print(json.dumps(result.summary(), allow_nan=False), flush=True)
+            print(json.dumps(result.row().as_dict(SIMULATE_COLUMNS),
+                             allow_nan=False), flush=True)
 
     results = _simulate_jobs(jobs, args.t_max, args.quiet, report,
                              **_run_options(args))
-    rows = [result.summary() for result in results]
+    rows = [result.row().as_dict(SIMULATE_COLUMNS) for result in results]
     if not args.json:
         print(_table(rows))
     if args.plot_dir:

@@ -18,11 +18,12 @@ from drake_adaptive.loop.judge import (
     OUTCOMES, JudgeCriteria, JudgedRobot, Judge, ObstacleWorld,
     SceneGraphWorld, StuckRule, Verdict)
 from drake_adaptive.loop.robots import LOG_NAMES, AdaptiveRobot
+from drake_adaptive.loop.rows import RunRow, thin_path
 from drake_adaptive.params import PlannerParams
 from drake_adaptive.worlds.scenario import Scenario
 
-__all__ = ["OUTCOMES", "JudgeCriteria", "SimulationResult", "StuckRule",
-           "simulate", "simulate_robots"]
+__all__ = ["OUTCOMES", "JudgeCriteria", "RunRow", "SimulationResult",
+           "StuckRule", "simulate", "simulate_robots"]
 
 
 @dataclasses.dataclass
@@ -82,29 +83,24 @@ class SimulationResult:
         of one sample."""
         return mean_dv(self.wheel_velocities)
 
-    def summary(self) -> dict:
-        """The scalar fields, as plain Python values (JSON-ready)."""
-        def finite_or_none(x):
-            # JSON has no infinity: an obstacle-free run reads null.
-            return round(x, 6) if math.isfinite(x) else None
-        row = {
-            "scenario": self.scenario, "start_index": self.start_index,
-            "start": list(self.start), "goal": list(self.goal),
-            "outcome": self.outcome, "reason": self.reason,
-            "sim_time": round(self.sim_time, 6), "ticks": self.ticks,
-            "path_length": round(self.path_length, 6),
-            "min_clearance": finite_or_none(self.min_clearance),
-            "goal_miss": finite_or_none(self.goal_miss),
-            "wall_time": round(self.wall_time, 6),
-            "end_pose": [round(x, 6) for x in self.end_pose],
-            "barn_time": None if self.barn_time is None else round(
-                self.barn_time, 6),
-            "barn_success": self.barn_success,
-            "mean_dv": finite_or_none(self.mean_dv),
-        }
-        if self.robot:
-            row["robot"] = self.robot
-        return row
+    def row(self, *, path: bool = False, **fields) -> RunRow:
+        """This run's :class:`~drake_adaptive.loop.rows.RunRow`; ``fields``
+        are what the caller knows beyond the run (a batch's ``run_id`` and
+        ``world``, a benchmark's ``suite`` and reference) and replace the
+        run's own (a benchmark's ``wall_time`` is its whole task's).
+        ``path``: keep the thinned driven path (for figures)."""
+        values = dict(
+            scenario=self.scenario, start_index=self.start_index,
+            robot=self.robot, outcome=self.outcome, reason=self.reason,
+            sim_time=self.sim_time, ticks=self.ticks,
+            path_length=self.path_length, min_clearance=self.min_clearance,
+            goal_miss=self.goal_miss, mean_dv=self.mean_dv,
+            wall_time=self.wall_time, barn_time=self.barn_time,
+            barn_success=self.barn_success, start_pose=tuple(self.start),
+            goal=tuple(self.goal), end_pose=tuple(self.end_pose),
+            path=thin_path(self.poses[:, :2]) if path else ())
+        values.update(fields)
+        return RunRow(**values)
 
 
 def mean_dv(wheel_velocities) -> float:

@@ -6,13 +6,14 @@ import typing
 import numpy as np
 from matplotlib.ticker import MaxNLocator
 
-from drake_adaptive.benchmarks.summary import BenchmarkRun, summarize
+from drake_adaptive.benchmarks.summary import summarize
+from drake_adaptive.loop.rows import RunRow, known
 # figures' plt: it picks the backend (Agg without a display) first.
 from drake_adaptive.viz.figures import draw_obstacles, plt
 from drake_adaptive.worlds.barn import GOAL, START, load_barn_scenario
 
 
-def plot_barn(runs: typing.Sequence[BenchmarkRun], folder: str, *,
+def plot_barn(runs: typing.Sequence[RunRow], folder: str, *,
               title: str = ""):
     """The summary figure: per world, the path ratio of each run that
     reached and the outcome of each that did not (top left); per world,
@@ -98,10 +99,10 @@ def _plot_times(ax, runs, indices, summary):
         return "-" if value is None else fmt.format(value)
     drawn = set()
     for k, run in zip(indices, runs):
-        if run.outcome == "reached" and math.isfinite(run.sim_time):
+        if run.outcome == "reached" and known(run.sim_time):
             ax.plot(k, run.sim_time, "o", color="tab:green", ms=4)
             drawn.add("reached")
-        if math.isfinite(run.barn_time):
+        if known(run.barn_time):
             ax.plot(k, run.barn_time, "+", ms=7,
                     color="tab:blue" if run.barn_success else "tab:red")
             drawn.add("barn" if run.barn_success else "late")
@@ -115,7 +116,7 @@ def _plot_times(ax, runs, indices, summary):
     ax.plot([], [], ls="--", color="gray", label="BARN's 100 s")
     ax.set_ylim(0.0, 1.15 * max([BARN_TIME_LIMIT] + [
         t for r in runs for t in (r.sim_time, r.barn_time)
-        if math.isfinite(t) and (r.outcome == "reached" or t == r.barn_time)
+        if known(t) and (r.outcome == "reached" or t == r.barn_time)
     ]))
     ax.set_xlabel("BARN world")
     ax.set_ylabel("time (s)")
