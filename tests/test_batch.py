@@ -16,6 +16,7 @@ from drake_adaptive.engine.batch import (
     BatchError, random_tasks, run_batch)
 from drake_adaptive.engine.tasks import (
     ERROR, MemoryWorld, RandomWorld, Task, apply_overrides, run_task)
+from drake_adaptive.loop.rows import BATCH_COLUMNS, RunRow
 from drake_adaptive.worlds.random_worlds import WorldOptions, random_world
 from drake_adaptive.worlds.scenario import load_scenario
 
@@ -50,11 +51,11 @@ def test_a_run_that_raises_is_an_error_row_not_lost():
                       Task(Exits(random_world(1))),
                       Task(RandomWorld(10000, SMALL), planner="nonesuch")],
                      workers=1).rows
-    assert [r["outcome"] for r in rows] == ["reached", ERROR, ERROR, ERROR]
-    assert "no such scenario field" in rows[1]["reason"]
-    assert rows[2]["reason"].startswith("SystemExit: a failed Drake check")
-    assert "planner 'nonesuch'" in rows[3]["reason"]
-    assert rows[0]["goal_miss"] < SMALL_GOAL_TOLERANCE
+    assert [r.outcome for r in rows] == ["reached", ERROR, ERROR, ERROR]
+    assert "no such scenario field" in rows[1].reason
+    assert rows[2].reason.startswith("SystemExit: a failed Drake check")
+    assert "planner 'nonesuch'" in rows[3].reason
+    assert rows[0].goal_miss < SMALL_GOAL_TOLERANCE
 
 
 SMALL_GOAL_TOLERANCE = 0.1
@@ -64,7 +65,7 @@ def test_seed_and_overrides_reach_the_run():
     task = Task(RandomWorld(10000, SMALL), {"t_max": 5.0,
                                              "noise.range_sigma": 0.01},
                 seed=77)
-    row = run_task(task)
+    row = run_task(task).as_dict(BATCH_COLUMNS)
     assert row["outcome"] == "timeout" and row["sim_time"] <= 5.0 + 1e-6
     assert row["seed"] == 77 and row["noise.range_sigma"] == 0.01
     assert task.run_id == Task(RandomWorld(10000, SMALL), {
@@ -80,12 +81,12 @@ def test_local_cluster_gives_the_rows_of_one_process():
     streamed = []
     there = run_batch(tasks, workers=2, on_result=streamed.append)
     assert there.workers == 2 and len(streamed) == 5
-    by_id = {r["run_id"]: r for r in there.rows}
+    by_id = {r.run_id: r for r in there.rows}
     assert len(by_id) == 5
     for row in here.rows:
-        other = by_id[row["run_id"]]
-        assert (other["outcome"], other["sim_time"], other["reason"]) == (
-            row["outcome"], row["sim_time"], row["reason"])
+        other = by_id[row.run_id]
+        assert (other.outcome, other.sim_time, other.reason) == (
+            row.outcome, row.sim_time, row.reason)
     assert there.counts == here.counts
 
 
@@ -215,8 +216,8 @@ def test_sigterm_keeps_failures_prints_summary_exits_143(tmp_path):
     _check_interrupted(status, out, err, folder, 143, "SIGTERM")
 
 
-def _quick_row(k):
-    return {"run_id": str(k), "world": f"w{k}", "outcome": "reached"}
+def _quick_row(task):
+    return RunRow(world=task.world.world_id, outcome="reached")
 
 
 def test_an_interrupt_inside_a_rows_recording_waits_for_it_whole():
@@ -225,19 +226,17 @@ def test_an_interrupt_inside_a_rows_recording_waits_for_it_whole():
     row is recorded whole, then the batch stops. Without ``_signals_held``
     the interrupt cuts the recording in two, every time."""
     from drake_adaptive.engine.batch import BatchInterrupted, run_batch
-    from drake_adaptive.engine.tasks import CallTask
-    tasks = [CallTask(function=_quick_row, args=(k,), name=f"q{k}",
-                      failure=lambda *a, error: None) for k in range(3)]
+    tasks = [Task(RandomWorld(k), runner=_quick_row) for k in range(3)]
     steps = []
 
     def each(row):
-        steps.append(("saved", row["world"]))
+        steps.append(("saved", row.world))
         os.kill(os.getpid(), signal.SIGINT)
         time.sleep(0.05)  # the handler runs here, at the latest
-        steps.append(("printed", row["world"]))
+        steps.append(("printed", row.world))
 
     with pytest.raises(BatchInterrupted) as info:
         run_batch(tasks, workers=1, progress=False, on_result=each)
-    assert steps == [("saved", "w0"), ("printed", "w0")]
+    assert steps == [("saved", "random_0"), ("printed", "random_0")]
     assert info.value.report.done == 1
     assert info.value.report.interrupted == "SIGINT"

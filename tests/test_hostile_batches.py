@@ -153,7 +153,7 @@ def test_bad_input_inside_a_sweep_is_rows_and_exit_2(tmp_path):
     assert "bad input in 1 worlds: barn_1" in proc.stderr
     assert "not well-formed XML" in proc.stderr
     rows = read_table(out / "runs.csv")
-    assert sorted(r["world"] for r in rows) == ["barn_0", "barn_1"]
+    assert sorted(r.world for r in rows) == ["barn_0", "barn_1"]
 
 
 def test_ticks_and_frames_are_bounded(tmp_path):
@@ -382,7 +382,7 @@ def test_two_sweeps_on_one_out_never_duplicate_a_row(tmp_path):
             first.kill()
             first.wait()
     rows = read_table(out / "runs.csv")
-    ids = [r["run_id"] for r in rows]
+    ids = [r.run_id for r in rows]
     assert len(ids) == 6 and len(set(ids)) == 6
 
 
@@ -431,7 +431,7 @@ def test_a_cut_short_last_row_is_repaired_and_said(tmp_path):
     assert proc.returncode in (0, 1) and "Traceback" not in proc.stderr
     assert "its last line was cut short" in proc.stderr
     rows = read_table(table)
-    assert len(rows) == 3 and len({r["run_id"] for r in rows}) == 3
+    assert len(rows) == 3 and len({r.run_id for r in rows}) == 3
 
 
 def test_an_edited_scenario_file_does_not_keep_its_rows(tmp_path):

@@ -59,27 +59,27 @@ def test_a_world_written_out_loads_back_the_same(tmp_path):
 def test_no_collision_in_a_few_hundred_worlds(with_noise, seeds):
     report = run_worlds(list(seeds), options=SMALL, with_noise=with_noise,
                         workers=min(2, os.cpu_count() or 1))
-    assert len(report.runs) == len(seeds)
-    assert [r.seed for r in report.runs] == list(seeds)
-    bad = [(r.seed, r.outcome, r.reason) for r in report.runs
+    assert len(report.rows) == len(seeds)
+    assert [r.world for r in report.rows] == [f"random_{s}" for s in seeds]
+    bad = [(r.world, r.outcome, r.reason) for r in report.rows
            if r.outcome in ("collision", ERROR, "fault")]
     assert bad == []
-    assert all(r.min_clearance > 0.0 for r in report.runs)
+    assert all(r.min_clearance > 0.0 for r in report.rows)
     # Success is counted on the truth: no run is called reached whose true
     # end lies farther than the tolerance, and every missed one does.
     tolerance = PlannerParams().goal_tolerance
-    for r in report.runs:
+    for r in report.rows:
         if r.outcome == "reached":
             assert r.goal_miss <= tolerance + 1e-9, r
         if r.outcome == "missed":
             assert r.goal_miss > tolerance, r
     # Only a timeout runs to t_max.
-    for r in report.runs:
+    for r in report.rows:
         assert (r.outcome == "timeout") == (
             r.sim_time >= SMALL.t_max - 0.1 - 1e-6), r
     # The worlds are not trivial: most end at the object (on the truth
     # within the tolerance, or believed), but not all.
-    counts = report.counts
+    counts = report.outcome_counts()
     assert counts["reached"] + counts["missed"] >= 0.6 * len(seeds)
     if not with_noise:
         # Without noise the belief is the truth: nothing is missed.
@@ -94,16 +94,17 @@ def test_random_command_reports_counts_and_saves_failures(tmp_path, capsys):
                    "--save-failures", str(folder), "--quiet"])
     out = capsys.readouterr().out
     # Exit status as simulate's: 0 only when every run reached.
-    assert status == (0 if not expected.failures() else 1)
+    assert status == (0 if not expected.failures else 1)
     assert "3 random worlds, seeds 12..14" in out
-    counts = expected.counts
+    counts = expected.outcome_counts()
     assert "  ".join(f"{k} {v}" for k, v in counts.items()) in out
-    failures = expected.failures()
+    failures = expected.failures
     assert failures, "choose seeds with a failure, to test --save-failures"
     for run in failures:
-        assert f"seed {run.seed}: {run.outcome}: {run.reason}" in out
+        seed = run.world.split("_")[1]
+        assert f"seed {seed}: {run.outcome}: {run.reason}" in out
     assert sorted(os.listdir(folder)) == sorted(
-        f"random_{run.seed}.yaml" for run in failures)
+        f"{run.world}.yaml" for run in failures)
     for run in failures:
-        replay = load_scenario(folder / f"random_{run.seed}.yaml")
-        assert replay == random_world(run.seed)
+        replay = load_scenario(folder / f"{run.world}.yaml")
+        assert replay == random_world(int(run.world.split("_")[1]))

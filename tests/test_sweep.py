@@ -114,7 +114,7 @@ def test_interrupted_sweep_resumes_with_only_the_missing_runs(tmp_path):
     table = pandas.read_csv(out / "runs.csv")
     assert len(table) == 12 and table["run_id"].is_unique
     # The first rows are kept as they were: only the missing ones ran.
-    assert list(table["run_id"][:len(rows)]) == [r["run_id"] for r in rows]
+    assert list(table["run_id"][:len(rows)]) == [r.run_id for r in rows]
     assert set(table.columns) >= {
         "run_id", "world", "planner", "seed", "planner.d_s",
         "noise.range_sigma", "outcome", "goal_miss", "sim_time",
@@ -141,12 +141,14 @@ def test_a_table_of_another_spec_is_refused(tmp_path, capsys):
 
 
 def _row(d_s, outcome, path, time, clearance, planner="paper"):
-    # As read_table gives them: strings, empty for "no obstacles".
-    return {"run_id": f"{d_s}{outcome}{path}", "world": "w", "start": "0",
-            "planner": planner, "seed": "0", "planner.d_s": d_s,
-            "outcome": outcome, "goal_miss": "0.04", "sim_time": time,
-            "path_length": path, "min_clearance": clearance,
-            "wall_time": "0.1", "reason": ""}
+    # As the table's cells read back: text, empty for "not measured".
+    from drake_adaptive.engine.sweep import table_row
+    return table_row({
+        "run_id": f"{d_s}{outcome}{path}", "world": "w", "start": "0",
+        "planner": planner, "seed": "0", "planner.d_s": d_s,
+        "outcome": outcome, "goal_miss": "0.04", "sim_time": time,
+        "path_length": path, "min_clearance": clearance, "wall_time": "0.1",
+        "reason": ""})
 
 
 def test_sweep_summary_shows_clearance_path_and_time_to_arrive():

@@ -9,7 +9,7 @@ from drake_adaptive.benchmarks.summary import from_result
 from drake_adaptive.loop.rows import RunRow
 from drake_adaptive.benchmarks.barn_inputs import barn_run
 from drake_adaptive.benchmarks.suites import suite_criteria
-from drake_adaptive.engine.tasks import with_planner
+from drake_adaptive.engine.tasks import BarnWorld, Task, with_planner
 
 
 def run_barn_world(folder: str, index: int, planner: str = "paper",
@@ -45,37 +45,31 @@ def missing_worlds(folder: str, indices: typing.Sequence[int]) -> list[int]:
         and os.path.lexists(path_file(folder, k)))]
 
 
-def barn_failure(folder, index, planner, *args, error) -> RunRow:
-    """The ``error`` row of a world whose run never ended (its worker
-    died): the arguments of :func:`run_barn_world` (or the peer's), and
-    the exception the engine saw."""
-    from drake_adaptive.engine.tasks import describe_error
-    from drake_adaptive.worlds.barn import barn_world_name
-    return RunRow(suite="barn", world=barn_world_name(index),
-                        planner=planner, outcome="error",
-                        reason=describe_error(error))
+def run_barn_task(task) -> RunRow:
+    """The runner of a BARN task (:func:`barn_tasks`): the row of
+    :func:`run_barn_world`, or of the navground peer's
+    :func:`~drake_adaptive.benchmarks.peers.run_barn_peer`."""
+    from drake_adaptive.benchmarks.peers import is_peer, run_barn_peer
+    world = task.world
+    function = run_barn_peer if is_peer(task.planner) else run_barn_world
+    return function(world.folder, world.index, task.planner,
+                    world.body_radius, task.overrides, True, world.reach)
 
 
 def barn_tasks(folder: str, indices: typing.Sequence[int], *,
                planner: str = "paper", body_radius: float = None,
-               overrides: typing.Sequence[str] = (),
-               reach: dict = None) -> list:
+               overrides: typing.Sequence = (),
+               reach: dict = None) -> list[Task]:
     """One batch-engine task per world. The per-world extras that are not
     simulation (reference length, reachability and its shortest way) are
     computed in the task itself, on the worker, beside the run: they cost
     as much as a short run, and so spread over the workers with it;
     ``reach`` maps an index to its reachability known already (not
     computed again)."""
-    from drake_adaptive.benchmarks.peers import is_peer, run_barn_peer
-    from drake_adaptive.engine.tasks import CallTask
-    function = run_barn_peer if is_peer(planner) else run_barn_world
     folder = os.path.abspath(os.fspath(folder))
-    return [CallTask(function=function,
-                     args=(folder, int(k), planner, body_radius,
-                           tuple(overrides), True, (reach or {}).get(int(k))),
-                     name=f"barn:{folder}:{int(k)}:{planner}:{body_radius}:"
-                     f"{list(overrides)}",
-                     failure=barn_failure)
+    return [Task(BarnWorld(folder, int(k), body_radius,
+                           reach=(reach or {}).get(int(k))),
+                 overrides, planner, suite="barn", runner=run_barn_task)
             for k in indices]
 
 

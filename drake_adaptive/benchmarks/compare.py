@@ -18,7 +18,6 @@ shortest way for the body elsewhere.
 """
 
 import dataclasses
-import functools
 import json
 import os
 import time
@@ -27,7 +26,8 @@ import typing
 from drake_adaptive.benchmarks.summary import (
     SUMMARY_COLUMNS, format_cell, summarize)
 from drake_adaptive.loop.rows import BENCHMARK_COLUMNS, RunRow
-from drake_adaptive.engine.tasks import with_planner
+from drake_adaptive.engine.tasks import (
+    BarnWorld, FileWorld, RandomWorld, Task, with_planner)
 from drake_adaptive.worlds.paper_scenarios import paper_scenario_paths
 
 SUITES = ("paper", "random", "barn", "crossing")
@@ -89,6 +89,48 @@ def run_random_seed(seed: int, planner: str) -> RunRow:
     from drake_adaptive.worlds.random_worlds import random_world
     return _scenario_run(random_world(seed), 0, planner, "random",
                          random_world_name(seed))
+
+
+def run_paper_task(task) -> RunRow:
+    """The runner of a paper start's task: :func:`run_paper_start`."""
+    return run_paper_start(task.world.path, task.world.start, task.planner)
+
+
+def run_random_task(task) -> RunRow:
+    """The runner of a random world's task: :func:`run_random_seed`."""
+    return run_random_seed(task.world.seed, task.planner)
+
+
+def run_crossing_task(task) -> list[RunRow]:
+    """The runner of a crossing's task: one row per robot, of
+    :func:`~drake_adaptive.benchmarks.crossing.run_crossing` or the
+    peer's :func:`~drake_adaptive.benchmarks.peers.run_peer_crossing`."""
+    from drake_adaptive.benchmarks.crossing import run_crossing
+    from drake_adaptive.benchmarks.peers import is_peer, run_peer_crossing
+    crossing = task.world
+    function = run_peer_crossing if is_peer(task.planner) else run_crossing
+    return function(crossing.robots, crossing.rotation, crossing.rotations,
+                    task.planner)
+
+
+def crossing_task(robots: int, rotation: int, rotations: int,
+                  planner: str) -> Task:
+    """The batch-engine task of one crossing."""
+    from drake_adaptive.benchmarks.crossing import Crossing
+    return Task(Crossing(robots=robots, rotation=rotation,
+                         rotations=rotations), planner=planner,
+                suite="crossing", runner=run_crossing_task)
+
+
+def run_reachability_task(task) -> RunRow:
+    """The runner of a reachability task: :func:`barn_reachability`."""
+    return barn_reachability(task.world.folder, task.world.index)
+
+
+def reachability_task(folder: str, index: int) -> Task:
+    """The task of BARN world ``index``'s reachability alone."""
+    return Task(BarnWorld(os.path.abspath(folder), index), planner="-",
+                suite="barn-reachability", runner=run_reachability_task)
 
 
 def _flat(result):
@@ -161,41 +203,34 @@ class ComparisonPlan:
                 self.done.add((suite, planner))
         return taken, problems
 
-    def tasks(self) -> list:
-        """Every run, as a batch-engine task (:func:`call_task`)."""
-        from drake_adaptive.benchmarks.barn import run_barn_world
-        from drake_adaptive.benchmarks.crossing import run_crossing
-        from drake_adaptive.benchmarks.peers import (
-            is_peer, run_barn_peer, run_peer_crossing)
+    def tasks(self) -> list[Task]:
+        """Every run, as a batch-engine task."""
+        from drake_adaptive.benchmarks.barn import run_barn_task
         from drake_adaptive.worlds.scenario import load_scenario
         out = []
         for planner in self.planners:
             if "paper" in self.suites and ("paper", planner) not in self.done:
                 for path in _paper_paths():
                     for k in range(len(load_scenario(path).starts)):
-                        out.append(call_task("paper", run_paper_start,
-                                             (path, k, planner), planner))
+                        out.append(Task(FileWorld(path, k), planner=planner,
+                                        suite="paper",
+                                        runner=run_paper_task))
             if "random" in self.suites and (
                     "random", planner) not in self.done:
-                out += [call_task("random", run_random_seed, (seed, planner),
-                                  planner)
+                out += [Task(RandomWorld(seed), planner=planner,
+                             suite="random", runner=run_random_task)
                         for seed in range(self.random_count)]
             if "barn" in self.suites and self.barn_folder and (
                     "barn", planner) not in self.done:
-                function = run_barn_peer if is_peer(planner) else \
-                    run_barn_world
                 folder = os.path.abspath(self.barn_folder)
-                out += [call_task("barn", function, (folder, k, planner)
-                                  + ((None, (), True, self.barn_reach[k])
-                                     if k in self.barn_reach else ()),
-                                  planner)
+                out += [Task(BarnWorld(folder, k,
+                                       reach=self.barn_reach.get(k)),
+                             planner=planner, suite="barn",
+                             runner=run_barn_task)
                         for k in self.barn_worlds]
             if "crossing" in self.suites and (
                     "crossing", planner) not in self.done:
-                function = run_peer_crossing if is_peer(planner) else \
-                    run_crossing
-                out += [call_task("crossing", function,
-                                  (n, k, self.rotations, planner), planner)
+                out += [crossing_task(n, k, self.rotations, planner)
                         for n in self.robot_counts
                         for k in range(self.rotations)]
         return out
@@ -224,28 +259,11 @@ def barn_reachability(folder: str, index: int) -> RunRow:
         return barn_error_run(world, "-", e, began)
 
 
-def call_task(suite: str, function: typing.Callable, args: tuple,
-              planner: str):
-    """``function(*args)`` (a benchmark run that makes its own row, or a
-    crossing's list of rows, and never raises) as a task of the batch
-    engine; a run whose worker died is one ``error`` row named by the
-    task."""
-    from drake_adaptive.engine.tasks import CallTask
-    name = f"{suite}:{function.__name__}{tuple(args)!r}"
-    return CallTask(function=function, args=tuple(args), name=name,
-                    failure=functools.partial(_failed, suite, name, planner))
-
-
-def _failed(suite, name, planner, *args, error):
-    from drake_adaptive.engine.tasks import describe_error
-    return RunRow(suite=suite, world=name, planner=planner,
-                        outcome="error", reason=describe_error(error))
-
-
 def run_tasks(tasks: typing.Sequence, *, workers: int = None,
               scheduler: str = None, progress: bool = False,
               on_result: typing.Callable = None) -> list[RunRow]:
-    """Runs ``tasks`` (of :func:`call_task`) on the batch engine
+    """Runs ``tasks`` (of :meth:`ComparisonPlan.tasks`,
+    :func:`crossing_task`, :func:`reachability_task`) on the batch engine
     (:func:`~drake_adaptive.engine.batch.run_batch`); ``on_result`` sees the
     rows of each task (a list) as it ends. Returns every row, in the order
     they ended. Ctrl-C or SIGTERM raises ``BatchInterrupted``
@@ -258,7 +276,7 @@ def run_tasks(tasks: typing.Sequence, *, workers: int = None,
 
 
 def rows_of(report) -> list[RunRow]:
-    """The rows of a batch report of :func:`call_task` tasks, flat."""
+    """The rows of a batch report of benchmark tasks, flat."""
     return [row for result in report.rows for row in _flat(result)]
 
 

@@ -47,6 +47,18 @@ class Crossing:
     def name(self) -> str:
         return f"crossing_{self.robots}r_{self.rotation}of{self.rotations}"
 
+    # A crossing is a batch task's world (engine/tasks.py): its name, its
+    # one "start" (every robot starts on the ring), and its key.
+    start = 0
+
+    @property
+    def world_id(self) -> str:
+        return self.name
+
+    def key(self) -> str:
+        return (f"crossing:{self.robots}:{self.rotation}:{self.rotations}:"
+                f"{self.radius!r}")
+
     def starts_and_goals(self) -> list[tuple[list[float], list[float]]]:
         """(start [u, v, θ], goal [u, v]) of each robot."""
         if self.robots < 1 or not 0 <= self.rotation < self.rotations:

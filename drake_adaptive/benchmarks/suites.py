@@ -2,7 +2,7 @@
 
 Their overrides go through :mod:`drake_adaptive.worlds.overrides`, their
 runs on the batch engine (:func:`~drake_adaptive.engine.batch.run_batch`,
-as :class:`~drake_adaptive.engine.tasks.CallTask`)."""
+as :class:`~drake_adaptive.engine.tasks.Task` with a runner)."""
 
 
 def suite_criteria(scenario, **changes):

@@ -170,13 +170,13 @@ def cmd_random(args) -> int:
 
     def each(row):
         done[0] += 1
-        seed = int(row["world"].rsplit("_", 1)[1])
-        if row["outcome"] != "reached":
+        seed = int(row.world.rsplit("_", 1)[1])
+        if row.outcome != "reached":
             if saver is not None:
                 saver.save(random_world(seed, options, noise=noisy(
                     seed) if args.noise else None))
             if not args.quiet:
-                line = f"  seed {seed}: {row['outcome']}: {row['reason']}"
+                line = f"  seed {seed}: {row.outcome}: {row.reason}"
                 if bar:
                     from tqdm import tqdm
                     tqdm.write(line, file=sys.stderr)
@@ -209,11 +209,11 @@ def cmd_random(args) -> int:
 
 def _summary(args, report, saver):
     counts = report.outcome_counts()
-    failures = sorted(report.failures, key=lambda r: r["world"])
+    failures = sorted(report.failures, key=lambda r: r.world)
     first, last = args.seed, args.seed + args.count - 1
 
     def seed_of(row):
-        return int(row["world"].rsplit("_", 1)[1])
+        return int(row.world.rsplit("_", 1)[1])
 
     if args.json:
         print(json.dumps({
@@ -222,11 +222,10 @@ def _summary(args, report, saver):
             "interrupted": report.interrupted, "counts": counts,
             "workers": report.workers,
             "wall_time": round(report.wall_time, 1),
-            "failures": [dict(seed=seed_of(r), outcome=r["outcome"],
-                              reason=r["reason"], sim_time=r["sim_time"],
-                              min_clearance=r["min_clearance"],
-                              goal_miss=r["goal_miss"],
-                              wall_time=r["wall_time"])
+            "failures": [dict(seed=seed_of(r), outcome=r.outcome,
+                              reason=r.reason, sim_time=r.sim_time,
+                              min_clearance=r.min_clearance,
+                              goal_miss=r.goal_miss, wall_time=r.wall_time)
                          for r in sorted(failures, key=seed_of)],
             "saved": saver.saved if saver else []}, default=str))
         return
@@ -239,7 +238,7 @@ def _summary(args, report, saver):
     print(head)
     print("  ".join(f"{o} {n}" for o, n in counts.items()))
     for row in sorted(failures, key=seed_of):
-        print(f"seed {seed_of(row)}: {row['outcome']}: {row['reason']}")
+        print(f"seed {seed_of(row)}: {row.outcome}: {row.reason}")
     if saver and saver.saved:
         print(f"{len(saver.saved)} failure(s) saved in {saver.folder}")
 

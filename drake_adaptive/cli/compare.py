@@ -103,17 +103,13 @@ def _line(args, text):
 
 
 def cmd_crossing(args) -> int:
-    from drake_adaptive.benchmarks.compare import call_task, comparison_table
-    from drake_adaptive.benchmarks.compare import markdown
-    from drake_adaptive.benchmarks.crossing import run_crossing
-    from drake_adaptive.benchmarks.peers import is_peer, run_peer_crossing
+    from drake_adaptive.benchmarks.compare import (
+        comparison_table, crossing_task, markdown)
     from drake_adaptive.loop.rows import BENCHMARK_COLUMNS
     counts = _counts(args.robots, "--robots")
     _check_rotations(args.rotations)
     planners = _planners(args.planner)
-    tasks = [call_task("crossing", (run_peer_crossing if is_peer(p)
-                                    else run_crossing),
-                       (n, k, args.rotations, p), p)
+    tasks = [crossing_task(n, k, args.rotations, p)
              for p in planners for n in counts for k in range(args.rotations)]
 
     def each(result):
@@ -289,7 +285,7 @@ def _barn_reach(plan, args):
     batch (a first batch of reachability tasks on the engine, when more
     than one planner runs BARN) and kept in ``--out/reachability.json``
     for the next (issue 16, item 10). (None, {}) without the barn suite."""
-    from drake_adaptive.benchmarks.compare import barn_reachability, call_task
+    from drake_adaptive.benchmarks.compare import reachability_task
     from drake_adaptive.benchmarks.reach_cache import ReachCache, barn_key
     from drake_adaptive.worlds.barn import barn_world_name
     running = [p for p in plan.planners if ("barn", p) not in plan.done]
@@ -304,8 +300,7 @@ def _barn_reach(plan, args):
         if not args.quiet:
             _progress(f"reachability of {len(unknown)} BARN worlds (once "
                       f"for the {len(running)} planners)")
-        tasks = [call_task("barn-reachability", barn_reachability,
-                           (folder, k), "-") for k in unknown]
+        tasks = [reachability_task(folder, k) for k in unknown]
         rows, status = _run(tasks, args, None)
         if status is not None:
             raise KeyboardInterrupt

@@ -59,7 +59,7 @@ def cmd_sweep(args) -> int:
         status = INTERRUPT_STATUS[e.signum]
     except (BatchError, SweepSpecError, TableError) as e:
         raise BadInput(str(e)) from None
-    counts = collections.Counter(r["outcome"] for r in mine)
+    counts = collections.Counter(r.outcome for r in mine)
     from drake_adaptive.viz.sweep import write_sweep_figures
     written = write_sweep_figures(mine, spec.parameters, args.out)
     head = f"sweep {args.spec}: {len(mine)} of {spec.count()} runs in {table}"
@@ -74,8 +74,7 @@ def cmd_sweep(args) -> int:
     if status is not None:
         return status
     # Every row is in the table; a sweep given bad input says so (exit 2).
-    if report_bad_input((r["world"], r["outcome"], r["reason"])
-                        for r in mine):
+    if report_bad_input((r.world, r.outcome, r.reason) for r in mine):
         return 2
     return 0 if counts.get("reached", 0) == len(mine) else 1
 
@@ -85,10 +84,10 @@ def _note(text):
 
 
 def _line(row):
-    params = " ".join(f"{k}={v}" for k, v in row.items() if "." in k
+    params = " ".join(f"{k}={v}" for k, v in row.overrides if "." in k
                       or k == "t_max")
-    print(f"  {row['world']} {row['planner']} seed {row['seed']} {params}: "
-          f"{row['outcome']}", file=sys.stderr, flush=True)
+    print(f"  {row.world} {row.planner} seed {row.seed} {params}: "
+          f"{row.outcome}", file=sys.stderr, flush=True)
 
 
 def register(sub) -> None:

@@ -1,6 +1,6 @@
-"""The batch engine: runs many :class:`~drake_adaptive.engine.tasks.Task` (or
-:class:`~drake_adaptive.engine.tasks.CallTask`: the ``barn`` benchmark's) on
-``dask.distributed`` and streams their rows back as they finish.
+"""The batch engine: runs many :class:`~drake_adaptive.engine.tasks.Task` on
+``dask.distributed`` and streams their rows
+(:class:`~drake_adaptive.loop.rows.RunRow`) back as they finish.
 
 - Without a scheduler, :func:`run_batch` starts a ``LocalCluster`` of
   ``workers`` processes of one thread each (Python threads do not speed a
@@ -44,6 +44,7 @@ import typing
 from drake_adaptive.engine._child import run_chunk_in_child
 from drake_adaptive.loop.simulate import OUTCOMES
 from drake_adaptive.engine.tasks import ERROR, RandomWorld, Task, run_task
+from drake_adaptive.loop.rows import RunRow
 from drake_adaptive.worlds.random_worlds import WorldOptions
 
 ALL_OUTCOMES = tuple(OUTCOMES) + (ERROR,)
@@ -73,9 +74,10 @@ class _Terminated(KeyboardInterrupt):
 
 @dataclasses.dataclass
 class BatchReport:
-    """What a batch did. ``rows`` holds every row if asked for
-    (``keep_rows``), in the order they finished; ``failures`` always holds
-    the rows that did not reach the object."""
+    """What a batch did. ``rows`` holds every task's row (a crossing's: its
+    list of rows) if asked for (``keep_rows``), in the order they
+    finished; ``failures`` always holds the rows that did not reach the
+    object."""
 
     counts: collections.Counter = dataclasses.field(
         default_factory=collections.Counter)
@@ -96,12 +98,11 @@ class BatchReport:
 
     def record(self, row, keep):
         self.done += 1
-        # A CallTask's row may be an object (e.g. a BenchmarkRun), or a
-        # list of them (a crossing: one per robot), each counted.
+        # A crossing's task gives a list of rows (one per robot), each
+        # counted.
         for one in row if isinstance(row, list) else [row]:
-            outcome = one["outcome"] if isinstance(one, dict) else one.outcome
-            self.counts[outcome] += 1
-            if outcome != "reached":
+            self.counts[one.outcome] += 1
+            if one.outcome != "reached":
                 self.failures.append(one)
         if keep:
             self.rows.append(row)
@@ -189,7 +190,7 @@ def _quiet_dask():
 
 def run_batch(tasks: typing.Iterable[Task], *, workers: int = None,
               scheduler: str = None, progress: bool = None,
-              on_result: typing.Callable[[dict], None] = None,
+              on_result: typing.Callable[[RunRow], None] = None,
               total: int = None, keep_rows: bool = True,
               start_timeout: float = START_TIMEOUT,
               cluster_options: dict = None) -> BatchReport:
@@ -420,22 +421,9 @@ def _rows_of(future) -> list:
     try:
         results = future.result()
     except Exception as e:  # noqa: BLE001 -- recorded as the run's reason.
-        return [_error_row(task, e) for task in future.tasks]
-    return [_error_row(task, result) if isinstance(result, BaseException)
+        return [task.failed(e) for task in future.tasks]
+    return [task.failed(result) if isinstance(result, BaseException)
             else result for task, result in zip(future.tasks, results)]
-
-
-def _error_row(task, e: BaseException) -> dict:
-    from drake_adaptive.engine.tasks import (
-        ROW_FIELDS, CallTask, describe_error)
-    if isinstance(task, CallTask):
-        return task.failed(e)
-    row = dict.fromkeys(ROW_FIELDS)
-    row.update(run_id=task.run_id, world=task.world.world_id,
-               start=task.world.start, planner=task.planner,
-               seed=task.seed, outcome=ERROR, reason=describe_error(e),
-               **dict(task.overrides))
-    return row
 
 
 WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
@@ -505,56 +493,6 @@ def _close_cluster(cluster, children_before):
 
 # --- random worlds (the ``random`` command's batch) -----------------------
 
-@dataclasses.dataclass
-class WorldRun:
-    """One random world's run."""
-
-    seed: int
-    outcome: str
-    reason: str
-    sim_time: float = 0.0
-    min_clearance: float = float("nan")
-    goal_miss: float = float("nan")
-    """True distance from the robot to the object at the end (m)."""
-    wall_time: float = 0.0
-
-    @classmethod
-    def from_row(cls, row, seed):
-        def number(key, default):
-            value = row.get(key)
-            return default if value is None else float(value)
-        return cls(seed=seed, outcome=row["outcome"], reason=row["reason"],
-                   sim_time=number("sim_time", 0.0),
-                   min_clearance=number("min_clearance", float("nan")),
-                   goal_miss=number("goal_miss", float("nan")),
-                   wall_time=number("wall_time", 0.0))
-
-
-@dataclasses.dataclass
-class Report:
-    """The runs of one batch of random worlds, sorted by seed."""
-
-    runs: list[WorldRun]
-    wall_time: float
-    workers: int
-    with_noise: bool
-
-    @property
-    def counts(self) -> dict:
-        counts = collections.Counter(r.outcome for r in self.runs)
-        return {outcome: counts.get(outcome, 0) for outcome in ALL_OUTCOMES}
-
-    def failures(self) -> list[WorldRun]:
-        """Every run that did not reach the object."""
-        return [r for r in self.runs if r.outcome != "reached"]
-
-    @property
-    def safe(self) -> bool:
-        """No collision, and every run ended with an outcome of its own."""
-        counts = self.counts
-        return counts["collision"] == 0 and counts[ERROR] == 0
-
-
 def random_tasks(first_seed: int, count: int, *, options: WorldOptions = None,
                  with_noise: bool = False) -> typing.Iterator[Task]:
     """The tasks of seeds first_seed..first_seed+count-1, made one at a
@@ -566,24 +504,14 @@ def random_tasks(first_seed: int, count: int, *, options: WorldOptions = None,
 
 def run_worlds(seeds: typing.Sequence[int], *, options: WorldOptions = None,
                with_noise: bool = False, workers: int = None,
-               scheduler: str = None,
-               progress: typing.Callable[[int, int, WorldRun], None] = None
-               ) -> Report:
+               scheduler: str = None) -> BatchReport:
     """Runs the random world of every seed (see :func:`run_batch` for
-    ``workers`` and ``scheduler``). ``progress(done, total, run)`` is called
-    as each run ends, in the order they end."""
+    ``workers`` and ``scheduler``); the report's rows in seed order."""
     options = options or WorldOptions()
-    seeds = [int(s) for s in seeds]
-    runs = []
-
-    def each(row):
-        runs.append(WorldRun.from_row(row, int(row["world"].split("_")[-1])))
-        if progress:
-            progress(len(runs), len(seeds), runs[-1])
-
-    tasks = [Task(RandomWorld(seed, options, with_noise)) for seed in seeds]
+    tasks = [Task(RandomWorld(int(seed), options, with_noise))
+             for seed in seeds]
     report = run_batch(tasks, workers=workers, scheduler=scheduler,
-                       progress=False, on_result=each, keep_rows=False)
-    runs.sort(key=lambda r: r.seed)
-    return Report(runs=runs, wall_time=report.wall_time,
-                  workers=report.workers, with_noise=with_noise)
+                       progress=False)
+    order = {task.world.world_id: k for k, task in enumerate(tasks)}
+    report.rows.sort(key=lambda row: order[row.world])
+    return report

@@ -37,9 +37,10 @@ import typing
 
 
 from drake_adaptive.engine.tasks import (
-    BarnWorld, MemoryWorld, RandomWorld, ROW_FIELDS, Task, apply_overrides,
+    BarnWorld, MemoryWorld, RandomWorld, Task, apply_overrides,
     planner_names)
 from drake_adaptive.engine.tables import AppendLock, TableError
+from drake_adaptive.loop.rows import BATCH_COLUMNS, OVERRIDES, RunRow
 from drake_adaptive.worlds.random_worlds import WorldOptions
 
 TABLE = "runs.csv"
@@ -419,8 +420,19 @@ def _check_values(world, grid, fixed, bad):
 # --- The table -----------------------------------------------------------
 
 def columns(spec: Spec) -> list:
-    head = list(ROW_FIELDS[:5])
-    return head + spec.parameters + list(ROW_FIELDS[5:])
+    """The table's header: the batch view's columns
+    (:data:`~drake_adaptive.loop.rows.BATCH_COLUMNS`), the swept fields
+    where it puts the overrides."""
+    names = []
+    for column in BATCH_COLUMNS:
+        names += spec.parameters if column is OVERRIDES else [column[0]]
+    return names
+
+
+def table_row(record: dict) -> RunRow:
+    """The :class:`~drake_adaptive.loop.rows.RunRow` of a table's record
+    (its cells as text; a swept field's value stays text)."""
+    return RunRow.from_dict(record, BATCH_COLUMNS, text=True)
 
 
 def _csv_line(values) -> str:
@@ -429,11 +441,12 @@ def _csv_line(values) -> str:
     return buffer.getvalue()
 
 
-def table_rows(lines, path, expected_columns) -> list[dict]:
+def table_rows(lines, path, expected_columns) -> list[RunRow]:
     """The rows of a table's ``(line number, text)`` lines
     (:meth:`~drake_adaptive.engine.tables.AppendLock.read`), checked: a
     header of other columns (another spec's table), a row of the wrong
-    width, a quote left open or a run id given twice is a
+    width, a cell that is not of its column's kind, a quote left open or
+    a run id given twice is a
     :class:`~drake_adaptive.engine.tables.TableError` naming the line."""
     if not lines:
         return []
@@ -467,7 +480,12 @@ def table_rows(lines, path, expected_columns) -> list[dict]:
                 f"{seen[record[0]]}; the table is left as it was: delete "
                 "one of them")
         seen[record[0]] = number
-        rows.append(dict(zip(header, record)))
+        try:
+            rows.append(table_row(dict(zip(header, record))))
+        except ValueError as e:
+            raise TableError(f"{path}: line {number}: {e}; the table is "
+                             "left as it was: fix or delete that line"
+                             ) from None
     return rows
 
 
@@ -483,7 +501,9 @@ def run_sweep(spec: Spec, out: str, *, workers=None, scheduler=None,
               progress=None, on_result=None, note=None):
     """Runs every run of ``spec`` not yet in ``out/runs.csv``; returns
     ``(skipped, report, rows)`` where ``rows`` are the table's rows of this
-    spec at the end. The table is locked for the whole sweep
+    spec at the end (:class:`~drake_adaptive.loop.rows.RunRow` as read
+    back by :func:`table_row`, those run now as those of earlier
+    sessions). The table is locked for the whole sweep
     (:class:`~drake_adaptive.engine.tables.AppendLock`: a second sweep on
     ``out`` raises ``TableError``) and read back checked
     (:func:`table_rows`). ``note(text)`` hears of a repaired table. Raises ``BatchInterrupted``
@@ -501,18 +521,20 @@ def run_sweep(spec: Spec, out: str, *, workers=None, scheduler=None,
                  "bytes, a run stopped while writing it); removed, that run "
                  "runs again")
         rows = table_rows(lines, table, names)
-        done = {r["run_id"] for r in rows}
+        done = {r.run_id for r in rows}
         if not lines:
             lock.write(_csv_line(names))
         ids = [t.run_id for t in spec.tasks()]
         wanted = set(ids)
         remaining = sum(1 for i in ids if i not in done)
         todo = (t for t in spec.tasks() if t.run_id not in done)
-        mine = [r for r in rows if r["run_id"] in wanted]
+        mine = [r for r in rows if r.run_id in wanted]
 
         def each(row):
-            lock.write(_csv_line([_cell(row.get(n)) for n in names]))
-            mine.append({n: str(_cell(row.get(n))) for n in names})
+            cells = row.as_dict(BATCH_COLUMNS)
+            lock.write(_csv_line([_cell(cells.get(n)) for n in names]))
+            mine.append(table_row({n: str(_cell(cells.get(n)))
+                                   for n in names}))
             if on_result is not None:
                 on_result(row)
 
@@ -529,8 +551,8 @@ def run_sweep(spec: Spec, out: str, *, workers=None, scheduler=None,
     return spec.count() - remaining, report, mine
 
 
-def read_table(path) -> list:
-    """The table's rows as dicts of strings (for reading results; a batch
-    reads its table through :func:`run_sweep`'s lock and checks)."""
+def read_table(path) -> list[RunRow]:
+    """The table's rows (for reading results; a batch reads its table
+    through :func:`run_sweep`'s lock and checks)."""
     with open(path, newline="", encoding="utf-8") as f:
-        return list(csv.DictReader(f))
+        return [table_row(record) for record in csv.DictReader(f)]

@@ -1,6 +1,8 @@
 """One run of a batch, named in plain values so that it crosses a process
-(or machine) boundary: a world, scenario-field overrides, a planner kind
-and a seed; and :func:`run_task`, which turns it into one table row.
+(or machine) boundary: a :class:`Task` (a world and its start,
+scenario-field overrides, a planner and a seed, and for a benchmark's run
+its suite and runner); and :func:`run_task`, which turns it into its
+:class:`~drake_adaptive.loop.rows.RunRow` (a crossing's: one per robot).
 
 A world is one of
 
@@ -13,25 +15,30 @@ A world is one of
 - :class:`BarnWorld`: a BARN folder and a world index
   (``drake_adaptive.worlds.barn.load_barn_scenario``, imported only when a
   BARN world is run; the folder must be at the same path on every worker);
-- a :class:`Scenario` held in memory.
+- a :class:`Scenario` held in memory (:class:`MemoryWorld`);
+- any other object with a ``world_id``, a ``start`` and a ``key()`` that
+  its task's runner understands (the crossings of
+  :mod:`~drake_adaptive.benchmarks.crossing`).
 
-A :class:`CallTask` is the other kind of task: a module-level function and
-its plain arguments, for a run whose row is more than :func:`run_task`'s
-(the ``barn`` benchmark's reference length, reachability and driven path,
-or a navground peer's run); the function makes its own row and never raises.
+A benchmark's run is more than a simulation (the BARN reference length,
+the world's reachability for the body, the driven path; a navground peer
+instead of our planner; several robots): its task names a *runner*, a
+module-level function of the benchmarks (above this layer) that makes the
+task's row and never raises. The engine itself only runs, counts and
+records tasks, whoever runs them.
 """
 
 import dataclasses
 import hashlib
 import json
-import math
 import os
 import time
 import traceback
 import typing
 
+from drake_adaptive.loop.rows import RunRow
 from drake_adaptive.planners import planner_names
-from drake_adaptive.worlds.overrides import apply_overrides
+from drake_adaptive.worlds.overrides import apply_overrides, parse_setting
 from drake_adaptive.worlds.random_worlds import WorldOptions, noisy, random_world
 from drake_adaptive.worlds.scenario import Scenario
 
@@ -93,6 +100,12 @@ class BarnWorld:
     digest: str = ""
     """A hash of the world and path files' bytes, if known (a sweep's):
     part of the key, so an edited world does not keep its old rows."""
+    reach: typing.Optional[typing.Mapping] = dataclasses.field(
+        default=None, compare=False)
+    """The world's reachability for this body, known already
+    (:mod:`~drake_adaptive.benchmarks.reach_cache`: ``reachable``,
+    ``certain``, ``shortest_length``), so a benchmark's run does not
+    compute it again; not part of the key (it follows from the world)."""
 
     @property
     def world_id(self) -> str:
@@ -137,32 +150,47 @@ World = typing.Union[FileWorld, RandomWorld, BarnWorld, MemoryWorld]
 
 @dataclasses.dataclass(frozen=True)
 class Task:
-    """One run. ``overrides`` maps dotted scenario fields (``planner.d_s``,
-    ``sonar.beam_width_deg``, ``noise.range_sigma``, ``t_max``) to values;
-    ``seed``, when given, is the noise seed (``noise.seed``) of the run, so
-    several seeds of one world differ only where noise is on."""
+    """One run to do. ``overrides`` maps dotted scenario fields
+    (``planner.d_s``, ``sonar.beam_width_deg``, ``noise.range_sigma``,
+    ``t_max``) to values; ``seed``, when given, is the noise seed
+    (``noise.seed``) of the run, so several seeds of one world differ only
+    where noise is on. ``runner`` (None: :func:`run_task` simulates the
+    world's start itself) is a benchmark's module-level function
+    ``runner(task)`` that returns the task's row (or a crossing's list of
+    rows) and never raises; it is pickled by name to the workers."""
 
     world: World
     overrides: tuple = ()
-    """``(name, value)`` pairs (a tuple keeps the task hashable); a dict
-    is accepted and converted."""
+    """``(name, value)`` pairs (a tuple keeps the task hashable); a dict,
+    or ``FIELD=VALUE`` strings (``--set``), are accepted and converted."""
     planner: str = "paper"
     seed: typing.Optional[int] = None
+    suite: str = ""
+    """The benchmark suite of the run (its rows' ``suite``); "" outside
+    one."""
+    runner: typing.Optional[typing.Callable] = None
 
     def __post_init__(self):
         if isinstance(self.world, Scenario):
             object.__setattr__(self, "world", MemoryWorld(self.world))
-        if isinstance(self.overrides, dict):
-            object.__setattr__(self, "overrides",
-                               tuple(self.overrides.items()))
+        overrides = self.overrides
+        if isinstance(overrides, dict):
+            overrides = overrides.items()
+        object.__setattr__(self, "overrides", tuple(
+            parse_setting(o) if isinstance(o, str) else tuple(o)
+            for o in overrides))
 
     @property
     def run_id(self) -> str:
         """Stable over processes and sessions: a hash of the world's key,
-        the overrides, the planner and the seed (resume keys on it)."""
-        text = json.dumps([self.world.key(), sorted(
+        the overrides, the planner and the seed (a sweep resumes on it),
+        and a benchmark's suite and runner."""
+        named = [self.world.key(), sorted(
             [name, value] for name, value in self.overrides),
-            self.planner, self.seed], sort_keys=True, default=str)
+            self.planner, self.seed]
+        if self.suite or self.runner is not None:
+            named += [self.suite, getattr(self.runner, "__qualname__", "")]
+        text = json.dumps(named, sort_keys=True, default=str)
         return hashlib.sha1(text.encode()).hexdigest()[:16]
 
     def scenario(self) -> Scenario:
@@ -176,30 +204,23 @@ class Task:
         validate_scenario(scenario, self.world.world_id)
         return scenario
 
+    def names(self) -> dict:
+        """The row fields this task names: ``run_id``, suite, world,
+        start, planner, seed and overrides."""
+        return dict(run_id=self.run_id, suite=self.suite,
+                    world=self.world.world_id, start_index=self.world.start,
+                    planner=self.planner, seed=self.seed,
+                    overrides=self.overrides)
 
-@dataclasses.dataclass(frozen=True)
-class CallTask:
-    """``function(*args)`` as one run of a batch. ``function`` is a
-    module-level function (it is pickled by name to the workers) that
-    returns its own row (a dict, or an object with an ``outcome``) and
-    never raises; ``failed(error)`` is the row of a run that could not
-    end (its worker died): ``failure(*args, error=error)``."""
+    def row(self, **fields) -> RunRow:
+        """The row of this task before anything ran: :meth:`names` and
+        ``fields``."""
+        return RunRow(**(self.names() | fields))
 
-    function: typing.Callable
-    args: tuple
-    name: str
-    """Names the run (the dask key, and its ``run_id``)."""
-    failure: typing.Callable
-
-    @property
-    def run_id(self) -> str:
-        return hashlib.sha1(self.name.encode()).hexdigest()[:16]
-
-    def run(self):
-        return self.function(*self.args)
-
-    def failed(self, error: BaseException):
-        return self.failure(*self.args, error=error)
+    def failed(self, error: BaseException) -> RunRow:
+        """The ``error`` row of this task when it could not end (its
+        worker or child process died, or it could not be unpickled)."""
+        return self.row(outcome=ERROR, reason=describe_error(error))
 
 
 def with_planner(scenario: Scenario, kind: str) -> Scenario:
@@ -210,57 +231,33 @@ def with_planner(scenario: Scenario, kind: str) -> Scenario:
     return dataclasses.replace(scenario, planner_kind=kind)
 
 
-ROW_FIELDS = ("run_id", "world", "start", "planner", "seed", "outcome",
-              "goal_miss", "sim_time", "path_length", "min_clearance",
-              "mean_dv", "wall_time", "reason")
-"""The columns of every row, before the overridden parameters (one column
-each, named by the dotted field). ``mean_dv``: wheel smoothness, the mean
-|Δv| of the applied wheel speeds per tick (m/s)."""
-
-
-def _goal_miss(result, scenario) -> float:
-    miss = getattr(result, "goal_miss", None)
-    if miss is not None:
-        return float(miss)
-    # Before the judge reports it: the true end pose against the object.
-    end = result.end_pose
-    return math.hypot(end[0] - scenario.goal[0], end[1] - scenario.goal[1])
-
-
-def run_task(task: Task) -> dict:
-    """Runs ``task``; never raises. The row has :data:`ROW_FIELDS` and the
-    overrides (by dotted name); a run that raises has outcome ``error`` and
-    the exception as its reason. A :class:`CallTask` returns its own row."""
-    if isinstance(task, CallTask):
-        return task.run()
+def run_task(task: Task):
+    """Runs ``task``; never raises. Its row (:meth:`Task.row` and what the
+    run measured: the batch view of :class:`~drake_adaptive.loop.rows.
+    RunRow`); a run that raises has outcome ``error`` and the exception as
+    its reason. A task with a runner returns what the runner returns."""
+    if task.runner is not None:
+        return task.runner(task)
     from drake_adaptive.loop.simulate import simulate
     began = time.perf_counter()
-    row = dict.fromkeys(ROW_FIELDS)
-    row.update(run_id=task.run_id, world=task.world.world_id,
-               start=task.world.start, planner=task.planner, seed=task.seed,
-               **dict(task.overrides))
+    names = task.names()
     try:
         try:
             scenario = task.scenario()
         except ValueError as e:
             # The world (a file read on the worker: a BARN world or path)
             # or an override cannot be used: bad input, not a bug.
-            row.update(outcome=ERROR, reason=BAD_INPUT + " ".join(
-                str(e).split()), wall_time=time.perf_counter() - began)
-            return row
-        row["seed"] = scenario.noise.seed
-        result = simulate(scenario, task.world.start)
-        row.update(outcome=result.outcome, reason=result.reason,
-                   goal_miss=_goal_miss(result, scenario),
-                   sim_time=result.sim_time, path_length=result.path_length,
-                   min_clearance=result.min_clearance,
-                   mean_dv=result.mean_dv)
+            return RunRow.error(BAD_INPUT + " ".join(str(e).split()),
+                                wall_time=time.perf_counter() - began,
+                                **names)
+        # The seed the run's noise had (the scenario's own if not set).
+        names["seed"] = scenario.noise.seed
+        row = simulate(scenario, task.world.start).row(**names)
     # pydrake raises a failed internal check as SystemExit, which is not an
     # Exception: catch it too, so the run is recorded, not the worker lost.
     except (Exception, SystemExit) as e:  # noqa: BLE001 -- recorded.
-        row.update(outcome=ERROR, reason=describe_error(e))
-    row["wall_time"] = time.perf_counter() - began
-    return row
+        row = RunRow.error(describe_error(e), **names)
+    return row.replace(wall_time=time.perf_counter() - began)
 
 
 def describe_error(e: BaseException) -> str:

@@ -266,17 +266,25 @@ def _read(field, value):
 
 
 def _parse(field, text: str):
-    """A CSV cell of ``field`` as the row holds it ("" is None)."""
+    """A CSV cell of ``field`` as the row holds it ("" is None); a cell
+    that is not of the field's kind raises ``ValueError`` naming it."""
     if field in ("suite", "world", "scenario", "planner", "robot", "run_id",
                  "outcome", "reason"):
         return text
     if text == "":
         return None
-    if field in _INTS:
-        return int(text)
     if field in _BOOLS:
-        return {"True": True, "False": False}[text]
-    return float(text)
+        if text not in ("True", "False"):
+            raise ValueError(f"{field}: expected True or False, got "
+                             f"{text[:40]!r}")
+        return text == "True"
+    kind, what = (int, "an integer") if field in _INTS else (
+        float, "a number")
+    try:
+        return kind(text)
+    except ValueError:
+        raise ValueError(f"{field}: expected {what}, got {text[:40]!r}"
+                         ) from None
 
 
 SIMULATE_COLUMNS = (

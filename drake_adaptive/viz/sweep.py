@@ -47,12 +47,15 @@ def figure_names(parameters) -> list:
         "summary.png"]
 
 
-def _number(text) -> float:
-    """A table cell as a float; NaN for an empty cell (no obstacles)."""
-    try:
-        return float(text)
-    except (TypeError, ValueError):
-        return math.nan
+def _number(value) -> float:
+    """A row's number as a float; NaN where not measured (None)."""
+    return math.nan if value is None else float(value)
+
+
+def _value(row, parameter) -> str:
+    """The row's value of swept ``parameter`` as its table cell reads
+    ("" for all runs pooled)."""
+    return dict(row.overrides).get(parameter, "") if parameter else ""
 
 
 def _spread(samples):
@@ -98,24 +101,25 @@ def write_sweep_figures(rows, parameters, folder) -> list:
 
 
 def plot_sweep_summary(rows, parameter=None):
-    """The summary figure of ``rows`` (table rows as read) against
+    """The summary figure of ``rows`` (a sweep's
+    :class:`~drake_adaptive.loop.rows.RunRow`, as its table reads back:
+    :func:`~drake_adaptive.engine.sweep.table_row`) against
     ``parameter`` (a swept column; None: all runs pooled). Its panels, in
     reading order: success rate, min clearance, outcomes; path length,
     time to arrive, the keys. Returns the figure."""
     import matplotlib.pyplot as plt
-    planners = sorted({r["planner"] for r in rows})
+    planners = sorted({r.planner for r in rows})
     outcomes = [o for o in OUTCOME_COLOURS if any(
-        r["outcome"] == o for r in rows)]
-    outcomes += sorted({r["outcome"] for r in rows} - set(outcomes))
+        r.outcome == o for r in rows)]
+    outcomes += sorted({r.outcome for r in rows} - set(outcomes))
     colours = {p: PLANNER_COLOURS[k % len(PLANNER_COLOURS)]
                for k, p in enumerate(planners)}
-    values = sorted({r[parameter] for r in rows} if parameter else {""},
-                    key=_value_key)
+    values = sorted({_value(r, parameter) for r in rows}, key=_value_key)
     counts = collections.defaultdict(collections.Counter)
     groups = collections.defaultdict(list)
     for r in rows:
-        key = (r["planner"], r[parameter] if parameter else "")
-        counts[key][r["outcome"]] += 1
+        key = (r.planner, _value(r, parameter))
+        counts[key][r.outcome] += 1
         groups[key].append(r)
     fig, grid = plt.subplots(2, 3, figsize=(14, 7.6),
                              constrained_layout=True)
@@ -143,9 +147,9 @@ def plot_sweep_summary(rows, parameter=None):
                              color=colours[planner])
         for (column, label, _, reached_only), ax in zip(
                 METRICS, (clearance_ax, path_ax, time_ax)):
-            stats = [_spread(_number(r[column]) for r in groups[
+            stats = [_spread(_number(getattr(r, column)) for r in groups[
                 (planner, v)] if not reached_only
-                or r["outcome"] == "reached") for v in values]
+                or r.outcome == "reached") for v in values]
             q1, median, q3, worst = zip(*stats)
             xs = offset(j) if len(planners) > 1 else x
             # Bars, not a band: a band has no width at one value.
