@@ -8,6 +8,7 @@ from conftest import SCENARIOS
 from drake_adaptive.benchmarks.timing import (
     LARGE_CASES, BenchRow, drake_floor, floor_diagram, large_world)
 from drake_adaptive.geometry.obstacles import ObstacleField
+from drake_adaptive.loop.rows import RunRow
 from drake_adaptive.worlds.validation import validate_scenario
 
 
@@ -46,6 +47,6 @@ def test_bench_names_starts_as_the_figures_do(capsys):
     lines = [line for line in capsys.readouterr().out.splitlines()
              if line.startswith("fig8_u_shapes")]
     assert [line.split()[1] for line in lines] == ["S1", "S2"]
-    row = BenchRow(scenario="x", start_index=1, outcome="reached", ticks=10,
-                   sim_time=1.0, wall_times=[0.01])
-    assert row.summary()["start_index"] == 1 and " S2 " in row.line()
+    row = BenchRow(run=RunRow(scenario="x", start_index=1, outcome="reached",
+                              ticks=10, sim_time=1.0), wall_times=[0.01])
+    assert row.as_dict()["start_index"] == 1 and " S2 " in row.line()

@@ -16,17 +16,19 @@ import time
 
 import numpy as np
 
-from drake_adaptive.worlds.scenario import Scenario
+from drake_adaptive.loop.rows import RunRow
 from drake_adaptive.loop.simulate import simulate
+from drake_adaptive.worlds.scenario import Scenario
 
 
 @dataclasses.dataclass
 class BenchRow:
-    scenario: str
-    start_index: int
-    outcome: str
-    ticks: int
-    sim_time: float
+    """One start timed over repeats: the run's
+    :class:`~drake_adaptive.loop.rows.RunRow` (the last repeat's; every
+    repeat is the same deterministic run) and each repeat's wall time.
+    Not a run row itself: its numbers are medians over repeats."""
+
+    run: RunRow
     wall_times: list[float]
 
     @property
@@ -35,16 +37,18 @@ class BenchRow:
 
     @property
     def us_per_tick(self) -> float:
-        return 1e6 * self.median_wall_time / max(self.ticks, 1)
+        return 1e6 * self.median_wall_time / max(self.run.ticks, 1)
 
     @property
     def real_time_factor(self) -> float:
-        return self.sim_time / self.median_wall_time
+        return self.run.sim_time / self.median_wall_time
 
-    def summary(self) -> dict:
-        return {"scenario": self.scenario, "start_index": self.start_index,
-                "outcome": self.outcome, "ticks": self.ticks,
-                "sim_time": round(self.sim_time, 3),
+    def as_dict(self) -> dict:
+        """``bench --json``'s line of this start."""
+        return {"scenario": self.run.scenario,
+                "start_index": self.run.start_index,
+                "outcome": self.run.outcome, "ticks": self.run.ticks,
+                "sim_time": round(self.run.sim_time, 3),
                 "median_wall_time": round(self.median_wall_time, 6),
                 "us_per_tick": round(self.us_per_tick, 2),
                 "real_time_factor": round(self.real_time_factor, 1),
@@ -53,8 +57,8 @@ class BenchRow:
     def line(self) -> str:
         """The row as ``bench`` prints it; the start is named S1, S2, ... as
         everywhere a person reads it (the JSON keeps ``start_index``)."""
-        return (f"{self.scenario:22s} S{self.start_index + 1:<3d} "
-                f"{self.outcome:9s} {self.ticks:6d} ticks  "
+        return (f"{self.run.scenario:22s} S{self.run.start_index + 1:<3d} "
+                f"{self.run.outcome:9s} {self.run.ticks:6d} ticks  "
                 f"{self.us_per_tick:7.1f} us/tick  "
                 f"{self.real_time_factor:7.0f}x real time")
 
@@ -68,9 +72,7 @@ def bench_start(scenario: Scenario, start_index: int,
     for _ in range(repeats):
         result = simulate(scenario, start_index)
         walls.append(result.wall_time)
-    return BenchRow(scenario=scenario.name, start_index=start_index,
-                    outcome=result.outcome, ticks=result.ticks,
-                    sim_time=result.sim_time, wall_times=walls)
+    return BenchRow(run=result.row(), wall_times=walls)
 
 
 # -- Drake's floor -----------------------------------------------------------

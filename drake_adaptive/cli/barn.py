@@ -250,7 +250,8 @@ class _Out:
         args = self.args
         data = json.dumps({"summary": summary, "planner": args.planner,
                            "set": list(args.set),
-                           "runs": [r.as_dict(BENCHMARK_COLUMNS) for r in runs],
+                           "runs": [r.as_dict(BENCHMARK_COLUMNS)
+                                    for r in runs],
                            "paths": {r.world: r.path for r in runs}},
                           allow_nan=False).encode()
         write_new(self.stem + ".json", data, force=args.force,

@@ -100,7 +100,7 @@ def cmd_bench(args) -> int:
             row = bench_start(scenario, k, repeats=args.repeats)
             rows.append(row)
             if args.json:
-                print(json.dumps(row.summary()), flush=True)
+                print(json.dumps(row.as_dict()), flush=True)
             else:
                 print(row.line(), flush=True)
     floors.append(drake_floor(repeats=args.repeats))
