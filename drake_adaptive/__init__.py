@@ -25,6 +25,7 @@ from drake_adaptive.worlds.paper_scenarios import (
     paper_scenario_paths, paper_scenarios)
 from drake_adaptive.worlds.validation import validate_scenario
 from drake_adaptive.loop.judge import OUTCOMES
+from drake_adaptive.loop.rows import RunRow
 from drake_adaptive.loop.simulate import (
     SimulationResult, StuckRule, simulate, simulate_robots)
 from drake_adaptive.systems.scenegraph_sonar import SceneGraphSonarRing
@@ -43,7 +44,8 @@ __all__ = [
     "ControllerParams", "DifferentialDrivePlant", "DifferentialDrivePlant_",
     "Mode", "OUTCOMES", "PIController", "PIController_", "PlannerParams",
     "Polygon",
-    "RobotBodyGeometry", "RobotParams", "Scenario", "ScenarioError",
+    "RobotBodyGeometry", "RobotParams", "RunRow", "Scenario",
+    "ScenarioError",
     "SceneGraphSonarRing", "SimulationResult", "SonarParams", "SonarRing",
     "StuckRule", "add_adaptive_robot", "add_obstacles", "add_scenario_world",
     "add_sdf_world", "build_diagram", "linearize_tracking_loop",

@@ -202,10 +202,8 @@ class RunRow:
         a view with :data:`OVERRIDES`, every column it does not name is an
         override (its value kept as given). ``path``: the thinned path,
         stored apart."""
-        named = {}
-        for column in columns:
-            if column is not OVERRIDES:
-                named[column[0]] = column
+        named = {column[0]: column for column in columns
+                 if column is not OVERRIDES}
         fields = {}
         overrides = []
         for key, value in values.items():
@@ -214,7 +212,7 @@ class RunRow:
                 if OVERRIDES in columns:
                     overrides.append((key, value))
                 continue
-            _, field, how = column
+            field = column[1]
             if field in _DERIVED:
                 continue
             fields[field] = _parse(field, value) if text else _read(
@@ -257,10 +255,8 @@ _TUPLES = {"start_pose", "goal", "end_pose"}
 
 
 def _read(field, value):
-    """A JSON value of ``field`` as the row holds it."""
-    if value is None or field in _DERIVED:
-        return value
-    if field in _TUPLES:
+    """A JSON value of ``field`` as the row holds it (a pose: a tuple)."""
+    if value is not None and field in _TUPLES:
         return tuple(value)
     return value
 
