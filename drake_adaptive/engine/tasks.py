@@ -212,15 +212,10 @@ class Task:
                     planner=self.planner, seed=self.seed,
                     overrides=self.overrides)
 
-    def row(self, **fields) -> RunRow:
-        """The row of this task before anything ran: :meth:`names` and
-        ``fields``."""
-        return RunRow(**(self.names() | fields))
-
     def failed(self, error: BaseException) -> RunRow:
         """The ``error`` row of this task when it could not end (its
         worker or child process died, or it could not be unpickled)."""
-        return self.row(outcome=ERROR, reason=describe_error(error))
+        return RunRow.error(describe_error(error), **self.names())
 
 
 def with_planner(scenario: Scenario, kind: str) -> Scenario:
@@ -232,10 +227,11 @@ def with_planner(scenario: Scenario, kind: str) -> Scenario:
 
 
 def run_task(task: Task):
-    """Runs ``task``; never raises. Its row (:meth:`Task.row` and what the
-    run measured: the batch view of :class:`~drake_adaptive.loop.rows.
-    RunRow`); a run that raises has outcome ``error`` and the exception as
-    its reason. A task with a runner returns what the runner returns."""
+    """Runs ``task``; never raises. Its
+    :class:`~drake_adaptive.loop.rows.RunRow` holds what the task names
+    (:meth:`Task.names`) and what the run measured; a run that raises has
+    outcome ``error`` and the exception as its reason. A task with a
+    runner returns what the runner returns."""
     if task.runner is not None:
         return task.runner(task)
     from drake_adaptive.loop.simulate import simulate
