@@ -22,7 +22,6 @@ Choices (not fixed by the issue):
 """
 
 import dataclasses
-import inspect
 import math
 import time
 import typing
@@ -83,14 +82,6 @@ def crossings(robot_counts: typing.Iterable[int], rotations: int
             for n in robot_counts for k in range(rotations)]
 
 
-def _supported(function, **kwargs):
-    """The keyword arguments ``function`` takes (``kind`` and ``log``
-    arrived in add_adaptive_robot with the planner registry and the
-    multi-robot judge)."""
-    names = inspect.signature(function).parameters
-    return {k: v for k, v in kwargs.items() if k in names}
-
-
 def build_crossing(crossing: Crossing, *, planner: str = "paper",
                    scenario=None):
     """The diagram of ``crossing`` (robots named ``r0``, ``r1``, …, robot
@@ -101,10 +92,6 @@ def build_crossing(crossing: Crossing, *, planner: str = "paper",
     from drake_adaptive.worlds.multibody import add_scenario_world
     from drake_adaptive.worlds.scenario import Scenario
     scenario = scenario or Scenario()
-    extras = _supported(add_adaptive_robot, kind=planner, log=True)
-    if planner != "paper" and "kind" not in extras:
-        raise ValueError(f"planner {planner!r}: add_adaptive_robot here "
-                         "takes no kind")
     builder = DiagramBuilder()
     _, scene_graph = add_scenario_world(builder, Scenario())
     robots = []
@@ -117,7 +104,7 @@ def build_crossing(crossing: Crossing, *, planner: str = "paper",
             scene_graph=scene_graph, robot=scenario.robot,
             sonar=scenario.sonar, planner=scenario.planner,
             controller=scenario.controller,
-            color=palette[k % len(palette)], **extras))
+            color=palette[k % len(palette)], kind=planner, log=True))
     diagram = builder.Build()
     diagram.set_name(crossing.name)
     return diagram, robots
