@@ -148,3 +148,18 @@ def test_a_cell_that_is_not_its_columns_kind_is_refused_by_line(tmp_path):
     with pytest.raises(TableError, match="line 2: sim_time: expected a "
                        "number, got 'soon'"):
         run_sweep(load_spec(spec), str(out), workers=1)
+
+
+def test_a_benchmark_task_that_could_not_end_is_its_worlds_error_row():
+    # Its worker died: the row names the task's suite, world and planner
+    # (what the BARN table and the comparison group by).
+    from drake_adaptive.benchmarks.barn import barn_tasks
+    (task,) = barn_tasks("/data/BARN", [4], planner="bug2",
+                         overrides=["planner.d_s=0.2"])
+    assert task.overrides == (("planner.d_s", 0.2),)
+    row = task.failed(RuntimeError("worker lost")).as_dict(
+        BENCHMARK_COLUMNS)
+    assert (row["suite"], row["world"], row["planner"], row["outcome"]) == (
+        "barn", "barn_4", "bug2", "error")
+    assert row["reason"] == "RuntimeError: worker lost"
+    assert row["sim_time"] is None and row["wall_time"] is None
