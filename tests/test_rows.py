@@ -163,3 +163,11 @@ def test_a_benchmark_task_that_could_not_end_is_its_worlds_error_row():
         "barn", "barn_4", "bug2", "error")
     assert row["reason"] == "RuntimeError: worker lost"
     assert row["sim_time"] is None and row["wall_time"] is None
+
+
+def test_a_success_without_its_time_scores_nan_not_an_exception():
+    # A reused row may say barn_success true and barn_time null.
+    row = RunRow(barn_success=True, barn_time=None, reference_length=10.0,
+                 v_max=0.4)
+    assert math.isnan(row.barn_score)
+    assert row.as_dict(BENCHMARK_COLUMNS)["barn_score"] is None

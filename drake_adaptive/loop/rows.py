@@ -44,12 +44,14 @@ def barn_score(success, time, reference_length, speed) -> float:
     clip(T, 2 T_opt, 8 T_opt), T_opt = ``reference_length`` / ``speed``
     (the dataset's path at that speed) and T the run's ``time`` to BARN's
     arrival (s). 0 for a failure; nan when T_opt is unknown or success
-    was not judged (None)."""
+    was not judged (None), or a success has no time (a damaged row)."""
     if success is None or not (known(reference_length) and known(speed)
                                and reference_length > 0.0 and speed > 0.0):
         return math.nan
     if not success:
         return 0.0
+    if time is None:
+        return math.nan
     optimal = reference_length / speed
     return optimal / min(max(time, 2.0 * optimal), 8.0 * optimal)
 
