@@ -18,15 +18,16 @@ shortest way for the body elsewhere.
 """
 
 import dataclasses
-import functools
 import json
 import os
 import time
 import typing
 
 from drake_adaptive.benchmarks.summary import (
-    SUMMARY_COLUMNS, BenchmarkRun, format_cell, summarize)
-from drake_adaptive.engine.tasks import with_planner
+    SUMMARY_COLUMNS, format_cell, summarize)
+from drake_adaptive.loop.rows import BENCHMARK_COLUMNS, RunRow
+from drake_adaptive.engine.tasks import (
+    BarnWorld, FileWorld, RandomWorld, Task, with_planner)
 from drake_adaptive.worlds.paper_scenarios import paper_scenario_paths
 
 SUITES = ("paper", "random", "barn", "crossing")
@@ -73,7 +74,7 @@ def random_world_name(seed: int) -> str:
 
 
 def run_paper_start(path: str, start_index: int, planner: str
-                    ) -> BenchmarkRun:
+                    ) -> RunRow:
     from drake_adaptive.benchmarks.summary import error_run
     from drake_adaptive.worlds.scenario import load_scenario
     world = paper_world_name(path, start_index)
@@ -84,10 +85,52 @@ def run_paper_start(path: str, start_index: int, planner: str
     return _scenario_run(scenario, start_index, planner, "paper", world)
 
 
-def run_random_seed(seed: int, planner: str) -> BenchmarkRun:
+def run_random_seed(seed: int, planner: str) -> RunRow:
     from drake_adaptive.worlds.random_worlds import random_world
     return _scenario_run(random_world(seed), 0, planner, "random",
                          random_world_name(seed))
+
+
+def run_paper_task(task) -> RunRow:
+    """The runner of a paper start's task: :func:`run_paper_start`."""
+    return run_paper_start(task.world.path, task.world.start, task.planner)
+
+
+def run_random_task(task) -> RunRow:
+    """The runner of a random world's task: :func:`run_random_seed`."""
+    return run_random_seed(task.world.seed, task.planner)
+
+
+def run_crossing_task(task) -> list[RunRow]:
+    """The runner of a crossing's task: one row per robot, of
+    :func:`~drake_adaptive.benchmarks.crossing.run_crossing` or the
+    peer's :func:`~drake_adaptive.benchmarks.peers.run_peer_crossing`."""
+    from drake_adaptive.benchmarks.crossing import run_crossing
+    from drake_adaptive.benchmarks.peers import is_peer, run_peer_crossing
+    crossing = task.world
+    function = run_peer_crossing if is_peer(task.planner) else run_crossing
+    return function(crossing.robots, crossing.rotation, crossing.rotations,
+                    task.planner)
+
+
+def crossing_task(robots: int, rotation: int, rotations: int,
+                  planner: str) -> Task:
+    """The batch-engine task of one crossing."""
+    from drake_adaptive.benchmarks.crossing import Crossing
+    return Task(Crossing(robots=robots, rotation=rotation,
+                         rotations=rotations), planner=planner,
+                suite="crossing", runner=run_crossing_task)
+
+
+def run_reachability_task(task) -> RunRow:
+    """The runner of a reachability task: :func:`barn_reachability`."""
+    return barn_reachability(task.world.folder, task.world.index)
+
+
+def reachability_task(folder: str, index: int) -> Task:
+    """The task of BARN world ``index``'s reachability alone."""
+    return Task(BarnWorld(os.path.abspath(folder), index), planner="-",
+                suite="barn-reachability", runner=run_reachability_task)
 
 
 def _flat(result):
@@ -134,7 +177,7 @@ class ComparisonPlan:
                     for i in range(n)]
         raise ValueError(f"suite {suite!r}: not one of {', '.join(SUITES)}")
 
-    def reused_rows(self, rows) -> tuple[list[BenchmarkRun], list[str]]:
+    def reused_rows(self, rows) -> tuple[list[RunRow], list[str]]:
         """The rows among ``rows`` (of an earlier comparison) that stand
         for whole (suite, planner) pairs of this plan: (those rows, one
         line per pair that ``rows`` holds only in part). Pairs found whole
@@ -160,47 +203,40 @@ class ComparisonPlan:
                 self.done.add((suite, planner))
         return taken, problems
 
-    def tasks(self) -> list:
-        """Every run, as a batch-engine task (:func:`call_task`)."""
-        from drake_adaptive.benchmarks.barn import run_barn_world
-        from drake_adaptive.benchmarks.crossing import run_crossing
-        from drake_adaptive.benchmarks.peers import (
-            is_peer, run_barn_peer, run_peer_crossing)
+    def tasks(self) -> list[Task]:
+        """Every run, as a batch-engine task."""
+        from drake_adaptive.benchmarks.barn import run_barn_task
         from drake_adaptive.worlds.scenario import load_scenario
         out = []
         for planner in self.planners:
             if "paper" in self.suites and ("paper", planner) not in self.done:
                 for path in _paper_paths():
                     for k in range(len(load_scenario(path).starts)):
-                        out.append(call_task("paper", run_paper_start,
-                                             (path, k, planner), planner))
+                        out.append(Task(FileWorld(path, k), planner=planner,
+                                        suite="paper",
+                                        runner=run_paper_task))
             if "random" in self.suites and (
                     "random", planner) not in self.done:
-                out += [call_task("random", run_random_seed, (seed, planner),
-                                  planner)
+                out += [Task(RandomWorld(seed), planner=planner,
+                             suite="random", runner=run_random_task)
                         for seed in range(self.random_count)]
             if "barn" in self.suites and self.barn_folder and (
                     "barn", planner) not in self.done:
-                function = run_barn_peer if is_peer(planner) else \
-                    run_barn_world
                 folder = os.path.abspath(self.barn_folder)
-                out += [call_task("barn", function, (folder, k, planner)
-                                  + ((None, (), True, self.barn_reach[k])
-                                     if k in self.barn_reach else ()),
-                                  planner)
+                out += [Task(BarnWorld(folder, k,
+                                       reach=self.barn_reach.get(k)),
+                             planner=planner, suite="barn",
+                             runner=run_barn_task)
                         for k in self.barn_worlds]
             if "crossing" in self.suites and (
                     "crossing", planner) not in self.done:
-                function = run_peer_crossing if is_peer(planner) else \
-                    run_crossing
-                out += [call_task("crossing", function,
-                                  (n, k, self.rotations, planner), planner)
+                out += [crossing_task(n, k, self.rotations, planner)
                         for n in self.robot_counts
                         for k in range(self.rotations)]
         return out
 
 
-def barn_reachability(folder: str, index: int) -> BenchmarkRun:
+def barn_reachability(folder: str, index: int) -> RunRow:
     """A row holding only BARN world ``index``'s reachability for the
     default body (computed once for every planner of a comparison); never
     raises (``error`` with the reason)."""
@@ -213,7 +249,7 @@ def barn_reachability(folder: str, index: int) -> BenchmarkRun:
     try:
         scenario, _ = load_barn_inputs(folder, index, None, ())
         reach = reach_of(scenario, None)
-        return BenchmarkRun(
+        return RunRow(
             suite="barn-reachability", world=world, planner="-",
             outcome="decided", reachable=reach.reachable,
             reachability_certain=reach.certain,
@@ -223,28 +259,11 @@ def barn_reachability(folder: str, index: int) -> BenchmarkRun:
         return barn_error_run(world, "-", e, began)
 
 
-def call_task(suite: str, function: typing.Callable, args: tuple,
-              planner: str):
-    """``function(*args)`` (a benchmark run that makes its own row, or a
-    crossing's list of rows, and never raises) as a task of the batch
-    engine; a run whose worker died is one ``error`` row named by the
-    task."""
-    from drake_adaptive.engine.tasks import CallTask
-    name = f"{suite}:{function.__name__}{tuple(args)!r}"
-    return CallTask(function=function, args=tuple(args), name=name,
-                    failure=functools.partial(_failed, suite, name, planner))
-
-
-def _failed(suite, name, planner, *args, error):
-    from drake_adaptive.engine.tasks import describe_error
-    return BenchmarkRun(suite=suite, world=name, planner=planner,
-                        outcome="error", reason=describe_error(error))
-
-
 def run_tasks(tasks: typing.Sequence, *, workers: int = None,
               scheduler: str = None, progress: bool = False,
-              on_result: typing.Callable = None) -> list[BenchmarkRun]:
-    """Runs ``tasks`` (of :func:`call_task`) on the batch engine
+              on_result: typing.Callable = None) -> list[RunRow]:
+    """Runs ``tasks`` (of :meth:`ComparisonPlan.tasks`,
+    :func:`crossing_task`, :func:`reachability_task`) on the batch engine
     (:func:`~drake_adaptive.engine.batch.run_batch`); ``on_result`` sees the
     rows of each task (a list) as it ends. Returns every row, in the order
     they ended. Ctrl-C or SIGTERM raises ``BatchInterrupted``
@@ -256,12 +275,12 @@ def run_tasks(tasks: typing.Sequence, *, workers: int = None,
     return rows_of(report)
 
 
-def rows_of(report) -> list[BenchmarkRun]:
-    """The rows of a batch report of :func:`call_task` tasks, flat."""
+def rows_of(report) -> list[RunRow]:
+    """The rows of a batch report of benchmark tasks, flat."""
     return [row for result in report.rows for row in _flat(result)]
 
 
-def comparison_table(rows: typing.Sequence[BenchmarkRun]) -> list[dict]:
+def comparison_table(rows: typing.Sequence[RunRow]) -> list[dict]:
     """One summary per (suite, planner), suites in :data:`SUITES` order."""
     from drake_adaptive.benchmarks.crossing import crossing_summary
     groups = {}
@@ -308,7 +327,8 @@ def write_comparison(rows, out: str, *, note: str = "") -> dict:
         f.write(markdown(table, note=note))
     with open(paths["json"], "w") as f:
         json.dump({"note": note, "table": table,
-                   "rows": [r.row() for r in rows]}, f, indent=1,
+                   "rows": [r.as_dict(BENCHMARK_COLUMNS) for r in rows]},
+                  f, indent=1,
                   allow_nan=False)
     return paths
 

@@ -22,12 +22,11 @@ Choices (not fixed by the issue):
 """
 
 import dataclasses
-import inspect
 import math
 import time
 import typing
 
-from drake_adaptive.benchmarks.summary import BenchmarkRun
+from drake_adaptive.loop.rows import RunRow
 
 RADIUS = 2.0
 T_MAX = 600.0
@@ -46,6 +45,18 @@ class Crossing:
     @property
     def name(self) -> str:
         return f"crossing_{self.robots}r_{self.rotation}of{self.rotations}"
+
+    # A crossing is a batch task's world (engine/tasks.py): its name, its
+    # one "start" (every robot starts on the ring), and its key.
+    start = 0
+
+    @property
+    def world_id(self) -> str:
+        return self.name
+
+    def key(self) -> str:
+        return (f"crossing:{self.robots}:{self.rotation}:{self.rotations}:"
+                f"{self.radius!r}")
 
     def starts_and_goals(self) -> list[tuple[list[float], list[float]]]:
         """(start [u, v, θ], goal [u, v]) of each robot."""
@@ -71,14 +82,6 @@ def crossings(robot_counts: typing.Iterable[int], rotations: int
             for n in robot_counts for k in range(rotations)]
 
 
-def _supported(function, **kwargs):
-    """The keyword arguments ``function`` takes (``kind`` and ``log``
-    arrived in add_adaptive_robot with the planner registry and the
-    multi-robot judge)."""
-    names = inspect.signature(function).parameters
-    return {k: v for k, v in kwargs.items() if k in names}
-
-
 def build_crossing(crossing: Crossing, *, planner: str = "paper",
                    scenario=None):
     """The diagram of ``crossing`` (robots named ``r0``, ``r1``, …, robot
@@ -89,10 +92,6 @@ def build_crossing(crossing: Crossing, *, planner: str = "paper",
     from drake_adaptive.worlds.multibody import add_scenario_world
     from drake_adaptive.worlds.scenario import Scenario
     scenario = scenario or Scenario()
-    extras = _supported(add_adaptive_robot, kind=planner, log=True)
-    if planner != "paper" and "kind" not in extras:
-        raise ValueError(f"planner {planner!r}: add_adaptive_robot here "
-                         "takes no kind")
     builder = DiagramBuilder()
     _, scene_graph = add_scenario_world(builder, Scenario())
     robots = []
@@ -105,14 +104,14 @@ def build_crossing(crossing: Crossing, *, planner: str = "paper",
             scene_graph=scene_graph, robot=scenario.robot,
             sonar=scenario.sonar, planner=scenario.planner,
             controller=scenario.controller,
-            color=palette[k % len(palette)], **extras))
+            color=palette[k % len(palette)], kind=planner, log=True))
     diagram = builder.Build()
     diagram.set_name(crossing.name)
     return diagram, robots
 
 
 def run_crossing(robots: int, rotation: int, rotations: int,
-                 planner: str = "paper") -> list[BenchmarkRun]:
+                 planner: str = "paper") -> list[RunRow]:
     """Simulates one crossing; one row per robot (``world`` the crossing's
     name and the robot's). Never raises: a crossing that does is one
     ``error`` row per robot."""
@@ -142,7 +141,7 @@ def run_crossing(robots: int, rotation: int, rotations: int,
                           began) for k in range(robots)]
 
 
-def crossing_summary(rows: typing.Sequence[BenchmarkRun]) -> dict:
+def crossing_summary(rows: typing.Sequence[RunRow]) -> dict:
     """Per crossing: all robots arrived? any contact? Counted over the
     crossings in ``rows``."""
     by_crossing = {}
