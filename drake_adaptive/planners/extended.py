@@ -17,6 +17,8 @@ the planners' report (``docs/planners.md``).
 import dataclasses
 import math
 
+import numpy as np
+
 from drake_adaptive.mode import Mode
 from drake_adaptive.planners._base import SonarPlanner
 from drake_adaptive.planners.paper import (
@@ -26,7 +28,7 @@ from drake_adaptive.params import (
     EXTENDED_A_MAX, PlannerParams, RobotParams, SonarParams, frozen_copy,
     raise_problems, wrap_angle)
 from drake_adaptive.planners._echo_map import (
-    EchoMap, Plan, carrot, plan_path)
+    CELL, EchoMap, Plan, carrot, plan_path)
 from drake_adaptive.planners._follow import beam_covering
 from drake_adaptive.planners.tangent_bug import free_way
 from drake_adaptive.systems.beams import (
@@ -209,17 +211,66 @@ def rotation_speed(*, robot: RobotParams, sonar: SonarParams, dt: float,
     return min(robot.v_max, stopping_speed(room, brake, dt))
 
 
-def free_distance(pose, ranges, direction: float, sonar, body: float
-                  ) -> float:
+def unseen_echoes(pose, points, sonar, reach: float) -> tuple:
+    """The remembered echo points (world (u, v), e.g. the echo map's cell
+    centres) within ``reach`` (m) of the robot that lie in no sonar's cone
+    now: the blind wedges between the cones and the rear.
+
+    **Choice (memory where the ring is blind).** Inside a cone the ring's
+    present reading is the better knowledge (it reports the nearest echo
+    there), so a remembered echo counts only where no cone looks. The
+    wedges between the cones of s1/s2 and s7/s8 start at the rim, between
+    mounts 40° apart: at the rim a wedge is about (2 sin 15° + 0.175) R =
+    0.69 R wide (0.14 m at R = 0.2, 0.23 m at the Jackal's 0.335), so it
+    scales with ``robot.body_radius`` and beside a large body it hides a
+    whole BARN cylinder (0.15 m). On the Jackal's disc (BARN 0:300:4) the
+    collisions of worlds 12 and 132 were with a cylinder the map held
+    within 5 cm of the rim, in such a wedge, while every reading was
+    clear of it."""
+    if not len(points):
+        return ()
+    half = math.radians(sonar.beam_width_deg) / 2.0
+    mounts = [(pose[0] + sonar.mount_radius * math.cos(a),
+               pose[1] + sonar.mount_radius * math.sin(a), a)
+              for a in world_beam_angles(pose[2], sonar)]
+    out = []
+    for x, y in points:
+        if math.hypot(x - pose[0], y - pose[1]) > reach:
+            continue
+        seen = False
+        for mx, my, a in mounts:
+            dx, dy = x - mx, y - my
+            if math.hypot(dx, dy) <= sonar.max_range and abs(wrap_angle(
+                    math.atan2(dy, dx) - a)) <= half:
+                seen = True
+                break
+        if not seen:
+            out.append((float(x), float(y)))
+    return tuple(out)
+
+
+def free_distance(pose, ranges, direction: float, sonar, body: float,
+                  remembered=(), spread: float = 0.0) -> float:
     """How far (m) a disc of radius ``body`` at ``pose`` can move along the
     world direction ``direction`` before it touches an echo, and no farther
     than the ring has seen that way: d_e when no echo is in its path, 0
-    when no cone holds that direction (nothing there was seen)."""
+    when no cone holds that direction (nothing there was seen).
+
+    ``remembered``: echo points (world) that count as well
+    (:func:`unseen_echoes`), each taken as a disc of radius ``spread``
+    (where in its map cell the echo was is not known)."""
     if beam_covering(wrap_angle(direction - pose[2]), sonar) is None:
         return 0.0
     ux, uy = math.cos(direction), math.sin(direction)
     half = math.radians(sonar.beam_width_deg) / 2.0
     free = sonar.max_range
+    reach = body + spread
+    for x, y in remembered:
+        fx, fy = x - pose[0], y - pose[1]
+        along, across = fx * ux + fy * uy, abs(fx * uy - fy * ux)
+        if along > 0.0 and across < reach:
+            free = min(free, along - math.sqrt(reach * reach
+                                               - across * across))
     for beam, r in zip(world_beam_angles(pose[2], sonar), ranges):
         if r >= sonar.max_range:
             continue
@@ -237,6 +288,10 @@ def free_distance(pose, ranges, direction: float, sonar, body: float
     return max(0.0, free)
 
 
+CELL_SPREAD = CELL / math.sqrt(2.0)
+"""Radius (m) of the disc a remembered echo stands for in the stopping
+rule: the echo lay somewhere in its map cell, at most half a cell's
+diagonal from its centre."""
 TURN_SAMPLE_DEG = 15.0
 """Spacing (°) of the directions between the heading and the reference's
 that :func:`paced_step` checks (half a cone)."""
@@ -259,7 +314,7 @@ distance gain times this (10 µm/s at Δt = 0.1 s). At 1 mm it crept
 def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
                moving: float,
                v_max: float, brake: float, dt: float, margin: float,
-               body: float, sonar):
+               body: float, sonar, remembered=(), spread: float = 0.0):
     """(speed, reference): the step the rules chose, resized to the speed
     the robot may drive at (``speed_rule``).
 
@@ -291,7 +346,10 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
     The speed rises by at most ``brake``·dt a period (the robot never asks
     its wheels for more than they give) and never exceeds ``v_max``.
     Outside tracking and avoidance the robot turns on the spot or stands:
-    speed 0, the reference as the rules gave it."""
+    speed 0, the reference as the rules gave it.
+
+    ``remembered``, ``spread``: echo points no cone sees now that count
+    in ``free`` too (:func:`unseen_echoes`, :func:`free_distance`)."""
     if mode not in (Mode.MOTION_TRACKING, Mode.OBSTACLE_AVOIDANCE):
         return 0.0, reference
     du, dv = reference[0] - pose[0], reference[1] - pose[1]
@@ -303,7 +361,8 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
     # reference's: the least free distance of them, each TURN_SAMPLE.
     count = 1 + int(abs(turn) / math.radians(TURN_SAMPLE_DEG))
     free = min(free_distance(pose, ranges, pose[2] + turn * k / count,
-                             sonar, body) for k in range(count + 1))
+                             sonar, body, remembered, spread)
+               for k in range(count + 1))
     d_ro = distance_to_object(pose, goal)
     # What lies just beyond d_e now may be seen a period's travel inside
     # it next: the room keeps that travel too.
@@ -495,9 +554,24 @@ class ExtendedPlanner(SonarPlanner):
             reference, last_speed=memory.speed, moving=moving,
             v_max=self._robot.v_max,
             brake=self._brake, dt=p.dt, margin=p.d_s_min, body=self._body,
-            sonar=self._sonar)
+            sonar=self._sonar, remembered=self._blind_echoes(memory, pose),
+            spread=CELL_SPREAD)
         return dataclasses.replace(memory, speed=speed, last_pose=(
             float(pose[0]), float(pose[1]))), mode, reference
+
+    def _blind_echoes(self, memory, pose) -> tuple:
+        """The echo map's cells (centres) near the body that no cone sees
+        now (:func:`unseen_echoes`): the stopping rule brakes for them as
+        for a reading. Near: within R + ``CELL_SPREAD`` + d_e, the
+        farthest a cell can touch a step the rule allows."""
+        if memory.echoes is None or not len(memory.echoes):
+            return ()
+        s = self._sonar
+        reach = self._body + CELL_SPREAD + s.max_range
+        cells = (memory.echoes.array() + 0.5) * CELL
+        near = cells[np.hypot(cells[:, 0] - pose[0],
+                              cells[:, 1] - pose[1]) < reach]
+        return unseen_echoes(pose, near, s, reach)
 
     def _step_params(self, ranges, p):
         """``p`` with this step's d_s (``adaptive_d_s``)."""
@@ -540,8 +614,13 @@ class ExtendedPlanner(SonarPlanner):
         replan = self._replan_steps
         age = replan if memory.plan_age is None else (memory.plan_age + 1)
         if age >= replan and p.forget_after > 0.0:
+            # A cell beside the body that no cone sees now cannot have been
+            # seen again: it is kept (forgotten, it let a robot that had
+            # stood 58 s beside it drive into it: BARN 280, R = 0.335 m).
+            blind = [(math.floor(x / CELL), math.floor(y / CELL)) for x, y
+                     in self._blind_echoes(memory, pose)]
             echoes = echoes.forgetting(
-                step - round(p.forget_after / p.dt))
+                step - round(p.forget_after / p.dt), keep=blind)
         if age >= replan or (plan is not None and plan.blocked_by(new)):
             plan, age = plan_path(echoes, pose, goal,
                                   body_radius=self._body,

@@ -1,0 +1,118 @@
+"""``extended`` on a larger body (issue 16, item 3): where the ring is
+blind beside the rim, the echo map stands in for it (the stopping rule
+brakes for a remembered echo there, and forgetting keeps it)."""
+
+import dataclasses
+import math
+
+from drake_adaptive.mode import Mode
+from drake_adaptive.params import PlannerParams, RobotParams, SonarParams
+from drake_adaptive.planners._echo_map import CELL, EchoMap
+from drake_adaptive.planners.extended import (
+    CELL_SPREAD, ExtendedMemory, ExtendedPlanner, free_distance,
+    unseen_echoes)
+
+D_E = 0.65
+FREE = [D_E] * 8
+JACKAL = 0.335
+
+
+def _jackal():
+    return (RobotParams(body_radius=JACKAL),
+            SonarParams(mount_radius=JACKAL))
+
+
+def _at(pose, bearing_deg, rim_gap, body=JACKAL):
+    """The world point at body bearing ``bearing_deg``, ``rim_gap`` from
+    the rim of a body of radius ``body`` at ``pose``."""
+    a = pose[2] + math.radians(bearing_deg)
+    return (pose[0] + (body + rim_gap) * math.cos(a),
+            pose[1] + (body + rim_gap) * math.sin(a))
+
+
+def _cell(point):
+    return (math.floor(point[0] / CELL), math.floor(point[1] / CELL))
+
+
+def test_unseen_echoes_are_those_in_no_cone():
+    """Between the cones of s1 (90°) and s2 (50°) the rim is blind, and so
+    is the rear; on s4's centre line it is not. Caught the mutant that counts
+    every point (``seen`` never set) and the one that counts none."""
+    _, sonar = _jackal()
+    pose = (1.0, 2.0, 0.3)
+    wedge = _at(pose, 70.0, 0.05)
+    rear = _at(pose, 180.0, 0.1)
+    ahead = _at(pose, 10.0, 0.3)  # on s4's centre line
+    far = _at(pose, 70.0, 2.0)
+    got = unseen_echoes(pose, [wedge, rear, ahead, far], sonar, reach=1.0)
+    assert got == (wedge, rear)
+    # The right side's wedge (s7/s8) too.
+    assert unseen_echoes(pose, [_at(pose, -70.0, 0.05)], sonar, 1.0)
+
+
+def test_free_distance_counts_remembered_echoes_as_cell_discs():
+    """A remembered echo 70° off the heading and 3 cm off the rim lies in
+    the path of the body driving ahead once its cell's spread is counted.
+    Caught the mutant that ignores ``remembered``."""
+    _, sonar = _jackal()
+    pose = (0.0, 0.0, 0.0)
+    point = _at(pose, 70.0, 0.03)
+    assert free_distance(pose, FREE, 0.0, sonar, JACKAL) == D_E
+    assert free_distance(pose, FREE, 0.0, sonar, JACKAL, [point],
+                         CELL_SPREAD) == 0.0
+    # Behind the body it is not in the way ahead.
+    assert free_distance(pose, FREE, 0.0, sonar, JACKAL,
+                         [_at(pose, 120.0, 0.03)], CELL_SPREAD) == D_E
+
+
+def _tracking_memory(planner, pose, goal, cells, **fields):
+    memory = planner.initial_memory()
+    memory, mode, _ = planner.step(memory, pose, FREE, goal)
+    assert mode == Mode.MOTION_TRACKING
+    return dataclasses.replace(memory, echoes=EchoMap.of_cells(cells),
+                               **fields)
+
+
+def test_the_stopping_rule_brakes_for_a_remembered_echo_in_a_blind_wedge():
+    """Every reading clear, the map holding a cell beside the rim in the
+    s1/s2 wedge: the Jackal's planner does not drive on into it (BARN 12
+    and 132 at R = 0.335 hit such a cylinder at 0.4 m/s). Caught the
+    mutant ``remembered=()`` in ``ExtendedPlanner.step``."""
+    robot, sonar = _jackal()
+    planner = ExtendedPlanner(robot=robot, sonar=sonar)
+    pose, goal = (0.0, 0.0, 0.0), (5.0, 0.0)
+    cell = _cell(_at(pose, 70.0, 0.02))
+    memory = _tracking_memory(planner, pose, goal, [cell], speed=0.3,
+                              last_pose=(-0.03, 0.0))
+    memory, mode, _ = planner.step(memory, pose, FREE, goal)
+    assert mode == Mode.MOTION_TRACKING
+    assert cell in memory.echoes
+    assert memory.speed == 0.0
+    # The same map without that cell: it drives on.
+    clear = _tracking_memory(planner, pose, goal, [_cell((-3.0, 3.0))],
+                             speed=0.3, last_pose=(-0.03, 0.0))
+    clear, _, _ = planner.step(clear, pose, FREE, goal)
+    assert clear.speed > 0.3
+
+
+def test_forgetting_keeps_a_cell_no_cone_can_see():
+    """A cell beside the rim in a blind wedge is kept past
+    ``forget_after``; one a cone sees (off its centre line, so not erased
+    by the beam) is forgotten. Caught the mutant ``keep=()`` in
+    ``_guided_step`` (and ``keep`` ignored in ``EchoMap.forgetting``)."""
+    robot, sonar = _jackal()
+    planner = ExtendedPlanner(
+        robot=robot, sonar=sonar,
+        params=PlannerParams(forget_after=1.0, speed_rule=False))
+    pose, goal = (0.0, 0.0, 0.0), (5.0, 0.0)
+    blind = _cell(_at(pose, -70.0, 0.02))
+    seen = _cell(_at(pose, 38.0, 0.3))
+    assert unseen_echoes(pose, [((seen[0] + 0.5) * CELL,
+                                 (seen[1] + 0.5) * CELL)], sonar, 1.0) == ()
+    memory = _tracking_memory(planner, pose, goal, [blind, seen])
+    for _ in range(40):
+        memory, _, _ = planner.step(memory, pose, FREE, goal)
+    assert blind in memory.echoes
+    assert seen not in memory.echoes
+    assert EchoMap.of_cells([blind, seen]).forgetting(
+        5, keep=[blind]).blocks == EchoMap.of_cells([blind]).blocks
