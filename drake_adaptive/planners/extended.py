@@ -497,6 +497,11 @@ class ExtendedPlanner(SonarPlanner):
     the hit radii (``hit_radius``, ``hit_departed``), the leave margin
     (``tangent_leave_margin``), the look spacing and the body the stopping
     rule sweeps. The multiples reproduce the lengths tuned at R = 0.2 m.
+    The ring's blind wedges beside the rim grow with R too (about 0.69 R
+    wide at the rim between s1/s2 and s7/s8, wide enough to hide a BARN
+    cylinder beside the Jackal's 0.335 m): there the echo map stands in
+    for the ring, in the stopping rule (:func:`unseen_echoes`) and in
+    what forgetting keeps.
     The safety distances d_s and d_s_min are not: they are clearances
     from the body edge, which sensing and control errors set, not the
     body's size.
