@@ -289,9 +289,19 @@ def free_distance(pose, ranges, direction: float, sonar, body: float,
 
 
 CELL_SPREAD = CELL / math.sqrt(2.0)
-"""Radius (m) of the disc a remembered echo stands for in the stopping
-rule: the echo lay somewhere in its map cell, at most half a cell's
-diagonal from its centre."""
+"""Half a map cell's diagonal (m): how far from its cell's centre a
+remembered echo may have been.
+
+**Choice.** The stopping rule takes a remembered echo as the point at
+its cell's centre (``spread`` 0), the same point the map's search
+inflates by the blocked radius R: a path the search allows is one the
+rule lets the robot drive. With the echo as a disc of this radius the
+two disagreed wherever the path ran between R and R + 3.5 cm of a cell,
+and the robot stood: BARN 0:300:4 at R = 0.335, before forgetting kept
+blind cells, 42/75 reached, 1 collision, 32 stuck, mean 87 s (against
+43/75, 3 collisions, 29 stuck, 57.5 s without the rule); with it, worlds
+4, 12, 52 and 56 stood for good beside a phantom cell (one 13 cm nearer
+than the cylinder it stood for), all four reached with the point."""
 TURN_SAMPLE_DEG = 15.0
 """Spacing (°) of the directions between the heading and the reference's
 that :func:`paced_step` checks (half a cone)."""
@@ -527,6 +537,11 @@ class ExtendedPlanner(SonarPlanner):
         self._replan_steps = max(1, round(p.replan_period / p.dt))
         self._min_follow_steps = round(p.min_follow / p.dt)
         self._brake = float(robot.a_max) or EXTENDED_A_MAX
+        # Forgetting keeps a blind cell this near the centre (m): the body
+        # (R), the cell's spread and the stop from v_max, v·dt + v²/(2a)
+        # (0.12 m at 0.4 m/s, 1 m/s², dt 0.1 s): 0.49 m for the Jackal.
+        self._keep_reach = body + CELL_SPREAD + robot.v_max * p.dt + (
+            robot.v_max ** 2 / (2.0 * self._brake))
         # The rules below place each reference d_n ahead; with the speed
         # rule that is the longest step (v_max · dt), and paced_step
         # shortens it.
@@ -560,7 +575,7 @@ class ExtendedPlanner(SonarPlanner):
             v_max=self._robot.v_max,
             brake=self._brake, dt=p.dt, margin=p.d_s_min, body=self._body,
             sonar=self._sonar, remembered=self._blind_echoes(memory, pose),
-            spread=CELL_SPREAD)
+            spread=0.0)  # CELL_SPREAD: the choice
         return dataclasses.replace(memory, speed=speed, last_pose=(
             float(pose[0]), float(pose[1]))), mode, reference
 
@@ -620,10 +635,16 @@ class ExtendedPlanner(SonarPlanner):
         age = replan if memory.plan_age is None else (memory.plan_age + 1)
         if age >= replan and p.forget_after > 0.0:
             # A cell beside the body that no cone sees now cannot have been
-            # seen again: it is kept (forgotten, it let a robot that had
-            # stood 58 s beside it drive into it: BARN 280, R = 0.335 m).
+            # seen again: it is kept while the body could reach it before
+            # it stops (forgotten, it let a robot that had stood 58 s
+            # beside it drive into it: BARN 280, R = 0.335 m). Only that
+            # near: keeping every blind cell within the rule's reach
+            # (1.02 m) kept the rear's phantoms too, and BARN 4, 12, 52
+            # and 56 (R = 0.335) ended stuck.
             blind = [(math.floor(x / CELL), math.floor(y / CELL)) for x, y
-                     in self._blind_echoes(memory, pose)]
+                     in self._blind_echoes(memory, pose)
+                     if math.hypot(x - pose[0], y - pose[1])
+                     < self._keep_reach]
             echoes = echoes.forgetting(
                 step - round(p.forget_after / p.dt), keep=blind)
         if age >= replan or (plan is not None and plan.blocked_by(new)):
