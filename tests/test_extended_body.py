@@ -116,3 +116,46 @@ def test_forgetting_keeps_a_cell_no_cone_can_see():
     assert seen not in memory.echoes
     assert EchoMap.of_cells([blind, seen]).forgetting(
         5, keep=[blind]).blocks == EchoMap.of_cells([blind]).blocks
+
+
+def test_forgetting_drops_a_blind_cell_beyond_the_bodys_stop():
+    """A blind cell behind the robot, farther than the body could reach
+    before it stops (R + cell + v_max·dt + v_max²/2a), is forgotten as
+    any other. Caught the mutant that keeps every blind cell (the
+    ``_keep_reach`` test dropped)."""
+    robot, sonar = _jackal()
+    planner = ExtendedPlanner(
+        robot=robot, sonar=sonar,
+        params=PlannerParams(forget_after=1.0, speed_rule=False))
+    pose, goal = (0.0, 0.0, 0.0), (5.0, 0.0)
+    rear = _cell(_at(pose, 180.0, 0.3))
+    centre = ((rear[0] + 0.5) * CELL, (rear[1] + 0.5) * CELL)
+    assert unseen_echoes(pose, [centre], sonar, 1.0)
+    assert math.hypot(*centre) > planner._keep_reach
+    memory = _tracking_memory(planner, pose, goal, [rear])
+    for _ in range(40):
+        memory, _, _ = planner.step(memory, pose, FREE, goal)
+    assert rear not in memory.echoes
+
+
+def test_a_cell_beside_the_path_within_half_a_cell_does_not_stop_the_robot():
+    """The stopping rule takes a remembered echo at its cell's centre, as
+    the map's search does: a blind cell whose centre passes 0.5-3 cm
+    outside the body's corridor ahead lets the robot drive on. Caught the
+    mutant ``spread=CELL_SPREAD`` in ``ExtendedPlanner.step``."""
+    robot, sonar = _jackal()
+    planner = ExtendedPlanner(robot=robot, sonar=sonar)
+    # A row of cell centres 1.5 cm outside the corridor's left edge.
+    y0 = 7.5 * CELL - (JACKAL + 0.015)
+    pose, goal = (0.0, y0, 0.0), (5.0, y0)
+    # The nearest such cell ahead of abeam (the one the body reaches first).
+    beside = min(((i, 7) for i in range(1, 12) if unseen_echoes(
+        pose, [((i + 0.5) * CELL, 7.5 * CELL)], sonar, 1.0)),
+        key=lambda c: c[0])
+    assert free_distance(pose, FREE, 0.0, sonar, JACKAL, [(
+        (beside[0] + 0.5) * CELL, 7.5 * CELL)], CELL_SPREAD) < 0.2
+    memory = _tracking_memory(planner, pose, goal, [beside], speed=0.3,
+                              last_pose=(-0.03, y0))
+    memory, mode, _ = planner.step(memory, pose, FREE, goal)
+    assert mode == Mode.MOTION_TRACKING and beside in memory.echoes
+    assert memory.speed > 0.3
