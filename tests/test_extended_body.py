@@ -159,3 +159,33 @@ def test_a_cell_beside_the_path_within_half_a_cell_does_not_stop_the_robot():
     memory, mode, _ = planner.step(memory, pose, FREE, goal)
     assert mode == Mode.MOTION_TRACKING and beside in memory.echoes
     assert memory.speed > 0.3
+
+
+def _ring_with_gap(centre, radius, gap):
+    """Echo cells on a circle round ``centre``, but for a gap of width
+    ``gap`` (m) at its bottom."""
+    cells = set()
+    for k in range(720):
+        a = 2.0 * math.pi * k / 720
+        x = centre[0] + radius * math.cos(a)
+        y = centre[1] + radius * math.sin(a)
+        if y < centre[1] and abs(x - centre[0]) < gap / 2.0:
+            continue
+        cells.add(_cell((x, y)))
+    return EchoMap.of_cells(cells)
+
+
+def test_the_escape_zone_is_a_length_not_body_radii():
+    """A Jackal 0.3 m below a 0.6 m gap (narrower than its 0.67 m) that
+    closes a ring round the object: the path would cross 0.3 m of blocked
+    cells, 0.15-0.45 m ahead, beyond the 0.3 m escape zone, so there is no
+    path; a 0.2 m body passes the gap. Caught the mutant ``ESCAPE *
+    body_radius / 0.2`` (the zone as 1.5 R, 0.5 m here)."""
+    from drake_adaptive.planners._echo_map import plan_path
+    goal = (0.02, 1.32)
+    echoes = _ring_with_gap(goal, 1.0, 0.6)
+    start = (0.02, goal[1] - 1.0 - 0.3)
+    assert plan_path(echoes, start, goal, body_radius=JACKAL,
+                     margin=0.0) is None
+    assert plan_path(echoes, start, goal, body_radius=0.2,
+                     margin=0.0) is not None

@@ -45,11 +45,22 @@ PAD = 1.0
 """The searched grid is the box round the robot, the object and every
 echo cell, widened by this (m): room to plan round the outside of what
 has been seen."""
-ESCAPE = 1.5
-"""Blocked cells within this many body radii (0.3 m at 0.2 m) of the robot (or the object) may be
-crossed at ``ESCAPE_COST`` per cell: a robot pressed against an obstacle
-closer than the blocked radius (or an object beside a wall) still has a
-path out; a path that needs a blocked cell farther than this is no path."""
+ESCAPE = 0.3
+"""Blocked cells within this distance (m) of the robot (or the object) may
+be crossed at ``ESCAPE_COST`` per cell: a robot pressed against an
+obstacle closer than the blocked radius (or an object beside a wall)
+still has a path out; a path that needs a blocked cell farther than this
+is no path.
+
+**Choice (not in body radii).** How deep the robot can stand in the
+blocked band is how much nearer than R its centre comes to an echo cell:
+the cell's quantisation, the echo's placement and the reactive layer's
+margin (d_s_min), none of which grows with the body. So this is a length,
+the 0.3 m tuned at R = 0.2 (1.5 R there, unchanged). As 1.5 R it was
+0.5 m on the Jackal's 0.335 m, and the path crossed gaps the body cannot
+pass up to half a metre ahead, which the robot then tried: BARN 0:300:4
+at R = 0.335, 39/75 reached (36 stuck, 59.2 s) with 1.5 R, 44/75 (31 stuck,
+59.9 s) with 0.3 m, 0 collisions in both."""
 ESCAPE_COST = 50.0
 LOOKAHEAD = 1.0
 """The sub-goal (carrot) is the farthest point of the path within this
@@ -448,7 +459,8 @@ def plan_path(echo_map: EchoMap, start, goal, *, body_radius: float,
     the robot's left.
     """
     blocked = body_radius + margin
-    # The soft band and the escape zone are lengths of the body (any body).
+    # The soft band is a length of the body (any body); the escape zone is
+    # not (``ESCAPE``).
     soft = blocked + SOFT_ZONE * body_radius
     cells = echo_map.array()
     si, sj = math.floor(start[0] / CELL), math.floor(start[1] / CELL)
@@ -463,7 +475,7 @@ def plan_path(echo_map: EchoMap, start, goal, *, body_radius: float,
     nx, ny = int(hi_i) + pad + 1 - i0, int(hi_j) + pad + 1 - j0
     clearance = _clearance_grid(cells, i0, j0, nx, ny, soft)
     cost = _cell_costs(clearance, blocked, soft, si - i0, sj - j0, gi - i0,
-                       gj - j0, int(math.ceil(ESCAPE * body_radius / CELL - 1e-9)), SOFT_WEIGHT,
+                       gj - j0, int(math.ceil(ESCAPE / CELL - 1e-9)), SOFT_WEIGHT,
                        ESCAPE_COST, float(keep_right))
     found = _astar(cost, si - i0, sj - j0, gi - i0, gj - j0)
     if len(found) == 0:

@@ -502,8 +502,8 @@ class ExtendedPlanner(SonarPlanner):
 
     **Any body.** Every length this planner derives from the body is a
     multiple of ``robot.body_radius`` R: the map's blocked radius
-    (1 + ``map_margin``) R and its soft band and escape zone
-    (``_echo_map``), the corridor of :func:`way_is_clear` (half-width R),
+    (1 + ``map_margin``) R and its soft band (``_echo_map``; its escape
+    zone is a length, ``ESCAPE``, on purpose), the corridor of :func:`way_is_clear` (half-width R),
     the hit radii (``hit_radius``, ``hit_departed``), the leave margin
     (``tangent_leave_margin``), the look spacing and the body the stopping
     rule sweeps. The multiples reproduce the lengths tuned at R = 0.2 m.
