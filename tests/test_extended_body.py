@@ -1,15 +1,16 @@
 """``extended`` on a larger body (issue 16, item 3): where the ring is
 blind beside the rim, the echo map stands in for it (the stopping rule
-brakes for a remembered echo there, and forgetting keeps it)."""
+brakes for a remembered echo there); the map's escape zone is a length,
+not body radii."""
 
 import dataclasses
 import math
 
 from drake_adaptive.mode import Mode
-from drake_adaptive.params import PlannerParams, RobotParams, SonarParams
+from drake_adaptive.params import RobotParams, SonarParams
 from drake_adaptive.planners._echo_map import CELL, EchoMap
 from drake_adaptive.planners.extended import (
-    CELL_SPREAD, ExtendedMemory, ExtendedPlanner, free_distance,
+    CELL_SPREAD, ExtendedPlanner, free_distance,
     unseen_echoes)
 
 D_E = 0.65
@@ -93,49 +94,6 @@ def test_the_stopping_rule_brakes_for_a_remembered_echo_in_a_blind_wedge():
                              speed=0.3, last_pose=(-0.03, 0.0))
     clear, _, _ = planner.step(clear, pose, FREE, goal)
     assert clear.speed > 0.3
-
-
-def test_forgetting_keeps_a_cell_no_cone_can_see():
-    """A cell beside the rim in a blind wedge is kept past
-    ``forget_after``; one a cone sees (off its centre line, so not erased
-    by the beam) is forgotten. Caught the mutant ``keep=()`` in
-    ``_guided_step`` (and ``keep`` ignored in ``EchoMap.forgetting``)."""
-    robot, sonar = _jackal()
-    planner = ExtendedPlanner(
-        robot=robot, sonar=sonar,
-        params=PlannerParams(forget_after=1.0, speed_rule=False))
-    pose, goal = (0.0, 0.0, 0.0), (5.0, 0.0)
-    blind = _cell(_at(pose, -70.0, 0.02))
-    seen = _cell(_at(pose, 38.0, 0.3))
-    assert unseen_echoes(pose, [((seen[0] + 0.5) * CELL,
-                                 (seen[1] + 0.5) * CELL)], sonar, 1.0) == ()
-    memory = _tracking_memory(planner, pose, goal, [blind, seen])
-    for _ in range(40):
-        memory, _, _ = planner.step(memory, pose, FREE, goal)
-    assert blind in memory.echoes
-    assert seen not in memory.echoes
-    assert EchoMap.of_cells([blind, seen]).forgetting(
-        5, keep=[blind]).blocks == EchoMap.of_cells([blind]).blocks
-
-
-def test_forgetting_drops_a_blind_cell_beyond_the_bodys_stop():
-    """A blind cell behind the robot, farther than the body could reach
-    before it stops (R + cell + v_max·dt + v_max²/2a), is forgotten as
-    any other. Caught the mutant that keeps every blind cell (the
-    ``_keep_reach`` test dropped)."""
-    robot, sonar = _jackal()
-    planner = ExtendedPlanner(
-        robot=robot, sonar=sonar,
-        params=PlannerParams(forget_after=1.0, speed_rule=False))
-    pose, goal = (0.0, 0.0, 0.0), (5.0, 0.0)
-    rear = _cell(_at(pose, 180.0, 0.3))
-    centre = ((rear[0] + 0.5) * CELL, (rear[1] + 0.5) * CELL)
-    assert unseen_echoes(pose, [centre], sonar, 1.0)
-    assert math.hypot(*centre) > planner._keep_reach
-    memory = _tracking_memory(planner, pose, goal, [rear])
-    for _ in range(40):
-        memory, _, _ = planner.step(memory, pose, FREE, goal)
-    assert rear not in memory.echoes
 
 
 def test_a_cell_beside_the_path_within_half_a_cell_does_not_stop_the_robot():

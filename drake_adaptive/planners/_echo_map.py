@@ -174,13 +174,9 @@ class EchoMap:
             return self, ()
         return self._with_blocks(changed), tuple(added)
 
-    def forgetting(self, before, keep=()):
-        """The map without the cells last seen before step ``before``,
-        but for the cells in ``keep`` ((i, j) that the caller knows no
-        beam could have seen again)."""
-        keep = set(keep)
-        changed = {b: {c: t for c, t in v.items()
-                       if t >= before or c in keep}
+    def forgetting(self, before):
+        """The map without the cells last seen before step ``before``."""
+        changed = {b: {c: t for c, t in v.items() if t >= before}
                    for b, v in self.blocks.items()
                    if min(v.values()) < before}
         return self._with_blocks(changed) if changed else self

@@ -297,11 +297,10 @@ its cell's centre (``spread`` 0), the same point the map's search
 inflates by the blocked radius R: a path the search allows is one the
 rule lets the robot drive. With the echo as a disc of this radius the
 two disagreed wherever the path ran between R and R + 3.5 cm of a cell,
-and the robot stood: BARN 0:300:4 at R = 0.335, before forgetting kept
-blind cells, 42/75 reached, 1 collision, 32 stuck, mean 87 s (against
-43/75, 3 collisions, 29 stuck, 57.5 s without the rule); with it, worlds
-4, 12, 52 and 56 stood for good beside a phantom cell (one 13 cm nearer
-than the cylinder it stood for), all four reached with the point."""
+and the robot stood beside it until forgetting freed it (BARN 0:300:4 at
+R = 0.335: 42/75 reached, 1 collision, 32 stuck, mean 87 s, against
+43/75, 3 collisions, 29 stuck, 57.5 s without the rule; one phantom cell
+in world 52 lay 13 cm nearer than the cylinder it stood for)."""
 TURN_SAMPLE_DEG = 15.0
 """Spacing (°) of the directions between the heading and the reference's
 that :func:`paced_step` checks (half a cone)."""
@@ -510,8 +509,7 @@ class ExtendedPlanner(SonarPlanner):
     The ring's blind wedges beside the rim grow with R too (about 0.69 R
     wide at the rim between s1/s2 and s7/s8, wide enough to hide a BARN
     cylinder beside the Jackal's 0.335 m): there the echo map stands in
-    for the ring, in the stopping rule (:func:`unseen_echoes`) and in
-    what forgetting keeps.
+    for the ring in the stopping rule (:func:`unseen_echoes`).
     The safety distances d_s and d_s_min are not: they are clearances
     from the body edge, which sensing and control errors set, not the
     body's size.
@@ -537,11 +535,6 @@ class ExtendedPlanner(SonarPlanner):
         self._replan_steps = max(1, round(p.replan_period / p.dt))
         self._min_follow_steps = round(p.min_follow / p.dt)
         self._brake = float(robot.a_max) or EXTENDED_A_MAX
-        # Forgetting keeps a blind cell this near the centre (m): the body
-        # (R), the cell's spread and the stop from v_max, v·dt + v²/(2a)
-        # (0.12 m at 0.4 m/s, 1 m/s², dt 0.1 s): 0.49 m for the Jackal.
-        self._keep_reach = body + CELL_SPREAD + robot.v_max * p.dt + (
-            robot.v_max ** 2 / (2.0 * self._brake))
         # The rules below place each reference d_n ahead; with the speed
         # rule that is the longest step (v_max · dt), and paced_step
         # shortens it.
@@ -634,19 +627,15 @@ class ExtendedPlanner(SonarPlanner):
         replan = self._replan_steps
         age = replan if memory.plan_age is None else (memory.plan_age + 1)
         if age >= replan and p.forget_after > 0.0:
-            # A cell beside the body that no cone sees now cannot have been
-            # seen again: it is kept while the body could reach it before
-            # it stops (forgotten, it let a robot that had stood 58 s
-            # beside it drive into it: BARN 280, R = 0.335 m). Only that
-            # near: keeping every blind cell within the rule's reach
-            # (1.02 m) kept the rear's phantoms too, and BARN 4, 12, 52
-            # and 56 (R = 0.335) ended stuck.
-            blind = [(math.floor(x / CELL), math.floor(y / CELL)) for x, y
-                     in self._blind_echoes(memory, pose)
-                     if math.hypot(x - pose[0], y - pose[1])
-                     < self._keep_reach]
+            # Tried and not kept: forgetting spares a blind cell within
+            # the body's reach before it stops (BARN 280 at R = 0.335 m:
+            # a robot that had stood 58 s beside a cylinder forgot it and
+            # drove into it, before the escape zone was a length). On the
+            # crossings a robot then stood beside another's trail for good
+            # (14/15 all arrived, 15/15 without); BARN 0:300:4 at R =
+            # 0.335 reached the same worlds without it, faster.
             echoes = echoes.forgetting(
-                step - round(p.forget_after / p.dt), keep=blind)
+                step - round(p.forget_after / p.dt))
         if age >= replan or (plan is not None and plan.blocked_by(new)):
             plan, age = plan_path(echoes, pose, goal,
                                   body_radius=self._body,
