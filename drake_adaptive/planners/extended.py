@@ -633,7 +633,8 @@ class ExtendedPlanner(SonarPlanner):
             # drove into it, before the escape zone was a length). On the
             # crossings a robot then stood beside another's trail for good
             # (14/15 all arrived, 15/15 without); BARN 0:300:4 at R =
-            # 0.335 reached the same worlds without it, faster.
+            # 0.335 reached the same 44 worlds either way (59.9 s with
+            # it, 59.7 s without).
             echoes = echoes.forgetting(
                 step - round(p.forget_after / p.dt))
         if age >= replan or (plan is not None and plan.blocked_by(new)):
