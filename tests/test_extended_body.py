@@ -84,14 +84,14 @@ def test_the_stopping_rule_brakes_for_a_remembered_echo_in_a_blind_wedge():
     pose, goal = (0.0, 0.0, 0.0), (5.0, 0.0)
     cell = _cell(_at(pose, 70.0, 0.02))
     memory = _tracking_memory(planner, pose, goal, [cell], speed=0.3,
-                              last_pose=(-0.03, 0.0))
+                              last_pose=(-0.03, 0.0, 0.0))
     memory, mode, _ = planner.step(memory, pose, FREE, goal)
     assert mode == Mode.MOTION_TRACKING
     assert cell in memory.echoes
     assert memory.speed == 0.0
     # The same map without that cell: it drives on.
     clear = _tracking_memory(planner, pose, goal, [_cell((-3.0, 3.0))],
-                             speed=0.3, last_pose=(-0.03, 0.0))
+                             speed=0.3, last_pose=(-0.03, 0.0, 0.0))
     clear, _, _ = planner.step(clear, pose, FREE, goal)
     assert clear.speed > 0.3
 
@@ -113,7 +113,7 @@ def test_a_cell_beside_the_path_within_half_a_cell_does_not_stop_the_robot():
     assert free_distance(pose, FREE, 0.0, sonar, JACKAL, [(
         (beside[0] + 0.5) * CELL, 7.5 * CELL)], CELL_SPREAD) < 0.2
     memory = _tracking_memory(planner, pose, goal, [beside], speed=0.3,
-                              last_pose=(-0.03, y0))
+                              last_pose=(-0.03, y0, 0.0))
     memory, mode, _ = planner.step(memory, pose, FREE, goal)
     assert mode == Mode.MOTION_TRACKING and beside in memory.echoes
     assert memory.speed > 0.3

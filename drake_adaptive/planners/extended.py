@@ -32,7 +32,7 @@ from drake_adaptive.planners._echo_map import (
 from drake_adaptive.planners._follow import beam_covering
 from drake_adaptive.planners.tangent_bug import free_way
 from drake_adaptive.systems.beams import (
-    body_beam_angles, echo_points)
+    body_beam_angles, echo_points, world_beam_angles)
 
 @dataclasses.dataclass(frozen=True)
 class ExtendedMemory:
