@@ -168,3 +168,15 @@ def test_a_step_never_changes_the_memory_it_was_given(paper_scenario_path,
     changed = [k for k, (memory, before) in enumerate(given)
                if vars(memory.paper) != before]
     assert not changed, f"steps {changed[:5]} changed their input memory"
+
+
+def test_memory_but_is_dataclasses_replace():
+    """``ExtendedMemory.but`` (the step's cheap replace) builds what
+    ``dataclasses.replace`` builds, and refuses a field it does not
+    have."""
+    memory = ExtendedMemory(hits=((1.0, 2.0, 1),), speed=0.3)
+    changes = dict(speed=0.1, looking=True, last_pose=(1.0, 2.0, 0.5))
+    assert memory.but(**changes) == dataclasses.replace(memory, **changes)
+    assert memory.speed == 0.3  # unchanged
+    with pytest.raises(TypeError, match="spede"):
+        memory.but(spede=0.1)

@@ -23,7 +23,8 @@ from drake_adaptive.mode import Mode
 from drake_adaptive.planners._base import SonarPlanner
 from drake_adaptive.planners.paper import (
     LEFT_TURN, RIGHT_TURN, PlannerMemory, area_has_echo, avoidance_heading,
-    beyond_object_dropped, clean_ranges, distance_to_object, in_the_way, object_angle, plan_step, step_towards)
+    beyond_object_dropped, clean_ranges, distance_to_object, in_the_way,
+    object_angle, plan_step, step_towards)
 from drake_adaptive.params import (
     EXTENDED_A_MAX, PlannerParams, RobotParams, SonarParams, frozen_copy,
     raise_problems, wrap_angle)
@@ -74,6 +75,23 @@ class ExtendedMemory:
     last_pose: tuple = None
     """``speed_rule``: the pose (u, v, θ) of the last step (the speed and
     turn rate the robot drives at are read from the two)."""
+
+    def but(self, **changes) -> "ExtendedMemory":
+        """This memory with ``changes``: ``dataclasses.replace`` without
+        its per-call field walk (a step makes several; replace took 12 %
+        of a BARN run). The fields are plain values, none derived, so
+        copying them and setting the changed ones is the same object
+        replace builds."""
+        unknown = changes.keys() - _MEMORY_FIELDS
+        if unknown:
+            raise TypeError(f"ExtendedMemory has no field {sorted(unknown)}")
+        new = object.__new__(ExtendedMemory)
+        new.__dict__.update(self.__dict__)
+        new.__dict__.update(changes)
+        return new
+
+
+_MEMORY_FIELDS = frozenset(f.name for f in dataclasses.fields(ExtendedMemory))
 
 
 def gap_safety_distance(ranges, params, sonar) -> float:
@@ -236,24 +254,23 @@ def unseen_echoes(pose, points, sonar, reach: float) -> tuple:
     clear of it."""
     if not len(points):
         return ()
+    # Every point against every cone at once (NumPy): the step calls this
+    # each tick with the map's cells near the body, and a Python loop over
+    # them cost 15 % of a BARN run.
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    points = points[np.hypot(points[:, 0] - pose[0],
+                             points[:, 1] - pose[1]) <= reach]
+    if not len(points):
+        return ()
     half = math.radians(sonar.beam_width_deg) / 2.0
-    mounts = [(pose[0] + sonar.mount_radius * math.cos(a),
-               pose[1] + sonar.mount_radius * math.sin(a), a)
-              for a in world_beam_angles(pose[2], sonar)]
-    out = []
-    for x, y in points:
-        if math.hypot(x - pose[0], y - pose[1]) > reach:
-            continue
-        seen = False
-        for mx, my, a in mounts:
-            dx, dy = x - mx, y - my
-            if math.hypot(dx, dy) <= sonar.max_range and abs(wrap_angle(
-                    math.atan2(dy, dx) - a)) <= half:
-                seen = True
-                break
-        if not seen:
-            out.append((float(x), float(y)))
-    return tuple(out)
+    angles = world_beam_angles(pose[2], sonar)
+    dx = points[:, :1] - (pose[0] + sonar.mount_radius * np.cos(angles))
+    dy = points[:, 1:] - (pose[1] + sonar.mount_radius * np.sin(angles))
+    off = np.abs((np.arctan2(dy, dx) - angles + math.pi) % (2.0 * math.pi)
+                 - math.pi)
+    seen = ((np.hypot(dx, dy) <= sonar.max_range) & (off <= half)).any(
+        axis=1)
+    return tuple((float(x), float(y)) for x, y in points[~seen])
 
 
 def free_distance(pose, ranges, direction: float, sonar, body: float,
@@ -527,8 +544,8 @@ class ExtendedPlanner(SonarPlanner):
     **Any body.** Every length this planner derives from the body is a
     multiple of ``robot.body_radius`` R: the map's blocked radius
     (1 + ``map_margin``) R and its soft band (``_echo_map``; its escape
-    zone is a length, ``ESCAPE``, on purpose), the corridor of :func:`way_is_clear` (half-width R),
-    the hit radii (``hit_radius``, ``hit_departed``), the leave margin
+    zone is a length, ``ESCAPE``, on purpose), the corridor of
+    :func:`way_is_clear` (half-width R), the hit radii (``hit_radius``, ``hit_departed``), the leave margin
     (``tangent_leave_margin``), the look spacing and the body the stopping
     rule sweeps. The multiples reproduce the lengths tuned at R = 0.2 m.
     The ring's blind wedges beside the rim grow with R too (about 0.69 R
@@ -565,6 +582,12 @@ class ExtendedPlanner(SonarPlanner):
         # shortens it.
         self._rules = dataclasses.replace(
             p, d_n=robot.v_max * p.dt) if p.speed_rule else p
+        # With a path on the map the reactive step runs without the rules
+        # that guess at what the map knows (_guided_step): made once, not
+        # each step (a replace of PlannerParams checks every field).
+        self._mapped_rules = dataclasses.replace(
+            self._rules, tangent_leave=False, reverse_after=0.0,
+            hit_memory=False, goal_side=False)
 
     @property
     def robot(self) -> RobotParams:
@@ -597,7 +620,7 @@ class ExtendedPlanner(SonarPlanner):
             brake=self._brake, dt=p.dt, margin=p.d_s_min, body=self._body,
             sonar=self._sonar, remembered=self._blind_echoes(memory, pose),
             spread=0.0)  # CELL_SPREAD: the choice
-        return dataclasses.replace(memory, speed=speed, last_pose=(
+        return memory.but(speed=speed, last_pose=(
             float(pose[0]), float(pose[1]), float(pose[2]))), mode, reference
 
     def _blind_echoes(self, memory, pose) -> tuple:
@@ -670,8 +693,8 @@ class ExtendedPlanner(SonarPlanner):
                                   body_radius=self._body,
                                   margin=self._map_margin,
                                   keep_right=p.keep_right), 0
-        memory = dataclasses.replace(memory, echoes=echoes, plan=plan,
-                                     plan_age=age, step=step)
+        memory = memory.but(echoes=echoes, plan=plan, plan_age=age,
+                            step=step)
         if plan is None:
             return self._reactive_step(memory, pose, ranges, goal, p)
         # Nothing seen yet: the object itself, as the paper tracks it (a
@@ -680,9 +703,7 @@ class ExtendedPlanner(SonarPlanner):
             float(goal[0]), float(goal[1]))
         before = memory.paper.mode
         memory, mode, reference = self._reactive_step(
-            memory, pose, ranges, goal, dataclasses.replace(
-                p, tangent_leave=False, reverse_after=0.0, hit_memory=False,
-                goal_side=False))
+            memory, pose, ranges, goal, self._mapped_rules)
         if mode == Mode.GOAL_REACHED:
             return memory, mode, reference
         params = self._step_params(ranges, p)
@@ -698,11 +719,11 @@ class ExtendedPlanner(SonarPlanner):
         paper = memory.paper
 
         def track():
-            return (dataclasses.replace(
-                memory, paper=dataclasses.replace(
-                    paper, mode=Mode.MOTION_TRACKING), hit=None, departed=False, followed=0,
-                d_followed=math.inf, looking=False, looked_at=None,
-                d_hit=math.inf, reversed=False), Mode.MOTION_TRACKING,
+            return (memory.but(
+                paper=dataclasses.replace(paper, mode=Mode.MOTION_TRACKING),
+                hit=None, departed=False, followed=0, d_followed=math.inf,
+                looking=False, looked_at=None, d_hit=math.inf,
+                reversed=False), Mode.MOTION_TRACKING,
                 step_towards(pose, object_angle(pose, aim), params.d_n))
 
         entering = before == Mode.MOTION_TRACKING
@@ -720,8 +741,7 @@ class ExtendedPlanner(SonarPlanner):
             reference = step_towards(pose, avoidance_heading(
                 pose[2], dropped, paper.t_r, params=params, sonar=s),
                 params.d_n)
-        memory = dataclasses.replace(
-            memory, followed=0 if entering else memory.followed + 1)
+        memory = memory.but(followed=0 if entering else memory.followed + 1)
         looking, looked_at = memory.looking, memory.looked_at
         if not entering:
             # The carrot outside every cone (behind, as often when the
@@ -734,14 +754,13 @@ class ExtendedPlanner(SonarPlanner):
                 if looking or looked_at is None or math.hypot(
                         here[0] - looked_at[0],
                         here[1] - looked_at[1]) > self._look_spacing:
-                    return (dataclasses.replace(
-                        memory, paper=paper, looking=True, looked_at=here),
-                        Mode.SELF_ROTATION_CCW if bearing > 0.0
-                        else Mode.SELF_ROTATION_CW, here)
+                    return (memory.but(paper=paper, looking=True,
+                                       looked_at=here),
+                            Mode.SELF_ROTATION_CCW if bearing > 0.0
+                            else Mode.SELF_ROTATION_CW, here)
             elif looking:
                 looking, looked_at = False, here
-        memory = dataclasses.replace(memory, looking=looking,
-                                     looked_at=looked_at)
+        memory = memory.but(looking=looking, looked_at=looked_at)
         if mode == Mode.OBSTACLE_AVOIDANCE and (entering or age == 0):
             side = path_side(pose, dropped, aim, s,
                              deadband_deg=p.side_deadband_deg)
@@ -750,7 +769,7 @@ class ExtendedPlanner(SonarPlanner):
                 reference = step_towards(pose, avoidance_heading(
                     pose[2], dropped, side, params=params, sonar=s),
                     params.d_n)
-        return dataclasses.replace(memory, paper=paper), mode, reference
+        return memory.but(paper=paper), mode, reference
 
     def _reactive_step(self, memory, pose, ranges, goal, p):
         """The paper's step with the reactive additions that ``p`` turns
@@ -776,10 +795,10 @@ class ExtendedPlanner(SonarPlanner):
                     pose[2], dropped, t_r, params=params, sonar=s),
                     params.d_n)
         if mode in (Mode.MOTION_TRACKING, Mode.GOAL_REACHED):
-            return (dataclasses.replace(
-                memory, paper=paper, hit=None, departed=False,
-                d_followed=math.inf, looking=False, looked_at=None,
-                d_hit=math.inf, reversed=False), mode, reference)
+            return (memory.but(
+                paper=paper, hit=None, departed=False, d_followed=math.inf,
+                looking=False, looked_at=None, d_hit=math.inf,
+                reversed=False), mode, reference)
         d_ro = distance_to_object(pose, goal)
         dropped = beyond_object_dropped(ranges, d_ro, s.max_range)
         hits, hit, departed = memory.hits, memory.hit, memory.departed
@@ -820,8 +839,7 @@ class ExtendedPlanner(SonarPlanner):
                 reference = step_towards(pose, avoidance_heading(
                     pose[2], dropped, paper.t_r, params=params, sonar=s),
                     params.d_n)
-        memory = dataclasses.replace(memory, d_hit=d_hit,
-                                     reversed=turned_back)
+        memory = memory.but(d_hit=d_hit, reversed=turned_back)
         d_followed = memory.d_followed
         looking, looked_at = memory.looking, memory.looked_at
         if p.tangent_leave:
@@ -841,8 +859,8 @@ class ExtendedPlanner(SonarPlanner):
                     bearing = wrap_angle(object_angle(pose, goal) - pose[2])
                     turn = (Mode.SELF_ROTATION_CCW if bearing > 0.0
                             else Mode.SELF_ROTATION_CW)
-                    return (dataclasses.replace(
-                        memory, hits=hits, hit=hit, departed=departed,
+                    return (memory.but(
+                        hits=hits, hit=hit, departed=departed,
                         d_followed=d_followed, looking=True,
                         looked_at=here), turn, here)
             else:
@@ -854,15 +872,16 @@ class ExtendedPlanner(SonarPlanner):
                 # leave, against none with it.
                 if seen and d_reach < d_followed - self._leave_margin and not (
                         in_the_way(dropped, params=params, sonar=s)):
-                    return (dataclasses.replace(
-                        memory, paper=dataclasses.replace(
-                            paper, mode=Mode.MOTION_TRACKING), hits=hits, hit=None,
-                        departed=False, d_followed=math.inf, looking=False,
-                        looked_at=None, d_hit=math.inf, reversed=False),
+                    return (memory.but(
+                        paper=dataclasses.replace(
+                            paper, mode=Mode.MOTION_TRACKING), hits=hits,
+                        hit=None, departed=False, d_followed=math.inf,
+                        looking=False, looked_at=None, d_hit=math.inf,
+                        reversed=False),
                         Mode.MOTION_TRACKING,
                         step_towards(pose, object_angle(pose, goal),
                                      params.d_n))
-        return (dataclasses.replace(
-            memory, paper=paper, hits=hits, hit=hit, departed=departed,
+        return (memory.but(
+            paper=paper, hits=hits, hit=hit, departed=departed,
             d_followed=d_followed, looking=looking, looked_at=looked_at),
             mode, reference)
