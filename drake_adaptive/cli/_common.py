@@ -1,9 +1,10 @@
-"""What every subcommand shares: argument types, the options several
-commands take, scenario loading, the bad-input exception and progress
-lines."""
+"""What every subcommand shares: how one is added, argument types, the
+options several commands take, scenario loading, the bad-input exception
+and progress lines."""
 
 import argparse
 import contextlib
+import inspect
 import math
 import os
 import sys
@@ -50,10 +51,13 @@ OPTIONS = {
     "--rotations": dict(type=COUNT, default=3),
     "--out": dict(metavar="DIR", required=True),
     "--output": dict(required=True, metavar="FILE"),
+    "--barn": dict(default=None, metavar="DIR"),
+    "--barn-worlds": dict(default="0:300:2"),
 }
 """The options several subcommands take, each with one type and default
 (``--start`` is 1-based everywhere, ``--t-max`` always a positive time,
-``--rotations`` the same count for ``crossing`` and ``compare``). A command
+``--rotations`` the same count for ``crossing`` and ``compare``,
+``--barn-worlds`` BARN's even half unless a command takes fewer). A command
 adds its own help where the option means more there (what ``--json``
 prints, what ``--force`` replaces)."""
 
@@ -67,6 +71,18 @@ def add_option(parser, name, **changes) -> None:
     settings."""
     parser.add_argument(*_FLAGS.get(name, (name,)),
                         **(OPTIONS[name] | changes))
+
+
+def add_command(sub, name, func, *, help):
+    """Adds the subcommand ``name``, run by ``func``, to ``sub`` (argparse's
+    subparsers) and returns its parser. ``help`` is the command's line in
+    ``drake-adaptive -h``; ``func``'s docstring, if it has one, is the
+    description its own ``-h`` prints (rewrapped by argparse), so that the
+    prose stands once, beside the code it describes."""
+    parser = sub.add_parser(name, help=help,
+                            description=inspect.getdoc(func))
+    parser.set_defaults(func=func)
+    return parser
 
 
 class BadInput(Exception):

@@ -16,7 +16,7 @@ import os
 
 from drake_adaptive.cli._common import (
     POSITIVE, BadInput, _bar, _line, _progress, _writable_folder,
-    add_engine_options, add_option, bad_input, report_bad_input)
+    add_engine_options, add_command, add_option, bad_input, report_bad_input)
 
 
 MAX_WORLDS = 100_000
@@ -82,6 +82,18 @@ def _table(runs) -> str:
 
 
 def cmd_barn(args) -> int:
+    """Simulates BARN worlds (DIR/world_K.world, reference paths
+    DIR/path_files/path_K.npy) from the challenge's start to its goal and
+    reports, per world, the outcome, time, path length, the dataset's
+    reference length and their ratio, the minimum clearance (of the swept
+    body), whether the goal is reachable for the robot body, BARN's own
+    success (within 1 m of the goal, no collision, within 100 s) and time,
+    BARN's score at the robot's v_max and at 2 m/s, and the wheel smoothness
+    mean_dv (mean |dv| per tick, m/s); then the summary (success over the
+    worlds not proved unreachable). The runs go on local worker processes
+    or a Dask cluster (--scheduler). Exit status 1 if any run collided or
+    raised, 2 on bad input (e.g. a missing world), 130 after Ctrl-C and 143
+    after SIGTERM (what finished is summarised)."""
     from drake_adaptive.cli.batch import INTERRUPT_STATUS, cap_workers
     from drake_adaptive.benchmarks.barn import (
         by_index, missing_worlds, run_barn)
@@ -256,21 +268,8 @@ class _Out:
 
 def register(sub) -> None:
     """Adds this module's subcommands to ``sub``."""
-    p = sub.add_parser(
-        "barn", help="run the BARN benchmark worlds of a folder",
-        description="Simulates BARN worlds (DIR/world_K.world, reference "
-        "paths DIR/path_files/path_K.npy) from the challenge's start to its "
-        "goal and reports, per world, the outcome, time, path length, the "
-        "dataset's reference length and their ratio, the minimum clearance "
-        "(of the swept body), whether the goal is reachable for the robot "
-        "body, BARN's own success (within 1 m of the goal, no collision, "
-        "within 100 s) and time, BARN's score at the robot's v_max and at "
-        "2 m/s, and the wheel smoothness mean_dv (mean |dv| per tick, m/s); "
-        "then the summary (success over the worlds not proved "
-        "unreachable). The runs go on local worker "
-        "processes or a Dask cluster (--scheduler). Exit status 1 if any "
-        "run collided or raised, 2 on bad input (e.g. a missing world), 130 "
-        "after Ctrl-C and 143 after SIGTERM (what finished is summarised).")
+    p = add_command(sub, "barn", cmd_barn,
+                    help="run the BARN benchmark worlds of a folder")
     p.add_argument("folder", metavar="DIR", help="a BARN folder")
     p.add_argument("--worlds", default="0:300:2",
                    help="world indices: K,K,... or START:STOP[:STEP] "
@@ -297,4 +296,3 @@ def register(sub) -> None:
                "an earlier finished batch in --out")
     add_option(p, "--json", help="one JSON line per world, then the summary")
     add_option(p, "--quiet")
-    p.set_defaults(func=cmd_barn)

@@ -16,7 +16,7 @@ import time
 
 from drake_adaptive.cli._common import (
     COUNT, INDEX, POSITIVE, BadInput, _bar, _line, _progress,
-    _writable_folder, add_engine_options, add_option)
+    _writable_folder, add_engine_options, add_command, add_option)
 
 NOISE_SEED_MAX = 2**32 - 1
 """``noise.seed``'s range (validation.py): ``--noise`` seeds the noise by
@@ -137,6 +137,12 @@ def options_from(args):
 
 
 def cmd_random(args) -> int:
+    """Simulates the random worlds of seeds SEED..SEED+N-1
+    (drake_adaptive.worlds.random_worlds) on local worker processes or a Dask
+    cluster and counts the outcomes. Every run that does not reach the object
+    is listed with its seed. Exit status: 0 if every run reached the object,
+    1 if any did not, 2 for bad input, 130 after Ctrl-C and 143 after SIGTERM
+    (the runs that finished are summarised and their failures saved)."""
     from drake_adaptive.engine.batch import (
         BatchError, BatchInterrupted, random_tasks, run_batch)
     from drake_adaptive.planners import planner_names
@@ -237,15 +243,8 @@ def _summary(args, report, saver):
 
 def register(sub) -> None:
     """Adds this module's subcommands to ``sub``."""
-    p = sub.add_parser(
-        "random", help="simulate seeded random worlds in parallel",
-        description="Simulates the random worlds of seeds SEED..SEED+N-1 "
-        "(drake_adaptive.worlds.random_worlds) on local worker processes or "
-        "a Dask cluster and counts the outcomes. Every run that does not "
-        "reach the object is listed with its seed. Exit status: 0 if every "
-        "run reached the object, 1 if any did not, 2 for bad input, 130 "
-        "after Ctrl-C and 143 after SIGTERM (the runs that finished are "
-        "summarised and their failures saved).")
+    p = add_command(sub, "random", cmd_random,
+                    help="simulate seeded random worlds in parallel")
     p.add_argument("-n", "--count", type=COUNT, default=100,
                    help="number of worlds (default 100)")
     p.add_argument("--seed", type=INDEX, default=0,
@@ -269,4 +268,3 @@ def register(sub) -> None:
     add_option(p, "--json",
                help="one JSON object with the counts and failures")
     add_option(p, "--quiet")
-    p.set_defaults(func=cmd_random)

@@ -13,7 +13,7 @@ import time
 
 from drake_adaptive.cli._common import (
     INDEX, BadInput, _bar, _line, _progress, _writable_folder,
-    add_engine_options, add_option, bad_input, report_bad_input)
+    add_engine_options, add_command, add_option, bad_input, report_bad_input)
 
 
 def _planners(text):
@@ -89,6 +89,9 @@ def _run(tasks, args, on_result):
 
 
 def cmd_crossing(args) -> int:
+    """N robots on a 2 m circle drive to their antipodes, sensing one
+    another through SceneGraph; robot-robot contact is a collision. Reports
+    arrivals and contacts per planner."""
     from drake_adaptive.benchmarks.compare import (
         comparison_table, crossing_task, markdown)
     from drake_adaptive.loop.rows import BENCHMARK_COLUMNS
@@ -135,6 +138,9 @@ def _shown(path):
 
 
 def cmd_compare(args) -> int:
+    """Runs every planner on the paper worlds, N random worlds, a BARN
+    folder and the crossings, and writes the summary table (comparison.md),
+    every row (comparison.json) and a figure (comparison.png) in --out."""
     from drake_adaptive.cli.barn import parse_worlds
     from drake_adaptive.benchmarks.barn import missing_worlds
     from drake_adaptive.benchmarks.compare import (
@@ -291,11 +297,8 @@ def _barn_reach(plan, args):
 
 def register(sub) -> None:
     """Adds this module's subcommands to ``sub``."""
-    p = sub.add_parser(
-        "crossing", help="robots on a circle swapping to the antipodes",
-        description="N robots on a 2 m circle drive to their antipodes, "
-        "sensing one another through SceneGraph; robot-robot contact is a "
-        "collision. Reports arrivals and contacts per planner.")
+    p = add_command(sub, "crossing", cmd_crossing,
+                    help="robots on a circle swapping to the antipodes")
     add_option(p, "--robots", help="robot counts: A:B (A..B), or N,N,... "
                "(default 2:6)")
     add_option(p, "--rotations",
@@ -305,14 +308,9 @@ def register(sub) -> None:
     add_engine_options(p)
     add_option(p, "--json", help="one JSON line per robot, then the table")
     add_option(p, "--quiet")
-    p.set_defaults(func=cmd_crossing)
 
-    p = sub.add_parser(
-        "compare", help="every planner on every benchmark suite",
-        description="Runs every planner on the paper worlds, N random "
-        "worlds, a BARN folder and the crossings, and writes the summary "
-        "table (comparison.md), every row (comparison.json) and a figure "
-        "(comparison.png) in --out.")
+    p = add_command(sub, "compare", cmd_compare,
+                    help="every planner on every benchmark suite")
     add_option(p, "--out", help="output folder (no default: e.g. "
                "docs/comparison in a checkout, with --force to replace "
                "what is there)")
@@ -329,10 +327,8 @@ def register(sub) -> None:
                    f"(default {','.join(SUITES)})")
     p.add_argument("--random", type=INDEX, default=1000, metavar="N",
                    help="random worlds, seeds 0..N-1 (default 1000)")
-    p.add_argument("--barn", default=None, metavar="DIR",
-                   help="BARN folder (world_K.world, path_files/)")
-    p.add_argument("--barn-worlds", default="0:300:2",
-                   help="BARN indices (default 0:300:2)")
+    add_option(p, "--barn", help="BARN folder (world_K.world, path_files/)")
+    add_option(p, "--barn-worlds", help="BARN indices (default 0:300:2)")
     p.add_argument("--barn-results", action="append", default=[],
                    metavar="FILE.json",
                    help="rows of an earlier 'barn --out' run to use instead "
@@ -349,4 +345,3 @@ def register(sub) -> None:
                help="crossing rotations per count (default 3)")
     add_engine_options(p)
     add_option(p, "--quiet")
-    p.set_defaults(func=cmd_compare)

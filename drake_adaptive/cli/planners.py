@@ -1,6 +1,7 @@
 """``planners``: the planner kinds that ``--planner`` and the scenario key
 ``planner_kind`` accept."""
 
+from drake_adaptive.cli._common import add_command
 from drake_adaptive.planners import planner_description, planner_names
 
 
@@ -16,7 +17,7 @@ def cmd_planners(args) -> int:
 
 def register(sub) -> None:
     """Adds this module's subcommands to ``sub``."""
-    p = sub.add_parser("planners", help="list the planner kinds")
+    p = add_command(sub, "planners", cmd_planners,
+                    help="list the planner kinds")
     p.add_argument("--names-only", action="store_true",
                    help="one name a line, nothing else")
-    p.set_defaults(func=cmd_planners)

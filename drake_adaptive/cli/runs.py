@@ -5,7 +5,7 @@ import sys
 
 from drake_adaptive.cli._common import (
     COUNT, NON_NEGATIVE, _load, _simulate_jobs, _starts, _writable_folder,
-    add_option, paper_scenario_paths)
+    add_command, add_option, paper_scenario_paths)
 from drake_adaptive.loop.diagram import ROBOTS
 from drake_adaptive.planners import planner_names
 
@@ -183,7 +183,8 @@ def _bench_large(args) -> None:
 
 def register(sub) -> None:
     """Adds this module's subcommands to ``sub``."""
-    p = sub.add_parser("simulate", help="simulate scenario starts")
+    p = add_command(sub, "simulate", cmd_simulate,
+                    help="simulate scenario starts")
     p.add_argument("scenarios", nargs="*", metavar="SCENARIO.yaml",
                    help="scenario files (default: the four paper worlds)")
     add_option(p, "--start",
@@ -211,10 +212,10 @@ def register(sub) -> None:
                    metavar="R", help="simulate at most R times real time "
                    "(e.g. 1 to watch with --meshcat; default: as fast as "
                    "possible)")
-    p.set_defaults(func=cmd_simulate)
 
-    p = sub.add_parser("bench", help="time the paper suite against Drake's "
-                       "floor (and, with --large, large worlds)")
+    p = add_command(sub, "bench", cmd_bench,
+                    help="time the paper suite against Drake's floor "
+                    "(and, with --large, large worlds)")
     p.add_argument("scenarios", nargs="*", metavar="SCENARIO.yaml")
     p.add_argument("--repeats", type=COUNT, default=3,
                    help="runs per start (per large world: fresh processes); "
@@ -222,12 +223,10 @@ def register(sub) -> None:
     p.add_argument("--large", action="store_true",
                    help="also time worlds of 10 to 10,000 obstacles: load, "
                    "build, peak memory, cost per tick (a few minutes)")
-    p.add_argument("--barn", default=None, metavar="DIR",
-                   help="also time BARN runs of DIR: extended against "
-                   "navground HL (where installed), world by world in "
-                   "turn, reachability decided before; median wall and "
-                   "CPU time a run and their ratio (issue 16, item 10)")
-    p.add_argument("--barn-worlds", default="0:300:24",
-                   help="BARN indices for --barn (default 0:300:24)")
+    add_option(p, "--barn", help="also time BARN runs of DIR: extended "
+               "against navground HL (where installed), world by world in "
+               "turn, reachability decided before; median wall and CPU time "
+               "a run and their ratio (issue 16, item 10)")
+    add_option(p, "--barn-worlds", default="0:300:24",
+               help="BARN indices for --barn (default 0:300:24)")
     add_option(p, "--json")
-    p.set_defaults(func=cmd_bench)

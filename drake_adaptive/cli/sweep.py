@@ -12,12 +12,18 @@ import os
 import sys
 
 from drake_adaptive.cli._common import (
-    BadInput, _bar, _writable_folder, add_engine_options, add_option,
-    bad_input, report_bad_input)
+    BadInput, _bar, _writable_folder, add_command, add_engine_options,
+    add_option, bad_input, report_bad_input)
 from drake_adaptive.cli.batch import INTERRUPT_STATUS, cap_workers
 
 
 def cmd_sweep(args) -> int:
+    """Runs every combination of the worlds, grid values, planners and seeds
+    of SPEC.yaml (docs/batches.md) on local worker processes or a Dask
+    cluster, appends one row per run to OUT/runs.csv as it finishes, skips
+    the runs already there (resume), and writes summary figures in OUT. Exit
+    status: 0 if every run reached the object, 1 if any did not, 2 for a bad
+    spec, 130 after Ctrl-C, 143 after SIGTERM."""
     from drake_adaptive.engine.batch import BatchError, BatchInterrupted
     from drake_adaptive.engine.sweep import (
         TABLE, SweepSpecError, load_spec, run_sweep)
@@ -87,19 +93,11 @@ def _line(row):
 
 def register(sub) -> None:
     """Adds this module's subcommands to ``sub``."""
-    p = sub.add_parser(
-        "sweep", help="run every combination of a parameter sweep spec",
-        description="Runs every combination of the worlds, grid values, "
-        "planners and seeds of SPEC.yaml (docs/batches.md) on local worker "
-        "processes or a Dask cluster, appends one row per run to "
-        "OUT/runs.csv as it finishes, skips the runs already there "
-        "(resume), and writes summary figures in OUT. Exit status: 0 if "
-        "every run reached the object, 1 if any did not, 2 for a bad spec, "
-        "130 after Ctrl-C, 143 after SIGTERM.")
+    p = add_command(sub, "sweep", cmd_sweep,
+                    help="run every combination of a parameter sweep spec")
     p.add_argument("spec", metavar="SPEC.yaml")
     add_option(p, "--out", help="folder of the table (runs.csv) and figures")
     add_engine_options(p)
     add_option(p, "--force", help="replace summary figures found in an "
                "--out that holds no runs.csv")
     add_option(p, "--quiet")
-    p.set_defaults(func=cmd_sweep)

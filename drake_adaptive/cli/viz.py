@@ -15,7 +15,7 @@ import tempfile
 
 from drake_adaptive.cli._common import (
     INDEX, NON_NEGATIVE, POSITIVE, BadInput, _load, _simulate_starts,
-    _starts, add_option, paper_scenario_paths)
+    _starts, add_command, add_option, paper_scenario_paths)
 
 FIGURE_TYPES = (".png", ".svg", ".pdf")
 
@@ -71,6 +71,10 @@ def plan_plot_dir(jobs, folder, *, force):
 
 
 def cmd_plot(args) -> int:
+    """Simulates every start of SCENARIO (or --start K) and draws them on one
+    figure: obstacles, the path coloured by mode, the switches between
+    sustained phases named S1 a, S1 b, ..., the robot and its sonar rays at
+    the start and at each switch."""
     check_output(args.output, FIGURE_TYPES, "the figure")
     if args.time_series:
         check_output(args.time_series, FIGURE_TYPES, "the time series",
@@ -95,6 +99,10 @@ def cmd_plot(args) -> int:
 
 
 def cmd_diagram(args) -> int:
+    """Writes GetGraphvizString() of the diagram built for SCENARIO
+    (default: the first paper world) as DOT and, for .svg, .png or .pdf,
+    renders it with Graphviz's dot. Without dot the DOT is still written and
+    the exit status is 1."""
     check_output(args.output, (".dot", ".gv", ".svg", ".png", ".pdf"),
                  "the graph")
     from drake_adaptive.viz.graph import (
@@ -123,6 +131,8 @@ def cmd_diagram(args) -> int:
 
 
 def cmd_animate(args) -> int:
+    """Simulates one start and writes its Meshcat replay as a
+    self-contained HTML file that plays in a browser with no server."""
     check_output(args.output, (".html",), "the animation")
     if not args.speed > 0.0:
         raise BadInput(f"--speed {args.speed}: must be positive")
@@ -147,12 +157,8 @@ def cmd_animate(args) -> int:
 
 def register(sub) -> None:
     """Adds this module's subcommands to ``sub``."""
-    p = sub.add_parser(
-        "plot", help="paper-style trajectory figure of a scenario",
-        description="Simulates every start of SCENARIO (or --start K) and "
-        "draws them on one figure: obstacles, the path coloured by mode, "
-        "the switches between sustained phases named S1 a, S1 b, ..., the "
-        "robot and its sonar rays at the start and at each switch.")
+    p = add_command(sub, "plot", cmd_plot,
+                    help="paper-style trajectory figure of a scenario")
     p.add_argument("scenario", metavar="SCENARIO.yaml")
     add_option(p, "--output", help="figure file: .png, .svg or .pdf")
     add_option(p, "--start",
@@ -164,14 +170,9 @@ def register(sub) -> None:
                    "(default 2)")
     add_option(p, "--t-max")
     add_option(p, "--quiet")
-    p.set_defaults(func=cmd_plot)
 
-    p = sub.add_parser(
-        "diagram", help="the closed loop's Drake diagram as a graph",
-        description="Writes GetGraphvizString() of the diagram built for "
-        "SCENARIO (default: the first paper world) as DOT and, for .svg, "
-        ".png or .pdf, renders it with Graphviz's dot. Without dot the DOT "
-        "is still written and the exit status is 1.")
+    p = add_command(sub, "diagram", cmd_diagram,
+                    help="the closed loop's Drake diagram as a graph")
     p.add_argument("scenario", nargs="?", metavar="SCENARIO.yaml")
     add_option(p, "--output", help=".dot, .svg, .png or .pdf")
     add_option(p, "--start", help="start K: 1 for S1 (default 1)")
@@ -181,13 +182,9 @@ def register(sub) -> None:
                    help="depth of nested diagrams to draw")
     add_option(p, "--force", help="replace an existing DOT file written "
                "beside a .svg/.png/.pdf (kept by default: it was not named)")
-    p.set_defaults(func=cmd_diagram)
 
-    p = sub.add_parser(
-        "animate", help="replay a run in Meshcat, saved as one HTML file",
-        description="Simulates one start and writes its Meshcat replay as "
-        "a self-contained HTML file that plays in a browser with no "
-        "server.")
+    p = add_command(sub, "animate", cmd_animate,
+                    help="replay a run in Meshcat, saved as one HTML file")
     p.add_argument("scenario", metavar="SCENARIO.yaml")
     add_option(p, "--output", metavar="FILE.html")
     add_option(p, "--start", help="start K: 1 for S1 (default 1)")
@@ -195,4 +192,3 @@ def register(sub) -> None:
                    help="playback speed, times real time (default 10)")
     add_option(p, "--t-max")
     add_option(p, "--quiet")
-    p.set_defaults(func=cmd_animate)
