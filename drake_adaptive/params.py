@@ -145,6 +145,13 @@ def frozen_copy(params):
     return copy.deepcopy(params)
 
 
+def copied_property(field: str, doc: str) -> property:
+    """A read-only property handing out a :func:`frozen_copy` of
+    ``self.<field>``: the parameters a system was built with, which a
+    change to the copy never reaches. ``doc`` names the type."""
+    return property(lambda self: frozen_copy(getattr(self, field)), doc=doc)
+
+
 def _paper_sonar_angles() -> list[float]:
     return [-90.0, -50.0, -30.0, -10.0, 10.0, 30.0, 50.0, 90.0]
 

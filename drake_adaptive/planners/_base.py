@@ -18,8 +18,9 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import (
-    PlannerParams, SonarParams, frozen_copy, raise_problems,
+    PlannerParams, SonarParams, copied_property, frozen_copy, raise_problems,
     safety_distance_problems, sonar_count_problems)
+from drake_adaptive.systems._ports import port_accessor
 
 BAD_INPUT_PREFIX = "planner: "
 """Starts the message with which a planner stops a run on an input it
@@ -125,6 +126,12 @@ class SonarPlanner(LeafSystem):
     at construction; ``params`` and ``sonar`` hand out copies.
     """
 
+    get_pose_input_port = port_accessor("_pose_input")
+    get_ranges_input_port = port_accessor("_ranges_input")
+    get_goal_input_port = port_accessor("_goal_input")
+    get_reference_output_port = port_accessor("_reference_output")
+    get_mode_output_port = port_accessor("_mode_output")
+
     def __init__(self, *, params: PlannerParams = None,
                  sonar: SonarParams = None):
         super().__init__()
@@ -157,30 +164,11 @@ class SonarPlanner(LeafSystem):
             period_sec=self._params.dt, offset_sec=0.0, update=self._update)
         self.DeclareForcedUnrestrictedUpdateEvent(self._update)
 
-    @property
-    def params(self) -> PlannerParams:
-        """A copy of the planner's parameters."""
-        return frozen_copy(self._params)
+    params = copied_property(
+        "_params", "A copy of the planner's parameters (PlannerParams).")
 
-    @property
-    def sonar(self) -> SonarParams:
-        """A copy of the sonar parameters the planner reads ranges with."""
-        return frozen_copy(self._sonar)
-
-    def get_pose_input_port(self):
-        return self._pose_input
-
-    def get_ranges_input_port(self):
-        return self._ranges_input
-
-    def get_goal_input_port(self):
-        return self._goal_input
-
-    def get_reference_output_port(self):
-        return self._reference_output
-
-    def get_mode_output_port(self):
-        return self._mode_output
+    sonar = copied_property("_sonar", "A copy of the sonar parameters the "
+                            "planner reads ranges with (SonarParams).")
 
     def initial_memory(self):
         """The memory at the start of a run (an immutable value)."""

@@ -26,8 +26,8 @@ from drake_adaptive.planners.paper import (
     beyond_object_dropped, clean_ranges, distance_to_object, in_the_way,
     object_angle, plan_step, step_towards)
 from drake_adaptive.params import (
-    EXTENDED_A_MAX, PlannerParams, RobotParams, SonarParams, frozen_copy,
-    raise_problems, wrap_angle)
+    EXTENDED_A_MAX, PlannerParams, RobotParams, SonarParams, copied_property,
+    frozen_copy, raise_problems, wrap_angle)
 from drake_adaptive.planners._echo_map import (
     CELL, EchoMap, Plan, carrot, plan_path)
 from drake_adaptive.planners._follow import beam_covering
@@ -589,10 +589,10 @@ class ExtendedPlanner(SonarPlanner):
             self._rules, tangent_leave=False, reverse_after=0.0,
             hit_memory=False, goal_side=False)
 
-    @property
-    def robot(self) -> RobotParams:
-        """A copy of the robot parameters the planner paces itself by."""
-        return frozen_copy(self._robot)
+    robot = copied_property(
+        "_robot",
+        "A copy of the robot parameters the planner paces itself by "
+        "(RobotParams).")
 
     def initial_memory(self):
         return ExtendedMemory()

@@ -10,8 +10,9 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from drake_adaptive.systems import _scalar
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import (
-    ControllerParams, PlannerParams, RobotParams, frozen_copy,
+    ControllerParams, PlannerParams, RobotParams, copied_property, frozen_copy,
     raise_problems, speed_problems, wrap_angle)
+from drake_adaptive.systems._ports import port_accessor
 
 
 def tracking_errors(pose, reference) -> tuple[float, float]:
@@ -93,6 +94,11 @@ def PIController_(T):
         and keeps copies of them.
         """
 
+        get_pose_input_port = port_accessor("_pose_input")
+        get_reference_input_port = port_accessor("_reference_input")
+        get_mode_input_port = port_accessor("_mode_input")
+        get_wheel_velocities_output_port = port_accessor("_wheel_output")
+
         def _construct(self, *, controller: ControllerParams = None,
                        robot: RobotParams = None,
                        planner: PlannerParams = None, converter=None):
@@ -144,31 +150,16 @@ def PIController_(T):
                             robot=other._robot, planner=other._planner,
                             converter=converter)
 
-        @property
-        def controller(self) -> ControllerParams:
-            """A copy of the gains and period."""
-            return frozen_copy(self._gains)
+        controller = copied_property(
+            "_gains", "A copy of the gains and period (ControllerParams).")
 
-        @property
-        def robot(self) -> RobotParams:
-            """A copy of the robot parameters (half axle, v_max)."""
-            return frozen_copy(self._robot)
+        robot = copied_property(
+            "_robot",
+            "A copy of the robot parameters (half axle, v_max) (RobotParams).")
 
         @property
         def period(self) -> float:
             return self._gains.period
-
-        def get_pose_input_port(self):
-            return self._pose_input
-
-        def get_reference_input_port(self):
-            return self._reference_input
-
-        def get_mode_input_port(self):
-            return self._mode_input
-
-        def get_wheel_velocities_output_port(self):
-            return self._wheel_output
 
         def command(self, mode: Mode, pose, reference, integrals
                     ) -> tuple[float, float, bool]:

@@ -5,7 +5,9 @@ from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.framework import LeafSystem
 
 from drake_adaptive.params import (
-    POSITIVE, WheelDriveParams, frozen_copy, number_problem, raise_problems)
+    POSITIVE, WheelDriveParams, copied_property, frozen_copy, number_problem,
+    raise_problems)
+from drake_adaptive.systems._ports import port_accessor
 
 
 class WheelSpeedDrive(LeafSystem):
@@ -52,6 +54,11 @@ class WheelSpeedDrive(LeafSystem):
     the plant step runs no Python. It needs a discrete plant
     (``time_step`` > 0).
     """
+
+    get_wheel_velocities_input_port = port_accessor("_command_input")
+    get_state_input_port = port_accessor("_state_input")
+    get_desired_state_output_port = port_accessor("_desired_output")
+    get_applied_wheel_velocities_output_port = port_accessor("_applied_output")
 
     def __init__(self, *, plant, model_instance, right_joint, left_joint,
                  wheel_radius: float, v_max: float, period: float,
@@ -105,22 +112,8 @@ class WheelSpeedDrive(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=float(period), offset_sec=0.0, update=self._sample)
 
-    @property
-    def drive(self) -> WheelDriveParams:
-        """A copy of the drive's parameters."""
-        return frozen_copy(self._drive)
-
-    def get_wheel_velocities_input_port(self):
-        return self._command_input
-
-    def get_state_input_port(self):
-        return self._state_input
-
-    def get_desired_state_output_port(self):
-        return self._desired_output
-
-    def get_applied_wheel_velocities_output_port(self):
-        return self._applied_output
+    drive = copied_property(
+        "_drive", "A copy of the drive's parameters (WheelDriveParams).")
 
     def _sample(self, context, discrete_state):
         desired = np.zeros(2 * self._count)

@@ -8,6 +8,7 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
 from drake_adaptive.params import POSITIVE, number_problem, raise_problems
+from drake_adaptive.systems._ports import port_accessor
 
 
 class PlanarBodyPose(LeafSystem):
@@ -42,6 +43,9 @@ class PlanarBodyPose(LeafSystem):
     nothing lags.
     """
 
+    get_body_poses_input_port = port_accessor("_poses_input")
+    get_pose_output_port = port_accessor("_pose_output")
+
     def __init__(self, *, body_index, offset=(0.0, 0.0),
                  heading_offset: float = 0.0, period: float,
                  initial_theta: float = 0.0):
@@ -61,12 +65,6 @@ class PlanarBodyPose(LeafSystem):
                 self.discrete_state_ticket(self._theta_state)})
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=float(period), offset_sec=0.0, update=self._remember)
-
-    def get_body_poses_input_port(self):
-        return self._poses_input
-
-    def get_pose_output_port(self):
-        return self._pose_output
 
     def planar_pose(self, X_WB: RigidTransform, last_theta: float):
         """[u, v, θ] of P for the chassis pose ``X_WB``, θ on the branch

@@ -8,8 +8,9 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_adaptive.systems import _scalar
 from drake_adaptive.params import (
-    POSITIVE, RobotParams, frozen_copy, number_problem, numbers_problems,
-    raise_problems)
+    POSITIVE, RobotParams, copied_property, frozen_copy, number_problem,
+    numbers_problems, raise_problems)
+from drake_adaptive.systems._ports import port_accessor
 
 POSE, APPLIED = slice(0, 3), slice(3, 5)
 """Where the pose [u, v, θ] and the applied wheel speeds [v_r, v_l] sit in
@@ -89,6 +90,11 @@ def DifferentialDrivePlant_(T):
         ω = 0 so that derivatives at straight-line motion are exact.
         """
 
+        get_wheel_velocities_input_port = port_accessor("_wheel_input")
+        get_pose_output_port = port_accessor("_pose_output")
+        get_applied_wheel_velocities_output_port = port_accessor(
+            "_applied_output")
+
         def _construct(self, *, robot: RobotParams = None,
                        period: float = 0.1, initial_pose=(0.0, 0.0, 0.0),
                        converter=None):
@@ -134,23 +140,12 @@ def DifferentialDrivePlant_(T):
                             initial_pose=other._initial_pose,
                             converter=converter)
 
-        @property
-        def robot(self) -> RobotParams:
-            """A copy of the robot's parameters."""
-            return frozen_copy(self._robot)
+        robot = copied_property(
+            "_robot", "A copy of the robot's parameters (RobotParams).")
 
         @property
         def period(self) -> float:
             return self._period
-
-        def get_wheel_velocities_input_port(self):
-            return self._wheel_input
-
-        def get_pose_output_port(self):
-            return self._pose_output
-
-        def get_applied_wheel_velocities_output_port(self):
-            return self._applied_output
 
         def set_pose(self, context, pose) -> None:
             """Sets [u, v, θ] in this system's ``context``."""

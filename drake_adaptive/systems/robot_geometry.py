@@ -9,6 +9,7 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.framework import LeafSystem
 
 from drake_adaptive.params import RobotParams
+from drake_adaptive.systems._ports import port_accessor
 
 BODY_HEIGHT = 0.3
 """Height (m) of the body cylinder, standing on z = 0; it contains the
@@ -36,6 +37,9 @@ class RobotBodyGeometry(LeafSystem):
     ``BODY_HEIGHT`` about P, with proximity and illustration roles, and a
     small nose (illustration only) that shows the heading.
     """
+
+    get_pose_input_port = port_accessor("_pose_input")
+    get_geometry_pose_output_port = port_accessor("_geometry_pose_output")
 
     def __init__(self, scene_graph, *, name: str, robot: RobotParams = None,
                  color=(0.2, 0.4, 0.8, 1.0)):
@@ -71,12 +75,6 @@ class RobotBodyGeometry(LeafSystem):
     def body_geometry_ids(self) -> list:
         """The body's proximity geometry: what its own sonar excludes."""
         return [self._body_id]
-
-    def get_pose_input_port(self):
-        return self._pose_input
-
-    def get_geometry_pose_output_port(self):
-        return self._geometry_pose_output
 
     def _calc_geometry_pose(self, context, output):
         u, v, theta = self._pose_input.Eval(context)

@@ -10,6 +10,7 @@ from pydrake.geometry import QueryObject
 from drake_adaptive.params import (
     POSITIVE, Range, SonarParams, number_problem, raise_problems)
 from drake_adaptive.systems.sonar import SampledRing
+from drake_adaptive.systems._ports import port_accessor
 
 SONAR_HEIGHT = 0.15
 """Height (m) above the floor z = 0 of the plane the beams sweep."""
@@ -62,6 +63,8 @@ class SceneGraphSonarRing(SampledRing):
     from the query object and no algebraic loop forms through SceneGraph).
     """
 
+    get_query_object_input_port = port_accessor("_query_input")
+
     def __init__(self, *, sonar: SonarParams = None,
                  excluded_geometries: typing.Iterable = (),
                  height: float = SONAR_HEIGHT, tolerance: float = 1e-5,
@@ -91,9 +94,6 @@ class SceneGraphSonarRing(SampledRing):
     @property
     def max_iterations(self) -> int:
         return self._max_iterations
-
-    def get_query_object_input_port(self):
-        return self._query_input
 
     def measure(self, query_object: QueryObject, pose) -> np.ndarray:
         """The ranges the ring reads at ``pose`` in the scene of

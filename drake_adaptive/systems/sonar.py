@@ -6,11 +6,12 @@ import typing
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_adaptive.params import SonarParams, frozen_copy
+from drake_adaptive.params import SonarParams, copied_property, frozen_copy
 from drake_adaptive.systems._kernels import (
     beam_minimum, cast_body_rays, warm_up)
 from drake_adaptive.systems.beams import body_beam_angles
 from drake_adaptive.geometry.obstacles import Obstacle, ObstacleField
+from drake_adaptive.systems._ports import port_accessor
 
 
 class SonarGeometry:
@@ -70,6 +71,9 @@ class SampledRing(LeafSystem):
     function of the context alone, so one diagram may be simulated from
     several threads at once."""
 
+    get_pose_input_port = port_accessor("_pose_input")
+    get_ranges_output_port = port_accessor("_ranges_output")
+
     def __init__(self, sonar: SonarParams):
         super().__init__()
         sonar = frozen_copy(sonar)
@@ -89,16 +93,9 @@ class SampledRing(LeafSystem):
             period_sec=sonar.period, offset_sec=0.0, update=self._sample)
         self.DeclareInitializationDiscreteUpdateEvent(update=self._sample)
 
-    @property
-    def sonar(self) -> SonarParams:
-        """A copy of the parameters the ring was built with."""
-        return frozen_copy(self._sonar)
-
-    def get_pose_input_port(self):
-        return self._pose_input
-
-    def get_ranges_output_port(self):
-        return self._ranges_output
+    sonar = copied_property(
+        "_sonar",
+        "A copy of the parameters the ring was built with (SonarParams).")
 
     def _read(self, context) -> np.ndarray:
         """The ranges at the instant of ``context``."""
