@@ -13,6 +13,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 from drake_adaptive import (
     AdaptivePathPlanner, ControllerParams, DifferentialDrivePlant, Mode,
     PIController, PlannerParams, RobotParams, SonarRing, load_scenario)
+from drake_adaptive.loop.robots import connect_loop
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
@@ -125,20 +126,11 @@ def test_controller_saturates_before_the_plant_along_a_paper_run():
         planner=scenario.planner))
     probe = builder.AddSystem(PeakProbe())
     goal = builder.AddSystem(ConstantVectorSource(scenario.goal))
-    pose = plant.get_pose_output_port()
-    for port in (sonar.get_pose_input_port(), planner.get_pose_input_port(),
-                 pi.get_pose_input_port()):
-        builder.Connect(pose, port)
-    builder.Connect(sonar.get_ranges_output_port(),
-                    planner.get_ranges_input_port())
-    builder.Connect(goal.get_output_port(), planner.get_goal_input_port())
-    builder.Connect(planner.get_reference_output_port(),
-                    pi.get_reference_input_port())
-    builder.Connect(planner.get_mode_output_port(), pi.get_mode_input_port())
-    builder.Connect(pi.get_wheel_velocities_output_port(),
-                    probe.get_input_port())
+    connect_loop(builder, plant=plant, sonar=sonar, planner=planner,
+                 controller=pi, command=probe.get_input_port())
     builder.Connect(probe.get_output_port(),
                     plant.get_wheel_velocities_input_port())
+    builder.Connect(goal.get_output_port(), planner.get_goal_input_port())
     Simulator(builder.Build()).AdvanceTo(120.0)
     v_max = scenario.robot.v_max
     assert probe.calls >= 1200

@@ -164,14 +164,17 @@ def controller_planner(kind: str, planner: PlannerParams, *,
 
 
 def connect_loop(builder, *, plant, sonar, planner, controller,
-                 estimate=None, ranges=None) -> None:
+                 estimate=None, ranges=None, command=None) -> None:
     """Wires the paper's closed loop among four systems already added to
     ``builder``: the plant's pose feeds the sonar; ``estimate`` (default:
     the plant's pose) feeds the planner and the controller; ``ranges``
     (default: the sonar's) feeds the planner; the planner's reference and
-    mode feed the controller, whose wheel speeds drive the plant. The
-    planner's ``goal`` input is left to the caller. The four must run at
-    one rate (``ValueError`` naming the periods that differ)."""
+    mode feed the controller, whose wheel speeds go to ``command``
+    (default: the plant's wheel input; give another input port to put a
+    hold, a motor model or a probe between them, and connect its output to
+    the plant yourself). The planner's ``goal`` input is left to the
+    caller. The four must run at one rate (``ValueError`` naming the
+    periods that differ)."""
     raise_problems(rate_problems(_loop_periods(
         plant=plant, sonar=sonar, planner=planner, controller=controller)),
         "connect_loop")
@@ -187,7 +190,7 @@ def connect_loop(builder, *, plant, sonar, planner, controller,
     builder.Connect(planner.get_mode_output_port(),
                     controller.get_mode_input_port())
     builder.Connect(controller.get_wheel_velocities_output_port(),
-                    plant.get_wheel_velocities_input_port())
+                    command or plant.get_wheel_velocities_input_port())
 
 
 def _loop_periods(*, plant, sonar, planner, controller) -> dict:
