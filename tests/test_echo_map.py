@@ -13,7 +13,8 @@ import drake_adaptive as da
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import PlannerParams, SonarParams
 from drake_adaptive.planners._echo_map import (
-    CARROT_REACH, CELL, LOOKAHEAD, EchoMap, _block, carrot, plan_path)
+    CARROT_REACH, CELL, LOOKAHEAD, EchoMap, _block, carrot, echo_spread,
+    plan_path)
 from drake_adaptive.planners.extended import (
     ExtendedMemory, ExtendedPlanner, path_side,
     way_is_clear)
@@ -113,6 +114,84 @@ def test_a_centre_line_that_passes_a_cell_erases_it():
     near = [D_E, D_E, D_E, 0.1, D_E, D_E, D_E, D_E]
     kept, _ = phantom.with_echoes(pose, near, s)
     assert cell in kept
+
+
+def test_an_echo_inside_a_cone_nearer_than_its_reading_is_erased():
+    s = SonarParams()
+    pose = (0.0, 0.0, 0.0)
+    # s4's cone: centre line at +10°, 30° wide, from its sonar on the
+    # body edge. A phantom 12° off that line (inside the cone, far from
+    # the centre line) at 0.3 m from the sonar.
+    beam = math.radians(10.0)
+    mount = (s.mount_radius * math.cos(beam), s.mount_radius * math.sin(beam))
+    off = beam + math.radians(12.0)
+    point = (mount[0] + 0.3 * math.cos(off), mount[1] + 0.3 * math.sin(off))
+    phantom = EchoMap.of_points([point])
+    cell = (math.floor(point[0] / CELL), math.floor(point[1] / CELL))
+    # The sonar reports the nearest echo in its cone: a reading of d_e
+    # says nothing is there.
+    cleared, _ = phantom.with_echoes(pose, [D_E] * 8, s)
+    assert cell not in cleared
+    # A reading nearer than the point: the cone stopped before it.
+    near = [D_E, D_E, D_E, 0.2, D_E, D_E, D_E, D_E]
+    kept, _ = phantom.with_echoes(pose, near, s)
+    assert cell in kept
+    # A one-ray sonar sees its centre line only: the point stays.
+    one_ray = dataclasses.replace(s, rays_per_beam=1)
+    assert cell in phantom.with_echoes(pose, [D_E] * 8, one_ray)[0]
+
+
+def test_an_echo_blocks_the_path_only_where_it_surely_touches_the_body():
+    # Two walls across the way with a gap narrower than the body's
+    # diameter between the echo points (R = the Jackal's 0.335 m, gap
+    # 2R - 0.1 m). Taken as exact (spread 0) they close the gap; seen
+    # from d_e each echo may lie echo_spread(d_e) along its arc, farther
+    # from the gap: not surely touching, so the path goes through.
+    s = SonarParams()
+    body = 0.335
+    half_gap = body - 0.05
+    left = [(u, 2.0) for u in np.arange(-3.0, -half_gap + 1e-9, CELL / 2)]
+    right = [(u, 2.0) for u in np.arange(half_gap, 3.0 + 1e-9, CELL / 2)]
+    points = left + right
+    far = echo_spread(D_E, s)
+    assert far == pytest.approx(2.0 * D_E * math.sin(math.radians(7.5)))
+
+    def crossing(spread):
+        plan = plan_path(EchoMap.of_points(points, [spread] * len(points)),
+                         (0.0, 0.0), (0.0, 4.0), body_radius=body,
+                         margin=0.0)
+        return plan.path[np.argmin(abs(plan.path[:, 1] - 2.0))]
+
+    assert abs(crossing(far)[0]) < half_gap
+    # Exact echoes (or echoes seen from near the wall) close it: the
+    # path goes round an end.
+    assert abs(crossing(0.0)[0]) > 3.0
+    assert abs(crossing(echo_spread(0.05, s))[0]) > 3.0
+    # A gap that may touch costs more than free cells: with walls of 1 m
+    # a side the way round is the cheaper one, with walls of 3 m the gap.
+    short = [p for p in points if abs(p[0]) <= 1.0 + 1e-9]
+    plan = plan_path(EchoMap.of_points(short, [far] * len(short)),
+                     (0.0, 0.0), (0.0, 4.0), body_radius=body, margin=0.0)
+    assert abs(plan.path[np.argmin(abs(plan.path[:, 1] - 2.0))][0]) > 1.0
+
+
+def test_an_echo_seen_again_from_nearer_keeps_the_nearer_point():
+    s = SonarParams()
+    # s4 (centre line +10°) reads an echo at 0.6 m, then the robot, 0.3 m
+    # nearer along that line, reads it at 0.3 m.
+    beam = math.radians(10.0)
+    first, added = EchoMap().with_echoes(
+        (0.0, 0.0, 0.0), [D_E, D_E, D_E, 0.6, D_E, D_E, D_E, D_E], s, 1)
+    assert len(added) == 1
+    assert first.spreads() == pytest.approx([echo_spread(0.6, s)])
+    nearer = (0.3 * math.cos(beam), 0.3 * math.sin(beam), 0.0)
+    second, _ = first.with_echoes(
+        nearer, [D_E, D_E, D_E, 0.3, D_E, D_E, D_E, D_E], s, 2)
+    assert second.spreads() == pytest.approx([echo_spread(0.3, s)])
+    # Seen again from farther: the nearer look is kept.
+    third, _ = second.with_echoes(
+        (0.0, 0.0, 0.0), [D_E, D_E, D_E, 0.6, D_E, D_E, D_E, D_E], s, 20)
+    assert third.spreads() == pytest.approx([echo_spread(0.3, s)])
 
 
 def test_path_side_goes_round_by_the_carrot():

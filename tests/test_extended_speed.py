@@ -276,9 +276,13 @@ def test_forgetting_counts_seconds_not_steps():
     right = [D_E] * 7 + [0.3]
     memory, _, _ = planner.step(ExtendedMemory(), pose, right, goal)
     assert len(memory.echoes) == 1
+    # Then facing away (the echo behind, where no cone looks): a cone that
+    # looked there and read nothing would erase it (CLEAR_WIDTH), which is
+    # not forgetting.
+    away = [0.0, 0.0, math.pi]
     seen = []
     for step in range(2, 60):
-        memory, _, _ = planner.step(memory, pose, FREE, goal)
+        memory, _, _ = planner.step(memory, away, FREE, goal)
         seen.append(len(memory.echoes))
     # Kept through 3 s (30 steps), gone at the first search after it.
     assert all(n == 1 for n in seen[:28])

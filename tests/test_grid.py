@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from drake_adaptive.geometry.grid import (
-    connected4, distance_to_cells, shortest_length, shortest_path)
+    connected4, distance_to_cells, distance_to_points, shortest_length,
+    shortest_path)
 
 STEPS = [(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if di or dj]
 
@@ -142,6 +143,25 @@ def test_distance_transform_is_the_nearest_marked_centre_capped():
         for ci, cj in cells:
             expected = np.minimum(expected,
                                   np.hypot(ii - ci, jj - cj) * cell)
+        np.testing.assert_allclose(grid, expected, rtol=0, atol=1e-12)
+
+
+def test_point_distance_is_the_nearest_point_plus_its_offset_capped():
+    rng = np.random.default_rng(7)
+    cell, reach = 0.05, 0.37
+    for _ in range(20):
+        n = rng.integers(0, 8)
+        points = rng.uniform(-1.0, 1.0, size=(n, 2))
+        offsets = rng.uniform(0.0, 0.2, size=n)
+        i0, j0, nx, ny = -25, -22, 50, 47
+        grid = distance_to_points(points, offsets, i0, j0, nx, ny, reach,
+                                  cell)
+        ii, jj = np.meshgrid(np.arange(nx) + i0, np.arange(ny) + j0,
+                             indexing="ij")
+        expected = np.full((nx, ny), reach)
+        for (x, y), e in zip(points, offsets):
+            expected = np.minimum(expected, np.hypot(
+                (ii + 0.5) * cell - x, (jj + 0.5) * cell - y) + e)
         np.testing.assert_allclose(grid, expected, rtol=0, atol=1e-12)
 
 

@@ -8,8 +8,10 @@ a search every second of every run) and the reachability check
   A* with the octile heuristic towards one cell or Dijkstra towards a set;
 - :func:`connected4`: the cells 4-connected to some seeds (a flood, no
   lengths: the cheaper question "is there a way at all");
-- :func:`distance_to_cells`: the one distance transform, from every cell
+- :func:`distance_to_cells`: the distance transform from every cell
   centre to the nearest marked cell centre, capped;
+- :func:`distance_to_points`: the same to world points, each with an
+  offset added (the echo map's: an echo's point and its spread);
 - :func:`clearance_to_obstacles`: the exact distance from every cell centre
   to obstacle shapes (not a transform of a grid: reachability's proofs need
   the true distance, which a grid transform misses by up to h/√2).
@@ -324,3 +326,32 @@ def shortest_length(passable: np.ndarray, seeds_i, seeds_j,
         cost, np.asarray(seeds_i, np.int64), np.asarray(seeds_j, np.int64),
         np.asarray(goal, np.bool_), 0, 0, False, cut_corners, False)
     return float(length)
+
+
+@compiled
+def distance_to_points(points, offsets, i0, j0, nx, ny, reach, cell):
+    """Distance (m) from the centre of every cell of the ``nx`` × ``ny``
+    grid whose corner cell is (``i0``, ``j0``) to the nearest of
+    ``points`` ((n, 2) float world points), capped at ``reach``; cells of
+    side ``cell`` (m). Stamped point by point over the cells within
+    ``reach`` of each: exact."""
+    grid = np.full((nx, ny), reach)
+    k = int(math.ceil(reach / cell)) + 1
+    for n in range(points.shape[0]):
+        x, y = points[n, 0], points[n, 1]
+        ci = int(math.floor(x / cell)) - i0
+        cj = int(math.floor(y / cell)) - j0
+        for di in range(-k, k + 1):
+            i = ci + di
+            if i < 0 or i >= nx:
+                continue
+            dx = (i + i0 + 0.5) * cell - x
+            for dj in range(-k, k + 1):
+                j = cj + dj
+                if j < 0 or j >= ny:
+                    continue
+                dy = (j + j0 + 0.5) * cell - y
+                d = math.sqrt(dx * dx + dy * dy) + offsets[n]
+                if d < grid[i, j]:
+                    grid[i, j] = d
+    return grid

@@ -10,11 +10,35 @@ D*/"optimistic" planners, Koenig & Likhachev 2002): the path goes where
 nothing has been seen, and is searched again as the map fills.
 
 **Choice (which echoes).** Only the point on the beam's centre line at the
-reading, as the VFH baseline marks its certainty grid. A sonar reports the
-nearest echo anywhere in its 30° cone, so this point may lie up to
-``d sin 15°`` (0.17 m at d_e) beside the real surface; the body radius of
-inflation covers most of that, and the reactive layer (eq. 8) never relies
-on the map to keep the body clear.
+reading, as the VFH baseline marks its certainty grid, kept as that point
+(not its cell's centre) with how far from it the echo may have been (its
+spread, :func:`echo_spread`). A sonar reports the nearest echo anywhere in
+its 30° cone, so this point may lie up to 2 d sin 7.5° (0.17 m at d_e)
+beside the real surface; the reactive layer (eq. 8) never relies on the
+map to keep the body clear.
+
+**The rule (blocked = surely touching, any body).** A grid cell is blocked
+(no path) for a body of radius R when an echo lies within R of it
+*wherever in its cone's arc the echo was*: within R − e of the echo point,
+e its spread (the clearance the blocked test reads is distance + e,
+``distance_to_points``). A cell within R of the point but not surely
+touching may be crossed at a cost above the soft band's (the band's
+linear rise carried on inside R: 3.4 times a free cell at 5 cm inside R
+for R = 0.335 m), so a path takes such a gap only when the way round is
+that much longer. The optimistic assumption (unknown is free) is kept for
+the echo's place as for unseen cells, at a price; an echo seen again
+from nearer has a smaller spread and blocks more. Why: the gaps a body
+passes have a slack (half the gap less R) that shrinks as R grows, and the
+spread does not: a BARN gap of five cells (0.75 m) leaves the Jackal's
+0.335 m disc 4 cm a side, less than the 0.1-0.17 m an echo seen at
+0.4-0.65 m may be off, so centre-line points taken as exact closed the
+gaps the Jackal must pass; the map's path then ran round the outside of
+the arena through walls not yet seen, or through gaps it could not pass,
+and the robot looped in the start area. BARN 0:300:4 at R = 0.335 (cone
+erasing below in all): 52/75 reached with exact points, 66/75 (0
+collisions) with the spread's cells free, 69/75 with them costly; on the
+paper's body (0.2 m) free cost 75 → 74/75 at v_max 0.4 and at 1.0 (the
+robot took far echoes' gaps that were not there), costly keeps 75/75.
 
 Both values that hold the map and its plan are immutable once built, and
 copy as themselves (``__deepcopy__``): Drake copies an abstract state value
@@ -28,7 +52,7 @@ import math
 import numpy as np
 
 from drake_adaptive.geometry._compiled import compiled as _compiled
-from drake_adaptive.geometry.grid import distance_to_cells, shortest_path
+from drake_adaptive.geometry.grid import distance_to_points, shortest_path
 from drake_adaptive.systems.beams import (
     echo_points, mount_points, world_beam_angles)
 
@@ -79,37 +103,80 @@ BLOCK = 16
 """The map is kept in square blocks of this many cells a side (0.8 m),
 so that a tick reads and replaces only the few blocks round the robot."""
 CLEAR_WIDTH = 0.5 * CELL
-"""A known echo cell whose centre lies this near (m) a beam's centre line,
-nearer the sonar than the beam's reading less a cell, is erased: that ray
-passed there and met nothing. This clears the phantoms of the cone (an
-echo from the edge of a cone is put on its centre line, and such points
-closed the 0.8 m gap of BARN world 48 that the reference path takes)."""
+"""A known echo whose point lies this near (m) a beam's centre line, or
+anywhere inside the beam's cone, nearer the sonar than the beam's reading
+less a cell, is erased: the sonar reports the nearest echo in its cone,
+so nothing is there. This clears the phantoms of the cone (an echo from
+the edge of a cone is put on its centre line, and such points closed the
+0.8 m gap of BARN world 48 that the reference path takes).
+
+**Choice (the whole cone, not its centre line).** The cone is cast as
+rays at its edges and centre (``SonarParams.rays_per_beam``); a BARN
+cylinder (0.15 m) inside the cone nearer than 0.57 m is always on one of
+them, and the cell less of the reading leaves the rest. With the centre
+line alone the phantoms a cone's edge had put in a gap stayed until a
+centre line crossed them, within 2.5 cm: BARN 0:300:4 at R = 0.335,
+43/75 reached with the centre line, 52/75 with the cone (0 collisions
+both, before the spread rule of the module's docstring)."""
+
+
+def echo_spread(reading: float, sonar) -> float:
+    """How far (m) from its centre-line point an echo read at
+    ``reading`` (m from the sonar) may have been: the chord from the
+    centre of the cone's arc at that range to its edge,
+    2 · reading · sin(beam_width / 4) (the sonar reports the nearest echo
+    anywhere in its cone, cast to its edges; 0.17 m at d_e = 0.65 m with
+    30° cones, 0 for a one-ray sonar)."""
+    return 2.0 * reading * math.sin(cone_half_angle(sonar) / 2.0)
+
+
+def cone_half_angle(sonar) -> float:
+    """Half the width (rad) of the cone a sonar's reading covers: 0 for
+    a sonar cast as one ray (``rays_per_beam`` 1 or ``beam_width_deg``
+    0, as :mod:`~drake_adaptive.systems.sonar` casts it)."""
+    if sonar.rays_per_beam <= 1:
+        return 0.0
+    return math.radians(sonar.beam_width_deg) / 2.0
 
 
 class EchoMap:
     """The cells (i, j) = floor((u, v) / CELL) that hold an echo not since
-    crossed by a beam's centre line, each with the step it was last seen
-    at.
+    erased by a beam (``CLEAR_WIDTH``), each with the step it was last seen
+    at, its echo point and spread.
 
     Immutable: :meth:`with_echoes` returns ``self`` when nothing changed
     (the common tick: no copy) and a new map otherwise, which shares every
     block it did not change."""
 
-    __slots__ = ("blocks", "_arrays", "_array")
+    __slots__ = ("blocks", "_arrays", "_array", "_points")
 
     def __init__(self, blocks=None):
         self.blocks = dict(blocks or {})
-        """(bi, bj) -> {cell: step last seen} of the cells in that block
-        (never changed once stored)."""
+        """(bi, bj) -> {cell: (step last seen, u, v, e)} of the cells in
+        that block (never changed once stored): (u, v) the echo point
+        itself (where in its cell the echo was put), e how far from it
+        the echo may have been (:func:`echo_spread`)."""
         self._arrays = {}
         self._array = None
+        self._points = None
 
     @classmethod
     def of_cells(cls, cells):
-        """The map of the cells ``cells`` (for tests and figures)."""
+        """The map of the cells ``cells``, each echo at its centre and
+        exactly there (for tests and figures)."""
+        return cls.of_points([((c[0] + 0.5) * CELL, (c[1] + 0.5) * CELL)
+                              for c in cells])
+
+    @classmethod
+    def of_points(cls, points, spreads=None):
+        """The map of the echo points ``points`` (world (u, v)), each
+        known to ``spreads`` (m; default 0: exactly there). For tests."""
+        spreads = [0.0] * len(points) if spreads is None else spreads
         blocks = {}
-        for c in cells:
-            blocks.setdefault(_block(c), {})[tuple(map(int, c))] = 0
+        for (x, y), e in zip(points, spreads):
+            cell = (math.floor(x / CELL), math.floor(y / CELL))
+            blocks.setdefault(_block(cell), {})[cell] = (
+                0, float(x), float(y), float(e))
         return cls(blocks)
 
     def __deepcopy__(self, memo):
@@ -125,10 +192,16 @@ class EchoMap:
         return cell in self.blocks.get(_block(cell), ())
 
     def _block_array(self, b):
+        """(cells (n, 2) int64, points (n, 2) float, spreads (n,)) of
+        block ``b``."""
         a = self._arrays.get(b)
         if a is None:
-            a = np.array(sorted(self.blocks[b]), dtype=np.int64).reshape(
-                -1, 2)
+            block = self.blocks[b]
+            keys = sorted(block)
+            a = (np.array(keys, dtype=np.int64).reshape(-1, 2),
+                 np.array([block[c][1:3] for c in keys],
+                          dtype=float).reshape(-1, 2),
+                 np.array([block[c][3] for c in keys], dtype=float))
             self._arrays[b] = a
         return a
 
@@ -149,9 +222,11 @@ class EchoMap:
                 if (bi, bj) in self.blocks]
         changed = {}
         if near:
-            cells = np.concatenate([self._block_array(b) for b in near])
-            erase = _crossed(cells, mounts, np.cos(angles), np.sin(angles),
-                             np.asarray(ranges, dtype=float), CLEAR_WIDTH)
+            cells = np.concatenate([self._block_array(b)[0] for b in near])
+            where = np.concatenate([self._block_array(b)[1] for b in near])
+            erase = _crossed(where, mounts, np.cos(angles), np.sin(angles),
+                             np.asarray(ranges, dtype=float), CLEAR_WIDTH,
+                             cone_half_angle(sonar))
             if erase.any():
                 gone = set(map(tuple, cells[erase].tolist()))
                 for b in near:
@@ -165,10 +240,18 @@ class EchoMap:
                 b = _block(cell)
                 known = changed.get(b, self.blocks.get(b, {}))
                 seen = known.get(cell)
-                if seen is None or seen < step - RESTAMP_STEPS:
+                e = echo_spread(float(r), sonar)
+                # Renewed once RESTAMP_STEPS old, and at once when seen
+                # from nearer (half a cell less spread): the point and
+                # spread kept are those of the nearest look.
+                if seen is None or seen[0] < step - RESTAMP_STEPS or (
+                        e < seen[3] - 0.5 * CELL):
                     if b not in changed:
                         changed[b] = dict(known)
-                    changed[b][cell] = step
+                    if seen is not None and seen[3] < e:
+                        changed[b][cell] = (step,) + tuple(seen[1:])
+                    else:
+                        changed[b][cell] = (step, float(x), float(y), e)
                     if seen is None:
                         added.append(cell)
         if not changed:
@@ -177,9 +260,9 @@ class EchoMap:
 
     def forgetting(self, before):
         """The map without the cells last seen before step ``before``."""
-        changed = {b: {c: t for c, t in v.items() if t >= before}
+        changed = {b: {c: t for c, t in v.items() if t[0] >= before}
                    for b, v in self.blocks.items()
-                   if min(v.values()) < before}
+                   if min(t[0] for t in v.values()) < before}
         return self._with_blocks(changed) if changed else self
 
     def _with_blocks(self, changed):
@@ -197,10 +280,25 @@ class EchoMap:
     def array(self) -> np.ndarray:
         """(n, 2) int64 of the cells (built once per map)."""
         if self._array is None:
-            parts = [self._block_array(b) for b in sorted(self.blocks)]
+            parts = [self._block_array(b)[0] for b in sorted(self.blocks)]
             self._array = (np.concatenate(parts) if parts
                            else np.zeros((0, 2), np.int64))
         return self._array
+
+    def spreads(self) -> np.ndarray:
+        """(n,) float: how far (m) each cell's echo may lie from its
+        point (:func:`echo_spread`), in the order of :meth:`array`."""
+        parts = [self._block_array(b)[2] for b in sorted(self.blocks)]
+        return np.concatenate(parts) if parts else np.zeros(0)
+
+    def points(self) -> np.ndarray:
+        """(n, 2) float: the echo point of each cell, in the order of
+        :meth:`array` (built once per map)."""
+        if self._points is None:
+            parts = [self._block_array(b)[1] for b in sorted(self.blocks)]
+            self._points = (np.concatenate(parts) if parts
+                            else np.zeros((0, 2)))
+        return self._points
 
 
 def _block(cell):
@@ -208,19 +306,22 @@ def _block(cell):
 
 
 @_compiled
-def _crossed(cells, mounts, dir_x, dir_y, ranges, width):
-    """Which cells (centres) lie within ``width`` of a beam's centre line,
-    from its sonar to its reading less a cell."""
-    out = np.zeros(cells.shape[0], np.bool_)
-    for n in range(cells.shape[0]):
-        x = (cells[n, 0] + 0.5) * CELL
-        y = (cells[n, 1] + 0.5) * CELL
+def _crossed(points, mounts, dir_x, dir_y, ranges, width, half):
+    """Which echo points lie nearer a beam's sonar than its reading less
+    a cell, within ``width`` of its centre line or inside its cone of
+    half-angle ``half`` (rad)."""
+    out = np.zeros(points.shape[0], np.bool_)
+    for n in range(points.shape[0]):
+        x = points[n, 0]
+        y = points[n, 1]
         for k in range(mounts.shape[0]):
             fx, fy = x - mounts[k, 0], y - mounts[k, 1]
             along = fx * dir_x[k] + fy * dir_y[k]
             if along <= 0.0 or along >= ranges[k] - CELL:
                 continue
-            if abs(fx * dir_y[k] - fy * dir_x[k]) < width:
+            across = abs(fx * dir_y[k] - fy * dir_x[k])
+            if across < width or (math.hypot(fx, fy) < ranges[k] - CELL
+                                  and across < along * math.tan(half)):
                 out[n] = True
                 break
     return out
@@ -260,12 +361,15 @@ class Plan:
 
 
 @_compiled
-def _cell_costs(clearance, blocked, soft, si, sj, gi, gj, escape_cells,
-                soft_weight, escape_cost, keep_right):
-    """Cost of entering each cell: 1 when free, up to ``soft_weight`` in
-    the soft band, ``escape_cost`` in a blocked cell near the start or the
-    object, inf elsewhere blocked; a free or soft cell left of the line
-    from the start to the object costs ``1 + keep_right`` times more."""
+def _cell_costs(clearance, nominal, blocked, soft, si, sj, gi, gj,
+                escape_cells, soft_weight, escape_cost, keep_right):
+    """Cost of entering each cell: ``escape_cost`` in a blocked cell
+    (``clearance``, to where the echoes may be, below ``blocked``) near
+    the start or the object, inf elsewhere blocked; else 1 when free, up
+    to ``soft_weight`` in the soft band and more within ``blocked`` of an
+    echo point (``nominal``: the band's line carried on, e.g. 3.4 at R
+    - 5 cm for R = 0.335 m); a free or soft cell left of the line from the
+    start to the object costs ``1 + keep_right`` times more."""
     nx, ny = clearance.shape
     cost = np.ones((nx, ny))
     e2 = escape_cells * escape_cells
@@ -277,6 +381,7 @@ def _cell_costs(clearance, blocked, soft, si, sj, gi, gj, escape_cells,
                         (i - gi) ** 2 + (j - gj) ** 2 <= e2)
                 cost[i, j] = escape_cost if near else np.inf
                 continue
+            c = nominal[i, j]
             if c < soft:
                 cost[i, j] = 1.0 + (soft_weight - 1.0) * (soft - c) / (
                     soft - blocked)
@@ -321,8 +426,10 @@ def _carrot_index(path, clearance, ox, oy, u, v, lookahead, blocked):
 def plan_path(echo_map: EchoMap, start, goal, *, body_radius: float,
               margin: float, keep_right: float = 0.0):
     """A grid path from ``start`` to ``goal`` (world points) on the map,
-    with every cell whose centre lies within ``body_radius + margin`` of an
-    echo cell blocked, or None when there is none. Unknown cells are free.
+    with every cell whose centre surely lies within ``body_radius +
+    margin`` of an echo (nearer than that to its point less its spread)
+    blocked and the cells that may (nearer the point only) costly, or None
+    when there is none. Unknown cells are free.
     With ``keep_right`` > 0 a cell left of the line from ``start`` to
     ``goal`` costs that fraction more: of two ways round an obstacle on the
     line that are nearly as long, the path takes the one that keeps it on
@@ -343,9 +450,19 @@ def plan_path(echo_map: EchoMap, start, goal, *, body_radius: float,
         lo_j, hi_j = min(lo_j, cells[:, 1].min()), max(hi_j, cells[:, 1].max())
     i0, j0 = int(lo_i) - pad, int(lo_j) - pad
     nx, ny = int(hi_i) + pad + 1 - i0, int(hi_j) + pad + 1 - j0
-    clearance = distance_to_cells(cells, i0, j0, nx, ny, soft, CELL)
-    cost = _cell_costs(clearance, blocked, soft, si - i0, sj - j0, gi - i0,
-                       gj - j0, int(math.ceil(ESCAPE / CELL - 1e-9)), SOFT_WEIGHT,
+    # The blocked test reads the distance to where the echo may be (the
+    # point's distance plus its spread: surely touching); the soft band's
+    # cost reads the distance to the point itself, so that a cell that
+    # may touch (within R of the point, not surely) costs more than the
+    # band (see the module's docstring).
+    points = echo_map.points()
+    clearance = distance_to_points(points, echo_map.spreads(), i0, j0, nx,
+                                   ny, soft, CELL)
+    nominal = distance_to_points(points, np.zeros(len(points)), i0, j0, nx,
+                                 ny, soft, CELL)
+    cost = _cell_costs(clearance, nominal, blocked, soft, si - i0, sj - j0,
+                       gi - i0, gj - j0,
+                       int(math.ceil(ESCAPE / CELL - 1e-9)), SOFT_WEIGHT,
                        ESCAPE_COST, float(keep_right))
     # A* (octile heuristic, no corner cutting): a diagonal step needs both
     # cells beside it passable, so the body never squeezes between two.

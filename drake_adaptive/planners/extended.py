@@ -322,10 +322,12 @@ CELL_SPREAD = CELL / math.sqrt(2.0)
 """Half a map cell's diagonal (m): how far from its cell's centre a
 remembered echo may have been.
 
-**Choice.** The stopping rule takes a remembered echo as the point at
-its cell's centre (``spread`` 0), the same point the map's search
-inflates by the blocked radius R: a path the search allows is one the
-rule lets the robot drive. With the echo as a disc of this radius the
+**Choice.** The stopping rule takes a remembered echo as its point
+(``spread`` 0; the echo point the map keeps for its cell),
+the same point the map's search measures the blocked radius R from: a
+path the search allows is one the rule lets the robot drive (where the
+search lets a path within R of the point, less the echo's spread, that
+cell costs more than the soft band, ``_echo_map``). With the echo as a disc of this radius the
 two disagreed wherever the path ran between R and R + 3.5 cm of a cell,
 and the robot stood beside it until forgetting freed it (BARN 0:300:4 at
 R = 0.335: 42/75 reached, 1 collision, 32 stuck, mean 87 s, against
@@ -624,7 +626,7 @@ class ExtendedPlanner(SonarPlanner):
             float(pose[0]), float(pose[1]), float(pose[2]))), mode, reference
 
     def _blind_echoes(self, memory, pose) -> tuple:
-        """The echo map's cells (centres) near the body that no cone sees
+        """The echo map's echo points near the body that no cone sees
         now (:func:`unseen_echoes`): the stopping rule brakes for them as
         for a reading. Near: within R + ``CELL_SPREAD`` + d_e, the
         farthest a cell can touch a step the rule allows."""
@@ -632,7 +634,7 @@ class ExtendedPlanner(SonarPlanner):
             return ()
         s = self._sonar
         reach = self._body + CELL_SPREAD + s.max_range
-        cells = (memory.echoes.array() + 0.5) * CELL
+        cells = memory.echoes.points()
         near = cells[np.hypot(cells[:, 0] - pose[0],
                               cells[:, 1] - pose[1]) < reach]
         return unseen_echoes(pose, near, s, reach)
