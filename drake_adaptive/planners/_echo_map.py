@@ -34,11 +34,10 @@ spread does not: a BARN gap of five cells (0.75 m) leaves the Jackal's
 0.4-0.65 m may be off, so centre-line points taken as exact closed the
 gaps the Jackal must pass; the map's path then ran round the outside of
 the arena through walls not yet seen, or through gaps it could not pass,
-and the robot looped in the start area. BARN 0:300:4 at R = 0.335 (cone
-erasing below in all): 52/75 reached with exact points, 66/75 (0
-collisions) with the spread's cells free, 69/75 with them costly; on the
-paper's body (0.2 m) free cost 75 → 74/75 at v_max 0.4 and at 1.0 (the
-robot took far echoes' gaps that were not there), costly keeps 75/75.
+and the robot looped in the start area. Costly rather than free: free,
+the paper's body took far echoes' gaps that were not there. The variants
+tried and their numbers: docs/planners.md, "The Jackal's disc, branch
+`jackal2`".
 
 Both values that hold the map and its plan are immutable once built, and
 copy as themselves (``__deepcopy__``): Drake copies an abstract state value
@@ -115,9 +114,8 @@ rays at its edges and centre (``SonarParams.rays_per_beam``); a BARN
 cylinder (0.15 m) inside the cone nearer than 0.57 m is always on one of
 them, and the cell less of the reading leaves the rest. With the centre
 line alone the phantoms a cone's edge had put in a gap stayed until a
-centre line crossed them, within 2.5 cm: BARN 0:300:4 at R = 0.335,
-43/75 reached with the centre line, 52/75 with the cone (0 collisions
-both, before the spread rule of the module's docstring)."""
+centre line crossed them, within 2.5 cm (docs/planners.md, "The
+Jackal's disc, branch `jackal2`", has the numbers)."""
 
 
 def echo_spread(reading: float, sonar) -> float:
