@@ -41,11 +41,14 @@ def plot_comparison(table: typing.Sequence[dict]):
                 continue
             color = cmap(k % 10)
             success = entry.get("success")
+            barn = entry.get("barn_success")
             if success is not None:
                 ax.bar(o, 100 * success, width, color=color)
-                ax.text(o, 100 * success + 1, f"{100 * success:.0f}",
+                # Above BARN's tick too where it stands over the bar,
+                # which would strike the number through.
+                top = max(success, barn if barn is not None else 0.0)
+                ax.text(o, 100 * top + 1.5, f"{100 * success:.0f}",
                         ha="center", fontsize=7)
-            barn = entry.get("barn_success")
             if barn is not None:
                 ax.plot(o, 100 * barn, "_", color="black", ms=9, mew=1.5,
                         zorder=3, clip_on=False)
@@ -63,8 +66,10 @@ def plot_comparison(table: typing.Sequence[dict]):
             arrive = entry.get("mean_time_to_arrive")
             if arrive is not None:
                 cx.bar(o, arrive, width, color=color)
+                # Upright: three-digit times of neighbouring bars
+                # overlap when written across.
                 cx.text(o, arrive * 1.08, f"{arrive:.0f}", ha="center",
-                        fontsize=7)
+                        va="bottom", rotation=90, fontsize=7)
                 times.append(arrive)
             score = entry.get("mean_barn_score")
             if score is not None:
