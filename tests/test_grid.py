@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from drake_adaptive.geometry.grid import (
-    connected4, distance_to_cells, distance_to_points, shortest_length,
+    connected4, distance_to_points, shortest_length,
     shortest_path)
 
 STEPS = [(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if di or dj]
@@ -127,23 +127,6 @@ def test_an_impassable_seed_is_no_seed():
     assert math.isinf(shortest_length(passable, [0], [0], goal))
     assert shortest_length(passable, [0, 1], [0, 1], goal) == \
         pytest.approx(math.sqrt(2.0))
-
-
-def test_distance_transform_is_the_nearest_marked_centre_capped():
-    rng = np.random.default_rng(5)
-    cell, reach = 0.05, 0.37
-    for _ in range(20):
-        cells = rng.integers(-20, 20, size=(rng.integers(0, 8), 2))
-        i0, j0, nx, ny = -25, -22, 50, 47
-        grid = distance_to_cells(cells.astype(np.int64), i0, j0, nx, ny,
-                                 reach, cell)
-        ii, jj = np.meshgrid(np.arange(nx) + i0, np.arange(ny) + j0,
-                             indexing="ij")
-        expected = np.full((nx, ny), reach)
-        for ci, cj in cells:
-            expected = np.minimum(expected,
-                                  np.hypot(ii - ci, jj - cj) * cell)
-        np.testing.assert_allclose(grid, expected, rtol=0, atol=1e-12)
 
 
 def test_point_distance_is_the_nearest_point_plus_its_offset_capped():

@@ -8,10 +8,9 @@ a search every second of every run) and the reachability check
   A* with the octile heuristic towards one cell or Dijkstra towards a set;
 - :func:`connected4`: the cells 4-connected to some seeds (a flood, no
   lengths: the cheaper question "is there a way at all");
-- :func:`distance_to_cells`: the distance transform from every cell
-  centre to the nearest marked cell centre, capped;
-- :func:`distance_to_points`: the same to world points, each with an
-  offset added (the echo map's: an echo's point and its spread);
+- :func:`distance_to_points`: the distance transform from every cell
+  centre to the nearest of some world points, each with an offset added
+  (the echo map's: an echo's point and its spread), capped;
 - :func:`clearance_to_obstacles`: the exact distance from every cell centre
   to obstacle shapes (not a transform of a grid: reachability's proofs need
   the true distance, which a grid transform misses by up to h/√2).
@@ -40,31 +39,6 @@ from drake_adaptive.geometry._compiled import compiled
 from drake_adaptive.geometry.obstacles import ObstacleField
 
 _ROOT2 = math.sqrt(2.0)
-
-
-@compiled
-def distance_to_cells(cells, i0, j0, nx, ny, reach, cell):
-    """Distance (m) from the centre of every cell of the ``nx`` × ``ny``
-    grid whose corner cell is (``i0``, ``j0``) to the nearest centre of the
-    marked ``cells`` ((n, 2) int64 indices), capped at ``reach``; cells of
-    side ``cell`` (m). Stamped disc by disc: exact, as
-    ``sqrt(di² + dj²) · cell`` from the integer offsets."""
-    grid = np.full((nx, ny), reach)
-    k = int(math.ceil(reach / cell))
-    for n in range(cells.shape[0]):
-        ci, cj = cells[n, 0] - i0, cells[n, 1] - j0
-        for di in range(-k, k + 1):
-            i = ci + di
-            if i < 0 or i >= nx:
-                continue
-            for dj in range(-k, k + 1):
-                j = cj + dj
-                if j < 0 or j >= ny:
-                    continue
-                d = math.sqrt(di * di + dj * dj) * cell
-                if d < grid[i, j]:
-                    grid[i, j] = d
-    return grid
 
 
 def clearance_to_obstacles(obstacles, bounds, resolution: float,
@@ -330,11 +304,11 @@ def shortest_length(passable: np.ndarray, seeds_i, seeds_j,
 
 @compiled
 def distance_to_points(points, offsets, i0, j0, nx, ny, reach, cell):
-    """Distance (m) from the centre of every cell of the ``nx`` × ``ny``
-    grid whose corner cell is (``i0``, ``j0``) to the nearest of
-    ``points`` ((n, 2) float world points), capped at ``reach``; cells of
-    side ``cell`` (m). Stamped point by point over the cells within
-    ``reach`` of each: exact."""
+    """Least distance (m) plus offset, over ``points`` ((n, 2) float world
+    points) and their ``offsets`` ((n,) m, ≥ 0), from the centre of every
+    cell of the ``nx`` × ``ny`` grid whose corner cell is (``i0``,
+    ``j0``), capped at ``reach``; cells of side ``cell`` (m). Stamped
+    point by point over the cells within ``reach`` of each: exact."""
     grid = np.full((nx, ny), reach)
     k = int(math.ceil(reach / cell)) + 1
     for n in range(points.shape[0]):
