@@ -114,3 +114,25 @@ def test_compare_reuses_whole_pairs_of_an_earlier_comparison(tmp_path,
                  saved, "--workers", "1", "--quiet"]) == 2
     assert "random bug2: lacks 1 of 2 runs (e.g. seed_1)" in \
         capsys.readouterr().err
+
+
+def test_comparison_figure_numbers_stand_clear_of_ticks_and_neighbours():
+    """A success number stands above BARN's tick when the tick is over the
+    bar (it was struck through), and the times to arrive are upright (the
+    three-digit times of neighbouring bars overlapped written across)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    from drake_adaptive.viz.compare import plot_comparison
+    table = [{"suite": "random", "planner": planner, "success": success,
+              "barn_success": barn, "mean_time_to_arrive": 100.0 + k}
+             for k, (planner, success, barn) in enumerate(
+                 (("paper", 0.675, 0.70), ("vfh", 0.90, 0.50)))]
+    figure = plot_comparison(table)
+    success_axis, _, time_axis, _ = figure.axes[:4]
+    heights = {t.get_text(): t.get_position()[1]
+               for t in success_axis.texts}
+    assert heights["68"] > 70.0      # above the tick at 70 over the bar
+    assert 90.0 < heights["90"] < 93.0   # just above its bar
+    times = [t for t in time_axis.texts if t.get_text() in ("100", "101")]
+    assert len(times) == 2
+    assert all(t.get_rotation() == 90.0 for t in times)
