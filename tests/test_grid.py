@@ -137,15 +137,18 @@ def test_point_distance_is_the_nearest_point_plus_its_offset_capped():
         points = rng.uniform(-1.0, 1.0, size=(n, 2))
         offsets = rng.uniform(0.0, 0.2, size=n)
         i0, j0, nx, ny = -25, -22, 50, 47
-        grid = distance_to_points(points, offsets, i0, j0, nx, ny, reach,
-                                  cell)
+        grid, plain = distance_to_points(points, offsets, i0, j0, nx, ny,
+                                         reach, cell)
         ii, jj = np.meshgrid(np.arange(nx) + i0, np.arange(ny) + j0,
                              indexing="ij")
         expected = np.full((nx, ny), reach)
+        expected_plain = np.full((nx, ny), reach)
         for (x, y), e in zip(points, offsets):
-            expected = np.minimum(expected, np.hypot(
-                (ii + 0.5) * cell - x, (jj + 0.5) * cell - y) + e)
+            d = np.hypot((ii + 0.5) * cell - x, (jj + 0.5) * cell - y)
+            expected = np.minimum(expected, d + e)
+            expected_plain = np.minimum(expected_plain, d)
         np.testing.assert_allclose(grid, expected, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(plain, expected_plain, rtol=0, atol=1e-12)
 
 
 def test_flood_is_the_4_connected_component_of_the_seeds():

@@ -8,9 +8,10 @@ a search every second of every run) and the reachability check
   A* with the octile heuristic towards one cell or Dijkstra towards a set;
 - :func:`connected4`: the cells 4-connected to some seeds (a flood, no
   lengths: the cheaper question "is there a way at all");
-- :func:`distance_to_points`: the distance transform from every cell
-  centre to the nearest of some world points, each with an offset added
-  (the echo map's: an echo's point and its spread), capped;
+- :func:`distance_to_points`: the distance transforms from every cell
+  centre to the nearest of some world points, with an offset added to
+  each and without (the echo map's: an echo's point and its spread),
+  capped;
 - :func:`clearance_to_obstacles`: the exact distance from every cell centre
   to obstacle shapes (not a transform of a grid: reachability's proofs need
   the true distance, which a grid transform misses by up to h/√2).
@@ -304,12 +305,16 @@ def shortest_length(passable: np.ndarray, seeds_i, seeds_j,
 
 @compiled
 def distance_to_points(points, offsets, i0, j0, nx, ny, reach, cell):
-    """Least distance (m) plus offset, over ``points`` ((n, 2) float world
-    points) and their ``offsets`` ((n,) m, ≥ 0), from the centre of every
-    cell of the ``nx`` × ``ny`` grid whose corner cell is (``i0``,
-    ``j0``), capped at ``reach``; cells of side ``cell`` (m). Stamped
-    point by point over the cells within ``reach`` of each: exact."""
-    grid = np.full((nx, ny), reach)
+    """Two grids over the ``nx`` × ``ny`` cells whose corner cell is
+    (``i0``, ``j0``), cells of side ``cell`` (m), both capped at
+    ``reach``: from the centre of every cell, the least distance (m) to
+    ``points`` ((n, 2) float world points) plus their ``offsets`` ((n,)
+    m, ≥ 0), and the least distance to the points alone. Stamped point by
+    point over the cells within ``reach`` of each: exact. One pass for
+    both, as the echo map's search reads both (where an echo may be, and
+    its point)."""
+    with_offsets = np.full((nx, ny), reach)
+    plain = np.full((nx, ny), reach)
     k = int(math.ceil(reach / cell)) + 1
     for n in range(points.shape[0]):
         x, y = points[n, 0], points[n, 1]
@@ -325,7 +330,9 @@ def distance_to_points(points, offsets, i0, j0, nx, ny, reach, cell):
                 if j < 0 or j >= ny:
                     continue
                 dy = (j + j0 + 0.5) * cell - y
-                d = math.sqrt(dx * dx + dy * dy) + offsets[n]
-                if d < grid[i, j]:
-                    grid[i, j] = d
-    return grid
+                d = math.sqrt(dx * dx + dy * dy)
+                if d < plain[i, j]:
+                    plain[i, j] = d
+                if d + offsets[n] < with_offsets[i, j]:
+                    with_offsets[i, j] = d + offsets[n]
+    return with_offsets, plain

@@ -453,11 +453,8 @@ def plan_path(echo_map: EchoMap, start, goal, *, body_radius: float,
     # cost reads the distance to the point itself, so that a cell that
     # may touch (within R of the point, not surely) costs more than the
     # band (see the module's docstring).
-    points = echo_map.points()
-    clearance = distance_to_points(points, echo_map.spreads(), i0, j0, nx,
-                                   ny, soft, CELL)
-    nominal = distance_to_points(points, np.zeros(len(points)), i0, j0, nx,
-                                 ny, soft, CELL)
+    clearance, nominal = distance_to_points(
+        echo_map.points(), echo_map.spreads(), i0, j0, nx, ny, soft, CELL)
     cost = _cell_costs(clearance, nominal, blocked, soft, si - i0, sj - j0,
                        gi - i0, gj - j0,
                        int(math.ceil(ESCAPE / CELL - 1e-9)), SOFT_WEIGHT,
