@@ -30,6 +30,7 @@ from drake_adaptive.params import (
     frozen_copy, raise_problems, wrap_angle)
 from drake_adaptive.planners._echo_map import (
     CELL, EchoMap, Plan, carrot, plan_path)
+from drake_adaptive.planners import _room
 from drake_adaptive.planners._follow import beam_covering
 from drake_adaptive.planners.tangent_bug import free_way
 from drake_adaptive.systems.beams import (
@@ -252,25 +253,21 @@ def unseen_echoes(pose, points, sonar, reach: float) -> tuple:
     collisions of worlds 12 and 132 were with a cylinder the map held
     within 5 cm of the rim, in such a wedge, while every reading was
     clear of it."""
-    if not len(points):
-        return ()
-    # Every point against every cone at once (NumPy): the step calls this
-    # each tick with the map's cells near the body, and a Python loop over
-    # them cost 15 % of a BARN run.
+    return tuple(map(tuple, _blind_array(pose, points, sonar, reach,
+                                         strict=False).tolist()))
+
+
+def _blind_array(pose, points, sonar, reach: float, *, strict: bool):
+    """:func:`unseen_echoes` as an (m, 2) array (``strict``: only the
+    points nearer than ``reach``), compiled (``_room``): the step calls it
+    each tick with the map's cells near the body; in Python, then NumPy,
+    it was 9-15 % of a BARN run."""
     points = np.asarray(points, dtype=float).reshape(-1, 2)
-    points = points[np.hypot(points[:, 0] - pose[0],
-                             points[:, 1] - pose[1]) <= reach]
-    if not len(points):
-        return ()
-    half = math.radians(sonar.beam_width_deg) / 2.0
-    angles = world_beam_angles(pose[2], sonar)
-    dx = points[:, :1] - (pose[0] + sonar.mount_radius * np.cos(angles))
-    dy = points[:, 1:] - (pose[1] + sonar.mount_radius * np.sin(angles))
-    off = np.abs((np.arctan2(dy, dx) - angles + math.pi) % (2.0 * math.pi)
-                 - math.pi)
-    seen = ((np.hypot(dx, dy) <= sonar.max_range) & (off <= half)).any(
-        axis=1)
-    return tuple((float(x), float(y)) for x, y in points[~seen])
+    return _room.blind_points(
+        points, float(pose[0]), float(pose[1]), float(pose[2]),
+        body_beam_angles(sonar), math.radians(sonar.beam_width_deg) / 2.0,
+        float(sonar.mount_radius), float(sonar.max_range), float(reach),
+        strict)
 
 
 def free_distance(pose, ranges, direction: float, sonar, body: float,
@@ -280,42 +277,30 @@ def free_distance(pose, ranges, direction: float, sonar, body: float,
     than the ring has seen that way: d_e when no echo is in its path, 0
     when no cone holds that direction (nothing there was seen).
 
+    An echo may lie anywhere on its cone's arc: the arc's edges, centre
+    and its point nearest ``direction`` (the worst for a body moving that
+    way) stand for it.
+
     ``remembered``: echo points (world) that count as well
     (:func:`unseen_echoes`), each taken as a disc of radius ``spread``
-    (where in its map cell the echo was is not known)."""
-    if beam_covering(wrap_angle(direction - pose[2]), sonar) is None:
-        return 0.0
-    ux, uy = math.cos(direction), math.sin(direction)
-    half = math.radians(sonar.beam_width_deg) / 2.0
-    free = max_range = sonar.max_range
-    reach = body + spread
-    for x, y in remembered:
-        fx, fy = x - pose[0], y - pose[1]
-        along, across = fx * ux + fy * uy, abs(fx * uy - fy * ux)
-        if along > 0.0 and across < reach:
-            free = min(free, along - math.sqrt(reach * reach
-                                               - across * across))
-    theta, mount = pose[2], sonar.mount_radius
-    cos, sin, sqrt = math.cos, math.sin, math.sqrt
-    # The beams' world directions (world_beam_angles) as Python floats,
-    # not NumPy scalars: the same values, and the speed rule calls this
-    # several times a step (21 µs a call with NumPy's scalars).
-    for body_angle, r in zip(body_beam_angles(sonar).tolist(), ranges):
-        if r >= max_range:
-            continue
-        beam = theta + body_angle
-        reach = mount + r
-        # The echo may lie anywhere on the cone's arc: its edges, centre
-        # and the arc's point nearest ``direction`` (the worst for a body
-        # moving that way) stand for it.
-        nearest = beam + max(-half, min(half, wrap_angle(direction - beam)))
-        for a in (beam - half, beam, beam + half, nearest):
-            fx, fy = reach * cos(a), reach * sin(a)
-            along, across = fx * ux + fy * uy, abs(fx * uy - fy * ux)
-            if along > 0.0 and across < body:
-                free = min(free, along - sqrt(body * body
-                                              - across * across))
-    return max(0.0, free)
+    (where in its map cell the echo was is not known). Compiled
+    (``_room.free_along``): the speed rule asks it for several directions
+    a step."""
+    return _room.free_along(
+        float(pose[0]), float(pose[1]), float(pose[2]), float(direction),
+        *_ring_args(ranges, sonar), float(body),
+        np.asarray(remembered, dtype=float).reshape(-1, 2), float(spread))
+
+
+def _ring_args(ranges, sonar) -> tuple:
+    """(ranges, body angles, half, cover half, d_e, mount radius): the
+    ring's part of the arguments of ``_room``'s kernels; ``cover half`` is
+    :func:`beam_covering`'s, which decides that no cone holds a
+    direction."""
+    return (np.asarray(ranges, dtype=float), body_beam_angles(sonar),
+            math.radians(sonar.beam_width_deg) / 2.0,
+            math.radians(max(sonar.beam_width_deg, 1e-9)) / 2.0,
+            float(sonar.max_range), float(sonar.mount_radius))
 
 
 CELL_SPREAD = CELL / math.sqrt(2.0)
@@ -412,10 +397,10 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
     sweep = turning * (dt + moving / brake)
     low, high = min(0.0, turn, sweep), max(0.0, turn, sweep)
     count = 1 + int((high - low) / math.radians(TURN_SAMPLE_DEG))
-    free = min(free_distance(pose, ranges,
-                             pose[2] + low + (high - low) * k / count,
-                             sonar, body, remembered, spread)
-               for k in range(count + 1))
+    free = _room.least_free(
+        float(pose[0]), float(pose[1]), float(pose[2]), low, high, count,
+        *_ring_args(ranges, sonar), float(body),
+        np.asarray(remembered, dtype=float).reshape(-1, 2), float(spread))
     d_ro = distance_to_object(pose, goal)
     # What lies just beyond d_e now may be seen a period's travel inside
     # it next: the room keeps that travel too.
@@ -635,9 +620,7 @@ class ExtendedPlanner(SonarPlanner):
         s = self._sonar
         reach = self._body + CELL_SPREAD + s.max_range
         cells = memory.echoes.points()
-        near = cells[np.hypot(cells[:, 0] - pose[0],
-                              cells[:, 1] - pose[1]) < reach]
-        return unseen_echoes(pose, near, s, reach)
+        return _blind_array(pose, cells, s, reach, strict=True)
 
     def _step_params(self, ranges, p):
         """``p`` with this step's d_s (``adaptive_d_s``)."""
