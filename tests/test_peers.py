@@ -126,3 +126,24 @@ def test_the_peers_wall_time_counts_what_ours_counts(monkeypatch):
     run = run_random_seed(0, "navground-hl")
     assert run.outcome != "error", run.reason
     assert run.wall_time >= 0.3
+
+
+def test_the_peer_sees_disks_within_its_range_only():
+    """navground hands a behaviour every disk of the world unless its
+    state estimation updates static obstacles; the peer's is bounded to
+    SENSING_RANGE like its docstring says (a disk 3 m away is not seen, one
+    0.8 m away is)."""
+    from navground import sim
+    from drake_adaptive.benchmarks.peers import SENSING_RANGE, _agent
+    scenario = Scenario(name="range", goal=[6.0, 0.0],
+                        starts=[[0.0, 0.0, 0.0]], t_max=10.0)
+    world = sim.World()
+    world.add_obstacle(sim.Obstacle(position=(0.8, 0.5), radius=0.1))
+    world.add_obstacle(sim.Obstacle(position=(3.0, -0.5), radius=0.1))
+    agent = _agent("navground-hl", scenario, scenario.starts[0],
+                   scenario.goal)
+    world.add_agent(agent)
+    world.run(steps=1, time_step=0.1)
+    seen = agent.behavior.environment_state.static_obstacles
+    assert SENSING_RANGE < 2.5
+    assert [tuple(o.position) for o in seen] == [(0.8, 0.5)]

@@ -17,10 +17,13 @@ BARN's rule.
 What differs, and matters when reading the numbers:
 
 - **Sensing.** navground's ``BoundedStateEstimation`` hands the behaviour
-  the *exact* obstacles within 1 m of the robot: every disk as centre and
-  radius, every wall as a line segment (boxes and polygons become their
-  edges), and other agents with their positions and velocities. Our
-  planners see eight sonar ranges (30° cones, 0.65 m) and nothing else.
+  the *exact* disks within 1 m of the robot (centre and radius) and other
+  agents within 1 m with their positions and velocities; walls (boxes and
+  polygons become their edges) navground gives whole, at any distance.
+  Until 23 Dec 2026 every disk of the world was handed over, at any
+  distance (navground bounds static obstacles only with
+  ``update_static_obstacles``). Our planners see eight sonar ranges (30°
+  cones, 0.65 m) and nothing else.
 - **Speed.** navground drives at its optimal speed, 0.4 m/s; the paper's
   planner steps d_n per Δt, 0.04 m/s. Times to arrive differ tenfold for
   that reason alone.
@@ -117,8 +120,13 @@ def _agent(behavior: str, scenario, start, goal):
     task = sim.tasks.WaypointsTask(
         waypoints=[tuple(goal)], loop=False,
         tolerance=scenario.planner.goal_tolerance)
+    # update_static_obstacles: without it navground hands the behaviour
+    # every disc of the world, at any distance, and the range bounds only
+    # the other agents (seen, navground 0.7: a disc 3 m away was in HL's
+    # state). BARN 0:300:4, HL: 73/75, 0 collisions, 26.6 s knowing every
+    # cylinder; 69/75, 1 collision, 27.0 s seeing those within 1 m.
     sensing = sim.state_estimations.BoundedStateEstimation(
-        range=SENSING_RANGE)
+        range=SENSING_RANGE, update_static_obstacles=True)
     agent = sim.Agent(radius=robot.body_radius, behavior=brain,
                       kinematics=kinematics, task=task,
                       state_estimations=[sensing],
