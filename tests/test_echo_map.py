@@ -194,6 +194,40 @@ def test_an_echo_seen_again_from_nearer_keeps_the_nearer_point():
     assert third.spreads() == pytest.approx([echo_spread(0.3, s)])
 
 
+def test_a_map_reads_the_same_as_a_fresh_copy_of_its_cells():
+    # with_echoes keeps what it read of the blocks round the robot from
+    # map to map (EchoMap._near_blocks); a copy of the same cells with
+    # nothing kept must give the same map and the same added cells, tick
+    # after tick, as the robot crosses blocks and the map gains, renews,
+    # erases and forgets cells.
+    s = SonarParams()
+    rng = np.random.default_rng(3)
+    posts = rng.uniform(-2.0, 2.0, (40, 2))
+    echoes = EchoMap()
+    gained = erased = 0
+    for step in range(1, 600):
+        t = 0.01 * step
+        pose = np.array([1.2 * math.cos(t), 1.2 * math.sin(t),
+                         t + math.pi / 2 + rng.uniform(-0.5, 0.5)])
+        # The nearest post's distance from each sonar, less a random
+        # part of its radius: echoes that move, so that some are erased.
+        ranges = [min(D_E, float(np.hypot(*(posts - m).T).min())
+                      - rng.uniform(0.0, 0.15))
+                  for m in echo_points(pose, [0.0] * 8, s)]
+        new, added = echoes.with_echoes(pose, ranges, s, step)
+        again, added_again = EchoMap(echoes.blocks).with_echoes(
+            pose, ranges, s, step)
+        assert new.blocks == again.blocks
+        assert added == added_again
+        assert np.array_equal(new.points(), again.points())
+        gained += len(added)
+        erased += sum(tuple(c) not in new for c in echoes.array().tolist())
+        if step % 100 == 0:
+            new = new.forgetting(step - 50)
+        echoes = new
+    assert gained > 50 and erased > 10
+
+
 def test_path_side_goes_round_by_the_carrot():
     s = SonarParams()
     front = [D_E, D_E, D_E, 0.2, 0.2, D_E, D_E, D_E]

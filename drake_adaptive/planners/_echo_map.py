@@ -46,6 +46,7 @@ with ``copy.deepcopy`` on every update (checked: ``AbstractValue.Clone`` and
 be copied twice a tick.
 """
 
+import itertools
 import math
 
 import numpy as np
@@ -53,7 +54,7 @@ import numpy as np
 from drake_adaptive.geometry._compiled import compiled as _compiled
 from drake_adaptive.geometry.grid import distance_to_points, shortest_path
 from drake_adaptive.systems.beams import (
-    echo_points, mount_points, world_beam_angles)
+    body_beam_angle_list, body_beam_angles)
 
 CELL = 0.05
 """Side (m) of a map cell: a third of a BARN cylinder's 0.15 m diameter, a
@@ -146,7 +147,7 @@ class EchoMap:
     (the common tick: no copy) and a new map otherwise, which shares every
     block it did not change."""
 
-    __slots__ = ("blocks", "_arrays", "_array", "_points")
+    __slots__ = ("blocks", "_arrays", "_array", "_points", "_near")
 
     def __init__(self, blocks=None):
         self.blocks = dict(blocks or {})
@@ -157,6 +158,7 @@ class EchoMap:
         self._arrays = {}
         self._array = None
         self._points = None
+        self._near = None
 
     @classmethod
     def of_cells(cls, cells):
@@ -196,49 +198,102 @@ class EchoMap:
         if a is None:
             block = self.blocks[b]
             keys = sorted(block)
-            a = (np.array(keys, dtype=np.int64).reshape(-1, 2),
-                 np.array([block[c][1:3] for c in keys],
-                          dtype=float).reshape(-1, 2),
-                 np.array([block[c][3] for c in keys], dtype=float))
+            n = len(keys)
+            # From flat iterables: np.fromiter is some twice as fast as
+            # np.array on a list of tuples (the same values; the step,
+            # an int, is exact as a float).
+            values = np.fromiter(
+                itertools.chain.from_iterable([block[c] for c in keys]),
+                float, 4 * n).reshape(n, 4)
+            a = (np.fromiter(itertools.chain.from_iterable(keys), np.int64,
+                             2 * n).reshape(n, 2),
+                 values[:, 1:3].copy(), values[:, 3].copy())
             self._arrays[b] = a
         return a
+
+    def _near_blocks(self, key):
+        """(key, the blocks of the box ``key`` = (bi0, bi1, bj0, bj1)
+        looked up, their ids, those block dicts (None where no block),
+        the keys of the blocks there are, their echo points concatenated
+        (None when none), and their cells' arrays) for this map.
+
+        Kept from tick to tick (a new map takes its parent's): the robot
+        stays in the same box of blocks for many ticks and most of them
+        change none of its blocks, so the points are concatenated again
+        only when a block of the box is another object (a block is never
+        changed once stored, so the same object is the same cells; the
+        ids are compared, not the dicts' contents, and are safe since the
+        kept tuple holds the blocks alive)."""
+        near = self._near
+        if near is not None and near[0] == key:
+            cands = near[1]
+        else:
+            near = None
+            cands = tuple((bi, bj)
+                          for bi in range(key[0], key[1] + 1)
+                          for bj in range(key[2], key[3] + 1))
+        found = tuple(map(self.blocks.get, cands))
+        ids = tuple(map(id, found))
+        if near is not None and near[2] == ids:
+            return near
+        blocks = [b for b, v in zip(cands, found) if v is not None]
+        arrays = [self._block_array(b) for b in blocks]
+        where = (np.concatenate([a[1] for a in arrays]) if arrays else None)
+        self._near = near = (key, cands, ids, found, blocks, where,
+                             [a[0] for a in arrays])
+        return near
 
     def with_echoes(self, pose, ranges, sonar, step=0):
         """The map after one reading at step ``step``: the echo point of
         every beam below d_e added (or, when known, its step renewed once
         ``RESTAMP_STEPS`` old), the cells its centre line crossed erased
         (``CLEAR_WIDTH``). Returns (map, the cells that were added)."""
-        mounts = mount_points(pose, sonar)
-        angles = world_beam_angles(float(pose[2]), sonar)
-        reach = sonar.mount_radius + sonar.max_range + CELL
+        body, body_array, max_range, mount, half, spread = _ring(sonar)
+        reach = mount + max_range + CELL
         side = BLOCK * CELL
-        near = [(bi, bj)
-                for bi in range(math.floor((pose[0] - reach) / side),
-                                math.floor((pose[0] + reach) / side) + 1)
-                for bj in range(math.floor((pose[1] - reach) / side),
-                                math.floor((pose[1] + reach) / side) + 1)
-                if (bi, bj) in self.blocks]
+        key = (math.floor((pose[0] - reach) / side),
+               math.floor((pose[0] + reach) / side),
+               math.floor((pose[1] - reach) / side),
+               math.floor((pose[1] + reach) / side))
+        u, v, theta = float(pose[0]), float(pose[1]), float(pose[2])
         changed = {}
-        if near:
-            cells = np.concatenate([self._block_array(b)[0] for b in near])
-            where = np.concatenate([self._block_array(b)[1] for b in near])
-            erase = _crossed(where, mounts, np.cos(angles), np.sin(angles),
-                             np.asarray(ranges, dtype=float), CLEAR_WIDTH,
-                             cone_half_angle(sonar))
-            if erase.any():
-                gone = set(map(tuple, cells[erase].tolist()))
-                for b in near:
-                    if not gone.isdisjoint(self.blocks[b]):
-                        changed[b] = {c: t for c, t in self.blocks[b].items()
-                                      if c not in gone}
+        near = self._near_blocks(key)
+        blocks = near[4]
+        if blocks:
+            erase = _crossed(near[5], u, v, theta, body_array,
+                             np.asarray(ranges, dtype=float), mount,
+                             CLEAR_WIDTH, half)
+            if len(erase):
+                # An erased cell lies in its own block (cell // BLOCK, as
+                # every block is keyed): that block is copied less its
+                # erased cells, instead of every block round the robot
+                # tested and filtered cell by cell.
+                for c in set(map(tuple, np.concatenate(near[6])[erase]
+                                 .tolist())):
+                    b = (c[0] // BLOCK, c[1] // BLOCK)
+                    kept = changed.get(b)
+                    if kept is None:
+                        kept = changed[b] = dict(self.blocks[b])
+                    del kept[c]
         added = []
-        for (x, y), r in zip(echo_points(pose, ranges, sonar), ranges):
-            if r < sonar.max_range:
+        for angle, r in zip(body, ranges):
+            if r < max_range:
+                # The echo point and spread as echo_points and echo_spread
+                # give them, in Python floats (the same operations in the
+                # same order, so the same values): NumPy costs more than
+                # the arithmetic on two or three beams.
+                r = float(r)
+                a = theta + angle
+                d = mount + r
+                x = u + d * math.cos(a)
+                y = v + d * math.sin(a)
                 cell = (math.floor(x / CELL), math.floor(y / CELL))
-                b = _block(cell)
-                known = changed.get(b, self.blocks.get(b, {}))
+                b = (cell[0] // BLOCK, cell[1] // BLOCK)
+                known = changed.get(b)
+                if known is None:
+                    known = self.blocks.get(b, {})
                 seen = known.get(cell)
-                e = echo_spread(float(r), sonar)
+                e = 2.0 * r * spread
                 # Renewed once RESTAMP_STEPS old, and at once when seen
                 # from nearer (half a cell less spread): the point and
                 # spread kept are those of the nearest look.
@@ -249,7 +304,7 @@ class EchoMap:
                     if seen is not None and seen[3] < e:
                         changed[b][cell] = (step,) + tuple(seen[1:])
                     else:
-                        changed[b][cell] = (step, float(x), float(y), e)
+                        changed[b][cell] = (step, x, y, e)
                     if seen is None:
                         added.append(cell)
         if not changed:
@@ -265,14 +320,20 @@ class EchoMap:
 
     def _with_blocks(self, changed):
         blocks = dict(self.blocks)
+        arrays = dict(self._arrays)
         for b, v in changed.items():
+            arrays.pop(b, None)
             if v:
                 blocks[b] = v
             else:
                 blocks.pop(b, None)
-        new = EchoMap(blocks)
-        new._arrays = {b: a for b, a in self._arrays.items()
-                       if b not in changed}
+        # Built without __init__, which would copy the blocks again.
+        new = EchoMap.__new__(EchoMap)
+        new.blocks = blocks
+        new._arrays = arrays
+        new._array = None
+        new._points = None
+        new._near = self._near
         return new
 
     def array(self) -> np.ndarray:
@@ -303,26 +364,63 @@ def _block(cell):
     return (cell[0] // BLOCK, cell[1] // BLOCK)
 
 
+_RINGS = {}
+
+
+def _ring(sonar):
+    """(body-frame beam angles as floats and as an array, d_e, the mount
+    radius, the cone's half-angle, sin(half-angle / 2)) of the ring
+    ``sonar``: what :meth:`EchoMap.with_echoes` reads of it, worked out
+    once per ring (keyed by the values: a ``SonarParams`` can be
+    changed)."""
+    key = (tuple(sonar.angles_deg), sonar.mount_radius, sonar.max_range,
+           sonar.rays_per_beam, sonar.beam_width_deg)
+    ring = _RINGS.get(key)
+    if ring is None:
+        if len(_RINGS) >= 64:
+            _RINGS.clear()
+        half = cone_half_angle(sonar)
+        ring = _RINGS[key] = (
+            body_beam_angle_list(sonar), body_beam_angles(sonar),
+            sonar.max_range, sonar.mount_radius, half,
+            math.sin(half / 2.0))
+    return ring
+
+
 @_compiled
-def _crossed(points, mounts, dir_x, dir_y, ranges, width, half):
-    """Which echo points lie nearer a beam's sonar than its reading less
-    a cell, within ``width`` of its centre line or inside its cone of
-    half-angle ``half`` (rad)."""
-    out = np.zeros(points.shape[0], np.bool_)
+def _crossed(points, u, v, theta, body, ranges, mount_radius, width, half):
+    """The indices of the echo points that lie nearer a beam's sonar than
+    its reading less a cell, within ``width`` of its centre line or inside
+    its cone of half-angle ``half`` (rad), for a robot at (u, v) heading
+    ``theta`` with its beams at ``body`` (rad, body frame) and its sonars
+    ``mount_radius`` out on them (as ``mount_points`` and
+    ``world_beam_angles`` place them: the same operations)."""
+    m = body.shape[0]
+    mx, my = np.empty(m), np.empty(m)
+    dir_x, dir_y = np.empty(m), np.empty(m)
+    for k in range(m):
+        a = theta + body[k]
+        dir_x[k] = math.cos(a)
+        dir_y[k] = math.sin(a)
+        mx[k] = u + mount_radius * dir_x[k]
+        my[k] = v + mount_radius * dir_y[k]
+    out = np.empty(points.shape[0], np.int64)
+    found = 0
     for n in range(points.shape[0]):
         x = points[n, 0]
         y = points[n, 1]
-        for k in range(mounts.shape[0]):
-            fx, fy = x - mounts[k, 0], y - mounts[k, 1]
+        for k in range(m):
+            fx, fy = x - mx[k], y - my[k]
             along = fx * dir_x[k] + fy * dir_y[k]
             if along <= 0.0 or along >= ranges[k] - CELL:
                 continue
             across = abs(fx * dir_y[k] - fy * dir_x[k])
             if across < width or (math.hypot(fx, fy) < ranges[k] - CELL
                                   and across < along * math.tan(half)):
-                out[n] = True
+                out[found] = n
+                found += 1
                 break
-    return out
+    return out[:found]
 
 
 class Plan:
