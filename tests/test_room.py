@@ -1,7 +1,8 @@
 """The stopping rule's compiled loops (``planners/_room``) are the Python
 rules they replaced, bit for bit: the references below are the code of
 ``free_distance``, ``paced_step``'s fan and ``unseen_echoes`` as it ran in
-Python and NumPy up to 23 Dec 2026, kept here as the specification."""
+Python and NumPy up to 23 Dec 2026, kept here as the specification; then
+the edges random cases do not reach."""
 
 import math
 
@@ -53,9 +54,15 @@ def _unseen_reference(pose, points, sonar, reach):
         return ()
     half = math.radians(sonar.beam_width_deg) / 2.0
     angles = world_beam_angles(pose[2], sonar)
-    dx = points[:, :1] - (pose[0] + sonar.mount_radius * np.cos(angles))
-    dy = points[:, 1:] - (pose[1] + sonar.mount_radius * np.sin(angles))
-    off = np.abs((np.arctan2(dy, dx) - angles + math.pi) % (2.0 * math.pi)
+    # The C library's trigonometry, as the kernels use (NumPy's was the
+    # same on this project's machines; one built with SVML for AVX-512 may
+    # differ in the last bit, see planners/_room).
+    cos = np.array([math.cos(a) for a in angles])
+    sin = np.array([math.sin(a) for a in angles])
+    dx = points[:, :1] - (pose[0] + sonar.mount_radius * cos)
+    dy = points[:, 1:] - (pose[1] + sonar.mount_radius * sin)
+    atan2 = np.vectorize(math.atan2)
+    off = np.abs((atan2(dy, dx) - angles + math.pi) % (2.0 * math.pi)
                  - math.pi)
     seen = ((np.hypot(dx, dy) <= sonar.max_range) & (off <= half)).any(
         axis=1)
@@ -135,3 +142,58 @@ def test_the_planners_blind_echoes_are_those_nearer_than_reach():
                                      strict=False)) == 2
     assert extended._blind_array(pose, behind, sonar, 0.5,
                                  strict=True).tolist() == [[-0.3, 0.0]]
+
+
+def _outer_edge(sonar):
+    """A body direction just past a cone's edge that no other cone holds
+    (the gap beside it), and the half-width of the cones."""
+    half = math.radians(sonar.beam_width_deg) / 2.0
+    angles = body_beam_angles(sonar).tolist()
+    for a in angles:
+        edge = a + half
+        if all(abs(wrap_angle(edge - b)) > half + 1e-6
+               for b in angles if b != a):
+            return edge, half
+    raise AssertionError("no cone edge beside a gap")
+
+
+def test_a_direction_on_a_cones_edge_is_seen_within_its_tolerance():
+    """beam_covering's 1e-9 rad: a direction 0.5 nrad past a cone's edge
+    is still in it, one 0.1 µrad past (in the gap beside it) is not."""
+    sonar = SonarParams()
+    edge, _ = _outer_edge(sonar)
+    free = [sonar.max_range] * 8
+    pose = (0.0, 0.0, 0.0)
+    assert free_distance(pose, free, edge + 5e-10, sonar, 0.2) == (
+        sonar.max_range)
+    assert free_distance(pose, free, edge + 1e-7, sonar, 0.2) == 0.0
+
+
+def test_an_echo_straight_abeam_is_not_in_the_way():
+    """A remembered echo at the body's side (along = 0 exactly) does not
+    stop a body moving ahead; one a hair ahead does."""
+    sonar = SonarParams()
+    free = [sonar.max_range] * 8
+    pose = (0.0, 0.0, 0.0)
+    assert free_distance(pose, free, 0.0, sonar, 0.2, [(0.0, 0.1)]) == (
+        sonar.max_range)
+    assert free_distance(pose, free, 0.0, sonar, 0.2, [(1e-6, 0.1)]) == 0.0
+
+
+def test_a_nan_point_is_no_blind_echo():
+    sonar = SonarParams()
+    assert unseen_echoes((0.0, 0.0, 0.0), [(math.nan, 0.0)], sonar,
+                         1.0) == ()
+    assert len(extended._blind_array((0.0, 0.0, 0.0), [(math.nan, 0.0)],
+                                     sonar, 1.0, strict=True)) == 0
+
+
+def test_ranges_must_match_the_ring():
+    """The kernels read one range a sonar: a short list is refused, not
+    read past its end."""
+    sonar = SonarParams()
+    with pytest.raises(ValueError, match="5 ranges for a ring of 8"):
+        free_distance((0.0, 0.0, 0.0), [0.3] * 5, 0.0, sonar, 0.2)
+    from drake_adaptive.planners._echo_map import EchoMap
+    with pytest.raises(ValueError, match="5 ranges for a ring of 8"):
+        EchoMap().with_echoes((0.0, 0.0, 0.0), [0.3] * 5, sonar)

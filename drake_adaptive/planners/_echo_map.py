@@ -213,7 +213,7 @@ class EchoMap:
 
     def _near_blocks(self, key):
         """(key, the blocks of the box ``key`` = (bi0, bi1, bj0, bj1)
-        looked up, their ids, those block dicts (None where no block),
+        looked up, None (unused), those block dicts (None where no block),
         the keys of the blocks there are, their echo points concatenated
         (None when none), and their cells' arrays) for this map.
 
@@ -222,8 +222,8 @@ class EchoMap:
         change none of its blocks, so the points are concatenated again
         only when a block of the box is another object (a block is never
         changed once stored, so the same object is the same cells; the
-        ids are compared, not the dicts' contents, and are safe since the
-        kept tuple holds the blocks alive)."""
+        objects are compared by identity, not by content, and the kept
+        tuple holds them alive)."""
         near = self._near
         if near is not None and near[0] == key:
             cands = near[1]
@@ -233,13 +233,13 @@ class EchoMap:
                           for bi in range(key[0], key[1] + 1)
                           for bj in range(key[2], key[3] + 1))
         found = tuple(map(self.blocks.get, cands))
-        ids = tuple(map(id, found))
-        if near is not None and near[2] == ids:
+        if near is not None and all(
+                a is b for a, b in zip(near[3], found)):
             return near
         blocks = [b for b, v in zip(cands, found) if v is not None]
         arrays = [self._block_array(b) for b in blocks]
         where = (np.concatenate([a[1] for a in arrays]) if arrays else None)
-        self._near = near = (key, cands, ids, found, blocks, where,
+        self._near = near = (key, cands, None, found, blocks, where,
                              [a[0] for a in arrays])
         return near
 
@@ -249,6 +249,9 @@ class EchoMap:
         ``RESTAMP_STEPS`` old), the cells its centre line crossed erased
         (``CLEAR_WIDTH``). Returns (map, the cells that were added)."""
         body, body_array, max_range, mount, half, spread = _ring(sonar)
+        if len(ranges) != len(body):
+            raise ValueError(f"with_echoes: {len(ranges)} ranges for a "
+                             f"ring of {len(body)} sonars")
         reach = mount + max_range + CELL
         side = BLOCK * CELL
         key = (math.floor((pose[0] - reach) / side),

@@ -11,9 +11,13 @@ and over every blind echo, and tests every echo near the body against
 every cone; in Python these were 20 % of a BARN run's CPU (py-spy, 23 Dec
 2026: ``_blind_echoes`` 13.5 %, ``paced_step``'s fan 5.3 %). The
 arithmetic is the same, operation for operation, in IEEE doubles (numba
-contracts no multiply-add without ``fastmath``), so the planner's steps
-are the same bits (``tests/test_extended_body.py`` compares both with
-the Python reference kept there).
+contracts no multiply-add without ``fastmath``), and the trigonometry is
+the C library's, as Python's ``math`` and, on this project's machines,
+NumPy's (200,000 random angles compared; a NumPy built with SVML on an
+AVX-512 CPU may differ from it in the last bit, which moves no rule but
+can move a row's last digits): the planner's steps are the same bits
+(``tests/test_room.py`` keeps the Python rules as the specification and
+compares both).
 """
 
 import math
@@ -110,7 +114,8 @@ def blind_points(points, px, py, theta, body_angles, half, mount, max_range,
     for n in range(points.shape[0]):
         x, y = points[n, 0], points[n, 1]
         d = math.hypot(x - px, y - py)
-        if d > reach or (strict and d == reach):
+        # Written so that a NaN point is dropped, as NumPy's mask did.
+        if not (d < reach if strict else d <= reach):
             continue
         seen = False
         for k in range(count):

@@ -34,7 +34,7 @@ from drake_adaptive.planners import _room
 from drake_adaptive.planners._follow import beam_covering
 from drake_adaptive.planners.tangent_bug import free_way
 from drake_adaptive.systems.beams import (
-    body_beam_angles, echo_points, world_beam_angles)
+    body_beam_angles, echo_points)
 
 @dataclasses.dataclass(frozen=True)
 class ExtendedMemory:
@@ -297,7 +297,11 @@ def _ring_args(ranges, sonar) -> tuple:
     ring's part of the arguments of ``_room``'s kernels; ``cover half`` is
     :func:`beam_covering`'s, which decides that no cone holds a
     direction."""
-    return (np.asarray(ranges, dtype=float), body_beam_angles(sonar),
+    ranges, angles = np.asarray(ranges, dtype=float), body_beam_angles(sonar)
+    if ranges.shape != angles.shape:
+        raise ValueError(f"{len(ranges)} ranges for a ring of "
+                         f"{len(angles)} sonars")
+    return (ranges, angles,
             math.radians(sonar.beam_width_deg) / 2.0,
             math.radians(max(sonar.beam_width_deg, 1e-9)) / 2.0,
             float(sonar.max_range), float(sonar.mount_radius))
@@ -610,7 +614,7 @@ class ExtendedPlanner(SonarPlanner):
         return memory.but(speed=speed, last_pose=(
             float(pose[0]), float(pose[1]), float(pose[2]))), mode, reference
 
-    def _blind_echoes(self, memory, pose) -> tuple:
+    def _blind_echoes(self, memory, pose):
         """The echo map's echo points near the body that no cone sees
         now (:func:`unseen_echoes`): the stopping rule brakes for them as
         for a reading. Near: within R + ``CELL_SPREAD`` + d_e, the
