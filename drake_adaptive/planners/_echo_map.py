@@ -213,9 +213,10 @@ class EchoMap:
 
     def _near_blocks(self, key):
         """(key, the blocks of the box ``key`` = (bi0, bi1, bj0, bj1)
-        looked up, None (unused), those block dicts (None where no block),
-        the keys of the blocks there are, their echo points concatenated
-        (None when none), and their cells' arrays) for this map.
+        looked up, those block dicts (None where no block), the keys of
+        the blocks there are, their echo points concatenated (None when
+        none), and their cells concatenated in the same order) for this
+        map.
 
         Kept from tick to tick (a new map takes its parent's): the robot
         stays in the same box of blocks for many ticks and most of them
@@ -234,13 +235,13 @@ class EchoMap:
                           for bj in range(key[2], key[3] + 1))
         found = tuple(map(self.blocks.get, cands))
         if near is not None and all(
-                a is b for a, b in zip(near[3], found)):
+                a is b for a, b in zip(near[2], found)):
             return near
         blocks = [b for b, v in zip(cands, found) if v is not None]
         arrays = [self._block_array(b) for b in blocks]
         where = (np.concatenate([a[1] for a in arrays]) if arrays else None)
-        self._near = near = (key, cands, None, found, blocks, where,
-                             [a[0] for a in arrays])
+        cells = (np.concatenate([a[0] for a in arrays]) if arrays else None)
+        self._near = near = (key, cands, found, blocks, where, cells)
         return near
 
     def with_echoes(self, pose, ranges, sonar, step=0):
@@ -261,9 +262,9 @@ class EchoMap:
         u, v, theta = float(pose[0]), float(pose[1]), float(pose[2])
         changed = {}
         near = self._near_blocks(key)
-        blocks = near[4]
+        blocks = near[3]
         if blocks:
-            erase = _crossed(near[5], u, v, theta, body_array,
+            erase = _crossed(near[4], u, v, theta, body_array,
                              np.asarray(ranges, dtype=float), mount,
                              CLEAR_WIDTH, half)
             if len(erase):
@@ -271,7 +272,7 @@ class EchoMap:
                 # every block is keyed): that block is copied less its
                 # erased cells, instead of every block round the robot
                 # tested and filtered cell by cell.
-                for c in set(map(tuple, np.concatenate(near[6])[erase]
+                for c in set(map(tuple, near[5][erase]
                                  .tolist())):
                     b = (c[0] // BLOCK, c[1] // BLOCK)
                     kept = changed.get(b)
