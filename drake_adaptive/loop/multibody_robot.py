@@ -159,18 +159,25 @@ def excluded_geometry_ids(plant, scene_graph, model_instance) -> list:
     return ids
 
 
-def place(plant, base: WheelBase, start) -> None:
-    """Sets the chassis' default pose so that P stands at ``start`` [u, v,
-    θ], keeping the model's default height, roll and pitch."""
+def start_transform(plant, base: WheelBase, start) -> RigidTransform:
+    """The chassis pose X_WC that puts P at ``start`` [u, v, θ], with the
+    model's default height, roll and pitch."""
     X = plant.GetDefaultFloatingBaseBodyPose(base.chassis)
     rpy = RollPitchYaw(X.rotation())
     yaw = float(start[2]) - base.heading_offset
     c, s = math.cos(yaw), math.sin(yaw)
     x, y = base.offset
-    plant.SetDefaultFloatingBaseBodyPose(base.chassis, RigidTransform(
+    return RigidTransform(
         RollPitchYaw(rpy.roll_angle(), rpy.pitch_angle(), yaw),
         [float(start[0]) - (c * x - s * y), float(start[1]) - (s * x + c * y),
-         X.translation()[2]]))
+         X.translation()[2]])
+
+
+def place(plant, base: WheelBase, start) -> None:
+    """Sets the chassis' default pose so that P stands at ``start`` [u, v,
+    θ] (:func:`start_transform`)."""
+    plant.SetDefaultFloatingBaseBodyPose(
+        base.chassis, start_transform(plant, base, start))
 
 
 def add_multibody_drive(builder, *, plant, base: WheelBase, model_instance,

@@ -13,19 +13,25 @@ import dataclasses
 import typing
 
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import (
-    ConstantVectorSource, LogVectorOutput, PassThrough)
+from pydrake.systems.primitives import LogVectorOutput
 
 from drake_adaptive.systems.controller import PIController
-from drake_adaptive.systems.noise import NoiseParams, NoisyRanges, OdometryDrift
+from drake_adaptive.systems.controller import ControllerTunables
+from drake_adaptive.systems.goal import RobotGoal
+from drake_adaptive.systems.multibody_drive import WheelTunables
+from drake_adaptive.systems.noise import (
+    NoiseParams, NoisyRanges, OdometryDrift, OdometryTunables,
+    RangeNoiseTunables)
 from drake_adaptive.geometry.obstacles import Obstacle
 from drake_adaptive.loop.multibody_robot import (
     add_multibody_drive, excluded_geometry_ids, read_wheel_base,
-    robot_params_for)
+    robot_params_for, start_transform)
 from drake_adaptive.params import (
     EXTENDED_A_MAX, ControllerParams, PlannerParams, RobotParams,
-    SonarParams, WheelDriveParams, at_rate, raise_problems, rate_problems)
+    SonarParams, WheelDriveParams, at_rate, numbers_problems, raise_problems,
+    rate_problems)
 from drake_adaptive.planners import make_planner
+from drake_adaptive.planners._base import PlannerTunables
 from drake_adaptive.planners.extended import rotation_speed
 from drake_adaptive.planners.paper import AdaptivePathPlanner
 from drake_adaptive.systems.plant import DifferentialDrivePlant
@@ -97,6 +103,92 @@ class AdaptiveRobot:
     goal_signal: object = None
     """OutputPort: the goal [u_o, v_o] (m) the planner reads (logged as
     ``goal_log``)."""
+    goal_source: object = None
+    """The :class:`RobotGoal` that feeds the planner's goal (its parameter
+    or its input), else None (a robot you assembled)."""
+    build: typing.Optional["_Build"] = None
+    """What :func:`add_adaptive_robot` was given and read (for
+    :meth:`set_params`); None for a robot you assembled."""
+
+    @property
+    def start(self):
+        """The start [u, v, θ] the robot was built with (None for a robot
+        you assembled)."""
+        return None if self.build is None else list(self.build.start)
+
+    def set_start(self, context, pose) -> None:
+        """Sets the start [u, v, θ] (m, m, rad) in ``context``, a context
+        of the diagram that holds the robot (a fresh one: the other
+        systems' state is not reset): the kinematic plant's state, or
+        the chassis' free-body pose in the MultibodyPlant's context (its
+        height, roll and pitch the model's default) and the pose system's
+        last θ. A run from it is the run of a robot built with that
+        ``start``."""
+        build = self._built("set_start")
+        pose = _checked_start(self.name, pose)
+        if build.wheel_base is None:
+            self.plant.set_pose(self.plant.GetMyMutableContextFromRoot(
+                context), pose)
+            return
+        self.plant.SetFreeBodyPose(
+            self.plant.GetMyMutableContextFromRoot(context),
+            build.wheel_base.chassis,
+            start_transform(self.plant, build.wheel_base, pose))
+        self.planar_pose.set_theta(
+            self.planar_pose.GetMyMutableContextFromRoot(context), pose[2])
+
+    def set_goal(self, context, goal) -> None:
+        """Sets the goal [u_o, v_o] (m) in ``context`` (a context of the
+        diagram that holds the robot), for a robot built with a ``goal``
+        (one built with ``goal=None`` reads its goal input).
+        ``ValueError`` naming the robot and the value unless two finite
+        numbers."""
+        self._built("set_goal")
+        self.goal_source.set_goal(
+            self.goal_source.GetMyMutableContextFromRoot(context), goal)
+
+    def set_params(self, context, *, planner: PlannerParams = None,
+                   sonar: SonarParams = None,
+                   controller: ControllerParams = None,
+                   robot: RobotParams = None) -> None:
+        """Sets the robot's tunables in ``context`` (a context of the
+        diagram that holds it) to those of a robot built with these
+        arguments: what is not given is what :func:`add_adaptive_robot`
+        was given, and the same values are derived from them (the sonar
+        and controller periods, the model's r and b, ``robot_for`` and
+        ``controller_planner``). Each group is checked as the systems'
+        constructors check it (their ``ValueError`` naming the field),
+        and nothing is set unless all pass. What fixes a system's shape
+        cannot change in a context: ``planner.dt`` (every period) and the
+        sonar count."""
+        build = self._built("set_params")
+        check_param_types("set_params", robot=robot, sonar=sonar,
+                          planner=planner, controller=controller)
+        given = dict(build.given)
+        given.update({k: v for k, v in (
+            ("planner", planner), ("sonar", sonar),
+            ("controller", controller), ("robot", robot)) if v is not None})
+        changes = [(system, value) for system, value in
+                   build.tunables(**given) if system is not None]
+        for system, value in changes:
+            system.check_tunables(value)
+        for system, value in changes:
+            system.set_tunables(system.GetMyMutableContextFromRoot(context),
+                                value)
+
+    def tunables(self, context) -> PlannerTunables:
+        """The planner's parameters, sonar and robot (as the loop derived
+        it) that ``context`` holds: what :meth:`set_params` set, else the
+        build's (the judge reads the body radius here)."""
+        return self.planner.get_tunables(
+            self.planner.GetMyContextFromRoot(context))
+
+    def _built(self, what: str):
+        if self.build is None:
+            raise ValueError(f"{what}: robot {self.name!r} was assembled by "
+                             "hand; set its systems' parameters and state "
+                             "in their contexts")
+        return self.build
 
     def add_logs(self, builder) -> dict:
         """Adds the five VectorLogSinks :func:`simulate_robots` reads (true
@@ -232,14 +324,106 @@ def check_robot_arguments(*, builder, scene_graph, obstacles, robot,
     for k, obstacle in enumerate(obstacles):
         if not isinstance(obstacle, typing.get_args(Obstacle) or Obstacle):
             wrong(f"obstacles[{k}]", "a Circle, Box or Polygon", obstacle)
-    for argument, value, kind in (
-            ("robot", robot, RobotParams), ("sonar", sonar, SonarParams),
-            ("planner", planner, PlannerParams),
-            ("controller", controller, ControllerParams),
-            ("noise", noise, NoiseParams),
-            ("drive", drive, WheelDriveParams)):
+    check_param_types(robot=robot, sonar=sonar, planner=planner,
+                      controller=controller, noise=noise, drive=drive)
+
+
+_PARAM_TYPES = {"robot": RobotParams, "sonar": SonarParams,
+                "planner": PlannerParams, "controller": ControllerParams,
+                "noise": NoiseParams, "drive": WheelDriveParams}
+
+
+def check_param_types(what: str = "add_adaptive_robot", **groups) -> None:
+    """``TypeError`` naming the first parameter group that is neither
+    None nor of its dataclass."""
+    for argument, value in groups.items():
+        kind = _PARAM_TYPES[argument]
         if value is not None and not isinstance(value, kind):
-            wrong(argument, f"a {kind.__name__} (or None)", value)
+            raise TypeError(f"{what}: {argument} must be a {kind.__name__} "
+                            f"(or None), got {type(value).__name__}")
+
+
+@dataclasses.dataclass
+class _Tuning:
+    """The parameters each system of a robot is built with, derived from
+    what :func:`add_adaptive_robot` (or :meth:`AdaptiveRobot.set_params`)
+    was given."""
+
+    planner: PlannerParams
+    sonar: SonarParams
+    controller: ControllerParams
+    robot: RobotParams
+    controller_planner: PlannerParams
+
+
+def _derive(kind: str, *, planner, sonar, controller, robot,
+            wheel_base=None) -> _Tuning:
+    """The one place the loop's parameters are derived from the given
+    ones: sonar and controller left to their defaults run at planner.dt;
+    a MultibodyPlant robot takes the model's r and b; ``robot_for`` and
+    ``controller_planner`` for the planner ``kind``."""
+    planner = planner or PlannerParams()
+    sonar, controller = at_rate(planner.dt, sonar=sonar,
+                                controller=controller)
+    if wheel_base is None:
+        robot = robot_for(kind, robot or RobotParams(), planner)
+    else:
+        robot = robot_for(kind, robot_params_for(wheel_base, robot), planner)
+        robot.validate()
+    return _Tuning(planner=planner, sonar=sonar, controller=controller,
+                   robot=robot, controller_planner=controller_planner(
+                       kind, planner, robot=robot, sonar=sonar))
+
+
+@dataclasses.dataclass
+class _Build:
+    """What :func:`add_adaptive_robot` was given and built, for
+    :meth:`AdaptiveRobot.set_params` to derive a context's parameters as
+    a build derives them."""
+
+    kind: str
+    start: tuple
+    given: dict
+    """planner, sonar, controller and robot as given (None: default)."""
+    noise: NoiseParams
+    wheel_base: object = None
+    systems: dict = dataclasses.field(default_factory=dict)
+    """The robot's tunable systems by role: plant (kinematic), sonar,
+    planner, controller, drive, odometry, range_noise."""
+
+    def tunables(self, **given) -> list:
+        """(system, abstract parameter) of each tunable system, for a robot
+        built with ``given``."""
+        t = _derive(self.kind, wheel_base=self.wheel_base, **given)
+        base = self.wheel_base
+        values = {
+            "planner": PlannerTunables(params=t.planner, sonar=t.sonar,
+                                       robot=t.robot),
+            "sonar": t.sonar,
+            "controller": ControllerTunables(
+                controller=t.controller, robot=t.robot,
+                planner=t.controller_planner),
+            "plant": t.robot,
+            "drive": None if base is None else WheelTunables(
+                wheel_radius=base.wheel_radius, v_max=t.robot.v_max,
+                signs=tuple(base.signs)),
+            "odometry": OdometryTunables(noise=self.noise,
+                                         half_axle=t.robot.half_axle),
+            "range_noise": RangeNoiseTunables(noise=self.noise,
+                                              max_range=t.sonar.max_range)}
+        return [(self.systems.get(role), value)
+                for role, value in values.items()]
+
+
+def _checked_start(name: str, pose) -> list:
+    if hasattr(pose, "tolist"):  # a NumPy array
+        pose = pose.tolist()
+    problems = numbers_problems("start", pose)
+    if not problems and len(pose) != 3:
+        problems = [("start", "expected [u, v, theta] (3 numbers), got "
+                     f"{len(pose)}")]
+    raise_problems(problems, f"robot {name!r}" if name else "the robot")
+    return [float(x) for x in pose]
 
 
 def add_adaptive_robot(
@@ -326,17 +510,18 @@ def add_adaptive_robot(
             f"{_prefixed(name, taken[-1])!r} (another robot of that name, "
             "or a MultibodyPlant named 'plant'); give the robot a unique "
             "name")
-    planner = planner or PlannerParams()
-    # One rate: sonar and controller left to their defaults run at
-    # planner.dt; given ones must already (connect_loop checks).
-    sonar, controller = at_rate(planner.dt, sonar=sonar,
-                                controller=controller)
+    given = dict(planner=planner, sonar=sonar, controller=controller,
+                 robot=robot)
     noise = noise or NoiseParams()
     body = None
-    pose_system = wheel_drive = None
+    pose_system = wheel_drive = base = None
     own = ()
     if plant is None:
-        robot = robot_for(kind, robot or RobotParams(), planner)
+        # One rate: sonar and controller left to their defaults run at
+        # planner.dt; given ones must already (connect_loop checks).
+        tuning = _derive(kind, **given)
+        planner, sonar, controller, robot = (
+            tuning.planner, tuning.sonar, tuning.controller, tuning.robot)
         driven = plant = builder.AddNamedSystem(
             _prefixed(name, "plant"), DifferentialDrivePlant(
                 robot=robot, period=planner.dt, initial_pose=start))
@@ -358,8 +543,9 @@ def add_adaptive_robot(
             chassis=chassis, wheel_joints=wheel_joints,
             wheel_radius=wheel_radius)
         model_instance = base.chassis.model_instance()
-        robot = robot_for(kind, robot_params_for(base, robot), planner)
-        robot.validate()
+        tuning = _derive(kind, wheel_base=base, **given)
+        planner, sonar, controller, robot = (
+            tuning.planner, tuning.sonar, tuning.controller, tuning.robot)
         pose_system, wheel_drive = add_multibody_drive(
             builder, plant=plant, base=base, model_instance=model_instance,
             start=start, robot=robot, period=planner.dt, drive=drive,
@@ -381,20 +567,22 @@ def add_adaptive_robot(
                                    _make_planner(kind=kind, planner=planner,
                                                 sonar=sonar, robot=robot))
     pi = builder.AddNamedSystem(_prefixed(name, "controller"), PIController(
-        controller=controller, robot=robot, planner=controller_planner(
-            kind, planner, robot=robot, sonar=sonar)))
+        controller=controller, robot=robot,
+        planner=tuning.controller_planner))
     # The goal passes through a named system, so that it can be logged
-    # (the judge reads it at every sample: a goal may move).
-    if goal is not None:
-        source = builder.AddNamedSystem(
-            _prefixed(name, "goal"), ConstantVectorSource(list(goal)))
-        goal_input = None
-    else:
-        source = builder.AddNamedSystem(_prefixed(name, "goal"),
-                                        PassThrough(2))
-        goal_input = source.get_input_port()
-    goal_output = source.get_output_port()
+    # (the judge reads it at every sample: a goal may move), and refused
+    # when missing or not finite.
+    source = builder.AddNamedSystem(_prefixed(name, "goal"), RobotGoal(
+        robot=name, goal=goal))
+    goal_input = source.get_goal_input_port() if goal is None else None
+    goal_output = source.get_goal_output_port()
     builder.Connect(goal_output, brain.get_goal_input_port())
+    build = _Build(kind=kind, start=tuple(_checked_start(name, start)),
+                   given=given, noise=noise, wheel_base=base,
+                   systems={"sonar": ring, "planner": brain,
+                            "controller": pi, "drive": wheel_drive})
+    if base is None:
+        build.systems["plant"] = plant
 
     pose = driven.get_pose_output_port()
     true_ranges = ring.get_ranges_output_port()
@@ -407,6 +595,7 @@ def add_adaptive_robot(
                 noise=noise, half_axle=robot.half_axle, period=planner.dt))
         builder.Connect(pose, odometry.get_input_port())
         estimate = odometry.get_output_port()
+        build.systems["odometry"] = odometry
     if noise.ranges_enabled:
         range_noise = builder.AddNamedSystem(
             _prefixed(name, "range_noise"), NoisyRanges(
@@ -414,6 +603,7 @@ def add_adaptive_robot(
                 count=len(sonar.angles_deg), period=sonar.period))
         builder.Connect(ranges, range_noise.get_input_port())
         ranges = range_noise.get_output_port()
+        build.systems["range_noise"] = range_noise
     connect_loop(builder, plant=driven, sonar=ring, planner=brain,
                  controller=pi, estimate=estimate, ranges=ranges)
 
@@ -425,7 +615,8 @@ def add_adaptive_robot(
         planner_params=planner, scene_graph=scene_graph,
         obstacles=tuple(obstacles) if isinstance(ring, SonarRing) else (),
         own_geometries=own, model_instance=model_instance,
-        planar_pose=pose_system, drive=wheel_drive, goal_signal=goal_output)
+        planar_pose=pose_system, drive=wheel_drive, goal_signal=goal_output,
+        goal_source=source, build=build)
     if log:
         result.add_logs(builder)
     return result

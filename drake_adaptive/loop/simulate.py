@@ -11,6 +11,7 @@ import typing
 import numpy as np
 from pydrake.systems.analysis import (
     ApplySimulatorConfig, Simulator, SimulatorConfig, SimulatorStatus)
+from pydrake.systems.framework import Context
 
 from drake_adaptive.loop.diagram import (
     assemble_diagram, check_scenario_input, check_start_index)
@@ -122,13 +123,32 @@ def _check_t_max(t_max) -> float:
     return value
 
 
+def _checked_context(diagram, context):
+    """``context`` if it is a context of ``diagram`` (``ValueError``
+    otherwise); None stays None."""
+    if context is None:
+        return None
+    if not isinstance(context, Context):
+        raise TypeError(f"context must be a pydrake Context of the diagram, "
+                        f"got {type(context).__name__}")
+    try:
+        diagram.ValidateContext(context)
+    except RuntimeError:
+        raise ValueError("context: not a context of this diagram (make it "
+                         "with diagram.CreateDefaultContext())") from None
+    return context
+
+
 def _advance(diagram, judge: Judge, t_max: float,
-             config: SimulatorConfig = None):
+             config: SimulatorConfig = None, context=None):
     """Runs ``diagram`` to ``t_max`` under ``judge``; fills every verdict
     (``fault`` when a system stopped the run, else ``timeout``).
     ``config`` (Drake's SimulatorConfig: integrator, accuracy, real-time
-    rate, ...) is applied first when given."""
-    simulator = Simulator(diagram)
+    rate, ...) is applied first when given. ``context`` (checked by
+    :func:`_checked_context`): the run starts from a copy of it, so that
+    the caller's stays as it was set, for another run."""
+    simulator = Simulator(diagram, None if context is None
+                          else context.Clone())
     if config is not None:
         if not isinstance(config, SimulatorConfig):
             raise ValueError(f"simulator_config must be a pydrake "
@@ -195,12 +215,20 @@ def _result(*, name, start_index, robot: JudgedRobot, logs, verdict: Verdict,
         criteria=robot.criteria)
 
 
+def _body(robot: AdaptiveRobot, context) -> "RobotParams":
+    """The robot parameters the judge takes the body from: those in
+    ``context`` (what ``set_params`` set), else the build's."""
+    if context is None or robot.build is None:
+        return robot.robot_params
+    return robot.tunables(context).robot or robot.robot_params
+
+
 def simulate(scenario: Scenario, start_index: int = 0, *,
              t_max: float = None, stuck: StuckRule = None,
              diagram=None, criteria: JudgeCriteria = None,
              robot: str = "kinematic",
-             simulator_config: SimulatorConfig = None, meshcat=None
-             ) -> SimulationResult:
+             simulator_config: SimulatorConfig = None, meshcat=None,
+             context=None) -> SimulationResult:
     """Simulates one start of ``scenario`` until the object is reached (or
     missed), the robot collides, it stops making progress, a system stops
     the run, or ``t_max`` (default: the scenario's) passes.
@@ -212,7 +240,11 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     ``SimulatorConfig``) is applied to the Simulator. ``criteria`` (default
     ``JudgeCriteria.for_robot(scenario.robot)``: the robot's body, the
     judge's own goal tolerance, never the planner's) say what the judge
-    calls reached and touching. The scenario is checked as a file would be,
+    calls reached and touching. ``context`` (with ``diagram``: a context of
+    it you have set, e.g. with ``set_pose``, the planner's
+    ``set_tunables``) is where the run starts, the caller's left as it
+    was; the default criteria then read the body from the robot the
+    planner holds there. The scenario is checked as a file would be,
     ``start_index`` must name a start and ``t_max`` be positive and finite
     (ValueError naming the argument otherwise)."""
     check_scenario_input(scenario)
@@ -221,23 +253,33 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     from drake_adaptive.worlds.validation import tick_problem
     if tick_problem(t_max, scenario.planner.dt):
         raise ValueError(f"t_max: {tick_problem(t_max, scenario.planner.dt)}")
+    if context is not None and diagram is None:
+        raise ValueError("context: give the diagram it belongs to "
+                         "(diagram=)")
     # Checked above: assembled without checking again.
     diagram = diagram or assemble_diagram(scenario, start_index,
                                           robot=robot, meshcat=meshcat)
+    context = _checked_context(diagram, context)
     missing = [name for name in LOG_NAMES + ("plant", "planner")
                if not diagram.HasSubsystemNamed(name)]
     if missing:
         raise ValueError(f"diagram: has no {', '.join(missing)}: give one "
                          "built by build_diagram(..., log=True)")
     sinks = [diagram.GetSubsystemByName(name) for name in LOG_NAMES]
+    body = scenario.robot
+    if context is not None and criteria is None:
+        planner = diagram.GetSubsystemByName("planner")
+        tunables = planner.get_tunables(planner.GetMyContextFromRoot(context))
+        body = tunables.robot or body
     robot = JudgedRobot(
         name="", pose_log=sinks[0], mode_log=sinks[1], goal_log=sinks[4],
-        criteria=criteria or JudgeCriteria.for_robot(scenario.robot),
+        criteria=criteria or JudgeCriteria.for_robot(body),
         period=scenario.planner.dt)
     world = ObstacleWorld(scenario.obstacles)
     judge = Judge([robot], world=world, stuck=stuck,
                   stop_system=diagram.GetSubsystemByName("plant"))
-    context, wall_time = _advance(diagram, judge, t_max, simulator_config)
+    context, wall_time = _advance(diagram, judge, t_max, simulator_config,
+                                  context)
     return _result(name=scenario.name, start_index=start_index, robot=robot,
                    logs=sinks, verdict=judge.verdicts[0], context=context,
                    wall_time=wall_time)
@@ -246,8 +288,8 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
 def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
                     obstacles=None, stuck: StuckRule = None,
                     check_period: float = 5.0, criteria=None,
-                    simulator_config: SimulatorConfig = None
-                    ) -> list[SimulationResult]:
+                    simulator_config: SimulatorConfig = None,
+                    context=None) -> list[SimulationResult]:
     """Simulates a diagram holding several robots and judges each one.
 
     Build the diagram yourself: add each robot with
@@ -281,7 +323,17 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
     robot's ``JudgeCriteria.for_robot``). reached/missed use each robot's
     goal as it was logged at each sample; ``goal_miss`` the goal at the
     end. ``simulator_config`` (a pydrake ``SimulatorConfig``) is applied
-    to the Simulator."""
+    to the Simulator.
+
+    ``context``: a context of ``diagram`` you have set (each robot's
+    ``set_start``, ``set_goal``, ``set_params``), where the run starts;
+    yours is left as it was, for the next run. The default criteria read
+    each robot's body from it (``AdaptiveRobot.tunables``)::
+
+        context = diagram.CreateDefaultContext()
+        robots[0].set_start(context, [1.0, 2.0, 0.0])
+        results = simulate_robots(diagram, robots, t_max=600.0,
+                                  context=context)"""
     t_max = _check_t_max(t_max)
     robots = list(robots)
     if not robots:
@@ -306,8 +358,9 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
                                    or PlannerParams()).dt)
     if problem:  # The bound simulate() has: no run of 10^10 ticks.
         raise ValueError(f"t_max: {problem}")
+    context = _checked_context(diagram, context)
     if criteria is None or isinstance(criteria, JudgeCriteria):
-        criteria = [criteria or JudgeCriteria.for_robot(r.robot_params)
+        criteria = [criteria or JudgeCriteria.for_robot(_body(r, context))
                     for r in robots]
     elif len(criteria) != len(robots):
         raise ValueError(f"criteria: one per robot ({len(robots)}), got "
@@ -338,7 +391,8 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
         for r, c in zip(robots, criteria)]
     judge = Judge(judged, world=world, stuck=stuck,
                   check_period=check_period, stop_system=robots[0].plant)
-    context, wall_time = _advance(diagram, judge, t_max, simulator_config)
+    context, wall_time = _advance(diagram, judge, t_max, simulator_config,
+                                  context)
     return [_result(name=diagram.get_name(), start_index=k, robot=j,
                     logs=[r.logs[name] for name in LOG_NAMES],
                     verdict=verdict, context=context, wall_time=wall_time,

@@ -17,9 +17,13 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from drake_adaptive.mode import Mode
+import dataclasses
+import typing
+
 from drake_adaptive.params import (
-    PlannerParams, SonarParams, copied_property, frozen_copy, raise_problems,
-    safety_distance_problems, sonar_count_problems)
+    PlannerParams, RobotParams, SonarParams, copied_property, frozen_copy,
+    raise_problems, safety_distance_problems, sonar_count_problems)
+from drake_adaptive.systems._parameters import Tunable
 from drake_adaptive.systems._ports import port_accessor
 
 BAD_INPUT_PREFIX = "planner: "
@@ -74,7 +78,18 @@ class _Held:
         return self
 
 
-class SonarPlanner(LeafSystem):
+@dataclasses.dataclass
+class PlannerTunables:
+    """A planner's abstract parameter (see
+    :mod:`drake_adaptive.systems._parameters`): its constructor's
+    arguments. ``robot`` is None for a planner built without one."""
+
+    params: PlannerParams
+    sonar: SonarParams
+    robot: typing.Optional[RobotParams] = None
+
+
+class SonarPlanner(LeafSystem, Tunable):
     """Base of the registry's planners (not registered itself).
 
     .. pydrake_system::
@@ -123,7 +138,11 @@ class SonarPlanner(LeafSystem):
       while every step heads for the goal as it is.
 
     The parameters are checked (``ValueError`` naming the field) and copied
-    at construction; ``params`` and ``sonar`` hand out copies.
+    at construction; ``params`` and ``sonar`` hand out copies. They are
+    also the defaults of the planner's one abstract parameter, a
+    :class:`PlannerTunables` (``get_tunables``, ``set_tunables``): a
+    context may run other values, except ``params.dt`` (the period) and
+    the sonar count (the port's size), which are the system's shape.
     """
 
     get_pose_input_port = port_accessor("_pose_input")
@@ -133,8 +152,8 @@ class SonarPlanner(LeafSystem):
     get_mode_output_port = port_accessor("_mode_output")
 
     def __init__(self, *, params: PlannerParams = None,
-                 sonar: SonarParams = None):
-        super().__init__()
+                 sonar: SonarParams = None, robot: RobotParams = None):
+        LeafSystem.__init__(self)
         params = frozen_copy(params or PlannerParams())
         sonar = frozen_copy(sonar or SonarParams())
         name = type(self).__name__
@@ -145,6 +164,11 @@ class SonarPlanner(LeafSystem):
         raise_problems(params.problems() + sonar.problems()
                        + safety_distance_problems(params, sonar), name)
         self._params, self._sonar = params, sonar
+        # Read by the planners that pace themselves by the robot (checked
+        # there); kept for every planner, as its constructor was given.
+        self._robot = None if robot is None else frozen_copy(robot)
+        self._declare_tunables(PlannerTunables(
+            params=params, sonar=sonar, robot=self._robot), self._rebuilt)
         self._pose_input = self.DeclareVectorInputPort("pose", 3)
         self._ranges_input = self.DeclareVectorInputPort("ranges", 8)
         self._goal_input = self.DeclareVectorInputPort("goal", 2)
@@ -169,6 +193,23 @@ class SonarPlanner(LeafSystem):
 
     sonar = copied_property("_sonar", "A copy of the sonar parameters the "
                             "planner reads ranges with (SonarParams).")
+
+    def _rebuilt(self, tunables: PlannerTunables):
+        """This planner's class built from ``tunables`` (the twin a
+        context with them runs)."""
+        if tunables.params.dt != self._params.dt:
+            raise ValueError(
+                f"{type(self).__name__}: params.dt is the planner's period, "
+                f"fixed when it was built ({self._params.dt:g} s); build "
+                f"another planner for {tunables.params.dt!r} s")
+        if len(tunables.sonar.angles_deg) != len(self._sonar.angles_deg):
+            raise ValueError(
+                f"{type(self).__name__}: sonar.angles_deg: the ranges port "
+                f"was built for {len(self._sonar.angles_deg)} sonars; build "
+                "another planner for another count")
+        extra = {} if tunables.robot is None else {"robot": tunables.robot}
+        return type(self)(params=tunables.params, sonar=tunables.sonar,
+                          **extra)
 
     def initial_memory(self):
         """The memory at the start of a run (an immutable value)."""
@@ -203,6 +244,7 @@ class SonarPlanner(LeafSystem):
             return EventStatus.ReachedTermination(
                 self, f"{BAD_INPUT_PREFIX}{port} input is not finite: "
                 f"{values}")
+        rules = self._twin(context)
         memory = self.memory(context)
         built_for = context.get_discrete_state(
             self._memory_goal_state).get_value().tolist()
@@ -210,17 +252,17 @@ class SonarPlanner(LeafSystem):
         reached = context.get_discrete_state(self._mode_state).GetAtIndex(
             0) == _GOAL_REACHED
         if not (math.hypot(goal[0] - built_for[0], goal[1] - built_for[1])
-                <= self._params.goal_change_tolerance):
+                <= rules._params.goal_change_tolerance):
             # First step (NaN) or a moved goal: start afresh for it.
-            memory, built_for, reached = self.initial_memory(), goal, False
+            memory, built_for, reached = rules.initial_memory(), goal, False
         if reached or (distance_to_object(pose, goal)
-                       <= self._params.goal_tolerance):
+                       <= rules._params.goal_tolerance):
             mode, reference = Mode.GOAL_REACHED, (pose[0], pose[1])
         else:
-            memory, mode, reference = self.step(
+            memory, mode, reference = rules.step(
                 memory, pose, clean_ranges(
                     self._ranges_input.Eval(context).tolist(),
-                    self._sonar.max_range), goal)
+                    rules._sonar.max_range), goal)
         discrete = state.get_mutable_discrete_state()
         discrete.set_value(self._memory_goal_state, built_for)
         discrete.set_value(self._reference_state, reference)

@@ -554,10 +554,10 @@ class ExtendedPlanner(SonarPlanner):
 
     def __init__(self, *, params: PlannerParams = None,
                  sonar: SonarParams = None, robot: RobotParams = None):
-        super().__init__(params=params, sonar=sonar)
-        robot = frozen_copy(robot or RobotParams())
+        super().__init__(params=params, sonar=sonar,
+                         robot=robot or RobotParams())
+        robot = self._robot
         raise_problems(robot.problems(), type(self).__name__)
-        self._robot = robot
         p = self._params
         body = self._body = float(robot.body_radius)
         self._hit_radius = p.hit_radius * body

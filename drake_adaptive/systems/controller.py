@@ -1,5 +1,6 @@
 """The PI position controller that drives the wheels to the reference."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -12,6 +13,7 @@ from drake_adaptive.mode import Mode
 from drake_adaptive.params import (
     ControllerParams, PlannerParams, RobotParams, copied_property, frozen_copy,
     raise_problems, speed_problems, wrap_angle)
+from drake_adaptive.systems._parameters import Tunable
 from drake_adaptive.systems._ports import port_accessor
 
 
@@ -38,10 +40,22 @@ def saturate(v_r: float, v_l: float, v_max: float) -> tuple[float, float, bool]:
     return v_r * scale, v_l * scale, True
 
 
+@dataclasses.dataclass
+class ControllerTunables:
+    """A controller's abstract parameter (see
+    :mod:`drake_adaptive.systems._parameters`): its constructor's
+    arguments, of which it reads the gains, the robot's half axle and
+    v_max, and the planner's v_c."""
+
+    controller: ControllerParams
+    robot: RobotParams
+    planner: PlannerParams
+
+
 @TemplateSystem.define("PIController_")
 def PIController_(T):
 
-    class Impl(LeafSystem_[T]):
+    class Impl(LeafSystem_[T], Tunable):
         """Wheel speeds that track the planner's reference (section III's
         "position control", a conventional PI scheme).
 
@@ -91,7 +105,10 @@ def PIController_(T):
 
         The constructor checks its parameters (each group's ``validate``,
         and v_c and d_n/Δt against v_max: ``ValueError`` naming the field)
-        and keeps copies of them.
+        and keeps copies of them. They are also the defaults of its one
+        abstract parameter, a :class:`ControllerTunables`
+        (``get_tunables``, ``set_tunables``); a context may hold others
+        but for ``controller.period``, the period of its update.
         """
 
         get_pose_input_port = port_accessor("_pose_input")
@@ -111,6 +128,9 @@ def PIController_(T):
                            + speed_problems(planner, robot), "PIController")
             self._gains, self._robot, self._planner = gains, robot, planner
             self._v_c = planner.v_c
+            self._declare_tunables(ControllerTunables(
+                controller=gains, robot=robot, planner=planner),
+                self._rebuilt)
             self._pose_input = self.DeclareVectorInputPort("pose", 3)
             self._reference_input = self.DeclareVectorInputPort(
                 "reference", 2)
@@ -135,7 +155,8 @@ def PIController_(T):
                             self._reference_input.get_index()),
                         self.input_port_ticket(
                             self._mode_input.get_index()),
-                        self.discrete_state_ticket(self._integral_state)})
+                        self.discrete_state_ticket(self._integral_state),
+                        self.tunables_ticket()})
             else:
                 calc = self._calc_wheel_velocities_generic
                 integrate = self._integrate_generic
@@ -149,6 +170,17 @@ def PIController_(T):
             Impl._construct(self, controller=other._gains,
                             robot=other._robot, planner=other._planner,
                             converter=converter)
+
+        def _rebuilt(self, tunables: ControllerTunables):
+            """This controller built from ``tunables`` (its twin)."""
+            period = tunables.controller.period
+            if period != self._gains.period:
+                raise ValueError(
+                    "PIController: controller.period is fixed when the "
+                    f"controller is built ({self._gains.period:g} s), got "
+                    f"{period!r}")
+            return Impl(controller=tunables.controller,
+                        robot=tunables.robot, planner=tunables.planner)
 
         controller = copied_property(
             "_gains", "A copy of the gains and period (ControllerParams).")
@@ -244,15 +276,15 @@ def PIController_(T):
 
         def _calc_command(self, context, value):
             mode, pose, reference, integrals = self._inputs(context)
-            value.set_value((mode, integrals) + self._command(
-                mode, pose, reference, integrals))
+            value.set_value((mode, integrals) + self._twin(
+                context)._command(mode, pose, reference, integrals))
 
         def _calc_wheel_velocities(self, context, output):
             output.SetFromVector(
                 self._command_cache.Eval(context)[2:4])
 
         def _calc_wheel_velocities_generic(self, context, output):
-            v_r, v_l = self._command_generic(
+            v_r, v_l = self._twin(context)._command_generic(
                 *self._inputs_generic(context))[:2]
             output.SetFromVector(np.array([v_r, v_l], dtype=object))
 
@@ -275,8 +307,8 @@ def PIController_(T):
                 discrete_state.set_value(
                     self._integral_state, np.zeros(2) * integrals)
                 return
-            _, _, saturated, e_x, alpha = self._command_generic(
-                mode, pose, reference, integrals)
+            _, _, saturated, e_x, alpha = self._twin(
+                context)._command_generic(mode, pose, reference, integrals)
             m = _scalar.ops(T)
             dt = self._gains.period
             held = [m.where(saturated, integrals[0],

@@ -1,5 +1,7 @@
 """Wheel-speed commands for a MultibodyPlant robot's wheel actuators."""
 
+import dataclasses
+
 import numpy as np
 from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.framework import LeafSystem
@@ -7,10 +9,38 @@ from pydrake.systems.framework import LeafSystem
 from drake_adaptive.params import (
     POSITIVE, WheelDriveParams, copied_property, frozen_copy, number_problem,
     raise_problems)
+from drake_adaptive.systems._parameters import Tunable
 from drake_adaptive.systems._ports import port_accessor
 
 
-class WheelSpeedDrive(LeafSystem):
+@dataclasses.dataclass
+class WheelTunables:
+    """:class:`WheelSpeedDrive`'s abstract parameter (see
+    :mod:`drake_adaptive.systems._parameters`): r (m), the speed bound
+    v_max (m/s) and the forward sign of each wheel. The damping is the
+    plant's (its actuators' gains), not the drive's."""
+
+    wheel_radius: float
+    v_max: float
+    signs: tuple
+
+
+class _WheelRules:
+    """What the drive reads of its :class:`WheelTunables` (the drive's
+    twin: a drive cannot be built twice, it sets the plant's gains)."""
+
+    def __init__(self, tunables: WheelTunables):
+        problems = [(name, message) for name, value in (
+            ("wheel_radius", tunables.wheel_radius),
+            ("v_max", tunables.v_max))
+            for message in [number_problem(value, POSITIVE)] if message]
+        raise_problems(problems, "WheelSpeedDrive")
+        self._radius = float(tunables.wheel_radius)
+        self._v_max = float(tunables.v_max)
+        self._signs = [float(tunables.signs[0]), float(tunables.signs[1])]
+
+
+class WheelSpeedDrive(LeafSystem, Tunable):
     """Holds the controller's wheel speeds over each planner period and
     hands them to the wheel actuators' PD controllers (p = 0: a velocity
     loop) as desired joint rates.
@@ -63,7 +93,7 @@ class WheelSpeedDrive(LeafSystem):
     def __init__(self, *, plant, model_instance, right_joint, left_joint,
                  wheel_radius: float, v_max: float, period: float,
                  signs=(1.0, 1.0), drive: WheelDriveParams = None):
-        super().__init__()
+        LeafSystem.__init__(self)
         drive = frozen_copy(drive or WheelDriveParams())
         problems = drive.problems()
         for name, value in (("wheel_radius", wheel_radius),
@@ -98,6 +128,9 @@ class WheelSpeedDrive(LeafSystem):
         self._radius = float(wheel_radius)
         self._v_max = float(v_max)
         self._drive = drive
+        self._declare_tunables(WheelTunables(
+            wheel_radius=self._radius, v_max=self._v_max,
+            signs=tuple(self._signs)), _WheelRules)
         self._command_input = self.DeclareVectorInputPort(
             "wheel_velocities", 2)
         self._state_input = self.DeclareVectorInputPort(
@@ -108,7 +141,8 @@ class WheelSpeedDrive(LeafSystem):
         self._applied_output = self.DeclareVectorOutputPort(
             "applied_wheel_velocities", 2, self._calc_applied,
             prerequisites_of_calc={
-                self.input_port_ticket(self._state_input.get_index())})
+                self.input_port_ticket(self._state_input.get_index()),
+                self.tunables_ticket()})
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=float(period), offset_sec=0.0, update=self._sample)
 
@@ -117,14 +151,16 @@ class WheelSpeedDrive(LeafSystem):
 
     def _sample(self, context, discrete_state):
         desired = np.zeros(2 * self._count)
-        v_max = self._v_max
-        for slot, sign, v in zip(self._slots, self._signs,
+        rules = self._twin(context)
+        v_max = rules._v_max
+        for slot, sign, v in zip(self._slots, rules._signs,
                                  self._command_input.Eval(context).tolist()):
             desired[self._count + slot] = sign * min(max(v, -v_max),
-                                                     v_max) / self._radius
+                                                     v_max) / rules._radius
         discrete_state.set_value(self._desired, desired)
 
     def _calc_applied(self, context, output):
         x = self._state_input.Eval(context)
-        output.SetFromVector([sign * x[k] * self._radius
-                              for k, sign in zip(self._rates, self._signs)])
+        rules = self._twin(context)
+        output.SetFromVector([sign * x[k] * rules._radius
+                              for k, sign in zip(self._rates, rules._signs)])

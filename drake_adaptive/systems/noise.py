@@ -17,6 +17,7 @@ from pydrake.systems.framework import LeafSystem
 from drake_adaptive.params import (
     NON_NEGATIVE, POSITIVE, Range, _Checked, frozen_copy, number_problem,
     raise_problems)
+from drake_adaptive.systems._parameters import Tunable
 
 _RANGE_STREAM, _ODOMETRY_STREAM = 1, 2
 
@@ -85,7 +86,24 @@ def _tick(time: float, period: float) -> int:
     return int(math.floor(time / period + 1e-6))
 
 
-class NoisyRanges(LeafSystem):
+@dataclasses.dataclass
+class RangeNoiseTunables:
+    """:class:`NoisyRanges`' abstract parameter (see
+    :mod:`drake_adaptive.systems._parameters`)."""
+
+    noise: NoiseParams
+    max_range: float
+
+
+@dataclasses.dataclass
+class OdometryTunables:
+    """:class:`OdometryDrift`'s abstract parameter."""
+
+    noise: NoiseParams
+    half_axle: float
+
+
+class NoisyRanges(LeafSystem, Tunable):
     """Gaussian range noise and missed echoes on a sonar ring's readings.
 
     .. pydrake_system::
@@ -105,15 +123,20 @@ class NoisyRanges(LeafSystem):
 
     The output is computed from the input (direct feedthrough, no delay);
     the noise is the same over each ``period`` and new in the next.
+    ``noise`` and ``max_range`` are the defaults of its abstract parameter
+    (a :class:`RangeNoiseTunables`).
     """
 
     def __init__(self, *, noise: NoiseParams, max_range: float,
                  count: int = 8, period: float = 0.1):
-        super().__init__()
+        LeafSystem.__init__(self)
         self._noise = _checked(noise, "NoisyRanges", max_range=max_range,
                                period=period)
         self._max_range = float(max_range)
         self._period = float(period)
+        self._count = count
+        self._declare_tunables(RangeNoiseTunables(
+            noise=self._noise, max_range=self._max_range), self._rebuilt)
         self._input = self.DeclareVectorInputPort("ranges", count)
         self._output = self.DeclareVectorOutputPort(
             "ranges", count, self._calc)
@@ -124,17 +147,24 @@ class NoisyRanges(LeafSystem):
     def get_output_port(self):
         return self._output
 
+    def _rebuilt(self, tunables: RangeNoiseTunables):
+        return NoisyRanges(noise=tunables.noise,
+                           max_range=tunables.max_range, count=self._count,
+                           period=self._period)
+
     def _calc(self, context, output):
+        rules = self._twin(context)
+        noise, max_range = rules._noise, rules._max_range
         ranges = np.array(self._input.Eval(context), dtype=float)
-        rng = _generator(self._noise.seed, _RANGE_STREAM,
+        rng = _generator(noise.seed, _RANGE_STREAM,
                          _tick(context.get_time(), self._period))
         gaussian = rng.standard_normal(len(ranges))
-        missed = rng.random(len(ranges)) < self._noise.miss_probability
-        echo = ranges < self._max_range
-        noisy = np.where(echo, ranges + self._noise.range_sigma * gaussian,
+        missed = rng.random(len(ranges)) < noise.miss_probability
+        echo = ranges < max_range
+        noisy = np.where(echo, ranges + noise.range_sigma * gaussian,
                          ranges)
-        noisy = np.clip(noisy, 0.0, self._max_range)
-        noisy[missed] = self._max_range
+        noisy = np.clip(noisy, 0.0, max_range)
+        noisy[missed] = max_range
         output.SetFromVector(noisy)
 
 
@@ -152,7 +182,7 @@ def relative_step(start, end):
     return (c * du + s * dv, -s * du + c * dv, end[2] - start[2])
 
 
-class OdometryDrift(LeafSystem):
+class OdometryDrift(LeafSystem, Tunable):
     """Dead-reckoned pose that drifts from the true one.
 
     .. pydrake_system::
@@ -172,16 +202,20 @@ class OdometryDrift(LeafSystem):
 
     The state holds the estimate and the true pose at the last update; the
     output adds the true motion since then (noise-free until the next
-    update), so the estimate has no delay on the true pose.
+    update), so the estimate has no delay on the true pose. ``noise`` and
+    ``half_axle`` are the defaults of its abstract parameter (an
+    :class:`OdometryTunables`).
     """
 
     def __init__(self, *, noise: NoiseParams, half_axle: float = 0.167,
                  period: float = 0.1):
-        super().__init__()
+        LeafSystem.__init__(self)
         self._noise = _checked(noise, "OdometryDrift", half_axle=half_axle,
                                period=period)
         self._half_axle = float(half_axle)
         self._period = float(period)
+        self._declare_tunables(OdometryTunables(
+            noise=self._noise, half_axle=self._half_axle), self._rebuilt)
         self._input = self.DeclareVectorInputPort("pose", 3)
         # [estimate (3), true pose at the last update (3)].
         self._state = self.DeclareDiscreteState(6)
@@ -196,6 +230,11 @@ class OdometryDrift(LeafSystem):
 
     def get_output_port(self):
         return self._output
+
+    def _rebuilt(self, tunables: OdometryTunables):
+        return OdometryDrift(noise=tunables.noise,
+                             half_axle=tunables.half_axle,
+                             period=self._period)
 
     def _start(self, context, discrete_state):
         pose = self._input.Eval(context).tolist()
@@ -212,11 +251,12 @@ class OdometryDrift(LeafSystem):
     def _step(self, context, discrete_state):
         estimate, last, now = self._parts(context)
         forward, left, turn = relative_step(last, now)
-        rng = _generator(self._noise.seed, _ODOMETRY_STREAM,
+        rules = self._twin(context)
+        rng = _generator(rules._noise.seed, _ODOMETRY_STREAM,
                          _tick(context.get_time(), self._period))
         n_distance, n_heading = rng.standard_normal(2)
-        scale = 1.0 + self._noise.drift_distance * n_distance
-        travel = math.hypot(forward, left) + self._half_axle * abs(turn)
-        turn += self._noise.drift_heading * math.sqrt(travel) * n_heading
+        scale = 1.0 + rules._noise.drift_distance * n_distance
+        travel = math.hypot(forward, left) + rules._half_axle * abs(turn)
+        turn += rules._noise.drift_heading * math.sqrt(travel) * n_heading
         estimate = compose(estimate, (forward * scale, left * scale, turn))
         discrete_state.set_value(self._state, list(estimate) + now)

@@ -10,6 +10,7 @@ from drake_adaptive.systems import _scalar
 from drake_adaptive.params import (
     POSITIVE, RobotParams, copied_property, frozen_copy, number_problem,
     numbers_problems, raise_problems)
+from drake_adaptive.systems._parameters import Tunable
 from drake_adaptive.systems._ports import port_accessor
 
 POSE, APPLIED = slice(0, 3), slice(3, 5)
@@ -42,7 +43,7 @@ def integrate_arc(pose, v_r: float, v_l: float, half_axle: float,
 @TemplateSystem.define("DifferentialDrivePlant_")
 def DifferentialDrivePlant_(T):
 
-    class Impl(LeafSystem_[T]):
+    class Impl(LeafSystem_[T], Tunable):
         """Kinematics of eq. (2), integrated exactly over each period.
 
         .. pydrake_system::
@@ -76,7 +77,10 @@ def DifferentialDrivePlant_(T):
         (s); between updates the pose is the one at the last update time.
         The constructor checks ``robot`` (``RobotParams.validate``), the
         period and the initial pose, raising ``ValueError`` naming the
-        field, and keeps a copy of ``robot``.
+        field, and keeps a copy of ``robot``: the default of the plant's
+        one abstract parameter (a RobotParams, ``get_tunables``,
+        ``set_tunables``; see :mod:`drake_adaptive.systems._parameters`).
+        The initial pose is the default of the state (``set_pose``).
 
         Instantiated for float (``DifferentialDrivePlant``, the same as
         ``DifferentialDrivePlant_[float]``), AutoDiffXd and Expression, and
@@ -118,6 +122,7 @@ def DifferentialDrivePlant_(T):
                             if robot.a_max > 0.0 else math.inf)
             self._period = float(period)
             self._initial_pose = tuple(float(x) for x in initial_pose)
+            self._declare_tunables(robot, self._rebuilt)
             self._wheel_input = self.DeclareVectorInputPort(
                 "wheel_velocities", 2)
             self._state = self.DeclareDiscreteState(
@@ -139,6 +144,14 @@ def DifferentialDrivePlant_(T):
             Impl._construct(self, robot=other._robot, period=other._period,
                             initial_pose=other._initial_pose,
                             converter=converter)
+
+        def _rebuilt(self, robot: RobotParams):
+            """This plant built from ``robot`` (its twin)."""
+            if not isinstance(robot, RobotParams):
+                raise TypeError("DifferentialDrivePlant: robot must be a "
+                                f"RobotParams, got {type(robot).__name__}")
+            return Impl(robot=robot, period=self._period,
+                        initial_pose=self._initial_pose)
 
         robot = copied_property(
             "_robot", "A copy of the robot's parameters (RobotParams).")
@@ -165,38 +178,40 @@ def DifferentialDrivePlant_(T):
                 context.get_discrete_state(state).CopyToVector()[rows])
 
         def _update(self, context, discrete_state):
-            v_max = self._v_max
+            rules = self._twin(context)
+            v_max = rules._v_max
             v_r, v_l = self._wheel_input.Eval(context).tolist()
             v_r = min(max(v_r, -v_max), v_max)
             v_l = min(max(v_l, -v_max), v_max)
             state = context.get_discrete_state(self._state).get_value()
             u, v, theta = state[POSE].tolist()
-            dv = self._dv_max
+            dv = rules._dv_max
             if dv < math.inf:
                 last_r, last_l = state[APPLIED].tolist()
                 d_r, d_l = v_r - last_r, v_l - last_l
                 scale = dv / max(abs(d_r), abs(d_l), dv)
                 v_r, v_l = last_r + scale * d_r, last_l + scale * d_l
             discrete_state.set_value(self._state, integrate_arc(
-                (u, v, theta), v_r, v_l, self._half_axle, self._period)
+                (u, v, theta), v_r, v_l, rules._half_axle, self._period)
                 + (v_r, v_l))
 
         def _update_generic(self, context, discrete_state):
             m = _scalar.ops(T)
-            v_max = self._v_max
+            rules = self._twin(context)
+            v_max = rules._v_max
             v_r, v_l = self._wheel_input.Eval(context)
             v_r = m.min(m.max(v_r, -v_max), v_max)
             v_l = m.min(m.max(v_l, -v_max), v_max)
             state = context.get_discrete_state(self._state).CopyToVector()
             u, v, theta = state[POSE]
-            dv = self._dv_max
+            dv = rules._dv_max
             if dv < math.inf:
                 last_r, last_l = state[APPLIED]
                 d_r, d_l = v_r - last_r, v_l - last_l
                 scale = dv / m.max(m.max(m.abs(d_r), m.abs(d_l)), dv)
                 v_r, v_l = last_r + scale * d_r, last_l + scale * d_l
             dt = self._period
-            turn = (v_r - v_l) / (2.0 * self._half_axle) * dt
+            turn = (v_r - v_l) / (2.0 * rules._half_axle) * dt
             chord = 0.5 * (v_r + v_l) * dt * m.sinc(0.5 * turn)
             mid = theta + 0.5 * turn
             discrete_state.set_value(self._state, np.array(

@@ -166,6 +166,12 @@ class SceneGraphSonarRing(SampledRing):
             near = self._near(query_object, point, max_range - t + tol)
         return t
 
-    def _read(self, context) -> np.ndarray:
-        return self.measure(self._query_input.Eval(context),
+    def _rebuilt(self, sonar: SonarParams):
+        return SceneGraphSonarRing(
+            sonar=sonar, excluded_geometries=self._excluded,
+            height=self._height, tolerance=self._tolerance,
+            max_iterations=self._max_iterations)
+
+    def _read(self, context, ring) -> np.ndarray:
+        return ring.measure(self._query_input.Eval(context),
                             self._pose_input.Eval(context))

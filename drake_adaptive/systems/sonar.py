@@ -11,6 +11,7 @@ from drake_adaptive.systems._kernels import (
     beam_minimum, cast_body_rays, warm_up)
 from drake_adaptive.systems.beams import body_beam_angles
 from drake_adaptive.geometry.obstacles import Obstacle, ObstacleField
+from drake_adaptive.systems._parameters import Tunable
 from drake_adaptive.systems._ports import port_accessor
 
 
@@ -60,7 +61,7 @@ class SonarGeometry:
         return ray_ranges.reshape(-1, self.rays_per_beam).min(axis=1)
 
 
-class SampledRing(LeafSystem):
+class SampledRing(LeafSystem, Tunable):
     """What every sonar ring model shares: a ``pose`` input, a ``ranges``
     output holding the last sample (state, so nothing feeds through to it),
     and a sample every ``sonar.period`` and at initialization. A model adds
@@ -69,16 +70,20 @@ class SampledRing(LeafSystem):
     The parameters are copied at construction (``sonar`` hands out a
     copy), and nothing on the system changes after it: every sample is a
     function of the context alone, so one diagram may be simulated from
-    several threads at once."""
+    several threads at once. The parameters are also the default of the
+    ring's one abstract parameter (a SonarParams, see
+    :mod:`drake_adaptive.systems._parameters`); a context may hold others
+    but for the period and the sonar count, the system's shape."""
 
     get_pose_input_port = port_accessor("_pose_input")
     get_ranges_output_port = port_accessor("_ranges_output")
 
     def __init__(self, sonar: SonarParams):
-        super().__init__()
+        LeafSystem.__init__(self)
         sonar = frozen_copy(sonar)
         sonar.validate()
         self._sonar = sonar
+        self._declare_tunables(sonar, self._checked_rebuild)
         self._max_range = float(sonar.max_range)
         # Beyond this distance from P nothing can echo.
         self._reach = float(sonar.mount_radius) + self._max_range
@@ -97,12 +102,32 @@ class SampledRing(LeafSystem):
         "_sonar",
         "A copy of the parameters the ring was built with (SonarParams).")
 
-    def _read(self, context) -> np.ndarray:
-        """The ranges at the instant of ``context``."""
+    def _read(self, context, ring) -> np.ndarray:
+        """The ranges at the instant of ``context``, measured by ``ring``
+        (this system, or its twin for the context's parameters)."""
         raise NotImplementedError
 
+    def _rebuilt(self, sonar: SonarParams):
+        """This ring's class built from ``sonar`` (its twin)."""
+        raise NotImplementedError
+
+    def _checked_rebuild(self, sonar: SonarParams):
+        name = type(self).__name__
+        if not isinstance(sonar, SonarParams):
+            raise TypeError(f"{name}: sonar must be a SonarParams, got "
+                            f"{type(sonar).__name__}")
+        if sonar.period != self._sonar.period:
+            raise ValueError(f"{name}: sonar.period is fixed when the ring "
+                             f"is built ({self._sonar.period:g} s)")
+        if len(sonar.angles_deg) != len(self._sonar.angles_deg):
+            raise ValueError(f"{name}: sonar.angles_deg: the ranges port was "
+                             f"built for {len(self._sonar.angles_deg)} "
+                             "sonars")
+        return self._rebuilt(sonar)
+
     def _sample(self, context, discrete_state):
-        discrete_state.set_value(self._ranges_state, self._read(context))
+        discrete_state.set_value(self._ranges_state,
+                                 self._read(context, self._twin(context)))
 
 
 class SonarRing(SampledRing):
@@ -132,7 +157,8 @@ class SonarRing(SampledRing):
     def __init__(self, *, obstacles: typing.Sequence[Obstacle] = (),
                  sonar: SonarParams = None):
         super().__init__(sonar or SonarParams())
-        self._field = ObstacleField(obstacles)
+        self._obstacles = tuple(obstacles)
+        self._field = ObstacleField(self._obstacles)
         # Build the lookup grid (and load the compiled cast) now, not inside
         # the first simulated tick.
         self._field.candidates_near((0.0, 0.0), self._reach)
@@ -163,5 +189,8 @@ class SonarRing(SampledRing):
         return beam_minimum(ray_ranges, g.rays_per_beam,
                             np.empty(len(self._no_echo)))
 
-    def _read(self, context) -> np.ndarray:
-        return self.measure(self._pose_input.Eval(context))
+    def _rebuilt(self, sonar: SonarParams):
+        return SonarRing(obstacles=self._obstacles, sonar=sonar)
+
+    def _read(self, context, ring) -> np.ndarray:
+        return ring.measure(self._pose_input.Eval(context))
