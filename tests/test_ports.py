@@ -32,6 +32,7 @@ def our_systems():
             systems.setdefault(type(system).__name__, system)
     systems["SceneGraphSonarRing"] = da.SceneGraphSonarRing()
     systems["RobotBodyGeometry"] = RobotBodyGeometry(SceneGraph(), name="me")
+    systems["GoalInput"] = da.loop.robots.GoalInput(robot="me")
     for kind in planner_names():
         systems[f"planner {kind}"] = make_planner(kind)
     return {name: system for name, system in systems.items()

@@ -17,7 +17,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from drake_adaptive.systems.controller import PIController
 from drake_adaptive.systems.controller import ControllerTunables
-from drake_adaptive.systems.goal import RobotGoal
+from drake_adaptive.systems.goal import GoalInput, RobotGoal
 from drake_adaptive.systems.multibody_drive import WheelTunables
 from drake_adaptive.systems.noise import (
     NoiseParams, NoisyRanges, OdometryDrift, OdometryTunables,
@@ -104,8 +104,9 @@ class AdaptiveRobot:
     """OutputPort: the goal [u_o, v_o] (m) the planner reads (logged as
     ``goal_log``)."""
     goal_source: object = None
-    """The :class:`RobotGoal` that feeds the planner's goal (its parameter
-    or its input), else None (a robot you assembled)."""
+    """The :class:`RobotGoal` (its parameter) or :class:`GoalInput` (its
+    input, checked) that feeds the planner's goal, else None (a robot you
+    assembled)."""
     build: typing.Optional["_Build"] = None
     """What :func:`add_adaptive_robot` was given and read (for
     :meth:`set_params`); None for a robot you assembled."""
@@ -168,6 +169,12 @@ class AdaptiveRobot:
         given.update({k: v for k, v in (
             ("planner", planner), ("sonar", sonar),
             ("controller", controller), ("robot", robot)) if v is not None})
+        built = self.planner_params.dt
+        if given["planner"] is not None and given["planner"].dt != built:
+            raise ValueError(
+                f"set_params: planner.dt is the loop's period, fixed when "
+                f"robot {self.name!r} was built ({built:g} s); build another "
+                f"for {given['planner'].dt!r} s")
         changes = [(system, value) for system, value in
                    build.tunables(**given) if system is not None]
         for system, value in changes:
@@ -396,17 +403,19 @@ class _Build:
         built with ``given``."""
         t = _derive(self.kind, wheel_base=self.wheel_base, **given)
         base = self.wheel_base
+        # In the order a build constructs them, so that the first
+        # refusal is the one a build would raise.
         values = {
-            "planner": PlannerTunables(params=t.planner, sonar=t.sonar,
-                                       robot=t.robot),
-            "sonar": t.sonar,
-            "controller": ControllerTunables(
-                controller=t.controller, robot=t.robot,
-                planner=t.controller_planner),
             "plant": t.robot,
             "drive": None if base is None else WheelTunables(
                 wheel_radius=base.wheel_radius, v_max=t.robot.v_max,
                 signs=tuple(base.signs)),
+            "sonar": t.sonar,
+            "planner": PlannerTunables(params=t.planner, sonar=t.sonar,
+                                       robot=t.robot),
+            "controller": ControllerTunables(
+                controller=t.controller, robot=t.robot,
+                planner=t.controller_planner),
             "odometry": OdometryTunables(noise=self.noise,
                                          half_axle=t.robot.half_axle),
             "range_noise": RangeNoiseTunables(noise=self.noise,
@@ -572,8 +581,8 @@ def add_adaptive_robot(
     # The goal passes through a named system, so that it can be logged
     # (the judge reads it at every sample: a goal may move), and refused
     # when missing or not finite.
-    source = builder.AddNamedSystem(_prefixed(name, "goal"), RobotGoal(
-        robot=name, goal=goal))
+    source = builder.AddNamedSystem(_prefixed(name, "goal"), GoalInput(
+        robot=name) if goal is None else RobotGoal(robot=name, goal=goal))
     goal_input = source.get_goal_input_port() if goal is None else None
     goal_output = source.get_goal_output_port()
     builder.Connect(goal_output, brain.get_goal_input_port())
