@@ -18,7 +18,8 @@ SCENARIO = da.paper_scenarios()[0]
 GOAL = [3.0, 5.0]
 
 
-def _build(kind, start, goal, *, multibody=False, name="r", **params):
+def _build(kind, start, goal, *, multibody=False, name="r",
+           obstacles=SCENARIO.obstacles, **params):
     builder = DiagramBuilder()
     plant = scene_graph = None
     if multibody:
@@ -31,8 +32,7 @@ def _build(kind, start, goal, *, multibody=False, name="r", **params):
         plant.Finalize()
     robot = da.add_adaptive_robot(
         builder, name=name, start=start, goal=goal, kind=kind, log=True,
-        obstacles=SCENARIO.obstacles, plant=plant, scene_graph=scene_graph,
-        **params)
+        obstacles=obstacles, plant=plant, scene_graph=scene_graph, **params)
     return builder.Build(), robot
 
 
@@ -212,10 +212,11 @@ def test_a_goal_that_is_not_finite_is_refused_in_the_port_and_set_goal():
         robot.set_start(context, [1.0, math.nan, 0.0])
 
 
-def test_the_monte_carlo_example_gives_what_simulate_gives_per_start(
+def test_the_monte_carlo_example_gives_what_a_build_per_start_gives(
         monkeypatch, tmp_path):
     """docs/embedding.md's MonteCarloSimulation example, as printed: each
-    sample's number is ``simulate``'s ``goal_miss`` for its start."""
+    sample's number is ``simulate_robots``' ``goal_miss`` for a robot
+    built at the start that sample drew."""
     from test_embedding import embedding_examples
     code = next(b for b in embedding_examples()
                 if "MonteCarloSimulation(" in b)
@@ -225,8 +226,11 @@ def test_the_monte_carlo_example_gives_what_simulate_gives_per_start(
     starts, results = namespace["starts"], namespace["results"]
     assert len(starts) == len(results) == 3
     assert len({tuple(s) for s in starts}) == 3
+    u0, v0, _ = SCENARIO.starts[0]
     for start, result in zip(starts, results):
-        alone = da.simulate(dataclasses.replace(SCENARIO, starts=[start]),
-                            0, t_max=20.0)
+        assert abs(start[0] - u0) <= 0.1 and abs(start[1] - v0) <= 0.1
+        diagram, robot = _build("paper", start, SCENARIO.goal,
+                                multibody=True, name="robot", obstacles=())
+        (alone,) = da.simulate_robots(diagram, [robot], t_max=10.0)
         assert alone.outcome == "timeout", alone.reason
-        assert result.output == alone.goal_miss
+        assert result.output == pytest.approx(alone.goal_miss, abs=1e-9)
