@@ -70,7 +70,7 @@ def run(*, t_max: float = 1500.0, meshcat: Meshcat = None, **kwargs) -> Run:
     simulator = Simulator(diagram)
 
     def stop_at_goal(root_context):
-        mode = robot.mode.Eval(robot.planner.GetMyContextFromRoot(
+        mode = robot.mode.Eval(robot.diagram.GetMyContextFromRoot(
             root_context))[0]
         if mode == Mode.GOAL_REACHED:
             return EventStatus.ReachedTermination(diagram, "goal reached")
@@ -84,7 +84,7 @@ def run(*, t_max: float = 1500.0, meshcat: Meshcat = None, **kwargs) -> Run:
         meshcat.StopRecording()
         meshcat.PublishRecording()
     context = simulator.get_context()
-    reached = robot.mode.Eval(robot.planner.GetMyContextFromRoot(
+    reached = robot.mode.Eval(robot.diagram.GetMyContextFromRoot(
         context))[0] == Mode.GOAL_REACHED
     poses = pose_log.FindLog(context).data().T
     query = scene_graph.get_query_output_port().Eval(

@@ -132,7 +132,7 @@ def test_simulate_runs_a_context_of_the_diagram_it_is_given():
     scenario = dataclasses.replace(SCENARIO, starts=[SCENARIO.starts[0]])
     diagram = da.build_diagram(scenario, 0)
     context = diagram.CreateDefaultContext()
-    plant = diagram.GetSubsystemByName("plant")
+    plant = da.loop.diagram.robot_system(diagram, "plant")
     plant.set_pose(plant.GetMyMutableContextFromRoot(context),
                    SCENARIO.starts[1])
     tuned = da.simulate(scenario, 0, t_max=30.0, diagram=diagram,

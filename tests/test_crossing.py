@@ -44,7 +44,7 @@ def test_robots_sense_each_other():
     context = simulator.get_context()
     for robot in robots:
         ranges = robot.ranges.Eval(
-            robot.sonar.GetMyContextFromRoot(context))
+            robot.diagram.GetMyContextFromRoot(context))
         assert ranges[3] == pytest.approx(0.6, abs=0.01)
         assert ranges[4] == pytest.approx(0.6, abs=0.01)
         assert ranges[0] > 0.64 and ranges[7] > 0.64

@@ -1,5 +1,7 @@
 """The assembled diagram: names, ports, and the planner's view of the world."""
 
+import re
+
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
@@ -7,6 +9,7 @@ from drake_adaptive import (
     AdaptivePathPlanner, ControllerParams, DifferentialDrivePlant,
     PIController, PlannerParams, RobotParams, Scenario, SonarParams,
     SonarRing, build_diagram, load_scenario, simulate)
+from drake_adaptive.loop.diagram import robot_system
 
 from conftest import SCENARIOS
 
@@ -19,9 +22,10 @@ def test_every_system_builds_with_no_arguments():
 
 def test_build_diagram_names_its_parts():
     diagram = build_diagram(load_scenario(SCENARIOS / "fig7_four_squares.yaml"))
-    for name in ("plant", "sonar", "planner", "controller", "goal",
-                 "pose_log", "mode_log", "ranges_log", "wheel_log"):
+    for name in ("pose_log", "mode_log", "ranges_log", "wheel_log"):
         diagram.GetSubsystemByName(name)
+    for name in ("plant", "sonar", "planner", "controller", "goal"):
+        robot_system(diagram, name)
     for port in ("pose", "mode", "ranges", "reference", "wheel_velocities"):
         assert diagram.HasOutputPort(port)
 
@@ -64,9 +68,9 @@ def test_parameters_from_the_scenario_reach_the_systems():
                         planner=PlannerParams(d_n=0.008),
                         controller=ControllerParams(kp_heading=4.0))
     diagram = build_diagram(scenario)
-    assert diagram.GetSubsystemByName("planner").params.d_n == 0.008
-    assert diagram.GetSubsystemByName("sonar").sonar.max_range == 0.5
-    assert diagram.GetSubsystemByName("plant").robot.v_max == 0.3
+    assert robot_system(diagram, "planner").params.d_n == 0.008
+    assert robot_system(diagram, "sonar").sonar.max_range == 0.5
+    assert robot_system(diagram, "plant").robot.v_max == 0.3
     simulator = Simulator(diagram)
     simulator.AdvanceTo(1.0)
     pose = diagram.GetOutputPort("pose").Eval(simulator.get_context())
@@ -80,7 +84,7 @@ def test_planner_refuses_a_ring_it_cannot_read():
         AdaptivePathPlanner(sonar=SonarParams(angles_deg=[-90, 0, 90]))
 
 
-def test_a_named_robot_gets_prefixed_parts_noise_and_logs():
+def test_a_named_robot_is_one_box_with_its_parts_noise_and_logs():
     from pydrake.systems.framework import DiagramBuilder
     from drake_adaptive import add_adaptive_robot
     from drake_adaptive.systems.noise import NoiseParams
@@ -90,18 +94,25 @@ def test_a_named_robot_gets_prefixed_parts_noise_and_logs():
         noise=NoiseParams(range_sigma=0.01, drift_distance=0.01, seed=1))
     diagram = builder.Build()
     names = {s.get_name() for s in diagram.GetSystems()}
-    assert names == {f"r_{part}" for part in (
+    assert names == {"r"} | {f"r_{part}" for part in (
+        "pose_log", "mode_log", "ranges_log", "wheel_log", "goal_log")}
+    assert robot.diagram is diagram.GetSubsystemByName("r")
+    assert {s.get_name() for s in robot.diagram.GetSystems()} == {
         "plant", "sonar", "planner", "controller", "goal", "odometry",
-        "range_noise", "pose_log", "mode_log", "ranges_log", "wheel_log",
-        "goal_log")}
+        "range_noise"}
+    # One box per robot at depth 1.
+    boxes = re.findall(r"name=(\w+)", diagram.GetGraphvizString(max_depth=1))
+    assert sorted(boxes) == sorted(["r", "r_pose_log", "r_mode_log",
+                                    "r_ranges_log", "r_wheel_log",
+                                    "r_goal_log"])
     assert set(robot.logs) == {"pose_log", "mode_log", "ranges_log",
                                "wheel_log", "goal_log"}
     # The planner and controller read the odometry, the sonar the truth.
-    odometry = diagram.GetSubsystemByName("r_odometry")
+    odometry = robot.diagram.GetSubsystemByName("odometry")
     context = diagram.CreateDefaultContext()
     simulator = Simulator(diagram, context)
     simulator.AdvanceTo(20.0)
-    true = robot.pose.Eval(robot.plant.GetMyContextFromRoot(context))
+    true = robot.pose.Eval(robot.diagram.GetMyContextFromRoot(context))
     seen = odometry.get_output_port().Eval(
         odometry.GetMyContextFromRoot(context))
     planner_seen = robot.planner.get_pose_input_port().Eval(
@@ -117,6 +128,6 @@ def test_build_diagram_with_noise_puts_odometry_between_plant_and_planner():
     scenario.noise.drift_distance = 0.02
     scenario.noise.seed = 3
     diagram = build_diagram(scenario)
-    diagram.GetSubsystemByName("odometry")
+    robot_system(diagram, "odometry")
     with __import__("pytest").raises(RuntimeError):
-        diagram.GetSubsystemByName("range_noise")
+        robot_system(diagram, "range_noise")

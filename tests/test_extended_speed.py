@@ -401,7 +401,7 @@ def test_only_an_extended_controller_turns_at_the_robots_rotation_speed(
                       ("extended", expected)):
         diagram = da.build_diagram(dataclasses.replace(
             scenario, planner_kind=kind))
-        controller = diagram.GetSubsystemByName("controller")
+        controller = da.loop.diagram.robot_system(diagram, "controller")
         v_r, v_l, _ = controller.command(Mode.SELF_ROTATION_CCW,
                                          (0.0, 0.0, 0.0), (0.0, 0.0),
                                          (0.0, 0.0))

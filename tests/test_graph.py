@@ -39,7 +39,8 @@ def test_renaming_a_system_makes_the_graph_stale(regenerate, monkeypatch):
 
     def renamed(*args, **kwargs):
         diagram = build(*args, **kwargs)
-        diagram.GetSubsystemByName("sonar").set_name("sonar_ring")
+        drake_adaptive.loop.diagram.robot_system(
+            diagram, "sonar").set_name("sonar_ring")
         return diagram
 
     monkeypatch.setattr(drake_adaptive.loop.diagram, "build_diagram", renamed)

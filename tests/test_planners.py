@@ -153,8 +153,8 @@ def test_free_space_run_reaches_the_goal(kind):
     result = da.simulate(scenario)
     assert result.outcome == "reached", result.reason
     assert result.path_length < 1.1 * np.hypot(2.0, 1.0)
-    assert type(da.build_diagram(scenario).GetSubsystemByName(
-        "planner")) is planner_class(kind)
+    assert type(da.loop.diagram.robot_system(da.build_diagram(scenario),
+                                             "planner")) is planner_class(kind)
 
 
 @pytest.mark.parametrize("kind", NAMES)

@@ -28,7 +28,9 @@ def our_systems():
     systems = {}
     for robot in ("kinematic", "multibody"):
         diagram = da.build_diagram(scenario, 0, robot=robot)
-        for system in diagram.GetSystems():
+        # The robot's systems sit in its sub-Diagram.
+        for system in diagram.GetSystems() + diagram.GetSubsystemByName(
+                "robot").GetSystems():
             systems.setdefault(type(system).__name__, system)
     systems["SceneGraphSonarRing"] = da.SceneGraphSonarRing()
     systems["RobotBodyGeometry"] = RobotBodyGeometry(SceneGraph(), name="me")

@@ -27,7 +27,7 @@ def _run(diagram, start, t_end):
     log), each a fresh array."""
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
-    plant = diagram.GetSubsystemByName("plant")
+    plant = da.loop.diagram.robot_system(diagram, "plant")
     plant.set_pose(plant.GetMyMutableContextFromRoot(context), start)
     simulator.AdvanceTo(t_end)
     logs = [diagram.GetSubsystemByName(name).FindLog(context).data().copy()
@@ -77,7 +77,7 @@ def test_changing_the_scenario_after_build_changes_no_built_system():
     scenario.sonar.angles_deg[0] = 0.0
     scenario.robot.v_max = 0.1
     scenario.controller.kp_heading = 9.0
-    planner = diagram.GetSubsystemByName("planner")
+    planner = da.loop.diagram.robot_system(diagram, "planner")
     assert planner.params.d_s == 0.25
     # What a property hands out is a copy too.
     planner.params.d_s = 0.5
@@ -128,9 +128,9 @@ def test_add_adaptive_robot_runs_everything_at_the_planner_period():
     # for the next step).
     simulator.AdvanceTo(0.07)
     context = simulator.get_context()
-    pose = robot.pose.Eval(robot.plant.GetMyContextFromRoot(context))
+    pose = robot.pose.Eval(robot.diagram.GetMyContextFromRoot(context))
     reference = robot.reference.Eval(
-        robot.planner.GetMyContextFromRoot(context))
+        robot.diagram.GetMyContextFromRoot(context))
     # The controller's distance gain is 1/period (ControllerParams
     # .distance_gain): the plant covers the step d_n each 0.05 s period,
     # two of them by 0.07 s. The planner stepped at 0.05 s (before the
@@ -245,8 +245,8 @@ def _run_moved_goal(*, first, second, t_switch, t_end, obstacles=()):
     seen = []
     for t in np.arange(5.0, t_end + 1e-9, 5.0):
         simulator.AdvanceTo(t)
-        pose = robot.pose.Eval(robot.plant.GetMyContextFromRoot(context))
-        mode = robot.mode.Eval(robot.planner.GetMyContextFromRoot(context))
+        pose = robot.pose.Eval(robot.diagram.GetMyContextFromRoot(context))
+        mode = robot.mode.Eval(robot.diagram.GetMyContextFromRoot(context))
         seen.append((t, pose.copy(), da.Mode(int(mode[0]))))
     return robot, context, seen
 

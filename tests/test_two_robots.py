@@ -31,7 +31,7 @@ def test_two_robots_crossing_paths_both_reach_their_goals():
     simulator = Simulator(diagram)
 
     def both_arrived(root_context):
-        if all(r.mode.Eval(r.planner.GetMyContextFromRoot(root_context))[0]
+        if all(r.mode.Eval(r.diagram.GetMyContextFromRoot(root_context))[0]
                == Mode.GOAL_REACHED for r in robots):
             return EventStatus.ReachedTermination(diagram, "both arrived")
         return EventStatus.Succeeded()

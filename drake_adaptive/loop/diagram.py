@@ -13,7 +13,8 @@ from drake_adaptive.worlds.multibody import (
     add_floor, add_robot_model, add_scenario_world)
 from drake_adaptive.worlds.scenario import Scenario
 
-__all__ = ["ROBOTS", "build_diagram", "check_start_index", "connect_loop"]
+__all__ = ["ROBOTS", "build_diagram", "check_start_index", "connect_loop",
+           "robot_system"]
 
 ROBOTS = ("kinematic", "multibody")
 """The robots :func:`build_diagram` can drive: ``kinematic``, eq. (2)
@@ -37,6 +38,13 @@ def _multibody_world(builder, scenario: Scenario):
     add_robot_model(plant, name="robot")
     plant.Finalize()
     return plant, scene_graph
+
+
+def robot_system(diagram, name: str):
+    """The subsystem ``name`` (``plant``, ``sonar``, ``planner``,
+    ``controller``, ``goal``, ...) of the robot of a :func:`build_diagram`
+    diagram: inside its sub-Diagram ``robot``."""
+    return diagram.GetSubsystemByName("robot").GetSubsystemByName(name)
 
 
 def check_start_index(scenario: Scenario, start_index) -> int:
@@ -81,14 +89,16 @@ def build_diagram(scenario: Scenario, start_index: int = 0, *,
     the kinematic robot is then registered with a SceneGraph world too
     (its sonar still the analytic one).
 
-    Subsystems are named ``plant``, ``sonar``, ``planner``, ``controller``
-    and ``goal`` (a constant source feeding the planner's ``goal`` port);
-    with ``log`` also ``pose_log``, ``mode_log``, ``ranges_log``,
-    ``wheel_log`` and ``goal_log`` (VectorLogSinks sampled every planner
-    period). The diagram exports the ``pose``, ``mode``, ``ranges``, ``reference`` and
+    The robot is one sub-Diagram named ``robot`` (see
+    :func:`add_adaptive_robot`) holding ``plant`` (the kinematic robot),
+    ``sonar``, ``planner``, ``controller`` and ``goal`` (a
+    :class:`RobotGoal` feeding the planner's ``goal`` port); find them
+    with :func:`robot_system`. With ``log`` the diagram also holds
+    ``pose_log``, ``mode_log``, ``ranges_log``, ``wheel_log`` and
+    ``goal_log`` (VectorLogSinks sampled every planner period). The diagram exports the ``pose``, ``mode``, ``ranges``, ``reference`` and
     ``wheel_velocities`` signals as output ports of the same names.
 
-    When ``scenario.noise`` turns it on, ``odometry`` (an
+    When ``scenario.noise`` turns it on, the robot's ``odometry`` (an
     :class:`OdometryDrift`) stands between the plant's pose and the planner
     and controller, and ``range_noise`` (a :class:`NoisyRanges`) between
     the sonar and the planner. ``pose`` and ``ranges`` (exported and

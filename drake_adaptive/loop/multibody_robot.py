@@ -185,8 +185,10 @@ def add_multibody_drive(builder, *, plant, base: WheelBase, model_instance,
                         drive: WheelDriveParams = None,
                         names=("planar_pose", "drive")):
     """Adds :class:`PlanarBodyPose` and :class:`WheelSpeedDrive` for the
-    robot, wired to ``plant``, and places the robot at ``start``. Returns
-    (pose system, drive system)."""
+    robot to ``builder`` (the robot's own), exporting the ports that meet
+    ``plant``: inputs ``body_poses`` and ``plant_state``, output
+    ``desired_state`` (see :func:`connect_multibody_drive`), and places
+    the robot at ``start``. Returns (pose system, drive system)."""
     place(plant, base, start)
     pose = builder.AddNamedSystem(names[0], PlanarBodyPose(
         body_index=base.chassis.index(), offset=base.offset,
@@ -197,10 +199,20 @@ def add_multibody_drive(builder, *, plant, base: WheelBase, model_instance,
         right_joint=base.right_joint, left_joint=base.left_joint,
         wheel_radius=base.wheel_radius, v_max=robot.v_max, period=period,
         signs=base.signs, drive=drive))
-    builder.Connect(plant.get_body_poses_output_port(),
-                    pose.get_body_poses_input_port())
-    builder.Connect(plant.get_state_output_port(),
-                    wheels.get_state_input_port())
-    builder.Connect(wheels.get_desired_state_output_port(),
-                    plant.get_desired_state_input_port(model_instance))
+    builder.ExportInput(pose.get_body_poses_input_port(), "body_poses")
+    builder.ExportInput(wheels.get_state_input_port(), "plant_state")
+    builder.ExportOutput(wheels.get_desired_state_output_port(),
+                         "desired_state")
     return pose, wheels
+
+
+def connect_multibody_drive(builder, *, plant, model_instance,
+                            robot_diagram) -> None:
+    """Wires a robot's sub-Diagram (holding the systems of
+    :func:`add_multibody_drive`) to ``plant`` in ``builder``."""
+    builder.Connect(plant.get_body_poses_output_port(),
+                    robot_diagram.GetInputPort("body_poses"))
+    builder.Connect(plant.get_state_output_port(),
+                    robot_diagram.GetInputPort("plant_state"))
+    builder.Connect(robot_diagram.GetOutputPort("desired_state"),
+                    plant.get_desired_state_input_port(model_instance))

@@ -24,8 +24,8 @@ from drake_adaptive.systems.noise import (
     RangeNoiseTunables)
 from drake_adaptive.geometry.obstacles import Obstacle
 from drake_adaptive.loop.multibody_robot import (
-    add_multibody_drive, excluded_geometry_ids, read_wheel_base,
-    robot_params_for, start_transform)
+    add_multibody_drive, connect_multibody_drive, excluded_geometry_ids,
+    read_wheel_base, robot_params_for, start_transform)
 from drake_adaptive.params import (
     EXTENDED_A_MAX, ControllerParams, PlannerParams, RobotParams,
     SonarParams, WheelDriveParams, at_rate, numbers_problems, raise_problems,
@@ -103,6 +103,10 @@ class AdaptiveRobot:
     goal_signal: object = None
     """OutputPort: the goal [u_o, v_o] (m) the planner reads (logged as
     ``goal_log``)."""
+    diagram: object = None
+    """The robot's sub-Diagram (named ``name``, or ``robot`` for
+    ``name=""``): its systems, one box in your diagram, whose exported
+    ports are the fields above; None for a robot you assembled."""
     goal_source: object = None
     """The :class:`RobotGoal` (its parameter) or :class:`GoalInput` (its
     input, checked) that feeds the planner's goal, else None (a robot you
@@ -509,19 +513,19 @@ def add_adaptive_robot(
                           obstacles=obstacles, robot=robot, sonar=sonar,
                           planner=planner, controller=controller,
                           noise=noise, plant=plant, drive=drive)
-    taken = [part for part in ("planner",) + (("plant",) if plant is None
-                                              else ())
-             if builder.HasSubsystemNamed(_prefixed(name, part))]
-    if taken:
+    box = name or "robot"
+    if builder.HasSubsystemNamed(box):
         # Drake would stop the interpreter at Build() (SystemExit).
         raise ValueError(
             f"name {name!r}: this builder already has a system named "
-            f"{_prefixed(name, taken[-1])!r} (another robot of that name, "
-            "or a MultibodyPlant named 'plant'); give the robot a unique "
-            "name")
+            f"{box!r} (another robot of that name); give the robot a "
+            "unique name")
     given = dict(planner=planner, sonar=sonar, controller=controller,
                  robot=robot)
     noise = noise or NoiseParams()
+    # The robot's systems go in a sub-Diagram of their own, named for the
+    # robot: one box in the caller's graph, whose ports are the robot's.
+    inner = DiagramBuilder()
     body = None
     pose_system = wheel_drive = base = None
     own = ()
@@ -531,20 +535,18 @@ def add_adaptive_robot(
         tuning = _derive(kind, **given)
         planner, sonar, controller, robot = (
             tuning.planner, tuning.sonar, tuning.controller, tuning.robot)
-        driven = plant = builder.AddNamedSystem(
-            _prefixed(name, "plant"), DifferentialDrivePlant(
-                robot=robot, period=planner.dt, initial_pose=start))
+        # Choice: the kinematic plant is the library's, a part of the
+        # robot: inside its box (a MultibodyPlant stays the caller's).
+        driven = plant = inner.AddNamedSystem("plant", DifferentialDrivePlant(
+            robot=robot, period=planner.dt, initial_pose=start))
         wheels = plant.get_applied_wheel_velocities_output_port()
         if scene_graph is not None:
-            source = name or "robot"
-            body = builder.AddNamedSystem(_prefixed(name, "body"),
-                                          RobotBodyGeometry(
-                scene_graph, name=source, robot=robot, color=color))
-            builder.Connect(plant.get_pose_output_port(),
-                            body.get_pose_input_port())
-            builder.Connect(body.get_geometry_pose_output_port(),
-                            scene_graph.get_source_pose_port(
-                                body.source_id()))
+            body = inner.AddNamedSystem("body", RobotBodyGeometry(
+                scene_graph, name=box, robot=robot, color=color))
+            inner.Connect(plant.get_pose_output_port(),
+                          body.get_pose_input_port())
+            inner.ExportOutput(body.get_geometry_pose_output_port(),
+                               "geometry_pose")
             own = tuple(body.body_geometry_ids())
     else:
         base = read_wheel_base(
@@ -556,36 +558,33 @@ def add_adaptive_robot(
         planner, sonar, controller, robot = (
             tuning.planner, tuning.sonar, tuning.controller, tuning.robot)
         pose_system, wheel_drive = add_multibody_drive(
-            builder, plant=plant, base=base, model_instance=model_instance,
-            start=start, robot=robot, period=planner.dt, drive=drive,
-            names=(_prefixed(name, "planar_pose"), _prefixed(name, "drive")))
+            inner, plant=plant, base=base, model_instance=model_instance,
+            start=start, robot=robot, period=planner.dt, drive=drive)
         driven = _DrivenThrough(pose_system, wheel_drive)
         wheels = wheel_drive.get_applied_wheel_velocities_output_port()
         own = tuple(excluded_geometry_ids(plant, scene_graph,
                                           model_instance))
-    if scene_graph is None or obstacles:
-        ring = builder.AddNamedSystem(_prefixed(name, "sonar"), SonarRing(
-            obstacles=obstacles, sonar=sonar))
-    else:
-        ring = builder.AddNamedSystem(_prefixed(name, "sonar"),
-                                      SceneGraphSonarRing(
+    sensed = scene_graph is not None and not obstacles
+    if sensed:
+        ring = inner.AddNamedSystem("sonar", SceneGraphSonarRing(
             sonar=sonar, excluded_geometries=own))
-        builder.Connect(scene_graph.get_query_output_port(),
-                        ring.get_query_object_input_port())
-    brain = builder.AddNamedSystem(_prefixed(name, "planner"),
-                                   _make_planner(kind=kind, planner=planner,
-                                                sonar=sonar, robot=robot))
-    pi = builder.AddNamedSystem(_prefixed(name, "controller"), PIController(
+        inner.ExportInput(ring.get_query_object_input_port(), "query_object")
+    else:
+        ring = inner.AddNamedSystem("sonar", SonarRing(
+            obstacles=obstacles, sonar=sonar))
+    brain = inner.AddNamedSystem("planner", _make_planner(
+        kind=kind, planner=planner, sonar=sonar, robot=robot))
+    pi = inner.AddNamedSystem("controller", PIController(
         controller=controller, robot=robot,
         planner=tuning.controller_planner))
     # The goal passes through a named system, so that it can be logged
     # (the judge reads it at every sample: a goal may move), and refused
     # when missing or not finite.
-    source = builder.AddNamedSystem(_prefixed(name, "goal"), GoalInput(
-        robot=name) if goal is None else RobotGoal(robot=name, goal=goal))
-    goal_input = source.get_goal_input_port() if goal is None else None
-    goal_output = source.get_goal_output_port()
-    builder.Connect(goal_output, brain.get_goal_input_port())
+    source = inner.AddNamedSystem("goal", GoalInput(robot=name) if goal is None
+                                  else RobotGoal(robot=name, goal=goal))
+    if goal is None:
+        inner.ExportInput(source.get_goal_input_port(), "goal")
+    inner.Connect(source.get_goal_output_port(), brain.get_goal_input_port())
     build = _Build(kind=kind, start=tuple(_checked_start(name, start)),
                    given=given, noise=noise, wheel_base=base,
                    systems={"sonar": ring, "planner": brain,
@@ -599,33 +598,54 @@ def add_adaptive_robot(
     # and the noisy ranges; the sonar and the logs see the true pose.
     estimate, ranges = pose, true_ranges
     if noise.odometry_enabled:
-        odometry = builder.AddNamedSystem(
-            _prefixed(name, "odometry"), OdometryDrift(
-                noise=noise, half_axle=robot.half_axle, period=planner.dt))
-        builder.Connect(pose, odometry.get_input_port())
+        odometry = inner.AddNamedSystem("odometry", OdometryDrift(
+            noise=noise, half_axle=robot.half_axle, period=planner.dt))
+        inner.Connect(pose, odometry.get_input_port())
         estimate = odometry.get_output_port()
         build.systems["odometry"] = odometry
     if noise.ranges_enabled:
-        range_noise = builder.AddNamedSystem(
-            _prefixed(name, "range_noise"), NoisyRanges(
-                noise=noise, max_range=sonar.max_range,
-                count=len(sonar.angles_deg), period=sonar.period))
-        builder.Connect(ranges, range_noise.get_input_port())
+        range_noise = inner.AddNamedSystem("range_noise", NoisyRanges(
+            noise=noise, max_range=sonar.max_range,
+            count=len(sonar.angles_deg), period=sonar.period))
+        inner.Connect(ranges, range_noise.get_input_port())
         ranges = range_noise.get_output_port()
         build.systems["range_noise"] = range_noise
-    connect_loop(builder, plant=driven, sonar=ring, planner=brain,
+    connect_loop(inner, plant=driven, sonar=ring, planner=brain,
                  controller=pi, estimate=estimate, ranges=ranges)
+    for port, exported in (
+            (pose, "pose"), (brain.get_mode_output_port(), "mode"),
+            (brain.get_reference_output_port(), "reference"),
+            (true_ranges, "ranges"), (wheels, "wheel_velocities"),
+            (source.get_goal_output_port(), "goal")):
+        inner.ExportOutput(port, exported)
+    stack = inner.Build()
+    stack.set_name(box)
+    builder.AddSystem(stack)
+    if base is not None:
+        connect_multibody_drive(builder, plant=plant,
+                                model_instance=model_instance,
+                                robot_diagram=stack)
+    if body is not None:
+        builder.Connect(stack.GetOutputPort("geometry_pose"),
+                        scene_graph.get_source_pose_port(body.source_id()))
+    if sensed:
+        builder.Connect(scene_graph.get_query_output_port(),
+                        stack.GetInputPort("query_object"))
 
     result = AdaptiveRobot(
         name=name, plant=plant, sonar=ring, planner=brain, controller=pi,
-        body=body, pose=pose, mode=brain.get_mode_output_port(),
-        reference=brain.get_reference_output_port(), ranges=true_ranges,
-        wheel_velocities=wheels, goal=goal_input, robot_params=robot,
-        planner_params=planner, scene_graph=scene_graph,
+        body=body, pose=stack.GetOutputPort("pose"),
+        mode=stack.GetOutputPort("mode"),
+        reference=stack.GetOutputPort("reference"),
+        ranges=stack.GetOutputPort("ranges"),
+        wheel_velocities=stack.GetOutputPort("wheel_velocities"),
+        goal=stack.GetInputPort("goal") if goal is None else None,
+        robot_params=robot, planner_params=planner, scene_graph=scene_graph,
         obstacles=tuple(obstacles) if isinstance(ring, SonarRing) else (),
         own_geometries=own, model_instance=model_instance,
-        planar_pose=pose_system, drive=wheel_drive, goal_signal=goal_output,
-        goal_source=source, build=build)
+        planar_pose=pose_system, drive=wheel_drive,
+        goal_signal=stack.GetOutputPort("goal"), goal_source=source,
+        build=build, diagram=stack)
     if log:
         result.add_logs(builder)
     return result

@@ -14,7 +14,7 @@ from pydrake.systems.analysis import (
 from pydrake.systems.framework import Context
 
 from drake_adaptive.loop.diagram import (
-    assemble_diagram, check_scenario_input, check_start_index)
+    assemble_diagram, check_scenario_input, check_start_index, robot_system)
 from drake_adaptive.loop.judge import (
     OUTCOMES, JudgeCriteria, JudgedRobot, Judge, ObstacleWorld,
     SceneGraphWorld, StuckRule, Verdict)
@@ -260,7 +260,7 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     diagram = diagram or assemble_diagram(scenario, start_index,
                                           robot=robot, meshcat=meshcat)
     context = _checked_context(diagram, context)
-    missing = [name for name in LOG_NAMES + ("plant", "planner")
+    missing = [name for name in LOG_NAMES + ("robot",)
                if not diagram.HasSubsystemNamed(name)]
     if missing:
         raise ValueError(f"diagram: has no {', '.join(missing)}: give one "
@@ -268,7 +268,7 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     sinks = [diagram.GetSubsystemByName(name) for name in LOG_NAMES]
     body = scenario.robot
     if context is not None and criteria is None:
-        planner = diagram.GetSubsystemByName("planner")
+        planner = robot_system(diagram, "planner")
         tunables = planner.get_tunables(planner.GetMyContextFromRoot(context))
         body = tunables.robot or body
     robot = JudgedRobot(
@@ -277,7 +277,7 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
         period=scenario.planner.dt)
     world = ObstacleWorld(scenario.obstacles)
     judge = Judge([robot], world=world, stuck=stuck,
-                  stop_system=diagram.GetSubsystemByName("plant"))
+                  stop_system=diagram.GetSubsystemByName("robot"))
     context, wall_time = _advance(diagram, judge, t_max, simulator_config,
                                   context)
     return _result(name=scenario.name, start_index=start_index, robot=robot,
@@ -350,7 +350,7 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
         if r.logs is None:
             raise ValueError(f"robots: robot {r.name!r} has no logs: add it "
                              "with add_adaptive_robot(..., log=True)")
-        if not diagram.HasSubsystemNamed(r.plant.get_name()):
+        if not diagram.HasSubsystemNamed((r.diagram or r.plant).get_name()):
             raise ValueError(f"robots: robot {r.name!r} is not in the "
                              "diagram")
     from drake_adaptive.worlds.validation import tick_problem
