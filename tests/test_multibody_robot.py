@@ -84,7 +84,8 @@ def test_users_own_robot_is_driven_by_one_call_and_not_judged_as_itself():
     robot = da.add_adaptive_robot(
         builder, name="mine", start=[0.0, 0.0, 0.0], goal=[0.8, 0.0],
         plant=plant, scene_graph=scene_graph, chassis="base",
-        wheel_joints=("right", "left"), log=True)
+        wheel_joints=("right", "left"), drive=da.WheelDriveParams(),
+        log=True)
     (result,) = da.simulate_robots(builder.Build(), [robot], t_max=40.0)
 
     assert robot.robot_params.wheel_radius == pytest.approx(0.06)
@@ -111,6 +112,53 @@ def test_the_shipped_model_is_read_as_eq_13s_robot():
     assert base.offset == pytest.approx((0.0, 0.0))
     assert base.heading_offset == pytest.approx(0.0)
     assert base.signs == (1.0, 1.0)
+
+
+def _user_plant():
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=1e-3)
+    Parser(plant).AddModelsFromString(USER_ROBOT, "sdf")
+    plant.Finalize()
+    return builder, plant, scene_graph
+
+
+def test_the_users_plant_is_changed_only_when_asked():
+    # Wheel actuators without gains: refused, one line naming the first.
+    builder, plant, scene_graph = _user_plant()
+    with pytest.raises(ValueError) as raised:
+        da.add_adaptive_robot(builder, name="mine", start=[0, 0, 0],
+                              goal=[1, 0], plant=plant,
+                              scene_graph=scene_graph, chassis="base",
+                              wheel_joints=("right", "left"))
+    assert "\n" not in str(raised.value)
+    assert "actuator 'right' has no velocity gain" in str(raised.value)
+    assert not plant.get_joint_actuator(
+        plant.GetJointActuatorIndices()[0]).has_controller()
+    # drive= asks: the gains are set; the start stays out of the model.
+    builder, plant, scene_graph = _user_plant()
+    chassis = plant.GetBodyByName("base")
+    before = plant.GetDefaultFloatingBaseBodyPose(chassis)
+    robot = da.add_adaptive_robot(
+        builder, name="mine", start=[1.0, 2.0, 0.5], goal=[3, 0],
+        plant=plant, scene_graph=scene_graph, chassis="base",
+        wheel_joints=("right", "left"), drive=da.WheelDriveParams(damping=7),
+        log=True)
+    assert [plant.get_joint_actuator(i).get_controller_gains().d
+            for i in plant.GetJointActuatorIndices()] == [7.0, 7.0]
+    assert plant.GetDefaultFloatingBaseBodyPose(chassis).IsExactlyEqualTo(
+        before)
+    # ... and in the context the judge runs.
+    (result,) = da.simulate_robots(builder.Build(), [robot], t_max=0.2)
+    np.testing.assert_allclose(result.poses[0], [1.0, 2.0, 0.5], atol=1e-9)
+    # Asked (default_pose=True): the model's default pose is the start.
+    builder, plant, scene_graph = _user_plant()
+    da.add_adaptive_robot(
+        builder, name="mine", start=[1.0, 2.0, 0.5], goal=[3, 0],
+        plant=plant, scene_graph=scene_graph, chassis="base",
+        wheel_joints=("right", "left"), drive=da.WheelDriveParams(),
+        default_pose=True)
+    assert not plant.GetDefaultFloatingBaseBodyPose(
+        plant.GetBodyByName("base")).IsExactlyEqualTo(before)
 
 
 def test_the_user_robots_wheel_signs_and_point_p_are_read():
@@ -265,15 +313,22 @@ def test_worlds_compose_into_the_callers_plant():
         da.add_scenario_world(DiagramBuilder(), WORLD, plant=plant)
 
 
-def test_an_unnamed_kinematic_robot_beside_a_world_plant_is_a_value_error():
-    """The world's plant is "plant" (Drake's name): a robot named "" would
-    take the same name, which Drake refuses only at Build() by ending the
-    interpreter."""
+def test_an_unnamed_kinematic_robot_beside_a_world_plant_is_its_own_box():
+    """The world's plant is "plant" (Drake's name), as is the kinematic
+    robot's plant: inside the robot's sub-Diagram ("robot") the two names
+    no longer meet; a second robot of the same name is refused before
+    Drake would end the interpreter at Build()."""
     builder = DiagramBuilder()
     _, scene_graph = da.add_scenario_world(builder, WORLD)
-    with pytest.raises(ValueError, match="MultibodyPlant named 'plant'"):
-        da.add_adaptive_robot(builder, name="", start=[0, 0, 0], goal=[1, 0],
-                              scene_graph=scene_graph)
+    robot = da.add_adaptive_robot(builder, name="", start=[0, 0, 0],
+                                  goal=[1, 0], scene_graph=scene_graph)
+    assert robot.diagram.get_name() == "robot"
+    with pytest.raises(ValueError, match="already has a system named "
+                       "'robot'"):
+        da.add_adaptive_robot(builder, name="", start=[0, 0, 0],
+                              goal=[1, 0], scene_graph=scene_graph)
+    diagram = builder.Build()
+    assert diagram.GetSubsystemByName("plant") is not robot.plant
 
 
 def test_planar_pose_counts_whole_turns_and_offsets_p():

@@ -142,7 +142,10 @@ def assemble_diagram(scenario: Scenario, start_index: int, *,
         robot=scenario.robot, sonar=scenario.sonar,
         planner=scenario.planner, controller=scenario.controller,
         noise=scenario.noise, log=log, kind=scenario.planner_kind,
-        plant=plant, scene_graph=scene_graph)
+        plant=plant, scene_graph=scene_graph,
+        # The plant is this diagram's own: its default pose is the start,
+        # so that any Simulator of the diagram starts there.
+        default_pose=plant is not None)
     if meshcat is not None:
         from pydrake.geometry import MeshcatVisualizer
         MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)

@@ -183,13 +183,16 @@ def place(plant, base: WheelBase, start) -> None:
 def add_multibody_drive(builder, *, plant, base: WheelBase, model_instance,
                         start, robot: RobotParams, period: float,
                         drive: WheelDriveParams = None,
-                        names=("planar_pose", "drive")):
+                        names=("planar_pose", "drive"),
+                        default_pose: bool = False):
     """Adds :class:`PlanarBodyPose` and :class:`WheelSpeedDrive` for the
     robot to ``builder`` (the robot's own), exporting the ports that meet
     ``plant``: inputs ``body_poses`` and ``plant_state``, output
-    ``desired_state`` (see :func:`connect_multibody_drive`), and places
-    the robot at ``start``. Returns (pose system, drive system)."""
-    place(plant, base, start)
+    ``desired_state`` (see :func:`connect_multibody_drive`). With
+    ``default_pose`` the chassis' default pose is set to ``start``
+    (:func:`place`). Returns (pose system, drive system)."""
+    if default_pose:
+        place(plant, base, start)
     pose = builder.AddNamedSystem(names[0], PlanarBodyPose(
         body_index=base.chassis.index(), offset=base.offset,
         heading_offset=base.heading_offset, period=period,

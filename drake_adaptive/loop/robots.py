@@ -447,17 +447,25 @@ def add_adaptive_robot(
         noise: NoiseParams = None, log: bool = False,
         color=(0.2, 0.4, 0.8, 1.0), kind: str = "paper", plant=None,
         model_instance=None, chassis: str = None, wheel_joints=None,
-        wheel_radius: float = None, drive: WheelDriveParams = None
-        ) -> AdaptiveRobot:
+        wheel_radius: float = None, drive: WheelDriveParams = None,
+        default_pose: bool = False) -> AdaptiveRobot:
     """Adds a robot that starts at ``start`` [u, v, θ] and plans towards
     ``goal`` [u_o, v_o] (or towards whatever the caller connects to the
     returned ``goal`` input, when ``goal`` is None).
 
-    Its subsystems are named ``<name>_plant``, ``<name>_sonar``,
-    ``<name>_planner`` and ``<name>_controller`` (and ``<name>_body``,
-    ``<name>_goal``, ``<name>_odometry``, ``<name>_range_noise`` and the
-    loggers ``<name>_pose_log`` ... when present); with ``name=""`` the
-    bare names (``plant``, ``sonar``, ...) that :func:`build_diagram` uses.
+    Its systems are one sub-Diagram named ``name`` (``robot`` for
+    ``name=""``, as :func:`build_diagram` has it; ``AdaptiveRobot.
+    diagram``), so that your graph shows one box per robot: inside,
+    ``plant`` (the kinematic robot: it is the library's, part of the
+    robot), ``sonar``, ``planner``, ``controller`` and ``goal`` (and
+    ``body``, ``odometry``, ``range_noise``, ``planar_pose`` and ``drive``
+    when present). Its ports: inputs ``goal`` (with ``goal=None``),
+    ``query_object`` (a SceneGraph sonar), ``body_poses`` and
+    ``plant_state`` (a MultibodyPlant robot); outputs ``pose``, ``mode``,
+    ``reference``, ``ranges``, ``wheel_velocities``, ``goal`` (what the
+    planner reads), ``geometry_pose`` (a kinematic body in a SceneGraph)
+    and ``desired_state`` (to a MultibodyPlant), all wired here. The
+    loggers (``<name>_pose_log`` ..., or ``pose_log`` ...) sit beside it.
     The plant's pose feeds the sonar, planner and controller; the sonar's
     ranges feed the planner; the planner's reference and mode feed the
     controller, whose wheel speeds drive the plant. All run at
@@ -491,11 +499,17 @@ def add_adaptive_robot(
     chassis'); P is the joints' midpoint, b half their distance, r
     ``wheel_radius`` or the wheel's collision cylinder's. ``robot`` may be
     None (the model's r and b, the default body radius) or must agree with
-    the model. A :class:`PlanarBodyPose` (``<name>_planar_pose``) feeds the
-    pose from the chassis; a :class:`WheelSpeedDrive` (``<name>_drive``)
-    holds the wheel speeds over each planner period and drives the wheel
-    actuators' PD velocity loops (``drive``); the chassis' default pose is
-    set to ``start``. The robot's own geometry and the floor are excluded
+    the model. A :class:`PlanarBodyPose` (``planar_pose``) feeds the
+    pose from the chassis; a :class:`WheelSpeedDrive` (``drive``) holds
+    the wheel speeds over each planner period and drives the wheel
+    actuators' PD velocity loops. **Nothing changes ``plant`` unless
+    asked**: the actuators' gains are set only with ``drive`` (a
+    WheelDriveParams; without it each wheel actuator must have a velocity
+    gain in the model, else ``ValueError`` naming it), and the chassis'
+    default pose is set to ``start`` only with ``default_pose=True``;
+    otherwise the start goes in the context
+    (:meth:`AdaptiveRobot.set_start`, which :func:`simulate_robots` calls
+    for each robot on the context it makes). The robot's own geometry and the floor are excluded
     from its SceneGraph sonar and from the judge
     (``AdaptiveRobot.own_geometries``). ``obstacles`` given with a
     ``scene_graph`` (either robot) make the sonar the analytic
@@ -559,7 +573,8 @@ def add_adaptive_robot(
             tuning.planner, tuning.sonar, tuning.controller, tuning.robot)
         pose_system, wheel_drive = add_multibody_drive(
             inner, plant=plant, base=base, model_instance=model_instance,
-            start=start, robot=robot, period=planner.dt, drive=drive)
+            start=start, robot=robot, period=planner.dt, drive=drive,
+            default_pose=default_pose)
         driven = _DrivenThrough(pose_system, wheel_drive)
         wheels = wheel_drive.get_applied_wheel_velocities_output_port()
         own = tuple(excluded_geometry_ids(plant, scene_graph,

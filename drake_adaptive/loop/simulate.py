@@ -359,6 +359,13 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
     if problem:  # The bound simulate() has: no run of 10^10 ticks.
         raise ValueError(f"t_max: {problem}")
     context = _checked_context(diagram, context)
+    if context is None:
+        # Each robot's start goes in the context (a MultibodyPlant robot's
+        # is not its plant's default pose unless it was asked to be).
+        context = diagram.CreateDefaultContext()
+        for r in robots:
+            if r.build is not None:
+                r.set_start(context, r.start)
     if criteria is None or isinstance(criteria, JudgeCriteria):
         criteria = [criteria or JudgeCriteria.for_robot(_body(r, context))
                     for r in robots]

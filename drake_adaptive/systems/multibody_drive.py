@@ -77,9 +77,12 @@ class WheelSpeedDrive(LeafSystem, Tunable):
     S2). Being state, the output costs no Python call per plant step
     either.
 
-    **Choice (the velocity loop).** The plant's own PD actuation
-    (``PdControllerGains(p=0, d=drive.damping)``, set here on the two wheel
-    actuators) rather than a torque law in Python: the discrete solver
+    **Choice (the velocity loop).** The plant's own PD actuation (p = 0,
+    d > 0: the model's ``<drake:controller_gains>``, or
+    ``PdControllerGains(p=0, d=drive.damping)`` set here on the two wheel
+    actuators when ``drive`` is given, and only then: a plant whose wheel
+    actuator has no velocity gain is refused, naming it) rather than a
+    torque law in Python: the discrete solver
     treats it implicitly, so any damping is stable at the plant's step and
     the plant step runs no Python. It needs a discrete plant
     (``time_step`` > 0).
@@ -94,8 +97,8 @@ class WheelSpeedDrive(LeafSystem, Tunable):
                  wheel_radius: float, v_max: float, period: float,
                  signs=(1.0, 1.0), drive: WheelDriveParams = None):
         LeafSystem.__init__(self)
-        drive = frozen_copy(drive or WheelDriveParams())
-        problems = drive.problems()
+        drive = None if drive is None else frozen_copy(drive)
+        problems = [] if drive is None else drive.problems()
         for name, value in (("wheel_radius", wheel_radius),
                             ("v_max", v_max), ("period", period)):
             message = number_problem(value, POSITIVE)
@@ -118,8 +121,19 @@ class WheelSpeedDrive(LeafSystem, Tunable):
                     "actuator in the robot's model instance (give it one, "
                     "e.g. a non-zero <effort> limit in SDFormat)")
             slots.append(found[0])
-            actuators[found[0]].set_controller_gains(
-                PdControllerGains(p=0.0, d=float(drive.damping)))
+            actuator = actuators[found[0]]
+            if drive is not None:
+                actuator.set_controller_gains(
+                    PdControllerGains(p=0.0, d=float(drive.damping)))
+            elif not (actuator.has_controller()
+                      and actuator.get_controller_gains().d > 0.0):
+                # Choice: the caller's plant is changed only on request.
+                raise ValueError(
+                    f"WheelSpeedDrive: actuator {actuator.name()!r} has no "
+                    "velocity gain (PD gain d > 0): give drive="
+                    "WheelDriveParams(damping=...) to set it, or declare "
+                    "<drake:controller_gains p=\"0\" d=\"...\"/> in the "
+                    "model")
         self._count = len(actuators)
         self._slots = slots
         self._rates = [joint.velocity_start() + plant.num_positions()
@@ -147,7 +161,8 @@ class WheelSpeedDrive(LeafSystem, Tunable):
             period_sec=float(period), offset_sec=0.0, update=self._sample)
 
     drive = copied_property(
-        "_drive", "A copy of the drive's parameters (WheelDriveParams).")
+        "_drive", "A copy of the drive's parameters (WheelDriveParams), or "
+        "None: the model's gains drive the wheels.")
 
     def _sample(self, context, discrete_state):
         desired = np.zeros(2 * self._count)
