@@ -5,7 +5,6 @@ import math
 import numpy as np
 
 from conftest import SCENARIOS
-from drake_adaptive.loop.diagram import robot_system
 from drake_adaptive.benchmarks.timing import (
     LARGE_CASES, BenchRow, drake_floor, floor_diagram, large_world)
 from drake_adaptive.geometry.obstacles import ObstacleField
@@ -19,7 +18,7 @@ def test_floor_loop_has_the_loops_shape():
     assert {"plant", "sonar", "planner", "controller", "goal"} <= names
     # The same wiring as the project's loop: no algebraic loop, and the
     # wheel speeds reach the plant through the controller.
-    plant = robot_system(diagram, "plant")
+    plant = diagram.GetSubsystemByName("plant")
     assert not plant.HasAnyDirectFeedthrough()
     per_tick = drake_floor(sim_time=1.0, repeats=1)
     assert math.isfinite(per_tick) and per_tick > 0.0

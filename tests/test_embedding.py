@@ -102,7 +102,7 @@ def test_multibody_world_with_scenegraph_sonar_reaches_goal(name):
     assert isinstance(robot.sonar, da.SceneGraphSonarRing)
     log = LogVectorOutput(robot.pose, builder, publish_period=0.1)
     diagram = builder.Build()
-    context = run_until_reached(diagram, robot.mode, robot.planner,
+    context = run_until_reached(diagram, robot.mode, robot.diagram,
                                 scenario.t_max)
     poses = log.FindLog(context).data().T
     assert math.dist(poses[-1, :2], scenario.goal) <= 0.05
