@@ -86,7 +86,9 @@ def test_a_multibody_run_set_in_the_context_is_a_fresh_builds(kind):
     diagram, robot = _build(kind, SCENARIO.starts[0], SCENARIO.goal,
                             multibody=True)
     context = diagram.CreateDefaultContext()
-    start = [SCENARIO.starts[1][0], SCENARIO.starts[1][1], 0.3]
+    # A heading more than π from the build's: the pose system's last θ
+    # (its branch of the yaw) must be set too.
+    start = [SCENARIO.starts[1][0], SCENARIO.starts[1][1], -2.8]
     robot.set_start(context, start)
     robot.set_goal(context, GOAL)
     tuning = dict(TUNINGS[kind], robot=da.RobotParams(v_max=0.35))
