@@ -134,6 +134,10 @@ class WheelSpeedDrive(LeafSystem, Tunable):
                     "WheelDriveParams(damping=...) to set it, or declare "
                     "<drake:controller_gains p=\"0\" d=\"...\"/> in the "
                     "model")
+        if drive is None:
+            # The damping in effect: the model's (the right wheel's).
+            drive = WheelDriveParams(damping=float(
+                actuators[slots[0]].get_controller_gains().d))
         self._count = len(actuators)
         self._slots = slots
         self._rates = [joint.velocity_start() + plant.num_positions()
@@ -161,8 +165,8 @@ class WheelSpeedDrive(LeafSystem, Tunable):
             period_sec=float(period), offset_sec=0.0, update=self._sample)
 
     drive = copied_property(
-        "_drive", "A copy of the drive's parameters (WheelDriveParams), or "
-        "None: the model's gains drive the wheels.")
+        "_drive", "A copy of the drive's parameters (WheelDriveParams): the "
+        "damping given, or the model's.")
 
     def _sample(self, context, discrete_state):
         desired = np.zeros(2 * self._count)
