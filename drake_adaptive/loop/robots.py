@@ -3,8 +3,8 @@ request noise and loggers) to a caller's DiagramBuilder, so that any number
 of them can share one diagram. :func:`build_diagram` is this plus a name.
 
 This is the one place where a robot is wired: ``build_diagram`` (one robot,
-bare subsystem names) and multi-robot diagrams (``<name>_`` prefixes) both
-call :func:`add_adaptive_robot`. The robot is the kinematic
+its sub-Diagram named ``robot``) and multi-robot diagrams (one sub-Diagram
+per robot, named for it) both call :func:`add_adaptive_robot`. The robot is the kinematic
 :class:`DifferentialDrivePlant`, or one that lives in a caller's
 MultibodyPlant (``plant=``, see :mod:`drake_adaptive.loop.multibody_robot`).
 """
@@ -52,7 +52,10 @@ class AdaptiveRobot:
 
     name: str
     plant: object
-    """The DifferentialDrivePlant, or the caller's MultibodyPlant."""
+    """The DifferentialDrivePlant, or the caller's MultibodyPlant. The
+    systems (plant, sonar, planner, controller, body) are those inside the
+    robot's sub-Diagram; the ports below are the sub-Diagram's (evaluate
+    them in ``diagram.GetMyContextFromRoot(root_context)``)."""
     sonar: typing.Union[SonarRing, SceneGraphSonarRing]
     planner: AdaptivePathPlanner
     controller: PIController
@@ -67,14 +70,15 @@ class AdaptiveRobot:
     reference: object
     """OutputPort: the planner's [u_d, v_d] (m)."""
     ranges: object
-    """OutputPort: the eight true sonar ranges (m), before any noise."""
+    """OutputPort: the true sonar ranges (m), before any noise."""
     wheel_velocities: object
     """OutputPort: the applied [v_r, v_l] (m/s)."""
     goal: typing.Optional[object]
     """InputPort: the goal [u_o, v_o] (m) of the planner, for the caller to
-    connect (the input of a PassThrough named ``<name>_goal`` that feeds
-    the planner's ``goal``); None when a fixed ``goal`` was given (then it
-    is fed by a ConstantVectorSource named ``<name>_goal``)."""
+    connect (the robot's sub-Diagram's ``goal`` input, into a
+    :class:`GoalInput` that refuses it unconnected or not finite); None
+    when a fixed ``goal`` was given (then a :class:`RobotGoal` holds it as
+    a parameter: :meth:`set_goal`)."""
     robot_params: RobotParams = None
     planner_params: PlannerParams = None
     """The parameters the robot was built with (the judge's default
