@@ -101,3 +101,35 @@ def test_overrides():
             apply_overrides(scenario, [bad])
 
 
+
+
+def test_robot_multibody_refuses_the_peer_and_a_body_radius(capsys):
+    # The navground peer moves its own agent, and the shipped model's body
+    # is its own 0.2 m: each a one-line refusal (exit 2) before any run.
+    assert main(["barn", DATA, "--worlds", "0", "--robot", "multibody",
+                 "--planner", "navground-hl"]) == 2
+    assert main(["barn", DATA, "--worlds", "0", "--robot", "multibody",
+                 "--body-radius", "0.335"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2
+    assert "navground" in err[0] and "--robot kinematic" in err[0]
+    assert "--body-radius" in err[1]
+
+
+def test_robot_multibody_is_a_task_of_its_own():
+    # The robot is part of a multibody task's key (its rows never resume a
+    # kinematic batch's), not of a kinematic one (whose run ids stay).
+    from drake_adaptive.benchmarks.barn import barn_tasks
+    from drake_adaptive.cli.barn import _stem_name
+    kinematic, = barn_tasks(DATA, [0], planner="extended")
+    physics, = barn_tasks(DATA, [0], planner="extended", robot="multibody")
+    assert physics.world.robot == "multibody"
+    assert physics.run_id != kinematic.run_id
+    assert kinematic.world.key() == (
+        f"barn:{os.path.abspath(DATA)}:0:None")
+
+    class Args:
+        planner, robot = "extended", "multibody"
+    assert _stem_name(Args) == "extended_multibody"
+    Args.robot = "kinematic"
+    assert _stem_name(Args) == "extended"

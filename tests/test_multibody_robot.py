@@ -288,3 +288,35 @@ def test_planar_pose_counts_whole_turns_and_offsets_p():
     assert theta == pytest.approx(5.0 * math.pi + 0.1)
     assert (u, v) == pytest.approx((1.0 + 0.05 * math.cos(theta),
                                     2.0 + 0.05 * math.sin(theta)))
+
+
+def test_a_world_of_many_obstacles_stands_on_a_box_floor_the_robot_ignores():
+    # Drake crashes (segmentation fault) at the first Context of a plant
+    # whose HalfSpace floor shares the world body with some hundred
+    # anchored geometries, as a BARN world's cylinders: such a world gets a
+    # box floor, excluded from the sonar and the judge like the half space.
+    from pydrake.geometry import Box as BoxShape, HalfSpace
+    from drake_adaptive.loop.diagram import HALFSPACE_FLOOR_MAX
+    many = da.Scenario(
+        name="many", goal=[0.0, 3.0], starts=[[0.0, 0.0, math.pi / 2]],
+        obstacles=[da.Circle(center=[-1.0 - 0.2 * (k % 10), 0.2 * (k // 10)],
+                             radius=0.075)
+                   for k in range(2 * HALFSPACE_FLOOR_MAX + 20)], t_max=10.0)
+    diagram = da.build_diagram(many, robot="multibody")
+    diagram.CreateDefaultContext()
+    plant = diagram.GetSubsystemByName("plant")
+    inspector = diagram.GetSubsystemByName("scene_graph").model_inspector()
+    floors = [g for g in plant.GetCollisionGeometriesForBody(
+        plant.world_body()) if inspector.GetName(g) == "floor"]
+    assert len(floors) == 1
+    assert isinstance(inspector.GetShape(floors[0]), BoxShape)
+    instance = plant.GetModelInstanceByName("robot")
+    assert floors[0] in multibody_robot.excluded_geometry_ids(
+        plant, diagram.GetSubsystemByName("scene_graph"), instance)
+    # A paper world keeps its half space (and so its runs).
+    paper = da.build_diagram(da.paper_scenarios()[0], robot="multibody")
+    plant = paper.GetSubsystemByName("plant")
+    inspector = paper.GetSubsystemByName("scene_graph").model_inspector()
+    assert any(isinstance(inspector.GetShape(g), HalfSpace)
+               for g in plant.GetCollisionGeometriesForBody(
+                   plant.world_body()))

@@ -118,6 +118,7 @@ def cmd_barn(args) -> int:
     if args.planner not in benchmark_planners():
         raise BadInput(f"--planner {args.planner}: unknown; known: "
                        f"{', '.join(benchmark_planners())}")
+    _check_robot(args)
     with bad_input(ValueError):
         apply_overrides(Scenario(), args.set)
     workers = cap_workers(args.workers, len(indices), args.scheduler,
@@ -144,8 +145,8 @@ def cmd_barn(args) -> int:
                         body_radius=args.body_radius, overrides=args.set,
                         workers=workers, scheduler=args.scheduler,
                         progress=bar, on_result=progress,
-                        reach=out.reach if out is not None else None
-                        ) if todo else []
+                        reach=out.reach if out is not None else None,
+                        robot=args.robot) if todo else []
     except BatchInterrupted as e:
         runs, interrupted = by_index(e.report.rows), e
     except BatchError as e:
@@ -158,13 +159,15 @@ def cmd_barn(args) -> int:
     summary = summarize(runs)
     if args.json:
         print(json.dumps({"summary": summary, "planner": args.planner,
-                          "set": list(args.set)}
+                          "robot": args.robot, "set": list(args.set)}
                          | ({"interrupted": interrupted.report.interrupted,
                              "asked": len(indices)} if interrupted else {}),
                          allow_nan=False))
     else:
         print(_table(runs))
         print(f"{len(runs)} BARN worlds, planner {args.planner}"
+              + ("" if args.robot == "kinematic" else
+                 f", robot {args.robot}")
               + (f", {' '.join(args.set)}" if args.set else "") + ": "
               + summary_line(summary))
         if summary["right_refusals"]:
@@ -189,6 +192,29 @@ def cmd_barn(args) -> int:
     return 0 if summary["collision"] == 0 and summary["error"] == 0 else 1
 
 
+def _check_robot(args) -> None:
+    """``--robot multibody`` drives the shipped SDFormat robot: our
+    planners only (the navground peer moves its own agent, not a plant),
+    and its own body (0.2 m), not a ``--body-radius``."""
+    from drake_adaptive.benchmarks.peers import is_peer
+    if args.robot == "kinematic":
+        return
+    if is_peer(args.planner):
+        raise BadInput(f"--robot {args.robot}: the navground peer "
+                       f"({args.planner}) drives its own agent, not a "
+                       "plant; use --robot kinematic")
+    if args.body_radius is not None:
+        raise BadInput(f"--robot {args.robot}: the shipped robot model's "
+                       "body is 0.2 m; leave out --body-radius")
+
+
+def _stem_name(args) -> str:
+    """``barn_<planner>`` (kinematic) or ``barn_<planner>_<robot>``: the
+    name of ``--out``'s files, so that the two robots' rows never mix."""
+    return (args.planner if args.robot == "kinematic"
+            else f"{args.planner}_{args.robot}")
+
+
 class _Out:
     """``--out DIR``: the rows file (resume), the reachability cache and
     the final files, checked before anything runs."""
@@ -201,7 +227,7 @@ class _Out:
         from drake_adaptive.worlds.barn import barn_world_name, world_path
         _writable_folder(args.out, "--out")
         self.args = args
-        self.stem = os.path.join(args.out, f"barn_{args.planner}")
+        self.stem = os.path.join(args.out, f"barn_{_stem_name(args)}")
         for path in (self.stem + ".json", self.stem + ".png"):
             refuse_link(path)
             if os.path.lexists(path) and not args.force:
@@ -210,7 +236,7 @@ class _Out:
                     "finished batch); add --force to replace it, or choose "
                     "another folder")
         self.cache = ReachCache(args.out)
-        self.rows = BarnRows(args.out, args.planner, args.set,
+        self.rows = BarnRows(args.out, _stem_name(args), args.set,
                              args.body_radius)
         if self.rows.repaired() and not args.quiet:
             _progress(f"note: {self.rows.path}: its last line was cut "
@@ -249,7 +275,7 @@ class _Out:
         from drake_adaptive.viz.barn import plot_barn
         args = self.args
         data = json.dumps({"summary": summary, "planner": args.planner,
-                           "set": list(args.set),
+                           "robot": args.robot, "set": list(args.set),
                            "runs": [r.as_dict(BENCHMARK_COLUMNS)
                                     for r in runs],
                            "paths": {r.world: r.path for r in runs}},
@@ -268,6 +294,7 @@ class _Out:
 
 def register(sub) -> None:
     """Adds this module's subcommands to ``sub``."""
+    from drake_adaptive.loop.diagram import ROBOTS
     p = add_command(sub, "barn", cmd_barn,
                     help="run the BARN benchmark worlds of a folder")
     p.add_argument("folder", metavar="DIR", help="a BARN folder")
@@ -278,6 +305,11 @@ def register(sub) -> None:
                help="planner kind (drake-adaptive planners lists them), "
                "or navground-hl / navground-orca / navground-hrvo (the "
                "navground peer, with the optional extra 'navground')")
+    p.add_argument("--robot", choices=ROBOTS, default="kinematic",
+                   help="kinematic: eq. (2) integrated exactly (default); "
+                   "multibody: the shipped SDFormat robot rolling on its "
+                   "wheels in a MultibodyPlant among the world's cylinders "
+                   "(1 ms steps: some 10x the wall time)")
     p.add_argument("--body-radius", type=POSITIVE, default=None,
                    metavar="R", help="robot body radius (m; default the "
                    "paper robot's 0.2; 0.335 is a disk round BARN's Jackal)")

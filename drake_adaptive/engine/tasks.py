@@ -106,6 +106,10 @@ class BarnWorld:
     (:mod:`~drake_adaptive.benchmarks.reach_cache`: ``reachable``,
     ``certain``, ``shortest_length``), so a benchmark's run does not
     compute it again; not part of the key (it follows from the world)."""
+    robot: str = "kinematic"
+    """The robot that drives (``simulate``'s ``robot``: ``kinematic`` or
+    ``multibody``); part of the key only when not the kinematic one, so
+    the kinematic runs keep their run ids (and resume)."""
 
     @property
     def world_id(self) -> str:
@@ -114,7 +118,8 @@ class BarnWorld:
 
     def key(self) -> str:
         return (f"barn:{self.folder}:{self.index}:{self.body_radius}"
-                + (f"#{self.digest}" if self.digest else ""))
+                + (f"#{self.digest}" if self.digest else "")
+                + ("" if self.robot == "kinematic" else f":{self.robot}"))
 
     def scenario(self) -> Scenario:
         # Written in parallel by the BARN work; imported only when needed.

@@ -26,6 +26,18 @@ MULTIBODY_TIME_STEP = 1e-3
 rigid wheels on the floor, 100 steps per planner period."""
 
 
+HALFSPACE_FLOOR_MAX = 50
+"""Most obstacles of a world whose multibody floor is a ``HalfSpace``;
+a world of more (BARN's: some 200 cylinders) stands on a box floor
+(``worlds/multibody.add_floor``: Drake crashes on a half space beside
+some hundred anchored geometries). The paper worlds, of at most a dozen,
+keep the half space and their runs."""
+
+FLOOR_MARGIN = 20.0
+"""How far (m) a box floor reaches past the obstacles' bounds: the robot
+may drive round the outside of a BARN field."""
+
+
 def _multibody_world(builder, scenario: Scenario):
     """The scenario's obstacles, the floor and the shipped robot in one
     discrete MultibodyPlant (named ``plant``, finalized)."""
@@ -33,7 +45,13 @@ def _multibody_world(builder, scenario: Scenario):
         builder, time_step=MULTIBODY_TIME_STEP)
     add_scenario_world(builder, scenario, plant=plant,
                        scene_graph=scene_graph)
-    add_floor(plant)
+    bounds = None
+    if len(scenario.obstacles) > HALFSPACE_FLOOR_MAX:
+        from drake_adaptive.geometry.obstacles import ObstacleField
+        u0, v0, u1, v1 = ObstacleField(scenario.obstacles).bounds()
+        m = FLOOR_MARGIN
+        bounds = (u0 - m, v0 - m, u1 + m, v1 + m)
+    add_floor(plant, bounds=bounds)
     add_robot_model(plant, name="robot")
     plant.Finalize()
     return plant, scene_graph

@@ -147,15 +147,19 @@ def excluded_geometry_ids(plant, scene_graph, model_instance) -> list:
     """What the robot's sonar and its judge do not count as obstacles: the
     collision geometry of every body of its ``model_instance`` (the
     robot's own), and the floor it drives on — every ``HalfSpace``
-    registered on the world body (its rays run parallel to it, and the
-    judge's probe at z = 0.15 m would read it as 0.15 m away)."""
+    registered on the world body, and its geometry named
+    ``worlds.multibody.FLOOR_NAME`` (a box floor): their rays run parallel
+    to it, and the judge's probe at z = 0.15 m would read a half space as
+    0.15 m away."""
+    from drake_adaptive.worlds.multibody import FLOOR_NAME
     ids = [g for b in plant.GetBodyIndices(model_instance)
            for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))]
     if scene_graph is not None:
         inspector = scene_graph.model_inspector()
         ids += [g for g in plant.GetCollisionGeometriesForBody(
             plant.world_body()) if isinstance(inspector.GetShape(g),
-                                              HalfSpace)]
+                                              HalfSpace)
+                or inspector.GetName(g) == FLOOR_NAME]
     return ids
 
 

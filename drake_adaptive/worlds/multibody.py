@@ -239,23 +239,51 @@ def add_sdf_world(builder, path: typing.Union[str, os.PathLike], *,
     return plant, scene_graph
 
 
-def add_floor(plant, *, friction: float = 1.0):
-    """Welds the floor z = 0 (a ``HalfSpace``, collision and visual) to
-    ``plant``'s world body, for a MultibodyPlant robot's wheels to roll on.
-    Call before ``Finalize()``. Returns its collision GeometryId. The
-    sonar and the judge of a MultibodyPlant robot skip it (see
-    ``loop/multibody_robot.excluded_geometry_ids``)."""
+FLOOR_NAME = "floor"
+"""The name of the floor's collision geometry (:func:`add_floor`); the
+sonar and the judge of a MultibodyPlant robot skip it."""
+
+FLOOR_THICKNESS = 1.0
+"""Thickness (m) of a box floor (:func:`add_floor` with ``bounds``)."""
+
+
+def add_floor(plant, *, friction: float = 1.0, bounds=None):
+    """Welds the floor z = 0 (collision and visual) to ``plant``'s world
+    body, for a MultibodyPlant robot's wheels to roll on. Call before
+    ``Finalize()``. Returns its collision GeometryId. The sonar and the
+    judge of a MultibodyPlant robot skip it (see
+    ``loop/multibody_robot.excluded_geometry_ids``).
+
+    The floor is a ``HalfSpace``, or with ``bounds`` [u0, v0, u1, v1] (m)
+    a ``Box`` of :data:`FLOOR_THICKNESS` whose top face z = 0 covers them.
+
+    **Choice (the box floor).** Drake 1.51 crashes (a segmentation fault
+    in the proximity engine's copy, at the first Context) when a
+    ``HalfSpace`` shares the world body with some hundred other anchored
+    geometries (measured: a BARN world's 209 cylinders, and 100 of them,
+    crash; 50 do not). A box has a finite bounding box and does not; on
+    it the wheels roll on a flat top face as on the half space."""
     body = plant.world_body()
-    # Drake warns, at every context of a plant with a HalfSpace, that
-    # deformable bodies cannot touch it. There are none here: the one
-    # message is silenced (for good: the contexts come later, anywhere).
-    drake_logger = logging.getLogger("drake")
-    if not any(isinstance(f, _QuietHalfSpaceWarning)
-               for f in drake_logger.filters):
-        drake_logger.addFilter(_QuietHalfSpaceWarning())
+    if bounds is None:
+        # Drake warns, at every context of a plant with a HalfSpace, that
+        # deformable bodies cannot touch it. There are none here: the one
+        # message is silenced (for good: the contexts come later,
+        # anywhere).
+        drake_logger = logging.getLogger("drake")
+        if not any(isinstance(f, _QuietHalfSpaceWarning)
+                   for f in drake_logger.filters):
+            drake_logger.addFilter(_QuietHalfSpaceWarning())
+        pose, shape = RigidTransform(), HalfSpace()
+    else:
+        u0, v0, u1, v1 = (float(x) for x in bounds)
+        if not (u1 > u0 and v1 > v0):
+            raise ValueError(f"bounds: expected [u0, v0, u1, v1] with "
+                             f"u1 > u0 and v1 > v0, got {list(bounds)}")
+        pose = RigidTransform([0.5 * (u0 + u1), 0.5 * (v0 + v1),
+                               -0.5 * FLOOR_THICKNESS])
+        shape = BoxShape(u1 - u0, v1 - v0, FLOOR_THICKNESS)
     floor = plant.RegisterCollisionGeometry(
-        body, RigidTransform(), HalfSpace(), "floor",
-        CoulombFriction(friction, friction))
+        body, pose, shape, FLOOR_NAME, CoulombFriction(friction, friction))
     plant.RegisterVisualGeometry(body, RigidTransform([0.0, 0.0, -0.005]),
                                  BoxShape(40.0, 40.0, 0.01), "floor_visual",
                                  np.array([0.92, 0.92, 0.9, 1.0]))
