@@ -5,6 +5,13 @@ table in docs/multibody.md (between its ``<!-- table -->`` markers).
 
     PYTHONPATH=. .venv/bin/python docs/multibody_compare.py            # paper
     PYTHONPATH=. .venv/bin/python docs/multibody_compare.py --planner extended
+    PYTHONPATH=. .venv/bin/python docs/multibody_compare.py --barn DIR ...
+
+``--barn`` runs nothing: it reads the ``barn_extended.json`` and
+``barn_extended_multibody.json`` that ``drake-adaptive barn --out DIR``
+wrote (one DIR per split, each with both robots) and writes the
+kinematic-against-physics table of docs/multibody.md (its ``<!-- table
+barn -->`` markers).
 
 The multibody runs take a minute or two each (1 ms plant steps): about
 15 minutes for the seven on one free core.
@@ -120,11 +127,59 @@ def write_table(text: str, path: str, marker: str) -> None:
         f.write(f"{head}{begin}\n{text}\n{end}{tail}")
 
 
+def barn_table(folders, planner: str = "extended") -> str:
+    """One row per split folder and robot: the summary of each robot's
+    ``barn --out`` batch, and the worlds where the two robots' outcomes
+    differ."""
+    lines = ["| worlds | robot | reached | collision | stuck | timeout | "
+             "mean time to arrive (s) | least clearance (m) | mean wall "
+             "time per world (s) | outcome differs on |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for folder in folders:
+        batches = {}
+        for robot, stem in (("kinematic", planner),
+                            ("multibody", f"{planner}_multibody")):
+            with open(os.path.join(folder, f"barn_{stem}.json")) as f:
+                batches[robot] = json.load(f)
+        outcome = {robot: {r["world"]: r["outcome"] for r in b["runs"]}
+                   for robot, b in batches.items()}
+        differ = sorted((w for w in outcome["kinematic"]
+                         if outcome["multibody"].get(w)
+                         != outcome["kinematic"][w]),
+                        key=lambda w: int(w.split("_")[1]))
+        worlds = sorted(int(r["world"].split("_")[1])
+                        for r in batches["kinematic"]["runs"])
+        label = (f"{worlds[0]}:{worlds[-1] + 1}:{worlds[1] - worlds[0]}"
+                 if len(worlds) > 1 else str(worlds[0]))
+        for robot, b in batches.items():
+            s, runs = b["summary"], b["runs"]
+            clear = min((r["min_clearance"] for r in runs
+                         if r["min_clearance"] is not None), default=None)
+            wall = sum(r["wall_time"] for r in runs) / max(1, len(runs))
+            shown = ", ".join(f"{w.split('_')[1]} "
+                              f"({outcome[robot].get(w)})" for w in differ)
+            lines.append(
+                f"| {label} ({len(runs)}) | {robot} | {s['reached']} | "
+                f"{s['collision']} | {s['stuck']} | {s['timeout']} | "
+                f"{s['mean_time_to_arrive']:.1f} | "
+                f"{'-' if clear is None else f'{clear:.3f}'} | {wall:.1f} | "
+                f"{shown or '-'} |")
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--planner", default="paper",
                         choices=da.planner_names())
+    parser.add_argument("--barn", nargs="+", metavar="DIR", default=None,
+                        help="barn --out folders (one per split) holding "
+                        "both robots' batches: write the BARN table only")
     args = parser.parse_args(argv)
+    if args.barn:
+        text = barn_table(args.barn)
+        write_table(text, os.path.join(HERE, "multibody.md"), "table barn")
+        print(text)
+        return 0
     runs = run_all(args.planner)
     suffix = "" if args.planner == "paper" else f"_{args.planner}"
     draw(runs, os.path.join(HERE, f"multibody{suffix}.png"), args.planner)

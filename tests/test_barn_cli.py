@@ -133,3 +133,24 @@ def test_robot_multibody_is_a_task_of_its_own():
     assert _stem_name(Args) == "extended_multibody"
     Args.robot = "kinematic"
     assert _stem_name(Args) == "extended"
+
+
+def test_robot_multibody_drives_the_shipped_robot_among_barns_cylinders(
+        tmp_path, capsys):
+    # Two seconds of world 0 on each robot: the multibody robot (its wheels
+    # slip as they spin up) covers less than eq. (2)'s in the same time,
+    # so the row is the physics' own; --out keeps its files apart.
+    rows = {}
+    for robot in ("kinematic", "multibody"):
+        code = main(["barn", DATA, "--worlds", "0", "--workers", "1",
+                     "--json", "--quiet", "--planner", "extended",
+                     "--robot", robot, "--set", "t_max=2",
+                     "--out", str(tmp_path)])
+        lines = capsys.readouterr().out.strip().splitlines()
+        rows[robot] = json.loads(lines[0])
+        assert code == 0 and json.loads(lines[1])["robot"] == robot
+        assert rows[robot]["outcome"] == "timeout"
+    assert (tmp_path / "barn_extended_multibody.json").exists()
+    assert (tmp_path / "barn_extended.json").exists()
+    assert 0.3 < rows["multibody"]["path_length"] < (
+        rows["kinematic"]["path_length"] - 0.005)
