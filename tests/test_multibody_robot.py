@@ -320,3 +320,62 @@ def test_a_world_of_many_obstacles_stands_on_a_box_floor_the_robot_ignores():
     assert any(isinstance(inspector.GetShape(g), HalfSpace)
                for g in plant.GetCollisionGeometriesForBody(
                    plant.world_body()))
+
+
+def _shipped_robot_on_a_floor(command):
+    """The shipped robot on the floor, its drive fed by a constant source
+    (``command`` [v_r, v_l]); returns (diagram, source, pose, drive)."""
+    from pydrake.systems.primitives import ConstantVectorSource
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=1e-3)
+    da.add_floor(plant)
+    da.add_robot_model(plant, name="robot")
+    plant.Finalize()
+    base = multibody_robot.read_wheel_base(plant, scene_graph=scene_graph)
+    pose, drive = multibody_robot.add_multibody_drive(
+        builder, plant=plant, base=base,
+        model_instance=base.chassis.model_instance(), start=[0.0, 0.0, 0.0],
+        robot=multibody_robot.robot_params_for(base), period=0.1)
+    source = builder.AddSystem(ConstantVectorSource(list(command)))
+    builder.Connect(source.get_output_port(),
+                    drive.get_wheel_velocities_input_port())
+    return builder.Build(), source, pose, drive
+
+
+def test_the_multibody_robot_stops_within_what_the_stopping_rule_plans():
+    # The stopping rule of extended plans v·Δt + v²/(2a) from a reading to
+    # standstill, a = EXTENDED_A_MAX: at 0.4 m/s 0.04 m while the command
+    # waits for the next period (both robots alike: the drive holds it),
+    # then 0.08 m of braking. The shipped robot's wheels lock within a few
+    # ms and its tyres skid the chassis to a stop in 0.018 m (some
+    # 4.5 m/s²): the rule's braking holds for it with room to spare. What
+    # the plant does not have is the kinematic plant's ramp of a_max·Δt a
+    # period: a full reversal of the wheels (0.8 m/s) is there within one
+    # period, not eight.
+    from drake_adaptive.params import EXTENDED_A_MAX
+    from pydrake.systems.analysis import Simulator
+    diagram, source, pose, drive = _shipped_robot_on_a_floor([0.4, 0.4])
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    simulator.AdvanceTo(1.0)
+    moving = pose.get_pose_output_port().Eval(
+        pose.GetMyContextFromRoot(context))[0]
+    source.get_mutable_source_value(
+        source.GetMyMutableContextFromRoot(context)).SetFromVector([0.0, 0.0])
+    simulator.AdvanceTo(1.6)
+    stopped = pose.get_pose_output_port().Eval(
+        pose.GetMyContextFromRoot(context))[0]
+    braking = stopped - moving
+    assert 0.005 < braking < 0.4 ** 2 / (2.0 * EXTENDED_A_MAX) / 2.0
+    # A full reversal of the wheels, from +0.4 to -0.4 m/s, in one period.
+    source.get_mutable_source_value(
+        source.GetMyMutableContextFromRoot(context)).SetFromVector(
+            [0.4, -0.4])
+    simulator.AdvanceTo(2.0)
+    source.get_mutable_source_value(
+        source.GetMyMutableContextFromRoot(context)).SetFromVector(
+            [-0.4, 0.4])
+    simulator.AdvanceTo(2.1)
+    applied = drive.get_applied_wheel_velocities_output_port().Eval(
+        drive.GetMyContextFromRoot(context))
+    assert applied == pytest.approx([-0.4, 0.4], abs=0.01)
