@@ -5,13 +5,14 @@ table in docs/multibody.md (between its ``<!-- table -->`` markers).
 
     PYTHONPATH=. .venv/bin/python docs/multibody_compare.py            # paper
     PYTHONPATH=. .venv/bin/python docs/multibody_compare.py --planner extended
-    PYTHONPATH=. .venv/bin/python docs/multibody_compare.py --barn DIR ...
+    PYTHONPATH=. .venv/bin/python docs/multibody_compare.py --barn 0:300:4=DIR ...
 
-``--barn`` runs nothing: it reads the ``barn_extended.json`` and
-``barn_extended_multibody.json`` that ``drake-adaptive barn --out DIR``
-wrote (one DIR per split, each with both robots) and writes the
+``--barn`` runs nothing: it reads the rows files
+``barn_extended.rows.jsonl`` and ``barn_extended_multibody.rows.jsonl``
+that ``drake-adaptive barn --out DIR`` (with and without ``--robot
+multibody``) wrote, one DIR per split, and writes the
 kinematic-against-physics table of docs/multibody.md (its ``<!-- table
-barn -->`` markers).
+barn -->`` markers) over the worlds both robots finished.
 
 The multibody runs take a minute or two each (1 ms plant steps): about
 15 minutes for the seven on one free core.
@@ -127,42 +128,48 @@ def write_table(text: str, path: str, marker: str) -> None:
         f.write(f"{head}{begin}\n{text}\n{end}{tail}")
 
 
+def _barn_rows(folder, stem) -> dict:
+    """{world: row} of a ``barn --out`` rows file (finished or not)."""
+    with open(os.path.join(folder, f"barn_{stem}.rows.jsonl")) as f:
+        lines = f.read().splitlines()[1:]  # the first is the header
+    return {entry["row"]["world"]: entry["row"]
+            for entry in map(json.loads, lines)}
+
+
 def barn_table(folders, planner: str = "extended") -> str:
-    """One row per split folder and robot: the summary of each robot's
-    ``barn --out`` batch, and the worlds where the two robots' outcomes
-    differ."""
+    """One row per split folder and robot over the worlds both robots
+    finished (``barn --out``'s rows files, so a batch stopped early
+    counts what it ran), and the worlds where their outcomes differ."""
     lines = ["| worlds | robot | reached | collision | stuck | timeout | "
              "mean time to arrive (s) | least clearance (m) | mean wall "
              "time per world (s) | outcome differs on |",
              "|---|---|---|---|---|---|---|---|---|---|"]
-    for folder in folders:
-        batches = {}
-        for robot, stem in (("kinematic", planner),
-                            ("multibody", f"{planner}_multibody")):
-            with open(os.path.join(folder, f"barn_{stem}.json")) as f:
-                batches[robot] = json.load(f)
-        outcome = {robot: {r["world"]: r["outcome"] for r in b["runs"]}
-                   for robot, b in batches.items()}
-        differ = sorted((w for w in outcome["kinematic"]
-                         if outcome["multibody"].get(w)
-                         != outcome["kinematic"][w]),
+    for item in folders:
+        name, _, folder = item.rpartition("=")
+        rows = {robot: _barn_rows(folder, stem) for robot, stem in (
+            ("kinematic", planner), ("multibody", f"{planner}_multibody"))}
+        worlds = sorted(set(rows["kinematic"]) & set(rows["multibody"]),
                         key=lambda w: int(w.split("_")[1]))
-        worlds = sorted(int(r["world"].split("_")[1])
-                        for r in batches["kinematic"]["runs"])
-        label = (f"{worlds[0]}:{worlds[-1] + 1}:{worlds[1] - worlds[0]}"
-                 if len(worlds) > 1 else str(worlds[0]))
-        for robot, b in batches.items():
-            s, runs = b["summary"], b["runs"]
-            clear = min((r["min_clearance"] for r in runs
-                         if r["min_clearance"] is not None), default=None)
+        differ = [w for w in worlds if rows["kinematic"][w]["outcome"]
+                  != rows["multibody"][w]["outcome"]]
+        label = f"{name or folder} ({len(worlds)} worlds)"
+        for robot, by_world in rows.items():
+            runs = [by_world[w] for w in worlds]
+            count = {o: sum(r["outcome"] == o for r in runs) for o in (
+                "reached", "collision", "stuck", "timeout")}
+            arrived = [r["sim_time"] for r in runs
+                       if r["outcome"] == "reached"]
+            clear = [r["min_clearance"] for r in runs
+                     if r["min_clearance"] is not None]
             wall = sum(r["wall_time"] for r in runs) / max(1, len(runs))
-            shown = ", ".join(f"{w.split('_')[1]} "
-                              f"({outcome[robot].get(w)})" for w in differ)
+            shown = ", ".join(f"{w.split('_')[1]} ({by_world[w]['outcome']})"
+                              for w in differ)
             lines.append(
-                f"| {label} ({len(runs)}) | {robot} | {s['reached']} | "
-                f"{s['collision']} | {s['stuck']} | {s['timeout']} | "
-                f"{s['mean_time_to_arrive']:.1f} | "
-                f"{'-' if clear is None else f'{clear:.3f}'} | {wall:.1f} | "
+                f"| {label} | {robot} | {count['reached']} | "
+                f"{count['collision']} | {count['stuck']} | "
+                f"{count['timeout']} | "
+                f"{sum(arrived) / len(arrived) if arrived else math.nan:.1f}"
+                f" | {min(clear) if clear else math.nan:.3f} | {wall:.1f} | "
                 f"{shown or '-'} |")
     return "\n".join(lines)
 
@@ -171,9 +178,11 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--planner", default="paper",
                         choices=da.planner_names())
-    parser.add_argument("--barn", nargs="+", metavar="DIR", default=None,
+    parser.add_argument("--barn", nargs="+", metavar="[LABEL=]DIR",
+                        default=None,
                         help="barn --out folders (one per split) holding "
-                        "both robots' batches: write the BARN table only")
+                        "both robots' batches, each optionally named: "
+                        "write the BARN table only")
     args = parser.parse_args(argv)
     if args.barn:
         text = barn_table(args.barn)
