@@ -309,7 +309,7 @@ def register(sub) -> None:
                    help="kinematic: eq. (2) integrated exactly (default); "
                    "multibody: the shipped SDFormat robot rolling on its "
                    "wheels in a MultibodyPlant among the world's cylinders "
-                   "(1 ms steps: some 10x the wall time)")
+                   "(1 ms plant steps: slower; see docs/multibody.md)")
     p.add_argument("--body-radius", type=POSITIVE, default=None,
                    metavar="R", help="robot body radius (m; default the "
                    "paper robot's 0.2; 0.335 is a disk round BARN's Jackal)")
