@@ -138,7 +138,16 @@ def robot_for(kind: str, robot: RobotParams,
     deceleration, so its robot has wheels with an acceleration bound: one
     whose ``a_max`` is left at 0 gets ``EXTENDED_A_MAX`` (1 m/s²); a
     given a_max is kept. Every other planner (and extended without the
-    rule) drives the robot as given, so the paper's runs are unchanged."""
+    rule) drives the robot as given, so the paper's runs are unchanged.
+
+    A MultibodyPlant robot gets the same: its wheels have no ramp, and
+    the planner's a_max is its model of the robot's braking. The shipped
+    robot keeps within it (its tyres skid it to a stop from 0.4 m/s in
+    0.018 m, some 4.5 m/s², after the period's hold the rule counts as
+    its latency, against the 0.08 m planned at 1 m/s²:
+    ``tests/test_multibody_robot.py``); other decelerations and latencies
+    handed to the planner moved its near-touches from one paper run to
+    another instead of removing them (docs/multibody.md)."""
     if kind == "extended" and planner.speed_rule and robot.a_max == 0.0:
         return dataclasses.replace(robot, a_max=EXTENDED_A_MAX)
     return robot
