@@ -5,6 +5,14 @@ table in docs/multibody.md (between its ``<!-- table -->`` markers).
 
     PYTHONPATH=. .venv/bin/python docs/multibody_compare.py            # paper
     PYTHONPATH=. .venv/bin/python docs/multibody_compare.py --planner extended
+    PYTHONPATH=. .venv/bin/python docs/multibody_compare.py --barn 0:300:4=DIR ...
+
+``--barn`` runs nothing: it reads the rows files
+``barn_extended.rows.jsonl`` and ``barn_extended_multibody.rows.jsonl``
+that ``drake-adaptive barn --out DIR`` (with and without ``--robot
+multibody``) wrote, one DIR per split, and writes the
+kinematic-against-physics table of docs/multibody.md (its ``<!-- table
+barn -->`` markers) over the worlds both robots finished.
 
 The multibody runs take a minute or two each (1 ms plant steps): about
 15 minutes for the seven on one free core.
@@ -120,11 +128,67 @@ def write_table(text: str, path: str, marker: str) -> None:
         f.write(f"{head}{begin}\n{text}\n{end}{tail}")
 
 
+def _barn_rows(folder, stem) -> dict:
+    """{world: row} of a ``barn --out`` rows file (finished or not)."""
+    with open(os.path.join(folder, f"barn_{stem}.rows.jsonl")) as f:
+        lines = f.read().splitlines()[1:]  # the first is the header
+    return {entry["row"]["world"]: entry["row"]
+            for entry in map(json.loads, lines)}
+
+
+def barn_table(folders, planner: str = "extended") -> str:
+    """One row per split folder and robot over the worlds both robots
+    finished (``barn --out``'s rows files, so a batch stopped early
+    counts what it ran), and the worlds where their outcomes differ."""
+    lines = ["| worlds | robot | reached | collision | stuck | timeout | "
+             "mean time to arrive (s) | least clearance (m) | mean wall "
+             "time per world (s) | outcome differs on |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for item in folders:
+        name, _, folder = item.rpartition("=")
+        rows = {robot: _barn_rows(folder, stem) for robot, stem in (
+            ("kinematic", planner), ("multibody", f"{planner}_multibody"))}
+        worlds = sorted(set(rows["kinematic"]) & set(rows["multibody"]),
+                        key=lambda w: int(w.split("_")[1]))
+        differ = [w for w in worlds if rows["kinematic"][w]["outcome"]
+                  != rows["multibody"][w]["outcome"]]
+        label = f"{name or folder} ({len(worlds)} worlds)"
+        for robot, by_world in rows.items():
+            runs = [by_world[w] for w in worlds]
+            count = {o: sum(r["outcome"] == o for r in runs) for o in (
+                "reached", "collision", "stuck", "timeout")}
+            arrived = [r["sim_time"] for r in runs
+                       if r["outcome"] == "reached"]
+            clear = [r["min_clearance"] for r in runs
+                     if r["min_clearance"] is not None]
+            wall = sum(r["wall_time"] for r in runs) / max(1, len(runs))
+            shown = ", ".join(f"{w.split('_')[1]} ({by_world[w]['outcome']})"
+                              for w in differ)
+            lines.append(
+                f"| {label} | {robot} | {count['reached']} | "
+                f"{count['collision']} | {count['stuck']} | "
+                f"{count['timeout']} | "
+                f"{sum(arrived) / len(arrived) if arrived else math.nan:.1f}"
+                f" | {min(clear) if clear else math.nan:.3f} | {wall:.1f} | "
+                f"{shown or '-'} |")
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--planner", default="paper",
                         choices=da.planner_names())
+    parser.add_argument("--barn", nargs="+", metavar="[LABEL=]DIR",
+                        default=None,
+                        help="barn --out folders (one per split) holding "
+                        "both robots' batches, each optionally named: "
+                        "write the BARN table only")
     args = parser.parse_args(argv)
+    if args.barn:
+        text = barn_table(args.barn)
+        write_table(text, os.path.join(HERE, "multibody.md"), "table barn")
+        print(text)
+        return 0
     runs = run_all(args.planner)
     suffix = "" if args.planner == "paper" else f"_{args.planner}"
     draw(runs, os.path.join(HERE, f"multibody{suffix}.png"), args.planner)
