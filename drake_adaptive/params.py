@@ -42,8 +42,14 @@ POSITIVE = Range(low=0.0)
 NON_NEGATIVE = Range(low=0.0, closed_low=True)
 
 SONAR_COUNT = 8
-"""The planner's rules (eq. 7, the turn areas of Fig. 4b) are written for
-the paper's eight sonars."""
+"""The paper planner's rules (eq. 7, the turn areas of Fig. 4b) are written
+for the paper's eight sonars (``planners/paper.py`` refuses another ring);
+the other planners read a ring of any length."""
+
+MAX_SENSORS = 4096
+"""Sensors per ring: a bound on the cost of a tick (the 720-beam laser's
+cost is in docs/notes/2026-12-25-any-ring.md), so that any accepted
+scenario simulates in bounded time."""
 
 Problems = list[tuple[str, str]]
 """(field, what is wrong), the field dotted from its group, e.g.
@@ -199,9 +205,15 @@ class RobotParams(_Checked):
 
 @dataclasses.dataclass
 class SonarParams(_Checked):
-    """The eight-sonar ring of eq. (13)."""
+    """The range-sensor ring: by default the paper's eight sonars of
+    eq. (13) (``paper8``); :meth:`with_ring` gives the other named rings
+    (:data:`SONAR_RINGS`). Any number of sensors may be given: the
+    ``ranges`` ports are as wide as ``angles_deg`` is long."""
 
     GROUP: typing.ClassVar[str] = "sonar"
+    SETTINGS: typing.ClassVar[dict] = {"ring": "with_ring"}
+    """Names an override may set besides the fields (worlds/overrides.py):
+    ``ring`` calls :meth:`with_ring`."""
     RANGES: typing.ClassVar[dict] = {
         "max_range": POSITIVE, "mount_radius": NON_NEGATIVE,
         "beam_width_deg": Range(low=0.0, high=180.0, closed_low=True,
@@ -211,9 +223,10 @@ class SonarParams(_Checked):
 
     angles_deg: list[float] = dataclasses.field(
         default_factory=_paper_sonar_angles)
-    """θ_s1..θ_s8 of eq. (13), in the paper's order and sign: positive
-    *clockwise* from the heading, so s1..s4 look left. In the CCW-positive
-    world frame the beam of sensor i points at θ - θ_si."""
+    """θ_s1..θ_sn, by default the eight of eq. (13), in the paper's order
+    and sign: positive *clockwise* from the heading, so s1..s4 look left.
+    In the CCW-positive world frame the beam of sensor i points at
+    θ - θ_si. Any length of at least one."""
 
     max_range: float = 0.65
     """d_e, the largest distance a sonar reports (not in the paper). It must
@@ -246,6 +259,86 @@ class SonarParams(_Checked):
 
     def _rule_problems(self, prefix):
         return angle_range_problems(self, prefix)
+
+    def with_ring(self, name: str) -> "SonarParams":
+        """A copy of these parameters with the named ring's sensors
+        (:data:`SONAR_RINGS`: angles, beam width, rays per beam); range,
+        mount and period kept. ``ValueError`` (one line) for an unknown
+        name."""
+        return dataclasses.replace(self, **ring_fields(name))
+
+
+# --- Named rings -------------------------------------------------------------
+#
+# ``--set sonar.ring=NAME`` and a scenario file's ``sonar: {ring: NAME}``
+# set the fields below (worlds/overrides.py, worlds/scenario.py); the
+# ring's name is not kept, only its fields.
+
+def _pioneer16_angles() -> list[float]:
+    # The Pioneer 3-DX's two sonar arrays (MobileRobots, "Pioneer 3
+    # Operations Manual", 2006, the sonar figure of the body chapter):
+    # front array 90, 50, 30, 10, -10, -30, -50, -90 degrees and rear array
+    # -90, -130, -150, -170, 170, 150, 130, 90 (CCW-positive, numbered
+    # clockwise from the front left). In this project's clockwise-positive
+    # convention, numbered as the robot numbers them: the front eight are
+    # the paper's, then the rear eight from the right side round to the
+    # left. The disk body puts each sensor on the rim along its beam, so
+    # the two 90° sensors of each side sit at one point (on the robot the
+    # front one is near the nose, the rear one near the tail) and read
+    # alike.
+    return _paper_sonar_angles() + [
+        90.0, 130.0, 150.0, 170.0, -170.0, -150.0, -130.0, -90.0]
+
+
+LASER_FIELD_DEG = 270.0
+LASER_BEAMS = 720
+"""``laser270``: a scanning range finder's 270° field in 720 beams (the
+BARN challenge's laser), each beam one ray."""
+
+
+def _laser_angles() -> list[float]:
+    # Beam k looks at the centre of the k-th of 720 equal slices of the
+    # field, so that the beams (each as wide as a slice) tile it.
+    step = LASER_FIELD_DEG / LASER_BEAMS
+    return [-LASER_FIELD_DEG / 2.0 + (k + 0.5) * step
+            for k in range(LASER_BEAMS)]
+
+
+SONAR_RINGS = {
+    "paper8": lambda: dict(angles_deg=_paper_sonar_angles(),
+                           beam_width_deg=30.0, rays_per_beam=3),
+    "ring16": lambda: dict(angles_deg=_pioneer16_angles(),
+                           beam_width_deg=30.0, rays_per_beam=3),
+    "laser270": lambda: dict(angles_deg=_laser_angles(),
+                             beam_width_deg=LASER_FIELD_DEG / LASER_BEAMS,
+                             rays_per_beam=1),
+}
+"""The named rings: name -> a function giving their fields.
+
+- ``paper8`` (the default): the paper's eight sonars, exactly
+  ``SonarParams()``'s fields.
+- ``ring16``: a Pioneer-class robot's front and rear arrays (see
+  ``_pioneer16_angles``), the same 30° sonar as the paper's.
+- ``laser270``: 720 beams over 270°, each one ray, as wide as the
+  spacing (0.375°): a direction in the field lies in exactly one beam's
+  cone, so the rules that ask which cone holds a direction
+  (``planners/_follow.beam_covering``) see no gaps. ``max_range`` is not
+  set: a laser reads farther than a sonar (``--set sonar.max_range=4``).
+"""
+
+
+def ring_names() -> list[str]:
+    """The named rings, the default first."""
+    return list(SONAR_RINGS)
+
+
+def ring_fields(name) -> dict:
+    """The fields of the ring called ``name``; ``ValueError`` (one line)
+    for another name."""
+    if not isinstance(name, str) or name not in SONAR_RINGS:
+        raise ValueError(f"unknown sonar ring {name!r}; known: "
+                         f"{', '.join(SONAR_RINGS)}")
+    return SONAR_RINGS[name]()
 
 
 @dataclasses.dataclass
@@ -520,6 +613,12 @@ def angle_range_problems(sonar: SonarParams, prefix: str = "sonar"
     angles = sonar.angles_deg
     if not isinstance(angles, (list, tuple)):
         return []
+    if not angles:
+        return [(_dotted(prefix, "angles_deg"), "expected at least one "
+                 "sensor angle, got none")]
+    if len(angles) > MAX_SENSORS:
+        return [(_dotted(prefix, "angles_deg"), f"{len(angles):,} sensors, "
+                 f"more than the {MAX_SENSORS:,} allowed")]
     return [(f"{_dotted(prefix, 'angles_deg')}[{k}]",
              f"must be in [-180, 180], got {a:g}")
             for k, a in enumerate(angles)
@@ -528,12 +627,13 @@ def angle_range_problems(sonar: SonarParams, prefix: str = "sonar"
 
 def sonar_count_problems(sonar: SonarParams, prefix: str = "sonar"
                          ) -> Problems:
-    """The planner's rules need the paper's eight sonars."""
+    """The paper planner's rule: its rules need the paper's eight sonars
+    (``planners/paper.py``; the other planners read any ring)."""
     angles = sonar.angles_deg
     if isinstance(angles, (list, tuple)) and len(angles) != SONAR_COUNT:
-        return [(_dotted(prefix, "angles_deg"), f"expected the "
-                 f"{SONAR_COUNT} sonar angles the planner's rules are "
-                 f"written for, got {len(angles)}")]
+        return [(_dotted(prefix, "angles_deg"), f"the paper planner needs "
+                 f"the paper's eight sonars (its rules name them), got "
+                 f"{len(angles)}; another planner reads another ring")]
     return []
 
 
@@ -625,8 +725,7 @@ def parameter_problems(*, robot: RobotParams = None,
         if params is not None:
             problems += field_problems(params, params.RANGES, name)
     if sonar is not None:
-        count = sonar_count_problems(sonar)
-        problems += count or angle_range_problems(sonar)
+        problems += angle_range_problems(sonar)
     if planner is not None and sonar is not None:
         problems += safety_distance_problems(planner, sonar)
     if planner is not None and robot is not None:

@@ -4,6 +4,7 @@ registry's wiring into scenarios, diagrams and the command line."""
 
 import dataclasses
 import inspect
+import math
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
@@ -37,7 +38,7 @@ def test_ports_names_sizes_and_docstring(kind):
     outputs = {planner.get_output_port(i).get_name():
                planner.get_output_port(i).size()
                for i in range(planner.num_output_ports())}
-    assert inputs == {"pose": 3, "ranges": 8, "goal": 2}
+    assert inputs == {"pose": 3, "ranges": 8, "goal": 2}  # the paper's
     assert outputs == {"reference": 2, "mode": 1}
     assert planner.get_pose_input_port().get_name() == "pose"
     assert planner.get_reference_output_port().get_name() == "reference"
@@ -49,8 +50,133 @@ def test_ports_names_sizes_and_docstring(kind):
     assert {"params", "sonar"} <= set(parameters) <= {
         "params", "sonar", "robot"}
     assert all(q.kind == q.KEYWORD_ONLY for q in parameters.values())
-    with pytest.raises(ValueError, match="eight sonars"):
-        make_planner(kind, sonar=SonarParams(angles_deg=[-90.0, 0.0, 90.0]))
+
+
+# --- Any ring ------------------------------------------------------------------
+
+ANY_RING = [k for k in NAMES if k != "paper"]
+
+
+def _ring(name):
+    if name == "three":
+        return SonarParams(angles_deg=[-60.0, 0.0, 60.0])
+    sonar = SonarParams().with_ring(name)
+    # A laser reads farther than a sonar.
+    return dataclasses.replace(sonar, max_range=2.0) if (
+        name == "laser270") else sonar
+
+
+def test_only_the_paper_planner_refuses_another_ring_in_one_line():
+    for ring in ("three", "ring16", "laser270"):
+        with pytest.raises(ValueError) as refused:
+            make_planner("paper", sonar=_ring(ring))
+        message = str(refused.value)
+        assert "\n" not in message
+        assert "needs the paper's eight sonars" in message
+        assert f"got {len(_ring(ring).angles_deg)}" in message
+        for kind in ANY_RING:
+            make_planner(kind, sonar=_ring(ring))
+    # The default ring is the paper's: every planner takes it.
+    assert make_planner("paper").get_ranges_input_port().size() == 8
+
+
+@pytest.mark.parametrize("ring", ["three", "ring16", "laser270"])
+@pytest.mark.parametrize("kind", ANY_RING)
+def test_a_ring_of_any_length_through_the_planner(kind, ring):
+    """The ranges port is the ring's width, and the planner drives to a
+    goal in free space on it (every beam reads d_e)."""
+    sonar = _ring(ring)
+    planner = make_planner(kind, sonar=sonar)
+    assert planner.get_ranges_input_port().size() == len(sonar.angles_deg)
+    scenario = da.Scenario(name=f"free_{kind}", goal=[2.0, 1.0],
+                           starts=[[0.0, 0.0, 0.3]], t_max=200.0,
+                           planner_kind=kind, sonar=sonar)
+    result = da.simulate(scenario)
+    assert result.outcome == "reached", result.reason
+    assert result.ranges.shape[1] == len(sonar.angles_deg)
+
+
+AROUND = {("extended", "ring16"), ("extended", "laser270"),
+          ("bug2", "ring16"), ("bug2", "laser270"),
+          ("tangent-bug", "ring16"), ("tangent-bug", "three")}
+"""(planner, ring) pairs that go round the wall of
+:func:`test_a_ring_goes_round_a_wall` (measured: VFH is stuck there on
+every ring, the paper's too; TangentBug on the laser and extended and
+Bug2 on three sensors run out of time)."""
+
+
+@pytest.mark.parametrize("kind, ring", sorted(AROUND))
+def test_a_ring_goes_round_a_wall(kind, ring):
+    scenario = da.Scenario(
+        name="wall", goal=[4.0, 0.0], starts=[[0.0, 0.05, 0.0]],
+        obstacles=[da.Box(center=[2.0, 0.0], size=[0.3, 1.2])],
+        t_max=200.0, planner_kind=kind, sonar=_ring(ring))
+    result = da.simulate(scenario)
+    assert result.outcome == "reached", result.reason
+
+
+def test_the_paper_ring_layout_is_the_papers_sensors():
+    """The rules that read any ring name, on the paper's eight, exactly
+    the sonars the paper's rules name."""
+    from drake_adaptive.planners.paper import TURN_AREAS, ring_layout
+    layout = ring_layout(SonarParams())
+    assert layout.left == (0, 1, 2, 3) and layout.right == (4, 5, 6, 7)
+    assert {t: tuple(a) for t, a in TURN_AREAS.items()} == layout.areas
+    assert layout.front == (2, 3, 4, 5) and layout.flank == (1, 6)
+    assert layout.span == tuple(range(8))
+
+
+def test_another_ring_layout_reads_its_sensors_by_angle():
+    from drake_adaptive.planners.paper import (
+        LEFT_TURN, RIGHT_TURN, ring_layout, turn_command)
+    ring16 = SonarParams().with_ring("ring16")
+    layout = ring_layout(ring16)
+    # The rear array (s9..s16) is behind the paper's ±90° span but for
+    # its two 90° sensors, which sit where s1 and s8 do.
+    assert layout.span == tuple(range(9)) + (15,)
+    assert layout.left == (0, 1, 2, 3, 15)
+    assert layout.areas[LEFT_TURN] == (3, 4, 5, 6, 7, 8)
+    laser = ring_layout(SonarParams().with_ring("laser270"))
+    # ±90° of the 270°: 480 of the 720 beams; ±30° in front: 160.
+    assert len(laser.span) == 480 and len(laser.front) == 160
+    assert len(laser.left) == len(laser.right) == 240
+    d_m = [0.0] * 720
+    d_m[laser.right[-1]] = 0.1  # an echo on the right: turn left
+    assert turn_command(d_m, laser) == LEFT_TURN
+    assert turn_command([0.0] * 720, laser) == RIGHT_TURN
+
+
+def test_bug2_is_blocked_by_a_front_echo_of_any_ring_only():
+    from drake_adaptive.planners.bug2 import blocked
+    params = PlannerParams()
+    for name in ("ring16", "laser270"):
+        sonar = _ring(name)
+        angles = sonar.angles_deg
+        ranges = [sonar.max_range] * len(angles)
+        assert not blocked(ranges, params=params, sonar=sonar)
+        ahead = min(range(len(angles)), key=lambda i: abs(angles[i]))
+        behind = max(range(len(angles)), key=lambda i: abs(angles[i]))
+        near = list(ranges)
+        near[behind] = 0.05
+        assert not blocked(near, params=params, sonar=sonar)
+        near[ahead] = 0.05
+        assert blocked(near, params=params, sonar=sonar)
+
+
+def test_vfh_marks_the_echo_of_a_rear_sonar():
+    from drake_adaptive.planners import vfh
+    sonar = SonarParams().with_ring("ring16")
+    planner = make_planner("vfh", sonar=sonar)
+    memory = planner.initial_memory()
+    ranges = [sonar.max_range] * 16
+    ranges[11] = 0.3  # s12 looks 170° clockwise: behind, a little left
+    memory, _, _ = planner.step(memory, (0.0, 0.0, 0.0), ranges, (3.0, 0.0))
+    angle = -math.radians(170.0)
+    reach = sonar.mount_radius + 0.3
+    i, j = planner._cell(memory, reach * math.cos(angle),
+                         reach * math.sin(angle))
+    assert memory.grid[i, j] == vfh.INCREMENT
+    assert memory.grid.sum() == vfh.INCREMENT
 
 
 def _standalone(kind, params=None):

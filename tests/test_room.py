@@ -70,13 +70,19 @@ def _unseen_reference(pose, points, sonar, reach):
 
 
 SONARS = [SonarParams(), SonarParams(mount_radius=0.335),
-          SonarParams(beam_width_deg=20.0, max_range=1.0)]
+          SonarParams(beam_width_deg=20.0, max_range=1.0),
+          SonarParams().with_ring("ring16"),
+          SonarParams(max_range=1.5).with_ring("laser270")]
+"""The paper's ring and two variants, then two other rings: the kernels
+look only at the beams near a point's bearing (``_room.beams_near``),
+and on the laser's 720 beams that is a few of them."""
 
 
 def _case(rng, sonar):
     pose = (rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-4, 4))
     ranges = [sonar.max_range if rng.random() < 0.4
-              else rng.uniform(0.0, sonar.max_range) for _ in range(8)]
+              else rng.uniform(0.0, sonar.max_range)
+              for _ in sonar.angles_deg]
     points = [(pose[0] + rng.uniform(-1, 1), pose[1] + rng.uniform(-1, 1))
               for _ in range(rng.integers(0, 12))]
     return pose, ranges, points

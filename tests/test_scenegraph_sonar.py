@@ -144,3 +144,58 @@ def test_senses_spheres_capsules_and_excludes_its_own_body():
             center=[1.0, 0.0], radius=0.2)], sonar=sonar).measure(
                 (0, 0, 0))[3], abs=1e-4)
     assert ranges[7] == 0.65  # the box floats above the sonar plane
+
+
+@pytest.mark.parametrize("ring, max_range", [("ring16", 0.65),
+                                             ("laser270", 2.0)])
+def test_any_ring_agrees_with_sonar_ring_on_the_same_world(ring, max_range):
+    """16 and 720 beams: the ranges port is the ring's width and the
+    readings are the analytic ring's, within the stated agreement, along a
+    paper run (fig. 9, the cluttered maze)."""
+    import dataclasses
+    scenario = load_scenario(SCENARIOS / "fig9_cluttered_maze.yaml")
+    sonar = dataclasses.replace(scenario.sonar.with_ring(ring),
+                                max_range=max_range)
+    query = world_query(scenario=scenario)
+    analytic = SonarRing(obstacles=scenario.obstacles, sonar=sonar)
+    traced = SceneGraphSonarRing(sonar=sonar)
+    assert traced.get_ranges_output_port().size() == len(sonar.angles_deg)
+    assert analytic.get_ranges_output_port().size() == len(sonar.angles_deg)
+    poses = simulate(scenario).poses[::40]
+    expected = np.array([analytic.measure(p) for p in poses])
+    got = np.array([traced.measure(query, p) for p in poses])
+    assert got.shape == (len(poses), len(sonar.angles_deg))
+    assert (expected < max_range).mean() > 0.1
+    # 720 rays meet surfaces at every incidence: the error is within
+    # tolerance / sin β (the class's bound; 50 tolerances is β > 1.2°, as
+    # test_tolerance_bounds_the_error_at_oblique_incidence allows), and
+    # AGREEMENT for all but a few grazing rays (measured: 1 of 33,840
+    # readings at 1.0003e-4 m).
+    np.testing.assert_allclose(got, expected, rtol=0,
+                               atol=50 * traced.tolerance)
+    assert (np.abs(got - expected) <= AGREEMENT).mean() > 0.999
+    assert (got <= expected + 1e-12).all()
+
+
+def test_the_rays_left_untraced_are_those_the_trace_finds_clear():
+    """The dense ring's cull (rays no geometry's plane lets near) reads
+    exactly what tracing every ray reads."""
+    import dataclasses
+    scenario = load_scenario(SCENARIOS / "fig10_mixed_shapes.yaml")
+    sonar = dataclasses.replace(scenario.sonar.with_ring("laser270"),
+                                max_range=3.0)
+    query = world_query(scenario=scenario)
+    culled = SceneGraphSonarRing(sonar=sonar)
+    every = SceneGraphSonarRing(sonar=sonar)
+    every._may_echo = lambda around, *_: np.ones(len(every._rays), bool)
+    skipped = 0
+    for pose in simulate(scenario).poses[::60]:
+        u, v, theta = pose
+        around = culled._near(query, np.array([u, v, culled._height]),
+                              culled._reach)
+        if around:
+            skipped += (~culled._may_echo(around, u, v, math.cos(theta),
+                                          math.sin(theta))).sum()
+        np.testing.assert_array_equal(culled.measure(query, pose),
+                                      every.measure(query, pose))
+    assert skipped > 100  # the cull did skip rays

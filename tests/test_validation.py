@@ -132,7 +132,7 @@ CASES = [
     ("body-smaller-than-axle", GOOD + "robot: {body_radius: 0.1}\n",
      "robot.body_radius", "must contain both wheels"),
     ("sonar-count", GOOD + "sonar: {angles_deg: [-10, 10]}\n",
-     "sonar.angles_deg", "expected the 8 sonar angles"),
+     "sonar.angles_deg", "the paper planner needs the paper's eight"),
     ("rays-per-beam-zero", GOOD + "sonar: {rays_per_beam: 0}\n",
      "sonar.rays_per_beam", "must be >= 1, got 0"),
     ("max-turn-out-of-range", GOOD + "planner: {max_turn_deg: 180}\n",

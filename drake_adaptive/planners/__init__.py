@@ -1,6 +1,7 @@
 """Planners by name: every one a
 :class:`~drake_adaptive.planners._base.SonarPlanner`, with its ports and
-contract (inputs ``pose`` (3), ``ranges`` (8), ``goal`` (2); outputs
+contract (inputs ``pose`` (3), ``ranges`` (one per sensor of the ring,
+8 for the paper's), ``goal`` (2); outputs
 ``reference`` (2), ``mode`` (1, a :class:`~drake_adaptive.mode.Mode`
 value); a periodic unrestricted update every ``params.dt``), so that any
 one drops into the same diagrams. ``make_planner(kind, params=...,
@@ -62,6 +63,15 @@ def planner_class(kind: str):
     """The LeafSystem class of planner ``kind``."""
     module, name, _ = _REGISTRY[_checked(kind)]
     return getattr(importlib.import_module(module), name)
+
+
+def ring_problems(kind: str, sonar: SonarParams) -> list:
+    """Why planner ``kind`` cannot read ``sonar``'s ring ((field,
+    message) pairs; none for a planner that reads any ring). Imports the
+    planner's module only for a ring other than the paper's eight."""
+    if list(sonar.angles_deg) == SonarParams().angles_deg:
+        return []
+    return planner_class(kind).ring_problems(sonar)
 
 
 def make_planner(kind: str = DEFAULT_PLANNER, *,

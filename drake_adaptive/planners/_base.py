@@ -4,7 +4,7 @@ does not depend on the planner (reading the inputs, the goal-reached
 latch).
 
 A planner here is a function of its ports only: the pose estimate, the
-eight sonar ranges and the object position. It never sees the obstacle map.
+ring's ranges and the object position. It never sees the obstacle map.
 Its per-run memory lives in the Context as one abstract state value that
 each update replaces (the value a step was given is never changed), so
 that a context cloned for another run or thread shares nothing that
@@ -19,7 +19,7 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import (
     PlannerParams, SonarParams, copied_property, frozen_copy, raise_problems,
-    safety_distance_problems, sonar_count_problems)
+    safety_distance_problems)
 from drake_adaptive.systems._ports import port_accessor
 
 BAD_INPUT_PREFIX = "planner: "
@@ -85,8 +85,9 @@ class SonarPlanner(LeafSystem):
 
     - ``pose`` [u, v, θ] (m, m, rad): the robot's estimate of its own pose
       (odometry), world frame, θ CCW.
-    - ``ranges`` [d_s1 .. d_s8] (m): sonar readings from the body edge in
-      the paper's order, each in [0, d_e]; d_e means no echo. Readings
+    - ``ranges`` [d_s1 .. d_sn] (m), one per sensor of ``sonar`` (n =
+      ``len(sonar.angles_deg)``, 8 for the paper's ring): readings from the
+      body edge in the ring's order, each in [0, d_e]; d_e means no echo. Readings
       outside are clamped into [0, d_e] and NaN counts as no echo (see
       :func:`clean_ranges`) before the planner's step sees them.
     - ``goal`` [u_o, v_o] (m): the object position.
@@ -123,7 +124,9 @@ class SonarPlanner(LeafSystem):
       while every step heads for the goal as it is.
 
     The parameters are checked (``ValueError`` naming the field) and copied
-    at construction; ``params`` and ``sonar`` hand out copies.
+    at construction; ``params`` and ``sonar`` hand out copies. A planner
+    whose rules need a particular ring says so in :meth:`ring_problems`
+    (the paper's needs its eight sonars); the base reads any ring.
     """
 
     get_pose_input_port = port_accessor("_pose_input")
@@ -138,15 +141,13 @@ class SonarPlanner(LeafSystem):
         params = frozen_copy(params or PlannerParams())
         sonar = frozen_copy(sonar or SonarParams())
         name = type(self).__name__
-        # The rules name the sensors (eq. 7's s1..s4 / s5..s8, the turn
-        # areas, "the direct front"): they are defined for eight.
-        raise_problems(sonar_count_problems(sonar),
-                       f"{name} needs the paper's eight sonars")
+        raise_problems(type(self).ring_problems(sonar), name)
         raise_problems(params.problems() + sonar.problems()
                        + safety_distance_problems(params, sonar), name)
         self._params, self._sonar = params, sonar
         self._pose_input = self.DeclareVectorInputPort("pose", 3)
-        self._ranges_input = self.DeclareVectorInputPort("ranges", 8)
+        self._ranges_input = self.DeclareVectorInputPort(
+            "ranges", len(sonar.angles_deg))
         self._goal_input = self.DeclareVectorInputPort("goal", 2)
         self._reference_state = self.DeclareDiscreteState(2)
         self._mode_state = self.DeclareDiscreteState(
@@ -169,6 +170,12 @@ class SonarPlanner(LeafSystem):
 
     sonar = copied_property("_sonar", "A copy of the sonar parameters the "
                             "planner reads ranges with (SonarParams).")
+
+    @classmethod
+    def ring_problems(cls, sonar: SonarParams, prefix: str = "sonar"):
+        """What keeps this planner from reading ``sonar``'s ring, as
+        (field, message) pairs; none: it reads a ring of any length."""
+        return []
 
     def initial_memory(self):
         """The memory at the start of a run (an immutable value)."""

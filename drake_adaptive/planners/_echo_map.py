@@ -53,6 +53,8 @@ import numpy as np
 
 from drake_adaptive.geometry._compiled import compiled as _compiled
 from drake_adaptive.geometry.grid import distance_to_points, shortest_path
+from drake_adaptive.planners._room import (
+    WINDOW_SLACK, beams_by_angle, beams_near)
 from drake_adaptive.systems.beams import (
     body_beam_angle_list, body_beam_angles)
 
@@ -398,22 +400,39 @@ def _crossed(points, u, v, theta, body, ranges, mount_radius, width, half):
     its cone of half-angle ``half`` (rad), for a robot at (u, v) heading
     ``theta`` with its beams at ``body`` (rad, body frame) and its sonars
     ``mount_radius`` out on them (as ``mount_points`` and
-    ``world_beam_angles`` place them: the same operations)."""
+    ``world_beam_angles`` place them: the same operations).
+
+    Either way the point lies ahead of the sonar and at most
+    W = max(width, (longest reading) · tan(half)) from the beam's line,
+    which runs through P: a point at d from P then lies within asin(W/d)
+    of the beam's direction seen from P, and only those beams are tested
+    (``_room.beams_near``: a dense ring tested every beam)."""
     m = body.shape[0]
     mx, my = np.empty(m), np.empty(m)
     dir_x, dir_y = np.empty(m), np.empty(m)
+    longest = 0.0
     for k in range(m):
         a = theta + body[k]
         dir_x[k] = math.cos(a)
         dir_y[k] = math.sin(a)
         mx[k] = u + mount_radius * dir_x[k]
         my[k] = v + mount_radius * dir_y[k]
+        longest = max(longest, ranges[k])
+    lateral = max(width, longest * math.tan(half)) * (1.0 + 1e-9)
+    sorted_angles, order = beams_by_angle(body)
+    near = np.empty(3 * m, np.int64)
     out = np.empty(points.shape[0], np.int64)
     found = 0
     for n in range(points.shape[0]):
         x = points[n, 0]
         y = points[n, 1]
-        for k in range(m):
+        d = math.hypot(x - u, y - v)
+        window = (math.asin(lateral / d) + WINDOW_SLACK
+                  if d > lateral else math.pi)
+        count = beams_near(sorted_angles, order,
+                           math.atan2(y - v, x - u) - theta, window, near)
+        for j in range(count):
+            k = near[j]
             fx, fy = x - mx[k], y - my[k]
             along = fx * dir_x[k] + fy * dir_y[k]
             if along <= 0.0 or along >= ranges[k] - CELL:

@@ -1,4 +1,4 @@
-"""Boundary following with the eight sonars, shared by the Bug-family
+"""Boundary following with the sonar ring, shared by the Bug-family
 baselines.
 
 **Choice.** Bug2 and TangentBug assume a "boundary following" behaviour
@@ -16,8 +16,8 @@ import math
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import wrap_angle
 from drake_adaptive.planners.paper import (
-    LEFT_TURN, area_has_echo, avoidance_heading, self_rotation_mode,
-    step_towards)
+    LEFT_TURN, area_has_echo, avoidance_heading, ring_layout,
+    self_rotation_mode, step_towards)
 from drake_adaptive.systems.beams import body_beam_angles
 
 
@@ -36,7 +36,7 @@ def follow(pose, ranges, t_r: int, rotation, *, params, sonar):
     obstacle is in the turn area, else the progress of the self-rotation
     looking for it (a full turn without an echo: the caller gives up)."""
     theta = pose[2]
-    if area_has_echo(ranges, t_r, sonar.max_range):
+    if area_has_echo(ranges, t_r, sonar.max_range, ring_layout(sonar)):
         theta_f = avoidance_heading(theta, ranges, t_r, params=params,
                                     sonar=sonar)
         return (Mode.OBSTACLE_AVOIDANCE,

@@ -96,19 +96,77 @@ def least_free(px, py, theta, low, high, count, ranges, body_angles, half,
 
 
 @_compiled
+def beams_by_angle(body_angles):
+    """(sorted, order): the beams' body angles wrapped into [-π, π) and
+    sorted, and the beam index of each, for :func:`beams_near`."""
+    wrapped = np.empty(body_angles.shape[0])
+    for k in range(body_angles.shape[0]):
+        wrapped[k] = _wrap(body_angles[k])
+    order = np.argsort(wrapped, kind="mergesort")
+    return wrapped[order], order
+
+
+@_compiled
+def beams_near(sorted_angles, order, bearing, window, out):
+    """The beams whose body angle lies within ``window`` (rad) of the
+    body-frame ``bearing``, written to ``out``; returns how many.
+
+    Why: on a dense ring (a laser's 720 beams) the tests of a point
+    against every beam were most of a tick; a beam can hold a point only
+    near the point's bearing from P (each caller bounds how near), so
+    only those beams are tested, with the same test. A window of π/2 or
+    more is every beam."""
+    m = sorted_angles.shape[0]
+    if window >= 0.5 * math.pi:
+        for k in range(m):
+            out[k] = order[k]
+        return m
+    count = 0
+    b = _wrap(bearing)
+    # The window may run over ±π: look at it where it is and one turn
+    # either side of it.
+    for shift in (-2.0 * math.pi, 0.0, 2.0 * math.pi):
+        lo, hi = b - window + shift, b + window + shift
+        if hi < -math.pi or lo >= math.pi:
+            continue
+        j = np.searchsorted(sorted_angles, lo)
+        while j < m and sorted_angles[j] <= hi:
+            out[count] = order[j]
+            count += 1
+            j += 1
+    return count
+
+
+WINDOW_SLACK = 1e-7
+"""Added (rad) to every window :func:`beams_near` is asked for: the
+bounds are exact in real numbers, and this keeps a beam whose test the
+rounding of the bearing would otherwise skip (the test, not the window,
+decides)."""
+
+
+@_compiled
 def blind_points(points, px, py, theta, body_angles, half, mount, max_range,
                  reach, strict):
     """(m, 2): the rows of ``points`` (world echo points) within ``reach``
     of (px, py) (nearer than it when ``strict``) that lie in no cone: none
     whose sonar (at ``mount`` on the rim, direction theta + body angle) is
     within ``max_range`` of it with it at most ``half`` off the centre
-    line."""
+    line.
+
+    A point farther than ``mount`` from P that a cone holds lies within
+    ``half`` of that beam's direction as seen from P too (the sonar sits
+    on the beam's line through P, behind the point: the angle at P is at
+    most the angle at the sonar), so only the beams within ``half`` of
+    the point's bearing are tested (:func:`beams_near`); a point within
+    ``mount`` is tested against every beam."""
     count = body_angles.shape[0]
     mx, my, angle = np.empty(count), np.empty(count), np.empty(count)
     for k in range(count):
         angle[k] = theta + body_angles[k]
         mx[k] = px + mount * math.cos(angle[k])
         my[k] = py + mount * math.sin(angle[k])
+    sorted_angles, order = beams_by_angle(body_angles)
+    near = np.empty(3 * count, np.int64)
     out = np.empty((points.shape[0], 2))
     m = 0
     for n in range(points.shape[0]):
@@ -117,8 +175,15 @@ def blind_points(points, px, py, theta, body_angles, half, mount, max_range,
         # Written so that a NaN point is dropped, as NumPy's mask did.
         if not (d < reach if strict else d <= reach):
             continue
+        if d > mount * (1.0 + 1e-9) + 1e-9:
+            found = beams_near(sorted_angles, order,
+                               math.atan2(y - py, x - px) - theta,
+                               half + WINDOW_SLACK, near)
+        else:
+            found = beams_near(sorted_angles, order, 0.0, math.pi, near)
         seen = False
-        for k in range(count):
+        for j in range(found):
+            k = near[j]
             dx, dy = x - mx[k], y - my[k]
             off = abs((math.atan2(dy, dx) - angle[k] + math.pi)
                       % (2.0 * math.pi) - math.pi)

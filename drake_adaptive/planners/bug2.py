@@ -1,6 +1,6 @@
 """Bug2 (Lumelsky & Stepanov, "Path-planning strategies for a point
 mobile automaton moving amidst unknown obstacles of arbitrary shape",
-Algorithmica 2, 1987) behind the paper's ports and eight sonars."""
+Algorithmica 2, 1987) behind the paper's ports, on any sensor ring."""
 
 import dataclasses
 import math
@@ -9,7 +9,7 @@ from drake_adaptive.mode import Mode
 from drake_adaptive.planners._base import SonarPlanner, distance_to_object
 from drake_adaptive.planners._follow import follow
 from drake_adaptive.planners.paper import (
-    LEFT_TURN, object_angle, step_towards)
+    LEFT_TURN, object_angle, ring_layout, step_towards)
 
 TO_GOAL, FOLLOW, HALTED = "to_goal", "follow", "halted"
 
@@ -43,10 +43,12 @@ class Bug2Memory:
 
 def blocked(ranges, *, params, sonar) -> bool:
     """A hit: an echo of the front sonars s3..s6 within d_s, or of s2/s7
-    within d_s/2. Bug2 assumes contact sensing; here the hit is sensed at
-    the safety distance so that the body never touches."""
-    return (min(ranges[2:6]) < params.d_s
-            or min(ranges[1], ranges[6]) < 0.5 * params.d_s)
+    within d_s/2 (another ring's: those within ±30° and ±50°,
+    ``paper.ring_layout``). Bug2 assumes contact sensing; here the hit is
+    sensed at the safety distance so that the body never touches."""
+    layout = ring_layout(sonar)
+    return (any(ranges[i] < params.d_s for i in layout.front)
+            or any(ranges[i] < 0.5 * params.d_s for i in layout.flank))
 
 
 class Bug2Planner(SonarPlanner):

@@ -15,6 +15,7 @@ the planners' report (``docs/planners.md``).
 """
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -24,7 +25,7 @@ from drake_adaptive.planners._base import SonarPlanner
 from drake_adaptive.planners.paper import (
     LEFT_TURN, RIGHT_TURN, PlannerMemory, area_has_echo, avoidance_heading,
     beyond_object_dropped, clean_ranges, distance_to_object, in_the_way,
-    object_angle, plan_step, step_towards)
+    object_angle, plan_step, ring_layout, step_towards)
 from drake_adaptive.params import (
     EXTENDED_A_MAX, PlannerParams, RobotParams, SonarParams, copied_property,
     frozen_copy, raise_problems, wrap_angle)
@@ -462,10 +463,29 @@ def tangent_view(pose, ranges, goal, params, sonar):
     if i is None:
         return None, math.inf
     free, d_reach = free_way(pose, ranges, goal, sonar)
-    for j in (i - 1, i + 1):
-        if 0 <= j < len(ranges) and ranges[j] < params.d_s:
-            free = False
+    if free and any(ranges[j] < params.d_s
+                    for j in _neighbours(tuple(sonar.angles_deg), i)):
+        free = False
     return free, d_reach
+
+
+NEIGHBOUR_DEG = 20.0
+"""The beams within this (°) of a beam's centre are its neighbours as
+well as the two beside it in the ring's order (:func:`tangent_view`).
+
+**Choice (another ring).** The paper's ring has no two beams nearer than
+20° (the front pair), so for it the neighbours are the two beside it, as
+before; on a dense ring (a laser's 0.375° beams) the two beside it would
+check a sliver, and this keeps the room checked beside the free line at
+least the paper ring's."""
+
+
+@functools.lru_cache(maxsize=4096)
+def _neighbours(angles_deg: tuple, i: int) -> tuple:
+    return tuple(j for j in range(len(angles_deg)) if j != i and (
+        abs(j - i) == 1
+        or abs((angles_deg[j] - angles_deg[i] + 180.0) % 360.0 - 180.0)
+        <= NEIGHBOUR_DEG))
 
 
 class ExtendedPlanner(SonarPlanner):
@@ -778,7 +798,7 @@ class ExtendedPlanner(SonarPlanner):
             t_r = goal_side_turn(pose, dropped, goal, s,
                                  tie_deg=p.goal_side_tie_deg)
             if t_r is not None and t_r != paper.t_r and area_has_echo(
-                    dropped, t_r, s.max_range):
+                    dropped, t_r, s.max_range, ring_layout(s)):
                 paper = dataclasses.replace(paper, t_r=t_r)
                 reference = step_towards(pose, avoidance_heading(
                     pose[2], dropped, t_r, params=params, sonar=s),

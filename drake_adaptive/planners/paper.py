@@ -59,10 +59,12 @@ direction: the robot returns to motion tracking.
 """
 
 import dataclasses
+import functools
 import math
 
 from drake_adaptive.mode import Mode
-from drake_adaptive.params import PlannerParams, SonarParams, wrap_angle
+from drake_adaptive.params import (
+    PlannerParams, SonarParams, sonar_count_problems, wrap_angle)
 from drake_adaptive.planners._base import (
     SonarPlanner, clean_ranges, distance_to_object)
 from drake_adaptive.systems.beams import body_beam_angle
@@ -100,10 +102,79 @@ TIE_TOLERANCE = 1e-6
 that a symmetric echo is a tie whatever the rounding of the pose."""
 
 
-def turn_command(d_m) -> int:
+@dataclasses.dataclass(frozen=True)
+class RingLayout:
+    """Which sensors each rule of the paper reads, by their angles, so
+    that the rules written for the eight sonars read any ring
+    (:func:`ring_layout`). Index tuples, in ring order."""
+
+    left: tuple
+    """eq. (7)'s s1..s4: the sensors of the paper's span looking left."""
+    right: tuple
+    """eq. (7)'s s5..s8."""
+    areas: dict
+    """The turn areas of Fig. 4(b), by t_r (:data:`TURN_AREAS`)."""
+    front: tuple
+    """"At the direct front" (:func:`in_the_way`): s3..s6."""
+    flank: tuple
+    """s2, s7: in the way only within d_s."""
+    span: tuple
+    """Every sensor of the paper's span (eq. 9 reads these)."""
+
+
+SPAN_DEG = 90.0
+"""The paper's ring spans ±90° (s1, s8). **Choice (another ring).** The
+rules of eqs. (7)-(9) read only the sensors within this span, as the
+paper's do: a sensor behind it (a rear array, a laser's last 45° each
+side) sees what the robot has passed, and eq. (9) would steer towards
+it. Those sensors still feed ``extended``'s map and stopping rule."""
+FRONT_DEG = 10.0
+"""The front pair s4, s5 (±10°) is in both turn areas."""
+WAY_DEG = 30.0
+"""s3..s6 (±30°, ±10°): any echo there is "at the direct front"."""
+FLANK_DEG = 50.0
+"""s2, s7 (±50°): an echo there nearer than d_s is in the way."""
+
+
+_PAPER_SONAR = SonarParams()
+
+
+@functools.lru_cache(maxsize=16)
+def _layout(angles_deg: tuple) -> RingLayout:
+    span = tuple(i for i, a in enumerate(angles_deg) if abs(a) <= SPAN_DEG)
+    return RingLayout(
+        left=tuple(i for i in span if angles_deg[i] < 0.0),
+        right=tuple(i for i in span if angles_deg[i] > 0.0),
+        areas={LEFT_TURN: tuple(i for i in span
+                                if angles_deg[i] >= -FRONT_DEG),
+               RIGHT_TURN: tuple(i for i in span
+                                 if angles_deg[i] <= FRONT_DEG)},
+        front=tuple(i for i in span if abs(angles_deg[i]) <= WAY_DEG),
+        flank=tuple(i for i in span
+                    if WAY_DEG < abs(angles_deg[i]) <= FLANK_DEG),
+        span=span)
+
+
+def ring_layout(sonar: SonarParams = None) -> RingLayout:
+    """The :class:`RingLayout` of ``sonar``'s ring (None: the paper's).
+    For the paper's eight sonars it is exactly the paper's: s1..s4 /
+    s5..s8, the turn areas s4..s8 and s1..s5, the front s3..s6 and the
+    flank s2, s7 (``tests/test_planners.py`` pins it). A sensor at 0° is
+    on neither side of eq. (7)."""
+    # The angles as they are (an int equals and hashes as its float), not
+    # converted one by one: a laser's 720 cost more than the rule.
+    return _layout(tuple((sonar or _PAPER_SONAR).angles_deg))
+
+
+def turn_command(d_m, layout: RingLayout = None) -> int:
     """t_r of eq. (7): LEFT_TURN (0) when the right sonars s5..s8 see more
-    than the left ones s1..s4, else RIGHT_TURN (1, also on a tie)."""
-    left, right = sum(d_m[:4]), sum(d_m[4:])
+    than the left ones s1..s4, else RIGHT_TURN (1, also on a tie).
+    ``layout``: another ring's sides (:func:`ring_layout`)."""
+    if layout is None:
+        left, right = sum(d_m[:4]), sum(d_m[4:])
+    else:
+        left = sum(d_m[i] for i in layout.left)
+        right = sum(d_m[i] for i in layout.right)
     return LEFT_TURN if left < right - TIE_TOLERANCE else RIGHT_TURN
 
 
@@ -116,12 +187,16 @@ TURN_AREAS = {LEFT_TURN: range(3, 8), RIGHT_TURN: range(0, 5)}
 """The "left-turn and right-turn areas" of Fig. 4(b): the sonars whose
 echoes steer each turn, as 0-based indices. A left turn keeps the obstacle on
 the right and listens to s4..s8; a right turn to s1..s5. Both include the
-front pair s4, s5 so that an obstacle met head-on steers either turn."""
+front pair s4, s5 so that an obstacle met head-on steers either turn.
+Another ring's: :func:`ring_layout` (the right side, or the left, and
+the sensors within ``FRONT_DEG`` of ahead)."""
 
 
-def area_has_echo(ranges, t_r: int, max_range: float) -> bool:
+def area_has_echo(ranges, t_r: int, max_range: float,
+                  layout: RingLayout = None) -> bool:
     """Whether any sonar of t_r's turn area has an echo."""
-    return any(ranges[i] < max_range for i in TURN_AREAS[t_r])
+    area = TURN_AREAS[t_r] if layout is None else layout.areas[t_r]
+    return any(ranges[i] < max_range for i in area)
 
 
 def avoidance_heading(theta: float, ranges, t_r: int, *,
@@ -141,10 +216,12 @@ def avoidance_heading(theta: float, ranges, t_r: int, *,
     d_e, d_s = sonar.max_range, params.d_s
     bound = math.radians(params.max_turn_deg)
     sign = 1.0 if t_r == LEFT_TURN else -1.0
-    area = TURN_AREAS[t_r]
+    layout = ring_layout(sonar)
+    area = layout.areas[t_r]
     best, nearest = None, math.inf
     squeeze, squeeze_nearest = None, math.inf
-    for i, d_si in enumerate(ranges):
+    for i in layout.span:
+        d_si = ranges[i]
         if not d_si < d_e:
             continue
         beam = body_beam_angle(sonar.angles_deg[i])
@@ -180,8 +257,9 @@ def in_the_way(ranges, *, params: PlannerParams, sonar: SonarParams) -> bool:
     while leaving an obstacle: the 50° sonar still sees the obstacle being
     left while the robot turns towards the object, away from it."""
     d_e, d_s = sonar.max_range, params.d_s
-    front = any(r < d_e for r in ranges[2:6])
-    flank = ranges[1] < d_s or ranges[6] < d_s
+    layout = ring_layout(sonar)
+    front = any(ranges[i] < d_e for i in layout.front)
+    flank = any(ranges[i] < d_s for i in layout.flank)
     return front or flank
 
 
@@ -273,6 +351,7 @@ def _flow_chart(memory: PlannerMemory, pose, ranges, goal, *,
     u, v, theta = float(pose[0]), float(pose[1]), float(pose[2])
     pose = (u, v, theta)
     here = (u, v)
+    layout = ring_layout(sonar)
     d_ro = distance_to_object(pose, goal)
     new = PlannerMemory(mode=memory.mode, t_r=memory.t_r,
                         d_min=memory.d_min, rotated=memory.rotated,
@@ -314,7 +393,7 @@ def _flow_chart(memory: PlannerMemory, pose, ranges, goal, *,
         return new, here
 
     if memory.mode.is_self_rotation:
-        if area_has_echo(ranges, memory.t_r, sonar.max_range):
+        if area_has_echo(ranges, memory.t_r, sonar.max_range, layout):
             return avoid(memory.t_r)
         new.rotated = memory.rotated + abs(wrap_angle(
             theta - memory.last_theta))
@@ -325,7 +404,7 @@ def _flow_chart(memory: PlannerMemory, pose, ranges, goal, *,
     if memory.mode == Mode.MOTION_TRACKING:
         if not echo:
             return track()
-        t_r = turn_command(intensities(ranges, sonar.max_range))
+        t_r = turn_command(intensities(ranges, sonar.max_range), layout)
         if not in_the_way(ranges, params=params, sonar=sonar) and (
                 robot_state(t_r, theta_e) == 1):
             return track()
@@ -335,7 +414,7 @@ def _flow_chart(memory: PlannerMemory, pose, ranges, goal, *,
     # turn area; echoes only on the other side are not it.
     may_leave = situation_1 and d_ro <= memory.d_hit - params.leave_margin
     way_clear = not in_the_way(ranges, params=params, sonar=sonar)
-    if not area_has_echo(ranges, memory.t_r, sonar.max_range):
+    if not area_has_echo(ranges, memory.t_r, sonar.max_range, layout):
         if may_leave and way_clear:
             return track()
         return rotate()
@@ -360,7 +439,15 @@ class AdaptivePathPlanner(SonarPlanner):
     self-rotation. The memory (:class:`PlannerMemory`) holds the mode, t_r,
     the running minimum of d_ro, d_ro at the hit and the self-rotation
     progress.
+
+    Its rules name the paper's eight sonars (eq. 7's s1..s4 / s5..s8, the
+    turn areas of Fig. 4b, "the direct front"): it refuses another ring
+    (:meth:`ring_problems`), and its ``ranges`` port is 8 wide.
     """
+
+    @classmethod
+    def ring_problems(cls, sonar: SonarParams, prefix: str = "sonar"):
+        return sonar_count_problems(sonar, prefix)
 
     def initial_memory(self) -> PlannerMemory:
         return PlannerMemory()

@@ -1,6 +1,6 @@
 """TangentBug (Kamon, Rivlin & Rimon, "TangentBug: a range-sensor-based
-navigation algorithm", IJRR 17(9), 1998) behind the paper's ports and eight
-sonars."""
+navigation algorithm", IJRR 17(9), 1998) behind the paper's ports, on any
+sensor ring."""
 
 import dataclasses
 import math

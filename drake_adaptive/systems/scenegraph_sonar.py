@@ -1,4 +1,5 @@
-"""The ring of eight sonars, sensing the proximity geometry of a SceneGraph."""
+"""A ring of range sensors (by default the paper's eight sonars), sensing
+the proximity geometry of a SceneGraph."""
 
 import math
 import typing
@@ -17,7 +18,7 @@ SONAR_HEIGHT = 0.15
 
 
 class SceneGraphSonarRing(SampledRing):
-    """Eight sonars sampled periodically against a SceneGraph's geometry.
+    """A sensor ring sampled periodically against a SceneGraph's geometry.
 
     .. pydrake_system::
 
@@ -30,8 +31,8 @@ class SceneGraphSonarRing(SampledRing):
 
     - ``pose`` [u, v, θ] (m, m, rad) of the robot's point P, world frame.
     - ``query_object``: SceneGraph's ``query`` output.
-    - ``ranges`` [d_s1 .. d_s8] (m), exactly as :class:`SonarRing`'s: the
-      paper's sensor order, the nearest echo in each beam's cone measured
+    - ``ranges`` [d_s1 .. d_sn] (m), one per sensor of ``sonar``, exactly
+      as :class:`SonarRing`'s: the ring's sensor order, the nearest echo in each beam's cone measured
       from the body edge, ``max_range`` (d_e) when nothing is within d_e.
 
     The rays are :class:`SonarGeometry`'s (the same as SonarRing's), laid
@@ -57,6 +58,13 @@ class SceneGraphSonarRing(SampledRing):
     ``tolerance`` of a surface without meeting it, or running alongside one
     so that the iteration cap ends it — reads an echo there (a real
     sonar's cone would echo too). The beam is the minimum of its rays.
+
+    **A dense ring.** The query at P gives, for every geometry that can
+    echo, a plane it lies behind; a ray that meets none of those planes
+    nearer than d_e less ``tolerance`` reads d_e without a trace (the
+    trace would find nothing nearer than ``tolerance`` along it), worked
+    out for all rays at once. On a laser's 720 rays most of a tick went
+    to tracing rays with nothing in front of them.
 
     The ring samples once per ``sonar.period`` and at initialization, with
     a discrete update (the output is state, so it does not feed through
@@ -84,6 +92,7 @@ class SceneGraphSonarRing(SampledRing):
         g = self._geometry
         self._rays = list(zip(g.origin_x.tolist(), g.origin_y.tolist(),
                               g.dir_x.tolist(), g.dir_y.tolist()))
+        self._body_rays = (g.origin_x, g.origin_y, g.dir_x, g.dir_y)
         self._query_input = self.DeclareAbstractInputPort(
             "query_object", AbstractValue.Make(QueryObject()))
 
@@ -106,9 +115,10 @@ class SceneGraphSonarRing(SampledRing):
             return self._no_echo.copy()
         c, s = math.cos(theta), math.sin(theta)
         max_range = self._max_range
-        ray_ranges = np.empty(len(self._rays))
+        ray_ranges = np.full(len(self._rays), max_range)
         first = {}
-        for k, (ox, oy, dx, dy) in enumerate(self._rays):
+        for k in np.flatnonzero(self._may_echo(around, u, v, c, s)).tolist():
+            ox, oy, dx, dy = self._rays[k]
             x0, y0 = u + c * ox - s * oy, v + s * ox + c * oy
             ux, uy = c * dx - s * dy, s * dx + c * dy
             # The rays of one beam share their origin, hence the first query.
@@ -122,6 +132,26 @@ class SceneGraphSonarRing(SampledRing):
                                         first[key])
         return self._geometry.beam_ranges(ray_ranges)
 
+    def _may_echo(self, around, u, v, c, s) -> np.ndarray:
+        """Per ray: whether some geometry's plane (from the query at P,
+        ``around``) lets the ray come within ``tolerance`` of it before
+        d_e (see the class). A convex geometry at distance d from P with
+        unit gradient n there lies where n·(x - P) <= -d; along the ray
+        o + t·w, n·(x - P) = n·(o - P) + t n·w, so the ray is farther than
+        ``tolerance`` from that side for every t in [0, d_e] when both
+        ends are (it is linear in t)."""
+        ox, oy, dx, dy = self._body_rays
+        # World offsets of the origins from P and the world directions.
+        wx, wy = c * ox - s * oy, s * ox + c * oy
+        ux, uy = c * dx - s * dy, s * dx + c * dy
+        limit = self._tolerance * (1.0 + 1e-9) + 1e-9
+        may = np.zeros(len(ox), dtype=bool)
+        for d, gx, gy in around:
+            start = d + gx * wx + gy * wy
+            end = start + self._max_range * (gx * ux + gy * uy)
+            may |= (start <= limit) | (end <= limit)
+        return may
+
     def _may_be_near(self, around, du, dv) -> bool:
         """Whether anything may lie within d_e of P + (du, dv), from what is
         near P: each convex geometry lies behind the plane through its point
@@ -130,16 +160,20 @@ class SceneGraphSonarRing(SampledRing):
         farther than d_e so, the query there would find nothing and the
         trace would read d_e: skipping it changes no reading."""
         limit = self._max_range * (1.0 + 1e-9) + 1e-9
-        return any(d + grad[0] * du + grad[1] * dv <= limit
-                   for d, grad in around)
+        return any(d + gx * du + gy * dv <= limit for d, gx, gy in around)
 
     def _near(self, query_object, point, threshold) -> list:
-        """(signed distance, unit gradient) of each sensed geometry within
-        ``threshold`` of ``point``."""
-        return [(result.distance, result.grad_W)
-                for result in query_object.ComputeSignedDistanceToPoint(
-                    point, threshold)
-                if result.id_G not in self._excluded]
+        """(signed distance, the unit gradient's x and y) of each sensed
+        geometry within ``threshold`` of ``point``, as Python floats (the
+        same values: the trace's arithmetic on NumPy scalars, and the
+        geometry id looked up with nothing excluded, were most of a
+        dense ring's tick)."""
+        results = query_object.ComputeSignedDistanceToPoint(point, threshold)
+        if self._excluded:
+            results = [result for result in results
+                       if result.id_G not in self._excluded]
+        return [(result.distance, *result.grad_W[:2].tolist())
+                for result in results]
 
     def _trace(self, query_object, x0, y0, ux, uy, near) -> float:
         max_range, tol = self._max_range, self._tolerance
@@ -149,14 +183,14 @@ class SceneGraphSonarRing(SampledRing):
             if not near:
                 return max_range  # nothing within the rest of the range
             step = math.inf
-            for d, grad in near:
+            for d, gx, gy in near:
                 if d < tol:
                     return t
                 # Every shape SceneGraph measures points against is convex,
                 # so it lies behind the plane through its nearest point
                 # normal to the gradient: the ray cannot meet it before
                 # that plane (never, when running parallel or away).
-                closing = -(grad[0] * ux + grad[1] * uy)
+                closing = -(gx * ux + gy * uy)
                 if closing * max_range > d:
                     step = min(step, d / closing)
             t += step

@@ -11,6 +11,9 @@ one parser for ``--set``, sweep grids and batch tasks).
   (also a ``TypeError``) for a value of the wrong kind, an
   :class:`OverrideError` for a ``--set`` that is not ``FIELD=VALUE``; all
   are ``ValueError``. Value ranges are left to ``validate_scenario``.
+- A group may name settings that set several of its fields at once (its
+  ``SETTINGS``: ``sonar.ring=laser270`` sets the sonar's angles, beam
+  width and rays, ``SonarParams.with_ring``).
 - A value takes its field's type: an integer where a number is meant is
   a float (YAML reads ``1`` as an int), an integral float where an
   integer is meant an int; a boolean is never a number.
@@ -91,6 +94,15 @@ def _field_types(cls) -> dict:
 def _replace(obj, parts, value, full):
     fields = _field_types(type(obj))
     head = parts[0]
+    setting = getattr(type(obj), "SETTINGS", {}).get(head)
+    if setting is not None and len(parts) == 1:
+        # A name that sets several fields at once (``sonar.ring``).
+        if not isinstance(value, str):
+            raise WrongType(f"{full}: expected a name, got {value!r}")
+        try:
+            return getattr(obj, setting)(value)
+        except ValueError as e:
+            raise OverrideError(f"{full}: {e}") from None
     if head not in fields or head.startswith("_"):
         raise UnknownField(f"{full}: no such scenario field")
     current = getattr(obj, head)

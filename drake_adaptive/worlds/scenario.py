@@ -218,6 +218,8 @@ def load_scenario(path: typing.Union[str, os.PathLike]) -> Scenario:
         problems = [Problem(path, "", "expected a mapping of scenario "
                             f"fields, got {validation.describe(raw)}")]
     if not problems:
+        raw, problems = validation.expand_ring(raw, path)
+    if not problems:
         problems = validation.check_raw(raw, Scenario, path) + _missing(
             raw, path)
     if problems:

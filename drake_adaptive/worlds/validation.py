@@ -60,7 +60,8 @@ from drake_adaptive.worlds.errors import (  # noqa: F401 -- re-exported
 from drake_adaptive.geometry.obstacles import (  # noqa: F401 -- re-exported
     OBSTACLE_TAGS_TEXT, OBSTACLE_TYPES, Box, Circle, ObstacleField, Polygon,
     polygon_problem)
-from drake_adaptive.params import POSITIVE, Range, parameter_problems
+from drake_adaptive.params import (
+    POSITIVE, Range, parameter_problems, ring_fields)
 
 _log = logging.getLogger("drake_adaptive.worlds")
 
@@ -274,6 +275,32 @@ def _check_counts(raw, checker: _RawChecker):
                         "simpler polygons")
 
 
+RING_KEY = "ring"
+"""A scenario file's ``sonar: {ring: NAME}`` names a ring
+(``params.SONAR_RINGS``) in place of its fields."""
+
+
+def expand_ring(raw, source: str) -> tuple:
+    """(raw, problems): a file's untyped data with ``sonar.ring`` replaced
+    by the named ring's fields (the other ``sonar`` fields kept), before
+    the schema pass. A ring given beside one of the fields it sets is a
+    problem (which should win is not clear), as is an unknown name."""
+    sonar = raw.get("sonar") if isinstance(raw, dict) else None
+    if not isinstance(sonar, dict) or RING_KEY not in sonar:
+        return raw, []
+    field = f"sonar.{RING_KEY}"
+    try:
+        fields = ring_fields(sonar[RING_KEY])
+    except ValueError as e:
+        return raw, [Problem(source, field, str(e))]
+    both = [key for key in fields if key in sonar]
+    if both:
+        return raw, [Problem(source, field, f"the ring sets {', '.join(both)}"
+                             "; give the ring or those fields, not both")]
+    rest = {key: value for key, value in sonar.items() if key != RING_KEY}
+    return {**raw, "sonar": {**rest, **fields}}, []
+
+
 def check_raw(raw, schema, source: str) -> list[Problem]:
     """Problems of keys, types and list counts in untyped data ``raw``
     (dicts, lists, scalars, ``_tag`` on obstacles) read as dataclass
@@ -477,10 +504,14 @@ def check_scenario(scenario, source: str = "<python>", *,
     ticks = tick_problem(scenario.t_max, scenario.planner.dt)
     if ticks:
         c.add("t_max", ticks)
-    from drake_adaptive.planners import planner_names
+    from drake_adaptive.planners import planner_names, ring_problems
     if scenario.planner_kind not in planner_names():
         c.add("planner_kind", f"unknown planner {scenario.planner_kind!r}; "
               f"known: {', '.join(planner_names())}")
+    else:
+        for field, message in ring_problems(scenario.planner_kind,
+                                            scenario.sonar):
+            c.add(field, message)
     goal_ok = c.numbers("goal", scenario.goal, 2, "[u, v]", MAX_COORDINATE)
     starts_ok = []
     if not scenario.starts:
