@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 
+import drake_adaptive as da
+
 from conftest import SCENARIOS
 from drake_adaptive.benchmarks.timing import (
     LARGE_CASES, BenchRow, drake_floor, floor_diagram, large_world)
@@ -67,3 +69,22 @@ def test_barn_cost_times_every_planner_on_every_world():
     assert set(cost["ratios"]) == {"paper"}
     assert ratio["wall"] == cost["planners"]["paper"]["median_wall_s"] / \
         cost["planners"]["extended"]["median_wall_s"]
+
+
+def test_ring_cost_times_every_named_ring():
+    from drake_adaptive.benchmarks.ring_cost import ring_cost, ring_cost_line
+    scenario = da.Scenario(
+        name="wall", goal=[3.0, 0.0], starts=[[0.0, 0.05, 0.0]],
+        obstacles=[da.Box(center=[1.5, 0.0], size=[0.3, 1.0])], t_max=60.0)
+    rows = ring_cost(scenario, ["paper8", "laser270"], traced_every=25)
+    assert [r["ring"] for r in rows] == ["paper8", "laser270"]
+    assert [r["beams"] for r in rows] == [8, 720]
+    assert [r["rays"] for r in rows] == [24, 720]
+    assert rows[1]["max_range"] == 4.0
+    for row in rows:
+        assert row["outcome"] == "reached"
+        assert row["ticks"] > 10
+        assert row["agreement_m"] < 1e-3
+        assert min(row[k] for k in ("sonar_us", "scenegraph_us",
+                                    "planner_us", "loop_us")) > 0.0
+        assert row["ring"] in ring_cost_line(row)

@@ -392,3 +392,50 @@ def test_two_robots_meeting_head_on_both_arrive():
     rows = run_crossing(2, 0, 3, "extended")
     assert [r.outcome for r in rows] == ["reached", "reached"], [
         r.reason for r in rows]
+
+
+def _crossed_reference(points, pose, body, ranges, mount, width, half):
+    """``_crossed`` as it tested every beam (up to 25 Dec 2026): the
+    specification of the kernel that tests only the beams near a point's
+    bearing."""
+    u, v, theta = pose
+    out = []
+    for n, (x, y) in enumerate(points):
+        for k in range(len(body)):
+            a = theta + body[k]
+            dx, dy = math.cos(a), math.sin(a)
+            fx, fy = x - (u + mount * dx), y - (v + mount * dy)
+            along = fx * dx + fy * dy
+            if along <= 0.0 or along >= ranges[k] - CELL:
+                continue
+            across = abs(fx * dy - fy * dx)
+            if across < width or (math.hypot(fx, fy) < ranges[k] - CELL
+                                  and across < along * math.tan(half)):
+                out.append(n)
+                break
+    return out
+
+
+@pytest.mark.parametrize("ring", ["paper8", "ring16", "laser270"])
+def test_the_cells_a_reading_erases_are_those_every_beam_would(ring):
+    from drake_adaptive.planners._echo_map import (
+        CLEAR_WIDTH, _crossed, cone_half_angle)
+    from drake_adaptive.systems.beams import body_beam_angles
+    sonar = SonarParams(max_range=2.0).with_ring(ring)
+    body = body_beam_angles(sonar)
+    half = cone_half_angle(sonar)
+    rng = np.random.default_rng(5)
+    erased = 0
+    for _ in range(60):
+        pose = (rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-4, 4))
+        ranges = np.where(rng.random(len(body)) < 0.3, sonar.max_range,
+                          rng.uniform(0.0, sonar.max_range, len(body)))
+        points = np.column_stack([pose[0] + rng.uniform(-2.5, 2.5, 80),
+                                  pose[1] + rng.uniform(-2.5, 2.5, 80)])
+        got = _crossed(points, *pose, body, ranges, sonar.mount_radius,
+                       CLEAR_WIDTH, half).tolist()
+        assert got == _crossed_reference(points, pose, body, ranges,
+                                         sonar.mount_radius, CLEAR_WIDTH,
+                                         half)
+        erased += len(got)
+    assert erased > 200

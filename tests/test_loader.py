@@ -265,3 +265,49 @@ def test_polygon_problem_by_blocks_is_the_old_answer(seed, monkeypatch):
         assert geometry.polygon_problem(vertices) == expected
         monkeypatch.undo()
     assert answers == {True, False}  # Both simple and not were tried.
+
+
+@pytest.mark.parametrize("ring", ["paper8", "ring16", "laser270"])
+def test_a_named_ring_from_a_scenario_file_and_from_set(tmp_path, ring):
+    """``sonar: {ring: NAME}`` in a file and ``--set sonar.ring=NAME`` give
+    the same sensors, the named ring's; the file's other sonar fields are
+    kept."""
+    from drake_adaptive.params import SonarParams
+    from drake_adaptive.worlds.overrides import apply_overrides
+    from drake_adaptive.worlds.scenario import Scenario
+    path = tmp_path / "ring.yaml"
+    from scenario_files import ONE_BOX
+    path.write_text(ONE_BOX + "planner_kind: extended\n"
+                    f"sonar: {{ring: {ring}, max_range: 2.0}}\n")
+    loaded = load_scenario(path)
+    want = SonarParams(max_range=2.0).with_ring(ring)
+    assert loaded.sonar == want
+    original = Scenario(sonar=SonarParams(max_range=2.0))
+    changed = apply_overrides(original, [f"sonar.ring={ring}"])
+    assert changed.sonar == want
+    assert original.sonar == SonarParams(max_range=2.0)  # a copy
+    assert len(want.angles_deg) == {"paper8": 8, "ring16": 16,
+                                    "laser270": 720}[ring]
+
+
+def test_paper8_is_exactly_the_default_ring():
+    from drake_adaptive.params import SonarParams
+    assert SonarParams().with_ring("paper8") == SonarParams()
+    laser = SonarParams().with_ring("laser270")
+    assert laser.angles_deg[0] == -134.8125 and (
+        laser.angles_deg[-1] == 134.8125)
+    assert laser.beam_width_deg == 0.375 and laser.rays_per_beam == 1
+    ring16 = SonarParams().with_ring("ring16")
+    assert ring16.angles_deg[:8] == SonarParams().angles_deg
+    assert ring16.angles_deg[8:] == [90.0, 130.0, 150.0, 170.0, -170.0,
+                                     -150.0, -130.0, -90.0]
+
+
+def test_a_bad_ring_setting_is_one_line():
+    from drake_adaptive.worlds.overrides import OverrideError, apply_overrides
+    from drake_adaptive.worlds.scenario import Scenario
+    for bad, words in (("sonar.ring=laser360", "unknown sonar ring"),
+                       ("sonar.ring=3", "expected a name")):
+        with pytest.raises(OverrideError) as info:
+            apply_overrides(Scenario(), [bad])
+        assert words in str(info.value) and "\n" not in str(info.value)

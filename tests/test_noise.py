@@ -160,3 +160,24 @@ def test_noisy_run_is_judged_on_the_true_pose(paper_scenario_path):
     # Noise changed the run (same world without noise differs).
     clean = simulate(load_scenario(paper_scenario_path("fig8_u_shapes")), 0)
     assert clean.ticks != result.ticks or clean.end_pose != result.end_pose
+
+
+def test_range_noise_is_as_wide_as_the_ring():
+    """The loop sizes the noise system by the ring: a 16-sonar robot's
+    planner sees 16 noisy readings."""
+    import drake_adaptive as da
+    from drake_adaptive.params import SonarParams
+    from drake_adaptive.systems.noise import NoiseParams, NoisyRanges
+    scenario = da.Scenario(
+        name="ring16_noise", goal=[3.0, 0.0], starts=[[0.0, 0.0, 0.0]],
+        obstacles=[da.Circle(center=[1.5, 0.6], radius=0.3)], t_max=100.0,
+        planner_kind="extended", sonar=SonarParams().with_ring("ring16"),
+        noise=NoiseParams(range_sigma=0.01, seed=3))
+    diagram = da.build_diagram(scenario)
+    noisy = diagram.GetSubsystemByName("range_noise")
+    assert isinstance(noisy, NoisyRanges)
+    assert noisy.get_input_port().size() == 16
+    assert noisy.get_output_port().size() == 16
+    result = da.simulate(scenario)
+    assert result.outcome == "reached", result.reason
+    assert result.ranges.shape[1] == 16

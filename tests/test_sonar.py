@@ -91,3 +91,35 @@ def test_ranges_stay_in_zero_to_max_range():
     np.testing.assert_array_equal(inside, np.zeros(8))
     nothing = SonarRing().measure((0.0, 0.0, 0.0))
     np.testing.assert_array_equal(nothing, np.full(8, SonarParams().max_range))
+
+
+@pytest.mark.parametrize("ring", ["ring16", "laser270"])
+def test_any_ring_reads_a_wall_on_each_side_by_hand(ring):
+    """A wall ahead and one behind: every beam of the ring reads its
+    nearest ray's hand-worked range (16 sonars of three rays, 720 one-ray
+    beams), and the ranges port is the ring's width."""
+    sonar = SonarParams(max_range=2.0).with_ring(ring)
+    walls = [Box(center=[0.8, 0.0], size=[0.2, 20.0]),    # face u = 0.7
+             Box(center=[-1.1, 0.0], size=[0.2, 20.0])]   # face u = -1.0
+    system = SonarRing(obstacles=walls, sonar=sonar)
+    assert system.get_ranges_output_port().size() == len(sonar.angles_deg)
+    ranges = system.measure((0.0, 0.0, 0.0))
+    half = math.radians(sonar.beam_width_deg) / 2.0 if (
+        sonar.rays_per_beam > 1) else 0.0
+    spread = np.linspace(-half, half, sonar.rays_per_beam)
+    expected = []
+    for angle in sonar.angles_deg:
+        mount = -math.radians(angle)
+        x0 = sonar.mount_radius * math.cos(mount)
+        best = sonar.max_range
+        for phi in mount + spread:
+            c = math.cos(phi)
+            face = 0.7 if c > 0 else -1.0
+            if abs(c) > 1e-12 and 0.0 <= (face - x0) / c < best:
+                best = (face - x0) / c
+        expected.append(best)
+    np.testing.assert_allclose(ranges, expected, rtol=0, atol=1e-12)
+    behind = [i for i, a in enumerate(sonar.angles_deg) if abs(a) > 135.0]
+    if ring == "ring16":
+        # The rear array sees the wall behind, the front array cannot.
+        assert behind and all(ranges[i] < sonar.max_range for i in behind)

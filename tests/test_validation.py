@@ -133,6 +133,15 @@ CASES = [
      "robot.body_radius", "must contain both wheels"),
     ("sonar-count", GOOD + "sonar: {angles_deg: [-10, 10]}\n",
      "sonar.angles_deg", "the paper planner needs the paper's eight"),
+    ("sonar-no-angles", GOOD + "planner_kind: extended\n"
+     "sonar: {angles_deg: []}\n", "sonar.angles_deg",
+     "expected at least one sensor angle"),
+    ("sonar-ring-unknown", GOOD + "sonar: {ring: laser360}\n",
+     "sonar.ring", "unknown sonar ring 'laser360'; known: paper8, ring16, "
+     "laser270"),
+    ("sonar-ring-and-its-field", GOOD + "sonar: {ring: ring16, "
+     "rays_per_beam: 5}\n", "sonar.ring", "the ring sets rays_per_beam; "
+     "give the ring or those fields, not both"),
     ("rays-per-beam-zero", GOOD + "sonar: {rays_per_beam: 0}\n",
      "sonar.rays_per_beam", "must be >= 1, got 0"),
     ("max-turn-out-of-range", GOOD + "planner: {max_turn_deg: 180}\n",

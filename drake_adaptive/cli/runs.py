@@ -131,7 +131,19 @@ def cmd_bench(args) -> int:
         _bench_large(args)
     if args.barn:
         _bench_barn(args)
+    if args.rings:
+        _bench_rings(args)
     return 0
+
+
+def _bench_rings(args) -> None:
+    from drake_adaptive.benchmarks.ring_cost import ring_cost, ring_cost_line
+    from drake_adaptive.worlds.paper_scenarios import paper_scenarios
+    # The cluttered maze: walls on every side of the run.
+    scenario = paper_scenarios()[2]
+    for row in ring_cost(scenario):
+        print(json.dumps({"ring_cost": row}) if args.json
+              else ring_cost_line(row), flush=True)
 
 
 def _bench_barn(args) -> None:
@@ -229,4 +241,8 @@ def register(sub) -> None:
                "a run and their ratio (issue 16, item 10)")
     add_option(p, "--barn-worlds", default="0:300:24",
                help="BARN indices for --barn (default 0:300:24)")
+    p.add_argument("--rings", action="store_true",
+                   help="also time each named sensor ring (paper8, ring16, "
+                   "laser270) on the cluttered maze: SonarRing, "
+                   "SceneGraphSonarRing and extended's step a tick")
     add_option(p, "--json")
