@@ -7,7 +7,8 @@ then each part is timed alone on that run's poses and readings: the two
 rings measure at every logged pose (the SceneGraph ring at every
 ``traced_every``-th: it sphere traces in Python), and a fresh planner
 steps through the logged (pose, ranges) in order, as in the run. Also
-reported: the whole loop's wall time a tick in the run, and how far the two
+reported: the whole run's CPU time a tick (building and judging it
+included), and how far the two
 rings' readings lie apart (they should agree within the SceneGraph
 ring's tolerance). The parts are CPU times of this process, means over
 the poses; the machines are shared, so compare rings timed in one
@@ -83,7 +84,9 @@ def ring_cost(scenario, rings=None, *, traced_every: int = 10) -> list:
     """One dict a ring of ``rings`` (default: every named ring):
     ``ring``, ``beams``, ``rays``, ``ticks``, the run's ``outcome``,
     ``sonar_us`` and ``scenegraph_us`` (a reading), ``planner_us`` (a
-    step), ``loop_us`` (a tick of the whole run) and ``agreement_m`` (the
+    step), ``loop_us`` (a tick of the whole run: the analytic ring, the
+    planner, the controller, the plant, the logs, the judge) and
+    ``agreement_m`` (the
     largest difference of the two rings' readings)."""
     from drake_adaptive.loop.simulate import simulate
     from drake_adaptive.systems.scenegraph_sonar import SceneGraphSonarRing
@@ -92,7 +95,11 @@ def ring_cost(scenario, rings=None, *, traced_every: int = 10) -> list:
     query, keep = _query(scenario)
     for ring in rings or ring_names():
         s = _with_ring(scenario, ring)
+        # Once untimed: the first run of a process compiles and loads.
+        simulate(s)
+        began = time.process_time()
         result = simulate(s)
+        loop_cpu = time.process_time() - began
         poses, ranges = result.poses, result.ranges
         ticks = len(poses)
         analytic = SonarRing(obstacles=s.obstacles, sonar=s.sonar)
@@ -113,8 +120,7 @@ def ring_cost(scenario, rings=None, *, traced_every: int = 10) -> list:
             "sonar_us": round(sonar_us, 1),
             "scenegraph_us": round(scenegraph_us, 1),
             "planner_us": round(_planner_us(s, poses, ranges), 1),
-            "loop_us": round(1e6 * result.wall_time / max(
-                result.row().ticks, 1), 1),
+            "loop_us": round(1e6 * loop_cpu / max(ticks, 1), 1),
             "agreement_m": agreement})
     del keep
     return out
@@ -126,6 +132,6 @@ def ring_cost_line(row: dict) -> str:
             f"{row['rays']:4d} rays  SonarRing {row['sonar_us']:8.1f} us  "
             f"SceneGraphSonarRing {row['scenegraph_us']:9.1f} us  "
             f"extended step {row['planner_us']:8.1f} us  loop "
-            f"{row['loop_us']:8.1f} us/tick over {row['ticks']} ticks "
+            f"{row['loop_us']:8.1f} us a tick over {row['ticks']} ticks "
             f"({row['outcome']}; rings agree within "
             f"{row['agreement_m']:.1e} m)")

@@ -56,7 +56,7 @@ from drake_adaptive.geometry.grid import distance_to_points, shortest_path
 from drake_adaptive.planners._room import (
     WINDOW_SLACK, beams_by_angle, beams_near)
 from drake_adaptive.systems.beams import (
-    body_beam_angle_list, body_beam_angles)
+    angles_key, body_beam_angle_list, body_beam_angles)
 
 CELL = 0.05
 """Side (m) of a map cell: a third of a BARN cylinder's 0.15 m diameter, a
@@ -379,7 +379,7 @@ def _ring(sonar):
     ``sonar``: what :meth:`EchoMap.with_echoes` reads of it, worked out
     once per ring (keyed by the values: a ``SonarParams`` can be
     changed)."""
-    key = (tuple(sonar.angles_deg), sonar.mount_radius, sonar.max_range,
+    key = (angles_key(sonar), sonar.mount_radius, sonar.max_range,
            sonar.rays_per_beam, sonar.beam_width_deg)
     ring = _RINGS.get(key)
     if ring is None:

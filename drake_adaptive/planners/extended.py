@@ -35,7 +35,7 @@ from drake_adaptive.planners import _room
 from drake_adaptive.planners._follow import beam_covering
 from drake_adaptive.planners.tangent_bug import free_way
 from drake_adaptive.systems.beams import (
-    body_beam_angles, echo_points)
+    angles_key, body_beam_angles, echo_points)
 
 @dataclasses.dataclass(frozen=True)
 class ExtendedMemory:
@@ -464,7 +464,7 @@ def tangent_view(pose, ranges, goal, params, sonar):
         return None, math.inf
     free, d_reach = free_way(pose, ranges, goal, sonar)
     if free and any(ranges[j] < params.d_s
-                    for j in _neighbours(tuple(sonar.angles_deg), i)):
+                    for j in _neighbours(angles_key(sonar), i)):
         free = False
     return free, d_reach
 

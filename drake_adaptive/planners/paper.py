@@ -67,7 +67,7 @@ from drake_adaptive.params import (
     PlannerParams, SonarParams, sonar_count_problems, wrap_angle)
 from drake_adaptive.planners._base import (
     SonarPlanner, clean_ranges, distance_to_object)
-from drake_adaptive.systems.beams import body_beam_angle
+from drake_adaptive.systems.beams import angles_key, body_beam_angle
 
 LEFT_TURN = 0
 """t_r = 0: the obstacle is on the right; the robot turns left (eq. 7)."""
@@ -161,9 +161,7 @@ def ring_layout(sonar: SonarParams = None) -> RingLayout:
     s5..s8, the turn areas s4..s8 and s1..s5, the front s3..s6 and the
     flank s2, s7 (``tests/test_planners.py`` pins it). A sensor at 0° is
     on neither side of eq. (7)."""
-    # The angles as they are (an int equals and hashes as its float), not
-    # converted one by one: a laser's 720 cost more than the rule.
-    return _layout(tuple((sonar or _PAPER_SONAR).angles_deg))
+    return _layout(angles_key(sonar or _PAPER_SONAR))
 
 
 def turn_command(d_m, layout: RingLayout = None) -> int:

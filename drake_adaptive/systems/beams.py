@@ -34,16 +34,54 @@ def _beam_angles(angles_deg: tuple) -> tuple:
     return angles, array
 
 
+class _Key(tuple):
+    """A ring's angles as a tuple that hashes once (a 720-beam ring's
+    tuple took longer to hash than the rule that asked for it)."""
+
+    def __new__(cls, items):
+        key = super().__new__(cls, items)
+        key._hash = tuple.__hash__(key)
+        return key
+
+    def __hash__(self):
+        return self._hash
+
+
+_KEYS = {}
+
+
+def angles_key(sonar: SonarParams) -> tuple:
+    """``tuple(sonar.angles_deg)``, the same object while the angles stay
+    as they are: the key of every per-ring cache (beams, the rules' ring
+    layout, the echo map's ring).
+
+    Found by the list's identity and then compared with the copy kept
+    (element by element, the same float objects: quick), so a list
+    changed in place or a new list at a reused address gets its own
+    key."""
+    angles = sonar.angles_deg
+    hit = _KEYS.get(id(angles))
+    if hit is not None and hit[0] == angles:
+        return hit[1]
+    if len(_KEYS) >= 256:
+        _KEYS.clear()
+    key = _Key(angles)
+    # The copy holds the same float objects as the list: comparing them
+    # is quick while the list is unchanged.
+    _KEYS[id(angles)] = (list(angles), key)
+    return key
+
+
 def body_beam_angle_list(sonar: SonarParams) -> tuple:
     """:func:`body_beam_angles` as a tuple of Python floats (the same
     values): for loops in Python, where a NumPy scalar costs more."""
-    return _beam_angles(tuple(sonar.angles_deg))[0]
+    return _beam_angles(angles_key(sonar))[0]
 
 
 def body_beam_angles(sonar: SonarParams) -> np.ndarray:
     """The body-frame direction (rad, CCW-positive) of every beam's centre
     line, in the paper's sensor order (read-only)."""
-    return _beam_angles(tuple(sonar.angles_deg))[1]
+    return _beam_angles(angles_key(sonar))[1]
 
 
 def world_beam_angles(theta: float, sonar: SonarParams) -> np.ndarray:
