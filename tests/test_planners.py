@@ -159,6 +159,17 @@ def test_bug2_is_blocked_by_a_front_echo_of_any_ring_only():
         near = list(ranges)
         near[behind] = 0.05
         assert not blocked(near, params=params, sonar=sonar)
+        # Abeam (90°) is no hit however near; at 50° (s2, s7) within
+        # d_s/2 only.
+        side = min(range(len(angles)), key=lambda i: abs(angles[i] - 90.0))
+        near[side] = 0.05
+        assert not blocked(near, params=params, sonar=sonar)
+        flank = min(range(len(angles)), key=lambda i: abs(angles[i] - 45.0))
+        near[flank] = 0.6 * params.d_s
+        assert not blocked(near, params=params, sonar=sonar)
+        near[flank] = 0.4 * params.d_s
+        assert blocked(near, params=params, sonar=sonar)
+        near[flank] = sonar.max_range
         near[ahead] = 0.05
         assert blocked(near, params=params, sonar=sonar)
 
@@ -468,3 +479,36 @@ def test_the_step_sees_the_ranges_cleaned(kind):
         context, [np.nan, -1.0, np.inf, 9.0, -np.inf, 0.3, np.nan, d_e])
     planner.ExecuteForcedEvents(context)
     assert seen == [[d_e, 0.0, d_e, d_e, 0.0, 0.3, d_e, d_e]]
+
+
+def test_the_leave_needs_room_beside_the_free_line_on_a_dense_ring():
+    """TangentBug's leave test (extended's ``tangent_view``): the beams
+    beside the one that holds the object must show no echo within d_s.
+    On the laser that is the beams within 20° of it, not the two next to
+    it (0.375° away); on the paper's ring the two next to it."""
+    from drake_adaptive.planners.extended import NEIGHBOUR_DEG, tangent_view
+    params = PlannerParams()
+    pose, goal = (0.0, 0.0, 0.0), (3.0, 0.0)
+    # The object dead ahead: the laser's beam at -0.1875° holds it, the
+    # paper ring's s4 (-10°); an echo 10° off on the laser, at s3 (-30°)
+    # on the paper's ring.
+    for sonar, side_deg in ((_ring("laser270"), 0.5 * NEIGHBOUR_DEG),
+                            (SonarParams(), -30.0)):
+        ranges = [sonar.max_range] * len(sonar.angles_deg)
+        assert tangent_view(pose, ranges, goal, params, sonar)[0] is True
+        # An echo within d_s some way off the object's line.
+        side = min(range(len(ranges)), key=lambda i: abs(
+            sonar.angles_deg[i] - side_deg))
+        ranges[side] = 0.5 * params.d_s
+        assert tangent_view(pose, ranges, goal, params, sonar)[0] is False
+        # Farther off than the neighbours: the way is free.
+        ranges[side] = sonar.max_range
+        far = min(range(len(ranges)), key=lambda i: abs(
+            sonar.angles_deg[i] - 70.0))
+        ranges[far] = 0.5 * params.d_s
+        assert tangent_view(pose, ranges, goal, params, sonar)[0] is True
+    # The paper ring's s1 (-90°) and s2 (-50°) are neighbours 40° apart.
+    paper = SonarParams()
+    ranges = [paper.max_range] * 8
+    ranges[1] = 0.5 * params.d_s
+    assert tangent_view(pose, ranges, (0.0, 3.0), params, paper)[0] is False
