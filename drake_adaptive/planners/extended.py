@@ -450,12 +450,13 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
 
 
 def tangent_view(pose, ranges, goal, params, sonar):
-    """(seen, d_reach) of the TangentBug leave test on the eight cones.
+    """(seen, d_reach) of the TangentBug leave test on the ring's cones.
 
     ``seen`` is None when no cone holds the object's direction (the rear,
     or the 20° gaps beside s1/s8); else whether the way there is free: that
-    cone without an echo nearer than the object, and its neighbours without
-    one nearer than d_s (room for the body beside the free line).
+    cone without an echo nearer than the object, and its neighbours
+    (:data:`NEIGHBOUR_DEG`) without one nearer than d_s (room for the body
+    beside the free line).
     ``d_reach`` is the distance to the object of the farthest point seen
     free on that line."""
     bearing = wrap_angle(object_angle(pose, goal) - pose[2])

@@ -1,7 +1,7 @@
 """The vector field histogram (Borenstein & Koren, "The vector field
 histogram — fast obstacle avoidance for mobile robots", IEEE Trans.
-Robotics and Automation 7(3), 1991) behind the paper's ports and eight
-sonars."""
+Robotics and Automation 7(3), 1991) behind the paper's ports, on any
+sensor ring (the grid is marked from every beam)."""
 
 import dataclasses
 import math
