@@ -25,7 +25,7 @@ from drake_adaptive.planners._base import SonarPlanner
 from drake_adaptive.planners.paper import (
     LEFT_TURN, RIGHT_TURN, PlannerMemory, area_has_echo, avoidance_heading,
     beyond_object_dropped, clean_ranges, distance_to_object, in_the_way,
-    object_angle, plan_step, ring_layout, step_towards)
+    SPAN_DEG, object_angle, plan_step, ring_layout, step_towards)
 from drake_adaptive.params import (
     EXTENDED_A_MAX, PlannerParams, RobotParams, SonarParams, copied_property,
     frozen_copy, raise_problems, wrap_angle)
@@ -104,14 +104,21 @@ def gap_safety_distance(ranges, params, sonar) -> float:
     robot (s1-s3 on the left, s6-s8 on the right): their lateral distance
     from the body edge. With an obstacle on both sides, centring the body
     leaves (left + right)/2 on each side; eq. (8) at that d_s holds it
-    there. With an obstacle on one side only, d_s as given."""
+    there. With an obstacle on one side only, d_s as given.
+
+    **Choice (another ring).** Only the sensors of the paper's ±90° span
+    (``paper.SPAN_DEG``) measure the gap: one behind it (a rear array)
+    sees what lies beside the robot's tail, and its echo's lateral
+    offset less the mount radius is no gap the body is in (on ring16 it
+    shrank d_s to d_s_min behind every obstacle passed)."""
     left = right = math.inf
     reach = sonar.mount_radius
     beside = math.radians(params.beside_deg)
+    span = math.radians(SPAN_DEG) + 1e-9
     # Python floats, not the array's NumPy scalars (the same values):
     # this runs every step, where each NumPy scalar operation costs more.
     for angle, r in zip(body_beam_angles(sonar).tolist(), ranges):
-        if r >= sonar.max_range or abs(angle) < beside:
+        if r >= sonar.max_range or not beside <= abs(angle) <= span:
             continue
         y = (reach + r) * math.sin(angle)
         if y > 0.0:
@@ -193,8 +200,10 @@ def path_side(pose, ranges, aim, sonar, *,
     """t_r that goes round the nearest echo by the side of ``aim`` (the
     carrot): LEFT_TURN when it lies counterclockwise of the echo's
     direction (the obstacle then stays on the right). None without an
-    echo or within ``deadband_deg`` of ahead of or behind it."""
-    near = min(range(len(ranges)), key=lambda i: ranges[i])
+    echo or within ``deadband_deg`` of ahead of or behind it. The echo is
+    the nearest of the paper's ±90° span (``paper.ring_layout``): one
+    behind the robot is not what it goes round."""
+    near = min(ring_layout(sonar).span, key=lambda i: ranges[i])
     if ranges[near] >= sonar.max_range:
         return None
     x, y = echo_points(pose, ranges, sonar)[near]
