@@ -512,3 +512,24 @@ def test_the_leave_needs_room_beside_the_free_line_on_a_dense_ring():
     ranges = [paper.max_range] * 8
     ranges[1] = 0.5 * params.d_s
     assert tangent_view(pose, ranges, (0.0, 3.0), params, paper)[0] is False
+
+
+def test_a_rear_echo_is_no_gap_beside_the_robot_and_not_gone_round():
+    """extended on ring16: the gap beside the robot (adaptive d_s) and the
+    echo a path goes round are read within the paper's ±90° span; an echo
+    of the rear array alone changes neither."""
+    from drake_adaptive.planners.extended import (
+        gap_safety_distance, path_side)
+    params = PlannerParams()
+    sonar = SonarParams().with_ring("ring16")
+    ranges = [sonar.max_range] * 16
+    # Left rear (s15, -150°) and right rear (s10, 130°) see walls close by.
+    ranges[13], ranges[9] = 0.05, 0.05
+    assert gap_safety_distance(ranges, params, sonar) == params.d_s
+    assert path_side((0.0, 0.0, 0.0), ranges, (2.0, 1.0), sonar) is None
+    # The same walls beside the body (s1, s8 at ±90°) make a gap.
+    ranges[0], ranges[7] = 0.05, 0.05
+    assert gap_safety_distance(ranges, params, sonar) == params.d_s_min
+    ranges = [sonar.max_range] * 16
+    ranges[13], ranges[2] = 0.05, 0.3  # rear nearer, s3 (-30°) ahead-left
+    assert path_side((0.0, 0.0, 0.0), ranges, (2.0, -1.0), sonar) is not None
