@@ -52,7 +52,7 @@ def test_ports_names_sizes_and_docstring(kind):
     assert all(q.kind == q.KEYWORD_ONLY for q in parameters.values())
 
 
-# --- Any ring ------------------------------------------------------------------
+# --- Any ring -----------------------------------------------------------
 
 ANY_RING = [k for k in NAMES if k != "paper"]
 

@@ -87,8 +87,8 @@ class SonarPlanner(LeafSystem):
       (odometry), world frame, θ CCW.
     - ``ranges`` [d_s1 .. d_sn] (m), one per sensor of ``sonar`` (n =
       ``len(sonar.angles_deg)``, 8 for the paper's ring): readings from the
-      body edge in the ring's order, each in [0, d_e]; d_e means no echo. Readings
-      outside are clamped into [0, d_e] and NaN counts as no echo (see
+      body edge in the ring's order, each in [0, d_e]; d_e means no echo.
+      Readings outside are clamped into [0, d_e] and NaN counts as no echo (see
       :func:`clean_ranges`) before the planner's step sees them.
     - ``goal`` [u_o, v_o] (m): the object position.
     - ``reference`` [u_d, v_d] (m): the next desired position; the present

@@ -1,4 +1,4 @@
-"""Where the eight sonars sit and look: the one home of the paper-to-world
+"""Where the ring's sensors sit and look: the one home of the paper-to-world
 beam convention, used by the sonar models, the planner, the figures and the
 animation.
 
@@ -91,7 +91,7 @@ def world_beam_angles(theta: float, sonar: SonarParams) -> np.ndarray:
 
 
 def mount_points(pose, sonar: SonarParams) -> np.ndarray:
-    """(8, 2): the world position of every sonar for ``pose`` [u, v, θ]."""
+    """(n, 2): the world position of every sonar for ``pose`` [u, v, θ]."""
     angles = world_beam_angles(float(pose[2]), sonar)
     points = np.empty((len(angles), 2))
     points[:, 0] = pose[0] + sonar.mount_radius * np.cos(angles)
@@ -100,7 +100,7 @@ def mount_points(pose, sonar: SonarParams) -> np.ndarray:
 
 
 def echo_points(pose, ranges, sonar: SonarParams) -> np.ndarray:
-    """(8, 2): where each beam's centre line ends for the readings
+    """(n, 2): where each beam's centre line ends for the readings
     ``ranges`` (a range is measured from the sonar, on the body edge)."""
     angles = world_beam_angles(float(pose[2]), sonar)
     reach = sonar.mount_radius + np.asarray(ranges, dtype=float)

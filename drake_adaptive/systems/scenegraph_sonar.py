@@ -32,8 +32,9 @@ class SceneGraphSonarRing(SampledRing):
     - ``pose`` [u, v, θ] (m, m, rad) of the robot's point P, world frame.
     - ``query_object``: SceneGraph's ``query`` output.
     - ``ranges`` [d_s1 .. d_sn] (m), one per sensor of ``sonar``, exactly
-      as :class:`SonarRing`'s: the ring's sensor order, the nearest echo in each beam's cone measured
-      from the body edge, ``max_range`` (d_e) when nothing is within d_e.
+      as :class:`SonarRing`'s: the ring's sensor order, the nearest echo
+      in each beam's cone measured from the body edge, ``max_range`` (d_e)
+      when nothing is within d_e.
 
     The rays are :class:`SonarGeometry`'s (the same as SonarRing's), laid
     in the horizontal plane z = ``height``. Anything with a proximity role

@@ -1,4 +1,5 @@
-"""The ring of eight sonars, cast against known planar obstacles."""
+"""A ring of range sensors (by default the paper's eight sonars), cast
+against known planar obstacles."""
 
 import math
 import typing
@@ -42,7 +43,7 @@ class SonarGeometry:
         self.dir_y = np.sin(self.ray_offsets)
 
     def rays(self, pose) -> tuple[np.ndarray, np.ndarray]:
-        """(origins, unit directions), each (8 · rays_per_beam, 2)."""
+        """(origins, unit directions), each (sensors · rays_per_beam, 2)."""
         u, v, theta = pose[0], pose[1], pose[2]
         mount = theta + self._mount
         radius = self._mount_radius
@@ -106,7 +107,7 @@ class SampledRing(LeafSystem):
 
 
 class SonarRing(SampledRing):
-    """Eight sonars sampled periodically against a list of obstacles.
+    """A sensor ring sampled periodically against a list of obstacles.
 
     .. pydrake_system::
 
@@ -117,8 +118,9 @@ class SonarRing(SampledRing):
         - ranges
 
     - ``pose`` [u, v, θ] (m, m, rad) of the robot's point P.
-    - ``ranges`` [d_s1 .. d_s8] (m), in the paper's sensor order (s1 looks
-      left, s8 right; eq. 13). Each is the distance from the body edge to the
+    - ``ranges`` [d_s1 .. d_sn] (m), one per sensor of ``sonar`` (8 for
+      the paper's ring), in its order (the paper's: s1 looks left, s8
+      right; eq. 13). Each is the distance from the body edge to the
       nearest obstacle along the beam, and exactly ``max_range`` (d_e) when
       nothing is within d_e, so that d_mi = d_e - d_si is 0 there.
 
