@@ -4,7 +4,7 @@ does not depend on the planner (reading the inputs, the goal-reached
 latch).
 
 A planner here is a function of its ports only: the pose estimate, the
-eight sonar ranges and the object position. It never sees the obstacle map.
+ring's ranges and the object position. It never sees the obstacle map.
 Its per-run memory lives in the Context as one abstract state value that
 each update replaces (the value a step was given is never changed), so
 that a context cloned for another run or thread shares nothing that
@@ -22,7 +22,7 @@ import typing
 
 from drake_adaptive.params import (
     PlannerParams, RobotParams, SonarParams, copied_property, frozen_copy,
-    raise_problems, safety_distance_problems, sonar_count_problems)
+    raise_problems, safety_distance_problems)
 from drake_adaptive.systems._parameters import Tunable
 from drake_adaptive.systems._ports import port_accessor
 
@@ -60,8 +60,8 @@ class _Held:
 
     Drake copies an abstract state value twice per step (into the update's
     scratch state and back), and a Python value by ``copy.deepcopy``: for
-    extended's memory, a walk of some 30 objects, 40 µs a step (6 % of a
-    BARN run). The memory is immutable by this module's contract (a step
+    extended's memory a walk of some 30 objects every step, a measurable
+    part of a BARN run (``docs/planners.md``). The memory is immutable by this module's contract (a step
     returns a new one and never changes the one it was given), so a copy
     may be the same object: a context cloned for another run still shares
     nothing that changes."""
@@ -100,9 +100,10 @@ class SonarPlanner(LeafSystem, Tunable):
 
     - ``pose`` [u, v, θ] (m, m, rad): the robot's estimate of its own pose
       (odometry), world frame, θ CCW.
-    - ``ranges`` [d_s1 .. d_s8] (m): sonar readings from the body edge in
-      the paper's order, each in [0, d_e]; d_e means no echo. Readings
-      outside are clamped into [0, d_e] and NaN counts as no echo (see
+    - ``ranges`` [d_s1 .. d_sn] (m), one per sensor of ``sonar`` (n =
+      ``len(sonar.angles_deg)``, 8 for the paper's ring): readings from the
+      body edge in the ring's order, each in [0, d_e]; d_e means no echo.
+      Readings outside are clamped into [0, d_e] and NaN counts as no echo (see
       :func:`clean_ranges`) before the planner's step sees them.
     - ``goal`` [u_o, v_o] (m): the object position.
     - ``reference`` [u_d, v_d] (m): the next desired position; the present
@@ -157,10 +158,7 @@ class SonarPlanner(LeafSystem, Tunable):
         params = frozen_copy(params or PlannerParams())
         sonar = frozen_copy(sonar or SonarParams())
         name = type(self).__name__
-        # The rules name the sensors (eq. 7's s1..s4 / s5..s8, the turn
-        # areas, "the direct front"): they are defined for eight.
-        raise_problems(sonar_count_problems(sonar),
-                       f"{name} needs the paper's eight sonars")
+        raise_problems(type(self).ring_problems(sonar), name)
         raise_problems(params.problems() + sonar.problems()
                        + safety_distance_problems(params, sonar), name)
         self._params, self._sonar = params, sonar
@@ -170,7 +168,8 @@ class SonarPlanner(LeafSystem, Tunable):
         self._declare_tunables(PlannerTunables(
             params=params, sonar=sonar, robot=self._robot), self._rebuilt)
         self._pose_input = self.DeclareVectorInputPort("pose", 3)
-        self._ranges_input = self.DeclareVectorInputPort("ranges", 8)
+        self._ranges_input = self.DeclareVectorInputPort(
+            "ranges", len(sonar.angles_deg))
         self._goal_input = self.DeclareVectorInputPort("goal", 2)
         self._reference_state = self.DeclareDiscreteState(2)
         self._mode_state = self.DeclareDiscreteState(
@@ -210,6 +209,12 @@ class SonarPlanner(LeafSystem, Tunable):
         extra = {} if tunables.robot is None else {"robot": tunables.robot}
         return type(self)(params=tunables.params, sonar=tunables.sonar,
                           **extra)
+
+    @classmethod
+    def ring_problems(cls, sonar: SonarParams, prefix: str = "sonar"):
+        """What keeps this planner from reading ``sonar``'s ring, as
+        (field, message) pairs; none: it reads a ring of any length."""
+        return []
 
     def initial_memory(self):
         """The memory at the start of a run (an immutable value)."""

@@ -15,6 +15,7 @@ the planners' report (``docs/planners.md``).
 """
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -24,7 +25,7 @@ from drake_adaptive.planners._base import SonarPlanner
 from drake_adaptive.planners.paper import (
     LEFT_TURN, RIGHT_TURN, PlannerMemory, area_has_echo, avoidance_heading,
     beyond_object_dropped, clean_ranges, distance_to_object, in_the_way,
-    object_angle, plan_step, step_towards)
+    SPAN_DEG, object_angle, plan_step, ring_layout, step_towards)
 from drake_adaptive.params import (
     EXTENDED_A_MAX, PlannerParams, RobotParams, SonarParams, copied_property,
     frozen_copy, raise_problems, wrap_angle)
@@ -34,7 +35,7 @@ from drake_adaptive.planners import _room
 from drake_adaptive.planners._follow import beam_covering
 from drake_adaptive.planners.tangent_bug import free_way
 from drake_adaptive.systems.beams import (
-    body_beam_angles, echo_points)
+    angles_key, body_beam_angles, echo_points)
 
 @dataclasses.dataclass(frozen=True)
 class ExtendedMemory:
@@ -103,14 +104,21 @@ def gap_safety_distance(ranges, params, sonar) -> float:
     robot (s1-s3 on the left, s6-s8 on the right): their lateral distance
     from the body edge. With an obstacle on both sides, centring the body
     leaves (left + right)/2 on each side; eq. (8) at that d_s holds it
-    there. With an obstacle on one side only, d_s as given."""
+    there. With an obstacle on one side only, d_s as given.
+
+    **Choice (another ring).** Only the sensors of the paper's ±90° span
+    (``paper.SPAN_DEG``) measure the gap: one behind it (a rear array)
+    sees what lies beside the robot's tail, and its echo's lateral
+    offset less the mount radius is no gap the body is in (on ring16 it
+    shrank d_s to d_s_min behind every obstacle passed)."""
     left = right = math.inf
     reach = sonar.mount_radius
     beside = math.radians(params.beside_deg)
+    span = math.radians(SPAN_DEG) + 1e-9
     # Python floats, not the array's NumPy scalars (the same values):
     # this runs every step, where each NumPy scalar operation costs more.
     for angle, r in zip(body_beam_angles(sonar).tolist(), ranges):
-        if r >= sonar.max_range or abs(angle) < beside:
+        if r >= sonar.max_range or not beside <= abs(angle) <= span:
             continue
         y = (reach + r) * math.sin(angle)
         if y > 0.0:
@@ -192,8 +200,10 @@ def path_side(pose, ranges, aim, sonar, *,
     """t_r that goes round the nearest echo by the side of ``aim`` (the
     carrot): LEFT_TURN when it lies counterclockwise of the echo's
     direction (the obstacle then stays on the right). None without an
-    echo or within ``deadband_deg`` of ahead of or behind it."""
-    near = min(range(len(ranges)), key=lambda i: ranges[i])
+    echo or within ``deadband_deg`` of ahead of or behind it. The echo is
+    the nearest of the paper's ±90° span (``paper.ring_layout``): one
+    behind the robot is not what it goes round."""
+    near = min(ring_layout(sonar).span, key=lambda i: ranges[i])
     if ranges[near] >= sonar.max_range:
         return None
     x, y = echo_points(pose, ranges, sonar)[near]
@@ -449,12 +459,13 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
 
 
 def tangent_view(pose, ranges, goal, params, sonar):
-    """(seen, d_reach) of the TangentBug leave test on the eight cones.
+    """(seen, d_reach) of the TangentBug leave test on the ring's cones.
 
     ``seen`` is None when no cone holds the object's direction (the rear,
     or the 20° gaps beside s1/s8); else whether the way there is free: that
-    cone without an echo nearer than the object, and its neighbours without
-    one nearer than d_s (room for the body beside the free line).
+    cone without an echo nearer than the object, and its neighbours
+    (:data:`NEIGHBOUR_DEG`) without one nearer than d_s (room for the body
+    beside the free line).
     ``d_reach`` is the distance to the object of the farthest point seen
     free on that line."""
     bearing = wrap_angle(object_angle(pose, goal) - pose[2])
@@ -462,10 +473,29 @@ def tangent_view(pose, ranges, goal, params, sonar):
     if i is None:
         return None, math.inf
     free, d_reach = free_way(pose, ranges, goal, sonar)
-    for j in (i - 1, i + 1):
-        if 0 <= j < len(ranges) and ranges[j] < params.d_s:
-            free = False
+    if free and any(ranges[j] < params.d_s
+                    for j in _neighbours(angles_key(sonar), i)):
+        free = False
     return free, d_reach
+
+
+NEIGHBOUR_DEG = 20.0
+"""The beams within this (°) of a beam's centre are its neighbours as
+well as the two beside it in the ring's order (:func:`tangent_view`).
+
+**Choice (another ring).** The paper's ring has no two beams nearer than
+20° (the front pair), so for it the neighbours are the two beside it, as
+before; on a dense ring (a laser's 0.375° beams) the two beside it would
+check a sliver, and this keeps the room checked beside the free line at
+least the paper ring's."""
+
+
+@functools.lru_cache(maxsize=4096)
+def _neighbours(angles_deg: tuple, i: int) -> tuple:
+    return tuple(j for j in range(len(angles_deg)) if j != i and (
+        abs(j - i) == 1
+        or abs((angles_deg[j] - angles_deg[i] + 180.0) % 360.0 - 180.0)
+        <= NEIGHBOUR_DEG))
 
 
 class ExtendedPlanner(SonarPlanner):
@@ -778,7 +808,7 @@ class ExtendedPlanner(SonarPlanner):
             t_r = goal_side_turn(pose, dropped, goal, s,
                                  tie_deg=p.goal_side_tie_deg)
             if t_r is not None and t_r != paper.t_r and area_has_echo(
-                    dropped, t_r, s.max_range):
+                    dropped, t_r, s.max_range, ring_layout(s)):
                 paper = dataclasses.replace(paper, t_r=t_r)
                 reference = step_towards(pose, avoidance_heading(
                     pose[2], dropped, t_r, params=params, sonar=s),
