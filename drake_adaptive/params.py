@@ -551,9 +551,26 @@ def safety_distance_problems(planner: PlannerParams, sonar: SonarParams
     return []
 
 
+MAX_TURN_PER_PERIOD = math.pi
+"""The most a robot may turn in one planner period (rad), v_max·Δt/b (the
+wheels at ±v_max, eq. (2)): half a turn. Choice: the judge follows turns
+of up to a whole turn between two samples on the unwrapped heading
+(:func:`~drake_adaptive.loop.judge.turns`), but the multibody robot's
+heading is unwrapped to the branch nearest the last one
+(``systems/multibody_pose.py``), which is right only below half a turn;
+the paper's robot turns 0.24 rad a period at most."""
+
+
 def speed_problems(planner: PlannerParams, robot: RobotParams) -> Problems:
     p, r = planner, robot
     problems = []
+    if _positive(p.dt, r.v_max, r.half_axle) and \
+            r.v_max * p.dt / r.half_axle > MAX_TURN_PER_PERIOD:
+        problems.append(("robot.v_max", (
+            f"the wheels at ±v_max = {r.v_max:g} m/s turn the robot "
+            f"v_max·Δt/b = {r.v_max * p.dt / r.half_axle:.3g} rad in one "
+            f"planner period Δt = {p.dt:g} s (b = robot.half_axle = "
+            f"{r.half_axle:g} m), more than half a turn (π)")))
     if _positive(p.v_c, r.v_max) and p.v_c > r.v_max:
         problems.append(("planner.v_c", f"the self-rotation speed v_c = "
                          f"{p.v_c:g} exceeds the wheel limit robot.v_max = "

@@ -154,6 +154,133 @@ def test_two_fast_robots_passing_through_each_other_between_samples():
     assert va.end_time == vb.end_time == pytest.approx(0.3)
 
 
+# --- Every motion between two samples is judged ---------------------------
+
+def _turning_run(turn_deg):
+    """One sample period (0.3 s) on an arc of radius 0.5 m, turning left
+    by ``turn_deg``, from the origin heading +u; a post of 5 cm radius on
+    the arc, half way round it."""
+    from drake_adaptive.geometry.obstacles import ObstacleField
+    b, dt, radius = 0.167, 0.3, 0.5
+    omega = math.radians(turn_deg) / dt
+    v = radius * omega
+    start = (0.0, 0.0, 0.0)
+    end = integrate_arc(start, v + omega * b, v - omega * b, b, dt)
+    half = math.radians(turn_deg) / 2.0
+    post = Circle(center=[radius * math.sin(half),
+                          radius - radius * math.cos(half)], radius=0.05)
+    poses = np.array([start, end, end])
+    at_samples = ObstacleField([post]).signed_distances(poses[:, :2]) - 0.2
+    assert (at_samples > 0.0).all()
+    return Feed([0.0, dt, 2 * dt], poses, np.zeros(3), (5.0, 5.0),
+                period=dt), post
+
+
+def test_a_turn_of_more_than_half_a_turn_is_swept_the_way_it_was_driven():
+    """200° in one sample, through a post: the heading as logged turns
+    3.49 rad (the plant does not wrap it); wrapped, the turn would read
+    -160° and the arc through the same two poses would bulge the other
+    way, clear of the post (``outcome=None``, clearance 0.134 m, before
+    the judge read the unwrapped turn)."""
+    feed, post = _turning_run(200.0)
+    assert feed.robot.pose_log.FindLog(None)._rows[2, 1] > math.pi
+    verdict = judge_in_batches(feed, [], obstacles=[post]).verdicts[0]
+    assert verdict.outcome == "collision", verdict
+    assert verdict.end_time == pytest.approx(0.3)
+    # A post where the short way round (-160°) would pass, half way: the
+    # robot never went there.
+    poses = feed.robot.pose_log.FindLog(None)._rows.T
+    short = poses[:2].copy()
+    short[1, 2] -= 2.0 * math.pi
+    middle = swept_points(short, [2])[0][0]
+    assert middle[0] < -0.4
+    post = Circle(center=middle.tolist(), radius=0.05)
+    verdict = judge_in_batches(feed, [], obstacles=[post]).verdicts[0]
+    assert verdict.outcome is None and verdict.min_clearance > 0.1
+
+
+def test_a_whole_turn_between_two_samples_is_refused():
+    """Two poses a whole turn apart do not determine the arc (a circle of
+    any radius ends where it began): the judge refuses them, and
+    validation keeps every robot below half a turn a period."""
+    from drake_adaptive.loop.judge import turns
+    poses = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 2.0 * math.pi]])
+    with pytest.raises(ValueError, match="whole turn"):
+        turns(poses)
+    assert turns(poses[:, :] * [1, 1, 0.99])[0] == pytest.approx(
+        0.99 * 2.0 * math.pi)
+
+
+def test_validation_bounds_the_turn_of_one_period():
+    """v_max = 5 m/s at Δt = 0.3 s turns b = 0.167 m's robot up to 9 rad
+    a period: refused, with the bound named. At Δt = 0.1 s it is 3.0 rad,
+    below π: allowed."""
+    from drake_adaptive.worlds.validation import check_scenario
+    scenario = Scenario(name="fast", goal=[5.0, 0.0],
+                        starts=[[0.0, 0.0, 0.0]], t_max=30.0)
+    scenario.robot.v_max = 5.0
+    scenario.planner.dt = scenario.sonar.period = 0.3
+    scenario.controller.period = 0.3
+    problems = [str(p) for p in check_scenario(scenario)]
+    assert any("robot.v_max" in p and "half a turn" in p for p in problems), \
+        problems
+    scenario.planner.dt = scenario.sonar.period = 0.1
+    scenario.controller.period = 0.1
+    assert not [p for p in map(str, check_scenario(scenario))
+                if "half a turn" in p]
+
+
+def test_a_goal_crossed_between_two_samples_is_reached_when_arrived():
+    """At 2 m/s a sample is 0.2 m on: the samples at u = 1.0 and 1.2 are
+    both 0.1 m from the goal at u = 1.1, but the robot drove through it.
+    Under ``arrived`` that is reached, at the sample ending the interval,
+    the reason giving where it passed; under ``declared`` nothing (the
+    planner never said so)."""
+    times = np.arange(0, 12) * 0.1
+    poses = np.column_stack((0.2 * np.arange(12), np.zeros(12),
+                             np.zeros(12)))
+    distances = np.abs(poses[:, 0] - 1.1)
+    assert (distances > 0.05 + 1e-9).all()
+    for boundaries in ([], [3], [6], [5, 6, 7]):
+        feed = Feed(times, poses, np.zeros(12), (1.1, 0.0),
+                    criteria=JudgeCriteria(success="arrived"))
+        verdict = judge_in_batches(feed, boundaries).verdicts[0]
+        assert verdict.outcome == "reached", (boundaries, verdict)
+        assert verdict.end_time == pytest.approx(0.6)
+        assert "(u, v) = (1.100, 0.000)" in verdict.reason
+        assert "true distance to it 0.000 m" in verdict.reason
+    declared = judge_in_batches(
+        Feed(times, poses, np.zeros(12), (1.1, 0.0)), []).verdicts[0]
+    assert declared.outcome is None
+    # Passing 0.06 m to the side of it is not arriving.
+    aside = Feed(times, poses, np.zeros(12), (1.1, 0.06),
+                 criteria=JudgeCriteria(success="arrived"))
+    assert judge_in_batches(aside, []).verdicts[0].outcome is None
+
+
+def test_a_fast_robot_passing_a_parked_one_is_a_collision_for_both():
+    """A robot at 5 m/s passes 0.35 m from a parked one (bodies 0.4 m
+    across): at every sample they are apart, between two they overlap.
+    The pair is checked at the finer of the two robots' sub-steps (the
+    fast one's): judged at the parked robot's own (one step a sample), the
+    parked robot saw nothing (``[collision, (None, 0.659)]``)."""
+    times = np.arange(0, 8) * 0.1
+    fast = np.column_stack((0.25 + 0.5 * np.arange(8), np.zeros(8),
+                            np.zeros(8)))
+    parked = np.tile([2.0, 0.35, 0.0], (8, 1))
+    gaps = np.hypot(*(fast[:, :2] - parked[:, :2]).T) - 0.4
+    assert (gaps > 0.0).all()
+    for boundaries in ([], [2], [4]):
+        feeds = [Feed(times, fast, np.zeros(8), (9.0, 0.0), name="fast"),
+                 Feed(times, parked, np.zeros(8), (9.0, 0.35),
+                      name="parked")]
+        verdicts = judge_in_batches(feeds, boundaries).verdicts
+        assert [v.outcome for v in verdicts] == ["collision"] * 2, verdicts
+        assert verdicts[0].end_time == verdicts[1].end_time == \
+            pytest.approx(0.4)
+        assert verdicts[1].min_clearance < 0.0
+
+
 def _blind_fast_robot(obstacles):
     """A robot whose sonars see nothing, at 5 m/s (v_max 5, d_n 0.5),
     straight at (6, 0), judged in ``obstacles``."""

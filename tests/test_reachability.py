@@ -8,6 +8,7 @@ import pytest
 
 from drake_adaptive.worlds.barn import load_barn_scenario
 from drake_adaptive.geometry.obstacles import Box, Circle
+from drake_adaptive.loop.judge import JudgeCriteria
 from drake_adaptive.worlds.reachability import reachability
 from drake_adaptive.worlds.scenario import Scenario
 
@@ -48,7 +49,67 @@ def test_door_a_little_wider_or_narrower_than_the_body(gap, expected):
 def test_body_radius_argument():
     room = _room(0.5)
     assert reachability(room).reachable
-    assert not reachability(room, body_radius=0.26).reachable
+    assert not reachability(
+        room, criteria=JudgeCriteria(body_radius=0.26)).reachable
+    # The default criteria take the robot's body, as the judge's do.
+    room.robot.body_radius = 0.26
+    assert not reachability(room).reachable
+
+
+def _pocket(planner_tolerance: float) -> Scenario:
+    """A goal 0.03 m beyond where the body can reach: 0.17 m from a wall's
+    face, where the body's centre comes no closer than 0.2 m."""
+    scenario = Scenario(name="pocket", goal=[0.0, 1.83],
+                        starts=[[0.0, 0.0, math.pi / 2]],
+                        obstacles=[Box(center=[0.0, 2.5], size=[6.0, 1.0])])
+    scenario.planner.goal_tolerance = planner_tolerance
+    return scenario
+
+
+def test_a_planner_tolerance_does_not_move_reachability():
+    """Reachability is the judge's: within the suites' goal tolerance
+    (0.05 m) the pocket's goal is reachable, whatever the planner's
+    ``goal_tolerance`` says (0.01 would call it unreachable, 10 would call
+    anything reachable)."""
+    judged = reachability(_pocket(0.05))
+    assert judged.reachable and judged.certain
+    for tolerance in (0.01, 0.001, 10.0):
+        answer = reachability(_pocket(tolerance))
+        assert (answer.reachable, answer.certain, answer.path_length) == (
+            judged.reachable, judged.certain, judged.path_length)
+    # The case is one a tolerance can move: the judge's own at 0.01 m.
+    tight = reachability(_pocket(0.05),
+                         criteria=JudgeCriteria(goal_tolerance=0.01))
+    assert not tight.reachable and tight.certain
+
+
+@pytest.mark.parametrize("world", ["door", "disks", "barn", "random"])
+def test_every_world_keeps_its_reachability_under_a_planner_tolerance(
+        world):
+    from drake_adaptive.worlds.overrides import apply_overrides
+    from drake_adaptive.worlds.random_worlds import random_world
+    scenario = {"door": lambda: _room(0.39), "disks": lambda: _room(0.6),
+                "barn": lambda: load_barn_scenario(DATA, 2),
+                "random": lambda: random_world(3)}[world]()
+    base = reachability(scenario)
+    for tolerance in (1e-3, 0.5, 100.0):
+        moved = apply_overrides(scenario,
+                                [f"planner.goal_tolerance={tolerance}"])
+        answer = reachability(moved)
+        assert answer.reachable == base.reachable
+        assert answer.certain == base.certain
+        assert answer.path_length == base.path_length or (
+            math.isnan(answer.path_length) and math.isnan(base.path_length))
+
+
+def test_the_cache_key_ignores_a_planner_tolerance():
+    from drake_adaptive.benchmarks.reach_cache import barn_key
+    base = barn_key(DATA, 0, None, [])
+    assert base and "tol=0.05" in base
+    assert barn_key(DATA, 0, None, ["planner.goal_tolerance=0.01"]) == base
+    assert barn_key(DATA, 0, None, ["planner.goal_tolerance=3"]) == base
+    # The body is the judge's too, so it does move the key.
+    assert barn_key(DATA, 0, None, ["robot.body_radius=0.25"]) != base
 
 
 def test_inside_the_band_is_flagged_uncertain():

@@ -157,9 +157,15 @@ class _Logs:
 
     def add(self, t, agent):
         self.times.append(float(t))
+        # The judge reads the unwrapped heading (loop/judge.py, turns):
+        # navground's may be wrapped, and its agent turns at most
+        # 2·v_max·Δt/(2b) = 0.24 rad a step at the paper's values, so the
+        # branch nearest the last heading is the one it drove to.
+        last = self.poses[-1][2]
+        heading = float(agent.orientation)
+        heading += 2.0 * math.pi * round((last - heading) / (2.0 * math.pi))
         self.poses.append([float(agent.position[0]),
-                           float(agent.position[1]),
-                           float(agent.orientation)])
+                           float(agent.position[1]), heading])
         # navground's task is done once within its tolerance: that is the
         # peer saying it arrived, as our planners' GOAL_REACHED.
         self.modes.append(int(Mode.GOAL_REACHED if agent.task.done()

@@ -1,17 +1,17 @@
-"""A world's reachability for a body, computed once and kept (issue 16,
-item 10).
+"""A world's reachability for a body, computed once and kept.
 
 Whether the goal is reachable, whether that is certain, and the grid's
 shortest way (:mod:`~drake_adaptive.worlds.reachability`) depend on the
-world's obstacles, start and goal, the body radius and the goal tolerance
-only, not on the planner; on BARN they cost about as much as a short run
-(0.7-1.2 s a world, median 0.86 s, measured on worlds 0:40:4). So a batch
-computes each once, and ``barn --out DIR`` keeps them in
+world's obstacles, start and goal and on the judge's criteria (the body
+radius and the judge's goal tolerance) only, never on the planner; on
+BARN they cost about as much as a short run (``docs/benchmarks.md``). So
+a batch computes each once, and ``barn --out DIR`` keeps them in
 ``DIR/reachability.json`` for the next batch.
 
 Key: the SHA-256 of the world file's bytes (an edited file is a new
-world), the body radius and the goal tolerance, as the run would use them
-(after ``--set``). Choice: the reference path file is not in the key (it
+world), the body radius as the run would use it (after ``--set``) and the
+judge's goal tolerance (the suites' criteria: no ``--set planner.…`` moves
+it). Choice: the reference path file is not in the key (it
 does not change reachability). An entry is three values; a cache file
 that is damaged, too large or of another shape is refused with one line,
 never half read.
@@ -77,12 +77,13 @@ def barn_key(folder, index, body_radius, overrides, digest=None) -> str:
         digest = file_hash(world_path(folder, index))
     if not digest:
         return ""
+    from drake_adaptive.benchmarks.suites import suite_criteria
     probe = Scenario()
     if body_radius is not None:
         probe.robot.body_radius = float(body_radius)
-    probe = apply_overrides(probe, overrides)
-    return (f"{digest}:r={probe.robot.body_radius!r}:"
-            f"tol={probe.planner.goal_tolerance!r}")
+    criteria = suite_criteria(apply_overrides(probe, overrides))
+    return (f"{digest}:r={criteria.body_radius!r}:"
+            f"tol={criteria.goal_tolerance!r}")
 
 
 class ReachCache:

@@ -6,12 +6,17 @@ modes and the goal the planner was given, and decides, per robot, the first
 of:
 
 - ``collision``: the body disk, swept along the motion between two samples
-  (:func:`swept_points`), overlaps the world's true geometry (a scenario's
+  (:func:`swept_points`, on the unwrapped heading: a turn of more than π
+  between samples is swept the way it was driven), overlaps the world's true geometry (a scenario's
   obstacles, or a SceneGraph's proximity geometry as planar footprints,
-  :func:`scene_graph_footprints`) or another robot's swept body disk;
+  :func:`scene_graph_footprints`) or another robot's swept body disk (the
+  two moved together at the finer of their two sub-steps, so that a fast
+  robot passing a parked one is seen by both);
 - ``reached``: the robot arrived by the criteria's success rule (default:
   the planner says GOAL_REACHED) and the true robot is within the
-  criteria's ``goal_tolerance`` of the goal *at that sample*;
+  criteria's ``goal_tolerance`` of the goal *at that sample* (under the
+  ``arrived`` rule: anywhere along the motion swept into that sample, so
+  a goal driven through between two samples is reached);
 - ``missed``: the planner says GOAL_REACHED but the true robot is farther
   (odometry drift, or a planner tolerance wider than the judge's): the
   reason gives the true miss;
@@ -51,8 +56,6 @@ from drake_adaptive.systems.robot_geometry import BODY_HEIGHT
 
 OUTCOMES = ("reached", "missed", "collision", "stuck", "timeout", "fault")
 """Every outcome a run can have; see the module docstring."""
-
-DECIDED_BY_JUDGE = ("reached", "missed", "collision", "stuck")
 
 SUCCESS_RULES = ("declared", "arrived")
 """``declared``: the planner says GOAL_REACHED and the true robot is within
@@ -159,17 +162,36 @@ def _sinc(x):
     return np.sinc(np.asarray(x) / math.pi)
 
 
+def turns(poses: np.ndarray) -> np.ndarray:
+    """The turn (rad) from each pose [u, v, θ] of ``poses`` to the next, on
+    the heading as logged: the plant's θ is not wrapped (it counts whole
+    turns), so a turn of more than π between two samples is the turn the
+    robot drove, not its wrapped remainder. A source whose headings are
+    wrapped unwraps them before judging (the navground peer's
+    :mod:`~drake_adaptive.benchmarks.peers`, whose turn per sample is
+    bounded well below π).
+
+    Choice: a turn of a whole turn or more between two samples is refused
+    (``ValueError``): the two poses then no longer determine the arc (a
+    full circle of any radius ends where it began). Validation keeps every
+    scenario below that: a period turns at most v_max·Δt/b, bounded by
+    :data:`~drake_adaptive.params.MAX_TURN_PER_PERIOD`."""
+    turn = np.diff(poses[:, 2])
+    if len(turn) and not np.all(np.abs(turn) < 2.0 * math.pi):
+        k = int(np.flatnonzero(~(np.abs(turn) < 2.0 * math.pi))[0])
+        raise ValueError(f"the heading turns {turn[k]:.3g} rad between two "
+                         "samples: a whole turn or more, which the two "
+                         "poses do not determine the arc of")
+    return turn
+
+
 def arc_lengths(poses: np.ndarray) -> np.ndarray:
     """Length (m) of the arc from each pose [u, v, θ] of ``poses`` to the
     next: the constant-(v, ω) arc of eq. (2) through both (chord / sinc of
-    half the turn; see :func:`swept_points`)."""
+    half the turn; see :func:`swept_points`). The turn is below a whole
+    turn (:func:`turns`), so the sinc is positive."""
     chord = np.hypot(np.diff(poses[:, 0]), np.diff(poses[:, 1]))
-    turn = _wrapped(np.diff(poses[:, 2]))
-    return chord / np.maximum(_sinc(0.5 * turn), 1e-6)
-
-
-def _wrapped(angle):
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+    return chord / _sinc(0.5 * turns(poses))
 
 
 def substep_counts(poses: np.ndarray, max_substep: float) -> np.ndarray:
@@ -193,15 +215,17 @@ def swept_points(poses: np.ndarray, counts: np.ndarray):
     travel); written through the chord Δz = z(1) - z0 this is
     z0 + Δz · s sinc(sτ/2)/sinc(τ/2) · e^{i(s-1)τ/2}, which needs only the
     two logged poses, passes through both even where the motion was not
-    an exact arc (a peer's own kinematics), and is exact where it was."""
+    an exact arc (a peer's own kinematics), and is exact where it was.
+    τ is the unwrapped turn (:func:`turns`): a turn past π sweeps the long
+    way round, as the robot did."""
     counts = np.asarray(counts, dtype=int)
     interval = np.repeat(np.arange(len(counts)), counts)
     first = np.cumsum(counts) - counts
     s = (np.arange(len(interval)) - first[interval] + 1) / counts[interval]
     z = poses[:, 0] + 1j * poses[:, 1]
     dz = np.diff(z)[interval]
-    tau = _wrapped(np.diff(poses[:, 2]))[interval]
-    shape = s * _sinc(0.5 * s * tau) / np.maximum(_sinc(0.5 * tau), 1e-6)
+    tau = turns(poses)[interval]
+    shape = s * _sinc(0.5 * s * tau) / _sinc(0.5 * tau)
     points = z[:-1][interval] + dz * shape * np.exp(0.5j * (s - 1.0) * tau)
     return np.column_stack((points.real, points.imag)), interval, s
 
@@ -410,11 +434,12 @@ class _RobotJudge:
         return (np.concatenate(([t0], times)),
                 np.vstack((np.asarray(p0, float)[None, :], poses)))
 
-    def judge(self, times, poses, modes, goals, hits, clearances):
+    def judge(self, times, poses, modes, goals, hits, clearances, sweep):
         """Decides on this batch: ``hits`` are candidate collisions
         (k, reason) found by the swept check; ``clearances`` (interval,
-        gap) arrays of every swept gap. Sets the verdict when a rule
-        decides."""
+        gap) arrays of every swept gap; ``sweep`` the motion's start and
+        swept points (``(start [2], points, interval, s)``, see
+        :func:`swept_points`). Sets the verdict when a rule decides."""
         points = poses[:, :2]
         decisions = list(hits)
         distances = np.hypot(points[:, 0] - goals[:, 0],
@@ -422,7 +447,9 @@ class _RobotJudge:
         criteria = self.criteria
         if criteria.success == "declared":
             arrived = np.flatnonzero(modes == _GOAL_REACHED)
+            where_arrived = points
         else:
+            distances, where_arrived = _closest_approach(goals, *sweep)
             arrived = np.flatnonzero(distances <= criteria.goal_tolerance
                                      + 1e-9)
         if len(arrived):
@@ -430,7 +457,7 @@ class _RobotJudge:
             tolerance = criteria.goal_tolerance
             if distances[k] <= tolerance + 1e-9:
                 decisions.append((k, "reached", "object reached " + where(
-                    times[k], points[k]) + f", true distance to it "
+                    times[k], where_arrived[k]) + f", true distance to it "
                     f"{distances[k]:.3f} m"))
             else:
                 decisions.append((k, "missed", (
@@ -541,6 +568,32 @@ class _RobotJudge:
 
 # --- The monitor ---------------------------------------------------------
 
+def _closest_approach(goals, start, points, interval, s):
+    """Per interval (ending at sample k), the smallest distance from the
+    goal of sample k to the motion swept into it, and the point where it
+    is smallest: the polyline through the swept points, each sub-step a
+    segment. Under the ``arrived`` rule a robot that drives through the
+    goal between two samples has arrived, though neither sample is within
+    the tolerance."""
+    count = len(goals)
+    ends = points
+    begins = np.vstack((np.asarray(start, float)[None, :2], points[:-1]))
+    goal = goals[interval]
+    step = ends - begins
+    length2 = np.einsum("ij,ij->i", step, step)
+    along = np.einsum("ij,ij->i", goal - begins, step)
+    fraction = np.clip(np.divide(along, length2, out=np.zeros_like(along),
+                                 where=length2 > 0.0), 0.0, 1.0)
+    nearest = begins + fraction[:, None] * step
+    gaps = np.hypot(*(nearest - goal).T)
+    best = np.full(count, np.inf)
+    np.minimum.at(best, interval, gaps)
+    # The first sub-step of each interval where that smallest gap is.
+    at_best = np.flatnonzero(gaps <= best[interval])
+    _, first = np.unique(interval[at_best], return_index=True)
+    return best, nearest[at_best[first]]
+
+
 def _first_contact(gaps, points, interval, s, times, text):
     """The collision decision of the first swept point with a negative
     gap, or None: at the sample that ends its interval, the reason giving
@@ -644,7 +697,8 @@ class Judge:
                 continue
             times, poses, modes, goals = batches[k]
             hits, clearances = [], []
-            world = self._swept_world_contact(j, motions[k], counts[k],
+            sweep = swept_points(motions[k][1], counts[k])
+            world = self._swept_world_contact(j, motions[k], sweep,
                                               root_context)
             clearances.append(world[1])
             if world[0] is not None:
@@ -658,16 +712,20 @@ class Judge:
                 clearances.append(gaps)
                 if hit is not None:
                     hits.append(hit)
-            j.judge(times, poses, modes, goals, hits, clearances)
+            # The motion's interval k ends at sample k of this batch: drop
+            # the interval in front (the previous batch's last sample).
+            j.judge(times, poses, modes, goals, hits, clearances,
+                    (motions[k][1][0, :2], *sweep))
         for j, (times, poses, _, _) in zip(self._judges, batches):
             j.last = (float(times[-1]), np.array(poses[-1], float))
         return self.decided
 
-    def _swept_world_contact(self, judge, motion, counts, root_context):
-        """The swept body of ``judge``'s robot against the world: (first
-        collision or None, (interval, gap) of every swept point)."""
-        times, poses = motion
-        points, interval, s = swept_points(poses, counts)
+    def _swept_world_contact(self, judge, motion, sweep, root_context):
+        """The swept body of ``judge``'s robot (``sweep``: its
+        :func:`swept_points`) against the world: (first collision or None,
+        (interval, gap) of every swept point)."""
+        times, _ = motion
+        points, interval, s = sweep
         gaps = self._world.signed_distances(points, root_context) - \
             judge.criteria.body_radius
         return (_first_contact(gaps, points, interval, s, times,

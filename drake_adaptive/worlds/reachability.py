@@ -96,26 +96,39 @@ def _cells_near(point, radius, u0, v0, shape, resolution):
 
 
 def reachability(scenario: Scenario, start_index: int = 0, *,
-                 resolution: float = RESOLUTION, refine: int = REFINE,
-                 body_radius: float = None) -> Reachability:
-    """Whether the robot body (a disk of ``body_radius``, default the
-    scenario's) can get from start ``start_index`` to within the planner's
-    goal tolerance of the object without touching an obstacle; see the
-    module docstring for the two grids, the refinement and the bounds."""
+                 criteria=None, resolution: float = RESOLUTION,
+                 refine: int = REFINE) -> Reachability:
+    """Whether the robot body can get from start ``start_index`` to within
+    the judge's goal tolerance of the object without touching an obstacle;
+    see the module docstring for the two grids, the refinement and the
+    bounds.
+
+    ``criteria``: the judge's
+    (:class:`~drake_adaptive.loop.judge.JudgeCriteria`, or anything with
+    its ``body_radius`` and ``goal_tolerance``), default the suites' for
+    the scenario's robot
+    (:func:`~drake_adaptive.benchmarks.suites.suite_criteria`). Choice:
+    the tolerance is the judge's, never ``scenario.planner.goal_tolerance``:
+    reachability is the denominator of a benchmark's success, so a planner
+    parameter must not be able to turn a failure into a right refusal."""
     if not resolution > 0.0:
         raise ValueError(f"resolution {resolution!r}: must be positive")
-    answer = _on_grid(scenario, start_index, resolution, body_radius)
+    if criteria is None:
+        from drake_adaptive.benchmarks.suites import suite_criteria
+        criteria = suite_criteria(scenario)
+    radius = float(criteria.body_radius)
+    tolerance = float(criteria.goal_tolerance)
+    answer = _on_grid(scenario, start_index, resolution, radius, tolerance)
     for _ in range(max(0, int(refine))):
         if answer.certain:
             break
         resolution /= 2.0
-        answer = _on_grid(scenario, start_index, resolution, body_radius)
+        answer = _on_grid(scenario, start_index, resolution, radius,
+                          tolerance)
     return answer
 
 
-def _on_grid(scenario, start_index, resolution, body_radius):
-    radius = float(scenario.robot.body_radius if body_radius is None
-                   else body_radius)
+def _on_grid(scenario, start_index, resolution, radius, goal_tolerance):
     start = scenario.starts[start_index]
     goal = scenario.goal
     slack = resolution / math.sqrt(2.0)
@@ -129,7 +142,7 @@ def _on_grid(scenario, start_index, resolution, body_radius):
     bounds = (*(points.min(axis=0) - margin), *(points.max(axis=0) + margin))
     clearance, u0, v0 = clearance_to_obstacles(
         scenario.obstacles, bounds, resolution, radius + 2.0 * resolution)
-    tolerance = max(scenario.planner.goal_tolerance, resolution)
+    tolerance = max(goal_tolerance, resolution)
     # From the cell holding the start: its centre is within h/√2 of it, so
     # the first segment keeps the body clear too.
     si, sj = _cells_near(start, 0.0, u0, v0, clearance.shape, resolution)
