@@ -130,11 +130,24 @@ RANDOM_WORLD = "worlds:\n  random: {seeds: [1]}\n"
     (RANDOM_WORLD + "set: {1: 2}\n", "the key 1 is not text"),
     ("worlds:\n  random: {seeds: {first: true, count: 2}}\n",
      "worlds.random.seeds"),
+    (RANDOM_WORLD + "seeds: [3, 3]\n", "seeds[1]: 3 is given twice"),
+    (RANDOM_WORLD + "planners: [paper, paper]\n",
+     "planners[1]: 'paper' is given twice"),
+    ("worlds:\n  random: {seeds: [1, 1]}\n",
+     "worlds.random.seeds: a value is given twice"),
+    ("worlds:\n  files: [{root}/scenarios/fig7_four_squares.yaml, "
+     "{root}/scenarios/fig7_four_squares.yaml]\n",
+     "worlds.files[1]: "),
+    ("worlds:\n  files: [{root}/scenarios/fig7_four_squares.yaml, "
+     "{root}/scenarios/fig7_*.yaml]\n", "is given twice (also by "
+     "worlds.files[0])"),
 ], ids=["seeds-1e7", "product-1.2e6", "grid-1001", "alias-chain",
         "nesting-500", "date", "bytes", "list-key", "integer-set-key",
-        "first-true"])
+        "first-true", "seeds-twice", "planners-twice", "random-seeds-twice",
+        "file-twice", "file-twice-by-glob"])
 def test_hostile_sweep_specs(tmp_path, text, words):
-    spec = _spec(tmp_path, text)
+    root = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+    spec = _spec(tmp_path, text.replace("{root}", root))
     proc = _one_line(["sweep", spec, "--out", tmp_path / "o"], words)
     assert len(proc.stderr) < 2000
 
@@ -211,6 +224,15 @@ def test_a_huge_world_file_is_bad_input_and_the_others_run(tmp_path):
         "barn_0": True, "barn_1": False}
 
 
+def _npy_claiming(shape) -> bytes:
+    """A small ``.npy`` whose header claims an array of ``shape``."""
+    import io
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, {
+        "descr": "<f8", "fortran_order": False, "shape": shape})
+    return header.getvalue() + bytes(16)
+
+
 @pytest.mark.parametrize("damage, words", [
     (lambda p: np.save(p, np.full((5, 2), np.nan)), "NaN or inf"),
     (lambda p: np.save(p, np.array([[1, 2]], dtype=object),
@@ -218,7 +240,12 @@ def test_a_huge_world_file_is_bad_input_and_the_others_run(tmp_path):
     (lambda p: open(p, "wb").write(b"\x93NUMPY garbage"), "cannot read"),
     (lambda p: np.save(p, np.ones((3, 3))), "an (n, 2) array"),
     (lambda p: (os.unlink(p), os.mkfifo(p)), "a FIFO"),
-], ids=["nan", "pickled", "garbage", "shape", "fifo"])
+    (lambda p: np.save(p, np.array([[-2 ** 63, 3], [1, 2]], np.int64)),
+     "a grid cell beyond ±1000"),
+    (lambda p: open(p, "wb").write(_npy_claiming((4_000_000_000, 2))),
+     "its header claims shape (4000000000, 2) of float64"),
+], ids=["nan", "pickled", "garbage", "shape", "fifo", "int64-min",
+        "header-claims-60-GiB"])
 def test_a_bad_reference_path_is_bad_input(tmp_path, damage, words):
     folder = _barn_copy(tmp_path, indices=(0,))
     damage(str(folder / "path_files" / "path_0.npy"))
@@ -670,3 +697,137 @@ def test_a_damaged_reachability_cache_is_one_line(tmp_path):
         _one_line(["barn", DATA, "--worlds", "0", "--out", out, "--quiet"],
                   words)
         assert (out / "reachability.json").read_text() == body
+
+
+# --- 8. Every setting, count and range checked before anything runs ------
+
+HUGE = "1" + "0" * 400
+"""A 400-digit integer."""
+
+
+@pytest.mark.parametrize("setting, words", [
+    ("planner.d_s=-1", "planner.d_s: must be > 0, got -1"),
+    ("planner.d_s=nan", "planner.d_s: must be a finite number, got nan"),
+    ("planner.d_s=inf", "planner.d_s: must be a finite number, got inf"),
+    ("planner.d_s=1e308", "planner.d_s: the safety distance"),
+    ("planner.dt=0", "planner.dt: must be > 0, got 0"),
+    ("t_max=1e308", "more than the 1,000,000 a run may have"),
+    ("robot.v_max=1e-300", "exceeds the wheel limit robot.v_max = 1e-300"),
+    ("noise.seed=-1", "noise.seed: must be >= 0, got -1"),
+    ("robot.v_max=50", "more than half a turn"),
+    ("noise.seed=" + HUGE, "noise.seed"),
+], ids=["d_s-negative", "nan", "inf", "1e308", "dt-0", "t_max-1e308",
+        "v_max-1e-300", "seed-negative", "turn-per-period", "seed-400"])
+def test_barn_settings_are_refused_before_any_world_runs(tmp_path, setting,
+                                                         words):
+    """One line and exit 2 (before: an ``error`` row per world, exit 1,
+    the reason only in ``--json``); nothing on stdout, no row written."""
+    out = tmp_path / "out"
+    proc = _one_line(["barn", DATA, "--worlds", "0,2", "--workers", "1",
+                      "--quiet", "--set", setting, "--out", out], words)
+    assert proc.stdout == ""
+    assert not out.exists() or not list(out.iterdir())
+
+
+@pytest.mark.parametrize("args, words", [
+    (["random", "-n", "1", "--t-max", "1e308", "--quiet"],
+     "--t-max: 1e+308 s at planner.dt = 0.1 s"),
+    (["compare", "--out", "{tmp}/c", "--suites", "random", "--random", "0",
+      "--quiet"], "--random 0: the random suite needs at least one world"),
+    (["bench", "--barn", "/nonexistent"], "--barn /nonexistent: no such "
+     "folder"),
+    (["bench", "--barn", DATA, "--barn-worlds", "0:10"], "7 of 10 worlds "
+     "missing"),
+    (["barn", DATA, "--worlds", "0:" + "1" + "0" * 20], "--worlds"),
+    (["barn", DATA, "--worlds", HUGE], "--worlds"),
+    (["compare", "--out", "{tmp}/c", "--suites", "barn", "--barn", DATA,
+      "--barn-worlds", "0:" + "1" + "0" * 20], "--barn-worlds"),
+    (["crossing", "--robots", "1:" + "1" + "0" * 20], "--robots"),
+    (["crossing", "--robots", HUGE], "--robots"),
+    (["crossing", "--rotations", HUGE], "--rotations"),
+    (["compare", "--out", "{tmp}/c", "--random", HUGE], "--random"),
+    (["simulate", "scenarios/fig7_four_squares.yaml", "--realtime-rate",
+      "1e-9"], "--realtime-rate: expected a finite number >= 0.01"),
+], ids=["random-t-max", "compare-random-0", "bench-no-barn",
+        "bench-barn-missing", "worlds-1e20", "worlds-400-digits",
+        "barn-worlds-1e20", "robots-1e20", "robots-400-digits",
+        "rotations-400-digits", "random-400-digits", "realtime-rate"])
+def test_counts_ranges_and_rates_are_one_line(tmp_path, args, words):
+    root = os.path.join(os.path.dirname(__file__), "..")
+    args = [a.replace("{tmp}", str(tmp_path)) for a in args]
+    _one_line(args, words, cwd=root)
+    assert not (tmp_path / "c" / "comparison.md").exists()
+
+
+def test_400_digit_integers_in_tables_and_caches_are_one_line(tmp_path):
+    """``--barn-results``, ``rows.jsonl`` and ``reachability.json`` holding
+    a 400-digit integer: refused as they are read (an OverflowError
+    traceback before)."""
+    results = tmp_path / "barn_paper.json"
+    results.write_text('{"set": [], "runs": [{"suite": "barn", "world": '
+                       '"barn_0", "sim_time": ' + HUGE + "}]}")
+    _one_line(["compare", "--out", tmp_path / "o", "--suites", "barn",
+               "--barn", DATA, "--barn-worlds", "0", "--planners", "paper",
+               "--barn-results", results, "--quiet"],
+              "an integer of 401 digits (at most 19)")
+    out = tmp_path / "out"
+    out.mkdir()
+    header = json.dumps({"format": "drake-adaptive barn rows 1",
+                         "planner": "paper", "set": [], "body_radius": None})
+    rows = out / "barn_paper.rows.jsonl"
+    rows.write_text(header + '\n{"row": {"sim_time": ' + HUGE + "}}\n")
+    _one_line(["barn", DATA, "--worlds", "0", "--out", out, "--quiet"],
+              "line 2: not JSON (an integer of 401 digits")
+    rows.unlink()
+    cache = out / "reachability.json"
+    cache.write_text('{"entries": {"k": {"reachable": true, "certain": '
+                     'true, "shortest_length": ' + HUGE + "}}}")
+    _one_line(["barn", DATA, "--worlds", "0", "--out", out, "--quiet"],
+              "an integer of 401 digits")
+
+
+@pytest.fixture
+def garbage_server():
+    """A loopback peer that sends Dask's handshake word among garbage
+    (so that ``check_scheduler`` lets it through to ``Client``), then
+    holds the connection; stops after 60 s."""
+    import socket
+    listener = socket.socket()
+    listener.bind(("127.0.0.1", 0))
+    listener.listen(8)
+    listener.settimeout(0.5)
+    stop = threading.Event()
+    held = []
+
+    def serve():
+        while not stop.is_set():
+            try:
+                conn, _ = listener.accept()
+            except OSError:
+                continue
+            held.append(conn)
+            try:
+                conn.sendall(bytes(8) + b"pickle-protocol" + b"\xff" * 64)
+            except OSError:
+                pass
+    thread = threading.Thread(target=serve, daemon=True)
+    thread.start()
+    timer = threading.Timer(60.0, stop.set)
+    timer.start()
+    yield f"tcp://127.0.0.1:{listener.getsockname()[1]}"
+    stop.set()
+    timer.cancel()
+    thread.join(5.0)
+    for conn in held:
+        conn.close()
+    listener.close()
+
+
+def test_a_scheduler_sending_garbage_is_one_line_and_nothing_after(
+        garbage_server):
+    """The error line, then nothing: no "Exception ignored in: Client.
+    __del__ ... TimeoutError" at exit (the half-made Client is closed
+    before the line is printed)."""
+    proc = _one_line(["random", "-n", "2", "--scheduler", garbage_server,
+                      "--quiet"], "cannot connect within 5 s")
+    assert "Exception ignored" not in proc.stderr

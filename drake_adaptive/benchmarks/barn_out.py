@@ -19,7 +19,8 @@ import math
 import os
 
 from drake_adaptive.loop.rows import BENCHMARK_COLUMNS, RunRow
-from drake_adaptive.engine.tables import AppendLock, TableError
+from drake_adaptive.engine.tables import (
+    AppendLock, TableError, loads_bounded)
 
 FORMAT = "drake-adaptive barn rows 1"
 
@@ -123,7 +124,7 @@ class BarnRows:
             self.lock.write(json.dumps(header) + "\n")
             return {}
         try:
-            first = json.loads(lines[0][1])
+            first = loads_bounded(lines[0][1])
         except (ValueError, RecursionError):
             first = None
         if first != header:
@@ -134,7 +135,7 @@ class BarnRows:
         finished = {}
         for number, text in lines[1:]:
             try:
-                entry = json.loads(text)
+                entry = loads_bounded(text)
             except (ValueError, RecursionError) as e:
                 raise TableError(f"{self.path}: line {number}: not JSON "
                                  f"({e}); the file is left as it was: fix "

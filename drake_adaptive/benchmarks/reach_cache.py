@@ -22,7 +22,8 @@ import json
 import math
 import os
 
-from drake_adaptive.engine.tables import TableError, refuse_link
+from drake_adaptive.engine.tables import (
+    TableError, loads_bounded, refuse_link)
 from drake_adaptive.worlds.files import FileRefused, read_bounded
 
 CACHE_NAME = "reachability.json"
@@ -97,8 +98,8 @@ class ReachCache:
         if not os.path.lexists(self.path):
             return
         try:
-            data = json.loads(read_bounded(self.path, MAX_CACHE_BYTES,
-                                           "a reachability cache"))
+            data = loads_bounded(read_bounded(
+                self.path, MAX_CACHE_BYTES, "a reachability cache"))
         except FileRefused as e:
             raise TableError(str(e)) from None
         except (ValueError, RecursionError) as e:

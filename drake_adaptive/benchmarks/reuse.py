@@ -13,11 +13,11 @@ row and the column. Every problem raises :class:`ReuseError` (a
 ``ValueError``) with one line.
 """
 
-import json
 import math
 import re
 
 from drake_adaptive.benchmarks.barn_out import MAX_VALUE, row_problem
+from drake_adaptive.engine.tables import loads_bounded
 from drake_adaptive.worlds.files import FileRefused, read_bounded
 
 MAX_ROWS_BYTES = 32 * 1024 * 1024
@@ -57,10 +57,6 @@ def _depth_ok(text: str) -> bool:
     return True
 
 
-def _no_constant(name):
-    raise ValueError(f"{name} is not a number JSON allows")
-
-
 def load_json(path, option: str, what: str):
     """The JSON value of the file at ``path``, read within the bounds."""
     try:
@@ -76,7 +72,7 @@ def load_json(path, option: str, what: str):
         raise ReuseError(f"{option} {path}: nested deeper than {MAX_DEPTH} "
                          "lists or objects; not " + what)
     try:
-        return json.loads(text, parse_constant=_no_constant)
+        return loads_bounded(text)
     except (ValueError, RecursionError) as e:
         raise ReuseError(f"{option} {path}: not {what} "
                          f"({' '.join(str(e).split())[:120]})") from None

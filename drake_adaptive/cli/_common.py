@@ -15,14 +15,35 @@ from drake_adaptive.worlds.paper_scenarios import (  # noqa: F401
 from drake_adaptive.worlds.scenario import ScenarioError, load_scenario
 
 
+MAX_INTEGER = 2 ** 53
+"""Every integer on the command line (counts, indices, ranges' ends) is
+within ±2⁵³, where a float still holds it exactly; checked as it is read,
+before it becomes a float, a range's length or an index (10²⁰ in
+``--worlds 0:10**20`` overflowed ``len(range)``)."""
+
+
+def parse_integer(text: str) -> int:
+    """``text`` as an integer within ±:data:`MAX_INTEGER`; ValueError
+    otherwise (also for more digits than that can have)."""
+    text = text.strip()
+    if len(text.lstrip("+-")) > 16:
+        raise ValueError(f"{text[:20]}...: more digits than an integer "
+                         f"here may have (at most ±2^53)")
+    value = int(text)
+    if abs(value) > MAX_INTEGER:
+        raise ValueError(f"{value}: beyond ±2^53")
+    return value
+
+
 def _number(kind, minimum, *, strict):
     """An argparse type: a finite number above (or from) ``minimum``."""
     def parse(text):
         try:
-            value = kind(text)
+            value = (parse_integer if kind is int else kind)(text)
         except ValueError:
             raise argparse.ArgumentTypeError(
-                f"expected a number, got {text!r}") from None
+                f"expected a {'whole ' if kind is int else ''}number "
+                f"within ±2^53, got {text[:40]!r}") from None
         if not math.isfinite(value) or (value <= minimum if strict
                                          else value < minimum):
             relation = ">" if strict else ">="
@@ -37,6 +58,11 @@ POSITIVE = _number(float, 0.0, strict=True)
 NON_NEGATIVE = _number(float, 0.0, strict=False)
 COUNT = _number(int, 1, strict=False)
 INDEX = _number(int, 0, strict=False)
+
+MIN_REALTIME_RATE = 0.01
+"""``--realtime-rate`` is at least a hundredth of real time: a 5 s run
+then takes at most 500 s of the wall clock (at 1e-9 it took 158 years)."""
+REALTIME_RATE = _number(float, MIN_REALTIME_RATE, strict=False)
 
 
 OPTIONS = {

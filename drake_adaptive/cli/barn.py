@@ -16,7 +16,8 @@ import os
 
 from drake_adaptive.cli._common import (
     POSITIVE, BadInput, _bar, _line, _progress, _writable_folder,
-    add_engine_options, add_command, add_option, bad_input, report_bad_input)
+    add_engine_options, add_command, add_option, bad_input, parse_integer,
+    report_bad_input)
 
 
 MAX_WORLDS = 100_000
@@ -34,16 +35,16 @@ def parse_worlds(text: str, option: str = "--worlds",
         item = item.strip()
         try:
             if ":" in item:
-                parts = [int(p) for p in item.split(":")]
+                parts = [parse_integer(p) for p in item.split(":")]
                 if len(parts) not in (2, 3) or (len(parts) == 3
                                                 and parts[2] < 1):
                     raise ValueError
                 ranges.append(range(*parts))
             else:
-                k = int(item)
+                k = parse_integer(item)
                 ranges.append(range(k, k + 1))
         except ValueError:
-            raise BadInput(f"{option} {text!r}: expected K,K,... or "
+            raise BadInput(f"{option} {text[:60]!r}: expected K,K,... or "
                            "START:STOP[:STEP], e.g. 0:300:2") from None
     total = sum(len(r) for r in ranges)
     if total > limit:
@@ -102,8 +103,6 @@ def cmd_barn(args) -> int:
     from drake_adaptive.benchmarks.summary import summarize, summary_line
     from drake_adaptive.loop.rows import BENCHMARK_COLUMNS
     from drake_adaptive.benchmarks.peers import benchmark_planners
-    from drake_adaptive.worlds.overrides import apply_overrides
-    from drake_adaptive.worlds.scenario import Scenario
     folder = args.folder
     if not os.path.isdir(folder):
         raise BadInput(f"{folder}: no such folder")
@@ -118,8 +117,7 @@ def cmd_barn(args) -> int:
     if args.planner not in benchmark_planners():
         raise BadInput(f"--planner {args.planner}: unknown; known: "
                        f"{', '.join(benchmark_planners())}")
-    with bad_input(ValueError):
-        apply_overrides(Scenario(), args.set)
+    _check_settings(folder, indices[0], args)
     workers = cap_workers(args.workers, len(indices), args.scheduler,
                           args.quiet)
     bar = _bar(args)
@@ -187,6 +185,26 @@ def cmd_barn(args) -> int:
                         of=len(runs)):
         return 2
     return 0 if summary["collision"] == 0 and summary["error"] == 0 else 1
+
+
+def _check_settings(folder, index, args) -> None:
+    """``--set`` and ``--body-radius`` on world ``index`` (the batch's
+    worlds share their settings): every value checked before anything
+    runs, the first problem as one line (exit 2)."""
+    from drake_adaptive.benchmarks.barn_inputs import load_barn_inputs
+    from drake_adaptive.worlds.overrides import settings_problems
+    try:
+        scenario, _ = load_barn_inputs(folder, index, args.body_radius, ())
+    except ValueError:
+        # A world that cannot be read is its own row's (bad input).
+        return
+    with bad_input(ValueError):
+        problems = settings_problems(scenario, args.set)
+    if problems:
+        more = (f" (and {len(problems) - 1} more)" if len(problems) > 1
+                else "")
+        given = f"--set {' '.join(args.set)}: " if args.set else ""
+        raise BadInput(f"{given}{problems[0]}{more}")
 
 
 class _Out:

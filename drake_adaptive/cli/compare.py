@@ -13,7 +13,8 @@ import time
 
 from drake_adaptive.cli._common import (
     INDEX, BadInput, _bar, _line, _progress, _writable_folder,
-    add_engine_options, add_command, add_option, bad_input, report_bad_input)
+    add_engine_options, add_command, add_option, bad_input, parse_integer,
+    report_bad_input)
 
 
 def _planners(text):
@@ -45,12 +46,12 @@ def _counts(text, option):
     from drake_adaptive.cli.barn import parse_worlds
     try:
         if ":" in text and text.count(":") == 1:
-            a, b = (int(x) for x in text.split(":"))
+            a, b = (parse_integer(x) for x in text.split(":"))
             values = range(a, b + 1)  # 2:6 is 2..6, as the issue says
         else:
             values = parse_worlds(text, option, limit=MAX_ROBOTS)
     except (ValueError, BadInput):
-        raise BadInput(f"{option} {text!r}: expected N, N,N or A:B") \
+        raise BadInput(f"{option} {text[:60]!r}: expected N, N,N or A:B") \
             from None
     # min and max of a range would walk it: a sorted list or a range,
     # its ends are its bounds.
@@ -157,12 +158,15 @@ def cmd_compare(args) -> int:
     if not suites or any(s not in SUITES for s in suites):
         raise BadInput(f"--suites {args.suites}: choose from "
                        f"{', '.join(SUITES)}")
+    if "random" in suites and args.random < 1:
+        raise BadInput(f"--random {args.random}: the random suite needs at "
+                       "least one world (or leave random out of --suites)")
     worlds = []
     if "barn" in suites:
         if not args.barn:
             raise BadInput("--barn DIR: needed for the barn suite (or "
                            "leave barn out of --suites)")
-        worlds = parse_worlds(args.barn_worlds)
+        worlds = parse_worlds(args.barn_worlds, "--barn-worlds")
         missing = missing_worlds(args.barn, worlds)
         if missing:
             raise BadInput(f"{args.barn}: {len(missing)} of {len(worlds)} "

@@ -1,11 +1,13 @@
 """``simulate`` and ``bench``: the paper's runs, one by one."""
 
 import json
+import os
 import sys
 
 from drake_adaptive.cli._common import (
-    COUNT, NON_NEGATIVE, _load, _simulate_jobs, _starts, _writable_folder,
-    add_command, add_option, paper_scenario_paths)
+    COUNT, MIN_REALTIME_RATE, REALTIME_RATE, BadInput, _load,
+    _simulate_jobs, _starts, _writable_folder, add_command, add_option,
+    paper_scenario_paths)
 from drake_adaptive.loop.diagram import ROBOTS
 from drake_adaptive.planners import planner_names
 
@@ -91,8 +93,17 @@ def cmd_bench(args) -> int:
     from drake_adaptive.benchmarks.timing import bench_start, drake_floor
     if args.barn:
         from drake_adaptive.cli.barn import parse_worlds
+        from drake_adaptive.benchmarks.barn import missing_worlds
         # Refused now, not after the suite's minute.
         args.barn_worlds = parse_worlds(args.barn_worlds, "--barn-worlds")
+        if not os.path.isdir(args.barn):
+            raise BadInput(f"--barn {args.barn}: no such folder")
+        missing = missing_worlds(args.barn, args.barn_worlds)
+        if missing:
+            raise BadInput(f"--barn {args.barn}: {len(missing)} of "
+                           f"{len(args.barn_worlds)} worlds missing "
+                           "(world_K.world or path_files/path_K.npy), K = "
+                           f"{', '.join(map(str, missing[:10]))}")
     paths = args.scenarios or paper_scenario_paths()
     rows = []
     # Drake's floor first and last, so that a load change during the suite
@@ -208,10 +219,10 @@ def register(sub) -> None:
                    help="show each run live in Meshcat while it simulates "
                    "(the URL is printed on stderr; 'animate' writes a "
                    "replay)")
-    p.add_argument("--realtime-rate", type=NON_NEGATIVE, default=None,
-                   metavar="R", help="simulate at most R times real time "
-                   "(e.g. 1 to watch with --meshcat; default: as fast as "
-                   "possible)")
+    p.add_argument("--realtime-rate", type=REALTIME_RATE, default=None,
+                   metavar="R", help="simulate at most R times real time, "
+                   f"R >= {MIN_REALTIME_RATE:g} (e.g. 1 to watch with "
+                   "--meshcat; default: as fast as possible)")
 
     p = add_command(sub, "bench", cmd_bench,
                     help="time the paper suite against Drake's floor "
@@ -226,7 +237,7 @@ def register(sub) -> None:
     add_option(p, "--barn", help="also time BARN runs of DIR: extended "
                "against navground HL (where installed), world by world in "
                "turn, reachability decided before; median wall and CPU time "
-               "a run and their ratio (issue 16, item 10)")
+               "a run and their ratio")
     add_option(p, "--barn-worlds", default="0:300:24",
                help="BARN indices for --barn (default 0:300:24)")
     add_option(p, "--json")

@@ -278,6 +278,7 @@ def _run_on_dask(tasks, record, report, *, workers, scheduler,
                 client = Client(scheduler, set_as_default=False,
                                 timeout=CONNECT_TIMEOUT)
             except Exception as e:  # noqa: BLE001 -- any: no cluster.
+                _abandon_clients(e)
                 raise BatchError(f"--scheduler {scheduler}: cannot connect "
                                  f"within {CONNECT_TIMEOUT:g} s ("
                                  f"{type(e).__name__}: "
@@ -345,6 +346,27 @@ def _run_on_dask(tasks, record, report, *, workers, scheduler,
                         f"{where}: no worker left for {start_timeout:g} s; "
                         f"{sum(len(f.tasks) for f in in_flight)} run(s) "
                         "unfinished")
+
+
+def _abandon_clients(error) -> None:
+    """Closes, here and quietly, the half-made ``Client`` a failed
+    ``Client(...)`` left in ``error``'s traceback. Left alone, its
+    ``__del__`` closed it at exit, timed out against a peer that is not a
+    scheduler and printed "Exception ignored ... TimeoutError" after our
+    one line."""
+    import contextlib
+    from distributed import Client
+    frame = error.__traceback__
+    while frame is not None:
+        client = frame.tb_frame.f_locals.get("self")
+        if isinstance(client, Client) and client.status != "closed":
+            with contextlib.suppress(Exception):
+                client.close(timeout=1)
+            # Closed or not, nothing is left to close at exit.
+            client.status = "closed"
+            with contextlib.suppress(Exception):
+                client._loop_runner.stop()
+        frame = frame.tb_next
 
 
 CONNECT_TIMEOUT = 5.0

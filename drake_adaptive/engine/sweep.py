@@ -177,6 +177,10 @@ def load_spec(path) -> Spec:
         if name not in known:
             bad(f"planners[{i}]", f"unknown planner {name!r} (known: "
                 f"{', '.join(known)})")
+        elif name in planners[:i]:
+            # Refused, not merged: two entries would be two runs of one
+            # run_id, and the table would refuse every later sweep.
+            bad(f"planners[{i}]", f"{name!r} is given twice")
     seeds = raw.get("seeds", [None])
     if not isinstance(seeds, list) or not seeds:
         bad("seeds", "expected a non-empty list of integers")
@@ -187,6 +191,8 @@ def load_spec(path) -> Spec:
                                      and 0 <= seed <= 2**32 - 1):
             bad(f"seeds[{i}]", f"expected an integer in 0..{2**32 - 1}, "
                 f"got {seed!r}")
+        elif seed in seeds[:i]:
+            bad(f"seeds[{i}]", f"{seed!r} is given twice")
     spec = Spec(path=path, worlds=worlds, grid=grid, fixed=dict(fixed),
                 planners=planners, seeds=seeds)
     # Counted before any value is tried on a world: each try builds and
@@ -265,6 +271,7 @@ def _worlds(raw, base, bad):
         files = []
     from drake_adaptive.worlds.scenario import ScenarioError, load_scenario
     total_bytes = [0]
+    given = {}
     for i, pattern in enumerate(files):
         if not isinstance(pattern, str):
             bad(f"worlds.files[{i}]", "expected a path or glob")
@@ -279,6 +286,12 @@ def _worlds(raw, base, bad):
                 f"files, more than the {MAX_FILES:,} a sweep may read")
             continue
         for p in paths:
+            real = os.path.realpath(p)
+            if real in given:
+                bad(f"worlds.files[{i}]", f"{os.path.relpath(p, base)} is "
+                    f"given twice (also by worlds.files[{given[real]}])")
+                continue
+            given[real] = i
             total_bytes[0] += os.path.getsize(p) if os.path.isfile(p) else 0
             if total_bytes[0] > MAX_FILES_BYTES:
                 bad(f"worlds.files[{i}]", f"the scenario files come to more "

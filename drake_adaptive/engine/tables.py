@@ -124,3 +124,29 @@ def write_new(path, data: bytes, *, force: bool, option: str) -> None:
     with open(temp, "wb") as f:
         f.write(data)
     os.replace(temp, path)
+
+
+MAX_JSON_DIGITS = 19
+"""An integer in a table or cache is at most 19 digits (2⁶³ has 19): a
+400-digit one is refused while it is parsed, before it can overflow a
+float (``math.isfinite``) or an index."""
+
+
+def _bounded_int(text: str) -> int:
+    if len(text.lstrip("-")) > MAX_JSON_DIGITS:
+        raise ValueError(f"an integer of {len(text.lstrip('-'))} digits "
+                         f"(at most {MAX_JSON_DIGITS})")
+    return int(text)
+
+
+def _no_constant(name):
+    raise ValueError(f"{name} is not a number JSON allows")
+
+
+def loads_bounded(text):
+    """``json.loads`` of a table's or cache's text, refusing (ValueError)
+    integers beyond :data:`MAX_JSON_DIGITS` digits and the non-JSON
+    constants NaN and Infinity."""
+    import json
+    return json.loads(text, parse_int=_bounded_int,
+                      parse_constant=_no_constant)

@@ -110,6 +110,7 @@ def reference_points(folder: PathLike, index: int) -> np.ndarray:
     path = path_file(folder, index)
     try:
         data = read_bounded(path, MAX_PATH_BYTES, "a reference path file")
+        _check_npy_header(data, path)
         cells = np.load(io.BytesIO(data), allow_pickle=False)
     except FileRefused as e:
         raise ValueError(str(e)) from None
@@ -123,13 +124,36 @@ def reference_points(folder: PathLike, index: int) -> np.ndarray:
     if cells.dtype.kind not in "iuf" or not np.isfinite(cells).all():
         raise ValueError(f"{path}: expected finite numbers (grid cells), "
                          f"got {cells.dtype} with NaN or inf")
-    if np.abs(cells).max() > MAX_CELL:
+    # Compared both ways, not through np.abs: |int64 -2**63| overflows to
+    # itself, a negative number that passed the bound.
+    if (cells < -MAX_CELL).any() or (cells > MAX_CELL).any():
         raise ValueError(f"{path}: a grid cell beyond ±{MAX_CELL} (BARN's "
                          "grid is 30 × 66 cells)")
     r = CELL_RADIUS
     u = cells[:, 0] * 2.0 * r - r - 30.0 * 2.0 * r
     v = cells[:, 1] * 2.0 * r + r + 5.0
     return np.vstack([START[:2], np.column_stack([u, v]), GOAL])
+
+
+def _check_npy_header(data: bytes, path) -> None:
+    """Refuses (ValueError) a ``.npy`` whose header claims more data than
+    the file holds, before numpy allocates it: 128 bytes whose header says
+    (4e9, 2) made ``np.load`` ask for 59.6 GiB."""
+    import io
+    stream = io.BytesIO(data)
+    fmt = np.lib.format
+    version = fmt.read_magic(stream)
+    read = (fmt.read_array_header_1_0 if version == (1, 0)
+            else fmt.read_array_header_2_0)
+    shape, _, dtype = read(stream)
+    if dtype.hasobject:
+        return  # np.load refuses it (no pickles)
+    count = 1
+    for n in shape:
+        count *= int(n)
+    if count * dtype.itemsize > len(data) - stream.tell():
+        raise ValueError(f"its header claims shape {shape} of {dtype}, "
+                         f"more than the file's {len(data):,} bytes hold")
 
 
 def reference_path_length(folder: PathLike, index: int) -> float:

@@ -128,3 +128,21 @@ def _coerce(current, value, full):
     if kind in (list, str, bool) and isinstance(value, kind):
         return value
     raise wrong()
+
+
+_PLACES = ("starts", "goal", "obstacles", "workspace")
+"""Fields of where things are, which differ from world to world of a
+batch: the world's own to answer for, not the batch's settings."""
+
+
+def settings_problems(scenario, overrides: typing.Iterable) -> list:
+    """Every value of ``overrides`` on ``scenario`` (a batch's typical
+    world) that the scenario's validation refuses outside the world's own
+    places (starts, goal, obstacles), one line each; a field name or type
+    that is wrong raises as :func:`apply_overrides` does. A batch calls it
+    once, before anything runs, so that ``--set planner.d_s=-1`` is one
+    line and exit 2, not an ``error`` row per world."""
+    from drake_adaptive.worlds.validation import check_scenario
+    changed = apply_overrides(scenario, overrides)
+    return [f"{p.field}: {p.message}" for p in check_scenario(changed)
+            if not p.field.startswith(_PLACES)]

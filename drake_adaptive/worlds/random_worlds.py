@@ -18,7 +18,8 @@ from pydrake.common.yaml import yaml_dump_typed
 from drake_adaptive.geometry.obstacles import Box, Circle, ObstacleField, Polygon
 from drake_adaptive.systems.noise import NoiseParams
 from drake_adaptive.worlds.scenario import Scenario
-from drake_adaptive.worlds.validation import MAX_COORDINATE, validate_scenario
+from drake_adaptive.worlds.validation import (
+    MAX_COORDINATE, tick_problem, validate_scenario)
 
 
 @dataclasses.dataclass
@@ -72,6 +73,12 @@ class WorldOptions:
                 f"{self.size:g} m world, got {self.min_separation:g}")
         if self.t_max <= 0.0:
             bad("t_max", f"must be > 0, got {self.t_max:g}")
+        else:
+            # The worlds' runs at the planner's default period: refused
+            # here, once, not as an error row per world.
+            ticks = tick_problem(self.t_max, Scenario().planner.dt)
+            if ticks:
+                bad("t_max", ticks)
         return found
 
 
