@@ -151,3 +151,87 @@ def test_start_is_numbered_as_in_the_figures(cli, tmp_path):
     bad = cli("simulate", scenario, "--start", "0")
     _one_line_exit_2(bad)
     assert "S1..S2 (--start 1..2)" in bad.stderr
+
+
+# --- No output through a link; no two outputs in one file -----------------
+
+def _victim(tmp_path):
+    victim = tmp_path / "victim.txt"
+    victim.write_bytes(b"precious")
+    return victim
+
+
+def test_plot_dir_with_force_does_not_write_through_a_link(cli, tmp_path):
+    """``--force`` replaces the figures the user did not name, never a
+    file a link in the folder points at."""
+    victim = _victim(tmp_path)
+    out = tmp_path / "plots"
+    out.mkdir()
+    (out / "w.png").symlink_to(victim)
+    scenario = _scenario(tmp_path, "w.yaml", "w")
+    run = cli("simulate", scenario, "--t-max", "1", "--plot-dir", out,
+              "--force", "--quiet")
+    _one_line_exit_2(run)
+    assert "w.png is a symbolic link" in run.stderr
+    assert victim.read_bytes() == b"precious"
+
+
+@pytest.mark.parametrize("command, name", [
+    ("plot", "x.png"), ("animate", "x.html"), ("diagram", "x.dot"),
+    ("diagram", "x.svg")])
+def test_no_named_output_is_written_through_a_link(cli, tmp_path, command,
+                                                   name):
+    victim = _victim(tmp_path)
+    link = tmp_path / name
+    # diagram -o x.svg writes x.dot beside it: that one is the link.
+    (tmp_path / ("x.dot" if name == "x.svg" else name)).symlink_to(victim)
+    scenario = SCENARIOS / "fig10_mixed_shapes.yaml"
+    extra = ["--force"] if command == "diagram" else []
+    run = cli(command, scenario, "-o", link, "--t-max", "1", *extra) \
+        if command != "diagram" else cli(command, scenario, "-o", link,
+                                         *extra)
+    _one_line_exit_2(run)
+    assert "is a symbolic link" in run.stderr
+    assert victim.read_bytes() == b"precious"
+
+
+def test_open_output_refuses_a_link_at_the_write_itself(tmp_path):
+    """The rule in one place (viz/outputs.py): even a link that appears
+    after the checks is refused when the file is opened, with --force."""
+    from drake_adaptive.viz.outputs import open_output
+    victim = _victim(tmp_path)
+    link = tmp_path / "x.png"
+    link.symlink_to(victim)
+    for force in (True, False):
+        with pytest.raises(OSError, match="symbolic link"):
+            open_output(link, force=force)
+    assert victim.read_bytes() == b"precious"
+    with open_output(tmp_path / "y.png") as f:
+        f.write(b"new")
+    assert (tmp_path / "y.png").read_bytes() == b"new"
+
+
+@pytest.mark.parametrize("second", ["x.png", "X.PNG", "sub/../x.png"])
+def test_two_outputs_naming_one_file_are_refused(cli, tmp_path, second):
+    (tmp_path / "sub").mkdir()
+    scenario = SCENARIOS / "fig10_mixed_shapes.yaml"
+    run = cli("plot", scenario, "-o", tmp_path / "x.png", "--time-series",
+              tmp_path / second, "--t-max", "1")
+    _one_line_exit_2(run)
+    assert "name one file" in run.stderr
+    assert not (tmp_path / "x.png").exists()
+
+
+@pytest.mark.parametrize("args", [["simulate", "--help"], ["--help"],
+                                  ["planners"]])
+def test_a_failed_write_to_stdout_is_an_error(args):
+    """``--help > /dev/full`` exited 0 with the help lost."""
+    import subprocess
+    import sys
+    with open("/dev/full", "w") as full:
+        proc = subprocess.run([sys.executable, "-m", "drake_adaptive.cli",
+                               *args], stdout=full, stderr=subprocess.PIPE,
+                              text=True, timeout=60)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.splitlines() == [
+        "drake-adaptive: error: output: No space left on device"]

@@ -23,6 +23,15 @@ class _Parser(argparse.ArgumentParser):
     (the full usage of a subcommand ran to five lines before the one that
     matters, issue 18); ``-h`` still prints the whole usage."""
 
+    def _print_message(self, message, file=None):
+        # argparse swallows an OSError here, so that ``--help >
+        # /dev/full`` exited 0 with the help lost: raised, it is main's
+        # one line and exit 2.
+        if message:
+            file = file or sys.stderr
+            file.write(message)
+            file.flush()
+
     def error(self, message):
         self.exit(2, f"usage: {self.prog} ... (see {self.prog} -h)\n"
                   f"{self.prog}: error: {message}\n")
@@ -38,14 +47,46 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _write_error(e) -> int:
+    """One line for an ``OSError`` of an output (stdout or a file on a full
+    disk, a link refused): exit 2, as for any input the command cannot
+    use. stdout is then pointed at /dev/null, so that the interpreter's
+    final flush of what it still holds cannot raise again."""
+    try:
+        print(f"drake-adaptive: error: {e.filename or 'output'}: "
+              f"{e.strerror or type(e).__name__}", file=sys.stderr)
+    except OSError:
+        pass
+    _detach_stdout()
+    return 2
+
+
+def _detach_stdout() -> None:
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
-    except SystemExit as e:  # argparse: --help (0) or a bad argument (2)
-        return e.code if isinstance(e.code, int) else 2
+        try:
+            args = parser.parse_args(argv)
+        except SystemExit as e:  # argparse: --help (0) or a bad argument
+            # Flushed here: a help text lost on a full disk is an error,
+            # not exit 0.
+            sys.stdout.flush()
+            return e.code if isinstance(e.code, int) else 2
+    except BrokenPipeError:
+        _detach_stdout()
+        return 141
+    except OSError as e:
+        return _write_error(e)
     try:
-        return args.func(args)
+        code = args.func(args)
+        # Flushed before the status is decided: a failed write to stdout
+        # is the command's failure.
+        sys.stdout.flush()
+        return code
     except KeyboardInterrupt:
         # A batch prints its own summary; elsewhere Ctrl-C just stops.
         print("drake-adaptive: interrupted", file=sys.stderr)
@@ -57,21 +98,11 @@ def main(argv=None) -> int:
         return 2
     except BrokenPipeError:
         # The reader went away (`... --json | head -3`): stop quietly, as a
-        # tool killed by SIGPIPE would. Point stdout at /dev/null so that
-        # the interpreter's final flush cannot raise again.
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
+        # tool killed by SIGPIPE would.
+        _detach_stdout()
         return 141
     except OSError as e:
-        # E.g. stdout or an output file on a full disk: one line, not a
-        # traceback (exit 2, as for any input the command cannot use).
-        where = e.filename or "output"
-        try:
-            print(f"drake-adaptive: error: {where}: "
-                  f"{e.strerror or type(e).__name__}", file=sys.stderr)
-        except OSError:
-            pass
-        return 2
+        return _write_error(e)
 
 
 if __name__ == "__main__":

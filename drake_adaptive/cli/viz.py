@@ -25,6 +25,9 @@ def check_output(path, suffixes, what, *, option="-o"):
     if os.path.splitext(path)[1].lower() not in suffixes:
         raise BadInput(f"{option} {path}: {what} must end in "
                        f"{', '.join(suffixes)}")
+    if os.path.islink(path):
+        raise BadInput(f"{option} {path}: is a symbolic link; outputs are "
+                       "not written through links")
     if os.path.isdir(path):
         raise BadInput(f"{option} {path}: is a folder; name a file in it")
     folder = os.path.dirname(os.path.abspath(path))
@@ -48,8 +51,13 @@ def check_output(path, suffixes, what, *, option="-o"):
 
 
 def check_unnamed(paths, option, *, force):
-    """Refuses to replace files the user did not name, unless ``force``."""
-    from drake_adaptive.viz.outputs import existing
+    """Refuses to replace files the user did not name, unless ``force``,
+    and to write through a link, whatever ``force``."""
+    from drake_adaptive.viz.outputs import existing, linked
+    links = linked(paths)
+    if links:
+        raise BadInput(f"{option}: {links[0]} is a symbolic link; outputs "
+                       "are not written through links")
     if force:
         return
     found = existing(paths)
@@ -75,10 +83,15 @@ def cmd_plot(args) -> int:
     figure: obstacles, the path coloured by mode, the switches between
     sustained phases named S1 a, S1 b, ..., the robot and its sonar rays at
     the start and at each switch."""
+    from drake_adaptive.viz.outputs import clashes
     check_output(args.output, FIGURE_TYPES, "the figure")
     if args.time_series:
         check_output(args.time_series, FIGURE_TYPES, "the time series",
                      option="--time-series")
+        if clashes([args.output, args.time_series]):
+            raise BadInput(f"-o {args.output} and --time-series "
+                           f"{args.time_series}: name one file; the time "
+                           "series would replace the figure")
     scenario = _load(args.scenario)
     starts = _starts(scenario, args.start, args.scenario)
     results = _simulate_starts(scenario, starts, args.t_max, args.quiet)
@@ -86,13 +99,14 @@ def cmd_plot(args) -> int:
         plot_time_series, plot_trajectories, plt)
     from drake_adaptive.viz.phases import MIN_PHASE
     min_phase = MIN_PHASE if args.min_phase is None else args.min_phase
+    from drake_adaptive.viz.outputs import save_figure
     figure = plot_trajectories(scenario, results, min_phase=min_phase)
-    figure.savefig(args.output, dpi=130)
+    save_figure(figure, args.output, force=True)
     plt.close(figure)
     print(args.output)
     if args.time_series:
         figure = plot_time_series(scenario, results[0], min_phase=min_phase)
-        figure.savefig(args.time_series, dpi=130)
+        save_figure(figure, args.time_series, force=True)
         plt.close(figure)
         print(args.time_series)
     return 0

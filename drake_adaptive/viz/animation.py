@@ -430,6 +430,7 @@ def write_html(scenario, result, path: str, *, meshcat: Meshcat = None,
     extra = overlay_html(scenario, result, speed=speed)
     at = page.rfind("</body>")
     page = page[:at] + extra + page[at:] if at >= 0 else page + extra
-    with open(path, "w", encoding="utf-8") as f:
+    from drake_adaptive.viz.outputs import open_output
+    with open_output(path, text=True) as f:
         f.write(page)
     return path

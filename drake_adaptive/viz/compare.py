@@ -120,8 +120,9 @@ def plot_comparison(table: typing.Sequence[dict]):
 
 def write_comparison_figure(table: typing.Sequence[dict], out: str) -> str:
     """Writes ``out``/comparison.png; returns its path."""
+    from drake_adaptive.viz.outputs import save_figure
     path = os.path.join(out, "comparison.png")
     figure = plot_comparison(table)
-    figure.savefig(path, dpi=120)
+    save_figure(figure, path, force=True, dpi=120)
     plt.close(figure)
     return path

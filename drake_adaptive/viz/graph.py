@@ -80,11 +80,16 @@ def render(dot_text: str, path: str, *, fmt: str = None) -> str:
     if fmt not in RENDERED_FORMATS:
         raise ValueError(f"{path}: cannot render to {fmt!r}; use one of "
                          f"{', '.join(RENDERED_FORMATS)}")
+    from drake_adaptive.viz.outputs import open_output
     dot = find_dot()
     if dot is None:
         raise GraphvizNotFound(DOT_HINT)
-    subprocess.run([dot, f"-T{fmt}", "-o", path], input=dot_text.encode(),
-                   check=True, capture_output=True)
+    # dot writes to a pipe, not to path: the write is ours, so it never
+    # goes through a link (viz/outputs.py).
+    done = subprocess.run([dot, f"-T{fmt}"], input=dot_text.encode(),
+                          check=True, capture_output=True)
+    with open_output(path) as f:
+        f.write(done.stdout)
     return path
 
 
@@ -110,8 +115,8 @@ def write_graph(system, path: str, *, max_depth: int = None,
     text = graphviz_dot(system, max_depth=max_depth)
     dot_path = dot_path_for(path)
     named = dot_path == path
-    with open(dot_path, "w" if named or force else "x",
-              encoding="utf-8") as f:
+    from drake_adaptive.viz.outputs import open_output
+    with open_output(dot_path, force=named or force, text=True) as f:
         f.write(text)
     written = [dot_path]
     if fmt in RENDERED_FORMATS:

@@ -13,9 +13,17 @@ scenarios both named ``w`` would share (and overwrite) one figure. So:
   checks that every path lies in the folder given;
 - :func:`save_figure` creates the file exclusively unless told to replace
   it, so a file that appeared meanwhile is never overwritten either.
+
+And for every output of every command (figures, the DOT text and its
+rendering, replays), the one rule of writing: :func:`open_output` never
+writes through a symbolic link (``O_NOFOLLOW``, also with ``--force``: a
+link planted in an output folder would otherwise redirect the write
+anywhere the user may write), and :func:`clashes` finds two outputs of one
+command that name the same file (one would silently replace the other).
 """
 
 import dataclasses
+import errno
 import os
 import re
 
@@ -91,10 +99,49 @@ def existing(paths) -> list:
     return [p for p in paths if os.path.lexists(p)]
 
 
+def linked(paths) -> list:
+    """The ones of ``paths`` that are symbolic links (dangling or not)."""
+    return [p for p in paths if os.path.islink(p)]
+
+
+def clashes(paths) -> list:
+    """Pairs (a, b) of ``paths`` that name one file (the same folder once
+    links in it are resolved, the same name without case, for
+    case-insensitive file systems)."""
+    seen, found = {}, []
+    for path in paths:
+        folder, name = os.path.split(os.path.abspath(path))
+        key = (os.path.realpath(folder), name.lower())
+        if key in seen:
+            found.append((seen[key], path))
+        else:
+            seen[key] = path
+    return found
+
+
+def open_output(path, *, force: bool = True, text: bool = False):
+    """``path`` opened for writing, never through a symbolic link (an
+    ``OSError`` naming it; ``O_NOFOLLOW``); with ``force`` an existing
+    file is replaced, without only a new file is made
+    (``FileExistsError``)."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_NOFOLLOW | (
+        os.O_TRUNC if force else os.O_EXCL)
+    try:
+        fd = os.open(path, flags, 0o666)
+    except OSError as e:
+        if e.errno == errno.ELOOP or os.path.islink(path):
+            raise OSError(errno.ELOOP, "is a symbolic link; outputs are "
+                          "not written through links", path) from None
+        raise
+    if text:
+        return os.fdopen(fd, "w", encoding="utf-8")
+    return os.fdopen(fd, "wb")
+
+
 def save_figure(fig, path, *, force: bool = False, dpi: int = 130) -> str:
-    """Saves ``fig`` to ``path``; without ``force`` only as a new file
-    (``FileExistsError`` if there is one, a link included)."""
+    """Saves ``fig`` to ``path`` (:func:`open_output`: never through a
+    link; without ``force`` only as a new file)."""
     fmt = os.path.splitext(path)[1].lstrip(".").lower()
-    with open(path, "wb" if force else "xb") as f:
+    with open_output(path, force=force) as f:
         fig.savefig(f, format=fmt, dpi=dpi)
     return path

@@ -94,7 +94,8 @@ def write_sweep_figures(rows, parameters, folder) -> list:
         if os.path.islink(path):
             raise ValueError(f"{path}: is a symbolic link; figures are not "
                              "written through links")
-        fig.savefig(path, dpi=110)
+        from drake_adaptive.viz.outputs import save_figure
+        save_figure(fig, path, force=True, dpi=110)
         plt.close(fig)
         paths.append(path)
     return paths
