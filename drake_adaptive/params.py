@@ -494,7 +494,7 @@ EXTENDED_A_MAX = 1.0
 """Wheel acceleration bound (m/s²) of an ``extended`` robot with
 ``speed_rule`` on whose ``robot.a_max`` is left at 0 (loop/robots.py),
 and the deceleration its stopping rule plans with: a realistic bound for
-a Pioneer-class robot's motors (issue 16), and the braking that lets the
+a Pioneer-class robot's motors, and the braking that lets the
 0.65 m sonar range carry 1 m/s (planners/extended.py)."""
 
 

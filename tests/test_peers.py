@@ -147,3 +147,47 @@ def test_the_peer_sees_disks_within_its_range_only():
     seen = agent.behavior.environment_state.static_obstacles
     assert SENSING_RANGE < 2.5
     assert [tuple(o.position) for o in seen] == [(0.8, 0.5)]
+
+
+@pytest.mark.parametrize("position, seen", [
+    ((1.3, 0.0), False), ((0.0, -1.3), False),
+    ((0.95, 0.95), True), ((-0.97, 0.97), True),
+    ((0.9, 0.0), True), ((1.5, 1.5), False)])
+def test_the_peers_range_is_a_square_as_its_docstring_says(position, seen):
+    """``BoundedStateEstimation`` senses disks in the square of
+    ±SENSING_RANGE: one 1.3 m ahead is not seen, one 1.34-1.37 m away on
+    a diagonal is (up to √2 · 1 m = 1.41 m), as the peer's docstring and
+    docs/comparison/README.md say."""
+    from navground import sim
+    from drake_adaptive.benchmarks.peers import SENSING_RANGE, _agent
+    assert SENSING_RANGE == 1.0
+    scenario = Scenario(name="square", goal=[0.0, 6.0],
+                        starts=[[0.0, 0.0, 0.0]], t_max=10.0)
+    world = sim.World()
+    world.add_obstacle(sim.Obstacle(position=position, radius=0.02))
+    agent = _agent("navground-hl", scenario, scenario.starts[0],
+                   scenario.goal)
+    world.add_agent(agent)
+    world.run(steps=1, time_step=0.1)
+    got = agent.behavior.environment_state.static_obstacles
+    assert (len(got) == 1) is seen, (position, math.hypot(*position))
+
+
+def test_a_wrapped_peer_heading_is_unwrapped_for_the_judge():
+    """navground's orientation may jump by 2π where ours counts turns; the
+    log keeps the branch nearest the last heading, so the judge reads the
+    small turn the agent drove (a 2π jump would be refused as a whole
+    turn between samples)."""
+    import types
+    from drake_adaptive.benchmarks import peers
+    log = peers._Logs([0.0, 0.0, 3.1], [5.0, 0.0])
+    agent = types.SimpleNamespace(
+        position=(0.01, 0.0), orientation=-3.1,
+        task=types.SimpleNamespace(done=lambda: False))
+    original = peers._wheel_speeds
+    try:
+        peers._wheel_speeds = lambda a: [0.0, 0.0]
+        log.add(0.1, agent)
+    finally:
+        peers._wheel_speeds = original
+    assert log.poses[-1][2] == pytest.approx(2.0 * math.pi - 3.1)

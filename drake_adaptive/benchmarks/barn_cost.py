@@ -1,5 +1,5 @@
-"""What a BARN run costs, ours against the peer's (issue 16, item 10: "a
-BARN run costs at most 2× navground HL's run in the same compare").
+"""What a BARN run costs, ours against the peer's (the aim: a BARN run
+costs at most 2× navground HL's run in the same compare).
 
 Each world's reachability is decided once, before the timing, and handed
 to every run as known (as ``compare`` and ``barn --out`` do with their

@@ -1,5 +1,5 @@
 """``barn --out DIR``'s rows, written as each world finishes and read back
-to resume (issue 18), like a sweep's table.
+to resume, like a sweep's table.
 
 ``DIR/barn_<planner>.rows.jsonl``: a first line naming the batch (planner,
 ``--set``, body radius), then one JSON line per finished world: its row

@@ -17,16 +17,21 @@ BARN's rule.
 What differs, and matters when reading the numbers:
 
 - **Sensing.** navground's ``BoundedStateEstimation`` hands the behaviour
-  the *exact* disks within 1 m of the robot (centre and radius) and other
-  agents within 1 m with their positions and velocities; walls (boxes and
-  polygons become their edges) navground gives whole, at any distance.
-  Until 23 Dec 2026 every disk of the world was handed over, at any
-  distance (navground bounds static obstacles only with
-  ``update_static_obstacles``). Our planners see eight sonar ranges (30°
+  the *exact* disks (centre and radius) and other agents (positions and
+  velocities) whose centres lie in the square of ±``SENSING_RANGE`` (1 m)
+  round the robot: not a disc, so along a diagonal HL sees disks up to
+  √2 · 1 m = 1.41 m away (plus their radius), along the axes 1 m
+  (``tests/test_peers.py`` pins both). Walls (boxes and polygons become
+  their edges) navground gives whole, at any distance. Static disks are
+  bounded only with ``update_static_obstacles`` (without it every disk of
+  the world was handed over). Our planners see eight sonar ranges (30°
   cones, 0.65 m) and nothing else.
-- **Speed.** navground drives at its optimal speed, 0.4 m/s; the paper's
-  planner steps d_n per Δt, 0.04 m/s. Times to arrive differ tenfold for
-  that reason alone.
+- **Speed.** navground drives at its optimal speed, v_max; the paper's
+  planner steps d_n per Δt. Times to arrive differ by that ratio for
+  that reason alone (the numbers: ``docs/comparison/README.md``).
+- **Motor.** The peer's wheels change speed at once: it runs without our
+  ``robot.a_max`` acceleration bound (``docs/peer_accel.py`` runs HL
+  with our motor; ``docs/comparison/README.md``, "what differs").
 - **Stuck.** The judge's rules, as for our planners: an agent that
   stands still (or comes back to a pose) for 60 s without coming 1 cm
   closer is stuck by the loop rule, one that wanders for 400 s without
@@ -54,7 +59,11 @@ BEHAVIORS = {"navground-hl": "HL", "navground-orca": "ORCA",
 """Planner names of the peer, as the benchmark commands take them."""
 
 SENSING_RANGE = 1.0
-"""m: the range of navground's exact obstacle sensing."""
+"""m: the half side of the square (centred on the robot, axis-aligned)
+in which navground's ``BoundedStateEstimation`` senses obstacles' and
+agents' centres exactly: 1 m along the axes, √2 m = 1.41 m along the
+diagonals. Choice: navground's square is kept (and said), not bounded by
+a circle in our wrapper, so that the peer runs as navground ships it."""
 
 SAFETY_MARGIN = 0.02
 """m kept between the body and obstacles by the behaviour
@@ -123,8 +132,8 @@ def _agent(behavior: str, scenario, start, goal):
     # update_static_obstacles: without it navground hands the behaviour
     # every disc of the world, at any distance, and the range bounds only
     # the other agents (seen, navground 0.7: a disc 3 m away was in HL's
-    # state). BARN 0:300:4, HL: 73/75, 0 collisions, 26.6 s knowing every
-    # cylinder; 69/75, 1 collision, 27.0 s seeing those within 1 m.
+    # state). Both ways measured: docs/notes/2026-12-23-peer-sensing-and-
+    # cost.md.
     sensing = sim.state_estimations.BoundedStateEstimation(
         range=SENSING_RANGE, update_static_obstacles=True)
     agent = sim.Agent(radius=robot.body_radius, behavior=brain,

@@ -1,6 +1,6 @@
 """Rows of earlier runs read back for ``compare`` (``--reuse``: an
 earlier comparison.json; ``--barn-results``: an earlier ``barn --out``
-JSON file), checked as hostile input (issue 18).
+JSON file), checked as hostile input.
 
 Each file goes through :func:`~drake_adaptive.worlds.files.read_bounded`
 (a regular file of at most :data:`MAX_ROWS_BYTES`: ``/dev/zero`` and a

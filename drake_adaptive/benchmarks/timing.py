@@ -267,7 +267,7 @@ def measure_large_world(name: str) -> dict:
         try:
             scenario = load_scenario(path)
         except ScenarioError as error:
-            # The file reader's bounds (issue 9) may refuse a world this
+            # The file reader's bounds (worlds/yaml_file.py) may refuse a world this
             # large; the rest is measured on the world built in memory.
             refused = str(error).splitlines()[0]
         loaded = time.perf_counter()

@@ -21,7 +21,7 @@ COMMAND_MODULES = (runs, batch, sweep, viz, barn, compare, planners)
 class _Parser(argparse.ArgumentParser):
     """argparse with a short complaint: one usage line and the error line
     (the full usage of a subcommand ran to five lines before the one that
-    matters, issue 18); ``-h`` still prints the whole usage."""
+    matters); ``-h`` still prints the whole usage."""
 
     def _print_message(self, message, file=None):
         # argparse swallows an OSError here, so that ``--help >

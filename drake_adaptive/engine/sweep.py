@@ -304,7 +304,7 @@ def _worlds(raw, base, bad):
                     bad(f"worlds.files[{i}]", line)
                 continue
             # The run id keys on the file's content too: an edited file
-            # does not keep the rows of its old version (issue 19).
+            # does not keep the rows of its old version.
             name = f"{os.path.relpath(p, base)}#{_content_hash(p)}"
             label = os.path.splitext(os.path.basename(p))[0]
             worlds += [MemoryWorld(scenario, k, name=name, label=label)

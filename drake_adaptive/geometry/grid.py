@@ -16,20 +16,14 @@ a search every second of every run) and the reachability check
   to obstacle shapes (not a transform of a grid: reachability's proofs need
   the true distance, which a grid transform misses by up to h/√2).
 
-**Choice (numba kernels, not scipy).** Measured (medians, scipy 1.17.1
-in a scratch folder, on a shared machine) on the 412 echo-map searches of
-``extended`` on BARN worlds 0:48:4 and on BARN world 0's reachability grid
-(1068 × 2768 cells of 5 mm): ``scipy.ndimage.distance_transform_edt``
-gives the echo map's clearance bit for bit but takes 0.237 ms against
-0.022 ms for the stamp below (~16k cells, ~45 echo cells: stamping discs
-round the few marked cells beats a pass over every cell);
-``scipy.sparse.csgraph`` has no A* (the echo map's search takes 0.04 ms
-because the heuristic stops it early) and on the reachability grid took
-4.8 s to build its graph (9.0 M edges) and 3.1 s for Dijkstra, at 1 GB,
-against 1.1 s for a numba Dijkstra. Only the flood would be faster in
-scipy (``ndimage.label`` 0.06 s against 0.29 s): a quarter of a second on
-a check that runs once per world and is cached, not worth a dependency.
-Commands and numbers: docs/notes/2026-12-18-grid-search.md.
+**Choice (numba kernels, not scipy).** ``scipy.ndimage``'s distance
+transform gives the echo map's clearance bit for bit but is slower than
+stamping discs round the few marked cells; ``scipy.sparse.csgraph`` has
+no A* (the echo map's search is cheap because the heuristic stops it
+early) and its Dijkstra on the reachability grid is slower and takes far
+more memory than numba's. Only the flood would be faster in scipy, on a
+check that runs once per world and is cached: not worth a dependency.
+The measurements and their commands: docs/notes/2026-12-18-grid-search.md.
 """
 
 import math

@@ -147,8 +147,9 @@ def excluded_geometry_ids(plant, scene_graph, model_instance) -> list:
     """What the robot's sonar and its judge do not count as obstacles: the
     collision geometry of every body of its ``model_instance`` (the
     robot's own), and the floor it drives on — every ``HalfSpace``
-    registered on the world body (its rays run parallel to it, and the
-    judge's probe at z = 0.15 m would read it as 0.15 m away)."""
+    registered on the world body (the sonar's rays run parallel to it; the
+    judge leaves the floor out itself, :func:`~drake_adaptive.loop.judge.
+    scene_graph_footprints`)."""
     ids = [g for b in plant.GetBodyIndices(model_instance)
            for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))]
     if scene_graph is not None:

@@ -230,7 +230,7 @@ def check_robot_arguments(*, builder, scene_graph, obstacles, robot,
             obstacles, "__iter__"):
         wrong("obstacles", "a sequence of Circle, Box or Polygon", obstacles)
     for k, obstacle in enumerate(obstacles):
-        if not isinstance(obstacle, typing.get_args(Obstacle) or Obstacle):
+        if not isinstance(obstacle, typing.get_args(Obstacle)):
             wrong(f"obstacles[{k}]", "a Circle, Box or Polygon", obstacle)
     for argument, value, kind in (
             ("robot", robot, RobotParams), ("sonar", sonar, SonarParams),

@@ -243,6 +243,32 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
                    wall_time=wall_time)
 
 
+def _judged_world(robots, obstacles, body_height):
+    """The one choice of the world ``simulate_robots`` judges in, in this
+    order: ``obstacles`` when given (None: not given; an empty sequence is
+    a world without obstacles); else the SceneGraph the robots share,
+    less their own geometry; else the obstacles of the robots' analytic
+    sonars (a robot added with none contributes none)."""
+    if obstacles is not None:
+        return ObstacleWorld(obstacles)
+    scene_graphs = {id(r.scene_graph): r.scene_graph for r in robots
+                    if r.scene_graph is not None}
+    if scene_graphs:
+        if len(scene_graphs) > 1:
+            raise ValueError("robots: all robots must share one SceneGraph")
+        # Each robot's own geometry (and a MultibodyPlant robot's floor):
+        # AdaptiveRobot.own_geometries, from loop/multibody_robot.py's
+        # excluded_geometry_ids for a MultibodyPlant robot.
+        own = [i for r in robots for i in r.own_geometries]
+        return SceneGraphWorld(next(iter(scene_graphs.values())),
+                               excluded=own, height=body_height)
+    seen = {}
+    for r in robots:
+        for obstacle in r.obstacles:
+            seen.setdefault(id(obstacle), obstacle)
+    return ObstacleWorld(list(seen.values()))
+
+
 def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
                     obstacles=None, stuck: StuckRule = None,
                     check_period: float = 5.0, criteria=None,
@@ -312,26 +338,8 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
     elif len(criteria) != len(robots):
         raise ValueError(f"criteria: one per robot ({len(robots)}), got "
                          f"{len(criteria)}")
-    scene_graphs = {id(r.scene_graph): r.scene_graph for r in robots
-                    if r.scene_graph is not None}
-    if obstacles is not None:
-        world = ObstacleWorld(obstacles)
-    elif scene_graphs:
-        if len(scene_graphs) > 1:
-            raise ValueError("robots: all robots must share one SceneGraph")
-        # Each robot's own geometry (and a MultibodyPlant robot's floor):
-        # AdaptiveRobot.own_geometries, from loop/multibody_robot.py's
-        # excluded_geometry_ids for a MultibodyPlant robot.
-        own = [i for r in robots for i in r.own_geometries]
-        world = SceneGraphWorld(
-            next(iter(scene_graphs.values())), excluded=own,
-            height=max(c.body_height for c in criteria))
-    else:
-        seen = {}
-        for r in robots:
-            for obstacle in r.obstacles:
-                seen.setdefault(id(obstacle), obstacle)
-        world = ObstacleWorld(list(seen.values()))
+    world = _judged_world(robots, obstacles,
+                          max(c.body_height for c in criteria))
     judged = [JudgedRobot(
         name=r.name, pose_log=r.logs["pose_log"], mode_log=r.logs["mode_log"],
         goal_log=r.logs["goal_log"], criteria=c, period=r.planner_params.dt)

@@ -56,8 +56,8 @@ class _Held:
 
     Drake copies an abstract state value twice per step (into the update's
     scratch state and back), and a Python value by ``copy.deepcopy``: for
-    extended's memory, a walk of some 30 objects, 40 µs a step (6 % of a
-    BARN run). The memory is immutable by this module's contract (a step
+    extended's memory a walk of some 30 objects every step, a measurable
+    part of a BARN run (``docs/planners.md``). The memory is immutable by this module's contract (a step
     returns a new one and never changes the one it was given), so a copy
     may be the same object: a context cloned for another run still shares
     nothing that changes."""

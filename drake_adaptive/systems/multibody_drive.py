@@ -41,11 +41,10 @@ class WheelSpeedDrive(LeafSystem):
     hold built in. Without it the controller's output — direct feedthrough
     from a pose that moves every plant step (1 ms) — would be re-evaluated
     at every step, and the robot, re-steered 100 times per planner step
-    towards a reference meant for the whole period, crawls (issue 17: 0.49
-    m short of the goal at 220 s, at 5× the wall time; here, with the
-    sampling at 1 ms, 0.29 m instead of 0.47 m in the first 12 s of fig. 7
-    S2). Being state, the output costs no Python call per plant step
-    either.
+    towards a reference meant for the whole period, crawls (sampled at
+    every plant step it stopped well short of fig. 7's goal, several
+    times slower: ``docs/multibody.md``, Choices). Being state, the
+    output costs no Python call per plant step either.
 
     **Choice (the velocity loop).** The plant's own PD actuation
     (``PdControllerGains(p=0, d=drive.damping)``, set here on the two wheel

@@ -227,7 +227,7 @@ def draw_path(meshcat: Meshcat, result, *, prefix: str = ROOT,
 MAX_FRAMES = 100_000
 """Most frames in one replay (each is a transform and a few properties in
 the HTML): 1500 s at the default 10x and 30 frames/s is 4,500. Without it
-``--speed 1e-300`` never ended (issue 18)."""
+``--speed 1e-300`` never ended."""
 
 
 def frame_count(duration: float, speed: float,

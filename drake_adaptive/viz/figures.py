@@ -46,13 +46,6 @@ from drake_adaptive.viz.style import (  # noqa: E402
 from drake_adaptive.geometry.obstacles import (  # noqa: E402
     Circle, ObstacleField, as_polygon_or_circle)
 
-CLEARANCE_DEFINITION = (
-    "clearance: distance from the robot's body disk to the nearest "
-    "obstacle (true geometry); min_clearance is its smallest value over "
-    "the run. The planner holds d_s along its sonar beams, so clearance "
-    "can fall below d_s.")
-
-
 def draw_obstacles(ax, obstacles, **style):
     """Filled obstacles on ``ax``."""
     style = {"facecolor": OBSTACLE_FACE, "edgecolor": OBSTACLE_EDGE,

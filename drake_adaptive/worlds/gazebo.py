@@ -27,7 +27,7 @@ non-static models (they may move), ``<include>`` (a model from a database
 this reader cannot fetch), ``<actor>``, poses relative to a named frame,
 malformed numbers.
 
-Bounds (issue 18): the file is read by :func:`~drake_adaptive.worlds.files.
+Bounds (hostile files): the file is read by :func:`~drake_adaptive.worlds.files.
 read_bounded`, at most :data:`MAX_WORLD_BYTES`; a document type declaration
 (``<!DOCTYPE``, where entities would expand) is refused before parsing;
 models nest at most :data:`MAX_MODEL_DEPTH` deep.

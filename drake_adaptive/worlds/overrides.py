@@ -1,5 +1,5 @@
-"""Scenario overrides: dotted fields set on a copy of a scenario (issue 19:
-one parser for ``--set``, sweep grids and batch tasks).
+"""Scenario overrides: dotted fields set on a copy of a scenario (one
+parser for ``--set``, sweep grids and batch tasks).
 
 - :func:`apply_overrides` takes ``(name, value)`` pairs (a sweep's grid, a
   task's overrides: typed values from YAML or Python) or ``FIELD=VALUE``

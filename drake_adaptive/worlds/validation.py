@@ -75,8 +75,8 @@ beyond, -1e308 as a start gave ``OverflowError`` and 1e308 as a goal a
 false ``stuck``."""
 
 MAX_OBSTACLES = 20_000
-"""Obstacles per scenario (a BARN world has about 300; issue 10's large
-world 10,000). Was 5,000 while Drake's pure-Python parse of the whole file
+"""Obstacles per scenario (a BARN world has about 300; the large-world
+benchmark's 10,000). Was 5,000 while Drake's pure-Python parse of the whole file
 set the load time; the load is now linear in the file (see
 :mod:`~drake_adaptive.worlds.scenario`) and the worst file measured in
 ``docs/robustness.md``."""
@@ -84,7 +84,7 @@ set the load time; the load is now linear in the file (see
 MAX_TICKS = 1_000_000
 """Most planner periods in one run, ``t_max / planner.dt``: the paper's
 runs take 15,000 (1500 s at 0.1 s), a BARN run at 0.02 s 75,000. Without
-it ``planner.dt: 1e-9`` asked for 3×10^10 ticks (issue 18)."""
+it ``planner.dt: 1e-9`` asked for 3×10^10 ticks."""
 
 MAX_STARTS = 1000
 """Starts per scenario."""

@@ -24,7 +24,7 @@ all, 2e7 vertex pairs for the simplicity check), the worst files measured
 (20,000 obstacles: 10,000 decagons and 10,000 boxes, or 19 polygons of
 1,000 vertices, 6,750 of 12 and boxes; 2.6-2.7 MB) load in 10-12 s of CPU
 (15-18 s wall at load 5 on 2 shared cores) and about 500 MB peak; 10,000
-circles (issue 10's world, 0.9 MB) in 0.8-1.2 s of CPU
+circles (the large-world benchmark's, 0.9 MB) in 0.8-1.2 s of CPU
 (``docs/robustness.md``, ``docs/broadphase.md``).
 """
 
