@@ -8,7 +8,7 @@ robot's body, nothing else (the world is empty). A crossing is judged by
 the multi-robot judge (``simulate_robots``): two bodies that overlap are a
 ``collision`` (contact) for each robot still undecided.
 
-Choices (not fixed by the issue):
+Choices (where the crossing benchmark's brief is silent):
 
 - Circle radius 2 m: neighbours of six robots then start 2 m apart (five
   body diameters), and every robot's straight way (4 m) passes the centre

@@ -205,7 +205,7 @@ LARGE_CASES = {
     "800 boxes, 60 m": (800, "box", 60.0, 300.0),
     "3,000 boxes, 116 m, 1,500 s": (3_000, "box", 116.0, 1500.0),
 }
-"""The issue's worlds. The 10-obstacle ones have the same density (0.1 per
+"""The large-world benchmark's worlds. The 10-obstacle ones have the same density (0.1 per
 m²) as the 10,000 ones, so the sonar meets as much per tick and the ratio
 shows what the world's size alone costs; 3,000 boxes in 116 m have the 800
 boxes' density (0.22 per m²)."""

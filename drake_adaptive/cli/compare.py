@@ -47,7 +47,7 @@ def _counts(text, option):
     try:
         if ":" in text and text.count(":") == 1:
             a, b = (parse_integer(x) for x in text.split(":"))
-            values = range(a, b + 1)  # 2:6 is 2..6, as the issue says
+            values = range(a, b + 1)  # 2:6 is 2..6, both ends included
         else:
             values = parse_worlds(text, option, limit=MAX_ROBOTS)
     except (ValueError, BadInput):

@@ -83,9 +83,9 @@ the cell's quantisation, the echo's placement and the reactive layer's
 margin (d_s_min), none of which grows with the body. So this is a length,
 the 0.3 m tuned at R = 0.2 (1.5 R there, unchanged). As 1.5 R it was
 0.5 m on the Jackal's 0.335 m, and the path crossed gaps the body cannot
-pass up to half a metre ahead, which the robot then tried: BARN 0:300:4
-at R = 0.335, 39/75 reached (36 stuck, 59.2 s) with 1.5 R, 44/75 (31 stuck,
-59.9 s) with 0.3 m, 0 collisions in both."""
+pass up to half a metre ahead, which the robot then tried (fewer BARN
+worlds reached on the Jackal's disc: docs/planners.md, "Measured choices
+of the code")."""
 ESCAPE_COST = 50.0
 LOOKAHEAD = 1.0
 """The sub-goal (carrot) is the farthest point of the path within this

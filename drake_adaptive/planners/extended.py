@@ -79,8 +79,8 @@ class ExtendedMemory:
 
     def but(self, **changes) -> "ExtendedMemory":
         """This memory with ``changes``: ``dataclasses.replace`` without
-        its per-call field walk (a step makes several; replace took 12 %
-        of a BARN run). The fields are plain values, none derived, so
+        its per-call field walk (a step makes several, and the walk was a
+        measurable part of a BARN run: docs/planners.md). The fields are plain values, none derived, so
         copying them and setting the changed ones is the same object
         replace builds."""
         unknown = changes.keys() - _MEMORY_FIELDS
@@ -162,10 +162,8 @@ def way_is_clear(pose, ranges, aim, sonar, half_width) -> bool:
     (:func:`in_the_way`: any echo of s3-s6) with the carrot's cone free
     (:func:`tangent_view`), decides when the robot may track the carrot:
     a gap is entered when the body fits the corridor, where the ±45° that
-    s3-s6 cover see its edges. BARN, reached of 50 (0:300:6 / 2:300:6,
-    0 collisions in both): 49 / 50 with the corridor, 47 / 48 with the
-    paper's test (the misses looped at gap mouths, e.g. world 114),
-    measured before ``min_follow`` (docs/planners.md)."""
+    s3-s6 cover see its edges; with the paper's test the robot looped at
+    gap mouths (docs/planners.md, "Measured choices of the code")."""
     angle = object_angle(pose, aim)
     ux, uy = math.cos(angle), math.sin(angle)
     length = distance_to_object(pose, aim) + half_width
@@ -249,10 +247,9 @@ def unseen_echoes(pose, points, sonar, reach: float) -> tuple:
     mounts 40° apart: at the rim a wedge is about (2 sin 15° + 0.175) R =
     0.69 R wide (0.14 m at R = 0.2, 0.23 m at the Jackal's 0.335), so it
     scales with ``robot.body_radius`` and beside a large body it hides a
-    whole BARN cylinder (0.15 m). On the Jackal's disc (BARN 0:300:4) the
-    collisions of worlds 12 and 132 were with a cylinder the map held
-    within 5 cm of the rim, in such a wedge, while every reading was
-    clear of it."""
+    whole BARN cylinder (0.15 m): on the Jackal's disc a cylinder the map
+    held in such a wedge was hit while every reading was clear of it
+    (docs/planners.md)."""
     return tuple(map(tuple, _blind_array(pose, points, sonar, reach,
                                          strict=False).tolist()))
 
@@ -260,8 +257,8 @@ def unseen_echoes(pose, points, sonar, reach: float) -> tuple:
 def _blind_array(pose, points, sonar, reach: float, *, strict: bool):
     """:func:`unseen_echoes` as an (m, 2) array (``strict``: only the
     points nearer than ``reach``), compiled (``_room``): the step calls it
-    each tick with the map's cells near the body; in Python, then NumPy,
-    it was 9-15 % of a BARN run."""
+    each tick with the map's cells near the body, which in Python (then
+    NumPy) was a sizeable part of a BARN run (docs/planners.md)."""
     points = np.asarray(points, dtype=float).reshape(-1, 2)
     return _room.blind_points(
         points, float(pose[0]), float(pose[1]), float(pose[2]),
@@ -316,12 +313,10 @@ remembered echo may have been.
 the same point the map's search measures the blocked radius R from: a
 path the search allows is one the rule lets the robot drive (where the
 search lets a path within R of the point, less the echo's spread, that
-cell costs more than the soft band, ``_echo_map``). With the echo as a disc of this radius the
-two disagreed wherever the path ran between R and R + 3.5 cm of a cell,
-and the robot stood beside it until forgetting freed it (BARN 0:300:4 at
-R = 0.335: 42/75 reached, 1 collision, 32 stuck, mean 87 s, against
-43/75, 3 collisions, 29 stuck, 57.5 s without the rule; one phantom cell
-in world 52 lay 13 cm nearer than the cylinder it stood for)."""
+cell costs more than the soft band, ``_echo_map``). With the echo as a
+disc of this radius the two disagreed wherever the path ran between R and
+R + 3.5 cm of a cell, and the robot stood beside it until forgetting
+freed it (docs/planners.md, "Measured choices of the code")."""
 TURN_SAMPLE_DEG = 15.0
 """Spacing (°) of the directions between the heading and the reference's
 that :func:`paced_step` checks (half a cone)."""
@@ -485,9 +480,9 @@ class ExtendedPlanner(SonarPlanner):
 
     Ports and update as ``AdaptivePathPlanner``; with every switch off
     (``speed_rule`` too) it computes exactly what the paper's planner does
-    (tested). Unlike the
-    paper's planner it does not restart its memory when the ``goal`` input
-    moves (the benchmarks' goals are fixed).
+    (tested). Like every planner of the base class it starts its memory
+    afresh (the echo map included) when the ``goal`` input moves farther
+    than ``goal_change_tolerance`` (``SonarPlanner``'s moving goal).
 
     - ``adaptive_d_s``: each step runs the paper's rules with d_s from
       :func:`gap_safety_distance`. The paper's fixed d_s makes every gap
@@ -610,7 +605,10 @@ class ExtendedPlanner(SonarPlanner):
             v_max=self._robot.v_max,
             brake=self._brake, dt=p.dt, margin=p.d_s_min, body=self._body,
             sonar=self._sonar, remembered=self._blind_echoes(memory, pose),
-            spread=0.0)  # CELL_SPREAD: the choice
+            # 0, not CELL_SPREAD: a remembered echo is taken at its
+            # cell's centre, as the map's search takes it (the choice is
+            # CELL_SPREAD's docstring).
+            spread=0.0)
         return memory.but(speed=speed, last_pose=(
             float(pose[0]), float(pose[1]), float(pose[2]))), mode, reference
 
