@@ -365,10 +365,9 @@ class PlannerParams(_Checked):
     to the object cost this fraction more on the map, so that of two
     nearly equal ways round what is ahead the path keeps it on the left
     (two robots meeting head-on both turn right, as ships do). 0: off.
-    Off by default, measured (docs/planners.md, ``forget_after``): 0.05
-    alone took the crossings from 10/15 to 14/15 all arrived (22/25 at 5
-    rotations), but beside ``forget_after`` it added nothing there and
-    BARN gave 93 against 95 of 100."""
+    Off by default: beside ``forget_after`` it added nothing on the
+    crossings and cost BARN worlds (measured: docs/planners.md,
+    ``forget_after``)."""
 
     forget_after: float = 60.0
     """extended, with ``echo_map``: a map cell not seen for this long (s)

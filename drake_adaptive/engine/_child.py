@@ -4,14 +4,11 @@ Why: a simulation is thousands of short Python callbacks from Drake's C++
 per simulated second, and each one takes the GIL anew. In a dask worker
 the event loop and the worker's monitors wake every few tens of
 milliseconds in other threads of the same process and ask for the GIL;
-the simulating thread then pays for every handover. Measured on the
-2-core machine (30 random worlds, seeds 5000-5029, one run after
-another, CPU time of the simulating thread): 6.3-6.5 s in a plain
-process or a plain thread; 10.3-12.4 s as one task of a one-thread
-dask worker; 11.0 s in a thread of a process whose main thread only
-sleeps 20 ms at a time (so: the wake-ups, not dask's work; a 1 s sleep
-costs nothing). A larger ``sys.setswitchinterval`` halves the loss at
-best (9.7 s). A child process of the worker has no other thread: the
+the simulating thread then pays for every handover (the wake-ups, not
+dask's work: a thread beside one that only sleeps 20 ms at a time pays
+as much; a larger ``sys.setswitchinterval`` halves the loss at best;
+measured in docs/batches.md, "Measurements behind the engine"). A child
+process of the worker has no other thread: the
 runs cost there what they cost in one process.
 
 The child is a fresh interpreter (``python -m drake_adaptive.engine._child``,

@@ -423,8 +423,8 @@ def check_scheduler(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
 
 MAX_CHUNK = 8
 """Runs per dask task at most. Dask's own work per task (client,
-scheduler and worker messages) took ~40 % of a core beside two workers
-running 0.1 s runs one per task; a few runs per task share it."""
+scheduler and worker messages) is a large part of a core beside short
+runs one per task (docs/batches.md); a few runs per task share it."""
 
 
 def _chunk_size(total, workers) -> int:
@@ -451,10 +451,8 @@ def _rows_of(future) -> list:
 WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
 """Dask settings of the local cluster's workers. The statistical profiler
 (on by default) wakes every 10 ms in each worker and walks its threads'
-stacks; on 2 cores that CPU is taken from the runs. Measured (60 random
-worlds, seeds 5000-5059, warm cluster of 2 workers, machine also
-loaded by another job): 12.3 s and 14.8 s without it, 16.8 s and 19.5 s
-with it. For a cluster of your own, set
+stacks; on 2 cores that CPU is taken from the runs (docs/batches.md,
+"Measurements behind the engine"). For a cluster of your own, set
 ``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False`` (docs/batches.md)."""
 
 

@@ -85,14 +85,13 @@ class WorldOptions:
 MAX_RANDOM_OBSTACLES = 1000
 """Most obstacles a random world may ask for. A draw is kept only if a free
 start and object fit, so crowded options are refused after
-:data:`MAX_ATTEMPTS` draws; 50 draws of 1,000 obstacles took 11 s
-(``WorldOptions(min_obstacles=500, max_obstacles=500)``: 9 s)."""
+:data:`MAX_ATTEMPTS` draws, which at this bound take seconds, not
+minutes (docs/robustness.md, "Random worlds")."""
 
 MAX_ATTEMPTS = 50
 """Draws of obstacles (each with 200 tries of a start and an object) before
-:func:`random_world` gives up with :class:`RandomWorldError`. Measured:
-with the default options, and with max_obstacles 16 or 30, every one of
-seeds 0-999 needs a single draw."""
+:func:`random_world` gives up with :class:`RandomWorldError`: far more
+than the options in use need (docs/robustness.md, "Random worlds")."""
 
 
 class RandomWorldError(ValueError):

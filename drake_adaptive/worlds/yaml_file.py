@@ -20,12 +20,9 @@ limit below is a refusal with its own message, never a traceback or a hang:
 
 With the bounds on lists in :mod:`~drake_adaptive.worlds.validation`
 (20,000 obstacles, 1,000 vertices a polygon, 100,000 polygon vertices in
-all, 2e7 vertex pairs for the simplicity check), the worst files measured
-(20,000 obstacles: 10,000 decagons and 10,000 boxes, or 19 polygons of
-1,000 vertices, 6,750 of 12 and boxes; 2.6-2.7 MB) load in 10-12 s of CPU
-(15-18 s wall at load 5 on 2 shared cores) and about 500 MB peak; 10,000
-circles (the large-world benchmark's, 0.9 MB) in 0.8-1.2 s of CPU
-(``docs/robustness.md``, ``docs/broadphase.md``).
+all, 2e7 vertex pairs for the simplicity check), the worst files load in
+seconds and a few hundred MB (measured in ``docs/robustness.md`` and
+``docs/broadphase.md``).
 """
 
 import yaml
