@@ -289,7 +289,7 @@ ROW = {"suite": "random", "world": "seed_0", "planner": "paper",
      "rows[0]: suite: expected text"),
     (lambda t: (t / "big.json").write_text(
         '{"rows": [{"path_length": 1' + "0" * 400 + "}]}") and t / "big.json",
-     "rows[0]"),
+     "an integer of 401 digits (at most 19)"),
     (lambda t: (t / "inf.json").write_text(
         '{"rows": [{"path_length": 1e400}]}') and t / "inf.json", "rows[0]"),
     (lambda t: (t / "deep.json").write_text(
