@@ -458,10 +458,9 @@ class PlannerParams(_Checked):
     to the object cost this fraction more on the map, so that of two
     nearly equal ways round what is ahead the path keeps it on the left
     (two robots meeting head-on both turn right, as ships do). 0: off.
-    Off by default, measured (docs/planners.md, ``forget_after``): 0.05
-    alone took the crossings from 10/15 to 14/15 all arrived (22/25 at 5
-    rotations), but beside ``forget_after`` it added nothing there and
-    BARN gave 93 against 95 of 100."""
+    Off by default: beside ``forget_after`` it added nothing on the
+    crossings and cost BARN worlds (measured: docs/planners.md,
+    ``forget_after``)."""
 
     forget_after: float = 60.0
     """extended, with ``echo_map``: a map cell not seen for this long (s)
@@ -587,7 +586,7 @@ EXTENDED_A_MAX = 1.0
 """Wheel acceleration bound (m/s²) of an ``extended`` robot with
 ``speed_rule`` on whose ``robot.a_max`` is left at 0 (loop/robots.py),
 and the deceleration its stopping rule plans with: a realistic bound for
-a Pioneer-class robot's motors (issue 16), and the braking that lets the
+a Pioneer-class robot's motors, and the braking that lets the
 0.65 m sonar range carry 1 m/s (planners/extended.py)."""
 
 
@@ -651,9 +650,26 @@ def safety_distance_problems(planner: PlannerParams, sonar: SonarParams
     return []
 
 
+MAX_TURN_PER_PERIOD = math.pi
+"""The most a robot may turn in one planner period (rad), v_max·Δt/b (the
+wheels at ±v_max, eq. (2)): half a turn. Choice: the judge follows turns
+of up to a whole turn between two samples on the unwrapped heading
+(:func:`~drake_adaptive.loop.judge.turns`), but the multibody robot's
+heading is unwrapped to the branch nearest the last one
+(``systems/multibody_pose.py``), which is right only below half a turn;
+the paper's robot turns 0.24 rad a period at most."""
+
+
 def speed_problems(planner: PlannerParams, robot: RobotParams) -> Problems:
     p, r = planner, robot
     problems = []
+    if _positive(p.dt, r.v_max, r.half_axle) and \
+            r.v_max * p.dt / r.half_axle > MAX_TURN_PER_PERIOD:
+        problems.append(("robot.v_max", (
+            f"the wheels at ±v_max = {r.v_max:g} m/s turn the robot "
+            f"v_max·Δt/b = {r.v_max * p.dt / r.half_axle:.3g} rad in one "
+            f"planner period Δt = {p.dt:g} s (b = robot.half_axle = "
+            f"{r.half_axle:g} m), more than half a turn (π)")))
     if _positive(p.v_c, r.v_max) and p.v_c > r.v_max:
         problems.append(("planner.v_c", f"the self-rotation speed v_c = "
                          f"{p.v_c:g} exceeds the wheel limit robot.v_max = "

@@ -1,5 +1,5 @@
 """``barn --out DIR``'s rows, written as each world finishes and read back
-to resume (issue 18), like a sweep's table.
+to resume, like a sweep's table.
 
 ``DIR/barn_<planner>.rows.jsonl``: a first line naming the batch (planner,
 ``--set``, body radius), then one JSON line per finished world: its row
@@ -19,7 +19,8 @@ import math
 import os
 
 from drake_adaptive.loop.rows import BENCHMARK_COLUMNS, RunRow
-from drake_adaptive.engine.tables import AppendLock, TableError
+from drake_adaptive.engine.tables import (
+    AppendLock, TableError, loads_bounded)
 
 FORMAT = "drake-adaptive barn rows 1"
 
@@ -123,7 +124,7 @@ class BarnRows:
             self.lock.write(json.dumps(header) + "\n")
             return {}
         try:
-            first = json.loads(lines[0][1])
+            first = loads_bounded(lines[0][1])
         except (ValueError, RecursionError):
             first = None
         if first != header:
@@ -134,7 +135,7 @@ class BarnRows:
         finished = {}
         for number, text in lines[1:]:
             try:
-                entry = json.loads(text)
+                entry = loads_bounded(text)
             except (ValueError, RecursionError) as e:
                 raise TableError(f"{self.path}: line {number}: not JSON "
                                  f"({e}); the file is left as it was: fix "

@@ -15,8 +15,9 @@ import json
 import os
 
 from drake_adaptive.cli._common import (
-    POSITIVE, BadInput, _bar, _line, _progress, _writable_folder,
-    add_engine_options, add_command, add_option, bad_input, report_bad_input)
+    POSITIVE, BadInput, _progress, _writable_folder, progress_of,
+    add_engine_options, add_command, add_option, bad_input, parse_integer,
+    report_bad_input)
 
 
 MAX_WORLDS = 100_000
@@ -34,16 +35,16 @@ def parse_worlds(text: str, option: str = "--worlds",
         item = item.strip()
         try:
             if ":" in item:
-                parts = [int(p) for p in item.split(":")]
+                parts = [parse_integer(p) for p in item.split(":")]
                 if len(parts) not in (2, 3) or (len(parts) == 3
                                                 and parts[2] < 1):
                     raise ValueError
                 ranges.append(range(*parts))
             else:
-                k = int(item)
+                k = parse_integer(item)
                 ranges.append(range(k, k + 1))
         except ValueError:
-            raise BadInput(f"{option} {text!r}: expected K,K,... or "
+            raise BadInput(f"{option} {text[:60]!r}: expected K,K,... or "
                            "START:STOP[:STEP], e.g. 0:300:2") from None
     total = sum(len(r) for r in ranges)
     if total > limit:
@@ -99,11 +100,10 @@ def cmd_barn(args) -> int:
         by_index, missing_worlds, run_barn)
     from drake_adaptive.engine.batch import BatchError, BatchInterrupted
     from drake_adaptive.engine.tables import TableError
-    from drake_adaptive.benchmarks.summary import summarize, summary_line
+    from drake_adaptive.benchmarks.summary import short_summary, summarize
+    from drake_adaptive.engine.progress import fit
     from drake_adaptive.loop.rows import BENCHMARK_COLUMNS
     from drake_adaptive.benchmarks.peers import benchmark_planners
-    from drake_adaptive.worlds.overrides import apply_overrides
-    from drake_adaptive.worlds.scenario import Scenario
     folder = args.folder
     if not os.path.isdir(folder):
         raise BadInput(f"{folder}: no such folder")
@@ -119,11 +119,9 @@ def cmd_barn(args) -> int:
         raise BadInput(f"--planner {args.planner}: unknown; known: "
                        f"{', '.join(benchmark_planners())}")
     _check_robot(args)
-    with bad_input(ValueError):
-        apply_overrides(Scenario(), args.set)
+    _check_settings(folder, indices[0], args)
     workers = cap_workers(args.workers, len(indices), args.scheduler,
                           args.quiet)
-    bar = _bar(args)
     with bad_input(TableError):
         out = _Out(args, folder, indices) if args.out else None
 
@@ -133,18 +131,17 @@ def cmd_barn(args) -> int:
         if args.json:
             print(json.dumps(run.as_dict(BENCHMARK_COLUMNS), allow_nan=False),
                   flush=True)
-        if not args.quiet:
-            _line(f"  {run.world}: {run.outcome} ({run.wall_time:.1f} s)"
-                  + ("" if run.outcome == "reached" else f": {run.reason}"),
-                  bar=bar)
+        shown.say(f"  {run.world}: {run.outcome} ({run.wall_time:.1f} s)"
+                  + ("" if run.outcome == "reached" else f": {run.reason}"))
 
     interrupted = None
     todo = out.todo if out is not None else indices
+    shown = progress_of(args, len(todo), "world")
     try:
         runs = run_barn(folder, todo, planner=args.planner,
                         body_radius=args.body_radius, overrides=args.set,
                         workers=workers, scheduler=args.scheduler,
-                        progress=bar, on_result=progress,
+                        progress=shown, on_result=progress,
                         reach=out.reach if out is not None else None,
                         robot=args.robot) if todo else []
     except BatchInterrupted as e:
@@ -152,6 +149,7 @@ def cmd_barn(args) -> int:
     except BatchError as e:
         raise BadInput(str(e)) from None
     finally:
+        shown.close()
         if out is not None:
             out.close()
     if out is not None:
@@ -165,11 +163,11 @@ def cmd_barn(args) -> int:
                          allow_nan=False))
     else:
         print(_table(runs))
-        print(f"{len(runs)} BARN worlds, planner {args.planner}"
-              + ("" if args.robot == "kinematic" else
-                 f", robot {args.robot}")
-              + (f", {' '.join(args.set)}" if args.set else "") + ": "
-              + summary_line(summary))
+        print(fit(f"{len(runs)} BARN worlds, {args.planner}"
+                  + ("" if args.robot == "kinematic" else
+                     f", robot {args.robot}")
+                  + (f", {' '.join(args.set)}" if args.set else "") + ": "
+                  + short_summary(summary, barn=True)))
         if summary["right_refusals"]:
             print(f"stuck or timed out in unreachable worlds (the right "
                   f"answer): {summary['right_refusals']}")
@@ -213,6 +211,26 @@ def _stem_name(args) -> str:
     name of ``--out``'s files, so that the two robots' rows never mix."""
     return (args.planner if args.robot == "kinematic"
             else f"{args.planner}_{args.robot}")
+
+
+def _check_settings(folder, index, args) -> None:
+    """``--set`` and ``--body-radius`` on world ``index`` (the batch's
+    worlds share their settings): every value checked before anything
+    runs, the first problem as one line (exit 2)."""
+    from drake_adaptive.benchmarks.barn_inputs import load_barn_inputs
+    from drake_adaptive.worlds.overrides import settings_problems
+    try:
+        scenario, _ = load_barn_inputs(folder, index, args.body_radius, ())
+    except ValueError:
+        # A world that cannot be read is its own row's (bad input).
+        return
+    with bad_input(ValueError):
+        problems = settings_problems(scenario, args.set)
+    if problems:
+        more = (f" (and {len(problems) - 1} more)" if len(problems) > 1
+                else "")
+        given = f"--set {' '.join(args.set)}: " if args.set else ""
+        raise BadInput(f"{given}{problems[0]}{more}")
 
 
 class _Out:
@@ -328,3 +346,4 @@ def register(sub) -> None:
                "an earlier finished batch in --out")
     add_option(p, "--json", help="one JSON line per world, then the summary")
     add_option(p, "--quiet")
+    add_option(p, "--verbose")

@@ -278,6 +278,7 @@ def _run_on_dask(tasks, record, report, *, workers, scheduler,
                 client = Client(scheduler, set_as_default=False,
                                 timeout=CONNECT_TIMEOUT)
             except Exception as e:  # noqa: BLE001 -- any: no cluster.
+                _abandon_clients(e)
                 raise BatchError(f"--scheduler {scheduler}: cannot connect "
                                  f"within {CONNECT_TIMEOUT:g} s ("
                                  f"{type(e).__name__}: "
@@ -347,6 +348,27 @@ def _run_on_dask(tasks, record, report, *, workers, scheduler,
                         "unfinished")
 
 
+def _abandon_clients(error) -> None:
+    """Closes, here and quietly, the half-made ``Client`` a failed
+    ``Client(...)`` left in ``error``'s traceback. Left alone, its
+    ``__del__`` closed it at exit, timed out against a peer that is not a
+    scheduler and printed "Exception ignored ... TimeoutError" after our
+    one line."""
+    import contextlib
+    from distributed import Client
+    frame = error.__traceback__
+    while frame is not None:
+        client = frame.tb_frame.f_locals.get("self")
+        if isinstance(client, Client) and client.status != "closed":
+            with contextlib.suppress(Exception):
+                client.close(timeout=1)
+            # Closed or not, nothing is left to close at exit.
+            client.status = "closed"
+            with contextlib.suppress(Exception):
+                client._loop_runner.stop()
+        frame = frame.tb_next
+
+
 CONNECT_TIMEOUT = 5.0
 """Seconds to reach a ``--scheduler`` and read its handshake (a scheduler
 on a private network answers in milliseconds)."""
@@ -401,8 +423,8 @@ def check_scheduler(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
 
 MAX_CHUNK = 8
 """Runs per dask task at most. Dask's own work per task (client,
-scheduler and worker messages) took ~40 % of a core beside two workers
-running 0.1 s runs one per task; a few runs per task share it."""
+scheduler and worker messages) is a large part of a core beside short
+runs one per task (docs/batches.md); a few runs per task share it."""
 
 
 def _chunk_size(total, workers) -> int:
@@ -429,10 +451,8 @@ def _rows_of(future) -> list:
 WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
 """Dask settings of the local cluster's workers. The statistical profiler
 (on by default) wakes every 10 ms in each worker and walks its threads'
-stacks; on 2 cores that CPU is taken from the runs. Measured (60 random
-worlds, seeds 5000-5059, warm cluster of 2 workers, machine also
-loaded by another job): 12.3 s and 14.8 s without it, 16.8 s and 19.5 s
-with it. For a cluster of your own, set
+stacks; on 2 cores that CPU is taken from the runs (docs/batches.md,
+"Measurements behind the engine"). For a cluster of your own, set
 ``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False`` (docs/batches.md)."""
 
 

@@ -148,9 +148,9 @@ def excluded_geometry_ids(plant, scene_graph, model_instance) -> list:
     collision geometry of every body of its ``model_instance`` (the
     robot's own), and the floor it drives on — every ``HalfSpace``
     registered on the world body, and its geometry named
-    ``worlds.multibody.FLOOR_NAME`` (a box floor): their rays run parallel
-    to it, and the judge's probe at z = 0.15 m would read a half space as
-    0.15 m away."""
+    ``worlds.multibody.FLOOR_NAME`` (a box floor): the sonar's rays run
+    parallel to it (the judge leaves the floor out itself,
+    :func:`~drake_adaptive.loop.judge.scene_graph_footprints`)."""
     from drake_adaptive.worlds.multibody import FLOOR_NAME
     ids = [g for b in plant.GetBodyIndices(model_instance)
            for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))]

@@ -346,7 +346,7 @@ def check_robot_arguments(*, builder, scene_graph, obstacles, robot,
             obstacles, "__iter__"):
         wrong("obstacles", "a sequence of Circle, Box or Polygon", obstacles)
     for k, obstacle in enumerate(obstacles):
-        if not isinstance(obstacle, typing.get_args(Obstacle) or Obstacle):
+        if not isinstance(obstacle, typing.get_args(Obstacle)):
             wrong(f"obstacles[{k}]", "a Circle, Box or Polygon", obstacle)
     check_param_types(robot=robot, sonar=sonar, planner=planner,
                       controller=controller, noise=noise, drive=drive)

@@ -227,7 +227,7 @@ def draw_path(meshcat: Meshcat, result, *, prefix: str = ROOT,
 MAX_FRAMES = 100_000
 """Most frames in one replay (each is a transform and a few properties in
 the HTML): 1500 s at the default 10x and 30 frames/s is 4,500. Without it
-``--speed 1e-300`` never ended (issue 18)."""
+``--speed 1e-300`` never ended."""
 
 
 def frame_count(duration: float, speed: float,
@@ -430,6 +430,7 @@ def write_html(scenario, result, path: str, *, meshcat: Meshcat = None,
     extra = overlay_html(scenario, result, speed=speed)
     at = page.rfind("</body>")
     page = page[:at] + extra + page[at:] if at >= 0 else page + extra
-    with open(path, "w", encoding="utf-8") as f:
+    from drake_adaptive.viz.outputs import open_output
+    with open_output(path, text=True) as f:
         f.write(page)
     return path

@@ -18,7 +18,8 @@ from pydrake.common.yaml import yaml_dump_typed
 from drake_adaptive.geometry.obstacles import Box, Circle, ObstacleField, Polygon
 from drake_adaptive.systems.noise import NoiseParams
 from drake_adaptive.worlds.scenario import Scenario
-from drake_adaptive.worlds.validation import MAX_COORDINATE, validate_scenario
+from drake_adaptive.worlds.validation import (
+    MAX_COORDINATE, tick_problem, validate_scenario)
 
 
 @dataclasses.dataclass
@@ -72,20 +73,25 @@ class WorldOptions:
                 f"{self.size:g} m world, got {self.min_separation:g}")
         if self.t_max <= 0.0:
             bad("t_max", f"must be > 0, got {self.t_max:g}")
+        else:
+            # The worlds' runs at the planner's default period: refused
+            # here, once, not as an error row per world.
+            ticks = tick_problem(self.t_max, Scenario().planner.dt)
+            if ticks:
+                bad("t_max", ticks)
         return found
 
 
 MAX_RANDOM_OBSTACLES = 1000
 """Most obstacles a random world may ask for. A draw is kept only if a free
 start and object fit, so crowded options are refused after
-:data:`MAX_ATTEMPTS` draws; 50 draws of 1,000 obstacles took 11 s
-(``WorldOptions(min_obstacles=500, max_obstacles=500)``: 9 s)."""
+:data:`MAX_ATTEMPTS` draws, which at this bound take seconds, not
+minutes (docs/robustness.md, "Random worlds")."""
 
 MAX_ATTEMPTS = 50
 """Draws of obstacles (each with 200 tries of a start and an object) before
-:func:`random_world` gives up with :class:`RandomWorldError`. Measured:
-with the default options, and with max_obstacles 16 or 30, every one of
-seeds 0-999 needs a single draw."""
+:func:`random_world` gives up with :class:`RandomWorldError`: far more
+than the options in use need (docs/robustness.md, "Random worlds")."""
 
 
 class RandomWorldError(ValueError):
