@@ -1,29 +1,48 @@
 # Two commands do all the set-up on a fresh machine:
 #   make run    create .venv, install, simulate the four paper worlds, write out/
-#   make test   create .venv if missing, install, run the tests
+#   make test   create .venv if missing, install, run every test (about
+#               16 min on 2 cores; the slowest 15 and the skip reasons
+#               are listed at the end)
+#   make test-quick   the same without the tests marked slow
 #   make notebook   also install JupyterLab and open notebooks/tour.ipynb
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test bench clean venv diagrams notebook
+.PHONY: run test test-quick bench clean venv diagrams notebook
 
 venv: $(STAMP)
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,navground]'
+	$(INSTALL) -e '.[test,navground]'
 	touch $(STAMP)
+
+# setuptools' editable install of this flat layout (drake_adaptive/ beside
+# pyproject.toml) warns "Editable installation. Please be careful with
+# folders ... with the same name as your package" (a BuildBackendWarning):
+# nothing a user can act on, and pip's --quiet does not hide a build
+# backend's warnings. This one warning is filtered, by its text, for the
+# install step only.
+INSTALL := PYTHONWARNINGS="ignore:Editable installation" \
+	$(BIN)/python -m pip install --quiet
 
 run: $(STAMP)
 	mkdir -p out
 	$(BIN)/drake-adaptive simulate --plot-dir out
 
+PYTEST := DRAKE_DEPRECATION_RUNTIME_SEVERITY=error MPLBACKEND=Agg \
+	$(BIN)/python -m pytest -q -rs --durations=15
+
+# Every test (.ci/run runs this target).
 test: $(STAMP)
-	DRAKE_DEPRECATION_RUNTIME_SEVERITY=error MPLBACKEND=Agg \
-		$(BIN)/python -m pytest -q
+	$(PYTEST)
+
+# The tests not marked slow (pytest -m "not slow"): a few minutes.
+test-quick: $(STAMP)
+	$(PYTEST) -m "not slow"
 
 # Rebuild diagrams/*.dot (and *.svg where Graphviz is installed) from the
 # code; tests/test_graph.py fails while a committed graph is stale.
@@ -33,7 +52,7 @@ diagrams: $(STAMP)
 NOTEBOOK_STAMP := $(VENV)/.notebook
 
 $(NOTEBOOK_STAMP): $(STAMP)
-	$(BIN)/python -m pip install --quiet -e '.[test,navground,notebook]'
+	$(INSTALL) -e '.[test,navground,notebook]'
 	touch $(NOTEBOOK_STAMP)
 
 # JupyterLab on the tour; it prints the URL to open (add --no-browser

@@ -29,8 +29,14 @@ def cli_child(args, **popen):
 
 def next_lines(proc, count, prefix):
     """The next ``count`` lines of the child's stderr, each required to
-    start with ``prefix`` (e.g. a sweep's one line per finished run)."""
-    lines = [proc.stderr.readline() for _ in range(count)]
+    start with ``prefix`` (e.g. a sweep's one line per finished run with
+    ``--verbose``), past the ``[k/N] ...`` progress lines between them."""
+    lines = []
+    while len(lines) < count:
+        line = proc.stderr.readline()
+        assert line, lines
+        if not line.startswith("["):
+            lines.append(line)
     for line in lines:
         assert line.startswith(prefix), lines
     return lines

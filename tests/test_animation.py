@@ -191,3 +191,54 @@ def test_animate_does_not_log_meshcats_server(tmp_path, capfd, caplog):
     # The logger is as it was: a Meshcat made afterwards still says where.
     Meshcat(port=0)
     assert any("listening" in r.getMessage() for r in caplog.records)
+
+
+def test_simulate_meshcat_keeps_serving_until_ctrl_c():
+    # A run that times out (t_max 3 s): the viewing session still exits
+    # 0; the view answers after the run, and the URL is said once.
+    import re
+    import signal
+    import subprocess
+    import sys
+    import urllib.request
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "drake_adaptive.cli", "simulate",
+         str(SCENARIOS / "fig7_four_squares.yaml"), "--start", "1",
+         "--t-max", "3", "--meshcat", "--realtime-rate", "0", "--quiet"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        err = []
+        while not any("still serving" in line for line in err):
+            line = proc.stderr.readline()
+            assert line, "simulate ended without serving: " + "".join(err)
+            err.append(line)
+        assert proc.poll() is None  # Still there after its run.
+        # The URL said once, Drake's own INFO line filtered.
+        (url,) = re.findall(r"http://\S+", "".join(err))
+        with urllib.request.urlopen(url, timeout=30) as page:
+            assert page.status == 200
+        proc.send_signal(signal.SIGINT)
+        out, rest = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    err = "".join(err) + rest
+    assert proc.returncode in (0, 130), err
+    assert "timeout" in out  # The run did not reach; the status is 0.
+    assert proc.returncode == 0
+    assert "Traceback" not in err and "INFO" not in err
+    assert "listening for connections" not in err
+    assert err.count("http://") == 1
+
+
+def test_simulate_meshcat_runs_at_real_time_by_default():
+    from drake_adaptive.cli import build_parser
+    from drake_adaptive.cli.runs import _run_options
+    parse = build_parser().parse_args
+    options = _run_options(parse(["simulate", "--meshcat"]))
+    assert options["simulator_config"].target_realtime_rate == 1.0
+    options = _run_options(parse(["simulate", "--meshcat",
+                                  "--realtime-rate", "0"]))
+    assert options["simulator_config"].target_realtime_rate == 0.0
+    assert "simulator_config" not in _run_options(parse(["simulate"]))

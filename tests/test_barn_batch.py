@@ -8,7 +8,11 @@ import signal
 import subprocess
 import sys
 
+import pytest
+
 from drake_adaptive.cli import main
+
+pytestmark = pytest.mark.slow  # BARN batches on worker processes
 
 DATA = os.path.join(os.path.dirname(__file__), "data", "barn")
 WORLDS = ["--worlds", "0,2,4"]

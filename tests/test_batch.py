@@ -158,7 +158,8 @@ def _run_until_failures(args, failures, folder, sig, group):
     lines, sends ``sig`` (to the whole group, as a terminal's Ctrl-C does,
     if ``group``), returns (status, stdout, stderr)."""
     err = []
-    with cli_child(["random", *args, "--save-failures", folder]) as proc:
+    with cli_child(["random", *args, "--verbose", "--save-failures",
+                    folder]) as proc:
         seen = 0
         while seen < failures:
             line = proc.stderr.readline()
@@ -194,6 +195,7 @@ def _check_interrupted(status, out, err, folder, expected_status, name):
 
 # Ctrl-C goes to the whole group, as a terminal sends it (and with two
 # workers, so that the children see it too); SIGTERM to the command alone.
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "workers, failures, sig, group, expected_status", [
         ("2", 3, signal.SIGINT, True, 130),

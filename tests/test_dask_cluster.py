@@ -16,6 +16,8 @@ import pytest
 
 from drake_adaptive.cli import main
 
+pytestmark = pytest.mark.slow  # starts Dask schedulers and workers
+
 BIN = pathlib.Path(sys.executable).parent
 DASK = BIN / "dask"
 CLI = [sys.executable, "-m", "drake_adaptive.cli"]

@@ -15,6 +15,9 @@ import pytest
 
 from conftest import ROOT
 
+# make run in a copy of the clone, and the README blocks.
+pytestmark = pytest.mark.slow
+
 README = ROOT / "README.md"
 
 

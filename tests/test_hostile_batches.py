@@ -19,6 +19,9 @@ import pytest
 
 from cli_child import CLI, cli_child, next_lines
 
+# Batches in child processes, signalled and resource-limited.
+pytestmark = pytest.mark.slow
+
 DATA = os.path.join(os.path.dirname(__file__), "data", "barn")
 MEMORY = 1 << 30
 TIMEOUT = 30.0
@@ -361,8 +364,8 @@ def test_two_sweeps_on_one_out_never_duplicate_a_row(tmp_path):
     from drake_adaptive.engine.sweep import read_table
     spec = _spec(tmp_path, SLOW_SPEC)
     out = tmp_path / "out"
-    with cli_child(["sweep", spec, "--out", out, "--workers", "1"],
-                   preexec_fn=_limits) as first:
+    with cli_child(["sweep", spec, "--out", out, "--workers", "1",
+                    "--verbose"], preexec_fn=_limits) as first:
         # The first holds the lock once it reports its first run; stopped
         # there (SIGSTOP), it is surely still running when the second
         # starts.
@@ -454,7 +457,7 @@ def test_interrupted_barn_out_keeps_finished_worlds_and_resumes(tmp_path):
     folder = _barn_copy(tmp_path, indices=range(6))
     out = tmp_path / "out"
     args = ["barn", folder, "--worlds", "0:6", "--workers", "1",
-            "--set", "t_max=5", "--out", out]
+            "--set", "t_max=5", "--out", out, "--verbose"]
     with cli_child(args, preexec_fn=_limits) as proc:
         next_lines(proc, 2, "  barn_")  # two worlds finished, a line each
         os.killpg(proc.pid, signal.SIGINT)

@@ -15,6 +15,8 @@ from pydrake.systems.framework import DiagramBuilder
 import drake_adaptive as da
 from drake_adaptive.loop import multibody_robot
 
+pytestmark = pytest.mark.slow  # MultibodyPlant runs at 1 ms steps
+
 # A user's robot, unlike the shipped one: the chassis is called "base" and
 # its frame is 5 cm behind the axle; sphere wheels of r = 6 cm, b = 12 cm;
 # one rear caster; the right wheel's joint axis points right, so that a

@@ -85,11 +85,13 @@ def test_every_combination_is_one_run_with_stable_ids(tmp_path):
     assert [t.run_id for t in again.tasks()] == [t.run_id for t in tasks]
 
 
+@pytest.mark.slow
 def test_interrupted_sweep_resumes_with_only_the_missing_runs(tmp_path):
     import pandas  # In the test extra: this test must run, never skip.
     spec = _write(tmp_path, SPEC)
     out = tmp_path / "out"
-    with cli_child(["sweep", spec, "--out", out, "--workers", "1"]) as proc:
+    with cli_child(["sweep", spec, "--out", out, "--workers", "1",
+                    "--verbose"]) as proc:
         next_lines(proc, 5, "  random_")  # five runs finished, a line each
         os.killpg(proc.pid, signal.SIGINT)
         first_out, first_err = proc.communicate(timeout=120)

@@ -40,7 +40,9 @@ INDEX = _number(int, 0, strict=False)
 
 
 OPTIONS = {
-    "--quiet": dict(action="store_true", help="no progress lines"),
+    "--quiet": dict(action="store_true", help="no progress bar or lines"),
+    "--verbose": dict(action="store_true", help="also a line per finished "
+                      "run on stderr"),
     "--json": dict(action="store_true"),
     "--force": dict(action="store_true"),
     "--t-max": dict(type=POSITIVE, default=None,
@@ -131,25 +133,22 @@ def _progress(message):
     print(message, file=sys.stderr, flush=True)
 
 
-def _bar(args) -> bool:
-    """Whether a batch draws a progress bar: on a terminal, unless
-    ``--quiet``."""
-    return (not args.quiet) and sys.stderr.isatty()
+def progress_of(args, total, what="run"):
+    """The :class:`~drake_adaptive.engine.progress.Progress` of a command's
+    ``total`` runs: a bar on a terminal, a plain line now and then
+    elsewhere, nothing with ``--quiet``; per-run lines with
+    ``--verbose``."""
+    from drake_adaptive.engine.progress import Progress, mode_for
+    return Progress(total, mode=mode_for(quiet=args.quiet),
+                    verbose=getattr(args, "verbose", False), what=what)
 
 
-def _line(text, *, bar: bool) -> None:
-    """A progress line on stderr, above the bar when there is one."""
-    if bar:
-        from tqdm import tqdm
-        tqdm.write(text, file=sys.stderr)
-    else:
-        _progress(text)
-
-
-def _simulate_jobs(jobs, t_max, quiet, each=None, **options):
-    """Simulates (scenario, start) jobs in order with a progress line per
-    run on stderr; ``each(result)`` is called as each run ends.
-    ``options`` go to ``simulate`` (robot, simulator_config, meshcat)."""
+def _simulate_jobs(jobs, t_max, shown, each=None, **options):
+    """Simulates (scenario, start) jobs in order, ``shown`` (a
+    :class:`~drake_adaptive.engine.progress.Progress`) updated as each ends
+    and a line per run (off a terminal, or with ``--verbose``);
+    ``each(result)`` is called as each run ends. ``options`` go to
+    ``simulate`` (robot, simulator_config, meshcat)."""
     from drake_adaptive.loop.simulate import simulate
     from drake_adaptive.worlds.validation import tick_problem
     for scenario, _ in jobs:
@@ -158,25 +157,30 @@ def _simulate_jobs(jobs, t_max, quiet, each=None, **options):
         if problem:
             raise BadInput(f"{scenario.name}: t_max: {problem}")
     results = []
-    for n, (scenario, k) in enumerate(jobs, 1):
-        began = time.perf_counter()
-        try:
-            results.append(simulate(scenario, k, t_max=t_max, **options))
-        except ValueError as e:
-            # A scenario the chosen robot cannot run (e.g. wheels other
-            # than the shipped multibody model's): one line, exit 2.
-            raise BadInput(f"{scenario.name}: {e}") from None
-        if each is not None:
-            each(results[-1])
-        if not quiet:
-            _progress(f"[{n}/{len(jobs)}] {scenario.name} S{k + 1}: "
-                      f"{results[-1].outcome} "
-                      f"({time.perf_counter() - began:.1f} s)")
+    try:
+        for n, (scenario, k) in enumerate(jobs, 1):
+            began = time.perf_counter()
+            try:
+                results.append(simulate(scenario, k, t_max=t_max, **options))
+            except ValueError as e:
+                # A scenario the chosen robot cannot run (e.g. wheels other
+                # than the shipped multibody model's): one line, exit 2.
+                raise BadInput(f"{scenario.name}: {e}") from None
+            if each is not None:
+                each(results[-1])
+            # One run can take minutes (the multibody robot): off a
+            # terminal each one's line is the progress line.
+            shown.update(results[-1].outcome, line=(
+                f"[{n}/{len(jobs)}] {scenario.name} S{k + 1}: "
+                f"{results[-1].outcome} "
+                f"({time.perf_counter() - began:.1f} s)"))
+    finally:
+        shown.close()
     return results
 
 
-def _simulate_starts(scenario, starts, t_max, quiet):
-    return _simulate_jobs([(scenario, k) for k in starts], t_max, quiet)
+def _simulate_starts(scenario, starts, t_max, shown):
+    return _simulate_jobs([(scenario, k) for k in starts], t_max, shown)
 
 
 def add_engine_options(parser) -> None:

@@ -15,7 +15,7 @@ import json
 import os
 
 from drake_adaptive.cli._common import (
-    POSITIVE, BadInput, _bar, _line, _progress, _writable_folder,
+    POSITIVE, BadInput, _progress, _writable_folder, progress_of,
     add_engine_options, add_command, add_option, bad_input, report_bad_input)
 
 
@@ -122,7 +122,6 @@ def cmd_barn(args) -> int:
         apply_overrides(Scenario(), args.set)
     workers = cap_workers(args.workers, len(indices), args.scheduler,
                           args.quiet)
-    bar = _bar(args)
     with bad_input(TableError):
         out = _Out(args, folder, indices) if args.out else None
 
@@ -132,18 +131,17 @@ def cmd_barn(args) -> int:
         if args.json:
             print(json.dumps(run.as_dict(BENCHMARK_COLUMNS), allow_nan=False),
                   flush=True)
-        if not args.quiet:
-            _line(f"  {run.world}: {run.outcome} ({run.wall_time:.1f} s)"
-                  + ("" if run.outcome == "reached" else f": {run.reason}"),
-                  bar=bar)
+        shown.say(f"  {run.world}: {run.outcome} ({run.wall_time:.1f} s)"
+                  + ("" if run.outcome == "reached" else f": {run.reason}"))
 
     interrupted = None
     todo = out.todo if out is not None else indices
+    shown = progress_of(args, len(todo), "world")
     try:
         runs = run_barn(folder, todo, planner=args.planner,
                         body_radius=args.body_radius, overrides=args.set,
                         workers=workers, scheduler=args.scheduler,
-                        progress=bar, on_result=progress,
+                        progress=shown, on_result=progress,
                         reach=out.reach if out is not None else None
                         ) if todo else []
     except BatchInterrupted as e:
@@ -151,6 +149,7 @@ def cmd_barn(args) -> int:
     except BatchError as e:
         raise BadInput(str(e)) from None
     finally:
+        shown.close()
         if out is not None:
             out.close()
     if out is not None:
@@ -296,3 +295,4 @@ def register(sub) -> None:
                "an earlier finished batch in --out")
     add_option(p, "--json", help="one JSON line per world, then the summary")
     add_option(p, "--quiet")
+    add_option(p, "--verbose")

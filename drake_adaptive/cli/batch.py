@@ -12,11 +12,10 @@ import json
 import os
 import re
 import signal
-import time
 
 from drake_adaptive.cli._common import (
-    COUNT, INDEX, POSITIVE, BadInput, _bar, _line, _progress,
-    _writable_folder, add_engine_options, add_command, add_option)
+    COUNT, INDEX, POSITIVE, BadInput, _progress, _writable_folder,
+    add_engine_options, add_command, add_option, progress_of)
 
 NOISE_SEED_MAX = 2**32 - 1
 """``noise.seed``'s range (validation.py): ``--noise`` seeds the noise by
@@ -165,25 +164,15 @@ def cmd_random(args) -> int:
         saver.check(args.seed, args.count)
     workers = cap_workers(args.workers, args.count, args.scheduler,
                           args.quiet)
-    bar = _bar(args)
-    step = max(1, args.count // 20)
-    began = time.perf_counter()
-    done = [0]
+    shown = progress_of(args, args.count)
 
     def each(row):
-        done[0] += 1
         seed = int(row.world.rsplit("_", 1)[1])
         if row.outcome != "reached":
             if saver is not None:
                 saver.save(random_world(seed, options, noise=noisy(
                     seed) if args.noise else None))
-            if not args.quiet:
-                _line(f"  seed {seed}: {row.outcome}: {row.reason}",
-                      bar=bar)
-        if not (args.quiet or bar) and (done[0] % step == 0
-                                        or done[0] == args.count):
-            _progress(f"[{done[0]}/{args.count}] "
-                      f"{time.perf_counter() - began:.0f} s")
+            shown.say(f"  seed {seed}: {row.outcome}: {row.reason}")
 
     tasks = random_tasks(args.seed, args.count, options=options,
                          with_noise=args.noise)
@@ -193,7 +182,7 @@ def cmd_random(args) -> int:
     status = None
     try:
         report = run_batch(tasks, workers=workers, scheduler=args.scheduler,
-                           progress=bar, on_result=each, total=args.count,
+                           progress=shown, on_result=each, total=args.count,
                            keep_rows=False)
     except BatchInterrupted as e:
         report, status = e.report, INTERRUPT_STATUS[e.signum]
@@ -268,3 +257,4 @@ def register(sub) -> None:
     add_option(p, "--json",
                help="one JSON object with the counts and failures")
     add_option(p, "--quiet")
+    add_option(p, "--verbose", help="also a line per failed run on stderr")

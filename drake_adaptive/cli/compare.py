@@ -12,8 +12,8 @@ import os
 import time
 
 from drake_adaptive.cli._common import (
-    INDEX, BadInput, _bar, _line, _progress, _writable_folder,
-    add_engine_options, add_command, add_option, bad_input, report_bad_input)
+    INDEX, BadInput, _progress, _writable_folder, add_engine_options,
+    add_command, add_option, bad_input, progress_of, report_bad_input)
 
 
 def _planners(text):
@@ -68,17 +68,21 @@ def _check_rotations(rotations):
         raise BadInput(f"--rotations {rotations}: at most {MAX_ROTATIONS}")
 
 
-def _run(tasks, args, on_result):
+def _run(tasks, args, on_result, shown=None):
     """The rows of ``tasks`` on the engine, and the exit status of an
-    interrupt (None when the batch ended)."""
+    interrupt (None when the batch ended). ``shown``: the batch's
+    :class:`~drake_adaptive.engine.progress.Progress` (default: the
+    command's, of ``tasks``)."""
     from drake_adaptive.cli.batch import INTERRUPT_STATUS, cap_workers
     from drake_adaptive.engine.batch import BatchError, BatchInterrupted
     from drake_adaptive.benchmarks.compare import rows_of, run_tasks
     workers = cap_workers(args.workers, len(tasks), args.scheduler,
                           args.quiet)
+    if shown is None:
+        shown = progress_of(args, len(tasks))
     try:
         return run_tasks(tasks, workers=workers, scheduler=args.scheduler,
-                         progress=_bar(args), on_result=on_result), None
+                         progress=shown, on_result=on_result), None
     except BatchInterrupted as e:
         # On stderr: stdout keeps its shape (the table, or JSON lines).
         _progress(f"interrupted ({e.report.interrupted}) after "
@@ -101,21 +105,21 @@ def cmd_crossing(args) -> int:
     tasks = [crossing_task(n, k, args.rotations, p)
              for p in planners for n in counts for k in range(args.rotations)]
 
+    shown = progress_of(args, len(tasks), "crossing")
+
     def each(result):
         if args.json:
             for row in result:
                 print(json.dumps(row.as_dict(BENCHMARK_COLUMNS),
                                  allow_nan=False), flush=True)
-        if not args.quiet:
-            arrived = sum(r.outcome == "reached" for r in result)
-            _line(f"  {result[0].world.split('/')[0]} "
+        arrived = sum(r.outcome == "reached" for r in result)
+        shown.say(f"  {result[0].world.split('/')[0]} "
                   f"{result[0].planner}: {arrived}/{len(result)} "
                   f"arrived; " + ", ".join(
                       f"{r.world.split('/')[-1]} {r.outcome}"
-                      for r in result if r.outcome != "reached"),
-                  bar=_bar(args))
+                      for r in result if r.outcome != "reached"))
 
-    rows, status = _run(tasks, args, each)
+    rows, status = _run(tasks, args, each, shown)
     table = comparison_table(rows)
     if args.json:
         print(json.dumps({"table": table}, allow_nan=False))
@@ -203,18 +207,15 @@ def cmd_compare(args) -> int:
     with bad_input(TableError):
         cache, keys = _barn_reach(plan, args)
     tasks = plan.tasks()
-    total = len(tasks)
     began = time.perf_counter()
-    done = [0]
+    shown = progress_of(args, len(tasks))
 
-    def progress(rows):
-        done[0] += 1
-        if not (args.quiet or _bar(args)) and (
-                done[0] % max(1, total // 50) == 0 or done[0] == total):
-            _progress(f"[{done[0]}/{total}] "
-                      f"{time.perf_counter() - began:.0f} s")
+    def each(rows):
+        for row in rows:
+            shown.say(f"  {row.suite} {row.world} {row.planner}: "
+                      f"{row.outcome}")
 
-    ran, status = _run(tasks, args, progress)
+    ran, status = _run(tasks, args, each, shown)
     if cache is not None:
         for row in ran:
             if row.suite == "barn" and row.world in keys:
@@ -282,7 +283,8 @@ def _barn_reach(plan, args):
             _progress(f"reachability of {len(unknown)} BARN worlds (once "
                       f"for the {len(running)} planners)")
         tasks = [reachability_task(folder, k) for k in unknown]
-        rows, status = _run(tasks, args, None)
+        rows, status = _run(tasks, args, None,
+                            progress_of(args, len(tasks), "world"))
         if status is not None:
             raise KeyboardInterrupt
         by_name = {barn_world_name(k): k for k in unknown}
@@ -308,6 +310,7 @@ def register(sub) -> None:
     add_engine_options(p)
     add_option(p, "--json", help="one JSON line per robot, then the table")
     add_option(p, "--quiet")
+    add_option(p, "--verbose")
 
     p = add_command(sub, "compare", cmd_compare,
                     help="every planner on every benchmark suite")
@@ -345,3 +348,4 @@ def register(sub) -> None:
                help="crossing rotations per count (default 3)")
     add_engine_options(p)
     add_option(p, "--quiet")
+    add_option(p, "--verbose")

@@ -5,7 +5,7 @@ import sys
 
 from drake_adaptive.cli._common import (
     COUNT, NON_NEGATIVE, _load, _simulate_jobs, _starts, _writable_folder,
-    add_command, add_option, paper_scenario_paths)
+    add_command, add_option, paper_scenario_paths, progress_of)
 from drake_adaptive.loop.diagram import ROBOTS
 from drake_adaptive.planners import planner_names
 
@@ -57,17 +57,39 @@ def cmd_simulate(args) -> int:
             print(json.dumps(result.row().as_dict(SIMULATE_COLUMNS),
                              allow_nan=False), flush=True)
 
-    results = _simulate_jobs(jobs, args.t_max, args.quiet, report,
-                             **_run_options(args))
+    options = _run_options(args)
+    results = _simulate_jobs(jobs, args.t_max, progress_of(args, len(jobs)),
+                             report, **options)
     rows = [result.row().as_dict(SIMULATE_COLUMNS) for result in results]
     if not args.json:
-        print(_table(rows))
+        print(_table(rows), flush=True)
     if args.plot_dir:
         from drake_adaptive.viz.figures import write_scenario_figures
         write_scenario_figures(jobs, results, args.plot_dir,
                                plan=figure_plan, force=args.force,
                                progress=not args.quiet)
+    if args.meshcat:
+        return _keep_serving()
     return 0 if all(r["outcome"] == "reached" for r in rows) else 1
+
+
+def _keep_serving() -> int:
+    """After the runs, the Meshcat view stays until Ctrl-C: a run of a
+    second or two has ended before a browser opens the link, and a server
+    that has closed shows nothing. Exit status 0 when Ctrl-C ends the
+    viewing (as the line says to); a viewing session's status is not the
+    runs' (their outcomes are in the table above)."""
+    import time
+    try:
+        # The URL stays the one said before the runs (said once). Said
+        # inside the try: a Ctrl-C right after it still ends the viewing.
+        print("Meshcat: the runs are over; still serving the view at the "
+              "URL above until Ctrl-C", file=sys.stderr, flush=True)
+        while True:
+            time.sleep(3600)
+    except KeyboardInterrupt:
+        print("Meshcat: stopped", file=sys.stderr, flush=True)
+        return 0
 
 
 def _run_options(args) -> dict:
@@ -75,15 +97,20 @@ def _run_options(args) -> dict:
     command line."""
     from pydrake.systems.analysis import SimulatorConfig
     options = {"robot": args.robot}
+    rate = args.realtime_rate
     if args.meshcat:
-        from pydrake.geometry import Meshcat
-        meshcat = Meshcat()
-        # The URL on stderr, so that --json stays one object per line.
+        from drake_adaptive.viz.animation import quiet_meshcat
+        meshcat = quiet_meshcat()
+        # The URL once, ours, on stderr (so that --json stays one object per
+        # line): Drake's INFO line is filtered.
         print(f"Meshcat: {meshcat.web_url()}", file=sys.stderr, flush=True)
         options["meshcat"] = meshcat
-    if args.realtime_rate is not None:
+        # A live view is watched: at real time unless asked otherwise (as
+        # fast as possible, a paper run is over in a second).
+        rate = 1.0 if rate is None else rate
+    if rate is not None:
         options["simulator_config"] = SimulatorConfig(
-            target_realtime_rate=args.realtime_rate)
+            target_realtime_rate=rate)
     return options
 
 
@@ -97,17 +124,25 @@ def cmd_bench(args) -> int:
     rows = []
     # Drake's floor first and last, so that a load change during the suite
     # shows as a spread; the median of both runs' medians is reported.
-    floors = [drake_floor(repeats=args.repeats)]
+    jobs = []
     for path in paths:
         scenario = _load(path)
-        for k in _starts(scenario, None, path):
+        jobs += [(scenario, k) for k in _starts(scenario, None, path)]
+    # A bar over the starts and the two floors, on stderr: the table's
+    # lines stay on stdout, one per start.
+    with progress_of(args, len(jobs) + 2, "step") as shown:
+        floors = [drake_floor(repeats=args.repeats)]
+        shown.update()
+        for scenario, k in jobs:
             row = bench_start(scenario, k, repeats=args.repeats)
             rows.append(row)
             if args.json:
                 print(json.dumps(row.as_dict()), flush=True)
             else:
-                print(row.line(), flush=True)
-    floors.append(drake_floor(repeats=args.repeats))
+                shown.write_out(row.line())
+            shown.update()
+        floors.append(drake_floor(repeats=args.repeats))
+        shown.update()
     import statistics
     floor = statistics.median(floors)
     if rows:
@@ -196,6 +231,7 @@ def register(sub) -> None:
                    "and a time series per run here (names made safe)")
     add_option(p, "--force", help="replace existing figures in --plot-dir")
     add_option(p, "--quiet")
+    add_option(p, "--verbose")
     add_option(p, "--planner", choices=planner_names(), default=None,
                help="planner kind (default: the scenario's planner_kind, "
                "paper); see 'drake-adaptive planners'")
@@ -205,13 +241,15 @@ def register(sub) -> None:
                    "wheels in a MultibodyPlant (1 ms steps: a paper run "
                    "takes a minute or two, not a second or two)")
     p.add_argument("--meshcat", action="store_true",
-                   help="show each run live in Meshcat while it simulates "
-                   "(the URL is printed on stderr; 'animate' writes a "
-                   "replay)")
+                   help="show each run live in Meshcat while it simulates, "
+                   "at real time unless --realtime-rate says otherwise; the "
+                   "URL is printed on stderr, and after the runs the view "
+                   "stays until Ctrl-C (exit status 0; 'animate' writes a "
+                   "replay to a file)")
     p.add_argument("--realtime-rate", type=NON_NEGATIVE, default=None,
                    metavar="R", help="simulate at most R times real time "
-                   "(e.g. 1 to watch with --meshcat; default: as fast as "
-                   "possible)")
+                   "(0: as fast as possible; default: 1 with --meshcat, "
+                   "else as fast as possible)")
 
     p = add_command(sub, "bench", cmd_bench,
                     help="time the paper suite against Drake's floor "
@@ -226,7 +264,8 @@ def register(sub) -> None:
     add_option(p, "--barn", help="also time BARN runs of DIR: extended "
                "against navground HL (where installed), world by world in "
                "turn, reachability decided before; median wall and CPU time "
-               "a run and their ratio (issue 16, item 10)")
+               "a run and their ratio")
     add_option(p, "--barn-worlds", default="0:300:24",
                help="BARN indices for --barn (default 0:300:24)")
     add_option(p, "--json")
+    add_option(p, "--quiet")

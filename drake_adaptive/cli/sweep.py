@@ -12,8 +12,8 @@ import os
 import sys
 
 from drake_adaptive.cli._common import (
-    BadInput, _bar, _writable_folder, add_command, add_engine_options,
-    add_option, bad_input, report_bad_input)
+    BadInput, _writable_folder, add_command, add_engine_options,
+    add_option, bad_input, progress_of, report_bad_input)
 from drake_adaptive.cli.batch import INTERRUPT_STATUS, cap_workers
 
 
@@ -26,7 +26,7 @@ def cmd_sweep(args) -> int:
     spec, 130 after Ctrl-C, 143 after SIGTERM."""
     from drake_adaptive.engine.batch import BatchError, BatchInterrupted
     from drake_adaptive.engine.sweep import (
-        TABLE, SweepSpecError, load_spec, run_sweep)
+        TABLE, SweepSpecError, load_spec, run_label, run_sweep)
     from drake_adaptive.engine.tables import TableError, refuse_link
     from drake_adaptive.viz.sweep import figure_names
     with bad_input(SweepSpecError):
@@ -49,17 +49,24 @@ def cmd_sweep(args) -> int:
     workers = cap_workers(args.workers, spec.count(), args.scheduler,
                           args.quiet)
     status = None
+    # The bar counts the runs still to do (an earlier session's are read
+    # back, not run): run_sweep says how many as it starts.
+    shown = _Shown(args)
+    seeded = any(seed is not None for seed in spec.seeds)
     try:
         skipped, report, mine = run_sweep(
             spec, args.out, workers=workers, scheduler=args.scheduler,
-            progress=_bar(args),
-            on_result=None if args.quiet else _line,
+            progress=shown.of,
+            on_result=lambda row: shown.progress.say(
+                "  " + run_label(row, seeded=seeded) + f": {row.outcome}"),
             note=None if args.quiet else _note)
     except BatchInterrupted as e:
         skipped, report, mine = None, e.report, getattr(e, "rows", [])
         status = INTERRUPT_STATUS[e.signum]
     except (BatchError, SweepSpecError, TableError) as e:
         raise BadInput(str(e)) from None
+    if shown.progress is not None:
+        shown.progress.close()
     counts = collections.Counter(r.outcome for r in mine)
     from drake_adaptive.viz.sweep import write_sweep_figures
     written = write_sweep_figures(mine, spec.parameters, args.out)
@@ -84,11 +91,17 @@ def _note(text):
     print(f"note: {text}", file=sys.stderr, flush=True)
 
 
-def _line(row):
-    params = " ".join(f"{k}={v}" for k, v in row.overrides if "." in k
-                      or k == "t_max")
-    print(f"  {row.world} {row.planner} seed {row.seed} {params}: "
-          f"{row.outcome}", file=sys.stderr, flush=True)
+class _Shown:
+    """The sweep's progress, made when run_sweep knows how many runs are
+    left (``of(remaining)``)."""
+
+    def __init__(self, args):
+        self.args = args
+        self.progress = None
+
+    def of(self, remaining):
+        self.progress = progress_of(self.args, remaining)
+        return self.progress
 
 
 def register(sub) -> None:
@@ -101,3 +114,4 @@ def register(sub) -> None:
     add_option(p, "--force", help="replace summary figures found in an "
                "--out that holds no runs.csv")
     add_option(p, "--quiet")
+    add_option(p, "--verbose")

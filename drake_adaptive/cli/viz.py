@@ -15,7 +15,7 @@ import tempfile
 
 from drake_adaptive.cli._common import (
     INDEX, NON_NEGATIVE, POSITIVE, BadInput, _load, _simulate_starts,
-    _starts, add_command, add_option, paper_scenario_paths)
+    _starts, add_command, add_option, paper_scenario_paths, progress_of)
 
 FIGURE_TYPES = (".png", ".svg", ".pdf")
 
@@ -81,7 +81,8 @@ def cmd_plot(args) -> int:
                      option="--time-series")
     scenario = _load(args.scenario)
     starts = _starts(scenario, args.start, args.scenario)
-    results = _simulate_starts(scenario, starts, args.t_max, args.quiet)
+    results = _simulate_starts(scenario, starts, args.t_max,
+                               progress_of(args, len(starts)))
     from drake_adaptive.viz.figures import (
         plot_time_series, plot_trajectories, plt)
     from drake_adaptive.viz.phases import MIN_PHASE
@@ -147,7 +148,8 @@ def cmd_animate(args) -> int:
                        f"{t_max * 30.0 / (MAX_FRAMES - 1):.3g})")
     start = _starts(scenario, args.start, args.scenario)[0] if (
         args.start is not None) else 0
-    (result,) = _simulate_starts(scenario, [start], args.t_max, args.quiet)
+    (result,) = _simulate_starts(scenario, [start], args.t_max,
+                                 progress_of(args, 1))
     from drake_adaptive.viz.animation import write_html
     write_html(scenario, result, args.output, speed=args.speed,
                progress=not args.quiet)

@@ -43,6 +43,7 @@ import typing
 
 from drake_adaptive.engine._child import run_chunk_in_child
 from drake_adaptive.loop.simulate import OUTCOMES
+from drake_adaptive.engine.progress import Progress
 from drake_adaptive.engine.tasks import ERROR, RandomWorld, Task, run_task
 from drake_adaptive.loop.rows import RunRow
 from drake_adaptive.worlds.random_worlds import WorldOptions
@@ -119,10 +120,15 @@ def _worker_setup():
     return os.path.dirname(os.path.dirname(loop_simulate.__file__))
 
 
-def _auto_progress(progress) -> bool:
+def _progress(progress, total) -> Progress:
+    """``progress`` as a :class:`~drake_adaptive.engine.progress.Progress`:
+    one given is used as it is; None is a bar on a terminal and nothing
+    elsewhere, True a bar, False nothing."""
+    if isinstance(progress, Progress):
+        return progress
     if progress is None:
-        return sys.stderr.isatty()
-    return bool(progress)
+        progress = sys.stderr.isatty()
+    return Progress(total, mode="bar" if progress else "off")
 
 
 @contextlib.contextmanager
@@ -199,8 +205,10 @@ def run_batch(tasks: typing.Iterable[Task], *, workers: int = None,
     ``workers``: processes of a local cluster (default: all cores, at most
     one per task when ``tasks`` has a length); 1 runs here, without a
     cluster. ``scheduler``: the address of an existing cluster (then
-    ``workers`` is ignored). ``progress``: a tqdm bar on stderr (default:
-    only when stderr is a terminal). ``on_result(row)`` is called in this
+    ``workers`` is ignored). ``progress``: a
+    :class:`~drake_adaptive.engine.progress.Progress` to update as each
+    run ends, or True for a bar on stderr, False for none (default: a bar
+    only when stderr is a terminal); it is closed when the batch ends. ``on_result(row)`` is called in this
     process as each run finishes, in finishing order. ``total``: the number
     of tasks, for the bar, when ``tasks`` is an iterator.
     ``cluster_options``: more keyword arguments for ``LocalCluster``.
@@ -213,16 +221,12 @@ def run_batch(tasks: typing.Iterable[Task], *, workers: int = None,
             workers = max(1, min(workers, total))
     report = BatchReport(rows=[] if keep_rows else None, total=total,
                          workers=workers or 0)
-    bar = None
-    if _auto_progress(progress):
-        from tqdm import tqdm
-        bar = tqdm(total=total, unit="run", file=sys.stderr, smoothing=0.05)
+    shown = _progress(progress, total)
 
     def record(row):
         report.record(row, keep_rows)
-        if bar is not None:
-            bar.update(1)
-            bar.set_postfix_str(_short_counts(report.counts), refresh=False)
+        shown.update([one.outcome for one in (
+            row if isinstance(row, list) else [row])])
         if on_result is not None:
             on_result(row)
 
@@ -245,14 +249,9 @@ def run_batch(tasks: typing.Iterable[Task], *, workers: int = None,
         raise BatchInterrupted(report, signal.Signals[report.interrupted]
                                ) from None
     finally:
-        if bar is not None:
-            bar.close()
+        shown.close()
     report.wall_time = time.perf_counter() - began
     return report
-
-
-def _short_counts(counts) -> str:
-    return " ".join(f"{o} {n}" for o, n in sorted(counts.items()))
 
 
 def _run_on_dask(tasks, record, report, *, workers, scheduler,

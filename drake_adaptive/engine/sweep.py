@@ -32,6 +32,7 @@ import glob
 import io
 import itertools
 import json
+import math
 import os
 import typing
 
@@ -494,7 +495,35 @@ def _cell(value):
         return ""
     if isinstance(value, (list, dict)):
         return json.dumps(value)
+    if isinstance(value, float):
+        return number_text(value)
     return value
+
+
+def number_text(x: float) -> str:
+    """``x`` at the precision it carries: the shortest text that reads
+    back as ``x`` rounded to 12 significant digits. A time of 219 ticks of
+    0.1 s is 21.900000000000002 in binary and 21.9 here; no simulated
+    quantity is known to 12 digits, so nothing measured is lost."""
+    if not math.isfinite(x):
+        return repr(x)
+    return repr(float(f"{x:.12g}"))
+
+
+def run_label(row, *, seeded: bool = False) -> str:
+    """A run of a sweep as a person reads it: the world with its start
+    named S1, S2, ... (the table's ``world`` is ``three:0``), the planner,
+    the swept and set fields, and the noise seed only when ``seeded`` (the
+    spec lists noise seeds: without them the seed is the scenario's own,
+    and with noise off it changes nothing)."""
+    world = row.world
+    stem, _, start = world.rpartition(":")
+    if stem and start.isdigit():
+        world = f"{stem} S{int(start) + 1}"
+    params = " ".join(f"{k}={v}" for k, v in row.overrides
+                      if "." in k or k == "t_max")
+    seed = f" seed {row.seed}" if seeded and row.seed is not None else ""
+    return f"{world} {row.planner}{seed}" + (f" {params}" if params else "")
 
 
 def run_sweep(spec: Spec, out: str, *, workers=None, scheduler=None,
@@ -506,7 +535,10 @@ def run_sweep(spec: Spec, out: str, *, workers=None, scheduler=None,
     sessions). The table is locked for the whole sweep
     (:class:`~drake_adaptive.engine.tables.AppendLock`: a second sweep on
     ``out`` raises ``TableError``) and read back checked
-    (:func:`table_rows`). ``note(text)`` hears of a repaired table. Raises ``BatchInterrupted``
+    (:func:`table_rows`). ``progress`` as :func:`~drake_adaptive.engine.
+    batch.run_batch`'s, or a function of the count of runs left that
+    returns one. ``note(text)`` hears of a repaired table. Raises
+    ``BatchInterrupted``
     like :func:`~drake_adaptive.engine.batch.run_batch`, with every
     finished row already in the table."""
     from drake_adaptive.engine.batch import run_batch
@@ -538,6 +570,8 @@ def run_sweep(spec: Spec, out: str, *, workers=None, scheduler=None,
             if on_result is not None:
                 on_result(row)
 
+        if callable(progress):
+            progress = progress(remaining)
         try:
             report = run_batch(todo, workers=workers if remaining else 1,
                                scheduler=scheduler, progress=progress,

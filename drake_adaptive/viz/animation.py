@@ -404,10 +404,11 @@ def overlay_html(scenario, result, *, speed: float) -> str:
 """
 
 
-def _quiet_meshcat() -> Meshcat:
+def quiet_meshcat() -> Meshcat:
     """A Meshcat server that does not log ``Meshcat listening for
-    connections at http://...``: the replay goes to a file, and nobody is
-    meant to connect to the server that builds it."""
+    connections at http://...`` (Drake's INFO line): a replay goes to a
+    file, and nobody is meant to connect to the server that builds it;
+    ``simulate --meshcat`` says the URL once itself."""
     # pydrake hands Drake's log lines to Python's logger "drake".
     drake_log = logging.getLogger("drake")
     level = drake_log.level
@@ -422,7 +423,7 @@ def write_html(scenario, result, path: str, *, meshcat: Meshcat = None,
                speed: float = 10.0, progress: bool = False) -> str:
     """Writes the replay of ``result`` as one self-contained HTML file, with
     a legend and a readout of the simulated time and mode."""
-    meshcat = meshcat or _quiet_meshcat()
+    meshcat = meshcat or quiet_meshcat()
     replay(meshcat, scenario, result, speed=speed, progress=progress)
     directory = os.path.dirname(os.path.abspath(path))
     os.makedirs(directory, exist_ok=True)
