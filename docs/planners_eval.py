@@ -4,7 +4,7 @@ worlds, in a small process pool.
     .venv/bin/python docs/planners_eval.py SET PLANNER [--idx A:B:C]
         [--set planner.FIELD=VALUE ...] [-j 2] [--out rows.json]
 
-SET is ``barn`` (worlds K of /work/data/BARN or $BARN_DIR, K from --idx),
+SET is ``barn`` (worlds K of the BARN folder $BARN_DIR, K from --idx),
 ``random`` (seeds from --idx) or ``paper`` (the 7 starts of the four paper
 worlds, --idx 0:7). Prints the outcome counts, the share reached, the mean
 path ratio (BARN: path / the dataset's reference length) or mean path (m),
@@ -12,7 +12,7 @@ and every run that did not reach.
 """
 import argparse, json, math, multiprocessing as mp, os, pathlib, time
 
-BARN_DIR = os.environ.get("BARN_DIR", "/work/data/BARN")
+BARN_DIR = os.environ["BARN_DIR"]
 SCENARIOS = pathlib.Path(__file__).resolve().parent.parent / "scenarios"
 
 def load(kind_set, idx):

@@ -19,7 +19,7 @@ for arg in sys.argv[3:]:
     else: sets.append(arg)
 rows = []
 for k in worlds:
-    sc = load_barn_scenario(os.environ.get("BARN_DIR", "/work/data/BARN"), k, body_radius=body)
+    sc = load_barn_scenario(os.environ["BARN_DIR"], k, body_radius=body)
     sc.planner_kind = kind
     apply_overrides(sc, sets)
     r = da.simulate(sc, 0)

@@ -70,7 +70,7 @@ def main():
     for k in worlds:
         counts.clear()
         scenario, _ = load_barn_inputs(
-            os.environ.get("BARN_DIR", "/work/data/BARN"), k, None,
+            os.environ["BARN_DIR"], k, None,
             sys.argv[2:])
         scenario = with_planner(scenario, "extended")
         r = simulate(scenario, criteria=suite_criteria(scenario))

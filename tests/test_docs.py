@@ -56,3 +56,49 @@ def test_notes_are_dated_and_listed():
     for page in (ROOT / "docs").glob("*.md"):
         if page.name != "README.md":
             assert f"({page.name})" in index, page.name
+
+
+MACHINE_PATH = re.compile(r"(?<![\w.$])/(?:work|root)/")
+"""An absolute path of one machine (this project's /work/..., a root
+home): a reader's machine has neither; the docs write $BARN_DIR."""
+
+
+def test_no_doc_holds_one_machines_absolute_path():
+    files = PAGES + sorted(p for p in (ROOT / "docs").rglob("*")
+                           if p.suffix in (".py", ".sh"))
+    found = [f"{p.relative_to(ROOT)}:{n}" for p in files
+             for n, line in enumerate(p.read_text().splitlines(), 1)
+             if MACHINE_PATH.search(line)]
+    assert not found, found
+
+
+DATED = re.compile(r"\b(\d{1,2} (Jan|Feb|Mar|Apr|May|Jun|Jul|Aug|Sep|Oct|"
+                   r"Nov|Dec)\w* \d{4}|\d{4}-\d{2}-\d{2}|(Jan|Feb|Mar|Apr|"
+                   r"May|Jun|Jul|Aug|Sep|Oct|Nov|Dec)\w* \d{1,2},? \d{4})")
+
+
+def test_planners_reference_has_no_dated_headings():
+    headings = [line for line in (ROOT / "docs" / "planners.md").read_text(
+        ).splitlines() if line.startswith("#")]
+    assert headings
+    assert not [h for h in headings if DATED.search(h)], headings
+
+
+def test_batches_column_list_is_the_tables():
+    from drake_adaptive.loop.rows import BATCH_COLUMNS
+    text = " ".join((ROOT / "docs" / "batches.md").read_text().split())
+    names = [column[0] for column in BATCH_COLUMNS]
+    after = names[names.index("outcome"):]
+    assert f"then `{', '.join(after)}`" in text
+
+
+def test_no_help_text_cites_an_issue():
+    import contextlib
+    import io
+    from drake_adaptive.cli import build_parser, main
+    commands = build_parser()._subparsers._group_actions[0].choices
+    for command in ["", *commands]:
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            main([command, "-h"] if command else ["-h"])
+        assert not re.search(r"\bissue \d", out.getvalue()), command

@@ -171,3 +171,12 @@ def test_sweep_summary_shows_clearance_path_and_time_to_arrive():
     assert list(worst.get_ydata()) == [-0.05, 0.20]
     import matplotlib.pyplot as plt
     plt.close(figure)
+
+
+def test_table_numbers_are_written_at_the_precision_they_carry():
+    from drake_adaptive.engine.sweep import _cell, number_text
+    assert number_text(219 * 0.1) == "21.9"  # 21.900000000000002 in binary
+    assert number_text(0.1 + 0.2) == "0.3"
+    assert number_text(1 / 3) == "0.333333333333"
+    assert float(number_text(12.345678901)) == 12.345678901
+    assert _cell(219 * 0.1) == "21.9" and _cell(None) == "" and _cell(3) == 3

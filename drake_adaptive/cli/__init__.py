@@ -21,7 +21,7 @@ COMMAND_MODULES = (runs, batch, sweep, viz, barn, compare, planners)
 class _Parser(argparse.ArgumentParser):
     """argparse with a short complaint: one usage line and the error line
     (the full usage of a subcommand ran to five lines before the one that
-    matters, issue 18); ``-h`` still prints the whole usage."""
+    matters); ``-h`` still prints the whole usage."""
 
     def error(self, message):
         self.exit(2, f"usage: {self.prog} ... (see {self.prog} -h)\n"

@@ -31,7 +31,7 @@ def _planners(text):
 MAX_ROBOTS = 24
 """Most robots in one crossing. The ring is 2 m in radius (12.6 m round)
 and a body 0.4 m across: 24 leave 0.12 m between neighbours at the start;
-more do not fit (and 1000 ran on past 120 s, issue 18)."""
+more do not fit (and 1000 ran on past 120 s)."""
 
 MAX_ROTATIONS = 100
 """Most rotations of the ring per robot count."""
@@ -266,7 +266,7 @@ def _barn_reach(plan, args):
     world and the body, not of the planner, so it is computed once per
     batch (a first batch of reachability tasks on the engine, when more
     than one planner runs BARN) and kept in ``--out/reachability.json``
-    for the next (issue 16, item 10). (None, {}) without the barn suite."""
+    for the next. (None, {}) without the barn suite."""
     from drake_adaptive.benchmarks.compare import reachability_task
     from drake_adaptive.benchmarks.reach_cache import ReachCache, barn_key
     from drake_adaptive.worlds.barn import barn_world_name

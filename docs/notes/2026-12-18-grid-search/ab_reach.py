@@ -1,5 +1,6 @@
 """Old reachability kernels (heapq Dijkstra, flood) vs new (geometry/grid) on
 the same BARN grids, interleaved in one process; seconds."""
+import os
 import importlib.util, math, statistics, sys, time
 import numpy as np
 from drake_adaptive.geometry import grid
@@ -10,7 +11,7 @@ spec = importlib.util.spec_from_file_location("old_r", "/tmp/grid_old/drake_adap
 old = importlib.util.module_from_spec(spec); spec.loader.exec_module(old)
 T = {"old dijkstra": [], "new dijkstra": [], "old flood": [], "new flood": [], "old clearance": [], "new clearance": []}
 for k in map(int, sys.argv[1:]):
-    s = load_barn_scenario("/work/data/BARN", k, body_radius=0.2)
+    s = load_barn_scenario(os.environ["BARN_DIR"], k, body_radius=0.2)
     res = R.RESOLUTION; radius = 0.2; slack = res / math.sqrt(2.0)
     f = ObstacleField(s.obstacles); ul, vl, uh, vh = f.bounds()
     pts = np.asarray([s.starts[0][:2], s.goal, [ul, vl], [uh, vh]], float)

@@ -1,11 +1,12 @@
 """scipy.sparse.csgraph.dijkstra on BARN world 0's conservative grid (5 mm)
 vs the old numba heapq Dijkstra: graph build + search, one run each."""
+import os
 import math, sys, time
 sys.path.append("/tmp/grid_work/scipy_probe")
 import numpy as np, scipy.sparse as sp, scipy.sparse.csgraph as csg
 from drake_adaptive.worlds import reachability as R
 from drake_adaptive.worlds.barn import load_barn_scenario
-s = load_barn_scenario("/work/data/BARN", 0, body_radius=0.2)
+s = load_barn_scenario(os.environ["BARN_DIR"], 0, body_radius=0.2)
 res = R.RESOLUTION
 from drake_adaptive.geometry.obstacles import ObstacleField
 f = ObstacleField(s.obstacles); ul, vl, uh, vh = f.bounds()

@@ -1,6 +1,7 @@
 """Records every plan_path call of the extended planner on BARN worlds
 (argv[2:]) as inputs (echo cells, start, goal, body, margin, keep_right),
 pickled to argv[1]."""
+import os
 import pickle, sys
 import numpy as np
 from drake_adaptive.planners import _echo_map, extended
@@ -13,7 +14,7 @@ def recording(echo_map, start, goal, **kw):
     return original(echo_map, start, goal, **kw)
 extended.plan_path = recording
 for k in map(int, sys.argv[2:]):
-    r = run_barn_world("/work/data/BARN", k, planner="extended",
+    r = run_barn_world(os.environ["BARN_DIR"], k, planner="extended",
                        check_reachability=False)
     print(k, r.outcome, len(calls), flush=True)
 pickle.dump(calls, open(sys.argv[1], "wb"))

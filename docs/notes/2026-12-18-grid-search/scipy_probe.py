@@ -1,6 +1,7 @@
 """scipy.ndimage's distance transform on the recorded echo-map grids vs the
 numba stamp of the old tree; and scipy.ndimage.label vs the numba flood on a
 BARN reachability grid. Medians."""
+import os
 import math, pickle, statistics, sys, time
 sys.path.append("/tmp/grid_work/scipy_probe")
 import numpy as np, scipy, scipy.ndimage as ndi
@@ -32,7 +33,7 @@ print(f"scipy {scipy.__version__}: echo clearance numba stamp median {1e3*statis
       f"scipy edt median {1e3*statistics.median(ts):.3f} ms; bit-identical {same}/{len(calls)}")
 from drake_adaptive.worlds import reachability as R
 from drake_adaptive.worlds.barn import load_barn_scenario
-s = load_barn_scenario("/work/data/BARN", 0, body_radius=0.2)
+s = load_barn_scenario(os.environ["BARN_DIR"], 0, body_radius=0.2)
 res = R.RESOLUTION
 c, u0, v0 = R.clearance_grid(s.obstacles, (-3.0, -1.0, 2.34, 12.84), res, 0.21)
 free = c >= 0.2 - res / math.sqrt(2)
