@@ -86,7 +86,9 @@ def _keep_serving() -> int:
         print("Meshcat: the runs are over; still serving the view at the "
               "URL above until Ctrl-C", file=sys.stderr, flush=True)
         while True:
-            time.sleep(3600)
+            # Short sleeps: Ctrl-C may reach one of Meshcat's threads, and
+            # Python runs the handler only once the main thread wakes.
+            time.sleep(0.25)
     except KeyboardInterrupt:
         print("Meshcat: stopped", file=sys.stderr, flush=True)
         return 0
