@@ -151,3 +151,44 @@ def test_start_is_numbered_as_in_the_figures(cli, tmp_path):
     bad = cli("simulate", scenario, "--start", "0")
     _one_line_exit_2(bad)
     assert "S1..S2 (--start 1..2)" in bad.stderr
+
+
+def test_two_planners_figures_of_one_world_never_share_a_name(cli, tmp_path):
+    # The same world and folder, the paper planner then extended: two
+    # sets of files, each titled with what made it.
+    import matplotlib.image
+    world = _scenario(tmp_path, "three.yaml", "my_three")
+    out = tmp_path / "plots"
+    for planner in ("paper", "extended"):
+        run = cli("simulate", world, "--start", "1", "--t-max", "2",
+                  "--plot-dir", out, "--planner", planner, "--quiet")
+        assert run.returncode == 1, run.stderr  # timeouts: t_max 2 s
+    assert sorted(os.listdir(out)) == [
+        "my_three.png", "my_three_extended.png",
+        "my_three_extended_s1_series.png", "my_three_s1_series.png"]
+    for name in os.listdir(out):
+        assert matplotlib.image.imread(out / name).shape[0] > 500
+
+
+def test_figure_names_and_titles_say_the_planner_and_robot(tmp_path):
+    from drake_adaptive.viz.outputs import made_by, made_by_text
+    a = load_scenario(_scenario(tmp_path, "a.yaml", "w"))
+    b = load_scenario(_scenario(tmp_path, "b.yaml", "w"))
+    b.planner_kind = "vfh"
+    assert made_by(a) == [] and made_by_text(a) == ""
+    assert made_by(b, "multibody") == ["vfh", "multibody"]
+    assert made_by_text(b, "multibody") == " (planner vfh, multibody robot)"
+    assert made_by_text(a, "multibody") == " (multibody robot)"
+    plan = plan_figure_files([(a, 0), (b, 0)], tmp_path / "out",
+                             robot="multibody")
+    names = [os.path.basename(p) for entry in plan for p in entry.paths]
+    assert names == ["w_multibody.png", "w_multibody_s1_series.png",
+                     "w_vfh_multibody.png", "w_vfh_multibody_s1_series.png"]
+    from drake_adaptive.viz.figures import plot_time_series, plot_trajectories
+    from drake_adaptive import simulate
+    run = simulate(b, 0, t_max=1.0)
+    figure = plot_trajectories(b, [run], robot="multibody")
+    assert figure.axes[0].get_title(loc="left").endswith(
+        "(planner vfh, multibody robot)")
+    series = plot_time_series(b, run)
+    assert "w (planner vfh), start S1" in series._suptitle.get_text()

@@ -49,7 +49,8 @@ def cmd_simulate(args) -> int:
     if args.plot_dir:
         _writable_folder(args.plot_dir, "--plot-dir")
         from drake_adaptive.cli.viz import plan_plot_dir
-        figure_plan = plan_plot_dir(jobs, args.plot_dir, force=args.force)
+        figure_plan = plan_plot_dir(jobs, args.plot_dir, force=args.force,
+                                    robot=args.robot)
     from drake_adaptive.loop.rows import SIMULATE_COLUMNS
 
     def report(result):
@@ -67,7 +68,7 @@ def cmd_simulate(args) -> int:
         from drake_adaptive.viz.figures import write_scenario_figures
         write_scenario_figures(jobs, results, args.plot_dir,
                                plan=figure_plan, force=args.force,
-                               progress=not args.quiet)
+                               progress=not args.quiet, robot=args.robot)
     if args.meshcat:
         return _keep_serving()
     return 0 if all(r["outcome"] == "reached" for r in rows) else 1

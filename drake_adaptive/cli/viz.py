@@ -59,12 +59,13 @@ def check_unnamed(paths, option, *, force):
                        f"to replace it")
 
 
-def plan_plot_dir(jobs, folder, *, force):
+def plan_plot_dir(jobs, folder, *, force, robot="kinematic"):
     """The figure files ``simulate --plot-dir`` will write, checked before
-    any simulation: safe names inside ``folder``, no existing file replaced
-    without ``force``."""
+    any simulation: safe names inside ``folder`` (naming the planner and
+    ``robot`` kind when not the paper's and kinematic), no existing file
+    replaced without ``force``."""
     from drake_adaptive.viz.outputs import plan_figure_files
-    plan = plan_figure_files(jobs, folder)
+    plan = plan_figure_files(jobs, folder, robot=robot)
     check_unnamed([p for entry in plan for p in entry.paths],
                   f"--plot-dir {folder}", force=force)
     return plan

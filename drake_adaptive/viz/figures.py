@@ -39,6 +39,7 @@ from drake_adaptive.systems.beams import echo_points, mount_points  # noqa
 from drake_adaptive.viz.phases import (  # noqa: E402
     MIN_PHASE, phase_kind, run_switches, runs_of, start_label,
     switch_points)
+from drake_adaptive.viz.outputs import made_by_text  # noqa: E402
 from drake_adaptive.viz.style import (  # noqa: E402
     AVOIDANCE, ECHO_COLOR, MODE_COLORS, MODE_LABELS, NO_ECHO_COLOR,
     OBSTACLE_EDGE, OBSTACLE_FACE, SELF_ROTATION, TRACKING, number, point,
@@ -348,9 +349,11 @@ def _mapping_note(scenario, mapping) -> str:
 
 
 def plot_trajectories(scenario, results, *, min_phase: float = MIN_PHASE,
-                      title: str = None, fig=None):
+                      title: str = None, fig=None, robot: str = "kinematic"):
     """A figure of ``scenario`` with the runs in ``results`` (one per start,
-    any subset, in start order). Returns the figure."""
+    any subset, in start order); its title names the planner when not
+    ``paper`` and ``robot`` (the robot kind the runs had) when not
+    ``kinematic``. Returns the figure."""
     results = sorted(results, key=lambda r: r.start_index)
     fig = fig or plt.figure(figsize=(11.5, 7.4))
     grid = fig.add_gridspec(1, 2, width_ratios=[3.0, 1.45], wspace=0.03,
@@ -416,7 +419,8 @@ def plot_trajectories(scenario, results, *, min_phase: float = MIN_PHASE,
     ax.set_ylabel("v (m)")
     ax.grid(True, color="#e0e0e0", linewidth=0.6, zorder=0)
     ax.set_axisbelow(True)
-    ax.set_title(title or _title(scenario), fontsize=12, loc="left")
+    ax.set_title(title or _title(scenario) + made_by_text(scenario, robot),
+                 fontsize=12, loc="left")
 
     handles = [
         Line2D([], [], color=MODE_COLORS[TRACKING], lw=2.5,
@@ -501,9 +505,10 @@ def clearances(scenario, poses) -> np.ndarray:
 
 
 def plot_time_series(scenario, result, *, min_phase: float = MIN_PHASE,
-                     fig=None):
+                     fig=None, robot: str = "kinematic"):
     """One run against time: d_ro, clearance, mode, wheel speeds and the
-    sonar intensities d_mi = d_e - d_si. Returns the figure."""
+    sonar intensities d_mi = d_e - d_si; the title names what made the run
+    as :func:`plot_trajectories`'s. Returns the figure."""
     fig = fig or plt.figure(figsize=(10.5, 10.5))
     axes = fig.subplots(5, 1, sharex=True, gridspec_kw=dict(
         height_ratios=[0.9, 0.8, 0.8, 0.9, 1.1], hspace=0.14))
@@ -513,7 +518,8 @@ def plot_time_series(scenario, result, *, min_phase: float = MIN_PHASE,
     d_ro = np.hypot(result.poses[:, 0] - goal[0],
                     result.poses[:, 1] - goal[1])
     _, points = run_switches(result, min_duration=min_phase)
-    fig.suptitle(f"{scenario.name}, start {start_label(result.start_index)} "
+    fig.suptitle(f"{scenario.name}{made_by_text(scenario, robot)}, start "
+                 f"{start_label(result.start_index)} "
                  f"{point(result.start[:2])}: {result.outcome} at "
                  f"t = {result.sim_time:.1f} s", fontsize=12)
     mapping = paper_letters(scenario, points)
@@ -635,16 +641,18 @@ def plot_time_series(scenario, result, *, min_phase: float = MIN_PHASE,
 
 def write_scenario_figures(jobs, results, out_dir, *, formats=("png",),
                            min_phase: float = MIN_PHASE, progress=True,
-                           force: bool = False, plan=None) -> list[str]:
+                           force: bool = False, plan=None,
+                           robot: str = "kinematic") -> list[str]:
     """For each scenario in ``jobs`` (a list of (scenario, start_index)
     matching ``results``): a figure with all its runs and a time series per
     run, under the safe, unique names of
     :func:`drake_adaptive.viz.outputs.plan_figure_files` (``plan``, or
-    planned here). Without ``force`` no existing file is replaced
+    planned here); ``robot``: the robot kind the runs had. Without ``force`` no existing file is replaced
     (``FileExistsError``). Returns the paths written."""
     from drake_adaptive.viz.outputs import (
         plan_figure_files, save_figure)
-    plan = plan or plan_figure_files(jobs, out_dir, formats=formats)
+    plan = plan or plan_figure_files(jobs, out_dir, formats=formats,
+                                     robot=robot)
     os.makedirs(out_dir, exist_ok=True)
     by_job = dict(zip(((id(s), k) for s, k in jobs), results))
     written = []
@@ -652,10 +660,10 @@ def write_scenario_figures(jobs, results, out_dir, *, formats=("png",),
         began = time.perf_counter()
         runs = [by_job[(id(entry.scenario), k)] for k in entry.starts]
         figures = [(entry.figure, plot_trajectories(
-            entry.scenario, runs, min_phase=min_phase))]
+            entry.scenario, runs, min_phase=min_phase, robot=robot))]
         for r in runs:
             figures.append((entry.series[r.start_index], plot_time_series(
-                entry.scenario, r, min_phase=min_phase)))
+                entry.scenario, r, min_phase=min_phase, robot=robot)))
         for paths, fig in figures:
             for path in paths:
                 save_figure(fig, path, force=force)

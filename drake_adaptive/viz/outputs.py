@@ -25,6 +25,25 @@ _UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
 MAX_STEM = 80
 
 
+def made_by(scenario, robot: str = "kinematic") -> list:
+    """What made a scenario's runs, as its figures name it: the planner
+    when not ``paper`` (the scenario's ``planner_kind``) and the robot kind
+    when not ``kinematic``; [] for the paper's planner on the kinematic
+    robot, whose figures keep the plain names."""
+    kind = getattr(scenario, "planner_kind", "paper") or "paper"
+    return ([kind] if kind != "paper" else []) + (
+        [robot] if robot and robot != "kinematic" else [])
+
+
+def made_by_text(scenario, robot: str = "kinematic") -> str:
+    """``" (planner extended, multibody robot)"`` for a title; "" for the
+    paper's planner on the kinematic robot."""
+    kind = getattr(scenario, "planner_kind", "paper") or "paper"
+    parts = ([f"planner {kind}"] if kind != "paper" else []) + (
+        [f"{robot} robot"] if robot and robot != "kinematic" else [])
+    return f" ({', '.join(parts)})" if parts else ""
+
+
 def safe_stem(name: str) -> str:
     """A file-name stem for ``name``: no separators, no traversal, no
     hidden file, at most :data:`MAX_STEM` characters, never empty."""
@@ -49,13 +68,17 @@ class FigureFiles:
         return self.figure + [p for k in self.starts for p in self.series[k]]
 
 
-def plan_figure_files(jobs, out_dir, *, formats=("png",)
-                      ) -> list[FigureFiles]:
+def plan_figure_files(jobs, out_dir, *, formats=("png",),
+                      robot: str = "kinematic") -> list[FigureFiles]:
     """The files :func:`~drake_adaptive.viz.figures.write_scenario_figures`
     writes for ``jobs`` (a list of (scenario, start_index)): per scenario
     ``<stem>.<fmt>`` and ``<stem>_s<K>_series.<fmt>`` (K = 1, 2, ... as the
     figures' S1, S2, ...), every name unique (compared without case, for
-    case-insensitive file systems) and inside ``out_dir``."""
+    case-insensitive file systems) and inside ``out_dir``. The stem is the
+    scenario's name, then what made the runs (:func:`made_by`: the planner
+    when not ``paper``, ``robot`` when not ``kinematic``), so that two
+    planners' figures of one world never share a name, in one folder or
+    across two runs of the command."""
     groups = {}
     for scenario, k in jobs:
         groups.setdefault(id(scenario), (scenario, []))[1].append(k)
@@ -63,7 +86,8 @@ def plan_figure_files(jobs, out_dir, *, formats=("png",)
     taken, plan = set(), []
     for scenario, starts in groups.values():
         starts = sorted(set(starts))
-        base = safe_stem(scenario.name)
+        base = safe_stem("_".join([scenario.name,
+                                   *made_by(scenario, robot)]))
         for n in range(1, len(groups) + len(taken) + 2):
             stem = base if n == 1 else f"{base}-{n}"
             names = {k: [f"{stem}_{start_label(k).lower()}_series.{fmt}"
