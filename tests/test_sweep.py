@@ -180,3 +180,28 @@ def test_table_numbers_are_written_at_the_precision_they_carry():
     assert number_text(1 / 3) == "0.333333333333"
     assert float(number_text(12.345678901)) == 12.345678901
     assert _cell(219 * 0.1) == "21.9" and _cell(None) == "" and _cell(3) == 3
+
+
+def test_summary_axes_carry_units_and_planners_lines_differ(tmp_path):
+    from drake_adaptive.engine.sweep import read_table
+    from drake_adaptive.viz.sweep import axis_label, plot_sweep_summary
+    assert axis_label("planner.d_s") == "planner.d_s (m)"
+    assert axis_label("sonar.beam_width_deg") == "sonar.beam_width_deg (°)"
+    assert axis_label("robot.v_max") == "robot.v_max (m/s)"
+    assert axis_label("planner.hit_radius") == "planner.hit_radius"
+    spec = _write(tmp_path, SPEC.replace(
+        "  noise.range_sigma: [0.0, 0.02]\n", "") + "planners: [paper, "
+        "extended]\n")
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "1",
+                 "--quiet"]) in (0, 1)
+    figure = plot_sweep_summary(read_table(out / "runs.csv"), "planner.d_s")
+    rate = figure.axes[0]
+    assert rate.get_xlabel() == "planner.d_s (m)"
+    assert 1.0 < rate.get_ylim()[1] <= 1.15  # room for n=, not 1.2
+    assert max(rate.get_yticks()) == 1.0
+    lines = [line for line in rate.get_lines() if line.get_label() in (
+        "paper", "extended")]
+    assert len(lines) == 2
+    assert lines[0].get_linestyle() != lines[1].get_linestyle()
+    assert lines[0].get_marker() != lines[1].get_marker()

@@ -30,6 +30,41 @@ PLANNER_COLOURS = ("#1f77b4", "#000000", "#e377c2", "#17becf", "#6a3d9a")
 read as an outcome."""
 
 
+UNITS = {
+    "m": ("robot.wheel_radius", "robot.half_axle", "robot.body_radius",
+          "sonar.max_range", "sonar.mount_radius", "planner.d_n",
+          "planner.l", "planner.d_s", "planner.d_s_min",
+          "planner.goal_tolerance", "planner.leave_margin",
+          "planner.reverse_after", "noise.range_sigma"),
+    "s": ("t_max", "planner.dt", "planner.forget_after",
+          "planner.replan_period", "planner.min_follow", "sonar.period",
+          "controller.period"),
+    "m/s": ("robot.v_max", "planner.v_c"),
+    "m/s²": ("robot.a_max",),
+}
+"""The unit of each swept field an axis may name (a field ending in
+``_deg`` is in degrees); a field not listed is drawn without one (a count,
+a probability, a multiple of the body radius, a switch)."""
+
+_UNIT_OF = {field: unit for unit, fields in UNITS.items()
+            for field in fields}
+
+
+def axis_label(parameter) -> str:
+    """``planner.d_s (m)``: the swept field with its unit."""
+    if not parameter:
+        return "all runs"
+    unit = "°" if parameter.endswith("_deg") else _UNIT_OF.get(parameter)
+    return f"{parameter} ({unit})" if unit else parameter
+
+
+LINE_STYLES = ("-", "--", "-.", ":")
+MARKERS = ("o", "s", "^", "D", "v")
+"""Each planner's line its own dash and marker as well as its colour:
+two planners with the same rates would otherwise draw one line over the
+other."""
+
+
 def _value_key(text):
     try:
         return (0, float(text), text)
@@ -137,7 +172,9 @@ def plot_sweep_summary(rows, parameter=None):
         totals = [sum(counts[(planner, v)].values()) for v in values]
         rates = [counts[(planner, v)]["reached"] / t if t else float(
             "nan") for v, t in zip(values, totals)]
-        rate_ax.plot(x, rates, marker="o", label=planner,
+        rate_ax.plot(x, rates, marker=MARKERS[j % len(MARKERS)],
+                     linestyle=LINE_STYLES[j % len(LINE_STYLES)],
+                     markersize=7 - j, label=planner,
                      color=colours[planner])
         for xi, rate, total in zip(x, rates, totals):
             # Stacked per planner: two planners' points often meet.
@@ -155,19 +192,25 @@ def plot_sweep_summary(rows, parameter=None):
             # Bars, not a band: a band has no width at one value.
             ax.errorbar(xs, median, yerr=[
                 [m - a for m, a in zip(median, q1)],
-                [b - m for m, b in zip(median, q3)]], marker="o",
+                [b - m for m, b in zip(median, q3)]],
+                marker=MARKERS[j % len(MARKERS)],
+                linestyle=LINE_STYLES[j % len(LINE_STYLES)],
                 capsize=3, color=colours[planner], label=planner)
             if column == "min_clearance":
                 ax.plot(xs, worst, linestyle=":", marker="v",
                         markersize=4, color=colours[planner])
-    rate_ax.set_ylim(-0.05, 1.1 + 0.05 * len(planners))
+    # To 1.0 with room for the n= labels (stacked per planner), never the
+    # 1.2 that read as a rate above one: the axis ticks stop at 1.
+    rate_ax.set_ylim(-0.05, 1.0 + 0.04 * (1 + len(planners)))
+    rate_ax.set_yticks([0.0, 0.2, 0.4, 0.6, 0.8, 1.0])
     rate_ax.set_ylabel("success rate (reached / runs)")
     rate_ax.set_title("success rate" + (f" ({planners[0]})"
                                         if len(planners) == 1 else ""))
     for (column, label, which, _), ax in zip(
             METRICS, (clearance_ax, path_ax, time_ax)):
         ax.set_ylabel(label)
-        ax.set_title(f"{label.split(' (')[0]}: median, bars 25–75 %; "
+        # Two short lines: one line ran into the next panel's title.
+        ax.set_title(f"{label.split(' (')[0]}: median, bars 25–75 %\n"
                      f"{which}" + ("; dotted: worst run"
                                    if column == "min_clearance" else ""),
                      fontsize=9)
@@ -209,8 +252,8 @@ def plot_sweep_summary(rows, parameter=None):
     for ax in (rate_ax, clearance_ax, outcome_ax, path_ax, time_ax):
         ax.set_xticks(x)
         ax.set_xticklabels(values)
-        ax.set_xlabel(parameter or "all runs")
+        ax.set_xlabel(axis_label(parameter))
         ax.grid(axis="y", alpha=0.3)
     fig.suptitle(f"{len(rows)} runs" + (
-        f", by {parameter}" if parameter else ""))
+        f", by {axis_label(parameter)}" if parameter else ""))
     return fig
