@@ -136,3 +136,43 @@ def test_comparison_figure_numbers_stand_clear_of_ticks_and_neighbours():
     times = [t for t in time_axis.texts if t.get_text() in ("100", "101")]
     assert len(times) == 2
     assert all(t.get_rotation() == 90.0 for t in times)
+
+
+def _marks(figure):
+    """The BARN-success ticks ("_") and 2 m/s score diamonds drawn."""
+    return [line for axis in figure.axes for line in axis.get_lines()
+            if line.get_marker() in ("_", "D")]
+
+
+def test_the_figure_marks_barn_only_on_barn_and_names_suites_as_worlds():
+    from drake_adaptive.viz.compare import plot_comparison
+    rows = [_run("paper", "p", "reached").replace(barn_success=True,
+                                                  v_max=0.4, barn_time=10.0),
+            _run("random", "r", "reached").replace(barn_success=True,
+                                                   v_max=0.4, barn_time=9.0)]
+    figure = plot_comparison(comparison_table(rows))
+    assert not _marks(figure)  # No BARN suite: no BARN tick or diamond.
+    ticks = [t.get_text() for t in figure.axes[0].get_xticklabels()]
+    assert ticks == ["paper worlds", "random worlds"]
+    titles = " ".join(a.get_title() for a in figure.axes)
+    assert "BARN" not in titles and "clip(" not in titles
+    rows.append(_run("barn", "b", "reached").replace(
+        barn_success=True, v_max=0.4, barn_time=8.0))
+    figure = plot_comparison(comparison_table(rows))
+    assert len(_marks(figure)) == 2  # The BARN suite's tick and diamond.
+    assert [t.get_text() for t in figure.axes[3].get_xticklabels()] == [
+        "BARN worlds"]
+
+
+def test_the_note_records_only_the_options_of_suites_that_ran(tmp_path,
+                                                              capsys):
+    out = tmp_path / "o"
+    assert main(["compare", "--out", str(out), "--suites", "random",
+                 "--random", "1", "--planners", "paper", "--workers", "1",
+                 "--quiet"]) == 0
+    note = (out / "comparison.md").read_text().splitlines()[0]
+    assert "--random 1" in note
+    assert "--robots" not in note and "--rotations" not in note
+    assert "--barn" not in note
+    for line in capsys.readouterr().out.splitlines():
+        assert len(line) <= 100, line

@@ -32,6 +32,11 @@ from drake_adaptive.worlds.paper_scenarios import paper_scenario_paths
 
 SUITES = ("paper", "random", "barn", "crossing")
 
+SUITE_NAMES = {"paper": "paper worlds", "random": "random worlds",
+               "barn": "BARN worlds", "crossing": "crossings"}
+"""The suites as a person reads them (``paper`` is also a planner's
+name): the figure's ticks and the summary lines."""
+
 
 def _scenario_run(scenario, start_index, planner, suite, world):
     """One start of ``scenario`` with ``planner`` (ours or a peer)."""

@@ -113,6 +113,27 @@ def summary_line(summary: dict) -> str:
                      for key, label, fmt in SUMMARY_COLUMNS)
 
 
+def short_summary(summary: dict, *, barn: bool = False) -> str:
+    """The summary in at most about 70 columns, for a terminal's line
+    (every number is in the table files): reached over the worlds not
+    proved unreachable, the failures by kind, the path over the shortest
+    way and the time to arrive; with ``barn``, BARN's own success and
+    score."""
+    def cell(key, fmt):
+        return format_cell(summary.get(key), fmt)
+    other = sum(summary.get(k) or 0 for k in ("missed", "fault", "error"))
+    text = (f"{summary.get('reached', '-')}/{summary.get('reachable', '-')}"
+            f" = {cell('success', '{:.1%}')}, coll {cell('collision', '{}')}"
+            f", stuck {cell('stuck', '{}')}, timeout "
+            f"{cell('timeout', '{}')}" + (f", other {other}" if other else "")
+            + f"; path {cell('mean_shortest_ratio', '{:.2f}')}, "
+            f"{cell('mean_time_to_arrive', '{:.1f}')} s")
+    if barn:
+        text += (f"; BARN {cell('barn_success', '{:.1%}')}, score "
+                 f"{cell('mean_barn_score', '{:.3f}')}")
+    return text
+
+
 def error_run(suite, world, planner, error, began) -> RunRow:
     """The row of a run that raised (a bug, never expected)."""
     last = traceback.extract_tb(error.__traceback__)[-1]

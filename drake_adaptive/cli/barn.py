@@ -99,7 +99,8 @@ def cmd_barn(args) -> int:
         by_index, missing_worlds, run_barn)
     from drake_adaptive.engine.batch import BatchError, BatchInterrupted
     from drake_adaptive.engine.tables import TableError
-    from drake_adaptive.benchmarks.summary import summarize, summary_line
+    from drake_adaptive.benchmarks.summary import short_summary, summarize
+    from drake_adaptive.engine.progress import fit
     from drake_adaptive.loop.rows import BENCHMARK_COLUMNS
     from drake_adaptive.benchmarks.peers import benchmark_planners
     from drake_adaptive.worlds.overrides import apply_overrides
@@ -163,9 +164,9 @@ def cmd_barn(args) -> int:
                          allow_nan=False))
     else:
         print(_table(runs))
-        print(f"{len(runs)} BARN worlds, planner {args.planner}"
-              + (f", {' '.join(args.set)}" if args.set else "") + ": "
-              + summary_line(summary))
+        print(fit(f"{len(runs)} BARN worlds, {args.planner}"
+                  + (f", {' '.join(args.set)}" if args.set else "") + ": "
+                  + short_summary(summary, barn=True)))
         if summary["right_refusals"]:
             print(f"stuck or timed out in unreachable worlds (the right "
                   f"answer): {summary['right_refusals']}")

@@ -227,15 +227,18 @@ def cmd_compare(args) -> int:
         return status
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime(
         "%Y-%m-%d %H:%M UTC")
+    # Only the options of the suites that ran: --random N means nothing
+    # to a comparison without random worlds.
     note = (f"Generated {stamp} by `drake-adaptive compare "
-            f"--suites {','.join(suites)} --planners {','.join(planners)} "
-            f"--random {args.random}"
-            + (f" --barn DIR --barn-worlds {args.barn_worlds}"
+            f"--suites {','.join(suites)} --planners {','.join(planners)}"
+            + (f" --random {args.random}" if "random" in suites else "")
+            + (f" --barn BARN_DIR --barn-worlds {args.barn_worlds}"
                if "barn" in suites else "")
             + "".join(f" --barn-results {os.path.basename(p)}"
                       for p in args.barn_results)
             + "".join(f" --reuse {_shown(p)}" for p, _, _ in earlier)
-            + f" --robots {args.robots} --rotations {args.rotations}`; "
+            + (f" --robots {args.robots} --rotations {args.rotations}"
+               if "crossing" in suites else "") + "`; "
             f"{len(rows)} runs, {len(ran)} of them run now in "
             f"{time.perf_counter() - began:.0f} s wall."
             + "".join(_reuse_note(p, note, pairs)
@@ -254,10 +257,15 @@ def cmd_compare(args) -> int:
 
 
 def _print_summaries(table):
-    """One line per (suite, planner) of a comparison table."""
-    from drake_adaptive.benchmarks.summary import summary_line
+    """One line per (suite, planner) of a comparison table, within 100
+    columns (every column is in comparison.md)."""
+    from drake_adaptive.benchmarks.compare import SUITE_NAMES
+    from drake_adaptive.benchmarks.summary import short_summary
+    from drake_adaptive.engine.progress import fit
     for s in table:
-        print(f"{s['suite']:9s} {s['planner']:15s} {summary_line(s)}")
+        print(fit(f"{SUITE_NAMES.get(s['suite'], s['suite']):13s} "
+                  f"{s['planner']:14s} "
+                  f"{short_summary(s, barn=s['suite'] == 'barn')}"))
 
 
 def _barn_reach(plan, args):

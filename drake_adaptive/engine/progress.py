@@ -47,6 +47,12 @@ def mode_for(*, quiet: bool, stream=None) -> str:
     return "bar" if stream.isatty() else "lines"
 
 
+def fit(text: str, width: int = WIDTH) -> str:
+    """``text`` cut to ``width`` columns, ending in an ellipsis when cut
+    (a summary line; the whole is in the command's table files)."""
+    return text if len(text) <= width else text[:width - 1] + "…"
+
+
 def short_counts(counts) -> str:
     """``ok 5 time 1``: the outcomes of ``counts`` in :data:`SHORT`'s
     order, then any other, each with its count."""

@@ -2,11 +2,15 @@
 :func:`drake_adaptive.benchmarks.compare.comparison_table`.
 
 Four panels, per suite and planner: success over the success denominator
-(BARN's own 1 m success marked on each bar), path over the grid's shortest
-way, mean time to arrive (log scale: the planners differ tenfold), and
-BARN's score at the robot's own v_max and at the challenge's 2 m/s. Titles
-and the legend name only what the table holds: a collision note only when
-some run collided, the crossings' reference only when crossings ran."""
+(on the BARN worlds, BARN's own 1 m success marked on each bar), path over
+the grid's shortest way, mean time to arrive (log scale: the planners
+differ tenfold), and, when the BARN worlds ran, BARN's score at the
+robot's own v_max and at the challenge's 2 m/s on them (else the wheels'
+smoothness, mean |dv| a tick, on every suite). BARN's marks are drawn on
+the BARN suite only: elsewhere its 1 m and 100 s rules are not the
+suite's. Titles and the legend name only what the figure holds, in words;
+the suites are named as worlds ("paper worlds": ``paper`` is also a
+planner)."""
 
 import os
 import typing
@@ -15,7 +19,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from drake_adaptive.benchmarks.compare import SUITES
+from drake_adaptive.benchmarks.compare import SUITE_NAMES, SUITES
 # figures' plt: it picks the backend (Agg without a display) first.
 from drake_adaptive.viz.figures import plt
 
@@ -32,7 +36,9 @@ def plot_comparison(table: typing.Sequence[dict]):
     x = np.arange(len(suites))
     cmap = plt.get_cmap("tab10")
     collided = False
+    scored_fast = False
     times = []
+    names = [SUITE_NAMES.get(s, s) for s in suites]
     for k, planner in enumerate(planners):
         offsets = x - 0.4 + width * (k + 0.5)
         for o, suite in zip(offsets, suites):
@@ -41,7 +47,7 @@ def plot_comparison(table: typing.Sequence[dict]):
                 continue
             color = cmap(k % 10)
             success = entry.get("success")
-            barn = entry.get("barn_success")
+            barn = entry.get("barn_success") if suite == "barn" else None
             if success is not None:
                 ax.bar(o, 100 * success, width, color=color)
                 # Above BARN's tick too where it stands over the bar,
@@ -71,27 +77,34 @@ def plot_comparison(table: typing.Sequence[dict]):
                 cx.text(o, arrive * 1.08, f"{arrive:.0f}", ha="center",
                         va="bottom", rotation=90, fontsize=7)
                 times.append(arrive)
-            score = entry.get("mean_barn_score")
+            if "barn" not in suites:
+                if entry.get("mean_dv") is not None:
+                    dx.bar(o, entry["mean_dv"], width, color=color)
+                continue
+            score = entry.get("mean_barn_score") if suite == "barn" else None
             if score is not None:
                 dx.bar(o, score, width, color=color)
-            fast = entry.get("mean_barn_score_2ms")
+            fast = (entry.get("mean_barn_score_2ms") if suite == "barn"
+                    else None)
             if fast is not None:
                 dx.plot(o, fast, "D", color="black", ms=4, zorder=3,
                         clip_on=False)
+                scored_fast = True
     for axis, label in (
             (ax, "success (%)"),
             (bx, "mean path / shortest way for the body"),
             (cx, "mean time to arrive (s)"),
-            (dx, "mean BARN score")):
-        axis.set_xticks(x, suites)
+            (dx, "mean BARN score" if "barn" in suites
+             else "mean |dv| a tick (m/s)")):
+        axis.set_xticks(x, names)
         axis.set_ylabel(label)
     ax.set_ylim(0, 116)
     ax.set_yticks([0, 20, 40, 60, 80, 100])
-    ax.set_title("success over worlds not proved unreachable"
+    ax.set_title("reached, of the worlds not proved unreachable"
                  + ("; red 'Nc': N runs collided" if collided else ""),
                  fontsize=10)
     bx.axhline(1.0, color="gray", lw=0.8, ls=":")
-    bx.set_title("path ratio, runs that reached" + (
+    bx.set_title("path over the shortest way, runs that reached" + (
         " (crossings: over the straight way)" if "crossing" in suites
         else ""), fontsize=10)
     if times:
@@ -99,19 +112,31 @@ def plot_comparison(table: typing.Sequence[dict]):
         cx.set_ylim(min(times) / 2.0, max(times) * 2.0)
     cx.set_title("time to arrive, runs that reached (log scale)",
                  fontsize=10)
-    dx.set_ylim(0, 0.55)
-    dx.set_title("BARN score 1_success T_opt / clip(T, 2 T_opt, 8 T_opt)",
-                 fontsize=10)
+    if "barn" in suites:
+        # The BARN suite's bars alone, centred: the other suites have no
+        # score.
+        at = x[suites.index("barn")]
+        dx.set_xticks([at], [SUITE_NAMES["barn"]])
+        dx.set_xlim(at - 0.6, at + 0.6)
+        dx.set_ylim(0, 0.55)
+        dx.set_title("BARN score on the BARN worlds: the optimal time over "
+                     "the time taken,\nthat time held within 2 to 8 optimal "
+                     "times; 0 for a failure", fontsize=10)
+    else:
+        dx.set_title("wheel smoothness: mean change of wheel speed a tick",
+                     fontsize=10)
     handles = [Patch(color=cmap(k % 10)) for k in range(len(planners))]
     labels = list(planners)
-    if any(t.get("barn_success") is not None for t in table):
+    if any(t.get("barn_success") is not None and t["suite"] == "barn"
+           for t in table):
         handles.append(Line2D([], [], marker="_", color="black", ls="",
                               ms=9, mew=1.5))
-        labels.append("BARN success (within 1 m, no collision)")
-    if any(t.get("mean_barn_score_2ms") is not None for t in table):
+        labels.append("BARN's success (within 1 m, no collision, 100 s)")
+    if scored_fast:
         handles.append(Line2D([], [], marker="D", color="black", ls="",
                               ms=4))
-        labels.append("BARN score, T_opt at 2 m/s (bars: at v_max)")
+        labels.append("BARN score, optimal time at 2 m/s (bars: at the "
+                      "robot's v_max)")
     figure.legend(handles, labels, loc="lower center",
                   ncol=min(4, len(labels)), fontsize=8)
     figure.tight_layout(rect=(0, 0.06, 1, 1))
