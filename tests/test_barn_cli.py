@@ -101,3 +101,25 @@ def test_overrides():
             apply_overrides(scenario, [bad])
 
 
+
+
+def test_barn_figure_ticks_only_worlds_run_and_legend_clear_of_100_s():
+    from drake_adaptive.loop.rows import RunRow
+    from drake_adaptive.viz.barn import BARN_TIME_LIMIT, plot_barn
+    runs = [RunRow(suite="barn", world=f"barn_{k}", planner="extended",
+                   outcome="reached", reachable=True, path_length=10.0,
+                   reference_length=11.0, sim_time=30.0 + k,
+                   barn_time=29.0 + k, barn_success=True, v_max=0.4)
+            for k in (0, 2, 4)]
+    figure = plot_barn(runs, DATA)
+    figure.canvas.draw()
+    paths, times = figure.axes[:2]
+    for ax in (paths, times):
+        assert list(ax.get_xticks()) == [0, 2, 4]
+    legend = times.get_legend().get_window_extent()
+    line = times.transData.transform((0.0, BARN_TIME_LIMIT))[1]
+    assert legend.y0 > line  # The legend sits above the 100 s line.
+    many = [r.replace(world=f"barn_{k}") for k in range(0, 300, 2)
+            for r in runs[:1]]
+    ticks = plot_barn(many, DATA).axes[0].get_xticks()
+    assert len(ticks) <= 16 and set(ticks) <= set(range(0, 300, 2))

@@ -121,11 +121,15 @@ def short_summary(summary: dict, *, barn: bool = False) -> str:
     score."""
     def cell(key, fmt):
         return format_cell(summary.get(key), fmt)
-    other = sum(summary.get(k) or 0 for k in ("missed", "fault", "error"))
+    # The failures by kind, those that happened (every count is in the
+    # files, zeros included).
+    failed = ", ".join(f"{label} {summary[key]}" for key, label in (
+        ("collision", "coll"), ("stuck", "stuck"), ("timeout", "timeout"),
+        ("missed", "missed"), ("fault", "fault"), ("error", "error"))
+        if summary.get(key))
     text = (f"{summary.get('reached', '-')}/{summary.get('reachable', '-')}"
-            f" = {cell('success', '{:.1%}')}, coll {cell('collision', '{}')}"
-            f", stuck {cell('stuck', '{}')}, timeout "
-            f"{cell('timeout', '{}')}" + (f", other {other}" if other else "")
+            f" = {cell('success', '{:.1%}')}" + (f", {failed}" if failed
+                                                 else "")
             + f"; path {cell('mean_shortest_ratio', '{:.2f}')}, "
             f"{cell('mean_time_to_arrive', '{:.1f}')} s")
     if barn:

@@ -4,7 +4,6 @@ import math
 import typing
 
 import numpy as np
-from matplotlib.ticker import MaxNLocator
 
 from drake_adaptive.benchmarks.summary import summarize
 from drake_adaptive.loop.rows import RunRow, known
@@ -53,8 +52,7 @@ def plot_barn(runs: typing.Sequence[RunRow], folder: str, *,
     ax.axhline(top - 0.15, color="gray", lw=0.5)
     ax.text(0.01, top + 0.04, "not reached (x: unreachable)",
             transform=ax.get_yaxis_transform(), fontsize=8, color="gray")
-    # World indices are whole numbers: no tick at world 0.5.
-    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    _world_ticks(ax, indices)
     ax.set_ylabel("path length / reference length (reached)")
     low = min([r.path_ratio for r in runs if r.outcome == "reached"
                and math.isfinite(r.path_ratio)] + [1.0])
@@ -88,6 +86,18 @@ def plot_barn(runs: typing.Sequence[RunRow], folder: str, *,
     return figure
 
 
+MAX_TICKS = 16
+"""Most world ticks on an axis: every world run, or every n-th of them."""
+
+
+def _world_ticks(ax, indices) -> None:
+    """Ticks at worlds that ran only (never at world 1 of a batch of the
+    even ones, nor at 0.5), at most :data:`MAX_TICKS` of them."""
+    worlds = sorted(set(indices))
+    step = max(1, math.ceil(len(worlds) / MAX_TICKS))
+    ax.set_xticks(worlds[::step])
+
+
 BARN_TIME_LIMIT = 100.0
 """s: BARN's time limit, drawn for reference (the judge's criteria hold
 the one that counts)."""
@@ -114,7 +124,9 @@ def _plot_times(ax, runs, indices, summary):
         if key in drawn:
             ax.plot([], [], marker, color=color, ms=6, ls="", label=label)
     ax.plot([], [], ls="--", color="gray", label="BARN's 100 s")
-    ax.set_ylim(0.0, 1.15 * max([BARN_TIME_LIMIT] + [
+    # Room above the 100 s line for the legend, which sits over the top
+    # of the axes, never over the line.
+    ax.set_ylim(0.0, 1.6 * max([BARN_TIME_LIMIT] + [
         t for r in runs for t in (r.sim_time, r.barn_time)
         if known(t) and (r.outcome == "reached" or t == r.barn_time)
     ]))
@@ -126,4 +138,4 @@ def _plot_times(ax, runs, indices, summary):
         f"v_max, {cell(summary.get('mean_barn_score_2ms'), '{:.3f}')} at "
         f"2 m/s\nmean_dv {cell(summary.get('mean_dv'), '{:.4f}')} m/s "
         "per tick (wheel smoothness)", fontsize=9)
-    ax.legend(loc="upper right", fontsize=7)
+    ax.legend(loc="upper center", fontsize=7, ncol=2, frameon=False)
