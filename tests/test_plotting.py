@@ -330,6 +330,43 @@ def test_labels_are_clear_of_each_other_and_of_the_paths(world, request):
     for text, box in zip(labels, boxes):
         assert _points_inside(box, path, margin=-CLEAR_PX) == 0, (
             text.get_text())
+    # No box over an echo ray (sonar to echo, the solid beams), sampled
+    # along each: Fig. 10's S1 d once covered one.
+    echoes = [line for line in ax.lines if (line.get_gid() or "").startswith(
+        "sonar-") and line.get_linestyle() == "-"]
+    assert echoes
+    rays = ax.transData.transform(np.vstack([np.column_stack([
+        np.linspace(*line.get_xdata(), 50), np.linspace(*line.get_ydata(), 50)])
+        for line in echoes]))
+    for text, box in zip(labels, boxes):
+        assert _points_inside(box, rays) == 0, text.get_text()
+    plt.close(figure)
+
+
+def test_time_series_extremes_and_letters_stay_in_view(fig8, fig9):
+    # fig8 S2's least clearance is at t = 0, on the axis's edge: its dot
+    # is drawn whole (unclipped). fig9's close letters S1 c and S1 d sit
+    # side by side on one line, under the figure's subtitle.
+    scenario, results = fig8
+    figure = plot_time_series(scenario, results[1])
+    dot = [line for line in figure.axes[1].get_lines()
+           if line.get_marker() == "o"]
+    assert len(dot) == 1 and dot[0].get_clip_on() is False
+    plt.close(figure)
+    scenario, results = fig9
+    figure = plot_time_series(scenario, results[0])
+    figure.canvas.draw()
+    renderer = figure.canvas.get_renderer()
+    letters = [t for t in figure.axes[0].texts if t.get_text().startswith(
+        "S1 ")]
+    boxes = [t.get_window_extent(renderer) for t in letters]
+    subtitle = [t for t in figure.texts if "Paper's letters" in
+                t.get_text()][0].get_window_extent(renderer)
+    for text, box in zip(letters, boxes):
+        assert box.y1 < subtitle.y0, text.get_text()
+    for i, a in enumerate(boxes):
+        for b in boxes[:i]:
+            assert _gap(a, b) > 0
     plt.close(figure)
 
 

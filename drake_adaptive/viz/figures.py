@@ -182,9 +182,15 @@ class _LabelPlacer:
     CLEAR = 0.06
     DIRECTIONS = 24
 
-    def __init__(self, ax, field, paths, disks, markers, bounds):
+    def __init__(self, ax, field, paths, disks, markers, bounds, rays=()):
         self._ax = ax
         self._field = field
+        # The echo rays drawn (sonar to echo), as points 2 cm apart: a box
+        # over one hid the echo it labels the neighbourhood of (Fig. 10's
+        # S1 d).
+        lines = [np.linspace(a, b, max(2, int(np.hypot(*(b - a)) / 0.02)))
+                 for a, b in rays]
+        paths = list(paths) + lines
         self._paths = np.vstack(paths) if paths else np.zeros((0, 2))
         self._disks = list(disks)  # (center, radius)
         self._markers = [np.asarray(m, dtype=float) for m in markers]
@@ -249,7 +255,24 @@ class _LabelPlacer:
             if (side(a, b, c) * side(a, b, d) < 0
                     and side(c, d, a) * side(c, d, b) < 0):
                 return True
+        # Through a robot drawn elsewhere, or another label's box: Fig. 7's
+        # cluster at (3.7, 2.6) had leaders over three bodies.
+        for c, r in self._disks:
+            if np.hypot(*(a - c)) > r and self._near(a, b, c) < 0.9 * r:
+                return True
+        for c, h in self._boxes:
+            samples = a + np.linspace(0.0, 1.0, 12)[:, None] * ab
+            if (np.abs(samples - c) < h).all(axis=1).any():
+                return True
         return False
+
+    @staticmethod
+    def _near(a, b, point) -> float:
+        """Distance from ``point`` to the segment ``a``-``b``."""
+        ab = b - a
+        s = np.clip(np.dot(point - a, ab) / max(np.dot(ab, ab), 1e-12),
+                    0.0, 1.0)
+        return float(np.hypot(*(a + s * ab - point)))
 
     def place(self, point_, half, *, distances=(0.35, 0.5, 0.65, 0.8, 1.0,
                                                  1.25, 1.5), leader=True):
@@ -376,7 +399,7 @@ def plot_trajectories(scenario, results, *, min_phase: float = MIN_PHASE,
     snapshots = [(r, 0) for r in results]
     by_start = {r.start_index: r for r in results}
     snapshots += [(by_start[p.start_index], p.sample) for p in points]
-    drawn = []
+    drawn, rays = [], []
     for result, k in snapshots:
         # Switches close together (a corner wrapped in several phases)
         # would stack outlines into a blot: one robot per spot.
@@ -386,6 +409,11 @@ def plot_trajectories(scenario, results, *, min_phase: float = MIN_PHASE,
         drawn.append(here)
         draw_robot(ax, result.poses[k], result.ranges[k],
                    robot=scenario.robot, sonar=scenario.sonar, alpha=0.9)
+        echo = np.asarray(result.ranges[k]) < scenario.sonar.max_range - 1e-9
+        rays += [(a, b) for a, b, e in zip(
+            mount_points(result.poses[k], scenario.sonar),
+            echo_points(result.poses[k], result.ranges[k], scenario.sonar),
+            echo) if e]
     u0, v0, u1, v1 = bounds
     ax.set_xlim(u0, u1)
     ax.set_ylim(v0, v1)
@@ -394,7 +422,7 @@ def plot_trajectories(scenario, results, *, min_phase: float = MIN_PHASE,
     placer = _LabelPlacer(
         ax, field, [r.poses[:, :2] for r in results],
         [(d, scenario.robot.body_radius) for d in drawn],
-        [r.start[:2] for r in results] + [scenario.goal], bounds)
+        [r.start[:2] for r in results] + [scenario.goal], bounds, rays)
     for result in results:
         u, v = result.start[:2]
         ax.plot(u, v, marker="s", markersize=7, color="black", zorder=8)
@@ -539,8 +567,10 @@ def plot_time_series(scenario, result, *, min_phase: float = MIN_PHASE,
     if np.isfinite(clearance).any():
         ax.plot(t, clearance, color="#444444", linewidth=1.0)
         k = int(np.argmin(clearance))
+        # Unclipped: a minimum at the first or last sample sits on the
+        # axis's edge, where a clipped dot showed half.
         ax.plot(t[k], clearance[k], marker="o", color="#c1121f",
-                markersize=5, zorder=5)
+                markersize=5, zorder=5, clip_on=False)
         # The note goes under the minimum, where no part of the curve can
         # be; towards the middle of the axis, so that it stays inside.
         right = t[k] > 0.5 * (t[0] + t[-1])
@@ -624,16 +654,22 @@ def plot_time_series(scenario, result, *, min_phase: float = MIN_PHASE,
         for p in points:
             ax.axvline(p.time, color="black", linestyle=":", linewidth=0.9)
     span = max(float(t[-1] - t[0]), 1e-9)
-    level, last = 0, -math.inf
-    for p in points:
-        # Labels closer than 6 % of the axis would overlap: stagger them.
-        level = (level + 1) % 2 if p.time - last < 0.06 * span else 0
-        last = p.time
+    times = [p.time for p in points]
+    for n, p in enumerate(points):
+        # Labels closer than 6 % of the axis would overlap. Set apart
+        # sideways, the earlier to the left of its line and the later to
+        # the right: stacked upwards, the upper one ran into the
+        # subtitle (the paper's letters). Only a label with close
+        # neighbours on both sides goes up a line.
+        before = n > 0 and p.time - times[n - 1] < 0.06 * span
+        after = n + 1 < len(times) and times[n + 1] - p.time < 0.06 * span
+        ha, dx, dy = (("center", 0, 14) if before and after else
+                      ("right", -2, 3) if after else
+                      ("left", 2, 3) if before else ("center", 0, 3))
         axes[0].annotate(p.label, (p.time, 1.0),
                          xycoords=("data", "axes fraction"),
-                         xytext=(0, 3 + 11 * level),
-                         textcoords="offset points",
-                         ha="center", va="bottom", fontweight="bold",
+                         xytext=(dx, dy), textcoords="offset points",
+                         ha=ha, va="bottom", fontweight="bold",
                          fontsize=9)
     axes[-1].set_xlim(t[0] - period, t[-1])
     return fig
