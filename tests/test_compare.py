@@ -59,7 +59,7 @@ def test_compare_writes_table_json_and_figure(tmp_path, capsys):
     assert "--random 2" in text and "| random | `paper` | 2 |" in text
     assert (tmp_path / "comparison.png").stat().st_size > 10_000
     out = capsys.readouterr().out
-    assert "random" in out and "barn" in out
+    assert "random worlds" in out and "BARN worlds" in out  # as worlds
 
 
 def test_compare_refuses_barn_without_folder(capsys):
@@ -123,7 +123,8 @@ def test_comparison_figure_numbers_stand_clear_of_ticks_and_neighbours():
     import matplotlib
     matplotlib.use("Agg")
     from drake_adaptive.viz.compare import plot_comparison
-    table = [{"suite": "random", "planner": planner, "success": success,
+    # On the BARN suite: the only one its tick is drawn on.
+    table = [{"suite": "barn", "planner": planner, "success": success,
               "barn_success": barn, "mean_time_to_arrive": 100.0 + k}
              for k, (planner, success, barn) in enumerate(
                  (("paper", 0.675, 0.70), ("vfh", 0.90, 0.50)))]

@@ -12,6 +12,11 @@ pytestmark = pytest.mark.slow  # runs the notebooks in a kernel
 
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 
+QUIET_KERNEL = ["--IPKernelApp.log_level=ERROR"]
+"""The kernel's arguments: its warning that it talks over TCP without
+encryption (to this process, on this machine) is not news; the README's
+headless command passes the same."""
+
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_notebook_is_committed_without_outputs(path):
@@ -33,7 +38,8 @@ def test_notebook_runs(path, tmp_path, monkeypatch):
     notebook = nbformat.read(path, as_version=4)
     # Runs in a scratch folder, and writes its graph and replay there.
     client = NotebookClient(notebook, timeout=300, kernel_name="python3",
-                            resources={"metadata": {"path": str(tmp_path)}})
+                            resources={"metadata": {"path": str(tmp_path)}},
+                            extra_arguments=QUIET_KERNEL)
     client.execute()  # raises CellExecutionError naming the failing cell
     assert (tmp_path / "fig9_replay.html").stat().st_size > 1_000_000
     printed = "".join(output.get("text", "") for cell in notebook.cells
@@ -71,3 +77,29 @@ def test_notebook_writes_to_the_clones_out_folder(tmp_path, monkeypatch):
     assert printed == str((clone / "out").resolve())
     assert (clone / "out").is_dir()
     assert not (clone / "notebooks" / "out").exists()
+
+
+def test_the_readmes_headless_command_prints_no_kernel_warning(tmp_path):
+    # The command as the README writes it (continuation lines joined,
+    # comments dropped), its output moved to tmp_path, short runs.
+    import re
+    import shlex
+    import subprocess
+    import sys
+    text = (ROOT / "README.md").read_text().replace("\\\n", " ")
+    line = next(x for x in text.splitlines() if "nbconvert --to notebook"
+                in x and "--execute" in x)
+    words = shlex.split(line, comments=True)
+    assert QUIET_KERNEL[0] in " ".join(words)
+    words[0] = os.path.join(os.path.dirname(sys.executable), "jupyter")
+    words[words.index("--output") + 1] = str(tmp_path / "tour.ipynb")
+    run = subprocess.run(words, cwd=ROOT, capture_output=True, text=True,
+                         env=dict(os.environ, DRAKE_ADAPTIVE_QUICK="1",
+                                  DRAKE_ADAPTIVE_OUT=str(tmp_path)),
+                         timeout=900)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert "without encryption" not in run.stderr
+    assert not re.search(r"WARNING", run.stderr), run.stderr
+    ran = nbformat.read(tmp_path / "tour.ipynb", as_version=4)
+    assert all(cell.execution_count for cell in ran.cells
+               if cell.cell_type == "code")
