@@ -224,8 +224,10 @@ def _summary(args, report, saver):
                  f" of {args.count} runs")
     print(head)
     print("  ".join(f"{o} {n}" for o, n in counts.items()))
+    from drake_adaptive.engine.progress import fit
     for row in sorted(failures, key=seed_of):
-        print(f"seed {seed_of(row)}: {row.outcome}: {row.reason}")
+        # Within 100 columns (--json holds every reason whole).
+        print(fit(f"seed {seed_of(row)}: {row.outcome}: {row.reason}"))
     if saver and saver.saved:
         print(f"{len(saver.saved)} failure(s) saved in {saver.folder}")
 

@@ -74,7 +74,8 @@ def cmd_sweep(args) -> int:
     if skipped:
         head += f" ({skipped} from an earlier session)"
     if report.interrupted:
-        head += (f"; interrupted ({report.interrupted}) after {report.done}"
+        # A line of its own: the head holds the user's paths, whole.
+        head += (f"\ninterrupted ({report.interrupted}) after {report.done}"
                  " runs this session")
     print(head)
     print("  ".join(f"{o} {n}" for o, n in sorted(counts.items())))
