@@ -147,8 +147,9 @@ class Progress:
         self._last_line, self._last_done = now, self.done
         elapsed = now - self._began
         of = f"/{self.total}" if self.total is not None else ""
-        text = f"[{self.done}{of}] {short_counts(self.counts)}; " \
-               f"{_seconds(elapsed)}"
+        counts = short_counts(self.counts)
+        text = f"[{self.done}{of}] " + (f"{counts}; " if counts else "") \
+            + _seconds(elapsed)
         if self.total and self.done < self.total:
             left = elapsed / self.done * (self.total - self.done)
             text += f", about {_seconds(left)} left"
