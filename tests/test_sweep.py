@@ -85,11 +85,13 @@ def test_every_combination_is_one_run_with_stable_ids(tmp_path):
     assert [t.run_id for t in again.tasks()] == [t.run_id for t in tasks]
 
 
+@pytest.mark.slow
 def test_interrupted_sweep_resumes_with_only_the_missing_runs(tmp_path):
     import pandas  # In the test extra: this test must run, never skip.
     spec = _write(tmp_path, SPEC)
     out = tmp_path / "out"
-    with cli_child(["sweep", spec, "--out", out, "--workers", "1"]) as proc:
+    with cli_child(["sweep", spec, "--out", out, "--workers", "1",
+                    "--verbose"]) as proc:
         next_lines(proc, 5, "  random_")  # five runs finished, a line each
         os.killpg(proc.pid, signal.SIGINT)
         first_out, first_err = proc.communicate(timeout=120)
@@ -169,3 +171,37 @@ def test_sweep_summary_shows_clearance_path_and_time_to_arrive():
     assert list(worst.get_ydata()) == [-0.05, 0.20]
     import matplotlib.pyplot as plt
     plt.close(figure)
+
+
+def test_table_numbers_are_written_at_the_precision_they_carry():
+    from drake_adaptive.engine.sweep import _cell, number_text
+    assert number_text(219 * 0.1) == "21.9"  # 21.900000000000002 in binary
+    assert number_text(0.1 + 0.2) == "0.3"
+    assert number_text(1 / 3) == "0.333333333333"
+    assert float(number_text(12.345678901)) == 12.345678901
+    assert _cell(219 * 0.1) == "21.9" and _cell(None) == "" and _cell(3) == 3
+
+
+def test_summary_axes_carry_units_and_planners_lines_differ(tmp_path):
+    from drake_adaptive.engine.sweep import read_table
+    from drake_adaptive.viz.sweep import axis_label, plot_sweep_summary
+    assert axis_label("planner.d_s") == "planner.d_s (m)"
+    assert axis_label("sonar.beam_width_deg") == "sonar.beam_width_deg (°)"
+    assert axis_label("robot.v_max") == "robot.v_max (m/s)"
+    assert axis_label("planner.hit_radius") == "planner.hit_radius"
+    spec = _write(tmp_path, SPEC.replace(
+        "  noise.range_sigma: [0.0, 0.02]\n", "") + "planners: [paper, "
+        "extended]\n")
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "1",
+                 "--quiet"]) in (0, 1)
+    figure = plot_sweep_summary(read_table(out / "runs.csv"), "planner.d_s")
+    rate = figure.axes[0]
+    assert rate.get_xlabel() == "planner.d_s (m)"
+    assert 1.0 < rate.get_ylim()[1] <= 1.15  # room for n=, not 1.2
+    assert max(rate.get_yticks()) == 1.0
+    lines = [line for line in rate.get_lines() if line.get_label() in (
+        "paper", "extended")]
+    assert len(lines) == 2
+    assert lines[0].get_linestyle() != lines[1].get_linestyle()
+    assert lines[0].get_marker() != lines[1].get_marker()

@@ -15,7 +15,7 @@ import tempfile
 
 from drake_adaptive.cli._common import (
     INDEX, NON_NEGATIVE, POSITIVE, BadInput, _load, _simulate_starts,
-    _starts, add_command, add_option, paper_scenario_paths)
+    _starts, add_command, add_option, paper_scenario_paths, progress_of)
 
 FIGURE_TYPES = (".png", ".svg", ".pdf")
 
@@ -67,12 +67,13 @@ def check_unnamed(paths, option, *, force):
                        f"to replace it")
 
 
-def plan_plot_dir(jobs, folder, *, force):
+def plan_plot_dir(jobs, folder, *, force, robot="kinematic"):
     """The figure files ``simulate --plot-dir`` will write, checked before
-    any simulation: safe names inside ``folder``, no existing file replaced
-    without ``force``."""
+    any simulation: safe names inside ``folder`` (naming the planner and
+    ``robot`` kind when not the paper's and kinematic), no existing file
+    replaced without ``force``."""
     from drake_adaptive.viz.outputs import plan_figure_files
-    plan = plan_figure_files(jobs, folder)
+    plan = plan_figure_files(jobs, folder, robot=robot)
     check_unnamed([p for entry in plan for p in entry.paths],
                   f"--plot-dir {folder}", force=force)
     return plan
@@ -94,7 +95,8 @@ def cmd_plot(args) -> int:
                            "series would replace the figure")
     scenario = _load(args.scenario)
     starts = _starts(scenario, args.start, args.scenario)
-    results = _simulate_starts(scenario, starts, args.t_max, args.quiet)
+    results = _simulate_starts(scenario, starts, args.t_max,
+                               progress_of(args, len(starts)))
     from drake_adaptive.viz.figures import (
         plot_time_series, plot_trajectories, plt)
     from drake_adaptive.viz.phases import MIN_PHASE
@@ -161,7 +163,8 @@ def cmd_animate(args) -> int:
                        f"{t_max * 30.0 / (MAX_FRAMES - 1):.3g})")
     start = _starts(scenario, args.start, args.scenario)[0] if (
         args.start is not None) else 0
-    (result,) = _simulate_starts(scenario, [start], args.t_max, args.quiet)
+    (result,) = _simulate_starts(scenario, [start], args.t_max,
+                                 progress_of(args, 1))
     from drake_adaptive.viz.animation import write_html
     write_html(scenario, result, args.output, speed=args.speed,
                progress=not args.quiet)
