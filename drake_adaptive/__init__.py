@@ -35,8 +35,10 @@ from drake_adaptive.worlds.multibody import (
     add_sdf_world, robot_model_path, sdf_world_path, write_sdf)
 from drake_adaptive.planners import make_planner, planner_names
 from drake_adaptive.params import WheelDriveParams
-from drake_adaptive.systems.multibody_drive import WheelSpeedDrive
-from drake_adaptive.systems.multibody_pose import PlanarBodyPose
+from drake_adaptive.systems.multibody_drive import (
+    WheelSpeedDrive, WheelSpeedDrive_)
+from drake_adaptive.systems.multibody_pose import (
+    PlanarBodyPose, PlanarBodyPose_)
 
 __all__ = [
     "AdaptivePathPlanner", "AdaptiveRobot", "Box", "Circle",
@@ -52,7 +54,8 @@ __all__ = [
     "load_scenario", "paper_scenario_paths", "paper_scenarios", "simulate",
     "simulate_robots", "validate_scenario", "write_sdf",
     # MultibodyPlant robots (docs/embedding.md) and the planner registry.
-    "PlanarBodyPose", "SDF_WORLDS", "WheelDriveParams", "WheelSpeedDrive",
+    "PlanarBodyPose", "PlanarBodyPose_", "SDF_WORLDS", "WheelDriveParams",
+    "WheelSpeedDrive", "WheelSpeedDrive_",
     "add_floor", "add_robot_model", "make_planner", "planner_names",
     "robot_model_path", "sdf_world_path",
 ]

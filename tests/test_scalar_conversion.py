@@ -1,5 +1,6 @@
-"""DifferentialDrivePlant and PIController convert to AutoDiffXd and
-Expression; the closed tracking loop linearizes to the analytic Jacobian."""
+"""DifferentialDrivePlant, PIController, PlanarBodyPose and WheelSpeedDrive
+convert to AutoDiffXd and Expression; the closed tracking loop linearizes
+to the analytic Jacobian, the MultibodyPlant one to finite differences."""
 
 import math
 
@@ -10,8 +11,10 @@ from pydrake.symbolic import Expression, Variable
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.autodiffutils import (
     ExtractGradient, ExtractValue, InitializeAutoDiff)
+from pydrake.systems.analysis import Simulator
 from pydrake.systems.primitives import ConstantVectorSource, Linearize
 
+import drake_adaptive as da
 from drake_adaptive import (
     ControllerParams, DifferentialDrivePlant, DifferentialDrivePlant_, Mode,
     PIController, PIController_, RobotParams, linearize_tracking_loop)
@@ -297,3 +300,132 @@ def test_autodiff_takes_the_active_branch_of_the_clip():
     gradient = ExtractGradient(applied)
     np.testing.assert_array_equal(gradient, [[0.0, 0.0], [0.0, 1.0]])
     assert math.isclose(applied[1].value(), 0.1)
+
+
+# A robot whose every collision shape Drake differentiates on the floor
+# (spheres on a half space): two sphere wheels and two sphere casters.
+SPHERE_ROBOT = """<?xml version="1.0"?>
+<sdf version="1.9">
+  <model name="round_robot">
+    <link name="chassis">
+      <pose>0 0 0.06 0 0 0</pose>
+      <inertial><mass>4.0</mass>
+        <inertia><ixx>0.03</ixx><iyy>0.04</iyy><izz>0.05</izz>
+          <ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia></inertial>
+      <collision name="front"><pose>0.15 0 -0.03 0 0 0</pose>
+        <geometry><sphere><radius>0.03</radius></sphere></geometry>
+        <surface><friction><ode><mu>0.01</mu><mu2>0.01</mu2></ode>
+        </friction></surface></collision>
+      <collision name="back"><pose>-0.15 0 -0.03 0 0 0</pose>
+        <geometry><sphere><radius>0.03</radius></sphere></geometry>
+        <surface><friction><ode><mu>0.01</mu><mu2>0.01</mu2></ode>
+        </friction></surface></collision>
+    </link>
+    <link name="right_wheel"><pose>0 -0.12 0.06 0 0 0</pose>
+      <inertial><mass>0.3</mass><inertia><ixx>4e-4</ixx><iyy>4e-4</iyy>
+        <izz>4e-4</izz><ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia>
+      </inertial>
+      <collision name="tyre">
+        <geometry><sphere><radius>0.06</radius></sphere></geometry>
+      </collision></link>
+    <link name="left_wheel"><pose>0 0.12 0.06 0 0 0</pose>
+      <inertial><mass>0.3</mass><inertia><ixx>4e-4</ixx><iyy>4e-4</iyy>
+        <izz>4e-4</izz><ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia>
+      </inertial>
+      <collision name="tyre">
+        <geometry><sphere><radius>0.06</radius></sphere></geometry>
+      </collision></link>
+    <joint name="right_wheel_joint" type="revolute"><parent>chassis</parent>
+      <child>right_wheel</child>
+      <axis><xyz>0 1 0</xyz><limit><effort>5</effort></limit></axis>
+    </joint>
+    <joint name="left_wheel_joint" type="revolute"><parent>chassis</parent>
+      <child>left_wheel</child>
+      <axis><xyz>0 1 0</xyz><limit><effort>5</effort></limit></axis>
+    </joint>
+  </model>
+</sdf>
+"""
+
+
+def multibody_tracking_loop():
+    """A MultibodyPlant robot's tracking loop (plant, PlanarBodyPose,
+    WheelSpeedDrive, PIController in motion tracking), the reference an
+    input: the physics counterpart of :func:`tracking_loop`."""
+    from pydrake.multibody.parsing import Parser
+    from pydrake.multibody.plant import (
+        AddMultibodyPlantSceneGraph, DiscreteContactApproximation)
+    from drake_adaptive.loop import multibody_robot
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder,
+                                                     time_step=0.001)
+    # The lagged approximation keeps the last step's contact forces as
+    # abstract state, which a float context cannot hand to an AutoDiffXd
+    # one; SAP's own approximation keeps none.
+    plant.set_discrete_contact_approximation(
+        DiscreteContactApproximation.kSap)
+    da.add_floor(plant)
+    (instance,) = Parser(plant).AddModelsFromString(SPHERE_ROBOT, "sdf")
+    plant.Finalize()
+    base = multibody_robot.read_wheel_base(plant, scene_graph=scene_graph)
+    robot = multibody_robot.robot_params_for(base)
+    pose, drive = multibody_robot.add_multibody_drive(
+        builder, plant=plant, base=base, model_instance=instance,
+        start=[0.0, 0.0, 0.0], robot=robot, period=0.1)
+    pi = builder.AddNamedSystem("controller", PIController(robot=robot))
+    mode = builder.AddNamedSystem("mode", ConstantVectorSource(
+        [float(Mode.MOTION_TRACKING)]))
+    builder.Connect(pose.get_pose_output_port(), pi.get_pose_input_port())
+    builder.Connect(mode.get_output_port(), pi.get_mode_input_port())
+    builder.Connect(pi.get_wheel_velocities_output_port(),
+                    drive.get_wheel_velocities_input_port())
+    builder.ExportInput(pi.get_reference_input_port(), "reference")
+    builder.ExportOutput(pose.get_pose_output_port(), "pose")
+    return builder.Build(), pose
+
+
+def test_the_multibody_loop_converts_and_its_systems_agree_with_float():
+    """The physics loop converts to AutoDiffXd and Expression; at a state
+    under way the converted pose, controller and drive give the float
+    values, and the drive's clip passes the derivative of a free wheel
+    (1/r) and none of a clipped one."""
+    diagram, pose = multibody_tracking_loop()
+    symbolic = diagram.ToSymbolic()
+    assert isinstance(symbolic.GetSubsystemByName(pose.get_name()),
+                      da.PlanarBodyPose_[Expression])
+    converted = diagram.ToAutoDiffXd()
+    assert isinstance(converted.GetSubsystemByName(pose.get_name()),
+                      da.PlanarBodyPose_[AutoDiffXd])
+    context = diagram.CreateDefaultContext()
+    diagram.GetInputPort("reference").FixValue(context, [0.3, 0.1])
+    Simulator(diagram, context).AdvanceTo(0.55)  # a turn under way
+    ad_context = converted.CreateDefaultContext()
+    ad_context.SetTimeStateAndParametersFrom(context)
+    converted.GetInputPort("reference").FixValue(
+        ad_context, [AutoDiffXd(0.3), AutoDiffXd(0.1)])
+    for name in ("drive", pose.get_name(), "controller"):
+        system = diagram.GetSubsystemByName(name)
+        twin = converted.GetSubsystemByName(name)
+        for k in range(system.num_output_ports()):
+            expected = system.get_output_port(k).Eval(
+                system.GetMyContextFromRoot(context))
+            got = ExtractValue(twin.get_output_port(k).Eval(
+                twin.GetMyContextFromRoot(ad_context))).ravel()
+            np.testing.assert_allclose(got, expected, rtol=1e-12,
+                                       atol=1e-12)
+    assert diagram.GetOutputPort("pose").Eval(context)[2] != 0.0
+    drive = converted.GetSubsystemByName("drive")
+    drive_context = drive.CreateDefaultContext()
+    drive.get_wheel_velocities_input_port().FixValue(drive_context, [
+        AutoDiffXd(0.9, [1.0, 0.0]), AutoDiffXd(0.1, [0.0, 1.0])])
+    drive.get_state_input_port().FixValue(drive_context, [AutoDiffXd(
+        0.0)] * drive.get_state_input_port().size())
+    desired = drive.EvalUniquePeriodicDiscreteUpdate(
+        drive_context).get_vector(0).CopyToVector()
+    count = len(desired) // 2
+    rates = desired[count:]
+    r = 0.06
+    np.testing.assert_allclose(ExtractValue(rates).ravel(),
+                               [0.4 / r, 0.1 / r])
+    np.testing.assert_allclose(ExtractGradient(rates),
+                               [[0.0, 0.0], [0.0, 1.0 / r]])

@@ -101,3 +101,4 @@ def linearize_tracking_loop(
     return ClosedLoopLinearization(
         A=jacobian[:, :7], B=jacobian[:, 7:],
         x_next=ExtractValue(x_next).ravel())
+

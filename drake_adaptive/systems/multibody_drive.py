@@ -2,129 +2,178 @@
 
 import numpy as np
 from pydrake.multibody.tree import PdControllerGains
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_adaptive.params import (
     POSITIVE, WheelDriveParams, copied_property, frozen_copy, number_problem,
     raise_problems)
+from drake_adaptive.systems import _scalar
 from drake_adaptive.systems._ports import port_accessor
 
 
-class WheelSpeedDrive(LeafSystem):
-    """Holds the controller's wheel speeds over each planner period and
-    hands them to the wheel actuators' PD controllers (p = 0: a velocity
-    loop) as desired joint rates.
+@TemplateSystem.define("WheelSpeedDrive_")
+def WheelSpeedDrive_(T):
 
-    .. pydrake_system::
+    class Impl(LeafSystem_[T]):
+        """Holds the controller's wheel speeds over each planner period and
+        hands them to the wheel actuators' PD controllers (p = 0: a velocity
+        loop) as desired joint rates.
 
-        name: WheelSpeedDrive
-        input_ports:
-        - wheel_velocities
-        - state
-        output_ports:
-        - desired_state
-        - applied_wheel_velocities
+        .. pydrake_system::
 
-    - ``wheel_velocities`` [v_r, v_l] (m/s): the controller's linear wheel
-      speeds, each clipped to ±``v_max`` (as ``DifferentialDrivePlant``
-      clips them).
-    - ``state``: the plant's ``state`` output [q; v] (for the encoders).
-    - ``desired_state``: for the plant's ``desired_state`` input of the
-      robot's model instance: [q_d; v_d] of its PD-controlled actuators, in
-      actuator order; the wheels' v_d = ±v/r (the sign that drives the
-      robot forward), every q_d and the other actuators' v_d zero.
-    - ``applied_wheel_velocities`` [v_r, v_l] (m/s): the wheels' measured
-      rates times r, signed as the commands (what encoders would read).
+            name: WheelSpeedDrive
+            input_ports:
+            - wheel_velocities
+            - state
+            output_ports:
+            - desired_state
+            - applied_wheel_velocities
 
-    **Choice (the hold).** The commands are sampled once per ``period``
-    (the planner's) into state, which is also the output: a zero-order
-    hold built in. Without it the controller's output — direct feedthrough
-    from a pose that moves every plant step (1 ms) — would be re-evaluated
-    at every step, and the robot, re-steered 100 times per planner step
-    towards a reference meant for the whole period, crawls (issue 17: 0.49
-    m short of the goal at 220 s, at 5× the wall time; here, with the
-    sampling at 1 ms, 0.29 m instead of 0.47 m in the first 12 s of fig. 7
-    S2). Being state, the output costs no Python call per plant step
-    either.
+        - ``wheel_velocities`` [v_r, v_l] (m/s): the controller's linear wheel
+          speeds, each clipped to ±``v_max`` (as ``DifferentialDrivePlant``
+          clips them).
+        - ``state``: the plant's ``state`` output [q; v] (for the encoders).
+        - ``desired_state``: for the plant's ``desired_state`` input of the
+          robot's model instance: [q_d; v_d] of its PD-controlled actuators, in
+          actuator order; the wheels' v_d = ±v/r (the sign that drives the
+          robot forward), every q_d and the other actuators' v_d zero.
+        - ``applied_wheel_velocities`` [v_r, v_l] (m/s): the wheels' measured
+          rates times r, signed as the commands (what encoders would read).
 
-    **Choice (the velocity loop).** The plant's own PD actuation
-    (``PdControllerGains(p=0, d=drive.damping)``, set here on the two wheel
-    actuators) rather than a torque law in Python: the discrete solver
-    treats it implicitly, so any damping is stable at the plant's step and
-    the plant step runs no Python. It needs a discrete plant
-    (``time_step`` > 0).
-    """
+        **Choice (the hold).** The commands are sampled once per ``period``
+        (the planner's) into state, which is also the output: a zero-order
+        hold built in. Without it the controller's output — direct
+        feedthrough from a pose that moves every plant step (1 ms) — would
+        be re-evaluated at every step, and the robot, re-steered 100 times per planner step
+        towards a reference meant for the whole period, crawls (issue 17: 0.49
+        m short of the goal at 220 s, at 5× the wall time; here, with the
+        sampling at 1 ms, 0.29 m instead of 0.47 m in the first 12 s of fig. 7
+        S2). Being state, the output costs no Python call per plant step
+        either.
 
-    get_wheel_velocities_input_port = port_accessor("_command_input")
-    get_state_input_port = port_accessor("_state_input")
-    get_desired_state_output_port = port_accessor("_desired_output")
-    get_applied_wheel_velocities_output_port = port_accessor("_applied_output")
+        **Choice (the velocity loop).** The plant's own PD actuation
+        (``PdControllerGains(p=0, d=drive.damping)``, set here on the two wheel
+        actuators) rather than a torque law in Python: the discrete solver
+        treats it implicitly, so any damping is stable at the plant's step and
+        the plant step runs no Python. It needs a discrete plant
+        (``time_step`` > 0).
 
-    def __init__(self, *, plant, model_instance, right_joint, left_joint,
-                 wheel_radius: float, v_max: float, period: float,
-                 signs=(1.0, 1.0), drive: WheelDriveParams = None):
-        super().__init__()
-        drive = frozen_copy(drive or WheelDriveParams())
-        problems = drive.problems()
-        for name, value in (("wheel_radius", wheel_radius),
-                            ("v_max", v_max), ("period", period)):
-            message = number_problem(value, POSITIVE)
-            if message:
-                problems.append((name, message))
-        raise_problems(problems, "WheelSpeedDrive")
-        if plant.time_step() <= 0.0:
-            raise ValueError("WheelSpeedDrive: the plant must be discrete "
-                             "(time_step > 0): the wheels' PD actuation is "
-                             "a discrete-solver feature")
-        actuators = [plant.get_joint_actuator(i)
-                     for i in plant.GetJointActuatorIndices(model_instance)]
-        slots = []
-        for joint in (right_joint, left_joint):
-            found = [k for k, a in enumerate(actuators)
-                     if a.joint().index() == joint.index()]
-            if not found:
-                raise ValueError(
-                    f"WheelSpeedDrive: joint {joint.name()!r} has no "
-                    "actuator in the robot's model instance (give it one, "
-                    "e.g. a non-zero <effort> limit in SDFormat)")
-            slots.append(found[0])
-            actuators[found[0]].set_controller_gains(
-                PdControllerGains(p=0.0, d=float(drive.damping)))
-        self._count = len(actuators)
-        self._slots = slots
-        self._rates = [joint.velocity_start() + plant.num_positions()
-                       for joint in (right_joint, left_joint)]
-        self._signs = [float(signs[0]), float(signs[1])]
-        self._radius = float(wheel_radius)
-        self._v_max = float(v_max)
-        self._drive = drive
-        self._command_input = self.DeclareVectorInputPort(
-            "wheel_velocities", 2)
-        self._state_input = self.DeclareVectorInputPort(
-            "state", plant.num_multibody_states())
-        self._desired = self.DeclareDiscreteState(2 * self._count)
-        self._desired_output = self.DeclareStateOutputPort(
-            "desired_state", self._desired)
-        self._applied_output = self.DeclareVectorOutputPort(
-            "applied_wheel_velocities", 2, self._calc_applied,
-            prerequisites_of_calc={
-                self.input_port_ticket(self._state_input.get_index())})
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            period_sec=float(period), offset_sec=0.0, update=self._sample)
+        Instantiated for float (``WheelSpeedDrive``), AutoDiffXd and
+        Expression (``ToAutoDiffXd()``, ``ToSymbolic()``), as the plant it
+        drives is. The float constructor reads the plant (the wheel
+        actuators' slots and rates) and sets the wheels' PD gains; a
+        converted copy keeps what it read and touches no plant. The clip
+        to ±v_max takes the active branch's derivative under AutoDiffXd
+        and stays ``min``/``max`` under Expression.
+        """
 
-    drive = copied_property(
-        "_drive", "A copy of the drive's parameters (WheelDriveParams).")
+        get_wheel_velocities_input_port = port_accessor("_command_input")
+        get_state_input_port = port_accessor("_state_input")
+        get_desired_state_output_port = port_accessor("_desired_output")
+        get_applied_wheel_velocities_output_port = port_accessor(
+            "_applied_output")
 
-    def _sample(self, context, discrete_state):
-        desired = np.zeros(2 * self._count)
-        v_max = self._v_max
-        for slot, sign, v in zip(self._slots, self._signs,
-                                 self._command_input.Eval(context).tolist()):
-            desired[self._count + slot] = sign * min(max(v, -v_max),
-                                                     v_max) / self._radius
-        discrete_state.set_value(self._desired, desired)
+        def _construct(self, *, plant, model_instance, right_joint,
+                       left_joint, wheel_radius: float, v_max: float,
+                       period: float, signs=(1.0, 1.0),
+                       drive: WheelDriveParams = None, converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            drive = frozen_copy(drive or WheelDriveParams())
+            problems = drive.problems()
+            for name, value in (("wheel_radius", wheel_radius),
+                                ("v_max", v_max), ("period", period)):
+                message = number_problem(value, POSITIVE)
+                if message:
+                    problems.append((name, message))
+            raise_problems(problems, "WheelSpeedDrive")
+            if plant.time_step() <= 0.0:
+                raise ValueError("WheelSpeedDrive: the plant must be "
+                                 "discrete (time_step > 0): the wheels' PD "
+                                 "actuation is a discrete-solver feature")
+            actuators = [plant.get_joint_actuator(i) for i in
+                         plant.GetJointActuatorIndices(model_instance)]
+            slots = []
+            for joint in (right_joint, left_joint):
+                found = [k for k, a in enumerate(actuators)
+                         if a.joint().index() == joint.index()]
+                if not found:
+                    raise ValueError(
+                        f"WheelSpeedDrive: joint {joint.name()!r} has no "
+                        "actuator in the robot's model instance (give it "
+                        "one, e.g. a non-zero <effort> limit in SDFormat)")
+                slots.append(found[0])
+                actuators[found[0]].set_controller_gains(
+                    PdControllerGains(p=0.0, d=float(drive.damping)))
+            self._declare(
+                count=len(actuators), slots=slots,
+                rates=[joint.velocity_start() + plant.num_positions()
+                       for joint in (right_joint, left_joint)],
+                signs=signs, radius=wheel_radius, v_max=v_max,
+                period=period, drive=drive,
+                states=plant.num_multibody_states())
 
-    def _calc_applied(self, context, output):
-        x = self._state_input.Eval(context)
-        output.SetFromVector([sign * x[k] * self._radius
-                              for k, sign in zip(self._rates, self._signs)])
+        def _construct_copy(self, other, converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            self._declare(count=other._count, slots=other._slots,
+                          rates=other._rates, signs=other._signs,
+                          radius=other._radius, v_max=other._v_max,
+                          period=other._period, drive=other._drive,
+                          states=other._states)
+
+        def _declare(self, *, count, slots, rates, signs, radius, v_max,
+                     period, drive, states):
+            self._count, self._slots, self._rates = count, list(slots), list(
+                rates)
+            self._signs = [float(signs[0]), float(signs[1])]
+            self._radius, self._v_max = float(radius), float(v_max)
+            self._period, self._drive, self._states = (
+                float(period), drive, int(states))
+            self._command_input = self.DeclareVectorInputPort(
+                "wheel_velocities", 2)
+            self._state_input = self.DeclareVectorInputPort("state", states)
+            self._desired = self.DeclareDiscreteState(2 * count)
+            self._desired_output = self.DeclareStateOutputPort(
+                "desired_state", self._desired)
+            self._applied_output = self.DeclareVectorOutputPort(
+                "applied_wheel_velocities", 2, self._calc_applied,
+                prerequisites_of_calc={
+                    self.input_port_ticket(self._state_input.get_index())})
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                period_sec=self._period, offset_sec=0.0,
+                update=self._sample if T == float else self._sample_generic)
+
+        drive = copied_property(
+            "_drive", "A copy of the drive's parameters (WheelDriveParams).")
+
+        def _sample(self, context, discrete_state):
+            desired = np.zeros(2 * self._count)
+            v_max = self._v_max
+            for slot, sign, v in zip(
+                    self._slots, self._signs,
+                    self._command_input.Eval(context).tolist()):
+                desired[self._count + slot] = sign * min(
+                    max(v, -v_max), v_max) / self._radius
+            discrete_state.set_value(self._desired, desired)
+
+        def _sample_generic(self, context, discrete_state):
+            m = _scalar.ops(T)
+            command = self._command_input.Eval(context)
+            desired = np.zeros(2 * self._count) * command[0]
+            for slot, sign, v in zip(self._slots, self._signs, command):
+                desired[self._count + slot] = sign * m.min(
+                    m.max(v, -self._v_max), self._v_max) / self._radius
+            discrete_state.set_value(self._desired, desired)
+
+        def _calc_applied(self, context, output):
+            x = self._state_input.Eval(context)
+            output.SetFromVector(np.array(
+                [sign * x[k] * self._radius
+                 for k, sign in zip(self._rates, self._signs)],
+                dtype=_scalar.dtype(T)))
+
+    return Impl
+
+
+WheelSpeedDrive = WheelSpeedDrive_[None]
+"""The float instantiation of :class:`WheelSpeedDrive_`."""

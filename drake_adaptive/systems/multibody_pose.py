@@ -4,86 +4,133 @@ import math
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform
-from pydrake.systems.framework import LeafSystem
+from pydrake.math import RigidTransform_
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_adaptive.params import POSITIVE, number_problem, raise_problems
+from drake_adaptive.systems import _scalar
 from drake_adaptive.systems._ports import port_accessor
 
 
-class PlanarBodyPose(LeafSystem):
-    """The pose of the paper's point P of a robot simulated as a
-    MultibodyPlant, for the sonar, planner and controller.
+@TemplateSystem.define("PlanarBodyPose_")
+def PlanarBodyPose_(T):
 
-    .. pydrake_system::
+    class Impl(LeafSystem_[T]):
+        """The pose of the paper's point P of a robot simulated as a
+        MultibodyPlant, for the sonar, planner and controller.
 
-        name: PlanarBodyPose
-        input_ports:
-        - body_poses
-        output_ports:
-        - pose
+        .. pydrake_system::
 
-    - ``body_poses``: the plant's ``body_poses`` output (X_WB of every
-      body).
-    - ``pose`` [u, v, θ] (m, m, rad): P in the world frame, θ CCW from the
-      u axis, *not* wrapped (as ``DifferentialDrivePlant.pose``: it counts
-      whole turns, which the judge's spin rule reads).
+            name: PlanarBodyPose
+            input_ports:
+            - body_poses
+            output_ports:
+            - pose
 
-    P is the point ``offset`` [x, y] (m) of the chassis frame, and the
-    heading is the chassis frame's x axis turned by ``heading_offset``
-    (rad) about z, both projected on the floor (the chassis may roll and
-    pitch a little on its suspension of contacts).
+        - ``body_poses``: the plant's ``body_poses`` output (X_WB of every
+          body).
+        - ``pose`` [u, v, θ] (m, m, rad): P in the world frame, θ CCW from
+          the u axis, *not* wrapped (as ``DifferentialDrivePlant.pose``: it
+          counts whole turns, which the judge's spin rule reads).
 
-    **Choice (unwrapping).** A body's yaw comes out of its rotation in
-    (−π, π]. The system keeps the last θ it reported as state, refreshed
-    every ``period`` (s, the planner's), and reports the yaw's branch
-    nearest it; this is right while the robot turns less than π per
-    period (the paper's robot turns at most 2·v_max/(2b)·Δt ≈ 0.24 rad).
-    The output reads the plant's present poses (direct feedthrough), so
-    nothing lags.
-    """
+        P is the point ``offset`` [x, y] (m) of the chassis frame, and the
+        heading is the chassis frame's x axis turned by ``heading_offset``
+        (rad) about z, both projected on the floor (the chassis may roll
+        and pitch a little on its suspension of contacts).
 
-    get_body_poses_input_port = port_accessor("_poses_input")
-    get_pose_output_port = port_accessor("_pose_output")
+        **Choice (unwrapping).** A body's yaw comes out of its rotation in
+        (−π, π]. The system keeps the last θ it reported as state,
+        refreshed every ``period`` (s, the planner's), and reports the
+        yaw's branch nearest it; this is right while the robot turns less
+        than π per period (the paper's robot turns at most
+        2·v_max/(2b)·Δt ≈ 0.24 rad). The output reads the plant's present
+        poses (direct feedthrough), so nothing lags.
 
-    def __init__(self, *, body_index, offset=(0.0, 0.0),
-                 heading_offset: float = 0.0, period: float,
-                 initial_theta: float = 0.0):
-        super().__init__()
-        problem = number_problem(period, POSITIVE)
-        raise_problems([("period", problem)] if problem else [],
-                       "PlanarBodyPose")
-        self._body = int(body_index)
-        self._offset = (float(offset[0]), float(offset[1]))
-        self._heading_offset = float(heading_offset)
-        self._poses_input = self.DeclareAbstractInputPort(
-            "body_poses", AbstractValue.Make([RigidTransform()]))
-        self._theta_state = self.DeclareDiscreteState([float(initial_theta)])
-        self._pose_output = self.DeclareVectorOutputPort(
-            "pose", 3, self._calc_pose, prerequisites_of_calc={
-                self.input_port_ticket(self._poses_input.get_index()),
-                self.discrete_state_ticket(self._theta_state)})
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            period_sec=float(period), offset_sec=0.0, update=self._remember)
+        Instantiated for float (``PlanarBodyPose``), AutoDiffXd and
+        Expression (``ToAutoDiffXd()``, ``ToSymbolic()``), as the
+        MultibodyPlant it reads is. The branch (a whole number of turns) is
+        a step function: under AutoDiffXd it is chosen on the values (its
+        derivative is zero, so θ's is the yaw's); under Expression it is
+        ``floor((θ_last − θ)/2π + 1/2)``, which agrees with the float path
+        except exactly half a turn away, where either branch is as near.
+        """
 
-    def planar_pose(self, X_WB: RigidTransform, last_theta: float):
-        """[u, v, θ] of P for the chassis pose ``X_WB``, θ on the branch
-        nearest ``last_theta``."""
-        R = X_WB.rotation().matrix()
-        yaw = math.atan2(R[1, 0], R[0, 0])
-        c, s = math.cos(yaw), math.sin(yaw)
-        x, y = self._offset
-        p = X_WB.translation()
-        theta = yaw + self._heading_offset
-        theta += 2.0 * math.pi * round((last_theta - theta) / (2.0 * math.pi))
-        return [p[0] + c * x - s * y, p[1] + s * x + c * y, theta]
+        get_body_poses_input_port = port_accessor("_poses_input")
+        get_pose_output_port = port_accessor("_pose_output")
 
-    def _calc_pose(self, context, output):
-        X_WB = self._poses_input.Eval(context)[self._body]
-        last = context.get_discrete_state(self._theta_state).get_value()[0]
-        output.SetFromVector(self.planar_pose(X_WB, last))
+        def _construct(self, *, body_index, offset=(0.0, 0.0),
+                       heading_offset: float = 0.0, period: float,
+                       initial_theta: float = 0.0, converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            problem = number_problem(period, POSITIVE)
+            raise_problems([("period", problem)] if problem else [],
+                           "PlanarBodyPose")
+            self._body = int(body_index)
+            self._offset = (float(offset[0]), float(offset[1]))
+            self._heading_offset = float(heading_offset)
+            self._period = float(period)
+            self._initial_theta = float(initial_theta)
+            self._poses_input = self.DeclareAbstractInputPort(
+                "body_poses", AbstractValue.Make([RigidTransform_[T]()]))
+            self._theta_state = self.DeclareDiscreteState(
+                [self._initial_theta])
+            self._pose_output = self.DeclareVectorOutputPort(
+                "pose", 3, self._calc_pose, prerequisites_of_calc={
+                    self.input_port_ticket(self._poses_input.get_index()),
+                    self.discrete_state_ticket(self._theta_state)})
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                period_sec=self._period, offset_sec=0.0,
+                update=self._remember)
 
-    def _remember(self, context, discrete_state):
-        discrete_state.set_value(
-            self._theta_state,
-            np.array([self._pose_output.Eval(context)[2]]))
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, body_index=other._body,
+                            offset=other._offset,
+                            heading_offset=other._heading_offset,
+                            period=other._period,
+                            initial_theta=other._initial_theta,
+                            converter=converter)
+
+        def planar_pose(self, X_WB, last_theta):
+            """[u, v, θ] of P for the chassis pose ``X_WB``, θ on the
+            branch nearest ``last_theta``."""
+            R = X_WB.rotation().matrix()
+            p = X_WB.translation()
+            x, y = self._offset
+            if T == float:
+                yaw = math.atan2(R[1, 0], R[0, 0])
+                c, s = math.cos(yaw), math.sin(yaw)
+                theta = yaw + self._heading_offset
+                theta += 2.0 * math.pi * round(
+                    (last_theta - theta) / (2.0 * math.pi))
+            else:
+                m = _scalar.ops(T)
+                yaw = m.atan2(R[1, 0], R[0, 0])
+                c, s = m.cos(yaw), m.sin(yaw)
+                theta = yaw + self._heading_offset
+                turns = (last_theta - theta) / (2.0 * math.pi)
+                if m.symbolic:
+                    theta += 2.0 * math.pi * _scalar.sym.floor(turns + 0.5)
+                else:
+                    theta += 2.0 * math.pi * round(_scalar.value(turns))
+            return [p[0] + c * x - s * y, p[1] + s * x + c * y, theta]
+
+        def _calc_pose(self, context, output):
+            X_WB = self._poses_input.Eval(context)[self._body]
+            last = context.get_discrete_state(
+                self._theta_state).GetAtIndex(0)
+            pose = self.planar_pose(X_WB, last)
+            output.SetFromVector(pose if T == float else np.array(
+                pose, dtype=object))
+
+        def _remember(self, context, discrete_state):
+            discrete_state.set_value(
+                self._theta_state,
+                np.array([self._pose_output.Eval(context)[2]],
+                         dtype=_scalar.dtype(T)))
+
+    return Impl
+
+
+PlanarBodyPose = PlanarBodyPose_[None]
+"""The float instantiation of :class:`PlanarBodyPose_`."""
