@@ -56,11 +56,17 @@ def _finite(x) -> bool:
 
 
 def _describe(value) -> str:
+    """A short account of ``value`` for an error message."""
+    if value is None:
+        return "None"
+    text = repr(value)
+    if len(text) > 60:
+        text = text[:57] + "..."
     if isinstance(value, bool):
         return f"a boolean ({value})"
     if isinstance(value, str):
-        return f"text {value!r}"
-    return f"{type(value).__name__} {value!r}"
+        return f"text {text}"
+    return f"{type(value).__name__} {text}"
 
 
 def number_problem(x, allowed: Range = None) -> typing.Optional[str]:
@@ -98,6 +104,9 @@ def field_problems(params, ranges: dict, prefix: str) -> Problems:
         elif f.type in (float, int, "float", "int"):
             problems.append((where, f"expected a number, got "
                              f"{_describe(value)}"))
+        elif typing.get_origin(f.type) is list:
+            problems.append((where, f"expected a list of numbers, got "
+                             f"{_describe(value)}"))
     return problems
 
 
@@ -109,6 +118,87 @@ def raise_problems(problems: Problems, what: str = "") -> None:
         head = f"{what}: " if what else ""
         raise ValueError(head + "\n".join(lines) if len(lines) == 1 else (
             head + "invalid parameters\n" + "\n".join(lines)))
+
+
+
+# --- Argument checks of the Python entry points ------------------------------
+#
+# A wrong type is a TypeError, a right type with a wrong value a ValueError;
+# each message names the function, the argument and what it must be, as
+# ``owner: argument must be <what>, got <what it was>``.
+
+def argument_error(owner: str, argument: str, expected: str, value,
+                   kind=TypeError) -> Exception:
+    """The error naming ``argument`` of ``owner`` and what it must be."""
+    head = f"{owner}: " if owner else ""
+    return kind(f"{head}{argument} must be {expected}, got "
+                f"{_describe(value)}")
+
+
+def is_real(x) -> bool:
+    """A real number (a NumPy one too), not a boolean."""
+    import numbers
+    return isinstance(x, numbers.Real) and not isinstance(x, bool)
+
+
+def finite_real(x) -> bool:
+    """A real number that is neither NaN nor infinite (an integer of any
+    size included: it is compared, never converted)."""
+    return is_real(x) and x == x and x not in (math.inf, -math.inf)
+
+
+def is_sequence(value) -> bool:
+    """A list, tuple, array or the like: sized and iterable, not text and
+    not a mapping."""
+    return (not isinstance(value, (str, bytes, dict))
+            and hasattr(value, "__len__") and hasattr(value, "__iter__"))
+
+
+def check_vector(owner: str, argument: str, value, size: int,
+                 expected: str) -> list[float]:
+    """``value`` as ``size`` finite floats: a sequence of real numbers
+    (``TypeError`` otherwise: text, a number, a mapping), of that length
+    and finite (``ValueError``). ``expected`` says what it stands for,
+    e.g. ``"[u, v, θ] (3 finite numbers)"``."""
+    if not is_sequence(value) or not all(is_real(x) for x in value):
+        raise argument_error(owner, argument, expected, value)
+    items = list(value)
+    try:
+        if len(items) == size and all(map(finite_real, items)):
+            return [float(x) for x in items]
+    except OverflowError:
+        pass
+    raise argument_error(owner, argument, expected, value, ValueError)
+
+
+def check_instance(owner: str, argument: str, value, kinds,
+                   expected: str, *, optional: bool = True):
+    """``value`` itself when it is one of ``kinds`` (or None, when
+    ``optional``); else ``TypeError`` naming the argument."""
+    kinds = kinds if isinstance(kinds, tuple) else (kinds,)
+    if value is None and optional:
+        return value
+    if isinstance(value, kinds) and not (isinstance(value, bool)
+                                         and bool not in kinds):
+        return value
+    raise argument_error(owner, argument, expected
+                         + (" (or None)" if optional else ""), value)
+
+
+def check_bool(owner: str, argument: str, value) -> bool:
+    """``value`` when it is True or False (a NumPy bool too)."""
+    import numpy
+    if isinstance(value, (bool, numpy.bool_)):
+        return bool(value)
+    raise argument_error(owner, argument, "True or False", value)
+
+
+def checked_params(owner: str, argument: str, value, kind):
+    """A private copy (:func:`frozen_copy`) of the parameter group
+    ``value``, or ``kind()`` for None; ``TypeError`` naming the argument
+    when it is not a ``kind``."""
+    check_instance(owner, argument, value, kind, f"a {kind.__name__}")
+    return frozen_copy(value if value is not None else kind())
 
 
 class _Checked:

@@ -18,6 +18,9 @@ import drake_adaptive as da
 from drake_adaptive import (
     ControllerParams, DifferentialDrivePlant, DifferentialDrivePlant_, Mode,
     PIController, PIController_, RobotParams, linearize_tracking_loop)
+from drake_adaptive.loop.linearize import (
+    converted_with_pd_gains, discrete_state_vector, linearize_period,
+    set_discrete_state_vector)
 
 
 def tracking_loop(*, pose, integrals=(0.0, 0.0), controller=None):
@@ -429,3 +432,55 @@ def test_the_multibody_loop_converts_and_its_systems_agree_with_float():
                                [0.4 / r, 0.1 / r])
     np.testing.assert_allclose(ExtractGradient(rates),
                                [[0.0, 0.0], [0.0, 1.0 / r]])
+
+
+def test_the_multibody_loop_linearizes_like_finite_differences():
+    """One planner period of the physics loop (100 plant steps, the
+    drive's sample, the pose's and the controller's updates) by
+    AutoDiffXd against central differences of the float Simulator, in a
+    turn under way."""
+    diagram, pose = multibody_tracking_loop()
+    context = diagram.CreateDefaultContext()
+    reference = diagram.GetInputPort("reference")
+    reference.FixValue(context, [0.3, 0.1])
+    Simulator(diagram, context).AdvanceTo(0.5)
+    here = diagram.GetOutputPort("pose").Eval(context)
+    r = np.array([here[0] + 0.02, here[1] + 0.01])
+    lin = linearize_period(diagram, context, period=0.1,
+                           input_port=reference, value=r)
+    x0 = discrete_state_vector(context)
+
+    def step(x, u):
+        trial = context.Clone()
+        set_discrete_state_vector(trial, x)
+        reference.FixValue(trial, u)
+        Simulator(diagram, trial).AdvanceTo(context.get_time() + 0.1)
+        return discrete_state_vector(trial)
+
+    np.testing.assert_allclose(step(x0, r), lin.x_next, rtol=1e-9,
+                               atol=1e-9)
+    # The contact is stiff: over a period a step of 1e-7 m in height
+    # already changes the floor's force by far more than its linear part
+    # (the differences at 1e-4 ... 1e-7 disagree with each other); from
+    # 3e-8 down to 1e-9 they agree, with each other and with AutoDiffXd.
+    h = 1e-8
+    numeric = np.column_stack(
+        [(step(x0 + h * e, r) - step(x0 - h * e, r)) / (2 * h)
+         for e in np.eye(len(x0))]
+        + [(step(x0, r + h * e) - step(x0, r - h * e)) / (2 * h)
+           for e in np.eye(2)])
+    scale = np.abs(numeric).max()
+    np.testing.assert_allclose(np.hstack([lin.A, lin.B]), numeric,
+                               atol=1e-5 * scale)
+    # Not a trivial map: the reference moves the wheels' set point.
+    assert np.abs(lin.B).max() > 1.0
+
+
+def test_the_converted_plant_keeps_the_wheel_gains():
+    diagram, _ = multibody_tracking_loop()
+    plant = diagram.GetSubsystemByName("plant")
+    twin = converted_with_pd_gains(diagram).GetSubsystemByName("plant")
+    for index in plant.GetJointActuatorIndices():
+        assert twin.get_joint_actuator(index).has_controller()
+        assert twin.get_joint_actuator(index).get_controller_gains().d == (
+            plant.get_joint_actuator(index).get_controller_gains().d)

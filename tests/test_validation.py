@@ -324,6 +324,12 @@ def test_drake_messages_are_still_bare():
         raise AssertionError("Drake now accepts goal: here")
 
 
+def _changed(obstacle, **fields):
+    for name, value in fields.items():
+        setattr(obstacle, name, value)
+    return obstacle
+
+
 PYTHON_CASES = {
     # case id of CASES -> the same mistake made on a Scenario in Python.
     "goal-wrong-type": lambda s: setattr(s, "goal", "here"),
@@ -335,8 +341,10 @@ PYTHON_CASES = {
     "goal-three-numbers": lambda s: setattr(s, "goal", [3.0, 5.0, 1.0]),
     "polygon-crossing-edges": lambda s: s.obstacles.append(Polygon(
         vertices=[[0, 5], [1, 6], [1, 5], [0, 6]])),
-    "circle-negative-radius": lambda s: s.obstacles.append(Circle(
-        center=[5, 5], radius=-0.2)),
+    # Circle(radius=-0.2) is refused at construction now; a radius made
+    # negative afterwards (as a loader fills fields in) meets the rule.
+    "circle-negative-radius": lambda s: s.obstacles.append(_changed(
+        Circle(center=[5, 5], radius=0.2), radius=-0.2)),
     "box-zero-size": lambda s: s.obstacles.append(Box(
         center=[5, 5], size=[1, 0])),
     "nan-goal": lambda s: setattr(s, "goal", [3.0, math.nan]),

@@ -13,12 +13,22 @@ import typing
 import numpy as np
 import shapely
 
+from drake_adaptive.params import (
+    argument_error, finite_real, is_real, is_sequence)
+
 
 @dataclasses.dataclass
 class Polygon:
     """A simple polygon, vertices in order (either winding), metres."""
 
     vertices: list[list[float]] = dataclasses.field(default_factory=list)
+
+    def __post_init__(self):
+        if not is_sequence(self.vertices):
+            raise argument_error("Polygon", "vertices", _VERTICES,
+                                 self.vertices)
+        for k, vertex in enumerate(self.vertices):
+            _check_point("Polygon", f"vertices[{k}]", vertex)
 
 
 @dataclasses.dataclass
@@ -27,6 +37,10 @@ class Circle:
 
     center: list[float] = dataclasses.field(default_factory=lambda: [0., 0.])
     radius: float = 0.0
+
+    def __post_init__(self):
+        _check_point("Circle", "center", self.center)
+        _check_length("Circle", "radius", self.radius)
 
 
 @dataclasses.dataclass
@@ -38,13 +52,72 @@ class Box:
     size: list[float] = dataclasses.field(default_factory=lambda: [0., 0.])
     angle: float = 0.0
 
+    def __post_init__(self):
+        _check_point("Box", "center", self.center)
+        if not is_sequence(self.size) or len(self.size) != 2:
+            raise argument_error("Box", "size", "[length, width] (2 numbers "
+                                 "of metres)", self.size, TypeError if not
+                                 is_sequence(self.size) else ValueError)
+        for k, side in enumerate(self.size):
+            _check_length("Box", f"size[{k}]", side)
+        if not is_real(self.angle):
+            raise argument_error("Box", "angle", "a number (rad)", self.angle)
+        if not finite_real(self.angle):
+            raise argument_error("Box", "angle", "a finite number (rad)",
+                                 self.angle, ValueError)
+
+
+# **Choice (checked at construction).** A Python caller's obstacle is
+# checked for what no later step can make sense of — text for numbers, a
+# point that is not two numbers, NaN, a negative size — and nothing more:
+# the defaults (a zero-size obstacle, which the scenario checks refuse)
+# pass, and so do huge integers, which ``validate_scenario`` reports as
+# it reports them from a file. A scenario file's obstacles are filled in
+# after construction and checked by the file's rules.
+_POINT = "[u, v] (2 finite numbers of metres)"
+_VERTICES = "a list of [u, v] points"
+
+
+def _check_point(owner: str, argument: str, point) -> None:
+    if not is_sequence(point) or not all(is_real(x) for x in point):
+        raise argument_error(owner, argument, _POINT, point)
+    if len(point) != 2 or not all(map(finite_real, point)):
+        raise argument_error(owner, argument, _POINT, point, ValueError)
+
+
+def _check_length(owner: str, argument: str, length) -> None:
+    if not is_real(length):
+        raise argument_error(owner, argument, "a number of metres", length)
+    if not (finite_real(length) and length >= 0):
+        raise argument_error(owner, argument, "a finite number >= 0",
+                             length, ValueError)
+
 
 Obstacle = typing.Union[Polygon, Circle, Box]
+
+OBSTACLE_CLASSES = typing.get_args(Obstacle)
 
 OBSTACLE_TYPES: dict[str, type] = {
     f"!{kind.__name__}": kind for kind in typing.get_args(Obstacle)}
 """The scenario file's obstacle tags and their classes, in the order of
 :data:`Obstacle` (Drake reads an untagged obstacle as the first)."""
+
+
+
+def check_obstacles(owner: str, obstacles, argument: str = "obstacles"
+                    ) -> tuple:
+    """``obstacles`` as a tuple (a generator is read once), each a
+    Circle, Box or Polygon (``TypeError`` naming the first that is not)."""
+    if not is_sequence(obstacles) and not hasattr(obstacles, "__next__"):
+        raise argument_error(owner, argument, "a sequence of Circle, Box "
+                             "or Polygon", obstacles)
+    obstacles = tuple(obstacles)
+    for k, obstacle in enumerate(obstacles):
+        if not isinstance(obstacle, OBSTACLE_CLASSES):
+            raise argument_error(owner, f"{argument}[{k}]",
+                                 "a Circle, Box or Polygon", obstacle)
+    return obstacles
+
 
 OBSTACLE_TAGS_TEXT = ", ".join(list(OBSTACLE_TYPES)[:-1]) + (
     f" or {list(OBSTACLE_TYPES)[-1]}")

@@ -16,7 +16,8 @@ from pydrake.autodiffutils import (
 
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import (
-    ControllerParams, PlannerParams, RobotParams, raise_problems)
+    POSITIVE, ControllerParams, PlannerParams, RobotParams, number_problem,
+    raise_problems)
 from drake_adaptive.systems.controller import PIController
 from drake_adaptive.systems.plant import DifferentialDrivePlant
 
@@ -102,3 +103,98 @@ def linearize_tracking_loop(
         A=jacobian[:, :7], B=jacobian[:, 7:],
         x_next=ExtractValue(x_next).ravel())
 
+
+
+class PeriodLinearization(typing.NamedTuple):
+    """x[n+1] ≈ x⁺ + A (x[n] - x) + B (u[n] - u) over one period of a
+    diagram: x is every discrete state group of the context, concatenated
+    in group order (:func:`discrete_state_vector`), u the value fixed on
+    the given input port."""
+
+    A: np.ndarray
+    B: np.ndarray
+    x_next: np.ndarray
+
+
+def discrete_state_vector(context) -> np.ndarray:
+    """Every discrete state group of ``context``, concatenated in group
+    order (the x of :class:`PeriodLinearization`)."""
+    return np.concatenate([
+        context.get_discrete_state(k).CopyToVector()
+        for k in range(context.num_discrete_state_groups())])
+
+
+def set_discrete_state_vector(context, x) -> None:
+    """The inverse of :func:`discrete_state_vector`."""
+    offset = 0
+    for k in range(context.num_discrete_state_groups()):
+        size = context.get_discrete_state(k).size()
+        context.SetDiscreteState(k, x[offset:offset + size])
+        offset += size
+
+
+def converted_with_pd_gains(diagram):
+    """``diagram.ToAutoDiffXd()``, with the PD gains of every
+    MultibodyPlant's actuators set again on the converted plant: Drake
+    1.51's scalar conversion leaves them out (the converted actuators
+    have no controller, so a ``WheelSpeedDrive``'s desired rates would
+    drive nothing)."""
+    from pydrake.multibody.plant import MultibodyPlant
+    converted = diagram.ToAutoDiffXd()
+    for system in diagram.GetSystems():
+        if not isinstance(system, MultibodyPlant):
+            continue
+        twin = converted.GetSubsystemByName(system.get_name())
+        for index in system.GetJointActuatorIndices():
+            actuator = system.get_joint_actuator(index)
+            if actuator.has_controller() and not twin.get_joint_actuator(
+                    index).has_controller():
+                twin.get_joint_actuator(index).set_controller_gains(
+                    actuator.get_controller_gains())
+    return converted
+
+
+def linearize_period(diagram, context, *, period: float, input_port,
+                     value) -> PeriodLinearization:
+    """The Jacobians of what a Simulator does to ``diagram`` over one
+    ``period`` from ``context`` (its time, state and parameters), with
+    ``value`` fixed on ``input_port`` (an input port of ``diagram``): the
+    events due from the context's time up to, not including, the end of
+    the period, as ``Simulator.AdvanceTo`` runs them.
+
+    The recipe for a loop that Drake's ``Linearize`` refuses — a diagram
+    with several discrete state groups at several rates, as a
+    MultibodyPlant robot's tracking loop (the plant at its time step,
+    the pose, drive and controller at the planner's period) — by an
+    AutoDiffXd Simulator over the converted diagram
+    (:func:`converted_with_pd_gains`), so every system in it must convert
+    (``PlanarBodyPose``, ``WheelSpeedDrive``, ``PIController``, the
+    plant). Drake differentiates a MultibodyPlant's point contact only
+    between shapes its ``QueryObject`` supports under AutoDiffXd (a sphere
+    on a half space; not a cylinder or a box, as the shipped robot's
+    wheels are), and only without the lagged contact approximation (its
+    abstract state does not pass from a float context): other plants
+    raise Drake's error."""
+    from pydrake.systems.analysis import Simulator_
+    u = np.asarray(value, dtype=float).ravel()
+    x = discrete_state_vector(context)
+    problems = [(name, "must be finite") for name, v in (
+        ("context", x), ("value", u)) if not np.isfinite(v).all()]
+    message = number_problem(period, POSITIVE)
+    if message:
+        problems.append(("period", message))
+    raise_problems(problems, "linearize_period")
+    converted = converted_with_pd_gains(diagram)
+    ad_context = converted.CreateDefaultContext()
+    ad_context.SetTimeStateAndParametersFrom(context)
+    seeded = InitializeAutoDiff(np.concatenate([x, u])).ravel()
+    set_discrete_state_vector(ad_context, seeded[:len(x)])
+    converted.get_input_port(input_port.get_index()).FixValue(
+        ad_context, seeded[len(x):])
+    simulator = Simulator_[AutoDiffXd](converted, ad_context)
+    simulator.AdvanceTo(context.get_time() + float(period))
+    x_next = discrete_state_vector(ad_context)
+    jacobian = ExtractGradient(x_next)
+    return PeriodLinearization(A=jacobian[:, :len(x)],
+                               B=jacobian[:, len(x):],
+                               x_next=ExtractValue(x_next).ravel())

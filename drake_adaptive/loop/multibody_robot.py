@@ -14,7 +14,8 @@ import math
 import typing
 
 import numpy as np
-from pydrake.geometry import Cylinder, HalfSpace, Sphere
+from pydrake.geometry import (
+    Box, Capsule, Convex, Cylinder, Ellipsoid, HalfSpace, Mesh, Sphere)
 from pydrake.math import RigidTransform, RollPitchYaw
 
 from drake_adaptive.params import RobotParams, WheelDriveParams
@@ -50,6 +51,11 @@ class WheelBase:
     signs: tuple
     """+1 or −1 per wheel: the sign of the joint rate that drives the
     robot forward (from the joint axis)."""
+    body_radius: typing.Optional[float] = None
+    """The chassis' planar bounding radius about P (m): the largest floor
+    distance from P of any point of the chassis body's collision geometry
+    (:func:`chassis_radius`); None without a SceneGraph or without
+    collision geometry on the chassis."""
 
 
 def _named(plant, kind, name, model_instance):
@@ -74,6 +80,70 @@ def _wheel_radius(plant, scene_graph, body) -> typing.Optional[float]:
         inspector.GetShape(g) for g in plant.GetCollisionGeometriesForBody(
             body)) if isinstance(shape, (Cylinder, Sphere))}
     return radii.pop() if len(radii) == 1 else None
+
+
+def _shape_points(shape, X_CG: RigidTransform):
+    """(points, margin): points of ``shape`` in the chassis frame C whose
+    planar distance from P, plus ``margin``, bounds the shape's: a box's
+    or a convex hull's vertices (margin 0), a sphere's or capsule's
+    centres (margin: the radius), a cylinder's two cap circles (sampled
+    finely, exact when upright), an ellipsoid's surface (sampled)."""
+    if isinstance(shape, Sphere):
+        return [X_CG.translation()], shape.radius()
+    if isinstance(shape, Capsule):
+        half = shape.length() / 2.0
+        return [X_CG.multiply([0.0, 0.0, z]) for z in (-half, half)], (
+            shape.radius())
+    if isinstance(shape, Box):
+        half = np.array([shape.width(), shape.depth(), shape.height()]) / 2
+        return [X_CG.multiply(half * np.array([a, b, c]))
+                for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)], 0.0
+    if isinstance(shape, Cylinder):
+        axis = X_CG.rotation().matrix()[:, 2]
+        half, r = shape.length() / 2.0, shape.radius()
+        if abs(axis[2]) > 1.0 - 1e-12:  # upright: the caps are discs
+            return [X_CG.translation()], r
+        t = np.linspace(0.0, 2.0 * math.pi, 721)[:-1]
+        circle = np.stack([r * np.cos(t), r * np.sin(t)], axis=1)
+        return [X_CG.multiply([x, y, z]) for z in (-half, half)
+                for x, y in circle], 0.0
+    if isinstance(shape, Ellipsoid):
+        t, p = np.meshgrid(np.linspace(0.0, 2 * math.pi, 181),
+                           np.linspace(0.0, math.pi, 91))
+        local = np.stack([shape.a() * np.cos(t) * np.sin(p),
+                          shape.b() * np.sin(t) * np.sin(p),
+                          shape.c() * np.cos(p)], axis=-1).reshape(-1, 3)
+        return [X_CG.multiply(q) for q in local], 0.0
+    if isinstance(shape, (Convex, Mesh)):
+        hull = shape.GetConvexHull()
+        return [X_CG.multiply(hull.vertex(k))
+                for k in range(hull.num_vertices())], 0.0
+    return None, None
+
+
+def chassis_radius(plant, scene_graph, body, offset) -> typing.Optional[
+        float]:
+    """The planar bounding radius (m) about P = ``offset`` [x, y] (in the
+    chassis frame) of ``body``'s collision geometry: the largest distance,
+    in the chassis' floor plane, from P to a point of it. None without a
+    ``scene_graph`` or without collision geometry; ``ValueError`` for a
+    shape it cannot bound (a half space)."""
+    if scene_graph is None:
+        return None
+    inspector = scene_graph.model_inspector()
+    reach = None
+    for g in plant.GetCollisionGeometriesForBody(body):
+        shape = inspector.GetShape(g)
+        points, margin = _shape_points(shape, inspector.GetPoseInFrame(g))
+        if points is None:
+            raise ValueError(
+                f"plant: the chassis' collision shape "
+                f"{inspector.GetName(g)!r} ({type(shape).__name__}) has no "
+                "planar bound; give the chassis bounded shapes")
+        far = max(math.hypot(q[0] - offset[0], q[1] - offset[1])
+                  for q in points) + margin
+        reach = far if reach is None else max(reach, far)
+    return reach
 
 
 def read_wheel_base(plant, *, scene_graph=None, model_instance=None,
@@ -118,21 +188,53 @@ def read_wheel_base(plant, *, scene_graph=None, model_instance=None,
                              "single collision cylinder or sphere to read "
                              "it from")
     middle = 0.5 * (points[0] + points[1])
+    offset = (float(middle[0]), float(middle[1]))
     return WheelBase(chassis=body, right_joint=right, left_joint=left,
-                     offset=(float(middle[0]), float(middle[1])),
+                     offset=offset,
                      heading_offset=math.atan2(forward[1], forward[0]),
                      half_axle=0.5 * track, wheel_radius=float(wheel_radius),
-                     signs=signs)
+                     signs=signs, body_radius=chassis_radius(
+                         plant, scene_graph, body, offset))
+
+
+BODY_RADIUS_TOLERANCE = 1e-6
+"""A given ``robot.body_radius`` may be this much (m) below the model's:
+rounding in the geometry's poses, never a real part of the chassis."""
 
 
 def robot_params_for(base: WheelBase, robot: RobotParams = None
                      ) -> RobotParams:
     """``robot`` with the model's r and b (the planner and controller must
     use the model's geometry); a given ``robot`` whose r or b differ from
-    the model's by more than 1 mm is refused."""
+    the model's by more than 1 mm is refused.
+
+    **Choice (the body disc).** The judged disc, and the ring the sonars
+    sit on when the sonar's mount radius is not given, is the chassis'
+    planar bounding radius about P (``base.body_radius``): with ``robot``
+    None, or a given ``robot`` whose ``body_radius`` is the default,
+    it becomes the model's; a given ``body_radius`` smaller than the
+    model's is refused (the judge would let the chassis' corners touch
+    unseen), a larger one kept (a margin the caller asks for). The
+    wheels are their own bodies and are not counted: the paper's body is
+    the chassis, and the shipped robot's tyres stand 4 mm out of its
+    0.2 m disc. Without a SceneGraph the model's geometry cannot be read
+    and the given (or default) radius stands."""
+    model = base.body_radius
+    default = RobotParams().body_radius
     if robot is None:
-        return RobotParams(wheel_radius=base.wheel_radius,
-                           half_axle=base.half_axle)
+        robot = RobotParams(wheel_radius=base.wheel_radius,
+                            half_axle=base.half_axle)
+        given = False
+    else:
+        given = robot.body_radius != default
+    if model is not None:
+        if given and robot.body_radius < model - BODY_RADIUS_TOLERANCE:
+            raise ValueError(
+                f"robot.body_radius: {robot.body_radius:g} m is smaller "
+                f"than the chassis' collision geometry reaches from P "
+                f"({model:.4g} m); give at least that, or leave it out")
+        if not given or robot.body_radius < model:
+            robot = dataclasses.replace(robot, body_radius=model)
     for name, model in (("wheel_radius", base.wheel_radius),
                         ("half_axle", base.half_axle)):
         if abs(getattr(robot, name) - model) > 1e-3:
@@ -176,7 +278,7 @@ def place(plant, base: WheelBase, start) -> None:
 def add_multibody_drive(builder, *, plant, base: WheelBase, model_instance,
                         start, robot: RobotParams, period: float,
                         drive: WheelDriveParams = None,
-                        names=("planar_pose", "drive")):
+                        names=("planar_pose", "drive"), hold: bool = True):
     """Adds :class:`PlanarBodyPose` and :class:`WheelSpeedDrive` for the
     robot, wired to ``plant``, and places the robot at ``start``. Returns
     (pose system, drive system)."""
@@ -189,7 +291,7 @@ def add_multibody_drive(builder, *, plant, base: WheelBase, model_instance,
         plant=plant, model_instance=model_instance,
         right_joint=base.right_joint, left_joint=base.left_joint,
         wheel_radius=base.wheel_radius, v_max=robot.v_max, period=period,
-        signs=base.signs, drive=drive))
+        signs=base.signs, drive=drive, hold=hold))
     builder.Connect(plant.get_body_poses_output_port(),
                     pose.get_body_poses_input_port())
     builder.Connect(plant.get_state_output_port(),

@@ -18,19 +18,22 @@ from pydrake.systems.primitives import (
 
 from drake_adaptive.systems.controller import PIController
 from drake_adaptive.systems.noise import NoiseParams, NoisyRanges, OdometryDrift
-from drake_adaptive.geometry.obstacles import Obstacle
+from drake_adaptive.geometry.obstacles import Obstacle, check_obstacles
 from drake_adaptive.loop.multibody_robot import (
     add_multibody_drive, excluded_geometry_ids, read_wheel_base,
     robot_params_for)
 from drake_adaptive.params import (
-    EXTENDED_A_MAX, ControllerParams, PlannerParams, RobotParams,
-    SonarParams, WheelDriveParams, at_rate, raise_problems, rate_problems)
+    EXTENDED_A_MAX, POSITIVE, ControllerParams, PlannerParams, RobotParams,
+    SonarParams, WheelDriveParams, argument_error, at_rate, check_bool,
+    check_instance, check_vector, is_sequence, number_problem,
+    raise_problems, rate_problems)
 from drake_adaptive.planners import make_planner
 from drake_adaptive.planners.extended import rotation_speed
 from drake_adaptive.planners.paper import AdaptivePathPlanner
 from drake_adaptive.systems.plant import DifferentialDrivePlant
 from drake_adaptive.systems.robot_geometry import RobotBodyGeometry
-from drake_adaptive.systems.scenegraph_sonar import SceneGraphSonarRing
+from drake_adaptive.systems.scenegraph_sonar import (
+    SONAR_HEIGHT, SceneGraphSonarRing)
 from drake_adaptive.systems.sonar import SonarRing
 
 LOG_NAMES = ("pose_log", "mode_log", "ranges_log", "wheel_log", "goal_log")
@@ -210,36 +213,89 @@ def _loop_periods(*, plant, sonar, planner, controller) -> dict:
 
 def check_robot_arguments(*, builder, scene_graph, obstacles, robot,
                           sonar, planner, controller, noise, plant=None,
-                          drive=None) -> None:
-    """Raises ``TypeError`` naming the first argument of
-    :func:`add_adaptive_robot` that is of the wrong type (a wrong type
-    used to surface as an ``AttributeError`` about an internal name)."""
+                          drive=None, **more) -> tuple:
+    """Raises ``TypeError`` (a wrong type) or ``ValueError`` (a wrong
+    value) naming the first argument of :func:`add_adaptive_robot` that is
+    wrong (a wrong type used to surface as an ``AttributeError`` about an
+    internal name, or as Drake's "incompatible constructor arguments").
+    ``more`` are the other arguments by name (start, goal, log, kind, ...),
+    checked when given. Returns ``obstacles`` as a tuple."""
     from pydrake.geometry import SceneGraph
     from pydrake.multibody.plant import MultibodyPlant
+    from pydrake.multibody.tree import ModelInstanceIndex
 
-    def wrong(argument, expected, value):
-        raise TypeError(f"add_adaptive_robot: {argument} must be "
-                        f"{expected}, got {type(value).__name__}")
-    if not isinstance(builder, DiagramBuilder):
-        wrong("builder", "a pydrake DiagramBuilder", builder)
-    if scene_graph is not None and not isinstance(scene_graph, SceneGraph):
-        wrong("scene_graph", "a pydrake SceneGraph (or None)", scene_graph)
-    if plant is not None and not isinstance(plant, MultibodyPlant):
-        wrong("plant", "a pydrake MultibodyPlant (or None)", plant)
-    if isinstance(obstacles, (str, bytes)) or not hasattr(
-            obstacles, "__iter__"):
-        wrong("obstacles", "a sequence of Circle, Box or Polygon", obstacles)
-    for k, obstacle in enumerate(obstacles):
-        if not isinstance(obstacle, typing.get_args(Obstacle) or Obstacle):
-            wrong(f"obstacles[{k}]", "a Circle, Box or Polygon", obstacle)
+    owner = "add_adaptive_robot"
+    check_instance(owner, "builder", builder, DiagramBuilder,
+                   "a pydrake DiagramBuilder", optional=False)
+    check_instance(owner, "scene_graph", scene_graph, SceneGraph,
+                   "a pydrake SceneGraph")
+    check_instance(owner, "plant", plant, MultibodyPlant,
+                   "a pydrake MultibodyPlant")
+    obstacles = check_obstacles(owner, obstacles)
     for argument, value, kind in (
             ("robot", robot, RobotParams), ("sonar", sonar, SonarParams),
             ("planner", planner, PlannerParams),
             ("controller", controller, ControllerParams),
             ("noise", noise, NoiseParams),
             ("drive", drive, WheelDriveParams)):
-        if value is not None and not isinstance(value, kind):
-            wrong(argument, f"a {kind.__name__} (or None)", value)
+        check_instance(owner, argument, value, kind, f"a {kind.__name__}")
+    check_instance(owner, "name", more.get("name", ""), str, "a str",
+                   optional=False)
+    if "start" in more:
+        check_vector(owner, "start", more["start"], 3,
+                     "[u, v, theta] (3 finite numbers: m, m, rad)")
+    if more.get("goal") is not None:
+        check_vector(owner, "goal", more["goal"], 2,
+                     "[u_o, v_o] (2 finite numbers of metres) or None")
+    if "log" in more:
+        check_bool(owner, "log", more["log"])
+    if "kind" in more:
+        check_instance(owner, "kind", more["kind"], str, "a planner name "
+                       "(a str, one of planner_names())", optional=False)
+    if "color" in more:
+        check_vector(owner, "color", more["color"], 4,
+                     "[r, g, b, a] (4 finite numbers)")
+    check_instance(owner, "chassis", more.get("chassis"), str,
+                   "a body name (a str)")
+    joints = more.get("wheel_joints")
+    if joints is not None and not (
+            is_sequence(joints) and len(joints) == 2
+            and all(isinstance(j, str) for j in joints)):
+        raise argument_error(owner, "wheel_joints", "two joint names "
+                             "(right, left), each a str, or None", joints)
+    check_instance(owner, "model_instance", more.get("model_instance"),
+                   ModelInstanceIndex, "a ModelInstanceIndex")
+    if "hold" in more:
+        check_bool(owner, "hold", more["hold"])
+    if more.get("sonar_height") is not None:
+        problem = number_problem(more["sonar_height"], POSITIVE)
+        if problem:
+            raise ValueError(f"{owner}: sonar_height {problem}")
+    if more.get("wheel_radius") is not None:
+        problem = number_problem(more["wheel_radius"], POSITIVE)
+        if problem:
+            raise ValueError(f"{owner}: wheel_radius {problem}")
+    for argument in ("chassis", "wheel_joints", "model_instance",
+                     "wheel_radius", "drive"):
+        if plant is None and more.get(argument, drive if argument ==
+                                      "drive" else None) is not None:
+            raise ValueError(f"{owner}: {argument} is for a MultibodyPlant "
+                             "robot: give plant= too (or leave it None)")
+    return obstacles
+
+
+def check_not_driven(builder, plant, model_instance, name: str) -> None:
+    """Refuses (``ValueError``) a second robot on a model instance whose
+    ``desired_state`` input another robot already drives: Drake would end
+    the interpreter (``SystemExit``) on the second connection."""
+    port = plant.get_desired_state_input_port(model_instance)
+    if builder.IsConnectedOrExported(port):
+        raise ValueError(
+            f"add_adaptive_robot: model_instance "
+            f"{plant.GetModelInstanceName(model_instance)!r} is already "
+            f"driven (its desired_state input is connected): robot "
+            f"{name!r} needs a model instance of its own (add the model "
+            "again under another name and give model_instance=)")
 
 
 def add_adaptive_robot(
@@ -250,8 +306,8 @@ def add_adaptive_robot(
         noise: NoiseParams = None, log: bool = False,
         color=(0.2, 0.4, 0.8, 1.0), kind: str = "paper", plant=None,
         model_instance=None, chassis: str = None, wheel_joints=None,
-        wheel_radius: float = None, drive: WheelDriveParams = None
-        ) -> AdaptiveRobot:
+        wheel_radius: float = None, drive: WheelDriveParams = None,
+        sonar_height: float = None, hold: bool = True) -> AdaptiveRobot:
     """Adds a robot that starts at ``start`` [u, v, θ] and plans towards
     ``goal`` [u_o, v_o] (or towards whatever the caller connects to the
     returned ``goal`` input, when ``goal`` is None).
@@ -304,18 +360,40 @@ def add_adaptive_robot(
     ``scene_graph`` (either robot) make the sonar the analytic
     :class:`SonarRing` over them, the SceneGraph serving only to show and
     to hold the robot.
+
+    ``sonar_height`` (m above the floor, default ``SONAR_HEIGHT``) is the
+    height of the :class:`SceneGraphSonarRing`'s rays; it is refused when
+    the sonar is the analytic :class:`SonarRing` (planar: it has none).
+    ``hold`` (default True) holds each wheel command of a MultibodyPlant
+    robot over the planner's period (:class:`WheelSpeedDrive`'s hold);
+    False hands the controller's output to the wheels at every plant step
+    (the controller then re-steers at the plant's rate towards a reference
+    meant for the whole period: see the hold's note there). The kinematic
+    plant samples its command once per period by construction: ``hold``
+    must stay True for it.
+
+    The body disc of a MultibodyPlant robot is read from its chassis'
+    collision geometry (``robot_params_for``: its planar bounding radius
+    about P); a given ``robot.body_radius`` smaller than that is refused,
+    and with ``sonar`` None the sonars sit on that disc too.
     """
-    if not isinstance(name, str):
-        raise ValueError(f"name must be a str, got {name!r}")
-    if hasattr(obstacles, "__iter__") and not isinstance(obstacles,
-                                                         (str, bytes)):
-        # Read once: a generator would be used up by the check below and
-        # leave the sonar and the judge no obstacles.
-        obstacles = tuple(obstacles)
-    check_robot_arguments(builder=builder, scene_graph=scene_graph,
-                          obstacles=obstacles, robot=robot, sonar=sonar,
-                          planner=planner, controller=controller,
-                          noise=noise, plant=plant, drive=drive)
+    # The obstacles come back a tuple: a generator is read once.
+    obstacles = check_robot_arguments(
+        builder=builder, scene_graph=scene_graph, obstacles=obstacles,
+        robot=robot, sonar=sonar, planner=planner, controller=controller,
+        noise=noise, plant=plant, drive=drive, name=name, start=start,
+        goal=goal, log=log, kind=kind, color=color, chassis=chassis,
+        wheel_joints=wheel_joints, model_instance=model_instance,
+        wheel_radius=wheel_radius, sonar_height=sonar_height, hold=hold)
+    if (scene_graph is None or obstacles) and sonar_height is not None:
+        raise ValueError("add_adaptive_robot: sonar_height is for the "
+                         "SceneGraph sonar (give scene_graph= and no "
+                         "obstacles); the analytic SonarRing is planar")
+    if plant is None and not hold:
+        raise ValueError("add_adaptive_robot: hold=False is for a "
+                         "MultibodyPlant robot (plant=); the kinematic "
+                         "plant samples its command once per period")
+    sonar_given = sonar is not None
     taken = [part for part in ("planner",) + (("plant",) if plant is None
                                               else ())
              if builder.HasSubsystemNamed(_prefixed(name, part))]
@@ -358,11 +436,16 @@ def add_adaptive_robot(
             chassis=chassis, wheel_joints=wheel_joints,
             wheel_radius=wheel_radius)
         model_instance = base.chassis.model_instance()
+        check_not_driven(builder, plant, model_instance, name)
         robot = robot_for(kind, robot_params_for(base, robot), planner)
         robot.validate()
+        if not sonar_given:
+            sonar = dataclasses.replace(sonar,
+                                        mount_radius=robot.body_radius)
         pose_system, wheel_drive = add_multibody_drive(
             builder, plant=plant, base=base, model_instance=model_instance,
             start=start, robot=robot, period=planner.dt, drive=drive,
+            hold=hold,
             names=(_prefixed(name, "planar_pose"), _prefixed(name, "drive")))
         driven = _DrivenThrough(pose_system, wheel_drive)
         wheels = wheel_drive.get_applied_wheel_velocities_output_port()
@@ -374,7 +457,8 @@ def add_adaptive_robot(
     else:
         ring = builder.AddNamedSystem(_prefixed(name, "sonar"),
                                       SceneGraphSonarRing(
-            sonar=sonar, excluded_geometries=own))
+            sonar=sonar, excluded_geometries=own, height=(
+                SONAR_HEIGHT if sonar_height is None else sonar_height)))
         builder.Connect(scene_graph.get_query_output_port(),
                         ring.get_query_object_input_port())
     brain = builder.AddNamedSystem(_prefixed(name, "planner"),

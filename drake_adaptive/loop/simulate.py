@@ -19,7 +19,9 @@ from drake_adaptive.loop.judge import (
     SceneGraphWorld, StuckRule, Verdict)
 from drake_adaptive.loop.robots import LOG_NAMES, AdaptiveRobot
 from drake_adaptive.loop.rows import RunRow, thin_path
-from drake_adaptive.params import PlannerParams
+from drake_adaptive.params import (
+    POSITIVE, PlannerParams, argument_error, check_instance, is_sequence,
+    number_problem)
 from drake_adaptive.worlds.scenario import Scenario
 
 __all__ = ["OUTCOMES", "JudgeCriteria", "RunRow", "SimulationResult",
@@ -216,6 +218,9 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     ``start_index`` must name a start and ``t_max`` be positive and finite
     (ValueError naming the argument otherwise)."""
     check_scenario_input(scenario)
+    _check_run_arguments("simulate", diagram=diagram, stuck=stuck,
+                         criteria=criteria,
+                         simulator_config=simulator_config)
     start_index = check_start_index(scenario, start_index)
     t_max = _check_t_max(scenario.t_max if t_max is None else t_max)
     from drake_adaptive.worlds.validation import tick_problem
@@ -241,6 +246,50 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     return _result(name=scenario.name, start_index=start_index, robot=robot,
                    logs=sinks, verdict=judge.verdicts[0], context=context,
                    wall_time=wall_time)
+
+
+def _planner_period(robot: AdaptiveRobot) -> float:
+    """The robot's planner period: its ``planner_params``, else (a robot
+    assembled by hand without them) its planner's, else the default, as
+    ``AdaptiveRobot.add_logs`` samples its logs."""
+    params = robot.planner_params
+    if params is None:
+        params = getattr(robot.planner, "params", None) or PlannerParams()
+    return float(params.dt)
+
+
+def _check_run_arguments(owner, *, robots=(), diagram=None, stuck=None,
+                         criteria=None, simulator_config=None,
+                         check_period=5.0, scenario=None) -> list:
+    """``TypeError``/``ValueError`` naming the first wrong argument of
+    :func:`simulate` or :func:`simulate_robots`; returns ``robots`` as a
+    list."""
+    from pydrake.systems.framework import Diagram
+    if owner == "simulate_robots":
+        check_instance(owner, "diagram", diagram, Diagram,
+                       "a built pydrake Diagram", optional=False)
+        if isinstance(robots, AdaptiveRobot) or not (
+                is_sequence(robots) or hasattr(robots, "__next__")):
+            raise argument_error(owner, "robots", "a sequence of "
+                                 "AdaptiveRobot (from add_adaptive_robot)",
+                                 robots)
+    else:
+        check_instance(owner, "diagram", diagram, Diagram,
+                       "a Diagram from build_diagram(..., log=True)")
+    check_instance(owner, "stuck", stuck, StuckRule, "a StuckRule")
+    if owner == "simulate":
+        check_instance(owner, "criteria", criteria, JudgeCriteria,
+                       "a JudgeCriteria")
+    if simulator_config is not None and not isinstance(
+            simulator_config, SimulatorConfig):
+        # A ValueError, as it always was.
+        raise argument_error(owner, "simulator_config", "a pydrake "
+                             "SimulatorConfig (or None)", simulator_config,
+                             ValueError)
+    problem = number_problem(check_period, POSITIVE)
+    if problem:
+        raise ValueError(f"{owner}: check_period {problem}")
+    return list(robots)
 
 
 def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
@@ -283,7 +332,10 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
     end. ``simulator_config`` (a pydrake ``SimulatorConfig``) is applied
     to the Simulator."""
     t_max = _check_t_max(t_max)
-    robots = list(robots)
+    robots = _check_run_arguments(
+        "simulate_robots", robots=robots, diagram=diagram, stuck=stuck,
+        criteria=criteria, simulator_config=simulator_config,
+        check_period=check_period)
     if not robots:
         raise ValueError("robots: give at least one AdaptiveRobot")
     for k, r in enumerate(robots):
@@ -302,13 +354,17 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
             raise ValueError(f"robots: robot {r.name!r} is not in the "
                              "diagram")
     from drake_adaptive.worlds.validation import tick_problem
-    problem = tick_problem(t_max, (robots[0].planner_params
-                                   or PlannerParams()).dt)
+    problem = tick_problem(t_max, _planner_period(robots[0]))
     if problem:  # The bound simulate() has: no run of 10^10 ticks.
         raise ValueError(f"t_max: {problem}")
     if criteria is None or isinstance(criteria, JudgeCriteria):
         criteria = [criteria or JudgeCriteria.for_robot(r.robot_params)
                     for r in robots]
+    elif not is_sequence(criteria) or not all(
+            isinstance(c, JudgeCriteria) for c in criteria):
+        raise argument_error("simulate_robots", "criteria", "a "
+                             "JudgeCriteria, one per robot, or None",
+                             criteria)
     elif len(criteria) != len(robots):
         raise ValueError(f"criteria: one per robot ({len(robots)}), got "
                          f"{len(criteria)}")
@@ -334,7 +390,7 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
         world = ObstacleWorld(list(seen.values()))
     judged = [JudgedRobot(
         name=r.name, pose_log=r.logs["pose_log"], mode_log=r.logs["mode_log"],
-        goal_log=r.logs["goal_log"], criteria=c, period=r.planner_params.dt)
+        goal_log=r.logs["goal_log"], criteria=c, period=_planner_period(r))
         for r, c in zip(robots, criteria)]
     judge = Judge(judged, world=world, stuck=stuck,
                   check_period=check_period, stop_system=robots[0].plant)

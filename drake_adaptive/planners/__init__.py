@@ -15,7 +15,8 @@ registry (as ``worlds/scenario.py`` validation does) stays cheap.
 import importlib
 import inspect
 
-from drake_adaptive.params import PlannerParams, RobotParams, SonarParams
+from drake_adaptive.params import (
+    PlannerParams, RobotParams, SonarParams, check_instance)
 
 DEFAULT_PLANNER = "paper"
 
@@ -52,6 +53,10 @@ def planner_description(kind: str) -> str:
 
 
 def _checked(kind: str) -> str:
+    if not isinstance(kind, str):
+        raise TypeError(f"kind must be a planner name, one of "
+                        f"{', '.join(_REGISTRY)}; got "
+                        f"{type(kind).__name__} {kind!r}")
     if kind not in _REGISTRY:
         raise ValueError(f"unknown planner {kind!r}; known: "
                          f"{', '.join(_REGISTRY)}")
@@ -72,6 +77,8 @@ def make_planner(kind: str = DEFAULT_PLANNER, *,
     paces itself by the robot's v_max, a_max and body); the others do not
     read it."""
     cls = planner_class(kind)
+    check_instance("make_planner", "robot", robot, RobotParams,
+                   "a RobotParams")
     if robot is not None and "robot" in inspect.signature(cls).parameters:
         return cls(params=params, sonar=sonar, robot=robot)
     return cls(params=params, sonar=sonar)

@@ -18,8 +18,8 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import (
-    PlannerParams, SonarParams, copied_property, frozen_copy, raise_problems,
-    safety_distance_problems, sonar_count_problems)
+    PlannerParams, SonarParams, checked_params, copied_property,
+    raise_problems, safety_distance_problems, sonar_count_problems)
 from drake_adaptive.systems._ports import port_accessor
 
 BAD_INPUT_PREFIX = "planner: "
@@ -72,6 +72,18 @@ class _Held:
 
     def __copy__(self):
         return self
+
+
+def _with_shared(memory, mode: Mode, goal: tuple):
+    """``memory`` with the fields every planner's memory shares, ``mode``
+    and ``goal``, set: itself when they are already, else a copy (a step
+    never changes the memory it was given)."""
+    if memory.mode is mode and memory.goal == goal:
+        return memory
+    new = object.__new__(type(memory))
+    new.__dict__.update(memory.__dict__)
+    new.__dict__.update(mode=Mode(mode), goal=goal)
+    return new
 
 
 class SonarPlanner(LeafSystem):
@@ -135,9 +147,9 @@ class SonarPlanner(LeafSystem):
     def __init__(self, *, params: PlannerParams = None,
                  sonar: SonarParams = None):
         super().__init__()
-        params = frozen_copy(params or PlannerParams())
-        sonar = frozen_copy(sonar or SonarParams())
         name = type(self).__name__
+        params = checked_params(name, "params", params, PlannerParams)
+        sonar = checked_params(name, "sonar", sonar, SonarParams)
         # The rules name the sensors (eq. 7's s1..s4 / s5..s8, the turn
         # areas, "the direct front"): they are defined for eight.
         raise_problems(sonar_count_problems(sonar),
@@ -221,6 +233,7 @@ class SonarPlanner(LeafSystem):
                 memory, pose, clean_ranges(
                     self._ranges_input.Eval(context).tolist(),
                     self._sonar.max_range), goal)
+        memory = _with_shared(memory, mode, tuple(built_for))
         discrete = state.get_mutable_discrete_state()
         discrete.set_value(self._memory_goal_state, built_for)
         discrete.set_value(self._reference_state, reference)

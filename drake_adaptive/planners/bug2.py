@@ -32,6 +32,11 @@ tour of the obstacle: the goal is unreachable."""
 
 @dataclasses.dataclass(frozen=True)
 class Bug2Memory:
+    mode: Mode = Mode.MOTION_TRACKING
+    """The mode of the latest period (every planner's memory has it)."""
+    goal: tuple = None
+    """The goal (u_o, v_o) this memory is for; None before the first step
+    (every planner's memory has it)."""
     phase: str = TO_GOAL
     start: tuple = None
     """The first pose seen: the m-line runs from here to the goal."""

@@ -26,8 +26,8 @@ from drake_adaptive.planners.paper import (
     beyond_object_dropped, clean_ranges, distance_to_object, in_the_way,
     object_angle, plan_step, step_towards)
 from drake_adaptive.params import (
-    EXTENDED_A_MAX, PlannerParams, RobotParams, SonarParams, copied_property,
-    frozen_copy, raise_problems, wrap_angle)
+    EXTENDED_A_MAX, PlannerParams, RobotParams, SonarParams, checked_params,
+    copied_property, raise_problems, wrap_angle)
 from drake_adaptive.planners._echo_map import (
     CELL, EchoMap, Plan, carrot, plan_path)
 from drake_adaptive.planners import _room
@@ -38,6 +38,11 @@ from drake_adaptive.systems.beams import (
 
 @dataclasses.dataclass(frozen=True)
 class ExtendedMemory:
+    mode: Mode = Mode.MOTION_TRACKING
+    """The mode of the latest period (every planner's memory has it)."""
+    goal: tuple = None
+    """The goal (u_o, v_o) this memory is for; None before the first step
+    (every planner's memory has it)."""
     paper: PlannerMemory = dataclasses.field(default_factory=PlannerMemory)
     """The paper's memory, as plan_step keeps it (never mutated once
     stored: a step replaces it, never assigns into it)."""
@@ -555,7 +560,8 @@ class ExtendedPlanner(SonarPlanner):
     def __init__(self, *, params: PlannerParams = None,
                  sonar: SonarParams = None, robot: RobotParams = None):
         super().__init__(params=params, sonar=sonar)
-        robot = frozen_copy(robot or RobotParams())
+        robot = checked_params(type(self).__name__, "robot", robot,
+                               RobotParams)
         raise_problems(robot.problems(), type(self).__name__)
         self._robot = robot
         p = self._params

@@ -219,6 +219,10 @@ class PlannerMemory:
     """What the planner remembers between steps (its Drake state)."""
 
     mode: Mode = Mode.MOTION_TRACKING
+    """The mode of the latest period (every planner's memory has it)."""
+    goal: tuple = None
+    """The goal (u_o, v_o) this memory is for; None before the first step
+    (every planner's memory has it)."""
     t_r: int = RIGHT_TURN
     d_min: float = math.inf
     """Running minimum of d_ro over all earlier steps."""

@@ -26,6 +26,11 @@ close."""
 
 @dataclasses.dataclass(frozen=True)
 class TangentBugMemory:
+    mode: Mode = Mode.MOTION_TRACKING
+    """The mode of the latest period (every planner's memory has it)."""
+    goal: tuple = None
+    """The goal (u_o, v_o) this memory is for; None before the first step
+    (every planner's memory has it)."""
     phase: str = TO_GOAL
     h_min: float = math.inf
     d_followed: float = math.inf

@@ -40,6 +40,11 @@ the two speeds of tracking and self-rotation)."""
 
 @dataclasses.dataclass(frozen=True)
 class VFHMemory:
+    mode: Mode = Mode.MOTION_TRACKING
+    """The mode of the latest period (every planner's memory has it)."""
+    goal: tuple = None
+    """The goal (u_o, v_o) this memory is for; None before the first step
+    (every planner's memory has it)."""
     origin: tuple = None
     grid: object = None
     """(GRID, GRID) uint8 certainty values; replaced, never written, once

@@ -10,8 +10,8 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from drake_adaptive.systems import _scalar
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import (
-    ControllerParams, PlannerParams, RobotParams, copied_property, frozen_copy,
-    raise_problems, speed_problems, wrap_angle)
+    ControllerParams, PlannerParams, RobotParams, checked_params,
+    copied_property, raise_problems, speed_problems, wrap_angle)
 from drake_adaptive.systems._ports import port_accessor
 
 
@@ -103,9 +103,12 @@ def PIController_(T):
                        robot: RobotParams = None,
                        planner: PlannerParams = None, converter=None):
             LeafSystem_[T].__init__(self, converter=converter)
-            gains = frozen_copy(controller or ControllerParams())
-            robot = frozen_copy(robot or RobotParams())
-            planner = frozen_copy(planner or PlannerParams())
+            gains, robot, planner = (
+                checked_params("PIController", argument, value, kind)
+                for argument, value, kind in (
+                    ("controller", controller, ControllerParams),
+                    ("robot", robot, RobotParams),
+                    ("planner", planner, PlannerParams)))
             raise_problems(gains.problems() + robot.problems()
                            + planner.problems()
                            + speed_problems(planner, robot), "PIController")

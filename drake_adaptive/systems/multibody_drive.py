@@ -6,8 +6,8 @@ from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_adaptive.params import (
-    POSITIVE, WheelDriveParams, copied_property, frozen_copy, number_problem,
-    raise_problems)
+    POSITIVE, WheelDriveParams, check_bool, checked_params, copied_property,
+    number_problem, raise_problems)
 from drake_adaptive.systems import _scalar
 from drake_adaptive.systems._ports import port_accessor
 
@@ -41,16 +41,19 @@ def WheelSpeedDrive_(T):
         - ``applied_wheel_velocities`` [v_r, v_l] (m/s): the wheels' measured
           rates times r, signed as the commands (what encoders would read).
 
-        **Choice (the hold).** The commands are sampled once per ``period``
-        (the planner's) into state, which is also the output: a zero-order
-        hold built in. Without it the controller's output — direct
-        feedthrough from a pose that moves every plant step (1 ms) — would
-        be re-evaluated at every step, and the robot, re-steered 100 times per planner step
-        towards a reference meant for the whole period, crawls (issue 17: 0.49
-        m short of the goal at 220 s, at 5× the wall time; here, with the
-        sampling at 1 ms, 0.29 m instead of 0.47 m in the first 12 s of fig. 7
-        S2). Being state, the output costs no Python call per plant step
-        either.
+        **Choice (the hold).** With ``hold`` (the default) the commands are
+        sampled once per ``period`` (the planner's) into state, which is
+        also the output: a zero-order hold built in. Without it the
+        controller's output — direct feedthrough from a pose that moves
+        every plant step (1 ms) — is re-evaluated at every step, and the
+        robot, re-steered 100 times per planner step towards a reference
+        meant for the whole period, crawls (0.49 m short of the goal at
+        220 s, at 5× the wall time; with the sampling at 1 ms, 0.29 m
+        instead of 0.47 m in the first 12 s of fig. 7 S2). Being state,
+        the held output costs no Python call per plant step either.
+        ``hold=False`` gives that straight-through drive (``desired_state``
+        then feeds through from ``wheel_velocities``), for a caller who
+        puts a hold or motor model of their own in front.
 
         **Choice (the velocity loop).** The plant's own PD actuation
         (``PdControllerGains(p=0, d=drive.damping)``, set here on the two wheel
@@ -77,9 +80,11 @@ def WheelSpeedDrive_(T):
         def _construct(self, *, plant, model_instance, right_joint,
                        left_joint, wheel_radius: float, v_max: float,
                        period: float, signs=(1.0, 1.0),
-                       drive: WheelDriveParams = None, converter=None):
+                       drive: WheelDriveParams = None, hold: bool = True,
+                       converter=None):
             LeafSystem_[T].__init__(self, converter=converter)
-            drive = frozen_copy(drive or WheelDriveParams())
+            drive = checked_params("WheelSpeedDrive", "drive", drive,
+                                   WheelDriveParams)
             problems = drive.problems()
             for name, value in (("wheel_radius", wheel_radius),
                                 ("v_max", v_max), ("period", period)):
@@ -87,6 +92,7 @@ def WheelSpeedDrive_(T):
                 if message:
                     problems.append((name, message))
             raise_problems(problems, "WheelSpeedDrive")
+            hold = check_bool("WheelSpeedDrive", "hold", hold)
             if plant.time_step() <= 0.0:
                 raise ValueError("WheelSpeedDrive: the plant must be "
                                  "discrete (time_step > 0): the wheels' PD "
@@ -111,7 +117,7 @@ def WheelSpeedDrive_(T):
                        for joint in (right_joint, left_joint)],
                 signs=signs, radius=wheel_radius, v_max=v_max,
                 period=period, drive=drive,
-                states=plant.num_multibody_states())
+                states=plant.num_multibody_states(), hold=hold)
 
         def _construct_copy(self, other, converter=None):
             LeafSystem_[T].__init__(self, converter=converter)
@@ -119,51 +125,72 @@ def WheelSpeedDrive_(T):
                           rates=other._rates, signs=other._signs,
                           radius=other._radius, v_max=other._v_max,
                           period=other._period, drive=other._drive,
-                          states=other._states)
+                          states=other._states, hold=other._hold)
 
         def _declare(self, *, count, slots, rates, signs, radius, v_max,
-                     period, drive, states):
+                     period, drive, states, hold):
             self._count, self._slots, self._rates = count, list(slots), list(
                 rates)
             self._signs = [float(signs[0]), float(signs[1])]
             self._radius, self._v_max = float(radius), float(v_max)
             self._period, self._drive, self._states = (
                 float(period), drive, int(states))
+            self._hold = hold
             self._command_input = self.DeclareVectorInputPort(
                 "wheel_velocities", 2)
             self._state_input = self.DeclareVectorInputPort("state", states)
-            self._desired = self.DeclareDiscreteState(2 * count)
-            self._desired_output = self.DeclareStateOutputPort(
-                "desired_state", self._desired)
+            sample = self._sample if T == float else self._sample_generic
+            if not hold:
+                # Straight through: the desired rates follow the command
+                # at every plant step.
+                self._desired_output = self.DeclareVectorOutputPort(
+                    "desired_state", 2 * count,
+                    lambda context, output: output.SetFromVector(
+                        self._desired_rates(context, sample)),
+                    prerequisites_of_calc={self.input_port_ticket(
+                        self._command_input.get_index())})
+            else:
+                self._desired = self.DeclareDiscreteState(2 * count)
+                self._desired_output = self.DeclareStateOutputPort(
+                    "desired_state", self._desired)
             self._applied_output = self.DeclareVectorOutputPort(
                 "applied_wheel_velocities", 2, self._calc_applied,
                 prerequisites_of_calc={
                     self.input_port_ticket(self._state_input.get_index())})
-            self.DeclarePeriodicDiscreteUpdateEvent(
-                period_sec=self._period, offset_sec=0.0,
-                update=self._sample if T == float else self._sample_generic)
+            if hold:
+                self.DeclarePeriodicDiscreteUpdateEvent(
+                    period_sec=self._period, offset_sec=0.0,
+                    update=lambda context, state: state.set_value(
+                        self._desired, self._desired_rates(context,
+                                                           sample)))
 
         drive = copied_property(
             "_drive", "A copy of the drive's parameters (WheelDriveParams).")
 
-        def _sample(self, context, discrete_state):
+        @property
+        def hold(self) -> bool:
+            """Whether the command is held over each period."""
+            return self._hold
+
+        def _desired_rates(self, context, sample):
+            return sample(self._command_input.Eval(context))
+
+        def _sample(self, command):
             desired = np.zeros(2 * self._count)
             v_max = self._v_max
-            for slot, sign, v in zip(
-                    self._slots, self._signs,
-                    self._command_input.Eval(context).tolist()):
+            for slot, sign, v in zip(self._slots, self._signs,
+                                     command.tolist()):
                 desired[self._count + slot] = sign * min(
                     max(v, -v_max), v_max) / self._radius
-            discrete_state.set_value(self._desired, desired)
+            return desired
 
-        def _sample_generic(self, context, discrete_state):
+        def _sample_generic(self, command):
             m = _scalar.ops(T)
-            command = self._command_input.Eval(context)
             desired = np.zeros(2 * self._count) * command[0]
             for slot, sign, v in zip(self._slots, self._signs, command):
                 desired[self._count + slot] = sign * m.min(
                     m.max(v, -self._v_max), self._v_max) / self._radius
-            discrete_state.set_value(self._desired, desired)
+            return desired
 
         def _calc_applied(self, context, output):
             x = self._state_input.Eval(context)

@@ -5,10 +5,12 @@ import math
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform_
+from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_adaptive.params import POSITIVE, number_problem, raise_problems
+from drake_adaptive.params import (
+    POSITIVE, check_instance, check_vector, number_problem, raise_problems)
 from drake_adaptive.systems import _scalar
 from drake_adaptive.systems._ports import port_accessor
 
@@ -63,9 +65,17 @@ def PlanarBodyPose_(T):
                        heading_offset: float = 0.0, period: float,
                        initial_theta: float = 0.0, converter=None):
             LeafSystem_[T].__init__(self, converter=converter)
-            problem = number_problem(period, POSITIVE)
-            raise_problems([("period", problem)] if problem else [],
-                           "PlanarBodyPose")
+            owner = "PlanarBodyPose"
+            problems = [(name, message) for name, value, allowed in (
+                ("period", period, POSITIVE),
+                ("heading_offset", heading_offset, None),
+                ("initial_theta", initial_theta, None))
+                for message in [number_problem(value, allowed)] if message]
+            raise_problems(problems, owner)
+            check_instance(owner, "body_index", body_index, (int, BodyIndex),
+                           "a BodyIndex (or an int)", optional=False)
+            offset = check_vector(owner, "offset", offset, 2,
+                                  "[x, y] (2 finite numbers of metres)")
             self._body = int(body_index)
             self._offset = (float(offset[0]), float(offset[1]))
             self._heading_offset = float(heading_offset)

@@ -15,7 +15,7 @@ import typing
 from pydrake.systems.framework import LeafSystem
 
 from drake_adaptive.params import (
-    NON_NEGATIVE, POSITIVE, Range, _Checked, frozen_copy, number_problem,
+    NON_NEGATIVE, POSITIVE, Range, _Checked, checked_params, number_problem,
     raise_problems)
 
 _RANGE_STREAM, _ODOMETRY_STREAM = 1, 2
@@ -67,7 +67,7 @@ class NoiseParams(_Checked):
 def _checked(noise: NoiseParams, what: str, **positive) -> NoiseParams:
     """A copy of ``noise`` after checking it and the positive numbers
     ``positive`` (``ValueError`` naming each bad field)."""
-    noise = frozen_copy(noise)
+    noise = checked_params(what, "noise", noise, NoiseParams)
     problems = noise.problems()
     for name, value in positive.items():
         message = number_problem(value, POSITIVE)

@@ -8,7 +8,7 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_adaptive.systems import _scalar
 from drake_adaptive.params import (
-    POSITIVE, RobotParams, copied_property, frozen_copy, number_problem,
+    POSITIVE, RobotParams, checked_params, copied_property, number_problem,
     numbers_problems, raise_problems)
 from drake_adaptive.systems._ports import port_accessor
 
@@ -99,7 +99,8 @@ def DifferentialDrivePlant_(T):
                        period: float = 0.1, initial_pose=(0.0, 0.0, 0.0),
                        converter=None):
             LeafSystem_[T].__init__(self, converter=converter)
-            robot = frozen_copy(robot or RobotParams())
+            robot = checked_params("DifferentialDrivePlant", "robot", robot,
+                                   RobotParams)
             problems = robot.problems()
             message = number_problem(period, POSITIVE)
             if message:

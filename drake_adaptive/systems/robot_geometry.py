@@ -8,7 +8,7 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.framework import LeafSystem
 
-from drake_adaptive.params import RobotParams
+from drake_adaptive.params import RobotParams, checked_params
 from drake_adaptive.systems._ports import port_accessor
 
 BODY_HEIGHT = 0.3
@@ -44,7 +44,8 @@ class RobotBodyGeometry(LeafSystem):
     def __init__(self, scene_graph, *, name: str, robot: RobotParams = None,
                  color=(0.2, 0.4, 0.8, 1.0)):
         super().__init__()
-        robot = robot or RobotParams()
+        robot = checked_params("RobotBodyGeometry", "robot", robot,
+                               RobotParams)
         self._source_id = scene_graph.RegisterSource(name)
         self._frame_id = scene_graph.RegisterFrame(
             self._source_id, GeometryFrame(f"{name}_body"))

@@ -8,12 +8,28 @@ from pydrake.common.value import AbstractValue
 from pydrake.geometry import QueryObject
 
 from drake_adaptive.params import (
-    POSITIVE, Range, SonarParams, number_problem, raise_problems)
+    POSITIVE, Range, SonarParams, argument_error, number_problem,
+    raise_problems)
 from drake_adaptive.systems.sonar import SampledRing
 from drake_adaptive.systems._ports import port_accessor
 
 SONAR_HEIGHT = 0.15
 """Height (m) above the floor z = 0 of the plane the beams sweep."""
+
+
+def check_geometry_ids(owner: str, argument: str, ids) -> frozenset:
+    """``ids`` as a frozenset of GeometryIds (``TypeError`` naming the
+    argument and the first item that is not one)."""
+    from pydrake.geometry import GeometryId
+    if isinstance(ids, (str, bytes)) or not hasattr(ids, "__iter__"):
+        raise argument_error(owner, argument, "an iterable of GeometryId",
+                             ids)
+    ids = list(ids)
+    for k, item in enumerate(ids):
+        if not isinstance(item, GeometryId):
+            raise argument_error(owner, f"{argument}[{k}]", "a GeometryId",
+                                 item)
+    return frozenset(ids)
 
 
 class SceneGraphSonarRing(SampledRing):
@@ -69,7 +85,9 @@ class SceneGraphSonarRing(SampledRing):
                  excluded_geometries: typing.Iterable = (),
                  height: float = SONAR_HEIGHT, tolerance: float = 1e-5,
                  max_iterations: int = 64):
-        super().__init__(sonar or SonarParams())
+        super().__init__(sonar)
+        excluded_geometries = check_geometry_ids(
+            "SceneGraphSonarRing", "excluded_geometries", excluded_geometries)
         raise_problems(
             [(name, message) for name, value, allowed in (
                 ("height", height, None), ("tolerance", tolerance, POSITIVE),

@@ -6,11 +6,13 @@ import typing
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_adaptive.params import SonarParams, copied_property, frozen_copy
+from drake_adaptive.params import (
+    SonarParams, checked_params, copied_property, frozen_copy)
 from drake_adaptive.systems._kernels import (
     beam_minimum, cast_body_rays, warm_up)
 from drake_adaptive.systems.beams import body_beam_angles
-from drake_adaptive.geometry.obstacles import Obstacle, ObstacleField
+from drake_adaptive.geometry.obstacles import (
+    Obstacle, ObstacleField, check_obstacles)
 from drake_adaptive.systems._ports import port_accessor
 
 
@@ -76,7 +78,8 @@ class SampledRing(LeafSystem):
 
     def __init__(self, sonar: SonarParams):
         super().__init__()
-        sonar = frozen_copy(sonar)
+        sonar = checked_params(type(self).__name__, "sonar", sonar,
+                               SonarParams)
         sonar.validate()
         self._sonar = sonar
         self._max_range = float(sonar.max_range)
@@ -131,8 +134,8 @@ class SonarRing(SampledRing):
 
     def __init__(self, *, obstacles: typing.Sequence[Obstacle] = (),
                  sonar: SonarParams = None):
-        super().__init__(sonar or SonarParams())
-        self._field = ObstacleField(obstacles)
+        super().__init__(sonar)
+        self._field = ObstacleField(check_obstacles("SonarRing", obstacles))
         # Build the lookup grid (and load the compiled cast) now, not inside
         # the first simulated tick.
         self._field.candidates_near((0.0, 0.0), self._reach)
