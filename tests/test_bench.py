@@ -67,3 +67,31 @@ def test_barn_cost_times_every_planner_on_every_world():
     assert set(cost["ratios"]) == {"paper"}
     assert ratio["wall"] == cost["planners"]["paper"]["median_wall_s"] / \
         cost["planners"]["extended"]["median_wall_s"]
+
+
+def test_the_plant_alone_is_the_loops_plant_under_a_constant_command():
+    """The cost's reference: the same world and robot, no loop systems,
+    the wheels driven at a constant 0.2 m/s: the robot goes straight at
+    about that speed."""
+    from pydrake.systems.analysis import Simulator
+    from drake_adaptive.benchmarks.timing import (
+        multibody_cost, plant_alone_diagram)
+    from drake_adaptive.loop.diagram import build_diagram
+    from drake_adaptive.worlds.scenario import load_scenario
+    scenario = load_scenario(SCENARIOS / "fig7_four_squares.yaml")
+    diagram = plant_alone_diagram(scenario, 1)
+    loop = build_diagram(scenario, 1, robot="multibody")
+    names = {s.get_name() for s in diagram.GetSystems()}
+    assert names == {"plant", "scene_graph", "wheel_command"}
+    plant = diagram.GetSubsystemByName("plant")
+    assert plant.num_positions() == loop.GetSubsystemByName(
+        "plant").num_positions()
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(2.0)
+    context = plant.GetMyContextFromRoot(simulator.get_context())
+    start = np.array(scenario.starts[1][:2])
+    X = plant.EvalBodyPoseInWorld(context, plant.GetBodyByName("chassis"))
+    moved = np.hypot(*(X.translation()[:2] - start))
+    assert 0.3 < moved < 0.45  # 0.4 m at 0.2 m/s, less the spin-up
+    cost = multibody_cost(scenario, 1, sim_time=0.5, repeats=1)
+    assert cost["ratio"] > 0.0 and len(cost["walls"]["loop"]) == 1

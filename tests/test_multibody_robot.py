@@ -94,8 +94,13 @@ def test_users_own_robot_is_driven_by_one_call_and_not_judged_as_itself():
     # Its own shell (which crosses the sonar plane) was not an echo, nor
     # the floor: nothing but the box is within range at the start.
     assert np.all(result.ranges[0] == da.SonarParams().max_range)
-    # The box counts (finite clearance), the robot itself does not.
-    assert 0.6 < result.min_clearance < 0.7
+    # The judged disc is the shell's reach from P (its rear corners,
+    # 0.23 m behind and 0.1 m aside), not the default 0.2 m.
+    reach = math.hypot(0.23, 0.1)
+    assert robot.robot_params.body_radius == pytest.approx(reach)
+    # The box counts (finite clearance: its face is 0.85 m off the path),
+    # the robot itself does not.
+    assert 0.8 - reach < result.min_clearance < 0.9 - reach
     assert math.dist(result.end_pose[:2], [0.8, 0.0]) <= 0.05
 
 

@@ -310,3 +310,71 @@ def bench_large_world(name: str, repeats: int = 3) -> dict:
 
 if __name__ == "__main__":
     print(json.dumps(measure_large_world(sys.argv[1])))
+
+
+# -- The physics loop against its plant ----------------------------------------
+
+def plant_alone_diagram(scenario: Scenario, start_index: int = 0, *,
+                        wheel_speed: float = 0.2):
+    """The multibody robot's world (the scenario's obstacles, the floor,
+    the shipped robot in one MultibodyPlant, as ``build_diagram(...,
+    robot="multibody")`` builds it) with no loop: a constant desired state
+    drives both wheels at ``wheel_speed`` (m/s) through the same PD
+    velocity loops (``WheelDriveParams``' damping), the robot placed at
+    the start. What the plant costs by itself."""
+    from pydrake.multibody.tree import PdControllerGains
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource
+    from drake_adaptive.loop.diagram import _multibody_world
+    from drake_adaptive.loop.multibody_robot import place, read_wheel_base
+    from drake_adaptive.params import WheelDriveParams
+    builder = DiagramBuilder()
+    plant, scene_graph = _multibody_world(builder, scenario)
+    base = read_wheel_base(plant, scene_graph=scene_graph)
+    place(plant, base, scenario.starts[start_index])
+    instance = base.chassis.model_instance()
+    actuators = [plant.get_joint_actuator(i)
+                 for i in plant.GetJointActuatorIndices(instance)]
+    desired = np.zeros(2 * len(actuators))
+    for k, actuator in enumerate(actuators):
+        actuator.set_controller_gains(PdControllerGains(
+            p=0.0, d=WheelDriveParams().damping))
+        for joint, sign in ((base.right_joint, base.signs[0]),
+                            (base.left_joint, base.signs[1])):
+            if actuator.joint().index() == joint.index():
+                desired[len(actuators) + k] = (sign * wheel_speed
+                                               / base.wheel_radius)
+    source = builder.AddNamedSystem("wheel_command",
+                                    ConstantVectorSource(desired))
+    builder.Connect(source.get_output_port(),
+                    plant.get_desired_state_input_port(instance))
+    return builder.Build()
+
+
+def multibody_cost(scenario: Scenario, start_index: int = 0, *,
+                   sim_time: float = 20.0, repeats: int = 5) -> dict:
+    """Median wall time (s) of ``sim_time`` simulated seconds of the
+    multibody robot's closed loop (``build_diagram(..., robot=
+    "multibody")``: plant, pose, drive, sonar, planner, controller,
+    loggers) and of :func:`plant_alone_diagram`, each built once and
+    advanced by a fresh Simulator per repeat, the two interleaved so that
+    a change of load reaches both; and their ratio."""
+    from pydrake.systems.analysis import Simulator
+    from drake_adaptive.loop.diagram import build_diagram
+    diagrams = {"loop": build_diagram(scenario, start_index,
+                                      robot="multibody"),
+                "plant_alone": plant_alone_diagram(scenario, start_index)}
+    walls = {name: [] for name in diagrams}
+    for _ in range(repeats):
+        for name, diagram in diagrams.items():
+            simulator = Simulator(diagram)
+            began = time.perf_counter()
+            simulator.Initialize()
+            simulator.AdvanceTo(sim_time)
+            walls[name].append(time.perf_counter() - began)
+    medians = {name: statistics.median(w) for name, w in walls.items()}
+    return {"sim_time": sim_time, "repeats": repeats,
+            "loop_s": medians["loop"],
+            "plant_alone_s": medians["plant_alone"],
+            "ratio": medians["loop"] / medians["plant_alone"],
+            "walls": walls}

@@ -1,6 +1,7 @@
 """``simulate`` and ``bench``: the paper's runs, one by one."""
 
 import json
+import os
 import sys
 
 from drake_adaptive.cli._common import (
@@ -129,9 +130,26 @@ def cmd_bench(args) -> int:
                   "the floor")
     if args.large:
         _bench_large(args)
+    if args.multibody:
+        _bench_multibody(args)
     if args.barn:
         _bench_barn(args)
     return 0
+
+
+def _bench_multibody(args) -> None:
+    from drake_adaptive.benchmarks.timing import multibody_cost
+    path = next(p for p in paper_scenario_paths()
+                if "fig7" in os.path.basename(p))
+    cost = multibody_cost(_load(path), 1, repeats=args.repeats)
+    if args.json:
+        print(json.dumps({"multibody_cost": {
+            k: v for k, v in cost.items() if k != "walls"}}), flush=True)
+        return
+    print(f"multibody fig7 S2, {cost['sim_time']:g} s: the loop "
+          f"{cost['loop_s']:.2f} s wall, the plant alone (constant wheel "
+          f"command) {cost['plant_alone_s']:.2f} s: {cost['ratio']:.2f}x "
+          f"(medians of {cost['repeats']})", flush=True)
 
 
 def _bench_barn(args) -> None:
@@ -227,6 +245,10 @@ def register(sub) -> None:
                "against navground HL (where installed), world by world in "
                "turn, reachability decided before; median wall and CPU time "
                "a run and their ratio (issue 16, item 10)")
+    p.add_argument("--multibody", action="store_true",
+                   help="also time the multibody robot's loop against its "
+                   "plant alone driven by a constant wheel command (fig. 7 "
+                   "S2, 20 simulated seconds)")
     add_option(p, "--barn-worlds", default="0:300:24",
                help="BARN indices for --barn (default 0:300:24)")
     add_option(p, "--json")
