@@ -18,6 +18,7 @@ import drake_adaptive as da
 from drake_adaptive import (
     ControllerParams, DifferentialDrivePlant, DifferentialDrivePlant_, Mode,
     PIController, PIController_, RobotParams, linearize_tracking_loop)
+from conftest import SCENARIOS
 from drake_adaptive.loop.linearize import (
     converted_with_pd_gains, discrete_state_vector, linearize_period,
     set_discrete_state_vector)
@@ -484,3 +485,56 @@ def test_the_converted_plant_keeps_the_wheel_gains():
         assert twin.get_joint_actuator(index).has_controller()
         assert twin.get_joint_actuator(index).get_controller_gains().d == (
             plant.get_joint_actuator(index).get_controller_gains().d)
+
+
+FIG7 = SCENARIOS / "fig7_four_squares.yaml"
+
+
+def _pose_values(diagram, context):
+    plant = diagram.GetSubsystemByName("plant")
+    if diagram.HasSubsystemNamed("planar_pose"):
+        plant = diagram.GetSubsystemByName("planar_pose")
+    return ExtractValue(plant.GetOutputPort("pose").Eval(
+        plant.GetMyContextFromRoot(context))).ravel()
+
+
+@pytest.mark.parametrize("robot", ["kinematic", "multibody"])
+def test_a_whole_robot_diagram_converts(robot):
+    """Every system of a robot's diagram converts, the planner and the
+    sonar to their twins (systems/_twins.py), the plant, pose, drive and
+    controller to their own instantiations."""
+    scenario = da.load_scenario(FIG7)
+    diagram = da.build_diagram(scenario, 1, robot=robot)
+    for convert in ("ToAutoDiffXd", "ToSymbolic"):
+        other = getattr(diagram, convert)()
+        assert ({s.get_name() for s in other.GetSystems()}
+                == {s.get_name() for s in diagram.GetSystems()})
+
+
+def test_the_converted_diagram_runs_the_float_run():
+    """The converted kinematic diagram simulated 20 s (obstacle avoidance
+    under way) follows the float run to rounding; the twins' outputs carry
+    no derivative (the cut), the plant's do."""
+    scenario = da.load_scenario(FIG7)
+    diagram = da.build_diagram(scenario, 1)
+    context = diagram.CreateDefaultContext()
+    Simulator(diagram, context).AdvanceTo(20.0)
+    converted = diagram.ToAutoDiffXd()
+    ad_context = converted.CreateDefaultContext()
+    plant = converted.GetSubsystemByName("plant")
+    plant_context = plant.GetMyMutableContextFromRoot(ad_context)
+    state = plant_context.get_discrete_state(0).CopyToVector()
+    seeded = InitializeAutoDiff(ExtractValue(state)).ravel()
+    plant_context.SetDiscreteState(0, seeded)
+    from pydrake.systems.analysis import Simulator_
+    Simulator_[AutoDiffXd](converted, ad_context).AdvanceTo(20.0)
+    np.testing.assert_allclose(_pose_values(converted, ad_context),
+                               _pose_values(diagram, context), atol=1e-8)
+    modes = diagram.GetSubsystemByName("mode_log").FindLog(context).data()
+    assert (modes == float(Mode.OBSTACLE_AVOIDANCE)).any()
+    planner = converted.GetSubsystemByName("planner")
+    reference = planner.GetOutputPort("reference").Eval(
+        planner.GetMyContextFromRoot(ad_context))
+    assert all(x.derivatives().size == 0 for x in reference)
+    pose = plant.get_pose_output_port().Eval(plant_context)
+    assert ExtractGradient(pose).shape == (3, 5)

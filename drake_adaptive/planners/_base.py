@@ -20,6 +20,7 @@ from drake_adaptive.mode import Mode
 from drake_adaptive.params import (
     PlannerParams, SonarParams, checked_params, copied_property,
     raise_problems, safety_distance_problems, sonar_count_problems)
+from drake_adaptive.systems import _twins
 from drake_adaptive.systems._ports import port_accessor
 
 BAD_INPUT_PREFIX = "planner: "
@@ -146,7 +147,8 @@ class SonarPlanner(LeafSystem):
 
     def __init__(self, *, params: PlannerParams = None,
                  sonar: SonarParams = None):
-        super().__init__()
+        # Converts to the float-valued twin of systems/_twins.py.
+        super().__init__(_twins.twin_converter(_twins.planner_twin))
         name = type(self).__name__
         params = checked_params(name, "params", params, PlannerParams)
         sonar = checked_params(name, "sonar", sonar, SonarParams)

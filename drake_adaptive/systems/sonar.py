@@ -11,6 +11,7 @@ from drake_adaptive.params import (
 from drake_adaptive.systems._kernels import (
     beam_minimum, cast_body_rays, warm_up)
 from drake_adaptive.systems.beams import body_beam_angles
+from drake_adaptive.systems import _twins
 from drake_adaptive.geometry.obstacles import (
     Obstacle, ObstacleField, check_obstacles)
 from drake_adaptive.systems._ports import port_accessor
@@ -77,7 +78,8 @@ class SampledRing(LeafSystem):
     get_ranges_output_port = port_accessor("_ranges_output")
 
     def __init__(self, sonar: SonarParams):
-        super().__init__()
+        # Converts to the float-valued twin of systems/_twins.py.
+        super().__init__(_twins.twin_converter(_twins.ring_twin))
         sonar = checked_params(type(self).__name__, "sonar", sonar,
                                SonarParams)
         sonar.validate()
