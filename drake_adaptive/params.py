@@ -101,6 +101,9 @@ def field_problems(params, ranges: dict, prefix: str) -> Problems:
             message = number_problem(value, ranges.get(f.name))
             if message:
                 problems.append((where, message))
+            elif f.type is int and value != int(value):
+                problems.append((where, f"must be a whole number, got "
+                                 f"{value:g}"))
         elif f.type in (float, int, "float", "int"):
             problems.append((where, f"expected a number, got "
                              f"{_describe(value)}"))

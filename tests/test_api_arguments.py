@@ -204,6 +204,40 @@ CASES = [
     ("planar-pose-body-text",
      lambda: da.PlanarBodyPose(body_index="chassis", period=0.1),
      TypeError, "body_index must be a BodyIndex"),
+    # The other entry points
+    ("build-diagram-scenario-text", lambda: da.build_diagram("fig7"),
+     TypeError, "scenario must be a Scenario"),
+    ("build-diagram-log-text", lambda: da.build_diagram(scenario(), log="y"),
+     TypeError, "log must be True or False"),
+    ("simulate-scenario-none", lambda: da.simulate(None), TypeError,
+     "scenario must be a Scenario"),
+    ("simulate-meshcat-text", lambda: da.simulate(scenario(), meshcat="m"),
+     TypeError, "meshcat must be a pydrake Meshcat"),
+    ("load-scenario-number", lambda: da.load_scenario(5), TypeError,
+     "path must be a file name"),
+    ("add-scenario-world-text",
+     lambda: da.add_scenario_world(DiagramBuilder(), "x"), TypeError,
+     "scenario must be a Scenario"),
+    ("add-obstacles-builder", lambda: da.add_obstacles(DiagramBuilder(), []),
+     TypeError, "plant must be a pydrake MultibodyPlant"),
+    ("add-floor-text", lambda: da.add_floor("plant"), TypeError,
+     "plant must be a pydrake MultibodyPlant"),
+    ("add-robot-model-text", lambda: da.add_robot_model("plant"), TypeError,
+     "plant must be a pydrake MultibodyPlant"),
+    ("write-sdf-obstacles-text", lambda: da.write_sdf("abc", "/tmp/x.sdf"),
+     TypeError, "obstacles must be a sequence"),
+    ("body-geometry-scene-graph-text",
+     lambda: da.RobotBodyGeometry("sg", name="r"), TypeError,
+     "scene_graph must be a pydrake SceneGraph"),
+    ("linearize-pose-text",
+     lambda: da.linearize_tracking_loop(pose="abc", reference=(0.1, 0.0)),
+     TypeError, "pose must be 3 finite numbers"),
+    ("linearize-mode-text", lambda: da.linearize_tracking_loop(
+        pose=(0, 0, 0), reference=(0.1, 0.0), mode="fast"), TypeError,
+     "mode must be a Mode"),
+    ("rays-per-beam-fraction",
+     lambda: da.SonarRing(sonar=da.SonarParams(rays_per_beam=2.5)),
+     ValueError, "rays_per_beam: must be a whole number"),
     # The parameter groups and the obstacles
     ("sonar-angles-text",
      lambda: da.SonarParams(angles_deg="abc").validate(), ValueError,
@@ -277,6 +311,13 @@ def test_two_robots_on_one_plant_each_in_its_model_instance_work():
 def test_a_hand_made_robot_without_planner_params_is_simulated():
     result = hand_made_robot_without_planner_params()
     assert result.ticks == 5
+
+
+def test_numpy_start_and_goal_are_numbers_too():
+    import numpy as np
+    r = robot(start=np.zeros(3), goal=np.array([2.0, 0.0]))
+    context = r.plant.CreateDefaultContext()
+    assert list(r.plant.get_pose_output_port().Eval(context)) == [0.0] * 3
 
 
 def test_the_defaults_still_construct():

@@ -61,7 +61,8 @@ def check_scenario_input(scenario: Scenario) -> None:
     """A scenario built or changed in Python gets the checks a YAML file
     gets (``ScenarioValidationError``, a ValueError, naming the field)."""
     if not isinstance(scenario, Scenario):
-        raise TypeError(f"expected a Scenario, got {type(scenario).__name__}")
+        raise TypeError(f"scenario must be a Scenario (load_scenario's), "
+                        f"got {type(scenario).__name__}")
     from drake_adaptive.worlds.validation import validate_scenario
     validate_scenario(scenario, scenario.name or "<python>")
 

@@ -16,8 +16,8 @@ from pydrake.autodiffutils import (
 
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import (
-    POSITIVE, ControllerParams, PlannerParams, RobotParams, number_problem,
-    raise_problems)
+    POSITIVE, ControllerParams, PlannerParams, RobotParams, argument_error,
+    is_real, is_sequence, number_problem, raise_problems)
 from drake_adaptive.systems.controller import PIController
 from drake_adaptive.systems.plant import DifferentialDrivePlant
 
@@ -65,11 +65,17 @@ def linearize_tracking_loop(
              ("integrals", integrals, 2), ("applied", applied, 2)]
     problems = []
     for name, values, n in point:
+        if not is_sequence(values) or not all(map(is_real, values)):
+            raise argument_error("linearize_tracking_loop", name,
+                                 f"{n} finite numbers", values)
         values = np.asarray(values, dtype=float).ravel()
         if values.shape != (n,) or not np.isfinite(values).all():
             problems.append((name, f"expected {n} finite numbers, got "
                              f"{values.tolist()}"))
     raise_problems(problems, "linearize_tracking_loop")
+    if not isinstance(mode, Mode) and mode not in set(map(int, Mode)):
+        raise argument_error("linearize_tracking_loop", "mode", "a Mode",
+                             mode)
     plant = DifferentialDrivePlant(
         robot=robot, period=controller.period,
         initial_pose=tuple(pose)).ToAutoDiffXd()

@@ -394,6 +394,9 @@ def add_adaptive_robot(
                          "MultibodyPlant robot (plant=); the kinematic "
                          "plant samples its command once per period")
     sonar_given = sonar is not None
+    # Checked above: any sequence of numbers (a NumPy array too) as floats.
+    start = [float(x) for x in start]
+    goal = None if goal is None else [float(x) for x in goal]
     taken = [part for part in ("planner",) + (("plant",) if plant is None
                                               else ())
              if builder.HasSubsystemNamed(_prefixed(name, part))]

@@ -221,6 +221,9 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     _check_run_arguments("simulate", diagram=diagram, stuck=stuck,
                          criteria=criteria,
                          simulator_config=simulator_config)
+    from pydrake.geometry import Meshcat
+    check_instance("simulate", "meshcat", meshcat, Meshcat,
+                   "a pydrake Meshcat")
     start_index = check_start_index(scenario, start_index)
     t_max = _check_t_max(scenario.t_max if t_max is None else t_max)
     from drake_adaptive.worlds.validation import tick_problem

@@ -8,7 +8,8 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.framework import LeafSystem
 
-from drake_adaptive.params import RobotParams, checked_params
+from drake_adaptive.params import (
+    RobotParams, check_instance, checked_params)
 from drake_adaptive.systems._ports import port_accessor
 
 BODY_HEIGHT = 0.3
@@ -44,6 +45,9 @@ class RobotBodyGeometry(LeafSystem):
     def __init__(self, scene_graph, *, name: str, robot: RobotParams = None,
                  color=(0.2, 0.4, 0.8, 1.0)):
         super().__init__()
+        from pydrake.geometry import SceneGraph
+        check_instance("RobotBodyGeometry", "scene_graph", scene_graph,
+                       SceneGraph, "a pydrake SceneGraph", optional=False)
         robot = checked_params("RobotBodyGeometry", "robot", robot,
                                RobotParams)
         self._source_id = scene_graph.RegisterSource(name)

@@ -33,9 +33,15 @@ from pydrake.multibody.plant import (
     AddMultibodyPlantSceneGraph, CoulombFriction, MultibodyPlant)
 
 from drake_adaptive.geometry.obstacles import (  # noqa: F401 -- re-exported
-    OBSTACLE_HEIGHT, Box, Circle, Obstacle, Polygon, cross, signed_area,
-    triangulate)
+    OBSTACLE_HEIGHT, Box, Circle, Obstacle, Polygon, check_obstacles, cross,
+    signed_area, triangulate)
+from drake_adaptive.params import check_instance
 from drake_adaptive.worlds.scenario import Scenario
+
+
+def _check_plant(owner: str, plant) -> None:
+    check_instance(owner, "plant", plant, MultibodyPlant,
+                   "a pydrake MultibodyPlant", optional=False)
 
 OBSTACLE_COLOR = (0.55, 0.45, 0.35, 1.0)
 """RGBA of the obstacles in visualizers."""
@@ -165,6 +171,8 @@ def add_obstacles(plant: MultibodyPlant, obstacles: typing.Sequence[Obstacle],
     """Welds ``obstacles`` to ``plant``'s world body with collision and
     visual geometry. Call before ``plant.Finalize()``. Returns the
     collision GeometryIds."""
+    _check_plant("add_obstacles", plant)
+    obstacles = check_obstacles("add_obstacles", obstacles)
     body = plant.world_body()
     friction = CoulombFriction(0.5, 0.5)
     ids = []
@@ -210,6 +218,8 @@ def add_scenario_world(builder, scenario: Scenario, *,
     obstacles go into them, and ``Finalize()`` is left to the caller
     (unless ``finalize=True``): so that a robot can be added to the same
     plant."""
+    check_instance("add_scenario_world", "scenario", scenario, Scenario,
+                   "a Scenario", optional=False)
     finalize = plant is None if finalize is None else finalize
     plant, scene_graph = _world_plant(builder, plant=plant,
                                       scene_graph=scene_graph,
@@ -245,6 +255,7 @@ def add_floor(plant, *, friction: float = 1.0):
     Call before ``Finalize()``. Returns its collision GeometryId. The
     sonar and the judge of a MultibodyPlant robot skip it (see
     ``loop/multibody_robot.excluded_geometry_ids``)."""
+    _check_plant("add_floor", plant)
     body = plant.world_body()
     # Drake warns, at every context of a plant with a HalfSpace, that
     # deformable bodies cannot touch it. There are none here: the one
@@ -302,6 +313,7 @@ def add_robot_model(plant, *, name: str = "robot"):
     """Adds the shipped robot (:func:`robot_model_path`) to ``plant`` as a
     model instance named ``name``; returns its ModelInstanceIndex. Call
     before ``Finalize()``."""
+    _check_plant("add_robot_model", plant)
     parser = Parser(plant)
     parser.SetAutoRenaming(True)
     (instance,) = parser.AddModels(robot_model_path())
@@ -316,6 +328,7 @@ def write_sdf(obstacles: typing.Sequence[Obstacle],
               height: float = OBSTACLE_HEIGHT) -> str:
     """Writes ``obstacles`` as one static SDFormat model; convex pieces go to
     ``<stem>_<k>_<j>.obj`` beside it. Returns the path written."""
+    obstacles = check_obstacles("write_sdf", obstacles)
     path = os.fspath(path)
     folder, stem = os.path.dirname(path), os.path.splitext(
         os.path.basename(path))[0]

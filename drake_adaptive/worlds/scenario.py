@@ -208,6 +208,10 @@ def load_scenario(path: typing.Union[str, os.PathLike]) -> Scenario:
     :class:`ScenarioValidationError` (a :class:`ScenarioError`) naming the
     file, the field and what is wrong for every problem found; a file
     without ``name`` is named after the file."""
+    if not isinstance(path, (str, bytes, os.PathLike)):
+        raise TypeError(f"load_scenario: path must be a file name (a str "
+                        f"or os.PathLike), got {type(path).__name__} "
+                        f"{path!r}")
     path = os.fspath(path)
     _, raw, problems = yaml_file.read_yaml_file(path)
     if not problems and raw is None:
