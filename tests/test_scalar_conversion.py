@@ -498,25 +498,39 @@ def _pose_values(diagram, context):
         plant.GetMyContextFromRoot(context))).ravel()
 
 
+@pytest.mark.parametrize("noisy", [False, True])
 @pytest.mark.parametrize("robot", ["kinematic", "multibody"])
-def test_a_whole_robot_diagram_converts(robot):
+def test_a_whole_robot_diagram_converts(robot, noisy):
     """Every system of a robot's diagram converts, the planner and the
     sonar to their twins (systems/_twins.py), the plant, pose, drive and
     controller to their own instantiations."""
     scenario = da.load_scenario(FIG7)
+    if noisy:
+        scenario.noise.miss_probability = 0.1
+        scenario.noise.drift_heading = 0.01
     diagram = da.build_diagram(scenario, 1, robot=robot)
-    for convert in ("ToAutoDiffXd", "ToSymbolic"):
+    assert diagram.HasSubsystemNamed("range_noise") is noisy
+    # The noise models convert to AutoDiffXd only (systems/_twins.py).
+    for convert in ("ToAutoDiffXd",) + (() if noisy else ("ToSymbolic",)):
         other = getattr(diagram, convert)()
         assert ({s.get_name() for s in other.GetSystems()}
                 == {s.get_name() for s in diagram.GetSystems()})
 
 
-def test_the_converted_diagram_runs_the_float_run():
+@pytest.mark.parametrize("noisy", [False, True])
+def test_the_converted_diagram_runs_the_float_run(noisy):
     """The converted kinematic diagram simulated 20 s (obstacle avoidance
-    under way) follows the float run to rounding; the twins' outputs carry
-    no derivative (the cut), the plant's do."""
+    under way; with noisy ranges and odometry too) follows the float run
+    to rounding; the twins' outputs carry no derivative (the cut), the
+    plant's do."""
     scenario = da.load_scenario(FIG7)
+    if noisy:
+        scenario.noise.miss_probability = 0.1
+        scenario.noise.range_sigma = 0.01
+        scenario.noise.drift_heading = 0.01
+        scenario.noise.drift_distance = 0.01
     diagram = da.build_diagram(scenario, 1)
+    assert diagram.HasSubsystemNamed("odometry") is noisy
     context = diagram.CreateDefaultContext()
     Simulator(diagram, context).AdvanceTo(20.0)
     converted = diagram.ToAutoDiffXd()

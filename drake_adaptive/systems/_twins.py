@@ -25,7 +25,7 @@ import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.common.value import AbstractValue
 from pydrake.symbolic import Expression
-from pydrake.systems.framework import EventStatus, LeafSystem_
+from pydrake.systems.framework import EventStatus, LeafSystem_, System_
 from pydrake.systems.scalar_conversion import SystemScalarConverter
 
 from drake_adaptive.systems import _scalar
@@ -33,11 +33,11 @@ from drake_adaptive.systems import _scalar
 SCALARS = (AutoDiffXd, Expression)
 
 
-def twin_converter(make) -> SystemScalarConverter:
+def twin_converter(make, scalars=SCALARS) -> SystemScalarConverter:
     """A converter turning a float system into ``make(T, system)`` for T
-    in AutoDiffXd and Expression."""
+    in ``scalars`` (AutoDiffXd and Expression)."""
     converter = SystemScalarConverter()
-    for T in SCALARS:
+    for T in scalars:
         converter._AddConstructor[T, float](
             functools.partial(make, T))
     return converter
@@ -72,6 +72,15 @@ class _FloatQuery:
     def ComputeSignedDistanceToPoint(self, point, threshold):
         return [_Result(r) for r in self._query.ComputeSignedDistanceToPoint(
             _constants(self._T, point), float(threshold))]
+
+
+def _input(system, k):
+    # By index, as System has it (the noise models name theirs without).
+    return System_[float].get_input_port(system, k)
+
+
+def _output(system, k):
+    return System_[float].get_output_port(system, k)
 
 
 def ring_twin(T, ring):
@@ -150,4 +159,66 @@ def planner_twin(T, planner):
         period_sec=planner.params.dt, offset_sec=0.0, update=update)
     twin.DeclareForcedUnrestrictedUpdateEvent(update)
     twin.set_name(planner.get_name())
+    return twin
+
+
+def vector_twin(T, system):
+    """The twin of a system of vector ports and discrete state groups
+    (the noise models): its outputs and updates are ``system``'s on a
+    float context holding the values of the twin's time, inputs and
+    state. Its periodic updates run at ``system._period`` when it has
+    discrete state, and its initialization update as ``system``'s.
+
+    AutoDiffXd only: Drake's ``Build`` inspects a system that converts to
+    Expression for direct feedthrough by evaluating its outputs on
+    symbolic inputs, which a float system cannot take; without the
+    Expression conversion Drake assumes the feedthrough, as it did of the
+    float system."""
+    twin = LeafSystem_[T]()
+    inputs = [twin.DeclareVectorInputPort(
+        _input(system, k).get_name(), _input(system, k).size())
+        for k in range(system.num_input_ports())]
+    prototype = system.CreateDefaultContext()
+    groups = [twin.DeclareDiscreteState(_constants(
+        T, prototype.get_discrete_state(k).CopyToVector()))
+        for k in range(prototype.num_discrete_state_groups())]
+
+    def floats(context):
+        values = system.CreateDefaultContext()
+        values.SetTime(_scalar.value(context.get_time()))
+        for k, port in enumerate(inputs):
+            _input(system, k).FixValue(values,
+                                              _values(port.Eval(context)))
+        for k, group in enumerate(groups):
+            values.SetDiscreteState(k, _values(
+                context.get_discrete_state(group).CopyToVector()))
+        return values
+
+    for k in range(system.num_output_ports()):
+        port = _output(system, k)
+        twin.DeclareVectorOutputPort(
+            port.get_name(), port.size(),
+            lambda context, output, port=port: output.SetFromVector(
+                _constants(T, port.Eval(floats(context)))))
+
+    def copy_back(values, discrete_state):
+        # ``values``: the float system's DiscreteValues.
+        for k, group in enumerate(groups):
+            discrete_state.set_value(group, _constants(
+                T, values.get_vector(k).CopyToVector()))
+
+    if groups:
+        def step(context, discrete_state):
+            copy_back(system.EvalUniquePeriodicDiscreteUpdate(
+                floats(context)), discrete_state)
+
+        def start(context, discrete_state):
+            values = floats(context)
+            system.ExecuteInitializationEvents(values)
+            copy_back(values.get_discrete_state(), discrete_state)
+
+        twin.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=system._period, offset_sec=0.0, update=step)
+        twin.DeclareInitializationDiscreteUpdateEvent(update=start)
+    twin.set_name(system.get_name())
     return twin

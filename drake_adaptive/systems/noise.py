@@ -12,11 +12,13 @@ import math
 
 import numpy as np
 import typing
+from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem
 
 from drake_adaptive.params import (
     NON_NEGATIVE, POSITIVE, Range, _Checked, checked_params, number_problem,
     raise_problems)
+from drake_adaptive.systems import _twins
 
 _RANGE_STREAM, _ODOMETRY_STREAM = 1, 2
 
@@ -109,7 +111,9 @@ class NoisyRanges(LeafSystem):
 
     def __init__(self, *, noise: NoiseParams, max_range: float,
                  count: int = 8, period: float = 0.1):
-        super().__init__()
+        # Converts to the float-valued twin of systems/_twins.py.
+        super().__init__(_twins.twin_converter(
+            _twins.vector_twin, scalars=(AutoDiffXd,)))
         self._noise = _checked(noise, "NoisyRanges", max_range=max_range,
                                period=period)
         self._max_range = float(max_range)
@@ -177,7 +181,9 @@ class OdometryDrift(LeafSystem):
 
     def __init__(self, *, noise: NoiseParams, half_axle: float = 0.167,
                  period: float = 0.1):
-        super().__init__()
+        # Converts to the float-valued twin of systems/_twins.py.
+        super().__init__(_twins.twin_converter(
+            _twins.vector_twin, scalars=(AutoDiffXd,)))
         self._noise = _checked(noise, "OdometryDrift", half_axle=half_axle,
                                period=period)
         self._half_axle = float(half_axle)

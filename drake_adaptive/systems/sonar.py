@@ -11,9 +11,9 @@ from drake_adaptive.params import (
 from drake_adaptive.systems._kernels import (
     beam_minimum, cast_body_rays, warm_up)
 from drake_adaptive.systems.beams import body_beam_angles
-from drake_adaptive.systems import _twins
 from drake_adaptive.geometry.obstacles import (
     Obstacle, ObstacleField, check_obstacles)
+from drake_adaptive.systems import _twins
 from drake_adaptive.systems._ports import port_accessor
 
 
