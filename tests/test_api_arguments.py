@@ -10,6 +10,7 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
 import drake_adaptive as da
+from drake_adaptive.loop.judge import JudgeCriteria
 from drake_adaptive.loop.simulate import StuckRule
 from drake_adaptive.systems.noise import (
     NoiseParams, NoisyRanges, OdometryDrift)
@@ -133,6 +134,16 @@ CASES = [
      "diagram must be a built pydrake Diagram"),
     ("criteria-text", lambda: simulate_robots(criteria="strict"), TypeError,
      "criteria must be a JudgeCriteria"),
+    ("obstacles-text", lambda: simulate_robots(obstacles="walls"), TypeError,
+     "simulate_robots: obstacles must be a sequence"),
+    ("stuck-rule-text-window", lambda: StuckRule(window="x"), ValueError,
+     "StuckRule.window must be a number >= 0"),
+    ("stuck-rule-nan", lambda: StuckRule(progress=math.nan), ValueError,
+     "StuckRule.progress must be a number >= 0"),
+    ("criteria-for-text", lambda: JudgeCriteria.for_robot("r"), TypeError,
+     "robot must be a RobotParams"),
+    ("criteria-negative-body", lambda: JudgeCriteria(body_radius=-1.0),
+     ValueError, "JudgeCriteria.body_radius must be positive"),
     ("check-period-zero", lambda: simulate_robots(check_period=0.0),
      ValueError, "check_period must be > 0"),
     ("t-max-text", lambda: simulate_robots(t_max="long"), ValueError,

@@ -106,6 +106,10 @@ class JudgeCriteria:
     def for_robot(cls, robot, **changes) -> "JudgeCriteria":
         """The default criteria for a robot of ``RobotParams`` ``robot``:
         its body radius, the judge's own tolerance."""
+        if not hasattr(robot, "body_radius"):
+            raise TypeError(f"JudgeCriteria.for_robot: robot must be a "
+                            f"RobotParams, got {type(robot).__name__} "
+                            f"{robot!r}")
         return cls(body_radius=float(robot.body_radius), **changes)
 
 
@@ -141,6 +145,16 @@ class StuckRule:
     robot moves 2 cm in 0.5 s, well inside ``loop_distance``."""
     spin_turns: float = 1.0
     spin_margin_deg: float = 30.0
+
+    def __post_init__(self):
+        # inf turns a rule off (benchmarks/timing.py does); NaN, text and
+        # negative values have no meaning.
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if not (isinstance(value, (int, float))
+                    and not isinstance(value, bool) and value >= 0.0):
+                raise ValueError(f"StuckRule.{f.name} must be a number >= 0 "
+                                 f"(inf: never), got {value!r}")
 
 
 _ROTATION_MODES = (int(Mode.SELF_ROTATION_CW), int(Mode.SELF_ROTATION_CCW))

@@ -17,6 +17,7 @@ from drake_adaptive.loop.diagram import (
 from drake_adaptive.loop.judge import (
     OUTCOMES, JudgeCriteria, JudgedRobot, Judge, ObstacleWorld,
     SceneGraphWorld, StuckRule, Verdict)
+from drake_adaptive.geometry.obstacles import check_obstacles
 from drake_adaptive.loop.robots import LOG_NAMES, AdaptiveRobot
 from drake_adaptive.loop.rows import RunRow, thin_path
 from drake_adaptive.params import (
@@ -374,7 +375,7 @@ def simulate_robots(diagram, robots: typing.Sequence, *, t_max: float,
     scene_graphs = {id(r.scene_graph): r.scene_graph for r in robots
                     if r.scene_graph is not None}
     if obstacles is not None:
-        world = ObstacleWorld(obstacles)
+        world = ObstacleWorld(check_obstacles("simulate_robots", obstacles))
     elif scene_graphs:
         if len(scene_graphs) > 1:
             raise ValueError("robots: all robots must share one SceneGraph")
