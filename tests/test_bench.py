@@ -71,8 +71,8 @@ def test_barn_cost_times_every_planner_on_every_world():
 
 def test_the_plant_alone_is_the_loops_plant_under_a_constant_command():
     """The cost's reference: the same world and robot, no loop systems,
-    the wheels driven at a constant 0.2 m/s: the robot goes straight at
-    about that speed."""
+    the wheels driven at a constant 0.04 m/s along the freest heading: the
+    robot goes straight at about that speed and touches nothing."""
     from pydrake.systems.analysis import Simulator
     from drake_adaptive.benchmarks.timing import (
         multibody_cost, plant_alone_diagram)
@@ -87,11 +87,14 @@ def test_the_plant_alone_is_the_loops_plant_under_a_constant_command():
     assert plant.num_positions() == loop.GetSubsystemByName(
         "plant").num_positions()
     simulator = Simulator(diagram)
-    simulator.AdvanceTo(2.0)
     context = plant.GetMyContextFromRoot(simulator.get_context())
+    field = ObstacleField(scenario.obstacles)
     start = np.array(scenario.starts[1][:2])
-    X = plant.EvalBodyPoseInWorld(context, plant.GetBodyByName("chassis"))
-    moved = np.hypot(*(X.translation()[:2] - start))
-    assert 0.3 < moved < 0.45  # 0.4 m at 0.2 m/s, less the spin-up
+    for t in (5.0, 10.0, 20.0):
+        simulator.AdvanceTo(t)
+        xy = plant.EvalBodyPoseInWorld(
+            context, plant.GetBodyByName("chassis")).translation()[:2]
+        assert field.signed_distances(np.array([xy]))[0] > 0.25
+    assert 0.7 < np.hypot(*(xy - start)) < 0.85  # 0.8 m at 0.04 m/s
     cost = multibody_cost(scenario, 1, sim_time=0.5, repeats=1)
     assert cost["ratio"] > 0.0 and len(cost["walls"]["loop"]) == 1

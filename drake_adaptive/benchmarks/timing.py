@@ -314,14 +314,41 @@ if __name__ == "__main__":
 
 # -- The physics loop against its plant ----------------------------------------
 
+def free_heading(scenario: Scenario, start_index: int = 0, *,
+                 reach: float = 3.0) -> float:
+    """The heading (rad) from ``scenario``'s start along which the robot's
+    disc travels farthest (up to ``reach``, m) before it comes within 5 cm
+    of an obstacle."""
+    from drake_adaptive.geometry.obstacles import ObstacleField
+    field = ObstacleField(scenario.obstacles)
+    u, v = scenario.starts[start_index][:2]
+    margin = scenario.robot.body_radius + 0.05
+    steps = np.arange(0.05, reach + 1e-9, 0.05)
+    best, best_free = 0.0, -1.0
+    for heading in np.linspace(0.0, 2.0 * math.pi, 72, endpoint=False):
+        points = np.stack([u + steps * math.cos(heading),
+                           v + steps * math.sin(heading)], axis=1)
+        blocked = np.nonzero(field.signed_distances(points) < margin)[0]
+        free = steps[blocked[0]] if len(blocked) else reach
+        if free > best_free:
+            best, best_free = float(heading), free
+    return best
+
+
 def plant_alone_diagram(scenario: Scenario, start_index: int = 0, *,
-                        wheel_speed: float = 0.2):
+                        wheel_speed: float = 0.04):
     """The multibody robot's world (the scenario's obstacles, the floor,
     the shipped robot in one MultibodyPlant, as ``build_diagram(...,
     robot="multibody")`` builds it) with no loop: a constant desired state
-    drives both wheels at ``wheel_speed`` (m/s) through the same PD
-    velocity loops (``WheelDriveParams``' damping), the robot placed at
-    the start. What the plant costs by itself."""
+    drives both wheels at ``wheel_speed`` (m/s; the paper's d_n/Δt, the
+    speed the loop drives at) through the same PD velocity loops
+    (``WheelDriveParams``' damping). What the plant costs by itself.
+
+    **Choice (where it drives).** From the start's position, along
+    :func:`free_heading`: driven into an obstacle the robot would push
+    against it for the rest of the run, and contact would make the
+    reference dearer than the plant under the loop, which keeps its
+    distance."""
     from pydrake.multibody.tree import PdControllerGains
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import ConstantVectorSource
@@ -331,7 +358,9 @@ def plant_alone_diagram(scenario: Scenario, start_index: int = 0, *,
     builder = DiagramBuilder()
     plant, scene_graph = _multibody_world(builder, scenario)
     base = read_wheel_base(plant, scene_graph=scene_graph)
-    place(plant, base, scenario.starts[start_index])
+    start = scenario.starts[start_index]
+    place(plant, base, [start[0], start[1],
+                        free_heading(scenario, start_index)])
     instance = base.chassis.model_instance()
     actuators = [plant.get_joint_actuator(i)
                  for i in plant.GetJointActuatorIndices(instance)]
