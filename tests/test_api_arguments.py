@@ -300,6 +300,20 @@ def test_a_wrong_argument_is_named(call, error, words):
         pytest.fail("no error raised")
 
 
+@pytest.mark.parametrize("part", ["planner", "sonar", "controller", "goal",
+                                  "plant", "pose_log"])
+def test_a_name_taken_in_the_builder_is_refused_before_build(part):
+    """Drake's Build would end the interpreter (SystemExit) on two
+    systems of one name; the robot refuses first, naming it."""
+    from pydrake.systems.primitives import ConstantVectorSource
+    builder = DiagramBuilder()
+    builder.AddNamedSystem(f"r_{part}", ConstantVectorSource([0.0]))
+    with pytest.raises(ValueError, match=f"already has a system named "
+                       f"'r_{part}'"):
+        da.add_adaptive_robot(builder, name="r", start=START, goal=GOAL,
+                              log=True)
+
+
 def test_two_robots_on_one_plant_each_in_its_model_instance_work():
     """The working way for two MultibodyPlant robots in one plant: one
     model instance each."""

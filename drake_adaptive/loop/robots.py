@@ -397,14 +397,21 @@ def add_adaptive_robot(
     # Checked above: any sequence of numbers (a NumPy array too) as floats.
     start = [float(x) for x in start]
     goal = None if goal is None else [float(x) for x in goal]
-    taken = [part for part in ("planner",) + (("plant",) if plant is None
-                                              else ())
+    # Every name the robot will add: Drake would stop the interpreter at
+    # Build() (SystemExit) on a second system of one name.
+    parts = ["planner", "sonar", "controller", "goal"] + (
+        ["plant"] + (["body"] if scene_graph is not None else [])
+        if plant is None else ["planar_pose", "drive"])
+    if noise is not None:
+        parts += (["odometry"] if noise.odometry_enabled else []) + (
+            ["range_noise"] if noise.ranges_enabled else [])
+    parts += list(LOG_NAMES) if log else []
+    taken = [part for part in parts
              if builder.HasSubsystemNamed(_prefixed(name, part))]
     if taken:
-        # Drake would stop the interpreter at Build() (SystemExit).
         raise ValueError(
             f"name {name!r}: this builder already has a system named "
-            f"{_prefixed(name, taken[-1])!r} (another robot of that name, "
+            f"{_prefixed(name, taken[0])!r} (another robot of that name, "
             "or a MultibodyPlant named 'plant'); give the robot a unique "
             "name")
     planner = planner or PlannerParams()
