@@ -78,7 +78,11 @@ class _Held:
 def _with_shared(memory, mode: Mode, goal: tuple):
     """``memory`` with the fields every planner's memory shares, ``mode``
     and ``goal``, set: itself when they are already, else a copy (a step
-    never changes the memory it was given)."""
+    never changes the memory it was given). A memory without the two
+    fields (a planner of the caller's own) is returned as it is."""
+    fields = getattr(memory, "__dict__", None)
+    if fields is None or "mode" not in fields or "goal" not in fields:
+        return memory
     if memory.mode is mode and memory.goal == goal:
         return memory
     new = object.__new__(type(memory))
