@@ -11,18 +11,18 @@ that a context cloned for another run or thread shares nothing that
 changes.
 """
 
+import dataclasses
 import math
+import typing
 
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
 
 from drake_adaptive.mode import Mode
-import dataclasses
-import typing
-
 from drake_adaptive.params import (
-    PlannerParams, RobotParams, SonarParams, copied_property, frozen_copy,
+    PlannerParams, RobotParams, SonarParams, checked_params, copied_property,
     raise_problems, safety_distance_problems, sonar_count_problems)
+from drake_adaptive.systems import _twins
 from drake_adaptive.systems._parameters import Tunable
 from drake_adaptive.systems._ports import port_accessor
 
@@ -89,6 +89,22 @@ class PlannerTunables:
     robot: typing.Optional[RobotParams] = None
 
 
+def _with_shared(memory, mode: Mode, goal: tuple):
+    """``memory`` with the fields every planner's memory shares, ``mode``
+    and ``goal``, set: itself when they are already, else a copy (a step
+    never changes the memory it was given). A memory without the two
+    fields (a planner of the caller's own) is returned as it is."""
+    fields = getattr(memory, "__dict__", None)
+    if fields is None or "mode" not in fields or "goal" not in fields:
+        return memory
+    if memory.mode is mode and memory.goal == goal:
+        return memory
+    new = object.__new__(type(memory))
+    new.__dict__.update(memory.__dict__)
+    new.__dict__.update(mode=Mode(mode), goal=goal)
+    return new
+
+
 class SonarPlanner(LeafSystem, Tunable):
     """Base of the registry's planners (not registered itself).
 
@@ -153,10 +169,11 @@ class SonarPlanner(LeafSystem, Tunable):
 
     def __init__(self, *, params: PlannerParams = None,
                  sonar: SonarParams = None, robot: RobotParams = None):
-        LeafSystem.__init__(self)
-        params = frozen_copy(params or PlannerParams())
-        sonar = frozen_copy(sonar or SonarParams())
+        # Converts to the float-valued twin of systems/_twins.py.
+        super().__init__(_twins.twin_converter(_twins.planner_twin))
         name = type(self).__name__
+        params = checked_params(name, "params", params, PlannerParams)
+        sonar = checked_params(name, "sonar", sonar, SonarParams)
         # The rules name the sensors (eq. 7's s1..s4 / s5..s8, the turn
         # areas, "the direct front"): they are defined for eight.
         raise_problems(sonar_count_problems(sonar),
@@ -166,7 +183,8 @@ class SonarPlanner(LeafSystem, Tunable):
         self._params, self._sonar = params, sonar
         # Read by the planners that pace themselves by the robot (checked
         # there); kept for every planner, as its constructor was given.
-        self._robot = None if robot is None else frozen_copy(robot)
+        self._robot = None if robot is None else checked_params(
+            name, "robot", robot, RobotParams)
         self._declare_tunables(PlannerTunables(
             params=params, sonar=sonar, robot=self._robot), self._rebuilt)
         self._pose_input = self.DeclareVectorInputPort("pose", 3)
@@ -263,6 +281,7 @@ class SonarPlanner(LeafSystem, Tunable):
                 memory, pose, clean_ranges(
                     self._ranges_input.Eval(context).tolist(),
                     rules._sonar.max_range), goal)
+        memory = _with_shared(memory, mode, tuple(built_for))
         discrete = state.get_mutable_discrete_state()
         discrete.set_value(self._memory_goal_state, built_for)
         discrete.set_value(self._reference_state, reference)

@@ -51,9 +51,14 @@ class Tunable:
     twin for another value (raising the constructor's ``ValueError`` for a
     bad one). Read :meth:`_twin` in calcs and updates."""
 
-    def _declare_tunables(self, value, rebuild) -> None:
+    def _declare_tunables(self, value, rebuild, *, itself=None) -> None:
+        # ``itself``: what a context of the default value runs (this
+        # system; the float system, for its converted twin of
+        # systems/_twins.py).
         self._tunables_default = value
         self._tunables_rebuild = rebuild
+        # None for self: no reference cycle through the system.
+        self._tunables_itself = itself
         self._tunables_index = AbstractParameterIndex(
             self.DeclareAbstractParameter(Value[object](_Shared(value))))
         self._twin_cache = self.DeclareCacheEntry(
@@ -89,10 +94,15 @@ class Tunable:
 
     def _calc_twin(self, context, cached):
         value = self.get_tunables(context)
-        cached.set_value(_Shared(self if value == self._tunables_default
-                                 else self._tunables_rebuild(value)))
+        if value != self._tunables_default:
+            twin = self._tunables_rebuild(value)
+        else:
+            twin = (self if self._tunables_itself is None
+                    else self._tunables_itself)
+        cached.set_value(_Shared(twin))
 
     def _twin(self, context):
         """This system built from ``context``'s tunables (itself when they
-        are the constructor's)."""
+        are the constructor's; for a converted twin, the float system it
+        runs, or one built from them)."""
         return self._twin_cache.Eval(context).value

@@ -6,11 +6,14 @@ import typing
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_adaptive.params import SonarParams, copied_property, frozen_copy
+from drake_adaptive.params import (
+    SonarParams, checked_params, copied_property, frozen_copy)
 from drake_adaptive.systems._kernels import (
     beam_minimum, cast_body_rays, warm_up)
 from drake_adaptive.systems.beams import body_beam_angles
-from drake_adaptive.geometry.obstacles import Obstacle, ObstacleField
+from drake_adaptive.geometry.obstacles import (
+    Obstacle, ObstacleField, check_obstacles)
+from drake_adaptive.systems import _twins
 from drake_adaptive.systems._parameters import Tunable
 from drake_adaptive.systems._ports import port_accessor
 
@@ -79,8 +82,10 @@ class SampledRing(LeafSystem, Tunable):
     get_ranges_output_port = port_accessor("_ranges_output")
 
     def __init__(self, sonar: SonarParams):
-        LeafSystem.__init__(self)
-        sonar = frozen_copy(sonar)
+        # Converts to the float-valued twin of systems/_twins.py.
+        super().__init__(_twins.twin_converter(_twins.ring_twin))
+        sonar = checked_params(type(self).__name__, "sonar", sonar,
+                               SonarParams)
         sonar.validate()
         self._sonar = sonar
         self._declare_tunables(sonar, self._checked_rebuild)
@@ -156,8 +161,8 @@ class SonarRing(SampledRing):
 
     def __init__(self, *, obstacles: typing.Sequence[Obstacle] = (),
                  sonar: SonarParams = None):
-        super().__init__(sonar or SonarParams())
-        self._obstacles = tuple(obstacles)
+        super().__init__(sonar)
+        self._obstacles = check_obstacles("SonarRing", obstacles)
         self._field = ObstacleField(self._obstacles)
         # Build the lookup grid (and load the compiled cast) now, not inside
         # the first simulated tick.
