@@ -2,6 +2,7 @@
 convert to AutoDiffXd and Expression; the closed tracking loop linearizes
 to the analytic Jacobian, the MultibodyPlant one to finite differences."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -567,3 +568,99 @@ def test_the_converted_diagram_runs_the_float_run(noisy):
     assert all(x.derivatives().size == 0 for x in reference)
     pose = plant.get_pose_output_port().Eval(plant_context)
     assert ExtractGradient(pose).shape == (3, 5)
+
+
+# A run tuned in the float context (set_params, set_start), with noise on
+# so that every twin (planner, ring, both noise models) takes part.
+def _tuned_robot(builder, **extra):
+    from drake_adaptive.systems.noise import NoiseParams
+    scenario = da.paper_scenarios()[0]
+    noise = NoiseParams(range_sigma=0.01, miss_probability=0.1,
+                        drift_heading=0.01, drift_distance=0.01)
+    return scenario, da.add_adaptive_robot(
+        builder, name="r", start=scenario.starts[0], goal=scenario.goal,
+        obstacles=scenario.obstacles, noise=noise, **extra)
+
+
+def _converted_run(diagram, robot, context, t, convert=None):
+    """``robot``'s pose and true ranges every 0.5 s up to ``t`` in
+    ``diagram`` run from ``context`` (a float context) as it is, and in the
+    converted diagram from the context converted from it (Drake's
+    ``SetTimeStateAndParametersFrom``): two arrays, a row per sample."""
+    from pydrake.systems.analysis import Simulator_
+    converted = (convert or (lambda d: d.ToAutoDiffXd()))(diagram)
+    ad_context = converted.CreateDefaultContext()
+    ad_context.SetTimeStateAndParametersFrom(context)
+    float_context = context.Clone()
+    box = converted.GetSubsystemByName(robot.diagram.get_name())
+    runs = [(Simulator(diagram, float_context), robot.diagram,
+             float_context, []),
+            (Simulator_[AutoDiffXd](converted, ad_context), box, ad_context,
+             [])]
+    for k in range(1, int(round(t / 0.5)) + 1):
+        for simulator, system, root, rows in runs:
+            simulator.AdvanceTo(0.5 * k)
+            mine = system.GetMyContextFromRoot(root)
+            rows.append(np.concatenate([ExtractValue(system.GetOutputPort(
+                port).Eval(mine)).ravel() for port in ("pose", "ranges")]))
+    return np.array(runs[0][3]), np.array(runs[1][3])
+
+
+def test_a_converted_context_runs_the_tunables_of_the_float_context():
+    """The twins carry the tunables: a context converted from a float
+    context with other parameters (planner, robot, sonar) runs what the
+    float context runs, and a default one the build's defaults (the two
+    runs differ, so the parameters reached the twins)."""
+    builder = DiagramBuilder()
+    scenario, robot = _tuned_robot(builder)
+    diagram = builder.Build()
+    default = diagram.CreateDefaultContext()
+    tuned = diagram.CreateDefaultContext()
+    robot.set_params(
+        tuned, planner=dataclasses.replace(scenario.planner, d_s=0.3),
+        robot=dataclasses.replace(scenario.robot, v_max=0.35),
+        sonar=dataclasses.replace(scenario.sonar, max_range=0.6))
+    float_tuned, converted_tuned = _converted_run(diagram, robot, tuned,
+                                                  15.0)
+    np.testing.assert_allclose(converted_tuned, float_tuned, atol=1e-9)
+    float_default, converted_default = _converted_run(diagram, robot,
+                                                      default, 15.0)
+    np.testing.assert_allclose(converted_default, float_default, atol=1e-9)
+    assert np.abs(float_tuned[:, :3] - float_default[:, :3]).max() > 1e-3
+    # The tuned ring's d_e (0.6 m, the scenario's 0.65 m).
+    assert float_tuned[:, 3:].max() == 0.6
+    assert float_default[:, 3:].max() == scenario.sonar.max_range
+
+
+def test_a_multibody_robot_converts_and_runs_the_float_run():
+    """A whole MultibodyPlant robot (plant, pose, drive, controller,
+    planner and ring twins) converted with its wheel gains runs, from a
+    float context with a start and tunables set in it, the float run.
+    Sphere wheels: Drake's AutoDiffXd contact has no cylinder on a half
+    space (the shipped robot's wheels)."""
+    from pydrake.multibody.parsing import Parser
+    from pydrake.multibody.plant import (
+        AddMultibodyPlantSceneGraph, DiscreteContactApproximation)
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder,
+                                                     time_step=0.001)
+    plant.set_discrete_contact_approximation(
+        DiscreteContactApproximation.kSap)
+    da.add_floor(plant)
+    Parser(plant).AddModelsFromString(SPHERE_ROBOT, "sdf")
+    plant.Finalize()
+    scenario, robot = _tuned_robot(
+        builder, plant=plant, scene_graph=scene_graph,
+        drive=da.WheelDriveParams())
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    start = [scenario.starts[1][0], scenario.starts[1][1], 1.0]
+    robot.set_start(context, start)
+    robot.set_params(context, planner=dataclasses.replace(
+        scenario.planner, d_s=0.3), robot=dataclasses.replace(
+            robot.robot_params, v_max=0.35))
+    expected, got = _converted_run(diagram, robot, context, 3.0,
+                                   convert=converted_with_pd_gains)
+    np.testing.assert_allclose(got, expected, atol=1e-9)
+    end = expected[-1]
+    assert math.hypot(end[0] - start[0], end[1] - start[1]) > 0.1
