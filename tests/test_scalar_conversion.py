@@ -26,6 +26,20 @@ from drake_adaptive.loop.linearize import (
     set_discrete_state_vector)
 
 
+def _tracking(builder, pi, pose, wheels):
+    """Closes the controller ``pi`` in motion tracking between a ``pose``
+    output and a ``wheels`` input in ``builder``, the reference an input
+    and the pose an output of the built diagram."""
+    mode = builder.AddNamedSystem("mode", ConstantVectorSource(
+        [float(Mode.MOTION_TRACKING)]))
+    builder.Connect(pose, pi.get_pose_input_port())
+    builder.Connect(mode.get_output_port(), pi.get_mode_input_port())
+    builder.Connect(pi.get_wheel_velocities_output_port(), wheels)
+    builder.ExportInput(pi.get_reference_input_port(), "reference")
+    builder.ExportOutput(pose, "pose")
+    return builder.Build()
+
+
 def tracking_loop(*, pose, integrals=(0.0, 0.0), controller=None):
     """Plant + controller in motion tracking, the reference an input."""
     builder = DiagramBuilder()
@@ -33,15 +47,8 @@ def tracking_loop(*, pose, integrals=(0.0, 0.0), controller=None):
         period=0.1, initial_pose=pose))
     pi = builder.AddNamedSystem("controller", PIController(
         controller=controller))
-    mode = builder.AddNamedSystem("mode", ConstantVectorSource(
-        [float(Mode.MOTION_TRACKING)]))
-    builder.Connect(plant.get_pose_output_port(), pi.get_pose_input_port())
-    builder.Connect(mode.get_output_port(), pi.get_mode_input_port())
-    builder.Connect(pi.get_wheel_velocities_output_port(),
-                    plant.get_wheel_velocities_input_port())
-    builder.ExportInput(pi.get_reference_input_port(), "reference")
-    builder.ExportOutput(plant.get_pose_output_port(), "pose")
-    diagram = builder.Build()
+    diagram = _tracking(builder, pi, plant.get_pose_output_port(),
+                        plant.get_wheel_velocities_input_port())
     context = diagram.CreateDefaultContext()
     pi.GetMyMutableContextFromRoot(context).SetDiscreteState(
         0, np.asarray(integrals, float))
@@ -354,15 +361,13 @@ SPHERE_ROBOT = """<?xml version="1.0"?>
 """
 
 
-def multibody_tracking_loop():
-    """A MultibodyPlant robot's tracking loop (plant, PlanarBodyPose,
-    WheelSpeedDrive, PIController in motion tracking), the reference an
-    input: the physics counterpart of :func:`tracking_loop`."""
+def sphere_robot_plant(builder):
+    """A finalized MultibodyPlant (and its SceneGraph) in ``builder``
+    holding the floor and :data:`SPHERE_ROBOT`, whose model instance is
+    the third returned."""
     from pydrake.multibody.parsing import Parser
     from pydrake.multibody.plant import (
         AddMultibodyPlantSceneGraph, DiscreteContactApproximation)
-    from drake_adaptive.loop import multibody_robot
-    builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder,
                                                      time_step=0.001)
     # The lagged approximation keeps the last step's contact forces as
@@ -373,6 +378,16 @@ def multibody_tracking_loop():
     da.add_floor(plant)
     (instance,) = Parser(plant).AddModelsFromString(SPHERE_ROBOT, "sdf")
     plant.Finalize()
+    return plant, scene_graph, instance
+
+
+def multibody_tracking_loop():
+    """A MultibodyPlant robot's tracking loop (plant, PlanarBodyPose,
+    WheelSpeedDrive, PIController in motion tracking), the reference an
+    input: the physics counterpart of :func:`tracking_loop`."""
+    from drake_adaptive.loop import multibody_robot
+    builder = DiagramBuilder()
+    plant, scene_graph, instance = sphere_robot_plant(builder)
     base = multibody_robot.read_wheel_base(plant, scene_graph=scene_graph)
     robot = multibody_robot.robot_params_for(base)
     # The model declares no wheel gains: the drive sets them (drive=);
@@ -382,15 +397,8 @@ def multibody_tracking_loop():
         start=[0.0, 0.0, 0.0], robot=robot, period=0.1,
         drive=da.WheelDriveParams(), export=False)
     pi = builder.AddNamedSystem("controller", PIController(robot=robot))
-    mode = builder.AddNamedSystem("mode", ConstantVectorSource(
-        [float(Mode.MOTION_TRACKING)]))
-    builder.Connect(pose.get_pose_output_port(), pi.get_pose_input_port())
-    builder.Connect(mode.get_output_port(), pi.get_mode_input_port())
-    builder.Connect(pi.get_wheel_velocities_output_port(),
-                    drive.get_wheel_velocities_input_port())
-    builder.ExportInput(pi.get_reference_input_port(), "reference")
-    builder.ExportOutput(pose.get_pose_output_port(), "pose")
-    return builder.Build(), pose
+    return _tracking(builder, pi, pose.get_pose_output_port(),
+                     drive.get_wheel_velocities_input_port()), pose
 
 
 def test_the_multibody_loop_converts_and_its_systems_agree_with_float():
@@ -638,17 +646,8 @@ def test_a_multibody_robot_converts_and_runs_the_float_run():
     float context with a start and tunables set in it, the float run.
     Sphere wheels: Drake's AutoDiffXd contact has no cylinder on a half
     space (the shipped robot's wheels)."""
-    from pydrake.multibody.parsing import Parser
-    from pydrake.multibody.plant import (
-        AddMultibodyPlantSceneGraph, DiscreteContactApproximation)
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder,
-                                                     time_step=0.001)
-    plant.set_discrete_contact_approximation(
-        DiscreteContactApproximation.kSap)
-    da.add_floor(plant)
-    Parser(plant).AddModelsFromString(SPHERE_ROBOT, "sdf")
-    plant.Finalize()
+    plant, scene_graph, _ = sphere_robot_plant(builder)
     scenario, robot = _tuned_robot(
         builder, plant=plant, scene_graph=scene_graph,
         drive=da.WheelDriveParams())
