@@ -88,3 +88,34 @@ def test_ring_cost_times_every_named_ring():
         assert min(row[k] for k in ("sonar_us", "scenegraph_us",
                                     "planner_us", "loop_us")) > 0.0
         assert row["ring"] in ring_cost_line(row)
+
+
+def test_the_plant_alone_is_the_loops_plant_under_a_constant_command():
+    """The cost's reference: the same world and robot, no loop systems,
+    the wheels driven at a constant 0.04 m/s along the freest heading: the
+    robot goes straight at about that speed and touches nothing."""
+    from pydrake.systems.analysis import Simulator
+    from drake_adaptive.benchmarks.timing import (
+        multibody_cost, plant_alone_diagram)
+    from drake_adaptive.loop.diagram import build_diagram
+    from drake_adaptive.worlds.scenario import load_scenario
+    scenario = load_scenario(SCENARIOS / "fig7_four_squares.yaml")
+    diagram = plant_alone_diagram(scenario, 1)
+    loop = build_diagram(scenario, 1, robot="multibody")
+    names = {s.get_name() for s in diagram.GetSystems()}
+    assert names == {"plant", "scene_graph", "wheel_command"}
+    plant = diagram.GetSubsystemByName("plant")
+    assert plant.num_positions() == loop.GetSubsystemByName(
+        "plant").num_positions()
+    simulator = Simulator(diagram)
+    context = plant.GetMyContextFromRoot(simulator.get_context())
+    field = ObstacleField(scenario.obstacles)
+    start = np.array(scenario.starts[1][:2])
+    for t in (5.0, 10.0, 20.0):
+        simulator.AdvanceTo(t)
+        xy = plant.EvalBodyPoseInWorld(
+            context, plant.GetBodyByName("chassis")).translation()[:2]
+        assert field.signed_distances(np.array([xy]))[0] > 0.25
+    assert 0.7 < np.hypot(*(xy - start)) < 0.85  # 0.8 m at 0.04 m/s
+    cost = multibody_cost(scenario, 1, sim_time=0.5, repeats=1)
+    assert cost["ratio"] > 0.0 and len(cost["walls"]["loop"]) == 1

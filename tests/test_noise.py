@@ -20,7 +20,15 @@ D_E = 0.65
 
 
 def _names(diagram):
-    return {s.get_name() for s in diagram.GetSystems()}
+    """The names of the systems of ``diagram`` and of its sub-Diagrams
+    (the robot's systems are inside its box)."""
+    from pydrake.systems.framework import Diagram
+    names = set()
+    for system in diagram.GetSystems():
+        names.add(system.get_name())
+        if isinstance(system, Diagram):
+            names |= _names(system)
+    return names
 
 
 def test_default_diagram_has_no_noise(paper_scenario_path):

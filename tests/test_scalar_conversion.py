@@ -1,6 +1,8 @@
-"""DifferentialDrivePlant and PIController convert to AutoDiffXd and
-Expression; the closed tracking loop linearizes to the analytic Jacobian."""
+"""DifferentialDrivePlant, PIController, PlanarBodyPose and WheelSpeedDrive
+convert to AutoDiffXd and Expression; the closed tracking loop linearizes
+to the analytic Jacobian, the MultibodyPlant one to finite differences."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -10,11 +12,32 @@ from pydrake.symbolic import Expression, Variable
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.autodiffutils import (
     ExtractGradient, ExtractValue, InitializeAutoDiff)
+from pydrake.systems.analysis import Simulator
 from pydrake.systems.primitives import ConstantVectorSource, Linearize
 
+import drake_adaptive as da
 from drake_adaptive import (
     ControllerParams, DifferentialDrivePlant, DifferentialDrivePlant_, Mode,
     PIController, PIController_, RobotParams, linearize_tracking_loop)
+from conftest import SCENARIOS
+from drake_adaptive.loop.diagram import robot_system
+from drake_adaptive.loop.linearize import (
+    converted_with_pd_gains, discrete_state_vector, linearize_period,
+    set_discrete_state_vector)
+
+
+def _tracking(builder, pi, pose, wheels):
+    """Closes the controller ``pi`` in motion tracking between a ``pose``
+    output and a ``wheels`` input in ``builder``, the reference an input
+    and the pose an output of the built diagram."""
+    mode = builder.AddNamedSystem("mode", ConstantVectorSource(
+        [float(Mode.MOTION_TRACKING)]))
+    builder.Connect(pose, pi.get_pose_input_port())
+    builder.Connect(mode.get_output_port(), pi.get_mode_input_port())
+    builder.Connect(pi.get_wheel_velocities_output_port(), wheels)
+    builder.ExportInput(pi.get_reference_input_port(), "reference")
+    builder.ExportOutput(pose, "pose")
+    return builder.Build()
 
 
 def tracking_loop(*, pose, integrals=(0.0, 0.0), controller=None):
@@ -24,15 +47,8 @@ def tracking_loop(*, pose, integrals=(0.0, 0.0), controller=None):
         period=0.1, initial_pose=pose))
     pi = builder.AddNamedSystem("controller", PIController(
         controller=controller))
-    mode = builder.AddNamedSystem("mode", ConstantVectorSource(
-        [float(Mode.MOTION_TRACKING)]))
-    builder.Connect(plant.get_pose_output_port(), pi.get_pose_input_port())
-    builder.Connect(mode.get_output_port(), pi.get_mode_input_port())
-    builder.Connect(pi.get_wheel_velocities_output_port(),
-                    plant.get_wheel_velocities_input_port())
-    builder.ExportInput(pi.get_reference_input_port(), "reference")
-    builder.ExportOutput(plant.get_pose_output_port(), "pose")
-    diagram = builder.Build()
+    diagram = _tracking(builder, pi, plant.get_pose_output_port(),
+                        plant.get_wheel_velocities_input_port())
     context = diagram.CreateDefaultContext()
     pi.GetMyMutableContextFromRoot(context).SetDiscreteState(
         0, np.asarray(integrals, float))
@@ -297,3 +313,353 @@ def test_autodiff_takes_the_active_branch_of_the_clip():
     gradient = ExtractGradient(applied)
     np.testing.assert_array_equal(gradient, [[0.0, 0.0], [0.0, 1.0]])
     assert math.isclose(applied[1].value(), 0.1)
+
+
+# A robot whose every collision shape Drake differentiates on the floor
+# (spheres on a half space): two sphere wheels and two sphere casters.
+SPHERE_ROBOT = """<?xml version="1.0"?>
+<sdf version="1.9">
+  <model name="round_robot">
+    <link name="chassis">
+      <pose>0 0 0.06 0 0 0</pose>
+      <inertial><mass>4.0</mass>
+        <inertia><ixx>0.03</ixx><iyy>0.04</iyy><izz>0.05</izz>
+          <ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia></inertial>
+      <collision name="front"><pose>0.15 0 -0.03 0 0 0</pose>
+        <geometry><sphere><radius>0.03</radius></sphere></geometry>
+        <surface><friction><ode><mu>0.01</mu><mu2>0.01</mu2></ode>
+        </friction></surface></collision>
+      <collision name="back"><pose>-0.15 0 -0.03 0 0 0</pose>
+        <geometry><sphere><radius>0.03</radius></sphere></geometry>
+        <surface><friction><ode><mu>0.01</mu><mu2>0.01</mu2></ode>
+        </friction></surface></collision>
+    </link>
+    <link name="right_wheel"><pose>0 -0.12 0.06 0 0 0</pose>
+      <inertial><mass>0.3</mass><inertia><ixx>4e-4</ixx><iyy>4e-4</iyy>
+        <izz>4e-4</izz><ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia>
+      </inertial>
+      <collision name="tyre">
+        <geometry><sphere><radius>0.06</radius></sphere></geometry>
+      </collision></link>
+    <link name="left_wheel"><pose>0 0.12 0.06 0 0 0</pose>
+      <inertial><mass>0.3</mass><inertia><ixx>4e-4</ixx><iyy>4e-4</iyy>
+        <izz>4e-4</izz><ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia>
+      </inertial>
+      <collision name="tyre">
+        <geometry><sphere><radius>0.06</radius></sphere></geometry>
+      </collision></link>
+    <joint name="right_wheel_joint" type="revolute"><parent>chassis</parent>
+      <child>right_wheel</child>
+      <axis><xyz>0 1 0</xyz><limit><effort>5</effort></limit></axis>
+    </joint>
+    <joint name="left_wheel_joint" type="revolute"><parent>chassis</parent>
+      <child>left_wheel</child>
+      <axis><xyz>0 1 0</xyz><limit><effort>5</effort></limit></axis>
+    </joint>
+  </model>
+</sdf>
+"""
+
+
+def sphere_robot_plant(builder):
+    """A finalized MultibodyPlant (and its SceneGraph) in ``builder``
+    holding the floor and :data:`SPHERE_ROBOT`, whose model instance is
+    the third returned."""
+    from pydrake.multibody.parsing import Parser
+    from pydrake.multibody.plant import (
+        AddMultibodyPlantSceneGraph, DiscreteContactApproximation)
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder,
+                                                     time_step=0.001)
+    # The lagged approximation keeps the last step's contact forces as
+    # abstract state, which a float context cannot hand to an AutoDiffXd
+    # one; SAP's own approximation keeps none.
+    plant.set_discrete_contact_approximation(
+        DiscreteContactApproximation.kSap)
+    da.add_floor(plant)
+    (instance,) = Parser(plant).AddModelsFromString(SPHERE_ROBOT, "sdf")
+    plant.Finalize()
+    return plant, scene_graph, instance
+
+
+def multibody_tracking_loop():
+    """A MultibodyPlant robot's tracking loop (plant, PlanarBodyPose,
+    WheelSpeedDrive, PIController in motion tracking), the reference an
+    input: the physics counterpart of :func:`tracking_loop`."""
+    from drake_adaptive.loop import multibody_robot
+    builder = DiagramBuilder()
+    plant, scene_graph, instance = sphere_robot_plant(builder)
+    base = multibody_robot.read_wheel_base(plant, scene_graph=scene_graph)
+    robot = multibody_robot.robot_params_for(base)
+    # The model declares no wheel gains: the drive sets them (drive=);
+    # plant and drive in this one builder (export=False).
+    pose, drive = multibody_robot.add_multibody_drive(
+        builder, plant=plant, base=base, model_instance=instance,
+        start=[0.0, 0.0, 0.0], robot=robot, period=0.1,
+        drive=da.WheelDriveParams(), export=False)
+    pi = builder.AddNamedSystem("controller", PIController(robot=robot))
+    return _tracking(builder, pi, pose.get_pose_output_port(),
+                     drive.get_wheel_velocities_input_port()), pose
+
+
+def test_the_multibody_loop_converts_and_its_systems_agree_with_float():
+    """The physics loop converts to AutoDiffXd and Expression; at a state
+    under way the converted pose, controller and drive give the float
+    values, and the drive's clip passes the derivative of a free wheel
+    (1/r) and none of a clipped one."""
+    diagram, pose = multibody_tracking_loop()
+    symbolic = diagram.ToSymbolic()
+    assert isinstance(symbolic.GetSubsystemByName(pose.get_name()),
+                      da.PlanarBodyPose_[Expression])
+    converted = diagram.ToAutoDiffXd()
+    assert isinstance(converted.GetSubsystemByName(pose.get_name()),
+                      da.PlanarBodyPose_[AutoDiffXd])
+    context = diagram.CreateDefaultContext()
+    diagram.GetInputPort("reference").FixValue(context, [0.3, 0.1])
+    Simulator(diagram, context).AdvanceTo(0.55)  # a turn under way
+    ad_context = converted.CreateDefaultContext()
+    ad_context.SetTimeStateAndParametersFrom(context)
+    converted.GetInputPort("reference").FixValue(
+        ad_context, [AutoDiffXd(0.3), AutoDiffXd(0.1)])
+    for name in ("drive", pose.get_name(), "controller"):
+        system = diagram.GetSubsystemByName(name)
+        twin = converted.GetSubsystemByName(name)
+        for k in range(system.num_output_ports()):
+            expected = system.get_output_port(k).Eval(
+                system.GetMyContextFromRoot(context))
+            got = ExtractValue(twin.get_output_port(k).Eval(
+                twin.GetMyContextFromRoot(ad_context))).ravel()
+            np.testing.assert_allclose(got, expected, rtol=1e-12,
+                                       atol=1e-12)
+    assert diagram.GetOutputPort("pose").Eval(context)[2] != 0.0
+    drive = converted.GetSubsystemByName("drive")
+    drive_context = drive.CreateDefaultContext()
+    drive.get_wheel_velocities_input_port().FixValue(drive_context, [
+        AutoDiffXd(0.9, [1.0, 0.0]), AutoDiffXd(0.1, [0.0, 1.0])])
+    drive.get_state_input_port().FixValue(drive_context, [AutoDiffXd(
+        0.0)] * drive.get_state_input_port().size())
+    desired = drive.EvalUniquePeriodicDiscreteUpdate(
+        drive_context).get_vector(0).CopyToVector()
+    count = len(desired) // 2
+    rates = desired[count:]
+    r = 0.06
+    np.testing.assert_allclose(ExtractValue(rates).ravel(),
+                               [0.4 / r, 0.1 / r])
+    np.testing.assert_allclose(ExtractGradient(rates),
+                               [[0.0, 0.0], [0.0, 1.0 / r]])
+
+
+def test_the_multibody_loop_linearizes_like_finite_differences():
+    """One planner period of the physics loop (100 plant steps, the
+    drive's sample, the pose's and the controller's updates) by
+    AutoDiffXd against central differences of the float Simulator, in a
+    turn under way."""
+    diagram, pose = multibody_tracking_loop()
+    context = diagram.CreateDefaultContext()
+    reference = diagram.GetInputPort("reference")
+    reference.FixValue(context, [0.3, 0.1])
+    Simulator(diagram, context).AdvanceTo(0.5)
+    here = diagram.GetOutputPort("pose").Eval(context)
+    r = np.array([here[0] + 0.02, here[1] + 0.01])
+    lin = linearize_period(diagram, context, period=0.1,
+                           input_port=reference, value=r)
+    x0 = discrete_state_vector(context)
+
+    def step(x, u):
+        trial = context.Clone()
+        set_discrete_state_vector(trial, x)
+        reference.FixValue(trial, u)
+        Simulator(diagram, trial).AdvanceTo(context.get_time() + 0.1)
+        return discrete_state_vector(trial)
+
+    np.testing.assert_allclose(step(x0, r), lin.x_next, rtol=1e-9,
+                               atol=1e-9)
+    # The contact is stiff: over a period a step of 1e-7 m in height
+    # already changes the floor's force by far more than its linear part
+    # (the differences at 1e-4 ... 1e-7 disagree with each other); from
+    # 3e-8 down to 1e-9 they agree, with each other and with AutoDiffXd.
+    h = 1e-8
+    numeric = np.column_stack(
+        [(step(x0 + h * e, r) - step(x0 - h * e, r)) / (2 * h)
+         for e in np.eye(len(x0))]
+        + [(step(x0, r + h * e) - step(x0, r - h * e)) / (2 * h)
+           for e in np.eye(2)])
+    scale = np.abs(numeric).max()
+    np.testing.assert_allclose(np.hstack([lin.A, lin.B]), numeric,
+                               atol=1e-5 * scale)
+    # Not a trivial map: the reference moves the wheels' set point.
+    assert np.abs(lin.B).max() > 1.0
+
+
+def test_the_converted_plant_keeps_the_wheel_gains():
+    diagram, _ = multibody_tracking_loop()
+    plant = diagram.GetSubsystemByName("plant")
+    twin = converted_with_pd_gains(diagram).GetSubsystemByName("plant")
+    for index in plant.GetJointActuatorIndices():
+        assert twin.get_joint_actuator(index).has_controller()
+        assert twin.get_joint_actuator(index).get_controller_gains().d == (
+            plant.get_joint_actuator(index).get_controller_gains().d)
+
+
+FIG7 = SCENARIOS / "fig7_four_squares.yaml"
+
+
+def robot_system_named(diagram, name: str) -> bool:
+    return diagram.GetSubsystemByName("robot").HasSubsystemNamed(name)
+
+
+def _pose_values(diagram, context):
+    # The robot's systems are inside its sub-Diagram ("robot").
+    box = diagram.GetSubsystemByName("robot")
+    plant = box.GetSubsystemByName("plant")
+    if box.HasSubsystemNamed("planar_pose"):
+        plant = box.GetSubsystemByName("planar_pose")
+    return ExtractValue(plant.GetOutputPort("pose").Eval(
+        plant.GetMyContextFromRoot(context))).ravel()
+
+
+@pytest.mark.parametrize("noisy", [False, True])
+@pytest.mark.parametrize("robot", ["kinematic", "multibody"])
+def test_a_whole_robot_diagram_converts(robot, noisy):
+    """Every system of a robot's diagram converts, the planner and the
+    sonar to their twins (systems/_twins.py), the plant, pose, drive and
+    controller to their own instantiations."""
+    scenario = da.load_scenario(FIG7)
+    if noisy:
+        scenario.noise.miss_probability = 0.1
+        scenario.noise.drift_heading = 0.01
+    diagram = da.build_diagram(scenario, 1, robot=robot)
+    box = diagram.GetSubsystemByName("robot")
+    assert box.HasSubsystemNamed("range_noise") is noisy
+    # The noise models convert to AutoDiffXd only (systems/_twins.py).
+    for convert in ("ToAutoDiffXd",) + (() if noisy else ("ToSymbolic",)):
+        other = getattr(diagram, convert)()
+        assert ({s.get_name() for s in other.GetSystems()}
+                == {s.get_name() for s in diagram.GetSystems()})
+        # The robot's own systems, inside its box, too.
+        assert ({s.get_name() for s in other.GetSubsystemByName(
+            "robot").GetSystems()}
+                == {s.get_name() for s in box.GetSystems()})
+
+
+@pytest.mark.parametrize("noisy", [False, True])
+def test_the_converted_diagram_runs_the_float_run(noisy):
+    """The converted kinematic diagram simulated 20 s (obstacle avoidance
+    under way; with noisy ranges and odometry too) follows the float run
+    to rounding; the twins' outputs carry no derivative (the cut), the
+    plant's do."""
+    scenario = da.load_scenario(FIG7)
+    if noisy:
+        scenario.noise.miss_probability = 0.1
+        scenario.noise.range_sigma = 0.01
+        scenario.noise.drift_heading = 0.01
+        scenario.noise.drift_distance = 0.01
+    diagram = da.build_diagram(scenario, 1)
+    assert robot_system_named(diagram, "odometry") is noisy
+    context = diagram.CreateDefaultContext()
+    Simulator(diagram, context).AdvanceTo(20.0)
+    converted = diagram.ToAutoDiffXd()
+    ad_context = converted.CreateDefaultContext()
+    plant = robot_system(converted, "plant")
+    plant_context = plant.GetMyMutableContextFromRoot(ad_context)
+    state = plant_context.get_discrete_state(0).CopyToVector()
+    seeded = InitializeAutoDiff(ExtractValue(state)).ravel()
+    plant_context.SetDiscreteState(0, seeded)
+    from pydrake.systems.analysis import Simulator_
+    Simulator_[AutoDiffXd](converted, ad_context).AdvanceTo(20.0)
+    np.testing.assert_allclose(_pose_values(converted, ad_context),
+                               _pose_values(diagram, context), atol=1e-8)
+    modes = diagram.GetSubsystemByName("mode_log").FindLog(context).data()
+    assert (modes == float(Mode.OBSTACLE_AVOIDANCE)).any()
+    planner = robot_system(converted, "planner")
+    reference = planner.GetOutputPort("reference").Eval(
+        planner.GetMyContextFromRoot(ad_context))
+    assert all(x.derivatives().size == 0 for x in reference)
+    pose = plant.get_pose_output_port().Eval(plant_context)
+    assert ExtractGradient(pose).shape == (3, 5)
+
+
+# A run tuned in the float context (set_params, set_start), with noise on
+# so that every twin (planner, ring, both noise models) takes part.
+def _tuned_robot(builder, **extra):
+    from drake_adaptive.systems.noise import NoiseParams
+    scenario = da.paper_scenarios()[0]
+    noise = NoiseParams(range_sigma=0.01, miss_probability=0.1,
+                        drift_heading=0.01, drift_distance=0.01)
+    return scenario, da.add_adaptive_robot(
+        builder, name="r", start=scenario.starts[0], goal=scenario.goal,
+        obstacles=scenario.obstacles, noise=noise, **extra)
+
+
+def _converted_run(diagram, robot, context, t, convert=None):
+    """``robot``'s pose and true ranges every 0.5 s up to ``t`` in
+    ``diagram`` run from ``context`` (a float context) as it is, and in the
+    converted diagram from the context converted from it (Drake's
+    ``SetTimeStateAndParametersFrom``): two arrays, a row per sample."""
+    from pydrake.systems.analysis import Simulator_
+    converted = (convert or (lambda d: d.ToAutoDiffXd()))(diagram)
+    ad_context = converted.CreateDefaultContext()
+    ad_context.SetTimeStateAndParametersFrom(context)
+    float_context = context.Clone()
+    box = converted.GetSubsystemByName(robot.diagram.get_name())
+    runs = [(Simulator(diagram, float_context), robot.diagram,
+             float_context, []),
+            (Simulator_[AutoDiffXd](converted, ad_context), box, ad_context,
+             [])]
+    for k in range(1, int(round(t / 0.5)) + 1):
+        for simulator, system, root, rows in runs:
+            simulator.AdvanceTo(0.5 * k)
+            mine = system.GetMyContextFromRoot(root)
+            rows.append(np.concatenate([ExtractValue(system.GetOutputPort(
+                port).Eval(mine)).ravel() for port in ("pose", "ranges")]))
+    return np.array(runs[0][3]), np.array(runs[1][3])
+
+
+def test_a_converted_context_runs_the_tunables_of_the_float_context():
+    """The twins carry the tunables: a context converted from a float
+    context with other parameters (planner, robot, sonar) runs what the
+    float context runs, and a default one the build's defaults (the two
+    runs differ, so the parameters reached the twins)."""
+    builder = DiagramBuilder()
+    scenario, robot = _tuned_robot(builder)
+    diagram = builder.Build()
+    default = diagram.CreateDefaultContext()
+    tuned = diagram.CreateDefaultContext()
+    robot.set_params(
+        tuned, planner=dataclasses.replace(scenario.planner, d_s=0.3),
+        robot=dataclasses.replace(scenario.robot, v_max=0.35),
+        sonar=dataclasses.replace(scenario.sonar, max_range=0.6))
+    float_tuned, converted_tuned = _converted_run(diagram, robot, tuned,
+                                                  15.0)
+    np.testing.assert_allclose(converted_tuned, float_tuned, atol=1e-9)
+    float_default, converted_default = _converted_run(diagram, robot,
+                                                      default, 15.0)
+    np.testing.assert_allclose(converted_default, float_default, atol=1e-9)
+    assert np.abs(float_tuned[:, :3] - float_default[:, :3]).max() > 1e-3
+    # The tuned ring's d_e (0.6 m, the scenario's 0.65 m).
+    assert float_tuned[:, 3:].max() == 0.6
+    assert float_default[:, 3:].max() == scenario.sonar.max_range
+
+
+def test_a_multibody_robot_converts_and_runs_the_float_run():
+    """A whole MultibodyPlant robot (plant, pose, drive, controller,
+    planner and ring twins) converted with its wheel gains runs, from a
+    float context with a start and tunables set in it, the float run.
+    Sphere wheels: Drake's AutoDiffXd contact has no cylinder on a half
+    space (the shipped robot's wheels)."""
+    builder = DiagramBuilder()
+    plant, scene_graph, _ = sphere_robot_plant(builder)
+    scenario, robot = _tuned_robot(
+        builder, plant=plant, scene_graph=scene_graph,
+        drive=da.WheelDriveParams())
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    start = [scenario.starts[1][0], scenario.starts[1][1], 1.0]
+    robot.set_start(context, start)
+    robot.set_params(context, planner=dataclasses.replace(
+        scenario.planner, d_s=0.3), robot=dataclasses.replace(
+            robot.robot_params, v_max=0.35))
+    expected, got = _converted_run(diagram, robot, context, 3.0,
+                                   convert=converted_with_pd_gains)
+    np.testing.assert_allclose(got, expected, atol=1e-9)
+    end = expected[-1]
+    assert math.hypot(end[0] - start[0], end[1] - start[1]) > 0.1

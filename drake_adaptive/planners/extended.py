@@ -28,7 +28,7 @@ from drake_adaptive.planners.paper import (
     SPAN_DEG, object_angle, plan_step, ring_layout, step_towards)
 from drake_adaptive.params import (
     EXTENDED_A_MAX, PlannerParams, RobotParams, SonarParams, copied_property,
-    frozen_copy, raise_problems, wrap_angle)
+    raise_problems, wrap_angle)
 from drake_adaptive.planners._echo_map import (
     CELL, EchoMap, Plan, carrot, plan_path)
 from drake_adaptive.planners import _room
@@ -39,6 +39,11 @@ from drake_adaptive.systems.beams import (
 
 @dataclasses.dataclass(frozen=True)
 class ExtendedMemory:
+    mode: Mode = Mode.MOTION_TRACKING
+    """The mode of the latest period (every planner's memory has it)."""
+    goal: tuple = None
+    """The goal (u_o, v_o) this memory is for; None before the first step
+    (every planner's memory has it)."""
     paper: PlannerMemory = dataclasses.field(default_factory=PlannerMemory)
     """The paper's memory, as plan_step keeps it (never mutated once
     stored: a step replaces it, never assigns into it)."""
@@ -579,8 +584,8 @@ class ExtendedPlanner(SonarPlanner):
 
     def __init__(self, *, params: PlannerParams = None,
                  sonar: SonarParams = None, robot: RobotParams = None):
-        super().__init__(params=params, sonar=sonar,
-                         robot=robot or RobotParams())
+        super().__init__(params=params, sonar=sonar, robot=(
+            robot if robot is not None else RobotParams()))
         robot = self._robot
         raise_problems(robot.problems(), type(self).__name__)
         p = self._params

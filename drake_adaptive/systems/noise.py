@@ -12,11 +12,13 @@ import math
 
 import numpy as np
 import typing
+from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem
 
 from drake_adaptive.params import (
-    NON_NEGATIVE, POSITIVE, Range, _Checked, frozen_copy, number_problem,
+    NON_NEGATIVE, POSITIVE, Range, _Checked, checked_params, number_problem,
     raise_problems)
+from drake_adaptive.systems import _twins
 from drake_adaptive.systems._parameters import Tunable
 
 _RANGE_STREAM, _ODOMETRY_STREAM = 1, 2
@@ -68,7 +70,7 @@ class NoiseParams(_Checked):
 def _checked(noise: NoiseParams, what: str, **positive) -> NoiseParams:
     """A copy of ``noise`` after checking it and the positive numbers
     ``positive`` (``ValueError`` naming each bad field)."""
-    noise = frozen_copy(noise)
+    noise = checked_params(what, "noise", noise, NoiseParams)
     problems = noise.problems()
     for name, value in positive.items():
         message = number_problem(value, POSITIVE)
@@ -129,7 +131,9 @@ class NoisyRanges(LeafSystem, Tunable):
 
     def __init__(self, *, noise: NoiseParams, max_range: float,
                  count: int = 8, period: float = 0.1):
-        LeafSystem.__init__(self)
+        # Converts to the float-valued twin of systems/_twins.py.
+        super().__init__(_twins.twin_converter(
+            _twins.vector_twin, scalars=(AutoDiffXd,)))
         self._noise = _checked(noise, "NoisyRanges", max_range=max_range,
                                period=period)
         self._max_range = float(max_range)
@@ -209,7 +213,9 @@ class OdometryDrift(LeafSystem, Tunable):
 
     def __init__(self, *, noise: NoiseParams, half_axle: float = 0.167,
                  period: float = 0.1):
-        LeafSystem.__init__(self)
+        # Converts to the float-valued twin of systems/_twins.py.
+        super().__init__(_twins.twin_converter(
+            _twins.vector_twin, scalars=(AutoDiffXd,)))
         self._noise = _checked(noise, "OdometryDrift", half_axle=half_axle,
                                period=period)
         self._half_axle = float(half_axle)
