@@ -41,6 +41,14 @@ class Range:
 POSITIVE = Range(low=0.0)
 NON_NEGATIVE = Range(low=0.0, closed_low=True)
 
+JUDGE_GOAL_TOLERANCE = 0.05
+"""The judge's default goal tolerance (m). Its value is the paper
+planner's default ``goal_tolerance`` (about a dozen motion steps d_n), but
+it is the judge's own number: ``--set planner.goal_tolerance=10`` changes
+when a planner stops, not what ``reached`` means. Here, below every
+folder, so that reachability (``worlds``) decides with the judge's
+number without importing the judge."""
+
 SONAR_COUNT = 8
 """The paper planner's rules (eq. 7, the turn areas of Fig. 4b) are written
 for the paper's eight sonars (``planners/paper.py`` refuses another ring);

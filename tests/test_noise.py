@@ -182,7 +182,7 @@ def test_range_noise_is_as_wide_as_the_ring():
         planner_kind="extended", sonar=SonarParams().with_ring("ring16"),
         noise=NoiseParams(range_sigma=0.01, seed=3))
     diagram = da.build_diagram(scenario)
-    noisy = diagram.GetSubsystemByName("range_noise")
+    noisy = da.loop.diagram.robot_system(diagram, "range_noise")
     assert isinstance(noisy, NoisyRanges)
     assert noisy.get_input_port().size() == 16
     assert noisy.get_output_port().size() == 16

@@ -100,9 +100,16 @@ def test_random_command_reports_counts_and_saves_failures(tmp_path, capsys):
     assert "  ".join(f"{k} {v}" for k, v in counts.items()) in out
     failures = expected.failures
     assert failures, "choose seeds with a failure, to test --save-failures"
+    lines = out.splitlines()
+    assert max(map(len, lines)) <= 100  # details go to the saved files
     for run in failures:
         seed = run.world.split("_")[1]
-        assert f"seed {seed}: {run.outcome}: {run.reason}" in out
+        head = f"seed {seed}: {run.outcome}: "
+        line, = [x.strip() for x in lines if x.strip().startswith(head)]
+        # The run's own reason, cut to the width with an ellipsis.
+        shown = line[len(head):]
+        assert shown == run.reason or (shown.endswith("…") and
+                                       run.reason.startswith(shown[:-1]))
     assert sorted(os.listdir(folder)) == sorted(
         f"{run.world}.yaml" for run in failures)
     for run in failures:

@@ -16,6 +16,12 @@ class _Counting(SceneGraphSonarRing):
         super().__init__(**kwargs)
         self.cull, self.queries = cull, 0
 
+    # Both culls (the per-ray planes and the beam origin's query) off
+    # without ``cull``: the ray planes make most origin culls redundant.
+    def _may_echo(self, around, u, v, c, s):
+        may = super()._may_echo(around, u, v, c, s)
+        return may if self.cull else np.ones_like(may)
+
     def _may_be_near(self, around, du, dv):
         return super()._may_be_near(around, du, dv) if self.cull else True
 

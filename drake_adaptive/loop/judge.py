@@ -51,7 +51,7 @@ from pydrake.systems.framework import EventStatus
 
 from drake_adaptive.geometry.obstacles import Circle, ObstacleField, Polygon
 from drake_adaptive.mode import Mode
-from drake_adaptive.params import wrap_angle
+from drake_adaptive.params import JUDGE_GOAL_TOLERANCE, wrap_angle
 from drake_adaptive.systems.robot_geometry import BODY_HEIGHT
 
 OUTCOMES = ("reached", "missed", "collision", "stuck", "timeout", "fault")
@@ -62,11 +62,9 @@ SUCCESS_RULES = ("declared", "arrived")
 the tolerance then (a robot must know it arrived); ``arrived``: the first
 sample within the tolerance, whatever the planner says."""
 
-GOAL_TOLERANCE = 0.05
-"""The judge's default goal tolerance (m). Its value is the paper
-planner's default ``goal_tolerance`` (about a dozen motion steps d_n), but
-it is the judge's own number: ``--set planner.goal_tolerance=10`` changes
-when a planner stops, not what ``reached`` means."""
+GOAL_TOLERANCE = JUDGE_GOAL_TOLERANCE
+"""The judge's default goal tolerance (m), :data:`~drake_adaptive.params.
+JUDGE_GOAL_TOLERANCE`."""
 
 
 @dataclasses.dataclass(frozen=True)

@@ -45,6 +45,7 @@ import numpy as np
 from drake_adaptive.geometry.grid import (
     clearance_to_obstacles, connected4, shortest_length)
 from drake_adaptive.geometry.obstacles import ObstacleField
+from drake_adaptive.params import JUDGE_GOAL_TOLERANCE
 from drake_adaptive.worlds.scenario import Scenario
 
 RESOLUTION = 0.005
@@ -107,17 +108,21 @@ def reachability(scenario: Scenario, start_index: int = 0, *,
     (:class:`~drake_adaptive.loop.judge.JudgeCriteria`, or anything with
     its ``body_radius`` and ``goal_tolerance``), default the suites' for
     the scenario's robot
-    (:func:`~drake_adaptive.benchmarks.suites.suite_criteria`). Choice:
+    (the robot's body and :data:`~drake_adaptive.params.JUDGE_GOAL_TOLERANCE`,
+    as ``benchmarks.suites.suite_criteria`` gives). Choice:
     the tolerance is the judge's, never ``scenario.planner.goal_tolerance``:
     reachability is the denominator of a benchmark's success, so a planner
     parameter must not be able to turn a failure into a right refusal."""
     if not resolution > 0.0:
         raise ValueError(f"resolution {resolution!r}: must be positive")
     if criteria is None:
-        from drake_adaptive.benchmarks.suites import suite_criteria
-        criteria = suite_criteria(scenario)
-    radius = float(criteria.body_radius)
-    tolerance = float(criteria.goal_tolerance)
+        # What suite_criteria(scenario) gives: the robot's body, the
+        # judge's tolerance.
+        radius = float(scenario.robot.body_radius)
+        tolerance = JUDGE_GOAL_TOLERANCE
+    else:
+        radius = float(criteria.body_radius)
+        tolerance = float(criteria.goal_tolerance)
     answer = _on_grid(scenario, start_index, resolution, radius, tolerance)
     for _ in range(max(0, int(refine))):
         if answer.certain:
