@@ -259,7 +259,7 @@ def _walk_back(parent, end, ny):
 @compiled
 def _path(cost, si, sj, gi, gj, cut_corners):
     """:func:`shortest_path` in one compiled call (a dispatch from Python
-    per kernel and the arrays built there cost 6 µs of its 0.05 ms)."""
+    per kernel, and the arrays built there, were most of its cost)."""
     target = np.zeros(cost.shape, np.bool_)
     target[gi, gj] = True
     seeds_i = np.full(1, si, np.int64)

@@ -139,7 +139,7 @@ def assemble_diagram(scenario: Scenario, start_index: int, *,
     """:func:`build_diagram` for a scenario its caller has just checked
     (``check_scenario_input``) and a checked ``start_index``:
     :func:`~drake_adaptive.loop.simulate.simulate` checks both first, and
-    checking a BARN world again cost 10 ms a run (2 % of it)."""
+    checking a BARN world again was a measurable part of a run."""
     if robot not in ROBOTS:
         raise ValueError(f"robot must be one of {', '.join(ROBOTS)}, got "
                          f"{robot!r}")

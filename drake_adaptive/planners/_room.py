@@ -8,8 +8,8 @@ The rules, their choices and their numbers are written beside those two
 functions; this module only runs them. Why compiled: a step asks for the
 free distance along 2-5 directions, each over eight cones at four points
 and over every blind echo, and tests every echo near the body against
-every cone; in Python these were 20 % of a BARN run's CPU (py-spy, 23 Dec
-2026: ``_blind_echoes`` 13.5 %, ``paced_step``'s fan 5.3 %). The
+every cone; in Python these were a fifth of a BARN run's CPU (profile:
+docs/notes/2026-12-23-peer-sensing-and-cost.md). The
 arithmetic is the same, operation for operation, in IEEE doubles (numba
 contracts no multiply-add without ``fastmath``), and the trigonometry is
 the C library's, as Python's ``math`` and, on this project's machines,

@@ -135,8 +135,8 @@ def gap_safety_distance(ranges, params, sonar) -> float:
     if params.squeeze_guard and min(left, right) < params.d_s_min:
         # Closer than the margin on one side: this is no gap the body
         # passes with d_s_min to spare; the paper's d_s steers off it.
-        # Off by default: on BARN 0:300:6 it gave 25/50 reached against
-        # 29/50 without (the robot backs out of gaps it used to pass).
+        # Off by default: the robot backs out of gaps it used to pass
+        # (docs/planners.md, "Measured choices of the code").
         return params.d_s
     return min(params.d_s, max(params.d_s_min, 0.5 * (left + right)))
 
@@ -406,8 +406,8 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
     # curve it runs past the reference's bearing of the moment); the
     # least free distance of them, each TURN_SAMPLE. Without the second,
     # a 1 m/s robot curving right round a cylinder at 15° a period, the
-    # carrot 15-20° right, touched the cylinder beside it (BARN 140, seen
-    # with the turn on the spot put off while moving, not kept).
+    # carrot 15-20° right, touched the cylinder beside it
+    # (docs/planners.md, "Measured choices of the code").
     sweep = turning * (dt + moving / brake)
     low, high = min(0.0, turn, sweep), max(0.0, turn, sweep)
     count = 1 + int((high - low) / math.radians(TURN_SAMPLE_DEG))
@@ -429,10 +429,8 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
                 stopping_speed(d_ro, brake, dt))
     # Slow with turning: the speed asked is cos(turn) of the rule's, 0
     # past 90° (the step below is lengthened so that the controller's
-    # along-track error does not take cos again). Measured (BARN 0:300:4,
-    # with cos taken twice): without this factor v_max 1.0 gave 66/75 and
-    # 9 collisions, with it 73/75 and 2; at 0.4 it costs 4 % of the time
-    # to arrive (40.0 against 38.3 s, 75/75 both).
+    # along-track error does not take cos again): without this factor a
+    # fast robot collides where it turns (docs/planners.md, "Measured choices of the code").
     speed *= max(0.0, math.cos(turn))
     if abs(turn) > math.radians(SHARP_TURN_DEG) and moving > TURN_SPEED:
         # A sharp turn at speed is made after braking straight: a robot
@@ -450,9 +448,7 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
     # The controller drives at kp·e_x, the along-heading part of the
     # step (cos of its bearing): the step is lengthened by 1/cos, so that
     # the robot drives at the speed asked (cos(turn) of the rule's once,
-    # not twice). BARN 0:300:4: v_max 1.0 75/75, 0 collisions, 34.1 s,
-    # mean speed 0.394 m/s (twice: 74/75, 36.4 s, 0.382); v_max 0.4
-    # 75/75, 38.0 s (twice: 74/75, 37.95 s).
+    # not twice; docs/planners.md, "Measured choices of the code").
     along = math.cos(wrap_angle(direction - pose[2]))
     return speed, step_towards(pose, direction, max(MIN_STEP, min(
         speed * dt / along, d_ro)))
@@ -701,13 +697,9 @@ class ExtendedPlanner(SonarPlanner):
         age = replan if memory.plan_age is None else (memory.plan_age + 1)
         if age >= replan and p.forget_after > 0.0:
             # Tried and not kept: forgetting spares a blind cell within
-            # the body's reach before it stops (BARN 280 at R = 0.335 m:
-            # a robot that had stood 58 s beside a cylinder forgot it and
-            # drove into it, before the escape zone was a length). On the
-            # crossings a robot then stood beside another's trail for good
-            # (14/15 all arrived, 15/15 without); BARN 0:300:4 at R =
-            # 0.335 reached the same 44 worlds either way (59.9 s with
-            # it, 59.7 s without).
+            # the body's reach before it stops. On the crossings a robot
+            # then stood beside another's trail for good
+            # (docs/planners.md, "Measured choices of the code").
             echoes = echoes.forgetting(
                 step - round(p.forget_after / p.dt))
         if age >= replan or (plan is not None and plan.blocked_by(new)):
@@ -734,8 +726,8 @@ class ExtendedPlanner(SonarPlanner):
         # Tracking the carrot has no eq. (8): it may start only with nothing
         # in the way and no echo nearer than d_s_min beside the robot
         # either. Without the second part the robot, turning towards a
-        # carrot, grazed a cylinder at its side (s8 read 0.01 m; BARN 188
-        # and 266 with the blocked radius at the body radius).
+        # carrot, grazed a cylinder at its side (s8 read 0.01 m;
+        # docs/planners.md, "Measured choices of the code").
         clear = way_is_clear(pose, dropped, aim, s, self._body) and (
             min(dropped) >= p.d_s_min)
         paper = memory.paper
@@ -889,9 +881,8 @@ class ExtendedPlanner(SonarPlanner):
                 if looking:
                     looking, looked_at = False, here
                 # The way must also be clear as the paper's own leave asks
-                # (no echo of s3..s6): without it, 18 of 50 BARN worlds
-                # (every 6th even one) ended in a collision just after a
-                # leave, against none with it.
+                # (no echo of s3..s6): without it a run may end in a
+                # collision just after a leave (docs/planners.md, "Measured choices of the code").
                 if seen and d_reach < d_followed - self._leave_margin and not (
                         in_the_way(dropped, params=params, sonar=s)):
                     return (memory.but(

@@ -2,9 +2,9 @@
 
 The sonar ring casts 24 rays every control tick. In NumPy that is some forty
 array operations on arrays of a few dozen elements, and NumPy's cost there
-is per operation (about 1 µs each on these machines), not per element: the
-ray cast alone took 45-75 µs of the 200 µs a tick may cost. The same loops
-compiled by numba take 2-3 µs. The tests check them against a brute-force
+is per operation, not per element, so the ray cast alone was a large part
+of a tick; compiled by numba the same loops cost a small fraction of it
+(``drake-adaptive bench``). The tests check them against a brute-force
 march along each ray (``tests/test_properties.py``) and against hand-worked
 ranges (``tests/test_sonar.py``).
 """

@@ -24,9 +24,9 @@ def body_beam_angle(angle_deg: float) -> float:
 
 @functools.lru_cache(maxsize=64)
 def _beam_angles(angles_deg: tuple) -> tuple:
-    # The planners ask for the beams several times a step (20 µs a step
-    # went to building this array from the degrees): computed once per
-    # ring. The cached array is read-only, so no caller can change
+    # The planners ask for the beams several times a step (building
+    # this array from the degrees was a visible part of one): computed
+    # once per ring. The cached array is read-only, so no caller can change
     # another's.
     angles = tuple(body_beam_angle(a) for a in angles_deg)
     array = np.array(angles, dtype=float)
