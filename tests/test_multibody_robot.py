@@ -281,16 +281,24 @@ def test_every_planner_tells_the_goal_its_memory_belongs_to(kind):
     assert planner.memory(context) is not None
 
 
-def test_simulate_cli_drives_the_multibody_robot_live_in_meshcat(capsys):
+def test_simulate_cli_drives_the_multibody_robot_live_in_meshcat(
+        capsys, monkeypatch):
     """``simulate --robot multibody --meshcat`` for 3 s of one start (the
-    full paper runs are docs/multibody.md's measurement)."""
-    from drake_adaptive.cli import main
+    full paper runs are docs/multibody.md's measurement). The view that
+    stays after the runs until Ctrl-C is tests/test_animation.py's: here
+    the viewing ends at once, with its own status (0)."""
+    from drake_adaptive.cli import main, runs
+    viewed = []
+    monkeypatch.setattr(runs, "_keep_serving", lambda: viewed.append(1) or 0)
     path = da.paper_scenario_paths()[0]
     for robot in ("multibody", "kinematic"):
         code = main(["simulate", str(path), "--start", "2", "--robot", robot,
-                     "--meshcat", "--t-max", "3", "--json", "--quiet"])
+                     "--meshcat", "--realtime-rate", "0", "--t-max", "3",
+                     "--json", "--quiet"])
         out, err = capsys.readouterr()
-        assert code == 1  # a timeout is not "reached"
+        # A viewing session's status, not the run's (a timeout here).
+        assert code == 0 and len(viewed) == (1 if robot == "multibody"
+                                              else 2)
         assert "Meshcat: http://" in err
         row = __import__("json").loads(out.splitlines()[0])
         assert row["outcome"] == "timeout"
