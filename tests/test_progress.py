@@ -159,3 +159,47 @@ def test_short_counts_order_and_unknown_outcomes():
                          "collision": 0}) == "ok 3 time 2 odd 1"
     with pytest.raises(ValueError):
         Progress(1, mode="fancy")
+
+
+def test_a_long_run_shows_its_simulated_time_and_stays_the_same_run():
+    """``simulate(on_time=...)`` advances in steps of ON_TIME_EVERY to
+    report the simulated time (what a multibody simulate shows while a
+    run goes on); the run is the one without it, bit for bit."""
+    import numpy as np
+    import drake_adaptive as da
+    from drake_adaptive.loop.simulate import ON_TIME_EVERY
+    scenario = da.load_scenario(os.path.join(
+        os.path.dirname(__file__), "..", "scenarios", "fig7_four_squares.yaml"))
+    for robot, t_max in (("kinematic", 40.0), ("multibody", 1.5)):
+        heard = []
+        plain = da.simulate(scenario, 1, t_max=t_max, robot=robot)
+        shown = da.simulate(scenario, 1, t_max=t_max, robot=robot,
+                            on_time=heard.append)
+        assert shown.outcome == plain.outcome and shown.reason == plain.reason
+        np.testing.assert_array_equal(shown.poses, plain.poses)
+        np.testing.assert_array_equal(shown.wheel_velocities,
+                                      plain.wheel_velocities)
+        assert heard == sorted(heard) and heard[-1] == pytest.approx(
+            shown.sim_time if shown.outcome != "timeout" else t_max)
+        assert heard[0] == pytest.approx(ON_TIME_EVERY)
+    with pytest.raises(TypeError, match="on_time"):
+        da.simulate(scenario, 1, t_max=1.0, on_time="yes")
+
+
+def test_running_text_beside_the_bar_and_as_a_line_off_a_terminal(
+        monkeypatch):
+    from drake_adaptive.engine import progress
+    stream = io.StringIO()
+    bar = Progress(2, mode="bar", stream=stream)
+    bar.update("reached")
+    bar.running("fig7 S2: t = 12 of 250 s")
+    bar.close()
+    assert "ok 1 | fig7 S2: t = 12 of 250 s" in stream.getvalue()
+    monkeypatch.setattr(progress, "LINE_SECONDS", 0.0)
+    stream = io.StringIO()
+    lines = Progress(2, mode="lines", stream=stream)
+    lines.running("fig7 S2: t = 3 of 250 s")
+    assert stream.getvalue() == "  fig7 S2: t = 3 of 250 s\n"
+    stream = io.StringIO()
+    Progress(2, mode="off", stream=stream).running("t = 3 s")
+    assert stream.getvalue() == ""

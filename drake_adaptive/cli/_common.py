@@ -196,6 +196,12 @@ def _simulate_jobs(jobs, t_max, shown, each=None, **options):
     try:
         for n, (scenario, k) in enumerate(jobs, 1):
             began = time.perf_counter()
+            if options.get("robot") == "multibody":
+                # A multibody run takes minutes: its simulated time shows.
+                limit = scenario.t_max if t_max is None else t_max
+                options["on_time"] = (
+                    lambda t, name=f"{scenario.name} S{k + 1}", limit=limit:
+                    shown.running(f"{name}: t = {t:.0f} of {limit:g} s"))
             try:
                 results.append(simulate(scenario, k, t_max=t_max, **options))
             except ValueError as e:

@@ -143,6 +143,21 @@ class Progress:
                     or self.done == self.total):
                 self._line(now)
 
+    def running(self, text: str) -> None:
+        """How far the run under way is (``text``, e.g. its simulated
+        time), for runs long enough to need it (a multibody run): beside
+        the counts on a bar; off a terminal a line at most every
+        :data:`LINE_SECONDS`."""
+        if self._bar is not None:
+            counts = short_counts(self.counts)
+            self._bar.set_postfix_str(f"{counts} | {text}" if counts
+                                      else text)
+        elif self.mode == "lines":
+            now = time.perf_counter()
+            if now - self._last_line >= LINE_SECONDS:
+                self._last_line = now
+                self.write(f"  {text}")
+
     def _line(self, now) -> None:
         self._last_line, self._last_done = now, self.done
         elapsed = now - self._began

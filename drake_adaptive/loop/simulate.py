@@ -142,14 +142,21 @@ def _checked_context(diagram, context):
     return context
 
 
+ON_TIME_EVERY = 1.0
+"""Simulated seconds between two calls of a run's ``on_time``."""
+
+
 def _advance(diagram, judge: Judge, t_max: float,
-             config: SimulatorConfig = None, context=None):
+             config: SimulatorConfig = None, context=None, on_time=None):
     """Runs ``diagram`` to ``t_max`` under ``judge``; fills every verdict
     (``fault`` when a system stopped the run, else ``timeout``).
     ``config`` (Drake's SimulatorConfig: integrator, accuracy, real-time
     rate, ...) is applied first when given. ``context`` (checked by
     :func:`_checked_context`): the run starts from a copy of it, so that
-    the caller's stays as it was set, for another run."""
+    the caller's stays as it was set, for another run. ``on_time(t)`` is
+    called every :data:`ON_TIME_EVERY` simulated seconds (the run then
+    advances in those steps: every system here is discrete or
+    event-driven, so the run is the same, as a test checks)."""
     simulator = Simulator(diagram, None if context is None
                           else context.Clone())
     if config is not None:
@@ -161,7 +168,17 @@ def _advance(diagram, judge: Judge, t_max: float,
     began = time.perf_counter()
     try:
         simulator.Initialize()
-        status = simulator.AdvanceTo(t_max)
+        if on_time is None:
+            status = simulator.AdvanceTo(t_max)
+        else:
+            status, k = None, 0
+            while status is None or (
+                    status.reason() != SimulatorStatus.ReturnReason
+                    .kReachedTerminationCondition
+                    and simulator.get_context().get_time() < t_max):
+                k += 1
+                status = simulator.AdvanceTo(min(k * ON_TIME_EVERY, t_max))
+                on_time(simulator.get_context().get_time())
     except SystemExit as e:
         # A failed Drake internal check: never let it end the interpreter.
         raise RuntimeError(f"Drake stopped the simulation: {e}") from None
@@ -231,7 +248,7 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
              diagram=None, criteria: JudgeCriteria = None,
              robot: str = "kinematic",
              simulator_config: SimulatorConfig = None, meshcat=None,
-             context=None) -> SimulationResult:
+             context=None, on_time=None) -> SimulationResult:
     """Simulates one start of ``scenario`` until the object is reached (or
     missed), the robot collides, it stops making progress, a system stops
     the run, or ``t_max`` (default: the scenario's) passes.
@@ -249,8 +266,13 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     was; the default criteria then read the body from the robot the
     planner holds there. The scenario is checked as a file would be,
     ``start_index`` must name a start and ``t_max`` be positive and finite
-    (ValueError naming the argument otherwise)."""
+    (ValueError naming the argument otherwise). ``on_time(t)`` (a
+    callable) hears the simulated time every :data:`ON_TIME_EVERY` s, for
+    a progress display of a long run."""
     check_scenario_input(scenario)
+    if on_time is not None and not callable(on_time):
+        raise TypeError(f"simulate: on_time must be a callable of the "
+                        f"simulated time, got {type(on_time).__name__}")
     _check_run_arguments("simulate", diagram=diagram, stuck=stuck,
                          criteria=criteria,
                          simulator_config=simulator_config)
@@ -288,7 +310,7 @@ def simulate(scenario: Scenario, start_index: int = 0, *,
     judge = Judge([robot], world=world, stuck=stuck,
                   stop_system=diagram.GetSubsystemByName("robot"))
     context, wall_time = _advance(diagram, judge, t_max, simulator_config,
-                                  context)
+                                  context, on_time)
     return _result(name=scenario.name, start_index=start_index, robot=robot,
                    logs=sinks, verdict=judge.verdicts[0], context=context,
                    wall_time=wall_time)
