@@ -102,3 +102,50 @@ def test_no_help_text_cites_an_issue():
         with contextlib.redirect_stdout(out):
             main([command, "-h"] if command else ["-h"])
         assert not re.search(r"\bissue \d", out.getvalue()), command
+
+
+def _code_lines(page):
+    """The lines of ``page``'s code blocks (fenced, or indented four
+    spaces after a blank line), continuation backslashes joined."""
+    lines, fenced, previous_blank, indented = [], False, True, False
+    for line in page.read_text().splitlines():
+        if line.lstrip().startswith("```"):
+            fenced = not fenced
+            continue
+        indented = (line.startswith("    ") and (previous_blank or indented)
+                    and not fenced)
+        if fenced or indented:
+            lines.append(line.strip())
+        previous_blank = not line.strip()
+    return "\n".join(lines).replace("\\\n", " ").splitlines()
+
+
+def _documented_commands():
+    found = []
+    for page in PAGES:
+        for line in _code_lines(page):
+            command = re.sub(r"^(\.venv/bin/|\$ )", "", line).split(" #")[0]
+            # A synopsis ([optional], A | B, ...) is not a command to run.
+            if command.startswith("drake-adaptive ") and not re.search(
+                    r"[\[\]|]|\.\.\.", command):
+                found.append((page.relative_to(ROOT), command.strip()))
+    return found
+
+
+def test_every_documented_command_is_one_the_cli_takes():
+    """Each ``drake-adaptive`` command in a code block of the docs names
+    a subcommand and options that exist, with values they take (the
+    BARN folder written $BARN_DIR, a placeholder): parsed, not run
+    (tests/test_first_hour.py runs the README's first-hour block)."""
+    import shlex
+    from drake_adaptive.cli import build_parser
+    commands = _documented_commands()
+    assert len(commands) > 20
+    wrong = []
+    for page, command in commands:
+        try:
+            build_parser().parse_args(shlex.split(command)[1:])
+        except SystemExit as e:
+            if e.code:
+                wrong.append(f"{page}: {command}")
+    assert not wrong, wrong
