@@ -405,7 +405,8 @@ def _shipped_robot_on_a_floor(command):
     pose, drive = multibody_robot.add_multibody_drive(
         builder, plant=plant, base=base,
         model_instance=base.chassis.model_instance(), start=[0.0, 0.0, 0.0],
-        robot=multibody_robot.robot_params_for(base), period=0.1)
+        robot=multibody_robot.robot_params_for(base), period=0.1,
+        export=False)
     source = builder.AddSystem(ConstantVectorSource(list(command)))
     builder.Connect(source.get_output_port(),
                     drive.get_wheel_velocities_input_port())
