@@ -23,7 +23,7 @@ from drake_adaptive.params import (
     PlannerParams, RobotParams, SonarParams, checked_params, copied_property,
     raise_problems, safety_distance_problems)
 from drake_adaptive.systems import _twins
-from drake_adaptive.systems._parameters import Tunable
+from drake_adaptive.systems._parameters import Shared, Tunable
 from drake_adaptive.systems._ports import port_accessor
 
 BAD_INPUT_PREFIX = "planner: "
@@ -53,29 +53,6 @@ def clean_ranges(ranges, max_range: float) -> list[float]:
 
 
 _GOAL_REACHED = float(Mode.GOAL_REACHED)
-
-
-class _Held:
-    """A planner's memory as the Context holds it: copied as itself.
-
-    Drake copies an abstract state value twice per step (into the update's
-    scratch state and back), and a Python value by ``copy.deepcopy``: for
-    extended's memory a walk of some 30 objects every step, a measurable
-    part of a BARN run (``docs/planners.md``). The memory is immutable by this module's contract (a step
-    returns a new one and never changes the one it was given), so a copy
-    may be the same object: a context cloned for another run still shares
-    nothing that changes."""
-
-    __slots__ = ("memory",)
-
-    def __init__(self, memory):
-        self.memory = memory
-
-    def __deepcopy__(self, memo):
-        return self
-
-    def __copy__(self):
-        return self
 
 
 @dataclasses.dataclass
@@ -192,8 +169,14 @@ class SonarPlanner(LeafSystem, Tunable):
         self._reference_state = self.DeclareDiscreteState(2)
         self._mode_state = self.DeclareDiscreteState(
             [float(Mode.MOTION_TRACKING)])
+        # The memory is held copied as itself: Drake copies an abstract
+        # state value twice per step, a Python one by copy.deepcopy (for
+        # extended's memory a walk of some 30 objects every step), and the
+        # memory is immutable by this module's contract (a step returns a
+        # new one), so a context cloned for another run shares nothing
+        # that changes.
         self._memory_state = self.DeclareAbstractState(
-            AbstractValue.Make(_Held(self.initial_memory())))
+            AbstractValue.Make(Shared(self.initial_memory())))
         # The goal the memory was built for (NaN before the first step).
         self._memory_goal_state = self.DeclareDiscreteState(
             [math.nan, math.nan])
@@ -246,7 +229,7 @@ class SonarPlanner(LeafSystem, Tunable):
     def memory(self, context):
         """The planner's memory as stored in ``context``."""
         return context.get_abstract_state(
-            self._memory_state).get_value().memory
+            self._memory_state).get_value().value
 
     def memory_goal(self, context) -> tuple[float, float]:
         """The goal the memory in ``context`` was built for (NaN before the
@@ -292,5 +275,5 @@ class SonarPlanner(LeafSystem, Tunable):
         discrete.set_value(self._reference_state, reference)
         discrete.set_value(self._mode_state, (float(mode),))
         state.get_mutable_abstract_state(self._memory_state).set_value(
-            _Held(memory))
+            Shared(memory))
         return EventStatus.Succeeded()

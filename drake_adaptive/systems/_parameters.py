@@ -27,9 +27,10 @@ from pydrake.common.value import AbstractValue, Value
 from pydrake.systems.framework import AbstractParameterIndex, ValueProducer
 
 
-class _Shared:
-    """A cache or parameter value copied as itself: what it holds is
-    never changed (frozen parameters, or a twin system with no state)."""
+class Shared:
+    """A cache, parameter or state value copied as itself: what it holds
+    is never changed (frozen parameters, a twin system with no state, a
+    planner's immutable memory)."""
 
     __slots__ = ("value",)
 
@@ -60,10 +61,10 @@ class Tunable:
         # None for self: no reference cycle through the system.
         self._tunables_itself = itself
         self._tunables_index = AbstractParameterIndex(
-            self.DeclareAbstractParameter(Value[object](_Shared(value))))
+            self.DeclareAbstractParameter(Value[object](Shared(value))))
         self._twin_cache = self.DeclareCacheEntry(
             "tunables", ValueProducer(
-                allocate=AbstractValue.Make(_Shared(None)).Clone,
+                allocate=AbstractValue.Make(Shared(None)).Clone,
                 calc=self._calc_twin),
             prerequisites_of_calc={
                 self.abstract_parameter_ticket(self._tunables_index)})
@@ -90,7 +91,7 @@ class Tunable:
         constructor checks them (:meth:`check_tunables`)."""
         self.check_tunables(value)
         context.get_mutable_abstract_parameter(
-            self._tunables_index).set_value(_Shared(value))
+            self._tunables_index).set_value(Shared(value))
 
     def _calc_twin(self, context, cached):
         value = self.get_tunables(context)
@@ -99,7 +100,7 @@ class Tunable:
         else:
             twin = (self if self._tunables_itself is None
                     else self._tunables_itself)
-        cached.set_value(_Shared(twin))
+        cached.set_value(Shared(twin))
 
     def _twin(self, context):
         """This system built from ``context``'s tunables (itself when they

@@ -30,7 +30,7 @@ from pydrake.systems.framework import (
 from pydrake.systems.scalar_conversion import SystemScalarConverter
 
 from drake_adaptive.systems import _scalar
-from drake_adaptive.systems._parameters import Tunable, _Shared
+from drake_adaptive.systems._parameters import Tunable, Shared
 
 SCALARS = (AutoDiffXd, Expression)
 
@@ -105,7 +105,7 @@ def _host(T, system):
     # change of the parameter, not one per update.
     twin._floats_cache = twin.DeclareCacheEntry(
         "float_context", ValueProducer(
-            allocate=AbstractValue.Make(_Shared(None)).Clone,
+            allocate=AbstractValue.Make(Shared(None)).Clone,
             calc=functools.partial(_calc_floats, twin)),
         prerequisites_of_calc={twin.tunables_ticket()})
     return twin
@@ -115,9 +115,9 @@ def _calc_floats(twin, context, cached):
     system = twin._float_system
     floats = system.CreateDefaultContext()
     floats.get_mutable_abstract_parameter(
-        system._tunables_index).set_value(_Shared(twin.get_tunables(context)))
+        system._tunables_index).set_value(Shared(twin.get_tunables(context)))
     system._twin(floats)
-    cached.set_value(_Shared(floats))
+    cached.set_value(Shared(floats))
 
 
 def _float_context(twin, context):
