@@ -102,15 +102,31 @@ def numbers_problems(field: str, values) -> Problems:
 def field_problems(params, ranges: dict, prefix: str) -> Problems:
     """The range problems of each field of dataclass ``params``: a list
     field must hold finite numbers, a number field be finite and in its
-    range (``ranges[name]``, unbounded when absent). Values of other types
-    (text, booleans) are left to the schema checks of a scenario file,
-    except that a number field given text or a boolean is reported."""
+    range (``ranges[name]``, unbounded when absent), a switch (a ``bool``
+    field) be True or False. A value of the wrong kind (text, a list for
+    a number, a number for a list or a switch) is reported too: a
+    parameter group built in code meets no schema check."""
     problems = []
     for f in dataclasses.fields(params):
         value = getattr(params, f.name)
         where = f"{prefix}.{f.name}" if prefix else f.name
-        if isinstance(value, (list, tuple)):
-            problems += numbers_problems(where, value)
+        if f.type in (bool, "bool"):
+            # A switch given 1, "yes" or a list would read as truthy and
+            # turn a rule on without a word.
+            if not (isinstance(value, bool)
+                    or type(value).__name__ == "bool_"):  # NumPy's
+                problems.append((where, f"expected True or False, got "
+                                 f"{_describe(value)}"))
+        elif typing.get_origin(f.type) is list and not isinstance(
+                value, (list, tuple)):
+            problems.append((where, f"expected a list of numbers, got "
+                             f"{_describe(value)}"))
+        elif isinstance(value, (list, tuple)):
+            if f.type in (float, int, "float", "int"):
+                problems.append((where, f"expected a number, got "
+                                 f"{_describe(value)}"))
+            else:
+                problems += numbers_problems(where, value)
         elif isinstance(value, (int, float)) and not isinstance(value, bool):
             message = number_problem(value, ranges.get(f.name))
             if message:
@@ -120,9 +136,6 @@ def field_problems(params, ranges: dict, prefix: str) -> Problems:
                                  f"{value:g}"))
         elif f.type in (float, int, "float", "int"):
             problems.append((where, f"expected a number, got "
-                             f"{_describe(value)}"))
-        elif typing.get_origin(f.type) is list:
-            problems.append((where, f"expected a list of numbers, got "
                              f"{_describe(value)}"))
     return problems
 
@@ -200,6 +213,31 @@ def check_instance(owner: str, argument: str, value, kinds,
         return value
     raise argument_error(owner, argument, expected
                          + (" (or None)" if optional else ""), value)
+
+
+def check_number(owner: str, argument: str, value,
+                 allowed: Range = None, unit: str = "") -> float:
+    """``value`` as a float: a real number (``TypeError`` otherwise:
+    text, a boolean, a list), finite and within ``allowed``
+    (``ValueError``). ``unit`` names what it counts, e.g. ``"of metres"``."""
+    what = f"a number {unit}".rstrip()
+    if not is_real(value):
+        raise argument_error(owner, argument, what, value)
+    problem = number_problem(value, allowed)
+    if problem:
+        head = f"{owner}: " if owner else ""
+        raise ValueError(f"{head}{argument} {problem}")
+    return float(value)
+
+
+def check_name(owner: str, argument: str, value) -> str:
+    """``value`` when it is a non-empty str (a name Drake keeps)."""
+    if not isinstance(value, str):
+        raise argument_error(owner, argument, "a non-empty str", value)
+    if not value:
+        raise argument_error(owner, argument, "a non-empty str", value,
+                             ValueError)
+    return value
 
 
 def check_bool(owner: str, argument: str, value) -> bool:

@@ -12,6 +12,7 @@ from pydrake.systems.framework import DiagramBuilder
 import drake_adaptive as da
 from drake_adaptive.loop.judge import JudgeCriteria
 from drake_adaptive.loop.simulate import StuckRule
+from drake_adaptive.worlds.errors import ScenarioValidationError
 from drake_adaptive.systems.noise import (
     NoiseParams, NoisyRanges, OdometryDrift)
 
@@ -74,6 +75,22 @@ def hand_made_robot_without_planner_params():
     r.planner_params = None
     (result,) = da.simulate_robots(diagram, [r], t_max=0.5)
     return result
+
+
+def bare_plant():
+    """A MultibodyPlant not yet finalized, with its SceneGraph."""
+    return AddMultibodyPlantSceneGraph(DiagramBuilder(), time_step=0.001)
+
+
+def a_context_call(method, *args, **kwargs):
+    """``robot.<method>(...)`` on a built kinematic robot."""
+    diagram, r = a_logged_diagram()
+    return getattr(r, method)(*args, **kwargs)
+
+
+def scenario_with(**groups):
+    da.validate_scenario(da.Scenario(name="s", goal=GOAL, starts=[START],
+                                     **groups))
 
 
 # (id, call, exception, words the message must hold)
@@ -282,6 +299,131 @@ CASES = [
     ("box-angle-nan",
      lambda: da.Box(center=[0, 0], size=[1, 1], angle=math.nan),
      ValueError, "Box: angle must be a finite number"),
+    # Parameter groups built in code: a switch, a number and a list field
+    # given the wrong kind of value.
+    ("planner-switch-number",
+     lambda: da.make_planner("extended", params=da.PlannerParams(
+         echo_map=1)), ValueError,
+     "planner.echo_map: expected True or False, got int 1"),
+    ("planner-switch-text",
+     lambda: da.make_planner("extended", params=da.PlannerParams(
+         speed_rule="no")), ValueError,
+     "planner.speed_rule: expected True or False"),
+    ("planner-number-list",
+     lambda: da.make_planner("paper", params=da.PlannerParams(
+         d_n=[0.1, 0.2])), ValueError,
+     "planner.d_n: expected a number, got list"),
+    ("sonar-angles-number",
+     lambda: da.SonarRing(sonar=da.SonarParams(angles_deg=-1.0)),
+     ValueError, "sonar.angles_deg: expected a list of numbers"),
+    ("noise-sigma-negative",
+     lambda: robot(noise=NoiseParams(range_sigma=-0.1)), ValueError,
+     "noise.range_sigma: must be >= 0"),
+    ("noise-seed-text", lambda: robot(noise=NoiseParams(seed="x")),
+     ValueError, "noise.seed: expected a number"),
+    ("noise-sigma-nan", lambda: robot(noise=NoiseParams(range_sigma=math.nan)),
+     ValueError, "noise.range_sigma: must be a finite number"),
+    ("scenario-robot-dict", lambda: scenario_with(robot={}),
+     ScenarioValidationError,
+     "robot: expected a RobotParams, got dict"),
+    ("scenario-planner-dict", lambda: scenario_with(planner={}),
+     ScenarioValidationError,
+     "planner: expected a PlannerParams, got dict"),
+    # The robot's context setters.
+    ("set-start-context-none",
+     lambda: a_context_call("set_start", None, START), TypeError,
+     "set_start: context must be the root Context"),
+    ("set-goal-context-none",
+     lambda: a_context_call("set_goal", None, GOAL), TypeError,
+     "set_goal: context must be the root Context"),
+    ("set-params-context-none",
+     lambda: a_context_call("set_params", None), TypeError,
+     "set_params: context must be the root Context"),
+    ("tunables-context-text", lambda: a_context_call("tunables", "ctx"),
+     TypeError, "tunables: context must be the root Context"),
+    ("set-start-other-diagram",
+     lambda: a_context_call("set_start",
+                            a_logged_diagram()[0].CreateDefaultContext(),
+                            START),
+     ValueError, "set_start: context must be the root context of the "
+     "diagram that holds robot 'r'"),
+    ("set-start-pose-text", lambda: a_context_call(
+        "set_start", a_logged_diagram()[0].CreateDefaultContext(), "xyz"),
+     TypeError, "set_start: pose must be [u, v, theta]"),
+    ("default-pose-text", lambda: robot(default_pose="yes"), TypeError,
+     "default_pose must be True or False"),
+    # The world builders.
+    ("scenario-world-height-text",
+     lambda: da.add_scenario_world(DiagramBuilder(), scenario(),
+                                   height="tall"), TypeError,
+     "add_scenario_world: height must be a number of metres"),
+    ("scenario-world-height-zero",
+     lambda: da.add_scenario_world(DiagramBuilder(), scenario(), height=0.0),
+     ValueError, "add_scenario_world: height must be > 0"),
+    ("scenario-world-finalize-text",
+     lambda: da.add_scenario_world(DiagramBuilder(), scenario(),
+                                   finalize="no"), TypeError,
+     "add_scenario_world: finalize must be True or False"),
+    ("scenario-world-time-step-inf",
+     lambda: da.add_scenario_world(DiagramBuilder(), scenario(),
+                                   time_step=math.inf), ValueError,
+     "add_scenario_world: time_step must be a finite number"),
+    ("sdf-world-missing-file",
+     lambda: da.add_sdf_world(DiagramBuilder(), "no-such-world.sdf"),
+     ValueError, "add_sdf_world: path 'no-such-world.sdf': no such file"),
+    ("sdf-world-path-number", lambda: da.add_sdf_world(DiagramBuilder(), 3),
+     TypeError, "add_sdf_world: path must be a file path"),
+    ("obstacles-prefix-number",
+     lambda: da.add_obstacles(bare_plant()[0], [], prefix=3), TypeError,
+     "add_obstacles: prefix must be a non-empty str"),
+    ("obstacles-height-negative",
+     lambda: da.add_obstacles(bare_plant()[0], [], height=-1.0), ValueError,
+     "add_obstacles: height must be > 0"),
+    ("floor-friction-nan",
+     lambda: da.add_floor(bare_plant()[0], friction=math.nan), ValueError,
+     "add_floor: friction must be a finite number"),
+    ("floor-friction-zero",
+     lambda: da.add_floor(bare_plant()[0], friction=0.0), ValueError,
+     "add_floor: friction must be > 0"),
+    ("floor-bounds-3-long",
+     lambda: da.add_floor(bare_plant()[0], bounds=[0, 0, 1]), TypeError,
+     "add_floor: bounds must be [u0, v0, u1, v1]"),
+    ("robot-model-name-number",
+     lambda: da.add_robot_model(bare_plant()[0], name=0), TypeError,
+     "add_robot_model: name must be a str"),
+    ("write-sdf-model-name-empty",
+     lambda: da.write_sdf([], "w.sdf", model_name=""), ValueError,
+     "write_sdf: model_name must be a non-empty str"),
+    ("write-sdf-height-text",
+     lambda: da.write_sdf([], "w.sdf", height="tall"), TypeError,
+     "write_sdf: height must be a number of metres"),
+    ("sdf-world-path-unknown", lambda: da.sdf_world_path("moon"), ValueError,
+     "name: unknown SDF world 'moon'"),
+    ("make-planner-kind-unknown", lambda: da.make_planner("fastest"),
+     ValueError, "kind: unknown planner 'fastest'"),
+    # The rest.
+    ("body-geometry-color-text",
+     lambda: da.RobotBodyGeometry(bare_plant()[1], name="b", color="red"),
+     TypeError, "RobotBodyGeometry: color must be [r, g, b, a]"),
+    ("body-geometry-name-empty",
+     lambda: da.RobotBodyGeometry(bare_plant()[1], name=""), ValueError,
+     "RobotBodyGeometry: name must be a non-empty str"),
+    ("linearize-mode-list",
+     lambda: da.linearize_tracking_loop(pose=START, reference=GOAL,
+                                        mode=[0]), TypeError,
+     "linearize_tracking_loop: mode must be a Mode"),
+    ("linearize-controller-text",
+     lambda: da.linearize_tracking_loop(pose=START, reference=GOAL,
+                                        controller="fast"), TypeError,
+     "linearize_tracking_loop: controller must be a ControllerParams"),
+    ("stuck-loop-distance-zero", lambda: StuckRule(loop_distance=0.0),
+     ValueError, "StuckRule.loop_distance must be a finite number > 0"),
+    ("stuck-loop-heading-zero", lambda: StuckRule(loop_heading_deg=0.0),
+     ValueError, "StuckRule.loop_heading_deg must be a finite number > 0"),
+    ("judge-tolerance-bool", lambda: JudgeCriteria(goal_tolerance=True),
+     ValueError, "JudgeCriteria.goal_tolerance must be positive"),
+    ("simulate-t-max-bool", lambda: da.simulate(scenario(), t_max=True),
+     ValueError, "t_max must be a number"),
 ]
 
 

@@ -210,7 +210,8 @@ def test_a_goal_that_is_not_finite_is_refused_in_the_port_and_set_goal():
                                  "[inf, 2.0]")
     with pytest.raises(ValueError, match="robot 'q': goal must be finite"):
         _build("paper", [2.0, 1.0, 0.0], [1.0, math.nan], name="q")
-    with pytest.raises(ValueError, match="robot 'scout': start"):
+    with pytest.raises(ValueError,
+                       match="robot 'scout': set_start: pose must be"):
         robot.set_start(context, [1.0, math.nan, 0.0])
 
 

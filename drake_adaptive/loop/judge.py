@@ -94,7 +94,8 @@ class JudgeCriteria:
         for name in ("goal_tolerance", "body_radius", "body_height",
                      "barn_goal_radius", "barn_time_limit", "max_substep"):
             value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value)
+            if not (isinstance(value, (int, float))
+                    and not isinstance(value, bool) and math.isfinite(value)
                     and value > 0.0):
                 raise ValueError(f"JudgeCriteria.{name} must be positive "
                                  f"and finite, got {value!r}")
@@ -156,6 +157,16 @@ class StuckRule:
                     and not isinstance(value, bool) and value >= 0.0):
                 raise ValueError(f"StuckRule.{f.name} must be a number >= 0 "
                                  f"(inf: never), got {value!r}")
+        # The loop rule's grid and clock: a zero cell or sample has no
+        # pose in it (it divided by zero), an infinite one holds every
+        # pose (every stand would be a loop); its off switch is
+        # loop_after = inf.
+        for name in ("loop_distance", "loop_heading_deg", "loop_sample"):
+            value = getattr(self, name)
+            if not 0.0 < value < math.inf:
+                raise ValueError(f"StuckRule.{name} must be a finite number "
+                                 f"> 0 (loop_after = inf turns the loop "
+                                 f"rule off), got {value!r}")
 
 
 _ROTATION_MODES = (int(Mode.SELF_ROTATION_CW), int(Mode.SELF_ROTATION_CCW))

@@ -17,7 +17,7 @@ from pydrake.autodiffutils import (
 from drake_adaptive.mode import Mode
 from drake_adaptive.params import (
     POSITIVE, ControllerParams, PlannerParams, RobotParams, argument_error,
-    is_real, is_sequence, number_problem, raise_problems)
+    checked_params, is_real, is_sequence, number_problem, raise_problems)
 from drake_adaptive.systems.controller import PIController
 from drake_adaptive.systems.plant import DifferentialDrivePlant
 
@@ -60,7 +60,13 @@ def linearize_tracking_loop(
     wheel, a reference behind the robot: see :class:`PIController`).
     Raises ``ValueError`` for bad parameters or a point that is not finite.
     """
-    controller = controller or ControllerParams()
+    owner = "linearize_tracking_loop"
+    controller = checked_params(owner, "controller", controller,
+                                ControllerParams)
+    # Type checks only: the systems below keep their own copies.
+    for argument, value, kind in (("robot", robot, RobotParams),
+                                  ("planner", planner, PlannerParams)):
+        checked_params(owner, argument, value, kind)
     point = [("pose", pose, 3), ("reference", reference, 2),
              ("integrals", integrals, 2), ("applied", applied, 2)]
     problems = []
@@ -73,7 +79,9 @@ def linearize_tracking_loop(
             problems.append((name, f"expected {n} finite numbers, got "
                              f"{values.tolist()}"))
     raise_problems(problems, "linearize_tracking_loop")
-    if not isinstance(mode, Mode) and mode not in set(map(int, Mode)):
+    if not isinstance(mode, Mode) and not (
+            isinstance(mode, int) and not isinstance(mode, bool)
+            and mode in set(map(int, Mode))):
         raise argument_error("linearize_tracking_loop", "mode", "a Mode",
                              mode)
     plant = DifferentialDrivePlant(

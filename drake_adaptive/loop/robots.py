@@ -30,7 +30,7 @@ from drake_adaptive.params import (
     EXTENDED_A_MAX, POSITIVE, ControllerParams, PlannerParams, RobotParams,
     SonarParams, WheelDriveParams, argument_error, at_rate, check_bool,
     check_instance, check_vector, is_real, is_sequence, number_problem,
-    numbers_problems, raise_problems, rate_problems)
+    raise_problems, rate_problems)
 from drake_adaptive.planners import make_planner
 from drake_adaptive.planners._base import PlannerTunables
 from drake_adaptive.planners.extended import rotation_speed
@@ -136,17 +136,16 @@ class AdaptiveRobot:
         last θ. A run from it is the run of a robot built with that
         ``start``."""
         build = self._built("set_start")
-        pose = _checked_start(self.name, pose)
+        pose = _checked_start(self.name, pose, argument="set_start: pose")
+        plant_context = self._context_of("set_start", self.plant, context)
         if build.wheel_base is None:
-            self.plant.set_pose(self.plant.GetMyMutableContextFromRoot(
-                context), pose)
+            self.plant.set_pose(plant_context, pose)
             return
         self.plant.SetFreeBodyPose(
-            self.plant.GetMyMutableContextFromRoot(context),
-            build.wheel_base.chassis,
+            plant_context, build.wheel_base.chassis,
             start_transform(self.plant, build.wheel_base, pose))
-        self.planar_pose.set_theta(
-            self.planar_pose.GetMyMutableContextFromRoot(context), pose[2])
+        self.planar_pose.set_theta(self._context_of(
+            "set_start", self.planar_pose, context), pose[2])
 
     def set_goal(self, context, goal) -> None:
         """Sets the goal [u_o, v_o] (m) in ``context`` (a context of the
@@ -155,8 +154,8 @@ class AdaptiveRobot:
         ``ValueError`` naming the robot and the value unless two finite
         numbers."""
         self._built("set_goal")
-        self.goal_source.set_goal(
-            self.goal_source.GetMyMutableContextFromRoot(context), goal)
+        self.goal_source.set_goal(self._context_of(
+            "set_goal", self.goal_source, context), goal)
 
     def set_params(self, context, *, planner: PlannerParams = None,
                    sonar: SonarParams = None,
@@ -173,6 +172,7 @@ class AdaptiveRobot:
         cannot change in a context: ``planner.dt`` (every period) and the
         sonar count."""
         build = self._built("set_params")
+        self._context_of("set_params", self.planner, context)
         check_param_types("set_params", robot=robot, sonar=sonar,
                           planner=planner, controller=controller)
         given = dict(build.given)
@@ -198,7 +198,25 @@ class AdaptiveRobot:
         it) that ``context`` holds: what :meth:`set_params` set, else the
         build's (the judge reads the body radius here)."""
         return self.planner.get_tunables(
-            self.planner.GetMyContextFromRoot(context))
+            self._context_of("tunables", self.planner, context))
+
+    def _context_of(self, what: str, system, root):
+        """``system``'s context in ``root``, the root context of the
+        diagram that holds this robot: ``TypeError`` for anything but a
+        Context (None reached Drake as a null pointer, which ends the
+        program), ``ValueError`` for another diagram's or a subsystem's."""
+        from pydrake.systems.framework import Context_
+        if not isinstance(root, Context_[float]):
+            raise argument_error(what, "context", "the root Context of the "
+                                 f"diagram that holds robot {self.name!r}",
+                                 root)
+        try:
+            return system.GetMyMutableContextFromRoot(root)
+        except RuntimeError as e:
+            first = str(e).splitlines()[0] if str(e) else type(e).__name__
+            raise ValueError(f"{what}: context must be the root context of "
+                             f"the diagram that holds robot {self.name!r} "
+                             f"({first})") from None
 
     def _built(self, what: str):
         if self.build is None:
@@ -349,6 +367,10 @@ def check_robot_arguments(*, builder, scene_graph, obstacles, robot,
     obstacles = check_obstacles(owner, obstacles)
     check_param_types(owner, robot=robot, sonar=sonar, planner=planner,
                       controller=controller, noise=noise, drive=drive)
+    if noise is not None:
+        # Checked here, not only where a noise system is built: a NaN or
+        # negative sigma reads as "no noise" and would pass unseen.
+        raise_problems(noise.problems(), owner)
     check_instance(owner, "name", more.get("name", ""), str, "a str",
                    optional=False)
     if "start" in more:
@@ -381,8 +403,9 @@ def check_robot_arguments(*, builder, scene_graph, obstacles, robot,
                              "(right, left), each a str, or None", joints)
     check_instance(owner, "model_instance", more.get("model_instance"),
                    ModelInstanceIndex, "a ModelInstanceIndex")
-    if "hold" in more:
-        check_bool(owner, "hold", more["hold"])
+    for switch in ("hold", "default_pose"):
+        if switch in more:
+            check_bool(owner, switch, more[switch])
     if more.get("sonar_height") is not None:
         problem = number_problem(more["sonar_height"], POSITIVE)
         if problem:
@@ -507,15 +530,14 @@ class _Build:
                 for role, value in values.items()]
 
 
-def _checked_start(name: str, pose) -> list:
+def _checked_start(name: str, pose, argument: str = "start") -> list:
+    """``pose`` as [u, v, θ] floats; ``TypeError`` or ``ValueError``
+    naming ``argument`` and the robot."""
     if hasattr(pose, "tolist"):  # a NumPy array
         pose = pose.tolist()
-    problems = numbers_problems("start", pose)
-    if not problems and len(pose) != 3:
-        problems = [("start", "expected [u, v, theta] (3 numbers), got "
-                     f"{len(pose)}")]
-    raise_problems(problems, f"robot {name!r}" if name else "the robot")
-    return [float(x) for x in pose]
+    return check_vector(f"robot {name!r}" if name else "the robot",
+                        argument, pose, 3,
+                        "[u, v, theta] (3 finite numbers: m, m, rad)")
 
 
 def add_adaptive_robot(
@@ -619,7 +641,8 @@ def add_adaptive_robot(
         noise=noise, plant=plant, drive=drive, name=name, start=start,
         goal=goal, log=log, kind=kind, color=color, chassis=chassis,
         wheel_joints=wheel_joints, model_instance=model_instance,
-        wheel_radius=wheel_radius, sonar_height=sonar_height, hold=hold)
+        wheel_radius=wheel_radius, sonar_height=sonar_height, hold=hold,
+        default_pose=default_pose)
     if (scene_graph is None or obstacles) and sonar_height is not None:
         raise ValueError("add_adaptive_robot: sonar_height is for the "
                          "SceneGraph sonar (give scene_graph= and no "

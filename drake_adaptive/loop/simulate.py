@@ -117,6 +117,9 @@ def mean_dv(wheel_velocities) -> float:
 
 
 def _check_t_max(t_max) -> float:
+    if isinstance(t_max, bool):
+        # float(True) is 1.0: a switch is no duration.
+        raise ValueError(f"t_max must be a number, got {t_max!r}")
     try:
         value = float(t_max)
     except (TypeError, ValueError):

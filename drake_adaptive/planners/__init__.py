@@ -59,7 +59,7 @@ def _checked(kind: str) -> str:
                         f"{', '.join(_REGISTRY)}; got "
                         f"{type(kind).__name__} {kind!r}")
     if kind not in _REGISTRY:
-        raise ValueError(f"unknown planner {kind!r}; known: "
+        raise ValueError(f"kind: unknown planner {kind!r}; known: "
                          f"{', '.join(_REGISTRY)}")
     return kind
 

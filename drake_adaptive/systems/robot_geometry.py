@@ -9,7 +9,7 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.framework import LeafSystem
 
 from drake_adaptive.params import (
-    RobotParams, check_instance, checked_params)
+    RobotParams, check_instance, check_name, check_vector, checked_params)
 from drake_adaptive.systems._ports import port_accessor
 
 BODY_HEIGHT = 0.3
@@ -50,6 +50,9 @@ class RobotBodyGeometry(LeafSystem):
                        SceneGraph, "a pydrake SceneGraph", optional=False)
         robot = checked_params("RobotBodyGeometry", "robot", robot,
                                RobotParams)
+        check_name("RobotBodyGeometry", "name", name)
+        color = check_vector("RobotBodyGeometry", "color", color, 4,
+                             "[r, g, b, a] (4 finite numbers)")
         self._source_id = scene_graph.RegisterSource(name)
         self._frame_id = scene_graph.RegisterFrame(
             self._source_id, GeometryFrame(f"{name}_body"))

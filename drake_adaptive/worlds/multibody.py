@@ -35,7 +35,9 @@ from pydrake.multibody.plant import (
 from drake_adaptive.geometry.obstacles import (  # noqa: F401 -- re-exported
     OBSTACLE_HEIGHT, Box, Circle, Obstacle, Polygon, check_obstacles, cross,
     signed_area, triangulate)
-from drake_adaptive.params import check_instance
+from drake_adaptive.params import (
+    NON_NEGATIVE, POSITIVE, check_bool, check_instance, check_name,
+    check_number, is_sequence)
 from drake_adaptive.worlds.scenario import Scenario
 
 
@@ -173,6 +175,9 @@ def add_obstacles(plant: MultibodyPlant, obstacles: typing.Sequence[Obstacle],
     collision GeometryIds."""
     _check_plant("add_obstacles", plant)
     obstacles = check_obstacles("add_obstacles", obstacles)
+    height = check_number("add_obstacles", "height", height, POSITIVE,
+                          "of metres")
+    check_name("add_obstacles", "prefix", prefix)
     body = plant.world_body()
     friction = CoulombFriction(0.5, 0.5)
     ids = []
@@ -188,10 +193,16 @@ def add_obstacles(plant: MultibodyPlant, obstacles: typing.Sequence[Obstacle],
     return ids
 
 
-def _world_plant(builder, *, plant, scene_graph, time_step):
-    """The caller's (plant, scene_graph), or a new pair named ``plant`` and
-    ``scene_graph`` (Drake's names, which ``AddDefaultVisualization``
-    looks for)."""
+def _world_plant(owner, builder, *, plant, scene_graph, time_step,
+                 finalize):
+    """(plant, scene_graph, finalize): the caller's pair, or a new pair
+    named ``plant`` and ``scene_graph`` (Drake's names, which
+    ``AddDefaultVisualization`` looks for); ``finalize`` None resolved
+    (finalize a plant made here, not the caller's)."""
+    check_number(owner, "time_step", time_step, NON_NEGATIVE, "of seconds")
+    if finalize is not None:
+        check_bool(owner, "finalize", finalize)
+    finalize = plant is None if finalize is None else finalize
     if (plant is None) != (scene_graph is None):
         raise ValueError("plant, scene_graph: give both (as "
                          "AddMultibodyPlantSceneGraph returns them) or "
@@ -200,8 +211,9 @@ def _world_plant(builder, *, plant, scene_graph, time_step):
         if plant.is_finalized():
             raise ValueError("plant: already finalized; add the world "
                              "first and call plant.Finalize() after")
-        return plant, scene_graph
-    return AddMultibodyPlantSceneGraph(builder, time_step=float(time_step))
+        return plant, scene_graph, finalize
+    return AddMultibodyPlantSceneGraph(
+        builder, time_step=float(time_step)) + (finalize,)
 
 
 def add_scenario_world(builder, scenario: Scenario, *,
@@ -220,10 +232,11 @@ def add_scenario_world(builder, scenario: Scenario, *,
     plant."""
     check_instance("add_scenario_world", "scenario", scenario, Scenario,
                    "a Scenario", optional=False)
-    finalize = plant is None if finalize is None else finalize
-    plant, scene_graph = _world_plant(builder, plant=plant,
-                                      scene_graph=scene_graph,
-                                      time_step=time_step)
+    height = check_number("add_scenario_world", "height", height, POSITIVE,
+                          "of metres")
+    plant, scene_graph, finalize = _world_plant(
+        "add_scenario_world", builder, plant=plant, scene_graph=scene_graph,
+        time_step=time_step, finalize=finalize)
     add_obstacles(plant, scenario.obstacles, height=height)
     if finalize:
         plant.Finalize()
@@ -239,10 +252,15 @@ def add_sdf_world(builder, path: typing.Union[str, os.PathLike], *,
     ``scene_graph``, ``time_step`` and ``finalize`` as in
     :func:`add_scenario_world`. (Drake's Parser reads no Gazebo ``.world``
     file: ``worlds/gazebo.py`` reads BARN's.)"""
-    finalize = plant is None if finalize is None else finalize
-    plant, scene_graph = _world_plant(builder, plant=plant,
-                                      scene_graph=scene_graph,
-                                      time_step=time_step)
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"add_sdf_world: path must be a file path (a str "
+                        f"or os.PathLike), got {type(path).__name__}")
+    if not os.path.isfile(path):
+        raise ValueError(f"add_sdf_world: path {os.fspath(path)!r}: no such "
+                         f"file")
+    plant, scene_graph, finalize = _world_plant(
+        "add_sdf_world", builder, plant=plant, scene_graph=scene_graph,
+        time_step=time_step, finalize=finalize)
     Parser(plant).AddModels(os.fspath(path))
     if finalize:
         plant.Finalize()
@@ -274,6 +292,12 @@ def add_floor(plant, *, friction: float = 1.0, bounds=None):
     crash; 50 do not). A box has a finite bounding box and does not; on
     it the wheels roll on a flat top face as on the half space."""
     _check_plant("add_floor", plant)
+    # Zero friction is no floor for wheels: they would spin in place.
+    friction = check_number("add_floor", "friction", friction, POSITIVE)
+    if bounds is not None and not (
+            is_sequence(bounds) and len(bounds) == 4):
+        raise TypeError(f"add_floor: bounds must be [u0, v0, u1, v1] "
+                        f"(4 numbers of metres) or None, got {bounds!r}")
     body = plant.world_body()
     if bounds is None:
         # Drake warns, at every context of a plant with a HalfSpace, that
@@ -286,7 +310,9 @@ def add_floor(plant, *, friction: float = 1.0, bounds=None):
             drake_logger.addFilter(_QuietHalfSpaceWarning())
         pose, shape = RigidTransform(), HalfSpace()
     else:
-        u0, v0, u1, v1 = (float(x) for x in bounds)
+        u0, v0, u1, v1 = (check_number("add_floor", f"bounds[{k}]", x,
+                                       unit="of metres")
+                          for k, x in enumerate(bounds))
         if not (u1 > u0 and v1 > v0):
             raise ValueError(f"bounds: expected [u0, v0, u1, v1] with "
                              f"u1 > u0 and v1 > v0, got {list(bounds)}")
@@ -331,8 +357,10 @@ SDF_WORLDS = ("fig10_mixed_shapes",)
 def sdf_world_path(name: str = "fig10_mixed_shapes") -> str:
     """The path of the shipped SDFormat world ``name`` (see
     :data:`SDF_WORLDS`), for :func:`add_sdf_world`."""
+    check_instance("sdf_world_path", "name", name, str, "a str",
+                   optional=False)
     if name not in SDF_WORLDS:
-        raise ValueError(f"unknown SDF world {name!r}; shipped: "
+        raise ValueError(f"name: unknown SDF world {name!r}; shipped: "
                          f"{', '.join(SDF_WORLDS)}")
     return _data_path("worlds", "sdf", f"{name}.sdf")
 
@@ -342,6 +370,9 @@ def add_robot_model(plant, *, name: str = "robot"):
     model instance named ``name``; returns its ModelInstanceIndex. Call
     before ``Finalize()``."""
     _check_plant("add_robot_model", plant)
+    # "" keeps the model file's name (the parser's, renamed if taken).
+    check_instance("add_robot_model", "name", name, str, "a str",
+                   optional=False)
     parser = Parser(plant)
     parser.SetAutoRenaming(True)
     (instance,) = parser.AddModels(robot_model_path())
@@ -357,6 +388,12 @@ def write_sdf(obstacles: typing.Sequence[Obstacle],
     """Writes ``obstacles`` as one static SDFormat model; convex pieces go to
     ``<stem>_<k>_<j>.obj`` beside it. Returns the path written."""
     obstacles = check_obstacles("write_sdf", obstacles)
+    check_name("write_sdf", "model_name", model_name)
+    height = check_number("write_sdf", "height", height, POSITIVE,
+                          "of metres")
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"write_sdf: path must be a file path (a str or "
+                        f"os.PathLike), got {type(path).__name__}")
     path = os.fspath(path)
     folder, stem = os.path.dirname(path), os.path.splitext(
         os.path.basename(path))[0]

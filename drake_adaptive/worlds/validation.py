@@ -61,7 +61,8 @@ from drake_adaptive.geometry.obstacles import (  # noqa: F401 -- re-exported
     OBSTACLE_TAGS_TEXT, OBSTACLE_TYPES, Box, Circle, ObstacleField, Polygon,
     polygon_problem)
 from drake_adaptive.params import (
-    POSITIVE, Range, parameter_problems, ring_fields)
+    POSITIVE, ControllerParams, PlannerParams, Range, RobotParams,
+    SonarParams, parameter_problems, ring_fields)
 
 _log = logging.getLogger("drake_adaptive.worlds")
 
@@ -481,6 +482,14 @@ def _check_free(scenario, obstacles, c: _ValueChecker, goal_ok, starts_ok):
                   f"(robot.body_radius = {radius:g})")
 
 
+def _parameter_groups() -> dict:
+    """A scenario's parameter groups and their dataclasses."""
+    from drake_adaptive.systems.noise import NoiseParams
+    return {"robot": RobotParams, "sonar": SonarParams,
+            "planner": PlannerParams, "controller": ControllerParams,
+            "noise": NoiseParams}
+
+
 def check_scenario(scenario, source: str = "<python>", *,
                    schema_checked: bool = False) -> list[Problem]:
     """Every problem with ``scenario`` (a
@@ -499,6 +508,15 @@ def check_scenario(scenario, source: str = "<python>", *,
         problems = check_raw(as_raw(scenario), type(scenario), source)
         if problems:
             return problems
+    # A group of another type (a dict where a RobotParams goes) passes
+    # the schema walk, which sees a mapping either way; every rule below
+    # reads the group's fields.
+    wrong = [Problem(source, name, f"expected a {kind.__name__}, got "
+                     f"{type(getattr(scenario, name, None)).__name__}")
+             for name, kind in _parameter_groups().items()
+             if not isinstance(getattr(scenario, name, kind()), kind)]
+    if wrong:
+        return wrong
     c = _ValueChecker(source)
     c.number("t_max", scenario.t_max, _POSITIVE)
     ticks = tick_problem(scenario.t_max, scenario.planner.dt)
