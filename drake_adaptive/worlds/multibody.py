@@ -261,7 +261,14 @@ def add_sdf_world(builder, path: typing.Union[str, os.PathLike], *,
     plant, scene_graph, finalize = _world_plant(
         "add_sdf_world", builder, plant=plant, scene_graph=scene_graph,
         time_step=time_step, finalize=finalize)
-    Parser(plant).AddModels(os.fspath(path))
+    try:
+        Parser(plant).AddModels(os.fspath(path))
+    except RuntimeError as e:
+        # The parser's own account (an unknown suffix, a malformed file),
+        # its first line, with the argument named.
+        first = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise ValueError(f"add_sdf_world: path {os.fspath(path)!r}: "
+                         f"{first}") from None
     if finalize:
         plant.Finalize()
     return plant, scene_graph
