@@ -91,6 +91,10 @@ OPTIONS = {
     "--output": dict(required=True, metavar="FILE"),
     "--barn": dict(default=None, metavar="DIR"),
     "--barn-worlds": dict(default="0:300:2"),
+    "--set": dict(action="append", default=[], metavar="FIELD=VALUE",
+                  help="a scenario field, e.g. planner.d_s=0.12, "
+                  "robot.v_max=1.0 or sonar.ring=ring16 (repeatable; "
+                  "checked as the scenario file is)"),
 }
 """The options several subcommands take, each with one type and default
 (``--start`` is 1-based everywhere, ``--t-max`` always a positive time,
@@ -137,9 +141,27 @@ def bad_input(*errors):
         raise BadInput(str(e)) from None
 
 
-def _load(path):
+def _load(path, settings=(), planner=None):
+    """The scenario of ``path`` run by ``planner`` (``--planner``; None:
+    the file's) with ``--set``'s ``settings`` applied, and checked again as
+    a file is (``--set planner.d_s=-1``: one line, exit 2; a ring the
+    planner cannot read, too)."""
     with bad_input(ScenarioError):
-        return load_scenario(path)
+        scenario = load_scenario(path)
+    if planner is not None:
+        scenario.planner_kind = planner
+    if not settings:
+        return scenario
+    from drake_adaptive.worlds.overrides import apply_overrides
+    from drake_adaptive.worlds.validation import check_scenario
+    with bad_input(ValueError):
+        scenario = apply_overrides(scenario, settings)
+    problems = check_scenario(scenario, os.fspath(path))
+    if problems:
+        more = (f" (and {len(problems) - 1} more)" if len(problems) > 1
+                else "")
+        raise BadInput(f"--set {' '.join(settings)}: {problems[0]}{more}")
+    return scenario
 
 
 def _starts(scenario, start, path):

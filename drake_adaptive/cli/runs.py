@@ -44,9 +44,7 @@ def cmd_simulate(args) -> int:
     paths = args.scenarios or paper_scenario_paths()
     jobs = []
     for path in paths:
-        scenario = _load(path)
-        if args.planner is not None:
-            scenario.planner_kind = args.planner
+        scenario = _load(path, args.set, args.planner)
         jobs += [(scenario, k) for k in _starts(scenario, args.start, path)]
     if args.plot_dir:
         _writable_folder(args.plot_dir, "--plot-dir")
@@ -269,6 +267,7 @@ def register(sub) -> None:
                help="simulate only start K: 1 for S1 (as the figures)")
     add_option(p, "--json", help="one JSON object per run per line")
     add_option(p, "--t-max")
+    add_option(p, "--set")
     p.add_argument("--plot-dir", default=None,
                    help="also write one trajectory figure per scenario "
                    "and a time series per run here (names made safe)")

@@ -93,7 +93,7 @@ def cmd_plot(args) -> int:
             raise BadInput(f"-o {args.output} and --time-series "
                            f"{args.time_series}: name one file; the time "
                            "series would replace the figure")
-    scenario = _load(args.scenario)
+    scenario = _load(args.scenario, args.set)
     starts = _starts(scenario, args.start, args.scenario)
     results = _simulate_starts(scenario, starts, args.t_max,
                                progress_of(args, len(starts)))
@@ -129,7 +129,7 @@ def cmd_diagram(args) -> int:
         check_unnamed([dot_path], f"-o {args.output}", force=args.force)
     from drake_adaptive.loop.diagram import build_diagram
     path = args.scenario or paper_scenario_paths()[0]
-    scenario = _load(path)
+    scenario = _load(path, args.set)
     start = _starts(scenario, args.start, path)[0] if (
         args.start is not None) else 0
     diagram = build_diagram(scenario, start, log=not args.no_log)
@@ -152,7 +152,7 @@ def cmd_animate(args) -> int:
     check_output(args.output, (".html",), "the animation")
     if not args.speed > 0.0:
         raise BadInput(f"--speed {args.speed}: must be positive")
-    scenario = _load(args.scenario)
+    scenario = _load(args.scenario, args.set)
     from drake_adaptive.viz.animation import MAX_FRAMES, frame_count
     t_max = args.t_max if args.t_max is not None else scenario.t_max
     frames = frame_count(t_max, args.speed)
@@ -186,6 +186,7 @@ def register(sub) -> None:
                    help="shortest phase (s) whose start is lettered "
                    "(default 2)")
     add_option(p, "--t-max")
+    add_option(p, "--set")
     add_option(p, "--quiet")
 
     p = add_command(sub, "diagram", cmd_diagram,
@@ -197,6 +198,7 @@ def register(sub) -> None:
                    help="leave out the four VectorLogSinks")
     p.add_argument("--max-depth", type=INDEX, default=None,
                    help="depth of nested diagrams to draw")
+    add_option(p, "--set")
     add_option(p, "--force", help="replace an existing DOT file written "
                "beside a .svg/.png/.pdf (kept by default: it was not named)")
 
@@ -208,4 +210,5 @@ def register(sub) -> None:
     p.add_argument("--speed", type=POSITIVE, default=10.0,
                    help="playback speed, times real time (default 10)")
     add_option(p, "--t-max")
+    add_option(p, "--set")
     add_option(p, "--quiet")
