@@ -351,6 +351,12 @@ distance gain times this (10 µm/s at Δt = 0.1 s). At 1 mm it crept
 1 cm/s into the wall it had stopped for while it turned."""
 
 
+ROLL_SLACK = 1e-3
+"""A robot that rolls less than this (m) a period is standing (braked
+straight, it creeps at most MIN_STEP a period): the straight brake of
+:func:`paced_step` is for one still rolling."""
+
+
 def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
                moving: float, turning: float = 0.0,
                v_max: float, brake: float, dt: float, margin: float,
@@ -432,6 +438,14 @@ def paced_step(pose, ranges, goal, mode, reference, *, last_speed: float,
     # along-track error does not take cos again): without this factor a
     # fast robot collides where it turns (docs/planners.md, "Measured choices of the code").
     speed *= max(0.0, math.cos(turn))
+    if stopping_speed(room, brake, dt) <= 0.0 and moving * dt > ROLL_SLACK:
+        # No room left and still rolling: brake straight. The plant
+        # ramps both wheels by one factor, so a turn asked while braking
+        # slows the braking (the wheel that changes most sets the pace):
+        # at 0.09 m/s, turning at 45° of bearing, P slowed by 0.02 m/s a
+        # period instead of a·dt = 0.1 (docs/planners.md, "Measured
+        # choices of the code").
+        return 0.0, step_towards(pose, pose[2], MIN_STEP)
     if abs(turn) > math.radians(SHARP_TURN_DEG) and moving > TURN_SPEED:
         # A sharp turn at speed is made after braking straight: a robot
         # that turns while it brakes sweeps what the rule above did not
