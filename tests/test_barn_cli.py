@@ -40,6 +40,25 @@ def test_unknown_planner_and_bad_set(capsys):
     assert "unknown" in err and "planner.x: no such scenario field" in err
 
 
+def test_a_ring_setting_is_checked_for_the_planner_that_runs(capsys):
+    """``--set sonar.ring=laser270`` with ``--planner extended`` (the
+    laser at 2 m/s of docs/notes/2026-12-25-any-ring.md) runs; the
+    world files' own planner, the paper's, would refuse the ring, and
+    without --planner it still does."""
+    ring = ["--set", "sonar.ring=laser270", "--set", "sonar.max_range=4.0",
+            "--set", "robot.v_max=2.0", "--set", "robot.a_max=2.0",
+            "--set", "t_max=3"]
+    code = main(["barn", DATA, "--worlds", "0", "--planner", "extended",
+                 "--workers", "1", "--json", "--quiet", *ring])
+    out = capsys.readouterr().out.strip().splitlines()
+    assert code in (0, 1), out
+    row = json.loads(out[0])
+    assert row["planner"] == "extended" and row["outcome"] != "error", row
+    assert main(["barn", DATA, "--worlds", "0", "--quiet", *ring]) == 2
+    assert "the paper planner needs the paper's eight sonars" in (
+        capsys.readouterr().err)
+
+
 def test_one_world_json_and_figure(tmp_path, capsys):
     # World 4 ends stuck within some 500 s of simulated time (a few s).
     code = main(["barn", DATA, "--worlds", "4", "--workers", "1", "--json",

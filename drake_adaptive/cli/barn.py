@@ -224,6 +224,12 @@ def _check_settings(folder, index, args) -> None:
     except ValueError:
         # A world that cannot be read is its own row's (bad input).
         return
+    from drake_adaptive.planners import planner_names
+    if args.planner in planner_names():
+        # Checked for the planner that will run: a ring the paper's
+        # planner refuses is extended's to read (a peer reads none).
+        from drake_adaptive.engine.tasks import with_planner
+        scenario = with_planner(scenario, args.planner)
     with bad_input(ValueError):
         problems = settings_problems(scenario, args.set)
     if problems:
