@@ -113,8 +113,8 @@ def field_problems(params, ranges: dict, prefix: str) -> Problems:
         if f.type in (bool, "bool"):
             # A switch given 1, "yes" or a list would read as truthy and
             # turn a rule on without a word.
-            if not (isinstance(value, bool)
-                    or type(value).__name__ == "bool_"):  # NumPy's
+            import numpy
+            if not isinstance(value, (bool, numpy.bool_)):
                 problems.append((where, f"expected True or False, got "
                                  f"{_describe(value)}"))
         elif typing.get_origin(f.type) is list and not isinstance(

@@ -505,6 +505,13 @@ def test_numpy_start_and_goal_are_numbers_too():
     assert list(r.plant.get_pose_output_port().Eval(context)) == [0.0] * 3
 
 
+def test_a_numpy_bool_is_a_switch_too():
+    import numpy
+    planner = da.make_planner("extended", params=da.PlannerParams(
+        echo_map=numpy.True_, speed_rule=numpy.bool_(True)))
+    assert planner.params.echo_map
+
+
 def test_the_defaults_still_construct():
     """The checks refuse no default: every obstacle, parameter group and
     system built with no arguments."""
