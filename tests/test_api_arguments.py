@@ -16,45 +16,16 @@ from drake_adaptive.worlds.errors import ScenarioValidationError
 from drake_adaptive.systems.noise import (
     NoiseParams, NoisyRanges, OdometryDrift)
 
-START, GOAL = [0.0, 0.0, 0.0], [2.0, 0.0]
-
-
-def robot(**kwargs):
-    arguments = dict(name="r", start=START, goal=GOAL)
-    arguments.update(kwargs)
-    return da.add_adaptive_robot(DiagramBuilder(), **arguments)
-
-
-def multibody_robot(**kwargs):
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder,
-                                                     time_step=0.001)
-    da.add_floor(plant)
-    da.add_robot_model(plant)
-    plant.Finalize()
-    arguments = dict(name="r", start=START, goal=GOAL, plant=plant,
-                     scene_graph=scene_graph)
-    arguments.update(kwargs)
-    return da.add_adaptive_robot(builder, **arguments)
+from api_calls import (
+    GOAL, START, a_logged_diagram, bare_plant, multibody_robot, robot,
+    shipped_robot_plant)
 
 
 def second_robot_on_one_model_instance():
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder,
-                                                     time_step=0.001)
-    da.add_floor(plant)
-    da.add_robot_model(plant)
-    plant.Finalize()
+    builder, plant, scene_graph = shipped_robot_plant()
     for name in ("a", "b"):
         da.add_adaptive_robot(builder, name=name, start=START, goal=GOAL,
                               plant=plant, scene_graph=scene_graph)
-
-
-def a_logged_diagram():
-    builder = DiagramBuilder()
-    r = da.add_adaptive_robot(builder, name="r", start=START, goal=GOAL,
-                              log=True)
-    return builder.Build(), r
 
 
 def simulate_robots(**kwargs):
@@ -75,11 +46,6 @@ def hand_made_robot_without_planner_params():
     r.planner_params = None
     (result,) = da.simulate_robots(diagram, [r], t_max=0.5)
     return result
-
-
-def bare_plant():
-    """A MultibodyPlant not yet finalized, with its SceneGraph."""
-    return AddMultibodyPlantSceneGraph(DiagramBuilder(), time_step=0.001)
 
 
 def a_context_call(method, *args, **kwargs):

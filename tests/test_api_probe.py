@@ -15,65 +15,37 @@ import dataclasses
 import warnings
 
 import pytest
-from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
 import drake_adaptive as da
 from drake_adaptive.loop.judge import JudgeCriteria
 from drake_adaptive.systems.noise import NoiseParams
 
-START, GOAL = [0.0, 0.0, 0.0], [2.0, 0.0]
+from api_calls import (
+    GOAL, START, a_logged_diagram, bare_plant, multibody_robot, robot,
+    shipped_robot_plant)
 
 WRONG = {"text": "xy", "none": None, "negative": -1.0, "nan": float("nan"),
          "inf": float("inf"), "2-list": [1.0, 2.0], "object": object(),
          "true": True, "zero": 0, "mapping": {}, "text-list": ["a", "b", "c"]}
 
 
-def _plant(finalized=True):
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.001)
-    if finalized:
-        da.add_floor(plant)
-        da.add_robot_model(plant)
-        plant.Finalize()
-    return builder, plant, scene_graph
-
-
 def _scenario():
     return da.Scenario(name="free", goal=GOAL, starts=[START], t_max=1.0)
 
 
-def _built():
-    builder = DiagramBuilder()
-    robot = da.add_adaptive_robot(builder, name="r", start=START, goal=GOAL,
-                                  log=True)
-    return builder.Build(), robot
-
-
-def _robot(**kw):
-    return da.add_adaptive_robot(DiagramBuilder(), **{
-        **dict(name="r", start=START, goal=GOAL), **kw})
-
-
-def _multibody_robot(**kw):
-    builder, plant, scene_graph = _plant()
-    return da.add_adaptive_robot(builder, **{**dict(
-        name="r", start=START, goal=GOAL, plant=plant,
-        scene_graph=scene_graph), **kw})
-
-
 def _simulate_robots(**kw):
-    diagram, robot = _built()
-    return da.simulate_robots(**{**dict(diagram=diagram, robots=[robot],
+    diagram, r = a_logged_diagram()
+    return da.simulate_robots(**{**dict(diagram=diagram, robots=[r],
                                         t_max=0.5), **kw})
 
 
 def _setter(method, **kw):
-    diagram, robot = _built()
+    diagram, r = a_logged_diagram()
     default = dict(context=diagram.CreateDefaultContext())
     default.update({"set_start": dict(pose=START), "set_goal": dict(
         goal=GOAL)}.get(method, {}))
-    return getattr(robot, method)(**{**default, **kw})
+    return getattr(r, method)(**{**default, **kw})
 
 
 def _fields(kind):
@@ -82,12 +54,12 @@ def _fields(kind):
 
 # name: (call taking the one argument by keyword, the arguments probed)
 TARGETS = {
-    "add_adaptive_robot": (_robot, [
+    "add_adaptive_robot": (robot, [
         "name", "start", "goal", "scene_graph", "obstacles", "robot",
         "sonar", "planner", "controller", "noise", "log", "color", "kind",
         "plant", "chassis", "wheel_joints", "wheel_radius", "drive", "hold",
         "default_pose", "sonar_height"]),
-    "add_adaptive_robot(plant=...)": (_multibody_robot, [
+    "add_adaptive_robot(plant=...)": (multibody_robot, [
         "chassis", "wheel_joints", "drive", "hold", "sonar_height",
         "default_pose", "robot", "sonar", "model_instance"]),
     "simulate": (lambda **kw: da.simulate(**{**dict(scenario=_scenario()),
@@ -110,12 +82,12 @@ TARGETS = {
         **dict(name="s", goal=GOAL, starts=[START]), **kw})),
         ["name", "description", "goal", "starts", "obstacles", "t_max",
          "workspace", "robot", "sonar", "planner", "controller"]),
-    "Circle": (lambda **kw: _robot(obstacles=[da.Circle(**{
+    "Circle": (lambda **kw: robot(obstacles=[da.Circle(**{
         **dict(center=[1, 1], radius=0.2), **kw})]), ["center", "radius"]),
-    "Box": (lambda **kw: _robot(obstacles=[da.Box(**{
+    "Box": (lambda **kw: robot(obstacles=[da.Box(**{
         **dict(center=[1, 1], size=[0.2, 0.2]), **kw})]),
         ["center", "size", "angle"]),
-    "Polygon": (lambda **kw: _robot(obstacles=[da.Polygon(**kw)]),
+    "Polygon": (lambda **kw: robot(obstacles=[da.Polygon(**kw)]),
                 ["vertices"]),
     "SonarRing": (lambda **kw: da.SonarRing(**kw), ["obstacles", "sonar"]),
     "SceneGraphSonarRing": (lambda **kw: da.SceneGraphSonarRing(**kw), [
@@ -130,7 +102,7 @@ TARGETS = {
     "PIController": (lambda **kw: da.PIController(**kw),
                      ["controller", "robot", "planner"]),
     "RobotBodyGeometry": (lambda **kw: da.RobotBodyGeometry(**{
-        **dict(scene_graph=_plant()[2], name="b"), **kw}),
+        **dict(scene_graph=shipped_robot_plant()[2], name="b"), **kw}),
         ["scene_graph", "name", "robot", "color"]),
     "StuckRule": (lambda **kw: da.simulate(_scenario(),
                                            stuck=da.StuckRule(**kw)),
@@ -147,15 +119,15 @@ TARGETS = {
                     _fields(da.SonarParams)),
     "PlannerParams": (lambda **kw: da.make_planner(
         "extended", params=da.PlannerParams(**kw)), _fields(da.PlannerParams)),
-    "NoiseParams": (lambda **kw: _robot(noise=NoiseParams(**kw)),
+    "NoiseParams": (lambda **kw: robot(noise=NoiseParams(**kw)),
                     _fields(NoiseParams)),
-    "WheelDriveParams": (lambda **kw: _multibody_robot(
+    "WheelDriveParams": (lambda **kw: multibody_robot(
         drive=da.WheelDriveParams(**kw)), _fields(da.WheelDriveParams)),
-    "add_floor": (lambda **kw: da.add_floor(_plant(False)[1], **kw),
+    "add_floor": (lambda **kw: da.add_floor(bare_plant()[0], **kw),
                   ["friction", "bounds"]),
-    "add_robot_model": (lambda **kw: da.add_robot_model(_plant(False)[1],
+    "add_robot_model": (lambda **kw: da.add_robot_model(bare_plant()[0],
                                                         **kw), ["name"]),
-    "add_obstacles": (lambda **kw: da.add_obstacles(_plant(False)[1], **{
+    "add_obstacles": (lambda **kw: da.add_obstacles(bare_plant()[0], **{
         **dict(obstacles=[da.Circle(center=[1, 1], radius=0.2)]), **kw}),
         ["obstacles", "height", "prefix"]),
     "add_scenario_world": (lambda **kw: da.add_scenario_world(

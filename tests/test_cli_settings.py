@@ -4,11 +4,9 @@ field changed, and a setting the file's checks refuse is one line, exit 2,
 before anything runs."""
 
 import json
-import types
 
 import pytest
 
-from drake_adaptive.cli import main
 from drake_adaptive.loop.simulate import simulate
 from drake_adaptive.worlds.overrides import apply_overrides
 from drake_adaptive.worlds.scenario import load_scenario
@@ -16,16 +14,6 @@ from drake_adaptive.worlds.scenario import load_scenario
 from conftest import SCENARIOS
 
 FIG9 = SCENARIOS / "fig9_cluttered_maze.yaml"
-
-
-@pytest.fixture
-def cli(capsys):
-    def run(*args):
-        capsys.readouterr()
-        code = main([str(a) for a in args])
-        out, err = capsys.readouterr()
-        return types.SimpleNamespace(returncode=code, stdout=out, stderr=err)
-    return run
 
 
 def _row(cli, *settings, status=0):
@@ -48,8 +36,9 @@ def test_a_setting_runs_what_the_changed_scenario_runs(cli):
     assert changed["sim_time"] == expected.sim_time
     assert changed["path_length"] == pytest.approx(expected.path_length,
                                                    abs=1e-6)
+    unchanged = _row(cli)
     assert (changed["sim_time"], changed["path_length"]) != (
-        _row(cli)["sim_time"], _row(cli)["path_length"])
+        unchanged["sim_time"], unchanged["path_length"])
 
 
 def test_a_setting_of_the_run_itself_takes(cli):

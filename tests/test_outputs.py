@@ -2,11 +2,9 @@
 output paths checked before anything is simulated (one line, exit 2)."""
 
 import os
-import types
 
 import pytest
 
-from drake_adaptive.cli import main
 
 from drake_adaptive.viz.outputs import plan_figure_files, safe_stem
 from drake_adaptive.worlds.scenario import load_scenario
@@ -14,18 +12,6 @@ from drake_adaptive.worlds.scenario import load_scenario
 from conftest import SCENARIOS
 
 FIG10 = (SCENARIOS / "fig10_mixed_shapes.yaml").read_text()
-
-
-@pytest.fixture
-def cli(capsys):
-    """Runs the command line in this process (fast; the same main() as
-    the installed script), returning its exit status and output."""
-    def run(*args):
-        capsys.readouterr()
-        code = main([str(a) for a in args])
-        out, err = capsys.readouterr()
-        return types.SimpleNamespace(returncode=code, stdout=out, stderr=err)
-    return run
 
 
 def _scenario(folder, file_name, name):
