@@ -165,6 +165,14 @@ def argument_error(owner: str, argument: str, expected: str, value,
                 f"{_describe(value)}")
 
 
+def error_line(error: BaseException) -> str:
+    """The first line of ``error``'s message (Drake's run on with a
+    troubleshooting link), or its type's name when it has none: what a
+    one-line message quotes of an error it rewords."""
+    text = str(error)
+    return text.splitlines()[0] if text else type(error).__name__
+
+
 def is_real(x) -> bool:
     """A real number (a NumPy one too), not a boolean."""
     import numbers

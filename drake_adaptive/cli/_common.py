@@ -156,12 +156,20 @@ def _load(path, settings=(), planner=None):
     from drake_adaptive.worlds.validation import check_scenario
     with bad_input(ValueError):
         scenario = apply_overrides(scenario, settings)
-    problems = check_scenario(scenario, os.fspath(path))
-    if problems:
-        more = (f" (and {len(problems) - 1} more)" if len(problems) > 1
-                else "")
-        raise BadInput(f"--set {' '.join(settings)}: {problems[0]}{more}")
+    refuse_settings(settings, [str(p) for p in check_scenario(
+        scenario, os.fspath(path))])
     return scenario
+
+
+def refuse_settings(settings, problems) -> None:
+    """:class:`BadInput` (one line, exit 2) with the first of
+    ``problems``, what the scenario's checks refuse once ``--set``'s
+    ``settings`` are applied, and how many more; nothing without."""
+    if not problems:
+        return
+    more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
+    given = f"--set {' '.join(settings)}: " if settings else ""
+    raise BadInput(f"{given}{problems[0]}{more}")
 
 
 def _starts(scenario, start, path):

@@ -17,7 +17,7 @@ import os
 from drake_adaptive.cli._common import (
     POSITIVE, BadInput, _progress, _writable_folder, progress_of,
     add_engine_options, add_command, add_option, bad_input, parse_integer,
-    report_bad_input)
+    refuse_settings, report_bad_input)
 
 
 MAX_WORLDS = 100_000
@@ -232,11 +232,7 @@ def _check_settings(folder, index, args) -> None:
         scenario = with_planner(scenario, args.planner)
     with bad_input(ValueError):
         problems = settings_problems(scenario, args.set)
-    if problems:
-        more = (f" (and {len(problems) - 1} more)" if len(problems) > 1
-                else "")
-        given = f"--set {' '.join(args.set)}: " if args.set else ""
-        raise BadInput(f"{given}{problems[0]}{more}")
+    refuse_settings(args.set, problems)
 
 
 class _Out:

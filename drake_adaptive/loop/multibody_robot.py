@@ -18,7 +18,8 @@ from pydrake.geometry import (
     Box, Capsule, Convex, Cylinder, Ellipsoid, HalfSpace, Mesh, Sphere)
 from pydrake.math import RigidTransform, RollPitchYaw
 
-from drake_adaptive.params import RobotParams, WheelDriveParams
+from drake_adaptive.params import (
+    RobotParams, WheelDriveParams, error_line)
 from drake_adaptive.systems.multibody_drive import WheelSpeedDrive
 from drake_adaptive.systems.multibody_pose import PlanarBodyPose
 
@@ -68,7 +69,7 @@ def _named(plant, kind, name, model_instance):
         raise ValueError(f"plant: no {kind} named {name!r}"
                          + ("" if model_instance is None else
                             " in the robot's model instance")
-                         + f" ({str(e).splitlines()[0]})") from None
+                         + f" ({error_line(e)})") from None
 
 
 def _wheel_radius(plant, scene_graph, body) -> typing.Optional[float]:

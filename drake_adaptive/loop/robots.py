@@ -29,8 +29,8 @@ from drake_adaptive.loop.multibody_robot import (
 from drake_adaptive.params import (
     EXTENDED_A_MAX, POSITIVE, ControllerParams, PlannerParams, RobotParams,
     SonarParams, WheelDriveParams, argument_error, at_rate, check_bool,
-    check_instance, check_vector, is_real, is_sequence, number_problem,
-    raise_problems, rate_problems)
+    check_instance, check_vector, error_line, is_real, is_sequence,
+    number_problem, raise_problems, rate_problems)
 from drake_adaptive.planners import make_planner
 from drake_adaptive.planners._base import PlannerTunables
 from drake_adaptive.planners.extended import rotation_speed
@@ -213,10 +213,9 @@ class AdaptiveRobot:
         try:
             return system.GetMyMutableContextFromRoot(root)
         except RuntimeError as e:
-            first = str(e).splitlines()[0] if str(e) else type(e).__name__
             raise ValueError(f"{what}: context must be the root context of "
                              f"the diagram that holds robot {self.name!r} "
-                             f"({first})") from None
+                             f"({error_line(e)})") from None
 
     def _built(self, what: str):
         if self.build is None:

@@ -37,7 +37,7 @@ from drake_adaptive.geometry.obstacles import (  # noqa: F401 -- re-exported
     signed_area, triangulate)
 from drake_adaptive.params import (
     NON_NEGATIVE, POSITIVE, check_bool, check_instance, check_name,
-    check_number, is_sequence)
+    check_number, error_line, is_sequence)
 from drake_adaptive.worlds.scenario import Scenario
 
 
@@ -193,6 +193,13 @@ def add_obstacles(plant: MultibodyPlant, obstacles: typing.Sequence[Obstacle],
     return ids
 
 
+def _check_path(owner: str, path) -> None:
+    """``TypeError`` naming ``path`` unless it is a str or os.PathLike."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"{owner}: path must be a file path (a str or "
+                        f"os.PathLike), got {type(path).__name__}")
+
+
 def _world_plant(owner, builder, *, plant, scene_graph, time_step,
                  finalize):
     """(plant, scene_graph, finalize): the caller's pair, or a new pair
@@ -252,9 +259,7 @@ def add_sdf_world(builder, path: typing.Union[str, os.PathLike], *,
     ``scene_graph``, ``time_step`` and ``finalize`` as in
     :func:`add_scenario_world`. (Drake's Parser reads no Gazebo ``.world``
     file: ``worlds/gazebo.py`` reads BARN's.)"""
-    if not isinstance(path, (str, os.PathLike)):
-        raise TypeError(f"add_sdf_world: path must be a file path (a str "
-                        f"or os.PathLike), got {type(path).__name__}")
+    _check_path("add_sdf_world", path)
     if not os.path.isfile(path):
         raise ValueError(f"add_sdf_world: path {os.fspath(path)!r}: no such "
                          f"file")
@@ -266,9 +271,8 @@ def add_sdf_world(builder, path: typing.Union[str, os.PathLike], *,
     except RuntimeError as e:
         # The parser's own account (an unknown suffix, a malformed file),
         # its first line, with the argument named.
-        first = str(e).splitlines()[0] if str(e) else type(e).__name__
         raise ValueError(f"add_sdf_world: path {os.fspath(path)!r}: "
-                         f"{first}") from None
+                         f"{error_line(e)}") from None
     if finalize:
         plant.Finalize()
     return plant, scene_graph
@@ -398,9 +402,7 @@ def write_sdf(obstacles: typing.Sequence[Obstacle],
     check_name("write_sdf", "model_name", model_name)
     height = check_number("write_sdf", "height", height, POSITIVE,
                           "of metres")
-    if not isinstance(path, (str, os.PathLike)):
-        raise TypeError(f"write_sdf: path must be a file path (a str or "
-                        f"os.PathLike), got {type(path).__name__}")
+    _check_path("write_sdf", path)
     path = os.fspath(path)
     folder, stem = os.path.dirname(path), os.path.splitext(
         os.path.basename(path))[0]
