@@ -1,6 +1,7 @@
 """Where ``extended``'s rules let the body within 0.1 m, whichever robot
 drives: the kinematic robot started at the multibody robot's poses a few
-seconds before its three near-touches on the paper runs
+seconds before its three near-touches on the paper runs, each at 0.12 m
+or more from every obstacle
 (docs/multibody.md, "The three near-touches left are the planner's
 rules").
 
@@ -13,6 +14,7 @@ robot keeps these clear). The day a rule does, pytest reports the pass
 import pytest
 
 import drake_adaptive as da
+from drake_adaptive.geometry.obstacles import ObstacleField
 
 CLEARANCE = 0.1
 """The least clearance (m) the multibody runs are asked to keep."""
@@ -20,26 +22,41 @@ CLEARANCE = 0.1
 NEAR_TOUCHES = (
     # (world, the multibody robot's pose, its time on that run, seconds
     # to run from it: past the kinematic robot's least clearance).
-    ("fig8_u_shapes", [2.935, 3.001, 2.595], "S1 at 9.0 s", 4.0),
-    ("fig7_four_squares", [2.804, 1.609, 1.604], "S2 at 21.0 s", 9.0),
+    ("fig8_u_shapes", [2.952, 2.976, 1.815], "S1 at 8.2 s", 4.0),
+    ("fig7_four_squares", [2.846, 1.579, 2.021], "S2 at 18.8 s", 3.0),
     ("fig8_u_shapes", [1.535, 3.792, -5.651], "S2 at 23.4 s", 4.0),
 )
+
+
+def _scenario(world, start):
+    scenario = next(s for s in da.paper_scenarios() if s.name == world)
+    scenario.planner_kind = "extended"
+    scenario.starts = [start]
+    return scenario
+
+
+@pytest.mark.parametrize("world, start, when, t_max", NEAR_TOUCHES)
+def test_each_start_keeps_more_than_the_clearance_asked(world, start, when,
+                                                        t_max):
+    """Not xfail: a start already within 0.1 m would make the test below
+    one that cannot pass."""
+    scenario = _scenario(world, start)
+    start_clearance = ObstacleField(scenario.obstacles).signed_distance(
+        start[:2]) - scenario.robot.body_radius
+    assert start_clearance >= CLEARANCE + 0.02, (world, when, start_clearance)
 
 
 @pytest.mark.xfail(strict=True, reason=(
     "eq. (9) turns round a wall's tip or past a box at the clearance the "
     "stopping rule's margin (d_s_min) and the tracking corridor (the "
-    "body's half-width) allow: 0.058-0.080 m from these starts; the "
+    "body's half-width) allow: 0.058-0.089 m from these starts; the "
     "rules tried are in docs/multibody.md"))
 @pytest.mark.parametrize("world, start, when, t_max", NEAR_TOUCHES,
                          ids=[f"{w}-{when.split()[0]}"
                               for w, _, when, _ in NEAR_TOUCHES])
 def test_the_kinematic_robot_keeps_a_tenth_of_a_metre(world, start, when,
                                                       t_max):
-    scenario = next(s for s in da.paper_scenarios() if s.name == world)
-    scenario.planner_kind = "extended"
-    scenario.starts = [start]
-    result = da.simulate(scenario, 0, t_max=t_max)
+    result = da.simulate(_scenario(world, start), 0, t_max=t_max)
     assert result.outcome != "collision", result.reason
     assert result.min_clearance >= CLEARANCE, (
         f"{world} from the multibody pose of {when}: least clearance "
