@@ -317,7 +317,7 @@ class RobotParams(_Checked):
     RANGES: typing.ClassVar[dict] = {
         "wheel_radius": POSITIVE, "half_axle": POSITIVE,
         "v_max": POSITIVE, "body_radius": POSITIVE,
-        "a_max": NON_NEGATIVE}
+        "a_max": NON_NEGATIVE, "path_error": NON_NEGATIVE}
 
     wheel_radius: float = 0.0925
     """r of eq. (13). The kinematics of eq. (2) work in wheel *linear*
@@ -339,6 +339,17 @@ class RobotParams(_Checked):
     is the kinematic plant's: a MultibodyPlant robot's wheels follow their
     PD drive (``WheelDriveParams``), and there the planner's own ramp
     (``extended`` never asks for more than a_max) is the only limit."""
+
+    path_error: float = 0.0
+    """How far (m) the robot's position may run from where its wheel
+    commands take it within a stopping horizon of ``extended`` (a period
+    of latency and the braking, some 0.5 s): wheel slip and spin-up on a
+    physical robot. ``extended`` widens the body its stopping rule sweeps
+    by as much of it as the map's path ahead leaves room for beyond the
+    body (``planners/extended.py``, ``path_margin``). 0: the robot drives
+    its commands exactly, as the kinematic plant does; an ``extended``
+    MultibodyPlant robot left at 0 gets ``MULTIBODY_PATH_ERROR``
+    (loop/robots.py). The other planners do not read it."""
 
     body_radius: float = 0.2
     """Radius of the disk that stands for the robot body in collision checks
@@ -735,6 +746,18 @@ EXTENDED_A_MAX = 1.0
 and the deceleration its stopping rule plans with: a realistic bound for
 a Pioneer-class robot's motors, and the braking that lets the
 0.65 m sonar range carry 1 m/s (planners/extended.py)."""
+
+
+MULTIBODY_PATH_ERROR = 0.04
+"""``robot.path_error`` (m) of an ``extended`` MultibodyPlant robot whose
+``path_error`` is left at 0 (loop/robots.py): the shipped robot's
+position ran up to 39 mm (99th percentile 27 mm, median 2 mm) from where
+its logged wheel commands take a kinematic robot over 0.5 s, on the seven
+paper runs of ``extended`` (the kinematic plant: 0.6 mm;
+``tests/test_multibody_path_error.py`` measures it again). The tyres slip
+when a wheel reverses, which a kinematic model of the robot does not
+have; the stopping rule sweeps that much more where the map's path
+leaves room (docs/multibody.md)."""
 
 
 def wrap_angle(angle: float) -> float:

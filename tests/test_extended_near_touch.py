@@ -1,15 +1,18 @@
-"""Where ``extended``'s rules let the body within 0.1 m, whichever robot
-drives: the kinematic robot started at the multibody robot's poses a few
+"""Where ``extended``'s rules let the kinematic robot's body within 0.1 m:
+started at the multibody robot's poses a few
 seconds before its three near-touches on the paper runs, each at 0.12 m
 or more from every obstacle
 (docs/multibody.md, "The three near-touches left are the planner's
 rules").
 
-Kept as strict expected failures: they are what a rule for "every run's
-clearance ≥ 0.1 m" on the multibody robot must pass first (the kinematic
-plant is the planner's model of the robot, so no better model of the
-robot keeps these clear). The day a rule does, pytest reports the pass
-(strict) and the mark comes off."""
+Kept as strict expected failures. The multibody robot keeps 0.1 m on
+the paper runs by its path error (``robot.path_error``: its stopping rule
+sweeps a wider disc, docs/multibody.md); the kinematic robot, whose path
+error is 0, comes within 0.1 m from these starts, whatever model of its
+latency or braking the planner has (the kinematic plant drives exactly
+what the planner models). A rule of the planner's own that keeps these
+clear would make the kinematic robot keep 0.1 m too: the day one does,
+pytest reports the pass (strict) and the mark comes off."""
 
 import pytest
 

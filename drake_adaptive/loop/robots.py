@@ -27,7 +27,7 @@ from drake_adaptive.loop.multibody_robot import (
     add_multibody_drive, connect_multibody_drive, excluded_geometry_ids,
     read_wheel_base, robot_params_for, start_transform)
 from drake_adaptive.params import (
-    EXTENDED_A_MAX, POSITIVE, ControllerParams, PlannerParams, RobotParams,
+    EXTENDED_A_MAX, MULTIBODY_PATH_ERROR, POSITIVE, ControllerParams, PlannerParams, RobotParams,
     SonarParams, WheelDriveParams, argument_error, at_rate, check_bool,
     check_instance, check_vector, error_line, is_real, is_sequence,
     number_problem, raise_problems, rate_problems)
@@ -257,7 +257,8 @@ def _make_planner(*, kind: str, planner: PlannerParams, sonar: SonarParams,
 
 
 def robot_for(kind: str, robot: RobotParams,
-              planner: PlannerParams) -> RobotParams:
+              planner: PlannerParams, *, physics: bool = False
+              ) -> RobotParams:
     """``robot`` as the loop builds it for planner ``kind``.
 
     **Choice.** ``extended`` with its ``speed_rule`` brakes by a
@@ -273,9 +274,20 @@ def robot_for(kind: str, robot: RobotParams,
     its latency, against the 0.08 m planned at 1 m/s²:
     ``tests/test_multibody_robot.py``); other decelerations and latencies
     handed to the planner moved its near-touches from one paper run to
-    another instead of removing them (docs/multibody.md)."""
-    if kind == "extended" and planner.speed_rule and robot.a_max == 0.0:
-        return dataclasses.replace(robot, a_max=EXTENDED_A_MAX)
+    another instead of removing them (docs/multibody.md).
+
+    What the physics adds is the path: a MultibodyPlant robot
+    (``physics``) whose ``path_error`` is left at 0 gets
+    ``MULTIBODY_PATH_ERROR``, the distance its tyres' slip carried the
+    shipped robot from where its wheel commands take it; a given
+    path_error is kept, and the kinematic plant (which drives its
+    commands exactly) keeps 0."""
+    if kind == "extended" and planner.speed_rule:
+        if robot.a_max == 0.0:
+            robot = dataclasses.replace(robot, a_max=EXTENDED_A_MAX)
+        if physics and robot.path_error == 0.0:
+            robot = dataclasses.replace(
+                robot, path_error=MULTIBODY_PATH_ERROR)
     return robot
 
 
@@ -476,7 +488,8 @@ def _derive(kind: str, *, planner, sonar, controller, robot,
     if wheel_base is None:
         robot = robot_for(kind, robot or RobotParams(), planner)
     else:
-        robot = robot_for(kind, robot_params_for(wheel_base, robot), planner)
+        robot = robot_for(kind, robot_params_for(wheel_base, robot), planner,
+                          physics=True)
         robot.validate()
         if not sonar_given:
             # The sonars sit on the body disc read from the model.

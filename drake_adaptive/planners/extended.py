@@ -218,6 +218,48 @@ def path_side(pose, ranges, aim, sonar, *,
     return LEFT_TURN if delta > 0.0 else RIGHT_TURN
 
 
+PATH_SLACK = 0.01
+"""How much (m) of the map path's room beyond the body
+:func:`path_margin` leaves out: the robot runs beside the path's cell
+centres, not on them."""
+
+
+def path_margin(plan, pose, *, body: float, path_error: float,
+                reach: float) -> float:
+    """How much wider than the body (m) the stopping rule sweeps for a
+    robot whose position may run ``path_error`` from where its commands
+    take it (``robot.path_error``; 0 for the kinematic plant).
+
+    **The rule.** A physical robot's tyres slip (the shipped multibody
+    robot ran up to 39 mm from its commanded motion within 0.5 s,
+    ``MULTIBODY_PATH_ERROR``), so the body may be that much wider than the
+    disc the stopping rule sweeps; the rule sweeps the wider disc. But a
+    gap the map's path goes through may leave less: there the margin is
+    the room the path's tightest cell within ``reach`` (m of path ahead of
+    the point nearest the robot) leaves beyond the body, less
+    ``PATH_SLACK``. So the robot still enters the gaps its path needs
+    (BARN's, 4 cm a side for the Jackal), and stops short of those it
+    would only drift into against the path: on fig. 7 S2 the multibody
+    robot drove into a 0.6 m gap the path avoided, and came within 0.013 m
+    (docs/multibody.md). Without a plan (nothing seen yet), 0."""
+    if path_error <= 0.0 or plan is None:
+        return 0.0
+    path = plan.path
+    nearest = int(np.argmin(np.hypot(path[:, 0] - pose[0],
+                                     path[:, 1] - pose[1])))
+    ahead = path[nearest:]
+    along = np.concatenate(([0.0], np.cumsum(np.hypot(
+        *np.diff(ahead, axis=0).T))))
+    stretch = ahead[along <= reach]
+    nx, ny = plan.clearance.shape
+    i = np.clip(np.floor((stretch[:, 0] - plan.origin[0]) / CELL).astype(
+        int), 0, nx - 1)
+    j = np.clip(np.floor((stretch[:, 1] - plan.origin[1]) / CELL).astype(
+        int), 0, ny - 1)
+    room = float(plan.clearance[i, j].min()) - body - PATH_SLACK
+    return min(path_error, max(0.0, room))
+
+
 def stopping_speed(room: float, brake: float, latency: float) -> float:
     """The largest speed (m/s) from which the robot stops within ``room``
     (m): it drives on at that speed for ``latency`` (s) before the brake
@@ -608,6 +650,7 @@ class ExtendedPlanner(SonarPlanner):
         self._replan_steps = max(1, round(p.replan_period / p.dt))
         self._min_follow_steps = round(p.min_follow / p.dt)
         self._brake = float(robot.a_max) or EXTENDED_A_MAX
+        self._path_error = float(robot.path_error)
         # The rules below place each reference d_n ahead; with the speed
         # rule that is the longest step (v_max · dt), and paced_step
         # shortens it.
@@ -648,7 +691,10 @@ class ExtendedPlanner(SonarPlanner):
             reference, last_speed=memory.speed, moving=moving,
             turning=turning,
             v_max=self._robot.v_max,
-            brake=self._brake, dt=p.dt, margin=p.d_s_min, body=self._body,
+            brake=self._brake, dt=p.dt, margin=p.d_s_min,
+            body=self._body + path_margin(
+                memory.plan, pose, body=self._body,
+                path_error=self._path_error, reach=self._sonar.max_range),
             sonar=self._sonar, remembered=self._blind_echoes(memory, pose),
             # 0, not CELL_SPREAD: a remembered echo is taken at its
             # cell's centre, as the map's search takes it (the choice is
