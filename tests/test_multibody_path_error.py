@@ -72,11 +72,11 @@ def _plan(clearance_at):
 
 
 @pytest.mark.parametrize("clearance_at, pose, expected", [
-    ({}, (0.3, 0.5), 0.04),                       # room: the whole error
-    ({0.6: 0.225}, (0.3, 0.5), 0.025 - PATH_SLACK),  # a gap ahead the path needs
-    ({0.6: 0.205}, (0.3, 0.5), 0.0),              # one that leaves no room
-    ({1.5: 0.205}, (0.3, 0.5), 0.04),             # beyond the reach
-    ({0.1: 0.205}, (0.3, 0.5), 0.04),             # behind the robot
+    ({}, (0.3, 0.5), 0.04),                # room: the whole error
+    ({0.6: 0.225}, (0.3, 0.5), 0.025 - PATH_SLACK),  # a gap the path needs
+    ({0.6: 0.205}, (0.3, 0.5), 0.0),       # one that leaves no room
+    ({1.5: 0.205}, (0.3, 0.5), 0.04),      # beyond the reach
+    ({0.1: 0.205}, (0.3, 0.5), 0.04),      # behind the robot
 ])
 def test_the_margin_is_the_error_where_the_path_leaves_room(
         clearance_at, pose, expected):

@@ -27,10 +27,11 @@ from drake_adaptive.loop.multibody_robot import (
     add_multibody_drive, connect_multibody_drive, excluded_geometry_ids,
     read_wheel_base, robot_params_for, start_transform)
 from drake_adaptive.params import (
-    EXTENDED_A_MAX, MULTIBODY_PATH_ERROR, POSITIVE, ControllerParams, PlannerParams, RobotParams,
-    SonarParams, WheelDriveParams, argument_error, at_rate, check_bool,
-    check_instance, check_vector, error_line, is_real, is_sequence,
-    number_problem, raise_problems, rate_problems)
+    EXTENDED_A_MAX, MULTIBODY_PATH_ERROR, POSITIVE, ControllerParams,
+    PlannerParams, RobotParams, SonarParams, WheelDriveParams,
+    argument_error, at_rate, check_bool, check_instance, check_vector,
+    error_line, is_real, is_sequence, number_problem, raise_problems,
+    rate_problems)
 from drake_adaptive.planners import make_planner
 from drake_adaptive.planners._base import PlannerTunables
 from drake_adaptive.planners.extended import rotation_speed

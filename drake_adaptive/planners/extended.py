@@ -237,11 +237,12 @@ def path_margin(plan, pose, *, body: float, path_error: float,
     gap the map's path goes through may leave less: there the margin is
     the room the path's tightest cell within ``reach`` (m of path ahead of
     the point nearest the robot) leaves beyond the body, less
-    ``PATH_SLACK``. So the robot still enters the gaps its path needs
-    (BARN's, 4 cm a side for the Jackal), and stops short of those it
-    would only drift into against the path: on fig. 7 S2 the multibody
-    robot drove into a 0.6 m gap the path avoided, and came within 0.013 m
-    (docs/multibody.md). Without a plan (nothing seen yet), 0."""
+    ``PATH_SLACK``. So the robot still enters the narrow gaps its path
+    goes through (BARN's), and elsewhere passes with the error to spare:
+    the multibody robot's least clearance on the paper runs rose from
+    0.071 m to 0.104 m (docs/multibody.md, where a wider sweep for every
+    robot and everywhere is measured too). Without a plan (nothing seen
+    yet), 0."""
     if path_error <= 0.0 or plan is None:
         return 0.0
     path = plan.path
