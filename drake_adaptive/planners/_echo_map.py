@@ -246,21 +246,19 @@ class EchoMap:
         self._near = near = (key, cands, found, blocks, where, cells)
         return near
 
-    def with_echoes(self, pose, ranges, sonar, step=0):
+    def with_echoes(self, pose, ranges, sonar, step=0, *, near=0.0):
         """The map after one reading at step ``step``: the echo point of
         every beam below d_e added (or, when known, its step renewed once
         ``RESTAMP_STEPS`` old), the cells its centre line crossed erased
-        (``CLEAR_WIDTH``). Returns (map, the cells that were added)."""
+        (``CLEAR_WIDTH``). Returns (map, the cells that were added).
+        ``near`` (m): the reach of a later :meth:`points_near` at this
+        pose, so that both look up one box of blocks (a wider box than
+        the beams reach erases the same cells)."""
         body, body_array, max_range, mount, half, spread = _ring(sonar)
         if len(ranges) != len(body):
             raise ValueError(f"with_echoes: {len(ranges)} ranges for a "
                              f"ring of {len(body)} sonars")
-        reach = mount + max_range + CELL
-        side = BLOCK * CELL
-        key = (math.floor((pose[0] - reach) / side),
-               math.floor((pose[0] + reach) / side),
-               math.floor((pose[1] - reach) / side),
-               math.floor((pose[1] + reach) / side))
+        key = _box_key(pose, max(mount + max_range + CELL, near))
         u, v, theta = float(pose[0]), float(pose[1]), float(pose[2])
         changed = {}
         near = self._near_blocks(key)
@@ -356,6 +354,16 @@ class EchoMap:
         parts = [self._block_array(b)[2] for b in sorted(self.blocks)]
         return np.concatenate(parts) if parts else np.zeros(0)
 
+    def points_near(self, pose, reach: float) -> np.ndarray:
+        """(n, 2) float: the echo points of the blocks of the box round
+        ``pose`` that holds every point within ``reach`` (m) of it, and
+        others beside them (a superset, in no set order). Kept from tick
+        to tick with the box :meth:`with_echoes` looked up (its ``near``),
+        where :meth:`points` concatenates the whole map again whenever it
+        changed."""
+        where = self._near_blocks(_box_key(pose, reach))[4]
+        return np.zeros((0, 2)) if where is None else where
+
     def points(self) -> np.ndarray:
         """(n, 2) float: the echo point of each cell, in the order of
         :meth:`array` (built once per map)."""
@@ -368,6 +376,16 @@ class EchoMap:
 
 def _block(cell):
     return (cell[0] // BLOCK, cell[1] // BLOCK)
+
+
+def _box_key(pose, reach: float) -> tuple:
+    """(bi0, bi1, bj0, bj1): the box of blocks that holds every point
+    within ``reach`` (m) of ``pose``."""
+    side = BLOCK * CELL
+    return (math.floor((pose[0] - reach) / side),
+            math.floor((pose[0] + reach) / side),
+            math.floor((pose[1] - reach) / side),
+            math.floor((pose[1] + reach) / side))
 
 
 _RINGS = {}

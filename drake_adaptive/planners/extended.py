@@ -651,6 +651,11 @@ class ExtendedPlanner(SonarPlanner):
         self._replan_steps = max(1, round(p.replan_period / p.dt))
         self._min_follow_steps = round(p.min_follow / p.dt)
         self._brake = float(robot.a_max) or EXTENDED_A_MAX
+        # One box of map blocks round the robot serves the map's update
+        # and the stopping rule's blind echoes (_blind_echoes) alike.
+        sonar = self._sonar
+        self._box_reach = max(body + CELL_SPREAD + sonar.max_range,
+                              sonar.mount_radius + sonar.max_range + CELL)
         self._path_error = float(robot.path_error)
         # The rules below place each reference d_n ahead; with the speed
         # rule that is the longest step (v_max · dt), and paced_step
@@ -674,6 +679,9 @@ class ExtendedPlanner(SonarPlanner):
 
     def step(self, memory, pose, ranges, goal):
         p = self._rules
+        # Cleaned once here: the steps below take them cleaned (each
+        # cleaned them again, four times a tick in all).
+        ranges = clean_ranges(ranges, self._sonar.max_range)
         if not p.echo_map:
             memory, mode, reference = self._reactive_step(
                 memory, pose, ranges, goal, p)
@@ -688,7 +696,7 @@ class ExtendedPlanner(SonarPlanner):
         turning = 0.0 if last is None else wrap_angle(
             pose[2] - last[2]) / p.dt
         speed, reference = paced_step(
-            pose, clean_ranges(ranges, self._sonar.max_range), goal, mode,
+            pose, ranges, goal, mode,
             reference, last_speed=memory.speed, moving=moving,
             turning=turning,
             v_max=self._robot.v_max,
@@ -713,16 +721,29 @@ class ExtendedPlanner(SonarPlanner):
             return ()
         s = self._sonar
         reach = self._body + CELL_SPREAD + s.max_range
-        cells = memory.echoes.points()
+        cells = memory.echoes.points_near(pose, self._box_reach)
         return _blind_array(pose, cells, s, reach, strict=True)
 
-    def _step_params(self, ranges, p):
-        """``p`` with this step's d_s (``adaptive_d_s``)."""
+    def _step_d_s(self, ranges, p) -> float:
+        """This step's d_s (``adaptive_d_s``), else ``p``'s. The rules and
+        the mapped rules differ in no field it reads, so a step works it
+        out once for both."""
         if p.adaptive_d_s:
-            d_s = gap_safety_distance(ranges, p, self._sonar)
-            if d_s != p.d_s:
-                return dataclasses.replace(p, d_s=d_s)
-        return p
+            return gap_safety_distance(ranges, p, self._sonar)
+        return p.d_s
+
+    @staticmethod
+    def _step_params(p, d_s: float):
+        """``p`` with this step's d_s: a copy with one field changed,
+        built without ``dataclasses.replace``, whose field walk cost
+        8.5 us, twice a tick (``d_s`` lies in [d_s_min, d_s] by
+        :func:`gap_safety_distance`, so there is nothing to check)."""
+        if d_s == p.d_s:
+            return p
+        new = object.__new__(type(p))
+        new.__dict__.update(p.__dict__)
+        new.__dict__["d_s"] = d_s
+        return new
 
     def _guided_step(self, memory, pose, ranges, goal):
         """``echo_map``: the reactive rules, steered by a path on the map.
@@ -749,10 +770,9 @@ class ExtendedPlanner(SonarPlanner):
         Eq. (8)-(9) with the safety distance (adaptive or not) stay the
         reactive layer that keeps the body clear."""
         p, s = self._rules, self._sonar
-        ranges = clean_ranges(ranges, s.max_range)
         step = memory.step + 1
         echoes, new = (memory.echoes or EchoMap()).with_echoes(
-            pose, ranges, s, step)
+            pose, ranges, s, step, near=self._box_reach)
         plan = memory.plan
         replan = self._replan_steps
         age = replan if memory.plan_age is None else (memory.plan_age + 1)
@@ -770,18 +790,19 @@ class ExtendedPlanner(SonarPlanner):
                                   keep_right=p.keep_right), 0
         memory = memory.but(echoes=echoes, plan=plan, plan_age=age,
                             step=step)
+        d_s = self._step_d_s(ranges, p)
         if plan is None:
-            return self._reactive_step(memory, pose, ranges, goal, p)
+            return self._reactive_step(memory, pose, ranges, goal, p, d_s)
         # Nothing seen yet: the object itself, as the paper tracks it (a
         # carrot on the grid would be off the line by up to half a cell).
         aim = carrot(plan, pose) if len(echoes) else (
             float(goal[0]), float(goal[1]))
         before = memory.paper.mode
         memory, mode, reference = self._reactive_step(
-            memory, pose, ranges, goal, self._mapped_rules)
+            memory, pose, ranges, goal, self._mapped_rules, d_s)
         if mode == Mode.GOAL_REACHED:
             return memory, mode, reference
-        params = self._step_params(ranges, p)
+        params = self._step_params(p, d_s)
         dropped = beyond_object_dropped(
             ranges, distance_to_object(pose, goal), s.max_range)
         # Tracking the carrot has no eq. (8): it may start only with nothing
@@ -846,12 +867,13 @@ class ExtendedPlanner(SonarPlanner):
                     params.d_n)
         return memory.but(paper=paper), mode, reference
 
-    def _reactive_step(self, memory, pose, ranges, goal, p):
+    def _reactive_step(self, memory, pose, ranges, goal, p, d_s=None):
         """The paper's step with the reactive additions that ``p`` turns
-        on."""
+        on (``ranges`` cleaned; ``d_s``: this step's, worked out here
+        when not given)."""
         s = self._sonar
-        ranges = clean_ranges(ranges, s.max_range)
-        params = self._step_params(ranges, p)
+        params = self._step_params(
+            p, self._step_d_s(ranges, p) if d_s is None else d_s)
         prev = memory.paper
         paper, reference = plan_step(prev, pose, ranges, goal,
                                      params=params, sonar=s)
