@@ -163,8 +163,12 @@ def PIController_(T):
             else:
                 calc = self._calc_wheel_velocities_generic
                 integrate = self._integrate_generic
+            # The float output is the command cache's (its prerequisites
+            # are the ones that matter); the generic one reads the inputs.
             self._wheel_output = self.DeclareVectorOutputPort(
-                "wheel_velocities", 2, calc)
+                "wheel_velocities", 2, calc, prerequisites_of_calc=(
+                    {self._command_cache.ticket()} if T == float else
+                    {self.all_sources_ticket()}))
             self.DeclarePeriodicDiscreteUpdateEvent(
                 period_sec=self._gains.period, offset_sec=0.0,
                 update=integrate)

@@ -4,7 +4,8 @@ connects, refused when it is missing or not finite."""
 import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.systems.framework import (
+    BasicVector_, LeafSystem_, NumericParameterIndex)
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_adaptive.systems import _scalar
@@ -71,8 +72,13 @@ def RobotGoal_(T):
             self._goal = [float(x) for x in goal]
             self._goal_parameter = self.DeclareNumericParameter(
                 BasicVector_[T](self._goal))
+            # Computed again only when the parameter changes: with every
+            # source as its prerequisite (the default) the goal was worked
+            # out and checked anew at every tick of a run.
             self._goal_output = self.DeclareVectorOutputPort(
-                "goal", 2, self._calc_goal)
+                "goal", 2, self._calc_goal, prerequisites_of_calc={
+                    self.numeric_parameter_ticket(
+                        NumericParameterIndex(self._goal_parameter))})
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, robot=other._robot, goal=other._goal,
@@ -129,7 +135,8 @@ def GoalInput_(T):
             self._robot = robot
             self._goal_input = self.DeclareVectorInputPort("goal", 2)
             self._goal_output = self.DeclareVectorOutputPort(
-                "goal", 2, self._calc_goal)
+                "goal", 2, self._calc_goal, prerequisites_of_calc={
+                    self.input_port_ticket(self._goal_input.get_index())})
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, robot=other._robot, converter=converter)
