@@ -258,7 +258,7 @@ class EchoMap:
         if len(ranges) != len(body):
             raise ValueError(f"with_echoes: {len(ranges)} ranges for a "
                              f"ring of {len(body)} sonars")
-        key = _box_key(pose, max(mount + max_range + CELL, near))
+        key = _box_key(pose, box_reach(sonar, near))
         u, v, theta = float(pose[0]), float(pose[1]), float(pose[2])
         changed = {}
         near = self._near_blocks(key)
@@ -376,6 +376,13 @@ class EchoMap:
 
 def _block(cell):
     return (cell[0] // BLOCK, cell[1] // BLOCK)
+
+
+def box_reach(sonar, reach: float = 0.0) -> float:
+    """The reach (m) of the box of blocks :meth:`EchoMap.with_echoes`
+    looks up round the robot: as far as its beams reach (the mount, d_e
+    and a cell), or ``reach`` where that is farther."""
+    return max(sonar.mount_radius + sonar.max_range + CELL, reach)
 
 
 def _box_key(pose, reach: float) -> tuple:

@@ -30,7 +30,7 @@ from drake_adaptive.params import (
     EXTENDED_A_MAX, PlannerParams, RobotParams, SonarParams, copied_property,
     raise_problems, wrap_angle)
 from drake_adaptive.planners._echo_map import (
-    CELL, EchoMap, Plan, carrot, plan_path)
+    CELL, EchoMap, Plan, box_reach, carrot, plan_path)
 from drake_adaptive.planners import _room
 from drake_adaptive.planners._follow import beam_covering
 from drake_adaptive.planners.tangent_bug import free_way
@@ -651,11 +651,11 @@ class ExtendedPlanner(SonarPlanner):
         self._replan_steps = max(1, round(p.replan_period / p.dt))
         self._min_follow_steps = round(p.min_follow / p.dt)
         self._brake = float(robot.a_max) or EXTENDED_A_MAX
-        # One box of map blocks round the robot serves the map's update
-        # and the stopping rule's blind echoes (_blind_echoes) alike.
-        sonar = self._sonar
-        self._box_reach = max(body + CELL_SPREAD + sonar.max_range,
-                              sonar.mount_radius + sonar.max_range + CELL)
+        # The blind echoes that count lie within this reach; one box of
+        # map blocks round the robot holds them and serves the map's
+        # update too (_blind_echoes, with_echoes' near).
+        self._blind_reach = body + CELL_SPREAD + self._sonar.max_range
+        self._box_reach = box_reach(self._sonar, self._blind_reach)
         self._path_error = float(robot.path_error)
         # The rules below place each reference d_n ahead; with the speed
         # rule that is the longest step (v_max · dt), and paced_step
@@ -719,10 +719,9 @@ class ExtendedPlanner(SonarPlanner):
         farthest a cell can touch a step the rule allows."""
         if memory.echoes is None or not len(memory.echoes):
             return ()
-        s = self._sonar
-        reach = self._body + CELL_SPREAD + s.max_range
         cells = memory.echoes.points_near(pose, self._box_reach)
-        return _blind_array(pose, cells, s, reach, strict=True)
+        return _blind_array(pose, cells, self._sonar, self._blind_reach,
+                            strict=True)
 
     def _step_d_s(self, ranges, p) -> float:
         """This step's d_s (``adaptive_d_s``), else ``p``'s. The rules and
