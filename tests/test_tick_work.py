@@ -70,3 +70,27 @@ def test_extended_works_out_its_d_s_once_a_step(monkeypatch):
         memory, _, _ = planner.step(memory, pose, ranges, goal)
         assert len(calls) == 1
         pose = (pose[0] + 0.03, 0.0, 0.0)
+
+
+def test_the_blind_echoes_from_the_box_are_those_of_the_whole_map():
+    """The box of blocks the planner reads covers its blind echoes' reach
+    for any body: the Jackal's disc reaches past the beams' box."""
+    rng = np.random.default_rng(5)
+    for body in (0.2, 0.335, 0.6):
+        planner = extended.ExtendedPlanner(
+            robot=da.RobotParams(body_radius=body))
+        found = 0
+        for _ in range(30):
+            points = rng.uniform(-2.0, 2.0, (400, 2))
+            echo_map = EchoMap.of_points([tuple(p) for p in points])
+            memory = planner.initial_memory().but(echoes=echo_map)
+            pose = (*rng.uniform(-1.0, 1.0, 2),
+                    rng.uniform(-math.pi, math.pi))
+            got = planner._blind_echoes(memory, pose)
+            every = extended._blind_array(
+                pose, echo_map.points(), planner._sonar,
+                planner._blind_reach, strict=True)
+            assert sorted(map(tuple, got.tolist())) == sorted(
+                map(tuple, every.tolist()))
+            found += len(every)
+        assert found > 100
